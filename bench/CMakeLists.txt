@@ -1,0 +1,1 @@
+add_executable(panflow_bench_placeholder placeholder.cpp)

@@ -1,0 +1,55 @@
+// Scene files (TOML): parsed once into plain definition structs that the app
+// uses to build the engine and the outputs. Unknown keys, wrong types and
+// out-of-range values are InputErrors naming file, line, key, value and the
+// valid range.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "panflow/sim/params.hpp"
+
+namespace panflow::io {
+
+struct RunConfig {
+  double settle_time = 0.1;          // [s] pan at rest, particles settle under gravity
+  double duration = 3.0;             // [s] driven time after the settle
+  double snapshot_interval = 1e-3;   // [s] frames handed to analysis/outputs
+  std::uint64_t seed = 1;
+  std::string initial = "random";    // "random" or a snapshot file path
+  long initial_frame = -1;           // frame of the snapshot file, -1 = last
+  double fill_fraction = 0.35;       // random bed: volume fraction of the initial loose packing
+};
+
+struct OutputConfig {
+  bool snapshots = true;     // write snapshots.pfs
+  long snapshot_stride = 10; // write every k-th frame to the snapshot file
+  bool measures = true;      // write measures.csv
+};
+
+struct Scene {
+  std::string name;        // file stem, e.g. "default"
+  std::string source;      // path of the scene file ("<built-in>" for the default)
+  sim::SimConfig sim;
+  RunConfig run;
+  OutputConfig output;
+};
+
+// Reads a scene file (following `base = "..."` inheritance, relative to the
+// including file), then applies overrides of the form "section.key=value" in
+// order. Throws InputError.
+Scene loadScene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// The built-in default scene (same as scenes/default.toml), with overrides.
+Scene defaultScene(const std::vector<std::string>& overrides = {});
+
+// Parses scene text; `source` names it in error messages.
+Scene parseScene(const std::string& text, const std::string& source,
+                 const std::vector<std::string>& overrides = {});
+
+// Every value used, as TOML that loadScene() reads back to the same Scene.
+std::string resolvedSceneToml(const Scene& scene);
+
+}  // namespace panflow::io

@@ -1,0 +1,78 @@
+// Plain definition structs for the engine (model.md M1, M2, M4). They are
+// filled by the scene parser (module io) and read by the engine; the engine
+// never parses anything itself. All quantities are SI (m, kg, s, rad).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "panflow/core/types.hpp"
+
+namespace panflow::sim {
+
+// Particles and collision rules (M2, M4).
+struct MaterialParams {
+  double sigma = 0.0115;            // particle diameter [m]
+  double mass = 0.9e-3;             // particle mass [kg]
+  double gravity = 9.81;            // [m/s^2], along -z
+  double restitution = 0.6;         // epsilon, particle-particle (M2.1)
+  double bottom_restitution = 0.8;  // epsilon_b, rough bottom (M2.3)
+  double wall_restitution = 1.0;    // side wall and lid, normal direction (M2.2)
+  double friction = 0.5;            // mu
+  double beta0 = 0.35;              // rolling tangential restitution
+  // If false, e(v) is the constant epsilon (no velocity dependence). Only for
+  // stability studies: it brings back inelastic collapse (model.md M2).
+  bool velocity_dependent_restitution = true;
+};
+
+// Pan geometry and drive (M1).
+struct PanParams {
+  double radius = 12.5 * 0.0115;       // R [m]
+  double orbit_radius = 0.5 * 0.0115;  // A_c [m]
+  double tilt = 1.5 * kPi / 180.0;     // gamma [rad]
+  bool has_lid = true;
+  double lid_height = 20 * 0.0115;  // H_lid above the bottom [m]
+  double frequency = 25.5;          // f [Hz]
+  double phase_shift = 144.0 * kPi / 180.0;  // alpha [rad]
+  // Time at which the drive starts; before it the pan rests in its pose at
+  // drive time 0 (so the pose is continuous when the drive switches on).
+  double drive_start = 0.0;
+};
+
+// Engine controls: validation, failure detection and root finding.
+struct EngineOptions {
+  bool validate = false;              // full invariant checks after every event
+  double overlap_tolerance = 1e-6;    // allowed overlap, fraction of sigma
+  // Event-storm detection (cheap, always on): a particle taking part in more
+  // than storm_events events within storm_window seconds stops the run.
+  double storm_window = 1e-3;
+  long storm_events = 20000;
+  // Root search horizon for moving boundaries, fraction of the pan period; a
+  // "recheck" event is scheduled at the horizon when no contact is found.
+  double horizon_fraction = 0.125;
+  // Root refinement tolerance on the gap, fraction of sigma.
+  double root_tolerance = 1e-12;
+  // Cell edge as a multiple of sigma (>= 1).
+  double cell_factor = 1.0;
+  // Use the slow reference event queue (std::set) instead of the heap; for
+  // testing the fast queue against it.
+  bool reference_queue = false;
+};
+
+// Initial state. If positions is empty the engine's caller is expected to use
+// makeRandomBed() (see initial.hpp).
+struct ParticleState {
+  std::vector<Vec3> position;
+  std::vector<Vec3> velocity;
+  std::vector<Vec3> spin;
+};
+
+struct SimConfig {
+  MaterialParams material;
+  PanParams pan;
+  EngineOptions engine;
+  long particles = 2175;
+};
+
+}  // namespace panflow::sim

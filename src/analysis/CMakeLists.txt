@@ -1,0 +1,4 @@
+add_library(panflow_analysis
+  measures.cpp
+)
+target_link_libraries(panflow_analysis PUBLIC panflow_sim)

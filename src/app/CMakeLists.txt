@@ -1,0 +1,2 @@
+add_executable(panflow main.cpp)
+target_link_libraries(panflow PRIVATE panflow_sim panflow_analysis panflow_io CLI11::CLI11)

@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+# One test binary per module from tests/<module>/*.cpp; files named slow_*.cpp
+# go into test_<module>_slow, labelled "slow" (skipped by the sanitizer run).
+function(panflow_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE panflow_sim panflow_analysis panflow_io GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    PANFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PANFLOW_BINARY="$<TARGET_FILE:panflow>")
+  add_dependencies(${name} panflow)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${label})
+endfunction()
+
+foreach(module sim analysis io app)
+  file(GLOB all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  file(GLOB slow CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/slow_*.cpp)
+  set(fast ${all})
+  if(slow)
+    list(REMOVE_ITEM fast ${slow})
+    panflow_test(test_${module}_slow slow ${slow})
+  endif()
+  if(fast)
+    panflow_test(test_${module} fast ${fast})
+  endif()
+endforeach()
