@@ -1,1 +1,221 @@
-// placeholder
+#include "panflow/io/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <set>
+#include <streambuf>
+#include <system_error>
+#include <vector>
+
+#include "panflow/core/error.hpp"
+
+namespace panflow::io {
+
+namespace {
+
+// ---- signal-safe registry of temp paths -------------------------------------
+// Slot states: 0 free, 1 being filled, 2 live. The handler only reads live
+// slots; the path bytes are written before the release store of 2.
+static_assert(std::atomic<int>::is_always_lock_free, "registry needs lock-free atomics");
+
+struct Slot {
+  std::atomic<int> state{0};
+  char path[kMaxTempPathLength];
+};
+Slot g_slots[kMaxTempFiles];  // constant-initialized: usable before main and from handlers
+
+int registerTemp(const std::string& path) noexcept {
+  if (path.size() + 1 > kMaxTempPathLength) return -1;
+  for (int i = 0; i < kMaxTempFiles; ++i) {
+    int expected = 0;
+    if (g_slots[i].state.compare_exchange_strong(expected, 1, std::memory_order_acq_rel)) {
+      std::memcpy(g_slots[i].path, path.c_str(), path.size() + 1);
+      g_slots[i].state.store(2, std::memory_order_release);
+      return i;
+    }
+  }
+  return -1;
+}
+
+void unregisterTemp(int slot) noexcept {
+  if (slot >= 0) g_slots[slot].state.store(0, std::memory_order_release);
+}
+
+// ---- live final paths (normal code only), to catch two writers of one file --
+std::mutex g_live_mutex;
+std::set<std::string> g_live_paths;
+
+std::string errText(int err) { return std::error_code(err, std::system_category()).message(); }
+
+bool writeAll(int fd, const char* p, std::size_t n, int& err) {
+  while (n > 0) {
+    ssize_t w = ::write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      err = errno;
+      return false;
+    }
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+}  // namespace
+
+// Buffered streambuf over a POSIX fd: std::ofstream cannot be fsync'ed.
+class AtomicFile::Buf : public std::streambuf {
+ public:
+  explicit Buf(int file) : fd(file), data_(kSize) { setp(data_.data(), data_.data() + data_.size()); }
+
+  bool flushBuffer() {
+    if (err != 0) return false;
+    std::size_t n = static_cast<std::size_t>(pptr() - pbase());
+    setp(data_.data(), data_.data() + data_.size());
+    return writeAll(fd, data_.data(), n, err);
+  }
+
+  bool put(const char* s, std::size_t n) {
+    if (err != 0) return false;
+    std::size_t room = static_cast<std::size_t>(epptr() - pptr());
+    if (n <= room) {
+      std::memcpy(pptr(), s, n);
+      pbump(static_cast<int>(n));
+      return true;
+    }
+    if (!flushBuffer()) return false;
+    if (n >= kSize) return writeAll(fd, s, n, err);  // large block: skip the copy
+    std::memcpy(pptr(), s, n);
+    pbump(static_cast<int>(n));
+    return true;
+  }
+
+  int fd;
+  int err = 0;  // first errno seen; later writes are refused
+
+ protected:
+  int_type overflow(int_type ch) override {
+    if (!flushBuffer()) return traits_type::eof();
+    if (!traits_type::eq_int_type(ch, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(ch);
+      pbump(1);
+    }
+    return traits_type::not_eof(ch);
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    return put(s, static_cast<std::size_t>(n)) ? n : 0;
+  }
+  int sync() override { return flushBuffer() ? 0 : -1; }
+
+ private:
+  static constexpr std::size_t kSize = 1 << 16;
+  std::vector<char> data_;
+};
+
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  if (path_.empty()) throw Error("cannot create output file: empty path");
+  temp_path_ = path_ + ".tmp." + std::to_string(::getpid());
+  {
+    std::lock_guard lock(g_live_mutex);
+    if (!g_live_paths.insert(path_).second)
+      throw Error("cannot create " + path_ + ": another output to the same file is already open");
+  }
+  int fd = ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) {
+    int e = errno;
+    {
+      std::lock_guard lock(g_live_mutex);
+      g_live_paths.erase(path_);
+    }
+    throw Error("cannot create " + temp_path_ + " (temporary file for " + path_ +
+                "): " + errText(e));
+  }
+  buf_ = std::make_unique<Buf>(fd);
+  os_ = std::make_unique<std::ostream>(buf_.get());
+  // Absolute, so a later chdir does not make the handler miss the file.
+  std::string reg = temp_path_;
+  std::error_code ec;
+  auto abs = std::filesystem::absolute(temp_path_, ec);
+  if (!ec) reg = abs.string();
+  slot_ = registerTemp(reg);
+}
+
+AtomicFile::~AtomicFile() {
+  if (buf_ && buf_->fd >= 0) ::close(buf_->fd);
+  if (!committed_) ::unlink(temp_path_.c_str());
+  unregisterTemp(slot_);
+  if (!committed_) {
+    std::lock_guard lock(g_live_mutex);
+    g_live_paths.erase(path_);
+  }
+}
+
+void AtomicFile::fail(const char* what, int err) const {
+  std::string msg = std::string(what) + " " + path_ + " (temporary file " + temp_path_ + ")";
+  if (err != 0) msg += ": " + errText(err);
+  throw Error(msg);
+}
+
+void AtomicFile::write(const void* data, std::size_t size) {
+  if (committed_) throw Error("write to " + path_ + " after commit()");
+  if (!buf_->put(static_cast<const char*>(data), size)) fail("cannot write", buf_->err);
+}
+
+std::ostream& AtomicFile::stream() { return *os_; }
+
+void AtomicFile::commit() {
+  if (committed_) throw Error("commit() of " + path_ + " called twice");
+  if (!buf_->flushBuffer()) fail("cannot write", buf_->err);
+  if (os_->bad()) fail("stream error while writing", 0);
+  while (::fsync(buf_->fd) != 0) {
+    if (errno != EINTR) fail("cannot sync", errno);
+  }
+  int fd = buf_->fd;
+  buf_->fd = -1;  // never retry close (the fd may already be reused)
+  if (::close(fd) != 0) fail("cannot close", errno);
+  if (::rename(temp_path_.c_str(), path_.c_str()) != 0) fail("cannot rename to", errno);
+  committed_ = true;
+  unregisterTemp(slot_);
+  slot_ = -1;
+  {
+    std::lock_guard lock(g_live_mutex);
+    g_live_paths.erase(path_);
+  }
+  // Make the rename itself durable. Best effort: the file is already complete,
+  // and some file systems refuse fsync on directories.
+  std::filesystem::path dir = std::filesystem::path(path_).parent_path();
+  if (dir.empty()) dir = ".";
+  int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+void writeFileAtomic(const std::string& path, const std::string& contents) {
+  AtomicFile f(path);
+  f.write(contents);
+  f.commit();
+}
+
+void removeAllTempFiles() noexcept {
+  // Only atomics and unlink(): both async-signal-safe. Slots stay registered;
+  // the owning AtomicFile unregisters itself as usual.
+  for (auto& s : g_slots) {
+    if (s.state.load(std::memory_order_acquire) == 2) ::unlink(s.path);
+  }
+}
+
+int registeredTempFileCount() noexcept {
+  int n = 0;
+  for (auto& s : g_slots) n += s.state.load(std::memory_order_acquire) == 2 ? 1 : 0;
+  return n;
+}
+
+}  // namespace panflow::io

@@ -1,1 +1,109 @@
-// placeholder
+#include "panflow/io/csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+
+#include "panflow/core/error.hpp"
+
+namespace panflow::io {
+
+namespace {
+
+// Appends the shortest text that from_chars maps back to exactly v.
+void appendNumber(std::string& out, double v) {
+  if (std::isnan(v)) {  // to_chars may print "-nan"; one spelling is enough
+    out += "nan";
+    return;
+  }
+  char buf[32];  // shortest round-trip double needs at most 24 characters
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
+}  // namespace
+
+std::string formatCsvNumber(double v) {
+  std::string s;
+  appendNumber(s, v);
+  return s;
+}
+
+CsvWriter::CsvWriter(const std::string& path, std::vector<std::string> columns)
+    : file_(path), columns_(std::move(columns)) {
+  if (columns_.empty()) throw Error("CSV " + path + ": no columns");
+  std::string head;
+  for (std::size_t i = 0; i < columns_.size(); ++i) {
+    const std::string& c = columns_[i];
+    if (c.empty() || c.find_first_of(",\"\r\n") != std::string::npos)
+      throw Error("CSV " + path + ": invalid column name \"" + c +
+                  "\" (must be non-empty, without comma, quote or line break)");
+    if (i > 0) head += ',';
+    head += c;
+  }
+  head += '\n';
+  file_.write(head);
+}
+
+void CsvWriter::row(std::span<const double> values) {
+  if (values.size() != columns_.size())
+    throw Error("CSV " + path() + ": row has " + std::to_string(values.size()) + " values, expected " +
+                std::to_string(columns_.size()));
+  line_.clear();
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i > 0) line_ += ',';
+    appendNumber(line_, values[i]);
+  }
+  line_ += '\n';
+  file_.write(line_);
+  ++rows_;
+}
+
+void CsvWriter::commit() { file_.commit(); }
+
+CsvTable readCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot open CSV file " + path);
+  auto where = [&](long line) { return "CSV file " + path + " line " + std::to_string(line) + ": "; };
+  auto split = [](const std::string& s) {
+    std::vector<std::string> cells;
+    std::size_t start = 0;
+    while (true) {
+      std::size_t comma = s.find(',', start);
+      cells.push_back(s.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    return cells;
+  };
+  CsvTable t;
+  std::string line;
+  long lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (lineno == 1) {
+      t.columns = split(line);
+      continue;
+    }
+    if (line.empty()) continue;
+    auto cells = split(line);
+    if (cells.size() != t.columns.size())
+      throw InputError(where(lineno) + std::to_string(cells.size()) + " cells, header has " +
+                       std::to_string(t.columns.size()));
+    std::vector<double> row(cells.size());
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      const std::string& c = cells[i];
+      auto r = std::from_chars(c.data(), c.data() + c.size(), row[i]);
+      if (r.ec == std::errc::result_out_of_range)  // the value is then left unset
+        throw InputError(where(lineno) + "column " + t.columns[i] + ": out of range: \"" + c + "\"");
+      if (c.empty() || r.ec != std::errc() || r.ptr != c.data() + c.size())
+        throw InputError(where(lineno) + "column " + t.columns[i] + ": not a number: \"" + c + "\"");
+    }
+    t.rows.push_back(std::move(row));
+  }
+  if (lineno == 0) throw InputError("CSV file " + path + " is empty (no header line)");
+  return t;
+}
+
+}  // namespace panflow::io

@@ -1,1 +1,776 @@
-// placeholder
+// Scene files (TOML) -> Scene. One table of key descriptors drives parsing,
+// validation and the resolved output, so a key is added in exactly one place.
+//
+// Pipeline: each file is parsed and checked on its own (types, units, ranges
+// that do not need sigma) into a "layer" of raw values keyed by descriptor;
+// `base` layers are loaded first and overwritten key by key, then the --set
+// overrides. Only then are values resolved: sigma first, then lengths given in
+// sigma units and the remaining range checks, so "12.5 sigma" follows the
+// final sigma (model.md M4 gives most lengths as multiples of sigma).
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string_view>
+#include <system_error>
+#include <type_traits>
+#include <variant>
+
+#include "panflow/core/error.hpp"
+#include "panflow/io/scene.hpp"
+
+namespace panflow::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Identical to scenes/default.toml (a test checks they resolve the same).
+constexpr std::string_view kDefaultSceneText = R"toml(# The built-in default scene: the paper's simulation parameters (model.md M4)
+# at f = 25.5 Hz, alpha = 144 deg. Every key is written out with its default.
+# Other scenes inherit it with `base = "default.toml"` and change a few keys.
+# Lengths: a number is metres, or a string with a unit ("12.5 sigma", "11.5 mm",
+# "1.2 cm", "0.14 m"); sigma units follow the final sigma. See docs/scenes.md.
+description = "Paper parameters (model.md M4): N = 2175, f = 25.5 Hz, alpha = 144 deg"
+
+[physics]
+sigma = "11.5 mm"                      # particle diameter (nylon balls)
+mass = 0.9e-3                          # [kg] per particle (0.9 g)
+gravity = 9.81                         # [m/s^2], along -z
+particles = 2175                       # N
+pan_radius = "12.5 sigma"              # R, side-wall radius
+orbit_radius = "0.5 sigma"             # A_c, orbit radius of the bottom centre (M1)
+tilt_deg = 1.5                         # gamma, tilt of the bottom normal (M1)
+lid = true                             # lid parallel to the bottom (M1)
+lid_height = "20 sigma"                # H_lid above the bottom
+restitution = 0.6                      # epsilon, particle-particle (M2.1)
+bottom_restitution = 0.8               # epsilon_b, rough bottom (M2.3)
+wall_restitution = 1.0                 # side wall and lid, normal direction (M2.2)
+friction = 0.5                         # mu (M2.1)
+beta0 = 0.35                           # rolling tangential restitution (M2.1)
+velocity_dependent_restitution = true  # e(v) of M2; false only for stability studies
+
+[drive]
+frequency = 25.5                       # f [Hz]; 0 = static pan
+phase_shift_deg = 144.0                # alpha [deg], phase lag of the tilt (M1)
+
+[run]
+settle_time = 0.1                      # [s] pan at rest, bed settles; the drive starts after it
+duration = 3.0                         # [s] driven time after the settle (M4: run >= 2 s)
+snapshot_interval = 1e-3               # [s] between frames handed to analysis and outputs
+seed = 1                               # random-bed seed
+initial = "random"                     # "random" or a snapshot file (relative to this file)
+initial_frame = -1                     # frame of the snapshot file, -1 = last
+fill_fraction = 0.35                   # random bed: volume fraction of the loose packing
+
+[engine]
+validate = false                       # full invariant checks after every event (slow)
+overlap_tolerance = 1e-6               # allowed overlap, fraction of sigma
+storm_window = 1e-3                    # [s] event-storm detection window
+storm_events = 20000                   # events of one particle within the window that stop the run
+horizon_fraction = 0.125               # root search horizon, fraction of the pan period
+root_tolerance = 1e-12                 # root refinement tolerance on the gap, fraction of sigma
+cell_factor = 1.0                      # cell edge / sigma
+reference_queue = false                # slow std::set event queue, for testing the heap
+
+[output]
+snapshots = true                       # write snapshots.pfs
+snapshot_stride = 10                   # write every k-th frame to the snapshot file
+measures = true                        # write measures.csv
+)toml";
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---------------------------------------------------------------------------
+// Key descriptors
+
+enum class Kind {
+  Bool,
+  Int,
+  Real,
+  Length,  // number = metres, or string "<x> sigma|σ|mm|cm|m"
+  Angle,   // degrees in the file, radians in the struct
+  Phase,   // like Angle, any value, normalised to [0, 2π)
+  Text,
+  Path,  // "random" or a file path, made absolute against the file's directory
+};
+
+struct Range {
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false, hi_open = false;
+  bool in_sigma = false;  // bounds are multiples of the final sigma
+};
+// clang-format off
+constexpr Range anyValue() { return {}; }
+constexpr Range atLeast(double lo) { return {lo, kInf, false, false, false}; }
+constexpr Range above(double lo) { return {lo, kInf, true, false, false}; }
+constexpr Range closed(double lo, double hi) { return {lo, hi, false, false, false}; }
+constexpr Range openClosed(double lo, double hi) { return {lo, hi, true, false, false}; }
+constexpr Range closedOpen(double lo, double hi) { return {lo, hi, false, true, false}; }
+constexpr Range aboveSigma() { return {1.0, kInf, true, false, true}; }
+// clang-format on
+
+// Accessor of the Scene member a key sets (captureless lambdas -> pointers).
+using Field = std::variant<double& (*)(Scene&), long& (*)(Scene&), std::uint64_t& (*)(Scene&),
+                           bool& (*)(Scene&), std::string& (*)(Scene&)>;
+#define PF_FIELD(member) +[](Scene& s) -> decltype(auto) { return (s.member); }
+
+struct KeyDesc {
+  std::string_view section;  // "" = top level
+  std::string_view name;
+  Kind kind;
+  Field field;
+  Range range;
+  std::string_view unit;     // for range messages and resolved comments
+  double sigma_default = 0;  // Length: default as a multiple of sigma (M4); 0 = struct default
+};
+
+// Order = order in the resolved output. Ranges: docs/scenes.md.
+// clang-format off
+const KeyDesc kKeys[] = {
+    {"", "description", Kind::Text, PF_FIELD(description), anyValue(), ""},
+    // [physics] model.md M1, M2, M4
+    {"physics", "sigma", Kind::Length, PF_FIELD(sim.material.sigma), above(0), "m"},
+    {"physics", "mass", Kind::Real, PF_FIELD(sim.material.mass), above(0), "kg"},
+    {"physics", "gravity", Kind::Real, PF_FIELD(sim.material.gravity), above(0), "m/s^2"},
+    {"physics", "particles", Kind::Int, PF_FIELD(sim.particles), atLeast(1), ""},
+    {"physics", "pan_radius", Kind::Length, PF_FIELD(sim.pan.radius), aboveSigma(), "m", 12.5},
+    {"physics", "orbit_radius", Kind::Length, PF_FIELD(sim.pan.orbit_radius), atLeast(0), "m", 0.5},
+    {"physics", "tilt_deg", Kind::Angle, PF_FIELD(sim.pan.tilt), closedOpen(0, 30), "deg"},
+    {"physics", "lid", Kind::Bool, PF_FIELD(sim.pan.has_lid), anyValue(), ""},
+    {"physics", "lid_height", Kind::Length, PF_FIELD(sim.pan.lid_height), aboveSigma(), "m", 20.0},
+    {"physics", "restitution", Kind::Real,
+     PF_FIELD(sim.material.restitution), openClosed(0, 1), ""},
+    {"physics", "bottom_restitution", Kind::Real,
+     PF_FIELD(sim.material.bottom_restitution), openClosed(0, 1), ""},
+    {"physics", "wall_restitution", Kind::Real,
+     PF_FIELD(sim.material.wall_restitution), openClosed(0, 1), ""},
+    {"physics", "friction", Kind::Real, PF_FIELD(sim.material.friction), atLeast(0), ""},
+    {"physics", "beta0", Kind::Real, PF_FIELD(sim.material.beta0), closed(-1, 1), ""},
+    {"physics", "velocity_dependent_restitution", Kind::Bool,
+     PF_FIELD(sim.material.velocity_dependent_restitution), anyValue(), ""},
+    // [drive] M1
+    {"drive", "frequency", Kind::Real, PF_FIELD(sim.pan.frequency), atLeast(0), "Hz"},
+    {"drive", "phase_shift_deg", Kind::Phase, PF_FIELD(sim.pan.phase_shift), anyValue(), "deg"},
+    // [run]
+    {"run", "settle_time", Kind::Real, PF_FIELD(run.settle_time), atLeast(0), "s"},
+    {"run", "duration", Kind::Real, PF_FIELD(run.duration), above(0), "s"},
+    {"run", "snapshot_interval", Kind::Real, PF_FIELD(run.snapshot_interval), above(0), "s"},
+    {"run", "seed", Kind::Int, PF_FIELD(run.seed), atLeast(0), ""},
+    {"run", "initial", Kind::Path, PF_FIELD(run.initial), anyValue(), ""},
+    {"run", "initial_frame", Kind::Int, PF_FIELD(run.initial_frame), atLeast(-1), ""},
+    {"run", "fill_fraction", Kind::Real, PF_FIELD(run.fill_fraction), openClosed(0, 0.5), ""},
+    // [engine]
+    {"engine", "validate", Kind::Bool, PF_FIELD(sim.engine.validate), anyValue(), ""},
+    {"engine", "overlap_tolerance", Kind::Real,
+     PF_FIELD(sim.engine.overlap_tolerance), atLeast(0), ""},
+    {"engine", "storm_window", Kind::Real, PF_FIELD(sim.engine.storm_window), above(0), "s"},
+    {"engine", "storm_events", Kind::Int, PF_FIELD(sim.engine.storm_events), atLeast(1), ""},
+    {"engine", "horizon_fraction", Kind::Real,
+     PF_FIELD(sim.engine.horizon_fraction), openClosed(0, 1), ""},
+    {"engine", "root_tolerance", Kind::Real, PF_FIELD(sim.engine.root_tolerance), above(0), ""},
+    {"engine", "cell_factor", Kind::Real, PF_FIELD(sim.engine.cell_factor), atLeast(1), ""},
+    {"engine", "reference_queue", Kind::Bool, PF_FIELD(sim.engine.reference_queue), anyValue(), ""},
+    // [output]
+    {"output", "snapshots", Kind::Bool, PF_FIELD(output.snapshots), anyValue(), ""},
+    {"output", "snapshot_stride", Kind::Int, PF_FIELD(output.snapshot_stride), atLeast(1), ""},
+    {"output", "measures", Kind::Bool, PF_FIELD(output.measures), anyValue(), ""},
+};
+// clang-format on
+#undef PF_FIELD
+
+constexpr std::string_view kSections[] = {"physics", "drive", "run", "engine", "output"};
+constexpr std::size_t kKeyCount = std::size(kKeys);
+
+std::size_t indexOf(std::string_view section, std::string_view name) {
+  for (std::size_t i = 0; i < kKeyCount; ++i)
+    if (kKeys[i].section == section && kKeys[i].name == name) return i;
+  return kKeyCount;
+}
+const std::size_t kDescription = indexOf("", "description");
+const std::size_t kSigma = indexOf("physics", "sigma");
+
+std::string fullName(std::string_view section, std::string_view name) {
+  return section.empty() ? std::string(name) : std::string(section) + "." + std::string(name);
+}
+std::string fullName(const KeyDesc& k) {
+  return fullName(k.section, k.name);
+}
+
+// ---------------------------------------------------------------------------
+// Formatting
+
+// Shortest text that reads back to the same double, always a TOML float.
+std::string formatDouble(double x) {
+  char buf[64];
+  auto end = std::to_chars(buf, buf + sizeof buf, x).ptr;
+  std::string s(buf, end);
+  if (std::isfinite(x) && s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string formatGeneral(double x, int digits) {
+  char buf[64];
+  auto end = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, digits).ptr;
+  return std::string(buf, end);
+}
+
+// TOML basic string.
+std::string quote(std::string_view s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04X", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+
+// The value as written, for messages.
+std::string show(const toml::node& node) {
+  if (auto* s = node.as_string()) return quote(s->get());
+  if (auto* f = node.as_floating_point()) return formatDouble(f->get());
+  if (node.is_table()) return "a table";
+  std::ostringstream os;
+  node.visit([&](const auto& n) { os << n; });
+  return os.str();
+}
+
+// Degrees that convert back to exactly `rad`, as short as possible (so a
+// resolved file says 1.5, not 1.5000000000000002, and still round-trips).
+std::string degreesText(double rad) {
+  const double deg = radToDeg(rad);
+  for (int digits = 1; digits <= 17; ++digits) {
+    const std::string text = formatGeneral(deg, digits);
+    double back = 0;
+    std::from_chars(text.data(), text.data() + text.size(), back);
+    if (degToRad(back) == rad) return formatDouble(back);
+  }
+  double up = deg, down = deg;
+  for (int step = 0; step < 64; ++step) {
+    up = std::nextafter(up, kInf);
+    down = std::nextafter(down, -kInf);
+    if (degToRad(up) == rad) return formatDouble(up);
+    if (degToRad(down) == rad) return formatDouble(down);
+  }
+  return formatDouble(deg);
+}
+
+std::string rangeText(const KeyDesc& k, double sigma) {
+  const Range& r = k.range;
+  auto bound = [&](double b) {
+    if (!r.in_sigma) return formatGeneral(b, 15);
+    return b == 1.0 ? std::string("sigma") : formatGeneral(b, 15) + " sigma";
+  };
+  std::string text;
+  if (std::isfinite(r.lo) && std::isfinite(r.hi))
+    text = std::string("in ") + (r.lo_open ? "(" : "[") + bound(r.lo) + ", " + bound(r.hi) +
+           (r.hi_open ? ")" : "]");
+  else if (std::isfinite(r.lo))
+    text = (r.lo_open ? "> " : ">= ") + bound(r.lo);
+  else if (std::isfinite(r.hi))
+    text = (r.hi_open ? "< " : "<= ") + bound(r.hi);
+  else
+    text = "finite";
+  if (r.in_sigma)
+    text += " (sigma = " + formatGeneral(sigma, 15) + " m)";
+  else if (!k.unit.empty() && text != "finite")
+    text += " " + std::string(k.unit);
+  return text;
+}
+
+std::string_view typeExpected(Kind kind) {
+  switch (kind) {
+    case Kind::Bool:
+      return "true or false";
+    case Kind::Int:
+      return "an integer";
+    case Kind::Real:
+    case Kind::Angle:
+    case Kind::Phase:
+      return "a number";
+    case Kind::Length:
+      return "a length: a number in metres or a string such as \"12.5 sigma\", \"11.5 mm\", "
+             "\"1.2 cm\", \"0.14 m\"";
+    case Kind::Text:
+      return "a string";
+    case Kind::Path:
+      return "a string: \"random\" or a snapshot file path";
+  }
+  return "";
+}
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+  throw InputError(where + ": " + what);
+}
+
+// ---------------------------------------------------------------------------
+// Unknown keys: suggest the closest valid one.
+
+std::size_t editDistance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t next =
+          std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+      diag = row[j];
+      row[j] = next;
+    }
+  }
+  return row[b.size()];
+}
+
+// Closest candidate: within a few edits, or one name containing the other.
+std::optional<std::string> closest(std::string_view word,
+                                   const std::vector<std::string_view>& candidates) {
+  std::optional<std::string> best;
+  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
+  for (std::string_view c : candidates) {
+    const std::size_t d = editDistance(word, c);
+    const bool contains = word.size() >= 3 && (c.find(word) != c.npos || word.find(c) != word.npos);
+    if ((d <= std::max<std::size_t>(2, word.size() / 3) || contains) && d < best_distance) {
+      best = c;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+std::vector<std::string_view> keysOf(std::string_view section) {
+  std::vector<std::string_view> names;
+  for (const KeyDesc& k : kKeys)
+    if (k.section == section) names.push_back(k.name);
+  if (section.empty()) names.insert(names.begin(), "base");
+  return names;
+}
+
+std::string joined(const std::vector<std::string_view>& names) {
+  std::string out;
+  for (std::string_view n : names) out += (out.empty() ? "" : ", ") + std::string(n);
+  return out;
+}
+
+bool isSection(std::string_view name) {
+  return std::find(std::begin(kSections), std::end(kSections), name) != std::end(kSections);
+}
+
+// `name` in `section` is not a key; `is_table` tells a section from a key.
+[[noreturn]] void failUnknown(const std::string& where, std::string_view section,
+                              std::string_view name, bool is_table) {
+  const std::vector<std::string_view> sections(std::begin(kSections), std::end(kSections));
+  const std::string valid_sections = "valid sections: " + joined(sections);
+  auto hint = [](std::optional<std::string> s) {
+    return s ? "did you mean '" + *s + "'?; " : std::string();
+  };
+  if (!section.empty() && !isSection(section))
+    fail(where, "unknown section '[" + std::string(section) + "]' in key '" +
+                    fullName(section, name) + "' (" + hint(closest(section, sections)) +
+                    valid_sections + ")");
+  std::optional<std::string> suggestion;
+  for (const KeyDesc& k : kKeys)  // the right name in the wrong section
+    if (k.name == name && k.section != section) suggestion = fullName(k);
+  auto candidates = keysOf(section);
+  if (section.empty()) candidates.insert(candidates.end(), sections.begin(), sections.end());
+  if (!suggestion) suggestion = closest(name, candidates);
+  if (section.empty())
+    fail(where, (is_table ? "unknown section '[" + std::string(name) + "]'"
+                          : "unknown key '" + std::string(name) + "'") +
+                    " (" + hint(suggestion) + valid_sections +
+                    "; valid top-level keys: " + joined(keysOf("")) + ")");
+  fail(where, "unknown key '" + fullName(section, name) + "' (" + hint(suggestion) +
+                  "valid keys: " + joined(keysOf(section)) + ")");
+}
+
+// ---------------------------------------------------------------------------
+// Raw values: checked, but lengths in sigma units not yet resolved.
+
+struct Raw {
+  std::string where;  // "file:line" or "--set key=value"
+  std::string shown;  // the value as written
+  bool flag = false;
+  std::int64_t integer = 0;
+  double number = 0;  // Real, Angle/Phase [deg], Length [m, or sigma if in_sigma]
+  bool in_sigma = false;
+  std::string text;  // Text, Path
+};
+
+using Layer = std::vector<std::optional<Raw>>;  // indexed like kKeys
+
+std::string_view trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == s.npos) return {};
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+// "<number> <unit>", unit sigma|σ|mm|cm|m. Dividing by 1000 (not multiplying
+// by 1e-3) makes "11.5 mm" exactly the double 0.0115.
+bool parseLength(std::string_view s, double& value, bool& in_sigma) {
+  s = trim(s);
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (ec != std::errc{}) return false;
+  const std::string_view unit = trim(s.substr(static_cast<std::size_t>(end - s.data())));
+  in_sigma = unit == "sigma" || unit == "\xCF\x83";  // σ in UTF-8
+  if (unit == "cm")
+    value /= 100;
+  else if (unit == "mm")
+    value /= 1000;
+  else if (unit != "m" && !in_sigma)
+    return false;
+  return true;
+}
+
+double numberOf(const toml::node& node) {
+  if (auto* i = node.as_integer()) return static_cast<double>(i->get());
+  return node.as_floating_point()->get();
+}
+
+bool needsSigma(const KeyDesc& k, const Raw& r) {
+  return k.kind == Kind::Length && (r.in_sigma || k.range.in_sigma);
+}
+
+// Throws unless the value is in the key's range (model.md M4 ranges).
+void checkRange(const KeyDesc& k, const Raw& r, double sigma) {
+  double v = 0;
+  switch (k.kind) {
+    case Kind::Int:
+      v = static_cast<double>(r.integer);
+      break;
+    case Kind::Length:
+      v = r.in_sigma ? r.number * sigma : r.number;
+      break;
+    case Kind::Real:
+    case Kind::Angle:
+    case Kind::Phase:
+      v = r.number;
+      break;
+    case Kind::Bool:
+    case Kind::Text:
+    case Kind::Path:
+      return;
+  }
+  const Range& g = k.range;
+  const double lo = g.in_sigma ? g.lo * sigma : g.lo, hi = g.in_sigma ? g.hi * sigma : g.hi;
+  const bool ok =
+      std::isfinite(v) && (g.lo_open ? v > lo : v >= lo) && (g.hi_open ? v < hi : v <= hi);
+  if (ok) return;
+  const std::string metres = r.in_sigma ? " (" + formatGeneral(v, 15) + " m)" : "";
+  fail(r.where,
+       fullName(k) + " = " + r.shown + metres + " is out of range: must be " + rangeText(k, sigma));
+}
+
+// Type and unit check of one value; ranges too unless they need sigma.
+Raw decode(const KeyDesc& k, const toml::node& node, std::string where, const fs::path& dir) {
+  Raw r;
+  r.where = std::move(where);
+  r.shown = show(node);
+  auto wrongType = [&] {
+    fail(r.where, fullName(k) + " = " + r.shown + " has the wrong type: expected " +
+                      std::string(typeExpected(k.kind)));
+  };
+  switch (k.kind) {
+    case Kind::Bool:
+      if (!node.is_boolean()) wrongType();
+      r.flag = node.as_boolean()->get();
+      break;
+    case Kind::Int:
+      if (!node.is_integer()) wrongType();
+      r.integer = node.as_integer()->get();
+      break;
+    case Kind::Real:
+    case Kind::Angle:
+    case Kind::Phase:
+      if (!node.is_number()) wrongType();
+      r.number = numberOf(node);
+      break;
+    case Kind::Length:
+      if (node.is_number()) {
+        r.number = numberOf(node);
+      } else if (!node.is_string()) {
+        wrongType();
+      } else if (!parseLength(node.as_string()->get(), r.number, r.in_sigma)) {
+        fail(r.where, fullName(k) + " = " + r.shown +
+                          " is not a valid length: expected a number in metres or "
+                          "\"<number> <unit>\" with unit sigma, mm, cm or m, e.g. \"12.5 sigma\"");
+      }
+      if (r.in_sigma && &k == &kKeys[kSigma])
+        fail(r.where,
+             fullName(k) + " = " + r.shown + " cannot be in sigma units: give mm, cm or m");
+      break;
+    case Kind::Text:
+      if (!node.is_string()) wrongType();
+      r.text = node.as_string()->get();
+      break;
+    case Kind::Path: {
+      if (!node.is_string()) wrongType();
+      r.text = node.as_string()->get();
+      if (r.text.empty())
+        fail(r.where, fullName(k) + " = \"\" is not valid: expected \"random\" or a file path");
+      if (r.text != "random") {  // absolute: the resolved scene then reads the same anywhere
+        std::error_code ec;
+        const fs::path p = fs::absolute(dir / r.text, ec);
+        r.text = (ec ? dir / r.text : p).lexically_normal().generic_string();
+      }
+      break;
+    }
+  }
+  if (!needsSigma(k, r)) checkRange(k, r, 0.0);
+  return r;
+}
+
+// ---------------------------------------------------------------------------
+// Files and inheritance
+
+std::string at(const std::string& file, const toml::node& node) {
+  const auto line = node.source().begin.line;
+  return line > 0 ? file + ":" + std::to_string(line) : file;
+}
+
+std::optional<std::string> readFile(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+struct ChainEntry {
+  fs::path canonical;
+  std::string shown;
+};
+
+fs::path canonicalOf(const fs::path& p) {
+  std::error_code ec;
+  fs::path c = fs::weakly_canonical(p, ec);
+  return ec ? p.lexically_normal() : c;
+}
+
+Layer loadLayer(const std::string& text, const std::string& file, std::vector<ChainEntry>& chain);
+
+// `base = "..."`: the base file's layer, loaded first (relative to `file`).
+Layer loadBase(const toml::node& node, const std::string& file, std::vector<ChainEntry>& chain) {
+  const std::string where = at(file, node);
+  if (!node.is_string())
+    fail(where, "base = " + show(node) +
+                    " has the wrong type: expected a string (path of the base scene)");
+  const std::string& name = node.as_string()->get();
+  const fs::path path = fs::path(file).parent_path() / name;
+  const std::string shown = path.generic_string();
+  const fs::path canonical = canonicalOf(path);
+  for (const ChainEntry& e : chain) {
+    if (e.canonical != canonical) continue;
+    std::string cycle;
+    for (const ChainEntry& c : chain) cycle += c.shown + " -> ";
+    fail(where, "base = " + quote(name) + " forms an inheritance cycle: " + cycle + shown);
+  }
+  const auto base_text = readFile(path);
+  if (!base_text) fail(where, "base = " + quote(name) + ": cannot open base scene '" + shown + "'");
+  chain.push_back({canonical, shown});
+  Layer layer = loadLayer(*base_text, shown, chain);
+  chain.pop_back();
+  layer[kDescription].reset();  // a description belongs to its own file
+  return layer;
+}
+
+Layer loadLayer(const std::string& text, const std::string& file, std::vector<ChainEntry>& chain) {
+  toml::table root;
+  try {
+    root = toml::parse(text, std::string_view(file));
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    fail(file + ":" + std::to_string(b.line) + ":" + std::to_string(b.column),
+         "TOML syntax error: " + std::string(e.description()));
+  }
+  Layer layer = root.contains("base") ? loadBase(*root.get("base"), file, chain) : Layer(kKeyCount);
+  const fs::path dir = fs::path(file).parent_path();
+  auto set = [&](std::string_view section, std::string_view name, const toml::node& node,
+                 const std::string& where) {
+    const std::size_t i = indexOf(section, name);
+    if (i == kKeyCount) failUnknown(where, section, name, node.is_table());
+    layer[i] = decode(kKeys[i], node, where, dir);
+  };
+  for (auto&& [key, node] : root) {
+    const std::string where = at(file, node);
+    if (key.str() == "base") continue;
+    if (!isSection(key.str())) {
+      set("", key.str(), node, where);
+      continue;
+    }
+    const toml::table* table = node.as_table();
+    if (!table)
+      fail(where, std::string(key.str()) + " = " + show(node) +
+                      " has the wrong type: expected a table [" + std::string(key.str()) + "]");
+    for (auto&& [name, value] : *table) set(key.str(), name.str(), value, at(file, value));
+  }
+  return layer;
+}
+
+// "section.key=value"; the value is TOML if it parses as one, else a bare string.
+void applyOverride(Layer& layer, const std::string& text) {
+  const std::string where = "--set " + text;
+  const auto eq = text.find('=');
+  if (eq == text.npos) fail(where, "expected section.key=value, e.g. --set drive.frequency=23.4");
+  const std::string_view path = trim(std::string_view(text).substr(0, eq));
+  const std::string value(trim(std::string_view(text).substr(eq + 1)));
+  if (path == "base") fail(where, "base cannot be set on the command line; use it in a scene file");
+  const auto dot = path.find('.');
+  const std::string_view section = dot == path.npos ? std::string_view{} : path.substr(0, dot);
+  const std::string_view name = dot == path.npos ? path : path.substr(dot + 1);
+  const std::size_t i = indexOf(section, name);
+  if (i == kKeyCount) failUnknown(where, section, name, false);
+
+  std::optional<toml::table> parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+  }
+  const toml::value<std::string> bare(value);
+  const toml::node* node = &bare;
+  if (parsed && parsed->size() == 1 && parsed->contains("v")) node = parsed->get("v");
+  layer[i] = decode(kKeys[i], *node, where, fs::path{});  // relative paths: against the cwd
+}
+
+double physical(const KeyDesc& k, const Raw& r, double sigma) {
+  switch (k.kind) {
+    case Kind::Length:
+      return r.in_sigma ? r.number * sigma : r.number;
+    case Kind::Angle:
+      return degToRad(r.number);
+    case Kind::Phase: {
+      double deg = std::fmod(r.number, 360.0);
+      if (deg < 0) deg += 360.0;
+      const double rad = degToRad(deg);
+      return rad < 2 * kPi ? rad : 0.0;
+    }
+    default:
+      return r.number;
+  }
+}
+
+// Final values into a Scene: sigma first, then everything else against it.
+Scene resolve(const Layer& layer, std::string name, std::string source) {
+  Scene scene;
+  scene.name = std::move(name);
+  scene.source = std::move(source);
+  const double sigma = layer[kSigma] ? layer[kSigma]->number : scene.sim.material.sigma;
+  for (std::size_t i = 0; i < kKeyCount; ++i) {
+    const KeyDesc& k = kKeys[i];
+    if (!layer[i] && k.sigma_default == 0) continue;  // struct default
+    Raw r;
+    if (layer[i]) {
+      r = *layer[i];
+      checkRange(k, r, sigma);
+    } else {  // a length whose default is a multiple of sigma (M4)
+      r.number = k.sigma_default;
+      r.in_sigma = true;
+    }
+    std::visit(
+        [&](auto get) {
+          auto& field = get(scene);
+          using T = std::remove_reference_t<decltype(field)>;
+          if constexpr (std::is_same_v<T, bool>)
+            field = r.flag;
+          else if constexpr (std::is_same_v<T, std::string>)
+            field = r.text;
+          else if constexpr (std::is_integral_v<T>)
+            field = static_cast<T>(r.integer);
+          else
+            field = physical(k, r, sigma);
+        },
+        k.field);
+  }
+  // The app runs settle_time with the pan at rest; the drive starts after it.
+  scene.sim.pan.drive_start = scene.run.settle_time;
+  return scene;
+}
+
+Scene parseTop(const std::string& text, const std::string& source,
+               const std::vector<std::string>& overrides) {
+  std::vector<ChainEntry> chain{{canonicalOf(source), source}};
+  Layer layer = loadLayer(text, source, chain);
+  for (const std::string& o : overrides) applyOverride(layer, o);
+  return resolve(layer, fs::path(source).stem().string(), source);
+}
+
+}  // namespace
+
+Scene loadScene(const std::string& path, const std::vector<std::string>& overrides) {
+  const auto text = readFile(path);
+  if (!text) throw InputError("cannot open scene file '" + path + "'");
+  return parseTop(*text, path, overrides);
+}
+
+Scene defaultScene(const std::vector<std::string>& overrides) {
+  Scene scene = parseTop(std::string(kDefaultSceneText), "<built-in default>", overrides);
+  scene.name = "default";
+  return scene;
+}
+
+Scene parseScene(const std::string& text, const std::string& source,
+                 const std::vector<std::string>& overrides) {
+  return parseTop(text, source, overrides);
+}
+
+std::string resolvedSceneToml(const Scene& scene) {
+  Scene s = scene;  // the accessors take a mutable Scene
+  const double sigma = s.sim.material.sigma;
+  std::ostringstream out;
+  out << "# Resolved scene '" << s.name << "': every value used. SI units, lengths in m\n"
+      << "# (sigma units in the comments), angles in degrees.\n";
+  std::string_view section;
+  for (const KeyDesc& k : kKeys) {
+    if (k.section != section) {
+      section = k.section;
+      out << "\n[" << section << "]\n";
+    }
+    std::string comment;
+    const std::string value = std::visit(
+        [&](auto get) -> std::string {
+          const auto& field = get(s);
+          using T = std::remove_cvref_t<decltype(field)>;
+          if constexpr (std::is_same_v<T, bool>)
+            return field ? "true" : "false";
+          else if constexpr (std::is_same_v<T, std::string>)
+            return quote(field);
+          else if constexpr (std::is_integral_v<T>)
+            return std::to_string(field);
+          else {
+            if (k.kind == Kind::Angle || k.kind == Kind::Phase) return degreesText(field);
+            if (&k == &kKeys[kSigma])
+              comment = formatGeneral(field * 1000, 15) + " mm";
+            else if (k.kind == Kind::Length)
+              comment = formatGeneral(field / sigma, 12) + " sigma";
+            else
+              comment = k.unit;
+            return formatDouble(field);
+          }
+        },
+        k.field);
+    out << k.name << " = " << value;
+    if (!comment.empty()) out << "  # " << comment;
+    out << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace panflow::io

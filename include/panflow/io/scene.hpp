@@ -30,8 +30,9 @@ struct OutputConfig {
 };
 
 struct Scene {
-  std::string name;        // file stem, e.g. "default"
-  std::string source;      // path of the scene file ("<built-in>" for the default)
+  std::string name;         // file stem, e.g. "default"
+  std::string source;       // path of the scene file ("<built-in default>" for the default)
+  std::string description;  // free text of the top file (not inherited from a base)
   sim::SimConfig sim;
   RunConfig run;
   OutputConfig output;

@@ -24,6 +24,13 @@ struct MaterialParams {
   // If false, e(v) is the constant epsilon (no velocity dependence). Only for
   // stability studies: it brings back inelastic collapse (model.md M2).
   bool velocity_dependent_restitution = true;
+  // TC model (Luding & McNamara 1998): a collision of a particle that already
+  // collided less than tc_time ago is elastic and smooth. Without it a
+  // particle resting on the moving bottom or on a neighbour undergoes a Zeno
+  // cascade of ever shorter bounces (inelastic collapse, round-off at the
+  // bottom). 0 switches it off (pure model.md M2). The default is of the order
+  // of the Hertz contact time of 11.5 mm nylon balls.
+  double tc_time = 5e-5;
 };
 
 // Pan geometry and drive (M1).
@@ -58,6 +65,11 @@ struct EngineOptions {
   // Use the slow reference event queue (std::set) instead of the heap; for
   // testing the fast queue against it.
   bool reference_queue = false;
+  // Predict pairs against every particle instead of the cell grid's
+  // neighbours; O(N^2), for testing the grid.
+  bool all_pairs = false;
+  // Hand out the bottom collisions with each frame (model.md M5 pressure).
+  bool record_bottom_hits = false;
 };
 
 // Initial state. If positions is empty the engine's caller is expected to use

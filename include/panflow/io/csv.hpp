@@ -1,0 +1,54 @@
+// CSV output of numeric tables (measures, time series). The first line holds
+// the column names; every value is printed in the shortest form that reads
+// back to the same double (std::to_chars), NaN as "nan", infinities as "inf"
+// and "-inf". The file appears only on commit() (AtomicFile).
+#pragma once
+
+#include <initializer_list>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "panflow/io/atomic_file.hpp"
+
+namespace panflow::io {
+
+class CsvWriter {
+ public:
+  // Throws panflow::Error if there are no columns or a name is empty or
+  // contains a comma, quote or line break (names are written unquoted).
+  CsvWriter(const std::string& path, std::vector<std::string> columns);
+
+  // One row; throws panflow::Error if the value count differs from the
+  // column count.
+  void row(std::initializer_list<double> values) { row(std::span<const double>(values.begin(), values.size())); }
+  void row(std::span<const double> values);
+  void row(const std::vector<double>& values) { row(std::span<const double>(values)); }
+
+  void commit();
+
+  const std::vector<std::string>& columns() const { return columns_; }
+  std::size_t rowCount() const { return rows_; }
+  const std::string& path() const { return file_.path(); }
+
+ private:
+  AtomicFile file_;
+  std::vector<std::string> columns_;
+  std::size_t rows_ = 0;
+  std::string line_;  // reused formatting buffer
+};
+
+// Shortest round-trip text of a double as CsvWriter writes it.
+std::string formatCsvNumber(double v);
+
+struct CsvTable {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+};
+
+// Reads a file written by CsvWriter (numeric cells only, no quoting; "nan",
+// "inf", "-inf" accepted). Throws InputError naming file and line on a
+// malformed cell or a row with the wrong number of cells.
+CsvTable readCsv(const std::string& path);
+
+}  // namespace panflow::io

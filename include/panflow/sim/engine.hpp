@@ -1,0 +1,119 @@
+// The event-driven engine (model.md M3): Lubachevsky's algorithm with one
+// pending event per particle, lazily advanced particles, a fixed lab-frame
+// cell grid, and the moving pan's boundaries. It hands out frames (plain
+// arrays) and knows nothing of files or pictures.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "panflow/sim/boundary.hpp"
+#include "panflow/sim/collisions.hpp"
+#include "panflow/sim/event_queue.hpp"
+#include "panflow/sim/frame.hpp"
+#include "panflow/sim/kinematics.hpp"
+#include "panflow/sim/params.hpp"
+
+namespace panflow::sim {
+
+// Fixed lab-frame grid covering the pan's whole reach; cells no smaller than
+// sigma, so that only neighbouring cells can hold colliding pairs.
+struct CellGrid {
+  Vec3 origin;
+  Vec3 size;  // cell edge per axis
+  int dims[3];
+  bool open_top;  // no lid: the top layer extends upwards without end
+
+  static CellGrid forPan(const PanParams& pan, const MaterialParams& m, double cell_factor);
+  int cellCount() const { return dims[0] * dims[1] * dims[2]; }
+  int index(int ix, int iy, int iz) const { return ix + dims[0] * (iy + dims[1] * iz); }
+  // Cell coordinates of a point (clamped into the grid when `clamp`); false if outside.
+  bool locate(const Vec3& r, int out[3]) const;
+};
+
+class Engine {
+ public:
+  // The state is at time `start_time`; the drive starts at config.pan.drive_start.
+  Engine(const SimConfig& config, const ParticleState& initial, double start_time = 0);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  // Processes every event up to time t (inclusive) and stops at t.
+  void advanceTo(double t);
+  // Positions, velocities and spins at the current time, the event counts,
+  // and the bottom collisions recorded since the last frame.
+  Frame takeFrame();
+  double time() const { return now_; }
+  std::size_t size() const { return state_.size(); }
+  const EventCounts& counts() const { return counts_; }
+  const PanKinematics& kinematics() const { return kin_; }
+  const CellGrid& grid() const { return grid_; }
+  // Full invariant check (overlaps, containment, NaN, cell membership); throws
+  // PhysicsError with a diagnosis. Run after every frame in validation mode.
+  void validateAll() const;
+  // Number of boundary-root iterations so far (cost diagnostics).
+  std::uint64_t rootIterations() const { return root_iterations_; }
+
+ private:
+  struct Particle {
+    Vec3 r, v, w;  // state at local time t
+    double t;
+  };
+  struct Event {
+    double time;
+    std::int32_t partner;     // pair: other particle; cell: direction 0..5
+    std::uint32_t partner_count;
+    EventKind kind;
+  };
+
+  void buildCells();
+  void advanceParticle(std::uint32_t i, double t);
+  void predict(std::uint32_t i);
+  void predictAll();
+  double pairTime(std::uint32_t i, std::uint32_t j) const;
+  void processEvent(std::uint32_t i);
+  void collidePair(std::uint32_t i, std::uint32_t j);
+  void collideBoundary(std::uint32_t i, Boundary b);
+  void crossCell(std::uint32_t i, int direction);
+  void noteCollision(std::uint32_t i, EventKind kind);
+  void checkParticle(std::uint32_t i, const char* after) const;
+  void startDrive();
+  const PanPose& poseNow();
+  void cellInsert(std::uint32_t i, int cell);
+  void cellRemove(std::uint32_t i);
+
+  SimConfig config_;
+  PanKinematics kin_;
+  Boundaries bounds_;
+  CollisionRules rules_;
+  CellGrid grid_;
+  double now_;
+  double horizon_;
+  bool drive_on_;
+
+  std::vector<Particle> state_;
+  std::vector<Event> events_;
+  std::vector<std::uint32_t> count_;  // collisions of each particle (stale detection)
+  std::vector<std::int32_t> cell_, next_, prev_, head_;
+  std::vector<std::int16_t> cell_xyz_;  // 3 per particle
+  std::unique_ptr<EventQueue> queue_;
+
+  // Event-storm detection (always on).
+  struct StormWindow {
+    double start = -1e300;
+    std::uint32_t events = 0;
+    std::uint32_t by_kind[3] = {0, 0, 0};  // pair, bottom, wall+lid
+  };
+  std::vector<StormWindow> storm_;
+  std::vector<double> last_collision_;  // TC model
+
+  PanPose pose_now_;
+  double pose_time_ = -1e300;
+  EventCounts counts_;
+  std::vector<BottomHit> hits_;
+  std::uint64_t root_iterations_ = 0;
+};
+
+}  // namespace panflow::sim

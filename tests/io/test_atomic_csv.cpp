@@ -1,0 +1,248 @@
+// AtomicFile (all-or-nothing output, Ctrl-C cleanup) and CSV round trips.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <bit>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "panflow/core/error.hpp"
+#include "panflow/io/atomic_file.hpp"
+#include "panflow/io/csv.hpp"
+
+namespace fs = std::filesystem;
+using namespace panflow;
+using panflow::io::AtomicFile;
+using panflow::io::CsvWriter;
+
+namespace {
+
+class AtomicCsvTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("panflow_atomic_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string file(const std::string& name) const { return (dir_ / name).string(); }
+  static std::string tempOf(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+  fs::path dir_;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST_F(AtomicCsvTest, CommitMakesFileAppearWithContents) {
+  const std::string path = file("out.txt");
+  {
+    AtomicFile f(path);
+    EXPECT_EQ(f.tempPath(), tempOf(path));
+    f.write("hello ");
+    f.stream() << "world " << 42 << '\n';
+    std::string big(200000, 'x');  // larger than the internal buffer
+    f.write(big.data(), big.size());
+    EXPECT_FALSE(fs::exists(path));
+    EXPECT_TRUE(fs::exists(f.tempPath()));
+    f.commit();
+    EXPECT_TRUE(f.committed());
+    EXPECT_FALSE(fs::exists(f.tempPath()));
+    EXPECT_THROW(f.commit(), Error);
+    EXPECT_THROW(f.write("more"), Error);
+  }
+  EXPECT_EQ(slurp(path), "hello world 42\n" + std::string(200000, 'x'));
+}
+
+TEST_F(AtomicCsvTest, DestructorWithoutCommitRemovesTempAndKeepsOldFile) {
+  const std::string path = file("out.txt");
+  io::writeFileAtomic(path, "old contents");
+  {
+    AtomicFile f(path);
+    f.write("new contents that never get committed");
+    EXPECT_TRUE(fs::exists(tempOf(path)));
+    EXPECT_EQ(slurp(path), "old contents");  // old file untouched while writing
+  }
+  EXPECT_FALSE(fs::exists(tempOf(path)));
+  EXPECT_EQ(slurp(path), "old contents");
+}
+
+TEST_F(AtomicCsvTest, CommitReplacesExistingFile) {
+  const std::string path = file("out.txt");
+  io::writeFileAtomic(path, "first");
+  io::writeFileAtomic(path, "second, longer");
+  EXPECT_EQ(slurp(path), "second, longer");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(AtomicCsvTest, ExceptionUnwindingLeavesNothing) {
+  const std::string path = file("out.txt");
+  try {
+    AtomicFile f(path);
+    f.write("partial");
+    throw std::runtime_error("simulated failure");
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+TEST_F(AtomicCsvTest, OpenFailureNamesPath) {
+  const std::string path = file("no/such/dir/out.txt");
+  try {
+    AtomicFile f(path);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    std::string msg = e.what();
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("No such file or directory"), std::string::npos) << msg;
+  }
+  // A failed open must not leave the path marked as busy.
+  fs::create_directories(file("no/such/dir"));
+  EXPECT_NO_THROW(io::writeFileAtomic(path, "x"));
+}
+
+TEST_F(AtomicCsvTest, TwoWritersOfOneFileAreRejected) {
+  const std::string path = file("out.txt");
+  AtomicFile a(path);
+  EXPECT_THROW(AtomicFile b(path), Error);
+  a.commit();
+  EXPECT_NO_THROW(io::writeFileAtomic(path, "again"));  // free again after commit
+}
+
+TEST_F(AtomicCsvTest, RemoveAllTempFilesRemovesRegisteredTemps) {
+  const int before = io::registeredTempFileCount();
+  {
+    AtomicFile a(file("a.txt"));
+    AtomicFile b(file("b.txt"));
+    a.write("aaa");
+    b.write("bbb");
+    EXPECT_EQ(io::registeredTempFileCount(), before + 2);
+    ASSERT_TRUE(fs::exists(a.tempPath()));
+    ASSERT_TRUE(fs::exists(b.tempPath()));
+    io::removeAllTempFiles();
+    EXPECT_FALSE(fs::exists(a.tempPath()));
+    EXPECT_FALSE(fs::exists(b.tempPath()));
+    // The file is gone, so committing must fail rather than pretend success.
+    EXPECT_THROW(a.commit(), Error);
+    EXPECT_FALSE(fs::exists(file("a.txt")));
+  }
+  EXPECT_EQ(io::registeredTempFileCount(), before);
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+extern "C" void cleanupAndExit(int) {
+  io::removeAllTempFiles();
+  _exit(3);
+}
+
+// The intended use: a SIGINT handler that removes the temp files and exits.
+// Runs in a death-test child, so the temp name carries the child's pid; the
+// parent checks that the directory is empty afterwards.
+TEST_F(AtomicCsvTest, SigintHandlerCleansUp) {
+  const std::string path = file("out.pfs");
+  EXPECT_EXIT(
+      {
+        std::signal(SIGINT, cleanupAndExit);
+        AtomicFile f(path);
+        f.write("half a snapshot");
+        if (!fs::exists(f.tempPath())) _exit(1);
+        std::raise(SIGINT);
+        _exit(2);  // not reached
+      },
+      ::testing::ExitedWithCode(3), "");
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+TEST_F(AtomicCsvTest, RegistryReleasesSlotsOnCommit) {
+  const int before = io::registeredTempFileCount();
+  // More files than registry slots, one after another: slots must be reused.
+  for (int i = 0; i < io::kMaxTempFiles + 2; ++i) io::writeFileAtomic(file("f.txt"), std::to_string(i));
+  EXPECT_EQ(io::registeredTempFileCount(), before);
+  EXPECT_EQ(slurp(file("f.txt")), std::to_string(io::kMaxTempFiles + 1));
+}
+
+TEST_F(AtomicCsvTest, CsvRoundTripIsExact) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<std::vector<double>> rows = {
+      {0.1, 1e-300, nan},
+      {1.0 / 3.0, -0.0, inf},
+      {-inf, std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::max()},
+      {std::nextafter(0.1, 1.0), -2.5e17, 123456789012345678.0},
+  };
+  {
+    CsvWriter w(file("m.csv"), {"time", "energy", "flux"});
+    w.row({0.1, 1e-300, nan});
+    for (std::size_t i = 1; i < rows.size(); ++i) w.row(rows[i]);
+    EXPECT_EQ(w.rowCount(), rows.size());
+    EXPECT_FALSE(fs::exists(file("m.csv")));
+    w.commit();
+  }
+  // Shortest forms, one NaN spelling.
+  std::string text = slurp(file("m.csv"));
+  EXPECT_EQ(text.substr(0, text.find('\n', text.find('\n') + 1) + 1), "time,energy,flux\n0.1,1e-300,nan\n");
+
+  io::CsvTable t = io::readCsv(file("m.csv"));
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"time", "energy", "flux"}));
+  ASSERT_EQ(t.rows.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (std::size_t k = 0; k < 3; ++k) {
+      if (std::isnan(rows[i][k]))
+        EXPECT_TRUE(std::isnan(t.rows[i][k])) << i << "," << k;
+      else
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(t.rows[i][k]), std::bit_cast<std::uint64_t>(rows[i][k]))
+            << i << "," << k << ": " << t.rows[i][k];
+    }
+}
+
+TEST_F(AtomicCsvTest, CsvFormatsShortest) {
+  EXPECT_EQ(io::formatCsvNumber(0.1), "0.1");
+  EXPECT_EQ(io::formatCsvNumber(1e-300), "1e-300");
+  EXPECT_EQ(io::formatCsvNumber(-std::numeric_limits<double>::quiet_NaN()), "nan");
+  EXPECT_EQ(io::formatCsvNumber(-std::numeric_limits<double>::infinity()), "-inf");
+  EXPECT_EQ(io::formatCsvNumber(3.0), "3");
+}
+
+TEST_F(AtomicCsvTest, CsvWriterChecksShape) {
+  EXPECT_THROW(CsvWriter(file("a.csv"), {}), Error);
+  EXPECT_THROW(CsvWriter(file("b.csv"), {"a", "b,c"}), Error);
+  CsvWriter w(file("c.csv"), {"a", "b"});
+  EXPECT_THROW(w.row({1.0}), Error);
+  EXPECT_THROW(w.row({1.0, 2.0, 3.0}), Error);
+  EXPECT_EQ(w.rowCount(), 0u);
+}
+
+TEST_F(AtomicCsvTest, UncommittedCsvLeavesNothing) {
+  {
+    CsvWriter w(file("m.csv"), {"t"});
+    w.row({1.0});
+  }
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+TEST_F(AtomicCsvTest, ReadCsvRejectsMalformed) {
+  io::writeFileAtomic(file("bad1.csv"), "a,b\n1,2\n3\n");
+  io::writeFileAtomic(file("bad2.csv"), "a,b\n1,x2\n");
+  io::writeFileAtomic(file("bad3.csv"), "a,b\n1,\n");
+  for (const char* name : {"bad1.csv", "bad2.csv", "bad3.csv"}) {
+    try {
+      io::readCsv(file(name));
+      ADD_FAILURE() << name << " accepted";
+    } catch (const InputError& e) {
+      std::string msg = e.what();
+      EXPECT_NE(msg.find(std::string(name) + " line"), std::string::npos) << msg;
+    }
+  }
+  EXPECT_THROW(io::readCsv(file("missing.csv")), InputError);
+}
