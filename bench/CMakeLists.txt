@@ -1,1 +1,6 @@
-add_executable(panflow_bench_placeholder placeholder.cpp)
+# Engine benchmarks: plain C++ with std::chrono, prints Markdown tables.
+# Run: panflow_bench [--quick] [--case a|b|c]... (see docs/benchmarks.md)
+add_executable(panflow_bench bench.cpp)
+target_link_libraries(panflow_bench PRIVATE panflow_sim)
+# Only to read the commit from .git (no git process is started).
+target_compile_definitions(panflow_bench PRIVATE PANFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,1 +1,87 @@
-// placeholder
+#include "panflow/analysis/measures.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace panflow::analysis {
+
+MeasureGeometry MeasureGeometry::fromConfig(const sim::SimConfig& config) {
+  MeasureGeometry g;
+  g.sigma = config.material.sigma;
+  g.mass = config.material.mass;
+  g.pan_radius = config.pan.radius;
+  // M4: Phi = N pi sigma^3 / 6 / (pi R^2 H) = 0.58.
+  const double phi = 0.58;
+  g.bed_depth = config.particles * std::pow(g.sigma, 3) / (6 * g.pan_radius * g.pan_radius * phi);
+  g.ring_radius = 0.75 * g.pan_radius;
+  // The bottom plane n.x = d crosses the z axis at d / cos(gamma).
+  const sim::PanKinematics kin(config.pan);
+  g.ring_height = kin.bottomOffset() / std::cos(config.pan.tilt) + 0.75 * g.bed_depth;
+  return g;
+}
+
+Circulation circulation(const std::vector<Vec3>& position, const std::vector<Vec3>& velocity,
+                        const MeasureGeometry& geo) {
+  Circulation c;
+  const std::size_t n = position.size();
+  if (n == 0) return c;
+  double sum_t = 0, sum_r = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& r = position[i];
+    const Vec3& v = velocity[i];
+    const double d = std::hypot(r.x(), r.y());
+    if (d < 1e-12) continue;  // on the axis: no direction; contributes nothing
+    const Vec3 radial(r.x() / d, r.y() / d, 0);
+    const Vec3 tangent(-radial.y(), radial.x(), 0);  // z x r_hat
+    sum_t += v.dot(tangent) / d;
+    const Vec3 a = r - (Vec3(0, 0, geo.ring_height) + geo.ring_radius * radial);
+    const double an = a.norm();
+    if (an < 1e-12) continue;
+    sum_r += v.dot(tangent.cross(a / an)) / an;
+  }
+  c.omega_t = sum_t / n;
+  c.omega_r = sum_r / n;
+  return c;
+}
+
+InstantMeasures measure(const sim::Frame& frame, const MeasureGeometry& geo,
+                        const sim::PanKinematics& kin) {
+  InstantMeasures m;
+  const Circulation c = circulation(frame.position, frame.velocity, geo);
+  m.omega_t = c.omega_t;
+  m.omega_r = c.omega_r;
+  const sim::PanPose pose = kin.pose(frame.time);
+  const double d = kin.bottomOffset();
+  const double inertia = geo.mass * geo.sigma * geo.sigma / 10;
+  double height_sum = 0, height_max = -1e300;
+  for (std::size_t i = 0; i < frame.position.size(); ++i) {
+    m.ke_trans += 0.5 * geo.mass * frame.velocity[i].squaredNorm();
+    m.ke_rot += 0.5 * inertia * frame.spin[i].squaredNorm();
+    const double h = pose.normal.dot(frame.position[i]) - d;
+    height_sum += h;
+    height_max = std::max(height_max, h);
+  }
+  if (!frame.position.empty()) {
+    m.com_height = height_sum / frame.position.size();
+    m.max_height = height_max;
+  }
+  return m;
+}
+
+std::optional<Circulation> PeriodAverager::add(const sim::Frame& frame) {
+  std::optional<Circulation> result;
+  const double period = frame.time - previous_time_;
+  if (!previous_.empty() && period > 0 && previous_.size() == frame.position.size()) {
+    std::vector<Vec3> mid(previous_.size()), mean_velocity(previous_.size());
+    for (std::size_t i = 0; i < previous_.size(); ++i) {
+      mid[i] = 0.5 * (previous_[i] + frame.position[i]);
+      mean_velocity[i] = (frame.position[i] - previous_[i]) / period;
+    }
+    result = circulation(mid, mean_velocity, geometry_);
+  }
+  previous_ = frame.position;
+  previous_time_ = frame.time;
+  return result;
+}
+
+}  // namespace panflow::analysis

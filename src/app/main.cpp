@@ -1,1 +1,100 @@
-int main() { return 0; }
+// panflow command line.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "panflow/core/error.hpp"
+#include "panflow/io/atomic_file.hpp"
+#include "panflow/io/scene.hpp"
+#include "simulate.hpp"
+
+namespace {
+
+void onSignal(int) {
+  static volatile std::sig_atomic_t seen = 0;
+  if (seen) {  // second Ctrl-C: leave at once, without half-written files
+    panflow::io::removeAllTempFiles();
+    _exit(130);
+  }
+  seen = 1;
+  panflow::app::requestStop();
+}
+
+struct SceneArgs {
+  std::string scene;
+  std::vector<std::string> sets;
+  double duration = -1;
+  bool validate = false;
+};
+
+void addSceneArgs(CLI::App* cmd, SceneArgs& a) {
+  cmd->add_option("SCENE", a.scene,
+                  "scene file (TOML, see docs/scenes.md); omitted: the built-in default scene "
+                  "(scenes/default.toml)");
+  cmd->add_option("--set", a.sets,
+                  "override a scene value, e.g. --set drive.frequency=23.4 --set "
+                  "'physics.pan_radius=\"33 sigma\"' (repeatable, applied in order)")
+      ->type_name("SECTION.KEY=VALUE");
+  cmd->add_option("--duration", a.duration, "driven time to simulate [s] (overrides run.duration)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--validate", a.validate,
+                "validation mode: check overlaps, containment and cells after every event");
+}
+
+panflow::io::Scene loadScene(const SceneArgs& a) {
+  std::vector<std::string> sets = a.sets;
+  if (a.duration > 0) sets.push_back("run.duration=" + std::to_string(a.duration));
+  if (a.validate) sets.push_back("engine.validate=true");
+  return a.scene.empty() ? panflow::io::defaultScene(sets) : panflow::io::loadScene(a.scene, sets);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "panflow: event-driven hard-sphere simulation of a granular bed in a vibrating, tilted "
+      "cylindrical pan (Baran et al., PRE 2006), with measures of the tangential and radial "
+      "circulation.\nPhysics: docs/model.md sections M1-M5; scene format: docs/scenes.md."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "panflow 0.1.0");
+
+  SceneArgs sim_args;
+  std::string out_dir;
+  bool quiet = false;
+  CLI::App* simulate = app.add_subcommand(
+      "simulate",
+      "Simulate a scene and write under output/<scene>/ (or --out): scene.resolved.toml (every "
+      "value used), snapshots.pfs (docs/snapshot-format.md), measures.csv (omega_t, omega_r, "
+      "energies, heights, events by kind per snapshot), period_measures.csv (period-averaged "
+      "omega_t, omega_r) and summary.toml (events, events/s, wall time per simulated second, "
+      "failures). Exit status: 0 ok, 1 bad input, 2 physics failure, 130 interrupted.");
+  addSceneArgs(simulate, sim_args);
+  simulate->add_option("--out", out_dir, "output folder (default output/<scene name>)");
+  simulate->add_flag("--quiet,-q", quiet, "no progress bar");
+
+  CLI11_PARSE(app, argc, argv);
+
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+
+  try {
+    if (*simulate) {
+      const panflow::io::Scene scene = loadScene(sim_args);
+      return panflow::app::simulate(scene, {out_dir, !quiet});
+    }
+  } catch (const panflow::InputError& e) {
+    std::fprintf(stderr, "panflow: error: %s\n", e.what());
+    return 1;
+  } catch (const panflow::Error& e) {
+    std::fprintf(stderr, "panflow: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "panflow: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

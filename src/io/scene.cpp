@@ -56,6 +56,7 @@ wall_restitution = 1.0                 # side wall and lid, normal direction (M2
 friction = 0.5                         # mu (M2.1)
 beta0 = 0.35                           # rolling tangential restitution (M2.1)
 velocity_dependent_restitution = true  # e(v) of M2; false only for stability studies
+tc_time = 5e-5                         # s; TC model: collisions within tc_time of the last are elastic (0 = off)
 
 [drive]
 frequency = 25.5                       # f [Hz]; 0 = static pan
@@ -156,6 +157,7 @@ const KeyDesc kKeys[] = {
     {"physics", "beta0", Kind::Real, PF_FIELD(sim.material.beta0), closed(-1, 1), ""},
     {"physics", "velocity_dependent_restitution", Kind::Bool,
      PF_FIELD(sim.material.velocity_dependent_restitution), anyValue(), ""},
+    {"physics", "tc_time", Kind::Real, PF_FIELD(sim.material.tc_time), atLeast(0), "s"},
     // [drive] M1
     {"drive", "frequency", Kind::Real, PF_FIELD(sim.pan.frequency), atLeast(0), "Hz"},
     {"drive", "phase_shift_deg", Kind::Phase, PF_FIELD(sim.pan.phase_shift), anyValue(), "deg"},
@@ -178,6 +180,7 @@ const KeyDesc kKeys[] = {
     {"engine", "root_tolerance", Kind::Real, PF_FIELD(sim.engine.root_tolerance), above(0), ""},
     {"engine", "cell_factor", Kind::Real, PF_FIELD(sim.engine.cell_factor), atLeast(1), ""},
     {"engine", "reference_queue", Kind::Bool, PF_FIELD(sim.engine.reference_queue), anyValue(), ""},
+    {"engine", "record_bottom_hits", Kind::Bool, PF_FIELD(sim.engine.record_bottom_hits), anyValue(), ""},
     // [output]
     {"output", "snapshots", Kind::Bool, PF_FIELD(output.snapshots), anyValue(), ""},
     {"output", "snapshot_stride", Kind::Int, PF_FIELD(output.snapshot_stride), atLeast(1), ""},

@@ -1,0 +1,58 @@
+// Measures of model.md M5, computed from frames (nothing flows back into the
+// engine): circulation rates omega_t and omega_r, energies, bed heights.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "panflow/sim/frame.hpp"
+#include "panflow/sim/kinematics.hpp"
+#include "panflow/sim/params.hpp"
+
+namespace panflow::analysis {
+
+// Geometry of the measures (M5): bed depth H from the volume fraction 0.58,
+// the omega_r ring at r_o = 0.75 R, h_o = 0.75 H above the bottom.
+struct MeasureGeometry {
+  double sigma, mass;
+  double pan_radius;
+  double bed_depth;    // H
+  double ring_radius;  // r_o
+  double ring_height;  // h_o, lab z of the ring (bottom height on the axis + 0.75 H)
+  static MeasureGeometry fromConfig(const sim::SimConfig& config);
+};
+
+struct InstantMeasures {
+  double omega_t = 0, omega_r = 0;  // instantaneous lab-frame velocities [rad/s]
+  double ke_trans = 0, ke_rot = 0;  // [J]
+  double com_height = 0;            // mean centre height above the bottom plane [m]
+  double max_height = 0;            // highest centre above the bottom plane [m]
+};
+
+// omega_t and omega_r of one set of velocities at positions (M5).
+struct Circulation {
+  double omega_t = 0, omega_r = 0;
+};
+Circulation circulation(const std::vector<Vec3>& position, const std::vector<Vec3>& velocity,
+                        const MeasureGeometry& geometry);
+
+InstantMeasures measure(const sim::Frame& frame, const MeasureGeometry& geometry,
+                        const sim::PanKinematics& kinematics);
+
+// Period-averaged circulation (M5): each particle's velocity replaced by its
+// displacement over one whole pan period divided by the period, evaluated at
+// the mid-point of the displacement. Feed it frames one period apart.
+class PeriodAverager {
+ public:
+  explicit PeriodAverager(MeasureGeometry geometry) : geometry_(geometry) {}
+  // Returns the circulation over the period ending at this frame, if a frame
+  // one period earlier was fed.
+  std::optional<Circulation> add(const sim::Frame& frame);
+
+ private:
+  MeasureGeometry geometry_;
+  std::vector<Vec3> previous_;
+  double previous_time_ = 0;
+};
+
+}  // namespace panflow::analysis

@@ -1,0 +1,259 @@
+#include "simulate.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "panflow/analysis/measures.hpp"
+#include "panflow/core/error.hpp"
+#include "panflow/io/atomic_file.hpp"
+#include "panflow/io/csv.hpp"
+#include "panflow/io/snapshot.hpp"
+#include "panflow/sim/engine.hpp"
+#include "panflow/sim/initial.hpp"
+#include "progress.hpp"
+
+namespace panflow::app {
+
+namespace {
+std::atomic<bool> g_stop{false};
+
+struct Start {
+  sim::ParticleState state;
+  double time = 0;
+  double drive_start = 0;
+};
+
+// Random bed settled from t = 0, or a saved frame continued on its own clock
+// and pan phase (run.settle_time does not apply then).
+Start initialState(const io::Scene& scene) {
+  Start s;
+  if (scene.run.initial == "random") {
+    s.state = sim::makeRandomBed(scene.sim, scene.run.fill_fraction, scene.run.seed);
+    s.drive_start = scene.sim.pan.drive_start;
+    return s;
+  }
+  io::SnapshotReader reader(scene.run.initial);
+  if (reader.header().particle_count != static_cast<std::uint64_t>(scene.sim.particles))
+    throw InputError(scene.source + ": run.initial = \"" + scene.run.initial + "\" holds " +
+                     std::to_string(reader.header().particle_count) +
+                     " particles but physics.particles = " + std::to_string(scene.sim.particles) +
+                     "; set physics.particles to match the snapshot");
+  if (reader.frameCount() == 0)
+    throw InputError(scene.source + ": run.initial = \"" + scene.run.initial + "\" has no frames");
+  const long last = static_cast<long>(reader.frameCount()) - 1;
+  const long index = scene.run.initial_frame < 0 ? last : scene.run.initial_frame;
+  if (index > last)
+    throw InputError(scene.source + ": run.initial_frame = " + std::to_string(index) +
+                     " but the snapshot has frames 0.." + std::to_string(last));
+  sim::Frame f = reader.read(static_cast<std::size_t>(index));
+  s.state = {std::move(f.position), std::move(f.velocity), std::move(f.spin)};
+  s.time = f.time;
+  s.drive_start = f.time - f.drive_time;
+  return s;
+}
+
+std::string num(double x) {
+  std::ostringstream o;
+  o.precision(10);
+  o << x;
+  return o.str();
+}
+
+std::string quoted(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    if (c == '\n') {
+      q += "\\n";
+      continue;
+    }
+    q += c;
+  }
+  return q + "\"";
+}
+
+struct Mean {
+  double sum = 0, sum2 = 0;
+  long n = 0;
+  void add(double x) { sum += x, sum2 += x * x, ++n; }
+  double mean() const { return n ? sum / n : std::nan(""); }
+  double stderrOfMean() const {
+    if (n < 2) return std::nan("");
+    const double m = mean();
+    return std::sqrt(std::max(sum2 / n - m * m, 0.0) / (n - 1));
+  }
+};
+}  // namespace
+
+void requestStop() { g_stop = true; }
+
+int simulate(const io::Scene& scene, const SimulateOptions& options) {
+  namespace fs = std::filesystem;
+  using Clock = std::chrono::steady_clock;
+  const fs::path out = options.out_dir.empty() ? fs::path("output") / scene.name : fs::path(options.out_dir);
+  fs::create_directories(out);
+  // Outputs of an earlier run in this folder would look like this run's.
+  for (const char* name : {"measures.csv", "period_measures.csv", "snapshots.pfs", "summary.toml"})
+    fs::remove(out / name);
+
+  const std::string resolved = io::resolvedSceneToml(scene);
+  io::writeFileAtomic((out / "scene.resolved.toml").string(), resolved);
+
+  Start start = initialState(scene);
+  sim::SimConfig config = scene.sim;
+  config.pan.drive_start = start.drive_start;
+  const double t0 = start.time;
+  const double t_end = (scene.run.initial == "random" ? config.pan.drive_start : t0) + scene.run.duration;
+  const double dt = scene.run.snapshot_interval;
+
+  const analysis::MeasureGeometry geometry = analysis::MeasureGeometry::fromConfig(config);
+  const sim::PanKinematics kin(config.pan);
+  const double period = kin.period();
+  // M4 protocol: at least 2 s of drive before averaging (half the run if shorter).
+  const double transient = std::min(2.0, 0.5 * scene.run.duration);
+
+  std::unique_ptr<io::SnapshotWriter> snapshots;
+  if (scene.output.snapshots) {
+    io::SnapshotHeader h;
+    h.particle_count = static_cast<std::uint64_t>(config.particles);
+    h.sigma = config.material.sigma;
+    h.mass = config.material.mass;
+    h.frequency = config.pan.frequency;
+    h.phase_shift = config.pan.phase_shift;
+    h.tilt = config.pan.tilt;
+    h.orbit_radius = config.pan.orbit_radius;
+    h.pan_radius = config.pan.radius;
+    h.scene_text = resolved;
+    snapshots = std::make_unique<io::SnapshotWriter>((out / "snapshots.pfs").string(), h);
+  }
+  std::unique_ptr<io::CsvWriter> measures, period_measures;
+  if (scene.output.measures) {
+    measures = std::make_unique<io::CsvWriter>(
+        (out / "measures.csv").string(),
+        std::vector<std::string>{"time", "drive_time", "pan_phase", "omega_t", "omega_r",
+                                 "ke_trans", "ke_rot", "com_height", "max_height", "events_pair",
+                                 "events_bottom", "events_wall", "events_lid", "events_cell",
+                                 "events_recheck"});
+    period_measures = std::make_unique<io::CsvWriter>(
+        (out / "period_measures.csv").string(),
+        std::vector<std::string>{"period", "time", "drive_time", "omega_t_period",
+                                 "omega_r_period"});
+  }
+
+  std::string status = "completed", failure;
+  const auto wall_start = Clock::now();
+  Mean omega_t_period, omega_r_period, omega_t_inst, omega_r_inst, com_height;
+  sim::EventCounts counts;
+  double t_reached = t0;
+  double wall_seconds = 0;
+  std::uint64_t root_iterations = 0;
+  {
+    Progress progress(scene.name, t_end - t0, options.progress);
+    try {
+      sim::Engine engine(config, start.state, t0);
+      analysis::PeriodAverager averager(geometry);
+      sim::EventCounts previous = engine.counts();
+      long k = 0;           // snapshot index
+      long m = 0;           // period index: marks at drive_start + m T
+      if (std::isfinite(period))
+        m = static_cast<long>(std::max(0.0, std::ceil((t0 - config.pan.drive_start) / period)));
+      auto snapshot_time = [&](long i) { return t0 + i * dt; };
+      auto period_time = [&](long i) { return config.pan.drive_start + i * period; };
+      const double eps = 1e-12 * std::max(1.0, std::abs(t_end));
+      for (;;) {
+        if (g_stop) {
+          status = "interrupted";
+          break;
+        }
+        const double ts = snapshot_time(k);
+        const double tp = std::isfinite(period) ? period_time(m) : INFINITY;
+        const double t = std::min(ts, tp);
+        if (t > t_end + eps) break;
+        engine.advanceTo(std::max(t, engine.time()));
+        sim::Frame frame = engine.takeFrame();
+        if (tp <= t) {  // a period mark (M5 period averages)
+          if (auto c = averager.add(frame); c && period_measures) {
+            period_measures->row({static_cast<double>(m), frame.time, frame.drive_time,
+                                  c->omega_t, c->omega_r});
+            if (frame.drive_time - period >= transient - eps)
+              omega_t_period.add(c->omega_t), omega_r_period.add(c->omega_r);
+          }
+          ++m;
+        }
+        if (ts <= t) {
+          const analysis::InstantMeasures im = analysis::measure(frame, geometry, kin);
+          if (frame.drive_time >= transient - eps) {
+            omega_t_inst.add(im.omega_t), omega_r_inst.add(im.omega_r);
+            com_height.add(im.com_height);
+          }
+          if (measures) {
+            std::vector<double> row{frame.time, frame.drive_time, frame.pan_phase, im.omega_t,
+                                    im.omega_r, im.ke_trans, im.ke_rot, im.com_height,
+                                    im.max_height};
+            for (int kind = 0; kind < sim::kEventKinds; ++kind)
+              row.push_back(static_cast<double>(frame.counts.by_kind[kind] - previous.by_kind[kind]));
+            measures->row(row);
+          }
+          previous = frame.counts;
+          if (snapshots && k % scene.output.snapshot_stride == 0) snapshots->write(frame);
+          ++k;
+        }
+        t_reached = frame.time;
+        counts = frame.counts;
+        root_iterations = engine.rootIterations();
+        progress.update(t_reached - t0, counts.total());
+      }
+      if (status == "completed") {
+        if (snapshots) snapshots->commit();
+        if (measures) measures->commit(), period_measures->commit();
+      }
+    } catch (const PhysicsError& e) {
+      status = "failed";
+      failure = "[" + e.kind() + "] " + e.what();
+    }
+    progress.finish();
+    wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  }
+
+  const double simulated = t_reached - t0;
+  std::ostringstream s;
+  s << "# panflow run summary (" << scene.name << ")\n";
+  s << "status = " << quoted(status) << "\n";
+  if (!failure.empty()) s << "failure = " << quoted(failure) << "\n";
+  s << "scene = " << quoted(scene.source) << "\n";
+  s << "simulated_time = " << num(simulated) << "  # s, from t = " << num(t0) << "\n";
+  s << "drive_start = " << num(config.pan.drive_start) << "  # s\n";
+  s << "wall_time = " << num(wall_seconds) << "  # s\n";
+  s << "wall_seconds_per_simulated_second = " << num(simulated > 0 ? wall_seconds / simulated : 0) << "\n";
+  s << "events = " << counts.total() << "\n";
+  s << "events_per_wall_second = " << num(wall_seconds > 0 ? counts.total() / wall_seconds : 0) << "\n";
+  s << "stale_predictions = " << counts.stale << "\n";
+  s << "root_iterations = " << root_iterations << "\n";
+  s << "\n[events_by_kind]\n";
+  for (int kind = 0; kind < sim::kEventKinds; ++kind)
+    s << sim::eventKindName(static_cast<sim::EventKind>(kind)) << " = " << counts.by_kind[kind] << "\n";
+  s << "\n[measures]  # means after " << num(transient) << " s of drive (M4 protocol)\n";
+  s << "# period-averaged: displacement over one pan period / period (M5; classify with these)\n";
+  s << "omega_t_period = " << num(omega_t_period.mean()) << "  # rad/s, +- "
+    << num(omega_t_period.stderrOfMean()) << " (naive standard error, " << omega_t_period.n << " periods)\n";
+  s << "omega_r_period = " << num(omega_r_period.mean()) << "  # rad/s, +- "
+    << num(omega_r_period.stderrOfMean()) << "\n";
+  s << "# instantaneous lab-frame velocities (include the orbit with the pan: spurious omega_r)\n";
+  s << "omega_t_instant = " << num(omega_t_inst.mean()) << "  # rad/s\n";
+  s << "omega_r_instant = " << num(omega_r_inst.mean()) << "  # rad/s\n";
+  s << "com_height = " << num(com_height.mean()) << "  # m above the bottom plane\n";
+  io::writeFileAtomic((out / "summary.toml").string(), s.str());
+
+  std::fprintf(stderr, "%s: %s after %.4g s simulated, %.4g s wall (%.3g M events/s); outputs in %s\n",
+               scene.name.c_str(), status.c_str(), simulated, wall_seconds,
+               wall_seconds > 0 ? counts.total() / wall_seconds / 1e6 : 0.0, out.string().c_str());
+  if (!failure.empty()) std::fprintf(stderr, "%s\n", failure.c_str());
+  if (status == "failed") return 2;
+  if (status == "interrupted") return 130;
+  return 0;
+}
+
+}  // namespace panflow::app
