@@ -252,7 +252,7 @@ Window caseA(bool quick) {
   const double tau = kSigma / v_std;   // time unit
   Engine e(cfg, jitteredFcc(cfg, 7, v_std), 0.0);
   e.advanceTo(10 * tau);  // equilibrate: ~ 10 collisions per particle and more
-  return measure("(a) elastic, static, N=2000, phi=0.5", e, 10 * tau + (quick ? 40 : 400) * tau);
+  return measure("(a) elastic, static, N=2000, phi=0.5", e, 10 * tau + (quick ? 20 : 100) * tau);
 }
 
 // ------------------------------------------------------------- cases (b), (c)

@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "panflow: event-driven hard-sphere simulation of a granular bed in a vibrating, tilted "
       "cylindrical pan (Baran et al., PRE 2006), with measures of the tangential and radial "
-      "circulation.\nPhysics: docs/model.md sections M1-M5; scene format: docs/scenes.md."};
+      "circulation.\nPhysics: the model specification (shared/spec/model.md, sections M1-M5) and docs/model-choices.md; scene format: docs/scenes.md."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "panflow 0.1.0");
 

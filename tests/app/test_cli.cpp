@@ -1,0 +1,126 @@
+// End-to-end tests of the panflow command line: files, exit codes, messages.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "panflow/io/csv.hpp"
+#include "panflow/io/snapshot.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string output;  // stdout + stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(PANFLOW_BINARY) + " " + args + " 2>&1";
+  Result r{-1, ""};
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path freshDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("panflow_cli_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(Cli, HelpListsSubcommandAndOptions) {
+  const Result r = run("simulate --help");
+  EXPECT_EQ(r.status, 0);
+  for (const char* word : {"SCENE", "--set", "--duration", "--out", "--validate", "measures.csv"})
+    EXPECT_NE(r.output.find(word), std::string::npos) << word;
+}
+
+TEST(Cli, ShortValidatedRunWritesCompleteOutputs) {
+  const fs::path out = freshDir("ok");
+  // 20 ms settle + 60 ms driven at 1 ms snapshots: 81 rows; stride 20 -> frames 0,20,40,60,80.
+  const Result r = run("simulate -q --validate --duration 0.06 --set run.settle_time=0.02 "
+                       "--set output.snapshot_stride=20 --out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto csv = panflow::io::readCsv((out / "measures.csv").string());
+  ASSERT_EQ(csv.rows.size(), 81u);
+  ASSERT_EQ(csv.columns[3], "omega_t");
+  for (const auto& row : csv.rows)
+    for (double x : row) ASSERT_TRUE(std::isfinite(x));
+  EXPECT_NEAR(csv.rows.back()[0], 0.08, 1e-12);  // time column ends at settle + duration
+  panflow::io::SnapshotReader snaps((out / "snapshots.pfs").string());
+  EXPECT_EQ(snaps.frameCount(), 5u);
+  EXPECT_EQ(snaps.header().particle_count, 2175u);
+  EXPECT_NEAR(snaps.read(4).time, 0.08, 1e-12);
+  const std::string summary = slurp(out / "summary.toml");
+  EXPECT_NE(summary.find("status = \"completed\""), std::string::npos) << summary;
+  // The resolved scene lists every value used, including the override.
+  const std::string resolved = slurp(out / "scene.resolved.toml");
+  EXPECT_NE(resolved.find("settle_time = 0.02"), std::string::npos) << resolved;
+  // Nothing temporary left behind.
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  fs::remove_all(out);
+}
+
+TEST(Cli, SameSeedSameTrajectoryDifferentSeedDifferent) {
+  const fs::path a = freshDir("seed_a"), b = freshDir("seed_b"), c = freshDir("seed_c");
+  const std::string common = "simulate -q --duration 0.02 --set run.settle_time=0.01 "
+                             "--set output.snapshot_stride=30 ";
+  ASSERT_EQ(run(common + "--out " + a.string()).status, 0);
+  ASSERT_EQ(run(common + "--out " + b.string()).status, 0);
+  ASSERT_EQ(run(common + "--set run.seed=2 --out " + c.string()).status, 0);
+  panflow::io::SnapshotReader ra((a / "snapshots.pfs").string()), rb((b / "snapshots.pfs").string()),
+      rc((c / "snapshots.pfs").string());
+  const auto fa = ra.read(ra.frameCount() - 1), fb = rb.read(rb.frameCount() - 1),
+             fc = rc.read(rc.frameCount() - 1);
+  EXPECT_EQ(0, std::memcmp(fa.position.data(), fb.position.data(), fa.position.size() * sizeof(fa.position[0])));
+  EXPECT_EQ(0, std::memcmp(fa.velocity.data(), fb.velocity.data(), fa.velocity.size() * sizeof(fa.velocity[0])));
+  EXPECT_NE(0, std::memcmp(fa.position.data(), fc.position.data(), fa.position.size() * sizeof(fa.position[0])));
+  fs::remove_all(a), fs::remove_all(b), fs::remove_all(c);
+}
+
+TEST(Cli, BadSceneValueIsAnInputErrorNamingTheKey) {
+  const Result r = run("simulate -q --set physics.restitution=1.5 --out " + freshDir("bad").string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("physics.restitution"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1.5"), std::string::npos) << r.output;
+  const Result missing = run("simulate -q /nonexistent/scene.toml");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.output.find("/nonexistent/scene.toml"), std::string::npos) << missing.output;
+}
+
+TEST(Cli, PhysicsFailureStopsWithDiagnosisAndNoCompleteLookingFiles) {
+  // Low bottom restitution without the TC safety net: round-off at the bottom (M2.3).
+  const fs::path out = freshDir("storm");
+  const Result r = run("simulate -q --duration 0.5 --set run.settle_time=0.05 "
+                       "--set physics.bottom_restitution=0.3 --set physics.tc_time=0 "
+                       "--set engine.storm_events=3000 --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("event storm"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "measures.csv"));
+  EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
+  const std::string summary = slurp(out / "summary.toml");
+  EXPECT_NE(summary.find("status = \"failed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("particle"), std::string::npos) << summary;
+  fs::remove_all(out);
+}
