@@ -231,6 +231,7 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   s << "events = " << counts.total() << "\n";
   s << "events_per_wall_second = " << num(wall_seconds > 0 ? counts.total() / wall_seconds : 0) << "\n";
   s << "stale_predictions = " << counts.stale << "\n";
+  s << "tc_elastic_collisions = " << counts.tc_elastic << "  # made elastic by the TC model (physics.tc_time)\n";
   s << "root_iterations = " << root_iterations << "\n";
   s << "\n[events_by_kind]\n";
   for (int kind = 0; kind < sim::kEventKinds; ++kind)

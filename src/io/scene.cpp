@@ -56,7 +56,7 @@ wall_restitution = 1.0                 # side wall and lid, normal direction (M2
 friction = 0.5                         # mu (M2.1)
 beta0 = 0.35                           # rolling tangential restitution (M2.1)
 velocity_dependent_restitution = true  # e(v) of M2; false only for stability studies
-tc_time = 5e-5                         # s; TC model: collisions within tc_time of the last are elastic (0 = off)
+tc_time = 2e-6                         # s; TC model: collisions within tc_time of the last are elastic (0 = off)
 
 [drive]
 frequency = 25.5                       # f [Hz]; 0 = static pan
@@ -64,7 +64,7 @@ phase_shift_deg = 144.0                # alpha [deg], phase lag of the tilt (M1)
 
 [run]
 settle_time = 0.1                      # [s] pan at rest, bed settles; the drive starts after it
-duration = 3.0                         # [s] driven time after the settle (M4: run >= 2 s)
+duration = 4.0                         # [s] driven time after the settle (M4: 2 s transient, then average)
 snapshot_interval = 1e-3               # [s] between frames handed to analysis and outputs
 seed = 1                               # random-bed seed
 initial = "random"                     # "random" or a snapshot file (relative to this file)

@@ -331,6 +331,7 @@ void Engine::collidePair(std::uint32_t i, std::uint32_t j) {
   const double tc = config_.material.tc_time;
   const bool elastic = tc > 0 && (now_ - last_collision_[i] < tc || now_ - last_collision_[j] < tc);
   last_collision_[i] = last_collision_[j] = now_;
+  counts_.tc_elastic += elastic;
   if (elastic ? rules_.elasticPair(n, s) : rules_.pair(n, s)) {
     a.v = s.v1, a.w = s.w1, b.v = s.v2, b.w = s.w2;
   }
@@ -356,6 +357,7 @@ void Engine::collideBoundary(std::uint32_t i, Boundary b) {
   const double tc = config_.material.tc_time;
   const bool elastic = tc > 0 && now_ - last_collision_[i] < tc;
   last_collision_[i] = now_;
+  counts_.tc_elastic += elastic;
   if (b == Boundary::Bottom) {
     const Vec3 before = p.v;
     rules_.bottomRule(n, wall_velocity, p.v, elastic);  // M2.3

@@ -124,3 +124,25 @@ TEST(Cli, PhysicsFailureStopsWithDiagnosisAndNoCompleteLookingFiles) {
   EXPECT_NE(summary.find("particle"), std::string::npos) << summary;
   fs::remove_all(out);
 }
+
+TEST(Cli, ResolvedSceneReproducesTheRunAndSnapshotsRestart) {
+  const fs::path a = freshDir("resolved_a"), b = freshDir("resolved_b"), c = freshDir("restart");
+  ASSERT_EQ(run("simulate -q --duration 0.02 --set run.settle_time=0.01 --set run.seed=5 "
+                "--set output.snapshot_stride=10 --out " + a.string()).status, 0);
+  // The resolved scene is a scene file: running it gives the identical trajectory.
+  ASSERT_EQ(run("simulate -q " + (a / "scene.resolved.toml").string() + " --out " + b.string()).status, 0);
+  panflow::io::SnapshotReader ra((a / "snapshots.pfs").string()), rb((b / "snapshots.pfs").string());
+  ASSERT_EQ(ra.frameCount(), rb.frameCount());
+  const auto fa = ra.read(ra.frameCount() - 1), fb = rb.read(rb.frameCount() - 1);
+  EXPECT_EQ(0, std::memcmp(fa.position.data(), fb.position.data(), fa.position.size() * sizeof(fa.position[0])));
+  // A restart from the last frame continues its clock and pan phase.
+  const Result r = run("simulate -q --duration 0.01 --set run.initial=\\\"" +
+                       (a / "snapshots.pfs").string() + "\\\" --out " + c.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto csv = panflow::io::readCsv((c / "measures.csv").string());
+  ASSERT_FALSE(csv.rows.empty());
+  EXPECT_NEAR(csv.rows.front()[0], fa.time, 1e-12);        // starts where the snapshot ended
+  EXPECT_NEAR(csv.rows.front()[1], fa.drive_time, 1e-12);  // same pan phase
+  EXPECT_NEAR(csv.rows.back()[0], fa.time + 0.01, 1e-9);
+  fs::remove_all(a), fs::remove_all(b), fs::remove_all(c);
+}

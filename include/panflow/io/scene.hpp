@@ -15,7 +15,7 @@ namespace panflow::io {
 
 struct RunConfig {
   double settle_time = 0.1;          // [s] pan at rest, particles settle under gravity
-  double duration = 3.0;             // [s] driven time after the settle
+  double duration = 4.0;             // [s] driven time after the settle
   double snapshot_interval = 1e-3;   // [s] frames handed to analysis/outputs
   std::uint64_t seed = 1;
   std::string initial = "random";    // "random" or a snapshot file path

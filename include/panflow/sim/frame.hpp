@@ -21,6 +21,7 @@ inline const char* eventKindName(EventKind k) {
 struct EventCounts {
   std::array<std::uint64_t, kEventKinds> by_kind{};
   std::uint64_t stale = 0;  // invalidated predictions popped and redone
+  std::uint64_t tc_elastic = 0;  // collisions made elastic by the TC model
   std::uint64_t total() const {
     std::uint64_t s = 0;
     for (auto c : by_kind) s += c;

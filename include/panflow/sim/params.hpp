@@ -28,9 +28,9 @@ struct MaterialParams {
   // collided less than tc_time ago is elastic and smooth. Without it a
   // particle resting on the moving bottom or on a neighbour undergoes a Zeno
   // cascade of ever shorter bounces (inelastic collapse, round-off at the
-  // bottom). 0 switches it off (pure model.md M2). The default is of the order
-  // of the Hertz contact time of 11.5 mm nylon balls.
-  double tc_time = 5e-5;
+  // bottom). 0 switches it off (pure model.md M2). The default makes the
+  // fewest collisions elastic on the default scene (docs/model-choices.md).
+  double tc_time = 2e-6;
 };
 
 // Pan geometry and drive (M1).
