@@ -136,7 +136,7 @@ TEST(Scene, DefaultSceneHasTheM4Values) {
   EXPECT_DOUBLE_EQ(d.sim.material.wall_restitution, 1.0);
   EXPECT_DOUBLE_EQ(d.sim.material.friction, 0.5);
   EXPECT_DOUBLE_EQ(d.sim.material.beta0, 0.35);
-  EXPECT_DOUBLE_EQ(d.run.duration, 3.0);
+  EXPECT_DOUBLE_EQ(d.run.duration, 4.0);  // M4: 2 s transient, then 2 s of averaging
   EXPECT_DOUBLE_EQ(d.run.settle_time, 0.1);
   EXPECT_DOUBLE_EQ(d.sim.pan.drive_start, 0.1);
 }
