@@ -26,6 +26,7 @@ endif()
 add_subdirectory(src/core)
 add_subdirectory(src/sim)
 add_subdirectory(src/analysis)
+add_subdirectory(src/render)
 add_subdirectory(src/io)
 add_subdirectory(src/app)
 

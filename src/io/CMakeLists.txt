@@ -3,5 +3,11 @@ add_library(panflow_io
   snapshot.cpp
   atomic_file.cpp
   csv.cpp
+  png.cpp
+  video.cpp
 )
-target_link_libraries(panflow_io PUBLIC panflow_sim PRIVATE tomlplusplus::tomlplusplus)
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
+target_link_libraries(panflow_io PUBLIC panflow_sim
+  PRIVATE tomlplusplus::tomlplusplus PNG::PNG PkgConfig::FFMPEG)

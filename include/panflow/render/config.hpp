@@ -1,0 +1,50 @@
+// Plain definition structs of the [render] scene section: what to draw and
+// how to map simulated time to video time. Filled by the scene parser (io),
+// read by the renderer and the app.
+#pragma once
+
+#include <string>
+
+#include "panflow/core/types.hpp"
+
+namespace panflow::render {
+
+enum class CameraPreset { Oblique, Top, Side, Free };
+enum class ColourMode { Uniform, Speed, Height, Tangential, Radial, Spin, TracerRadius, TracerHeight };
+enum class TimeMapping { RealTime, SlowMotion, TimeLapse, Stroboscopic };
+
+struct CameraConfig {
+  CameraPreset preset = CameraPreset::Oblique;
+  // Free camera (lab frame, metres); presets compute their own from the pan size.
+  Vec3 eye = Vec3(0.0, -0.45, 0.30);
+  Vec3 target = Vec3(0.0, 0.0, 0.02);
+  Vec3 up = Vec3::UnitZ();
+  double fov_deg = 35;          // vertical field of view
+  bool follow_pan = false;      // target follows the pan centre C(t)
+};
+
+struct RenderConfig {
+  int width = 1280, height = 720;
+  CameraConfig camera;
+  ColourMode colour = ColourMode::Speed;
+  // Colour-bar range; min == max means automatic (from the first frame).
+  double colour_min = 0, colour_max = 0;
+  std::string colour_map = "";  // "" = viridis for magnitudes, diverging for signed modes
+  bool show_wall = true;        // translucent / cut-away side wall
+  bool show_lid = false;
+  bool show_guides = false;     // projection of the normal and the orbit of C
+  bool show_text = true;        // title, time, f, alpha, frame number, measures
+  bool show_colour_bar = true;
+  std::string title = "";       // "" = the scene name and description
+  // Video.
+  double fps = 30;
+  int crf = 20;                      // H.264 quality, 0 (lossless) to 51
+  TimeMapping time_mapping = TimeMapping::SlowMotion;
+  double slow_motion = 10;           // simulated time runs this many times slower (SlowMotion)
+  double time_lapse = 10;            // simulated time runs this many times faster (TimeLapse)
+  double strobe_phase_deg = 0;       // pan phase of the stroboscopic frames
+  bool movie = true;                 // write movie.mp4 in `panflow run`
+  bool poster = true;                // write poster.png (the last frame) in `panflow run`
+};
+
+}  // namespace panflow::render
