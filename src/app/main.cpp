@@ -84,7 +84,10 @@ int main(int argc, char** argv) {
   try {
     if (*simulate) {
       const panflow::io::Scene scene = loadScene(sim_args);
-      return panflow::app::simulate(scene, {out_dir, !quiet});
+      panflow::app::SimulateOptions options;
+      options.out_dir = out_dir;
+      options.progress = !quiet;
+      return panflow::app::simulate(scene, options);
     }
   } catch (const panflow::InputError& e) {
     std::fprintf(stderr, "panflow: error: %s\n", e.what());

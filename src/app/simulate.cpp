@@ -14,6 +14,7 @@
 #include "panflow/sim/engine.hpp"
 #include "panflow/sim/initial.hpp"
 #include "progress.hpp"
+#include "sinks.hpp"
 
 namespace panflow::app {
 
@@ -75,17 +76,6 @@ std::string quoted(const std::string& s) {
   return q + "\"";
 }
 
-struct Mean {
-  double sum = 0, sum2 = 0;
-  long n = 0;
-  void add(double x) { sum += x, sum2 += x * x, ++n; }
-  double mean() const { return n ? sum / n : std::nan(""); }
-  double stderrOfMean() const {
-    if (n < 2) return std::nan("");
-    const double m = mean();
-    return std::sqrt(std::max(sum2 / n - m * m, 0.0) / (n - 1));
-  }
-};
 }  // namespace
 
 void requestStop() { g_stop = true; }
@@ -115,7 +105,7 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   // M4 protocol: at least 2 s of drive before averaging (half the run if shorter).
   const double transient = std::min(2.0, 0.5 * scene.run.duration);
 
-  std::unique_ptr<io::SnapshotWriter> snapshots;
+  std::unique_ptr<io::SnapshotWriter> snapshot_file;
   if (scene.output.snapshots) {
     io::SnapshotHeader h;
     h.particle_count = static_cast<std::uint64_t>(config.particles);
@@ -127,25 +117,33 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
     h.orbit_radius = config.pan.orbit_radius;
     h.pan_radius = config.pan.radius;
     h.scene_text = resolved;
-    snapshots = std::make_unique<io::SnapshotWriter>((out / "snapshots.pfs").string(), h);
+    snapshot_file = std::make_unique<io::SnapshotWriter>((out / "snapshots.pfs").string(), h);
   }
-  std::unique_ptr<io::CsvWriter> measures, period_measures;
+  std::unique_ptr<io::CsvWriter> measures_csv, period_csv;
   if (scene.output.measures) {
-    measures = std::make_unique<io::CsvWriter>(
+    measures_csv = std::make_unique<io::CsvWriter>(
         (out / "measures.csv").string(),
         std::vector<std::string>{"time", "drive_time", "pan_phase", "omega_t", "omega_r",
                                  "ke_trans", "ke_rot", "com_height", "max_height", "events_pair",
                                  "events_bottom", "events_wall", "events_lid", "events_cell",
                                  "events_recheck"});
-    period_measures = std::make_unique<io::CsvWriter>(
+    period_csv = std::make_unique<io::CsvWriter>(
         (out / "period_measures.csv").string(),
         std::vector<std::string>{"period", "time", "drive_time", "omega_t_period",
                                  "omega_r_period"});
   }
+  SnapshotSink snapshots(t0, dt, geometry, kin, transient, std::move(measures_csv),
+                         std::move(snapshot_file), scene.output.snapshot_stride);
+  PeriodSink periods(t0, config.pan.drive_start, period, geometry, transient, std::move(period_csv));
+  std::vector<FrameSink*> sinks{&snapshots, &periods};
+  std::unique_ptr<FrameSink> movie;
+  if (options.extra_sink) {
+    movie = options.extra_sink(config, out.string(), t0, t_end);
+    if (movie) sinks.push_back(movie.get());
+  }
 
   std::string status = "completed", failure;
   const auto wall_start = Clock::now();
-  Mean omega_t_period, omega_r_period, omega_t_inst, omega_r_inst, com_height;
   sim::EventCounts counts;
   double t_reached = t0;
   double wall_seconds = 0;
@@ -154,62 +152,26 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
     Progress progress(scene.name, t_end - t0, options.progress);
     try {
       sim::Engine engine(config, start.state, t0);
-      analysis::PeriodAverager averager(geometry);
-      sim::EventCounts previous = engine.counts();
-      long k = 0;           // snapshot index
-      long m = 0;           // period index: marks at drive_start + m T
-      if (std::isfinite(period))
-        m = static_cast<long>(std::max(0.0, std::ceil((t0 - config.pan.drive_start) / period)));
-      auto snapshot_time = [&](long i) { return t0 + i * dt; };
-      auto period_time = [&](long i) { return config.pan.drive_start + i * period; };
       const double eps = 1e-12 * std::max(1.0, std::abs(t_end));
       for (;;) {
         if (g_stop) {
           status = "interrupted";
           break;
         }
-        const double ts = snapshot_time(k);
-        const double tp = std::isfinite(period) ? period_time(m) : INFINITY;
-        const double t = std::min(ts, tp);
+        double t = INFINITY;
+        for (const FrameSink* sink : sinks) t = std::min(t, sink->nextTime());
         if (t > t_end + eps) break;
         engine.advanceTo(std::max(t, engine.time()));
-        sim::Frame frame = engine.takeFrame();
-        if (tp <= t) {  // a period mark (M5 period averages)
-          if (auto c = averager.add(frame); c && period_measures) {
-            period_measures->row({static_cast<double>(m), frame.time, frame.drive_time,
-                                  c->omega_t, c->omega_r});
-            if (frame.drive_time - period >= transient - eps)
-              omega_t_period.add(c->omega_t), omega_r_period.add(c->omega_r);
-          }
-          ++m;
-        }
-        if (ts <= t) {
-          const analysis::InstantMeasures im = analysis::measure(frame, geometry, kin);
-          if (frame.drive_time >= transient - eps) {
-            omega_t_inst.add(im.omega_t), omega_r_inst.add(im.omega_r);
-            com_height.add(im.com_height);
-          }
-          if (measures) {
-            std::vector<double> row{frame.time, frame.drive_time, frame.pan_phase, im.omega_t,
-                                    im.omega_r, im.ke_trans, im.ke_rot, im.com_height,
-                                    im.max_height};
-            for (int kind = 0; kind < sim::kEventKinds; ++kind)
-              row.push_back(static_cast<double>(frame.counts.by_kind[kind] - previous.by_kind[kind]));
-            measures->row(row);
-          }
-          previous = frame.counts;
-          if (snapshots && k % scene.output.snapshot_stride == 0) snapshots->write(frame);
-          ++k;
-        }
+        const sim::Frame frame = engine.takeFrame();
+        for (FrameSink* sink : sinks)
+          if (sink->nextTime() <= t) sink->consume(frame);
         t_reached = frame.time;
         counts = frame.counts;
         root_iterations = engine.rootIterations();
         progress.update(t_reached - t0, counts.total());
       }
-      if (status == "completed") {
-        if (snapshots) snapshots->commit();
-        if (measures) measures->commit(), period_measures->commit();
-      }
+      if (status == "completed")
+        for (FrameSink* sink : sinks) sink->commit();
     } catch (const PhysicsError& e) {
       status = "failed";
       failure = "[" + e.kind() + "] " + e.what();
@@ -238,14 +200,14 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
     s << sim::eventKindName(static_cast<sim::EventKind>(kind)) << " = " << counts.by_kind[kind] << "\n";
   s << "\n[measures]  # means after " << num(transient) << " s of drive (M4 protocol)\n";
   s << "# period-averaged: displacement over one pan period / period (M5; classify with these)\n";
-  s << "omega_t_period = " << num(omega_t_period.mean()) << "  # rad/s, +- "
-    << num(omega_t_period.stderrOfMean()) << " (naive standard error, " << omega_t_period.n << " periods)\n";
-  s << "omega_r_period = " << num(omega_r_period.mean()) << "  # rad/s, +- "
-    << num(omega_r_period.stderrOfMean()) << "\n";
+  s << "omega_t_period = " << num(periods.omega_t.mean()) << "  # rad/s, +- "
+    << num(periods.omega_t.standardError()) << " (naive standard error, " << periods.omega_t.n << " periods)\n";
+  s << "omega_r_period = " << num(periods.omega_r.mean()) << "  # rad/s, +- "
+    << num(periods.omega_r.standardError()) << "\n";
   s << "# instantaneous lab-frame velocities (include the orbit with the pan: spurious omega_r)\n";
-  s << "omega_t_instant = " << num(omega_t_inst.mean()) << "  # rad/s\n";
-  s << "omega_r_instant = " << num(omega_r_inst.mean()) << "  # rad/s\n";
-  s << "com_height = " << num(com_height.mean()) << "  # m above the bottom plane\n";
+  s << "omega_t_instant = " << num(snapshots.omega_t.mean()) << "  # rad/s\n";
+  s << "omega_r_instant = " << num(snapshots.omega_r.mean()) << "  # rad/s\n";
+  s << "com_height = " << num(snapshots.com_height.mean()) << "  # m above the bottom plane\n";
   io::writeFileAtomic((out / "summary.toml").string(), s.str());
 
   std::fprintf(stderr, "%s: %s after %.4g s simulated, %.4g s wall (%.3g M events/s); outputs in %s\n",

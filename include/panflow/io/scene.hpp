@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "panflow/render/config.hpp"
 #include "panflow/sim/params.hpp"
 
 namespace panflow::io {
@@ -36,6 +37,7 @@ struct Scene {
   sim::SimConfig sim;
   RunConfig run;
   OutputConfig output;
+  render::RenderConfig render;
 };
 
 // Reads a scene file (following `base = "..."` inheritance, relative to the

@@ -1,0 +1,85 @@
+// Frame consumers of a run. Each asks for frames at its own times; the run
+// loop advances the engine to the earliest request and hands the frame to
+// every sink that asked for that instant. Outputs are committed only when the
+// whole run succeeded.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "panflow/analysis/measures.hpp"
+#include "panflow/io/csv.hpp"
+#include "panflow/io/snapshot.hpp"
+#include "panflow/sim/frame.hpp"
+
+namespace panflow::app {
+
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  // Lab time of the next frame wanted; +infinity when done.
+  virtual double nextTime() const = 0;
+  virtual void consume(const sim::Frame& frame) = 0;
+  virtual void commit() {}
+};
+
+// Running mean with a naive standard error.
+struct Mean {
+  double sum = 0, sum2 = 0;
+  long n = 0;
+  void add(double x) { sum += x, sum2 += x * x, ++n; }
+  double mean() const { return n ? sum / n : std::nan(""); }
+  double standardError() const {
+    if (n < 2) return std::nan("");
+    const double m = mean();
+    return std::sqrt(std::max(sum2 / n - m * m, 0.0) / (n - 1));
+  }
+};
+
+// Snapshot times t0 + k dt: measures.csv rows, snapshots.pfs frames (every
+// stride-th), and the means after the transient.
+class SnapshotSink final : public FrameSink {
+ public:
+  SnapshotSink(double t0, double dt, const analysis::MeasureGeometry& geometry,
+               const sim::PanKinematics& kinematics, double transient,
+               std::unique_ptr<io::CsvWriter> csv, std::unique_ptr<io::SnapshotWriter> snapshots,
+               long stride);
+  double nextTime() const override { return t0_ + k_ * dt_; }
+  void consume(const sim::Frame& frame) override;
+  void commit() override;
+  Mean omega_t, omega_r, com_height;
+
+ private:
+  double t0_, dt_;
+  long k_ = 0;
+  analysis::MeasureGeometry geometry_;
+  const sim::PanKinematics& kin_;
+  double transient_;
+  std::unique_ptr<io::CsvWriter> csv_;
+  std::unique_ptr<io::SnapshotWriter> snapshots_;
+  long stride_;
+  sim::EventCounts previous_;
+};
+
+// Period marks drive_start + m T: period-averaged circulation (M5).
+class PeriodSink final : public FrameSink {
+ public:
+  PeriodSink(double t0, double drive_start, double period, const analysis::MeasureGeometry& g,
+             double transient, std::unique_ptr<io::CsvWriter> csv);
+  double nextTime() const override;
+  void consume(const sim::Frame& frame) override;
+  void commit() override;
+  Mean omega_t, omega_r;
+
+ private:
+  double drive_start_, period_;
+  long m_ = 0;
+  analysis::PeriodAverager averager_;
+  double transient_;
+  std::unique_ptr<io::CsvWriter> csv_;
+};
+
+}  // namespace panflow::app
