@@ -10,6 +10,8 @@
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/scene.hpp"
+#include "movie.hpp"
+#include "render_snapshots.hpp"
 #include "simulate.hpp"
 
 namespace {
@@ -76,6 +78,35 @@ int main(int argc, char** argv) {
   simulate->add_option("--out", out_dir, "output folder (default output/<scene name>)");
   simulate->add_flag("--quiet,-q", quiet, "no progress bar");
 
+  SceneArgs run_args;
+  std::string run_out;
+  bool run_quiet = false, run_snapshots = false;
+  CLI::App* run = app.add_subcommand(
+      "run",
+      "Simulate a scene and render it in one pass (frames go straight from the engine to the "
+      "encoder): writes under output/<scene>/ (or --out) movie.mp4 (H.264, settings in "
+      "[render]), poster.png (the last movie frame), measures.csv, period_measures.csv, "
+      "summary.toml and scene.resolved.toml. Without SCENE: the built-in default scene.");
+  addSceneArgs(run, run_args);
+  run->add_option("--out", run_out, "output folder (default output/<scene name>)");
+  run->add_flag("--snapshots", run_snapshots, "also write snapshots.pfs");
+  run->add_flag("--quiet,-q", run_quiet, "no progress bar");
+
+  panflow::app::RenderOptions render_options;
+  bool render_quiet = false;
+  CLI::App* render = app.add_subcommand(
+      "render",
+      "Re-render saved snapshots (a .pfs file written by simulate) with other camera, colour or "
+      "time settings, without simulating: movie.mp4 and poster.png. The scene stored in the "
+      "snapshot file is used unless --scene is given; --set changes it (e.g. --set "
+      "render.camera.preset=top --set render.colour=height).");
+  render->add_option("SNAPSHOTS", render_options.snapshots, "snapshot file (.pfs)")->required();
+  render->add_option("--scene", render_options.scene, "scene file to use instead of the embedded one");
+  render->add_option("--set", render_options.sets, "override a scene value (repeatable)")
+      ->type_name("SECTION.KEY=VALUE");
+  render->add_option("--out", render_options.out_dir, "output folder (default: the snapshot file's)");
+  render->add_flag("--quiet,-q", render_quiet, "no progress bar");
+
   CLI11_PARSE(app, argc, argv);
 
   std::signal(SIGINT, onSignal);
@@ -88,6 +119,22 @@ int main(int argc, char** argv) {
       options.out_dir = out_dir;
       options.progress = !quiet;
       return panflow::app::simulate(scene, options);
+    }
+    if (*run) {
+      if (!run_snapshots) run_args.sets.insert(run_args.sets.begin(), "output.snapshots=false");
+      const panflow::io::Scene scene = loadScene(run_args);
+      panflow::app::SimulateOptions options;
+      options.out_dir = run_out;
+      options.progress = !run_quiet;
+      options.extra_sink = [&scene](const panflow::sim::SimConfig& config, const std::string& out,
+                                    double t0, double t_end) {
+        return panflow::app::makeMovieSink(scene, config, out, t0, t_end);
+      };
+      return panflow::app::simulate(scene, options);
+    }
+    if (*render) {
+      render_options.progress = !render_quiet;
+      return panflow::app::renderSnapshots(render_options);
     }
   } catch (const panflow::InputError& e) {
     std::fprintf(stderr, "panflow: error: %s\n", e.what());

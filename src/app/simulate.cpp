@@ -86,7 +86,8 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   const fs::path out = options.out_dir.empty() ? fs::path("output") / scene.name : fs::path(options.out_dir);
   fs::create_directories(out);
   // Outputs of an earlier run in this folder would look like this run's.
-  for (const char* name : {"measures.csv", "period_measures.csv", "snapshots.pfs", "summary.toml"})
+  for (const char* name : {"measures.csv", "period_measures.csv", "snapshots.pfs", "summary.toml",
+                           "movie.mp4", "poster.png"})
     fs::remove(out / name);
 
   const std::string resolved = io::resolvedSceneToml(scene);

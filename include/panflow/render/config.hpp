@@ -33,6 +33,14 @@ struct RenderConfig {
   bool show_wall = true;        // translucent / cut-away side wall
   bool show_lid = false;
   bool show_guides = false;     // projection of the normal and the orbit of C
+  // Height of the drawn side wall above the bottom [m]; 0 = automatic: the lid
+  // height if the lid is drawn, else 1.5x the estimated bed depth + sigma
+  // (clamped to [3 sigma, lid height]). The model's wall has no top; this is
+  // only how much of it is drawn.
+  double wall_height = 0;
+  // MSAA samples of the GL frame (1, 2, 4, 8). Sphere edges use an analytic
+  // coverage turned into samples (alpha to coverage); with 1 their edges alias.
+  int samples = 4;
   bool show_text = true;        // title, time, f, alpha, frame number, measures
   bool show_colour_bar = true;
   std::string title = "";       // "" = the scene name and description
@@ -43,6 +51,8 @@ struct RenderConfig {
   double slow_motion = 10;           // simulated time runs this many times slower (SlowMotion)
   double time_lapse = 10;            // simulated time runs this many times faster (TimeLapse)
   double strobe_phase_deg = 0;       // pan phase of the stroboscopic frames
+  double start = 0;                  // drive time [s] of the first movie frame
+  double length = 0;                 // simulated seconds to film; 0 = to the end of the run
   bool movie = true;                 // write movie.mp4 in `panflow run`
   bool poster = true;                // write poster.png (the last frame) in `panflow run`
 };

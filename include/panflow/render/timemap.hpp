@@ -29,7 +29,8 @@ class TimeMap {
       }
     }
     if (mode_ == TimeMapping::Stroboscopic) {
-      first_ = std::isfinite(period) ? std::ceil((start - offset_) / period - 1e-9) : 0;
+      // Only instants of the running drive have a pan phase.
+      first_ = std::isfinite(period) ? std::max(0.0, std::ceil((start - offset_) / period - 1e-9)) : 0;
     }
   }
   // Lab time of video frame k, or +infinity past the end.

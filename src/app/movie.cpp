@@ -1,0 +1,111 @@
+#include "movie.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "panflow/analysis/measures.hpp"
+#include "panflow/io/png.hpp"
+#include "panflow/io/video.hpp"
+#include "panflow/render/colour.hpp"
+#include "panflow/render/overlay2d.hpp"
+#include "panflow/render/renderer.hpp"
+#include "panflow/render/text.hpp"
+#include "panflow/render/timemap.hpp"
+
+namespace panflow::app {
+
+namespace {
+
+class MovieSink final : public FrameSink {
+ public:
+  MovieSink(const io::Scene& scene, const sim::SimConfig& config, const std::string& out_dir,
+            double t0, double t_end)
+      : scene_(scene),
+        config_(config),
+        kin_(config.pan),
+        geometry_(analysis::MeasureGeometry::fromConfig(config)),
+        renderer_(scene.render, config),
+        colours_(scene.render, kin_),
+        map_(scene.render, std::max(t0, config.pan.drive_start + scene.render.start),
+             scene.render.length > 0
+                 ? std::min(t_end, config.pan.drive_start + scene.render.start + scene.render.length)
+                 : t_end,
+             config.pan.drive_start, kin_.period()),
+        out_dir_(out_dir) {
+    while (std::isfinite(map_.time(frame_count_))) ++frame_count_;
+    if (scene.render.movie && frame_count_ > 0)
+      encoder_ = std::make_unique<io::VideoEncoder>(
+          (std::filesystem::path(out_dir) / "movie.mp4").string(), scene.render.width,
+          scene.render.height, scene.render.fps, scene.render.crf);
+  }
+
+  double nextTime() const override { return map_.time(k_); }
+
+  void consume(const sim::Frame& frame) override {
+    const render::RenderConfig& rc = scene_.render;
+    Image image = renderer_.render(frame, colours_.colours(frame));
+    if (rc.show_colour_bar && colours_.hasColourBar()) {
+      const int bar_h = image.height / 2, bar_w = std::max(12, image.width / 80);
+      const render::Rect bar{image.width - bar_w - image.width / 12, (image.height - bar_h) / 2,
+                             bar_w, bar_h};
+      render::drawColourBar(image, font_, bar, colours_.mapName(), colours_.rangeMin(),
+                            colours_.rangeMax(), colours_.label());
+    }
+    if (rc.show_text) {
+      render::FrameTextInfo info;
+      info.title = rc.title.empty() ? (scene_.description.empty() ? scene_.name : scene_.description)
+                                    : rc.title;
+      info.time = frame.drive_time;
+      info.frequency = config_.pan.frequency;
+      info.alpha_deg = radToDeg(config_.pan.phase_shift);
+      info.frame = k_ + 1;
+      info.frame_count = frame_count_;
+      // Stroboscopic frames are one period apart: their displacement gives
+      // the period-averaged circulation (M5); otherwise show instantaneous.
+      if (rc.time_mapping == render::TimeMapping::Stroboscopic) {
+        if (auto c = strobe_.add(frame)) {
+          info.omega_t = c->omega_t, info.omega_r = c->omega_r;
+          info.extra.push_back("ω over the last period (period-averaged)");
+        }
+      } else {
+        const auto m = analysis::measure(frame, geometry_, kin_);
+        info.omega_t = m.omega_t, info.omega_r = m.omega_r;
+        info.extra.push_back("ω instantaneous (lab frame)");
+      }
+      render::drawFrameText(image, font_, render::frameTextLines(info));
+    }
+    if (encoder_) encoder_->add(image);
+    last_ = std::move(image);
+    ++k_;
+  }
+
+  void commit() override {
+    if (encoder_) encoder_->finish();
+    if (scene_.render.poster && last_.width > 0)
+      io::writePng((std::filesystem::path(out_dir_) / "poster.png").string(), last_);
+  }
+
+ private:
+  const io::Scene& scene_;
+  sim::SimConfig config_;
+  sim::PanKinematics kin_;
+  analysis::MeasureGeometry geometry_;
+  render::Renderer renderer_;
+  render::ParticleColours colours_;
+  render::Font font_;
+  render::TimeMap map_;
+  analysis::PeriodAverager strobe_{geometry_};
+  std::string out_dir_;
+  std::unique_ptr<io::VideoEncoder> encoder_;
+  Image last_;
+  long k_ = 0, frame_count_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSink> makeMovieSink(const io::Scene& scene, const sim::SimConfig& config,
+                                         const std::string& out_dir, double t0, double t_end) {
+  return std::make_unique<MovieSink>(scene, config, out_dir, t0, t_end);
+}
+
+}  // namespace panflow::app

@@ -1,0 +1,76 @@
+#include "render_snapshots.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "movie.hpp"
+#include "panflow/core/error.hpp"
+#include "panflow/io/scene.hpp"
+#include "panflow/io/snapshot.hpp"
+#include "progress.hpp"
+
+namespace panflow::app {
+
+int renderSnapshots(const RenderOptions& options) {
+  namespace fs = std::filesystem;
+  io::SnapshotReader reader(options.snapshots);
+  if (reader.frameCount() == 0)
+    throw InputError("snapshot file " + options.snapshots + ": no frames to render");
+  // The resolved scene travels inside the snapshot file, so re-rendering
+  // needs nothing else; --scene replaces it (its physics must match).
+  io::Scene scene = options.scene.empty()
+                        ? io::parseScene(reader.header().scene_text,
+                                         options.snapshots + " (embedded scene)", options.sets)
+                        : io::loadScene(options.scene, options.sets);
+  if (static_cast<std::uint64_t>(scene.sim.particles) != reader.header().particle_count)
+    throw InputError("scene " + scene.source + ": physics.particles = " +
+                     std::to_string(scene.sim.particles) + " but " + options.snapshots + " holds " +
+                     std::to_string(reader.header().particle_count) + " particles");
+  const sim::Frame first = reader.read(0);
+  const std::size_t count = reader.frameCount();
+  const double t0 = first.time;
+  const double t_end = count > 1 ? reader.read(count - 1).time : t0;
+  const double spacing = count > 1 ? (t_end - t0) / static_cast<double>(count - 1) : 0;
+  sim::SimConfig config = scene.sim;
+  config.pan.drive_start = first.time - first.drive_time;
+
+  const fs::path out = options.out_dir.empty() ? fs::path(options.snapshots).parent_path()
+                                               : fs::path(options.out_dir);
+  fs::create_directories(out.empty() ? fs::path(".") : out);
+  std::unique_ptr<FrameSink> movie = makeMovieSink(scene, config, out.string(), t0, t_end);
+  Progress progress(scene.name + " render", t_end - t0, options.progress);
+  long repeated = 0;
+  long previous = -1;
+  double worst_offset = 0;  // stored frame time - requested time
+  for (;;) {
+    const double t = movie->nextTime();
+    if (!std::isfinite(t)) break;
+    // Nearest stored frame (frames are evenly spaced in a snapshot file).
+    const long index = spacing > 0 ? std::lround((t - t0) / spacing) : 0;
+    const long clamped = std::clamp(index, 0L, static_cast<long>(count) - 1);
+    repeated += clamped == previous;
+    previous = clamped;
+    const sim::Frame frame = reader.read(static_cast<std::size_t>(clamped));
+    worst_offset = std::max(worst_offset, std::abs(frame.time - t));
+    movie->consume(frame);
+    progress.update(t - t0, 0);
+  }
+  movie->commit();
+  progress.finish();
+  if (repeated > 0)
+    std::fprintf(stderr,
+                 "panflow render: %ld movie frames repeat a stored frame: the snapshots are %.4g s "
+                 "apart, closer than the movie's frame spacing needs (write snapshots more often, "
+                 "or use render.time_mapping = \"time-lapse\" or \"stroboscopic\")\n",
+                 repeated, spacing);
+  if (worst_offset > 1e-9)
+    std::fprintf(stderr,
+                 "panflow render: movie frames use the nearest stored frame, up to %.3g s from the "
+                 "requested instant\n",
+                 worst_offset);
+  std::fprintf(stderr, "panflow render: outputs in %s\n", out.string().c_str());
+  return 0;
+}
+
+}  // namespace panflow::app
