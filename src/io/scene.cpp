@@ -10,13 +10,17 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <string_view>
 #include <system_error>
@@ -80,11 +84,46 @@ horizon_fraction = 0.125               # root search horizon, fraction of the pa
 root_tolerance = 1e-12                 # root refinement tolerance on the gap, fraction of sigma
 cell_factor = 1.0                      # cell edge / sigma
 reference_queue = false                # slow std::set event queue, for testing the heap
+record_bottom_hits = false             # hand bottom collisions to analysis (contact-zone pressure)
 
 [output]
 snapshots = true                       # write snapshots.pfs
 snapshot_stride = 10                   # write every k-th frame to the snapshot file
 measures = true                        # write measures.csv
+
+[render]
+width = 1280                           # [px] video and poster width: even (yuv420p), 16 to 7680
+height = 720                           # [px] height: even, 16 to 7680
+colour = "speed"                       # uniform, speed, height, tangential, radial, spin, tracer-radius, tracer-height
+colour_min = 0.0                       # colour-bar range, SI unit of the colour mode;
+colour_max = 0.0                       #   min = max: automatic (from the first frame)
+colour_map = ""                        # "viridis", "magma", "diverging" (= "coolwarm"), or "" (viridis for magnitudes, diverging for signed modes)
+show_wall = true                       # translucent, cut-away side wall
+show_lid = false
+show_guides = false                    # projection of the normal and the orbit of the bottom centre
+wall_height = 0.0                      # drawn side-wall height (a length); 0 = automatic (lid, or from the bed depth)
+samples = 4                            # MSAA samples of the GL frame: 1, 2, 4 or 8
+show_text = true                       # title, time, f, alpha, frame number, measures
+show_colour_bar = true
+title = ""                             # "" = the scene name and description
+fps = 30.0                             # [frames/s] video frame rate, (0, 240]
+crf = 20                               # H.264 quality: 0 (lossless) to 51
+time_mapping = "slow-motion"           # real-time, slow-motion, time-lapse or stroboscopic
+slow_motion = 10.0                     # slow-motion: simulated time runs this many times slower
+time_lapse = 10.0                      # time-lapse: simulated time runs this many times faster
+strobe_phase_deg = 0.0                 # stroboscopic: pan phase of the frames (one per period)
+start = 0.0                            # [s] drive time of the first movie frame (clipped to the run)
+length = 0.0                           # [s] simulated time to film; 0 = to the end of the run
+movie = true                           # `panflow run` writes movie.mp4
+poster = true                          # `panflow run` writes poster.png (the last frame)
+
+[render.camera]
+preset = "oblique"                     # oblique, top, side (placed from the pan size) or free
+eye = [0.0, -0.45, 0.30]               # free camera: position (lab frame), 3 lengths as above
+target = [0.0, 0.0, 0.02]              # free camera: the point looked at
+up = [0.0, 0.0, 1.0]                   # free camera: up direction, not along the view
+fov_deg = 35.0                         # vertical field of view [deg], (1, 170)
+follow_pan = false                     # the target follows the pan centre C(t)
 )toml";
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -100,13 +139,18 @@ enum class Kind {
   Angle,   // degrees in the file, radians in the struct
   Phase,   // like Angle, any value, normalised to [0, 2π)
   Text,
-  Path,  // "random" or a file path, made absolute against the file's directory
+  Path,        // "random" or a file path, made absolute against the file's directory
+  Enum,        // a string from KeyDesc::names; sets an enum (EnumField) or the name (string)
+  Vec3Length,  // array of 3 lengths, each like Length
 };
 
 struct Range {
   double lo = -kInf, hi = kInf;
   bool lo_open = false, hi_open = false;
-  bool in_sigma = false;  // bounds are multiples of the final sigma
+  bool in_sigma = false;      // bounds are multiples of the final sigma
+  bool even = false;          // Int: also even (video sizes, yuv420p)
+  bool power_of_two = false;  // Int: also a power of 2 (MSAA samples)
+  bool nonzero = false;       // Vec3Length: not the zero vector
 };
 // clang-format off
 constexpr Range anyValue() { return {}; }
@@ -115,13 +159,44 @@ constexpr Range above(double lo) { return {lo, kInf, true, false, false}; }
 constexpr Range closed(double lo, double hi) { return {lo, hi, false, false, false}; }
 constexpr Range openClosed(double lo, double hi) { return {lo, hi, true, false, false}; }
 constexpr Range closedOpen(double lo, double hi) { return {lo, hi, false, true, false}; }
+constexpr Range openOpen(double lo, double hi) { return {lo, hi, true, true, false}; }
 constexpr Range aboveSigma() { return {1.0, kInf, true, false, true}; }
+constexpr Range evenIn(double lo, double hi) { Range r = closed(lo, hi); r.even = true; return r; }
+constexpr Range powerOfTwoIn(double lo, double hi) {
+  Range r = closed(lo, hi); r.power_of_two = true; return r;
+}
+constexpr Range nonzeroVector() { Range r; r.nonzero = true; return r; }
 // clang-format on
 
+// An enum member, read and written as the index of its name in KeyDesc::names.
+struct EnumField {
+  int (*get)(const Scene&);
+  void (*set)(Scene&, int);
+};
+
 // Accessor of the Scene member a key sets (captureless lambdas -> pointers).
-using Field = std::variant<double& (*)(Scene&), long& (*)(Scene&), std::uint64_t& (*)(Scene&),
-                           bool& (*)(Scene&), std::string& (*)(Scene&)>;
+using Field = std::variant<double& (*)(Scene&), long& (*)(Scene&), int& (*)(Scene&),
+                           std::uint64_t& (*)(Scene&), bool& (*)(Scene&), std::string& (*)(Scene&),
+                           Vec3& (*)(Scene&), EnumField>;
 #define PF_FIELD(member) +[](Scene& s) -> decltype(auto) { return (s.member); }
+// clang-format off
+#define PF_ENUM(member)                                                       \
+  EnumField{+[](const Scene& s) { return static_cast<int>(s.member); },      \
+            +[](Scene& s, int v) { s.member = static_cast<decltype(s.member)>(v); }}
+// clang-format on
+
+// Names of the enum values, in the order of the enum (the value is the index).
+using Names = std::span<const std::string_view>;
+constexpr std::string_view kCameraPresets[] = {"oblique", "top", "side", "free"};
+constexpr std::string_view kColourModes[] = {"uniform", "speed", "height",        "tangential",
+                                             "radial",  "spin",  "tracer-radius", "tracer-height"};
+constexpr std::string_view kTimeMappings[] = {"real-time", "slow-motion", "time-lapse",
+                                              "stroboscopic"};
+// Not an enum: checked here so a typo fails before the run, stored as the name.
+constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging", "coolwarm"};  // render::colourMapNames()
+static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
+static_assert(std::size(kColourModes) == std::size_t(render::ColourMode::TracerHeight) + 1);
+static_assert(std::size(kTimeMappings) == std::size_t(render::TimeMapping::Stroboscopic) + 1);
 
 struct KeyDesc {
   std::string_view section;  // "" = top level
@@ -131,6 +206,7 @@ struct KeyDesc {
   Range range;
   std::string_view unit;     // for range messages and resolved comments
   double sigma_default = 0;  // Length: default as a multiple of sigma (M4); 0 = struct default
+  Names names = {};          // Enum: the valid values
 };
 
 // Order = order in the resolved output. Ranges: docs/scenes.md.
@@ -185,11 +261,50 @@ const KeyDesc kKeys[] = {
     {"output", "snapshots", Kind::Bool, PF_FIELD(output.snapshots), anyValue(), ""},
     {"output", "snapshot_stride", Kind::Int, PF_FIELD(output.snapshot_stride), atLeast(1), ""},
     {"output", "measures", Kind::Bool, PF_FIELD(output.measures), anyValue(), ""},
+    // [render]
+    {"render", "width", Kind::Int, PF_FIELD(render.width), evenIn(16, 7680), "px"},
+    {"render", "height", Kind::Int, PF_FIELD(render.height), evenIn(16, 7680), "px"},
+    {"render", "colour", Kind::Enum, PF_ENUM(render.colour), anyValue(), "", 0, kColourModes},
+    {"render", "colour_min", Kind::Real, PF_FIELD(render.colour_min), anyValue(), ""},
+    {"render", "colour_max", Kind::Real, PF_FIELD(render.colour_max), anyValue(), ""},
+    {"render", "colour_map", Kind::Enum, PF_FIELD(render.colour_map), anyValue(), "", 0, kColourMaps},
+    {"render", "show_wall", Kind::Bool, PF_FIELD(render.show_wall), anyValue(), ""},
+    {"render", "show_lid", Kind::Bool, PF_FIELD(render.show_lid), anyValue(), ""},
+    {"render", "show_guides", Kind::Bool, PF_FIELD(render.show_guides), anyValue(), ""},
+    {"render", "wall_height", Kind::Length, PF_FIELD(render.wall_height), atLeast(0), "m"},
+    {"render", "samples", Kind::Int, PF_FIELD(render.samples), powerOfTwoIn(1, 8), ""},
+    {"render", "show_text", Kind::Bool, PF_FIELD(render.show_text), anyValue(), ""},
+    {"render", "show_colour_bar", Kind::Bool, PF_FIELD(render.show_colour_bar), anyValue(), ""},
+    {"render", "title", Kind::Text, PF_FIELD(render.title), anyValue(), ""},
+    {"render", "fps", Kind::Real, PF_FIELD(render.fps), openClosed(0, 240), "frames/s"},
+    {"render", "crf", Kind::Int, PF_FIELD(render.crf), closed(0, 51), ""},
+    {"render", "time_mapping", Kind::Enum,
+     PF_ENUM(render.time_mapping), anyValue(), "", 0, kTimeMappings},
+    {"render", "slow_motion", Kind::Real, PF_FIELD(render.slow_motion), atLeast(1), ""},
+    {"render", "time_lapse", Kind::Real, PF_FIELD(render.time_lapse), atLeast(1), ""},
+    {"render", "strobe_phase_deg", Kind::Real, PF_FIELD(render.strobe_phase_deg), anyValue(), "deg"},
+    {"render", "start", Kind::Real, PF_FIELD(render.start), anyValue(), "s"},
+    {"render", "length", Kind::Real, PF_FIELD(render.length), atLeast(0), "s"},
+    {"render", "movie", Kind::Bool, PF_FIELD(render.movie), anyValue(), ""},
+    {"render", "poster", Kind::Bool, PF_FIELD(render.poster), anyValue(), ""},
+    // [render.camera], after the [render] keys: in the resolved output every key
+    // after the [render.camera] header belongs to it
+    {"render.camera", "preset", Kind::Enum,
+     PF_ENUM(render.camera.preset), anyValue(), "", 0, kCameraPresets},
+    {"render.camera", "eye", Kind::Vec3Length, PF_FIELD(render.camera.eye), anyValue(), "m"},
+    {"render.camera", "target", Kind::Vec3Length, PF_FIELD(render.camera.target), anyValue(), "m"},
+    // up is a direction (its length is irrelevant): no unit, no sigma comment
+    {"render.camera", "up", Kind::Vec3Length, PF_FIELD(render.camera.up), nonzeroVector(), ""},
+    {"render.camera", "fov_deg", Kind::Real, PF_FIELD(render.camera.fov_deg), openOpen(1, 170), "deg"},
+    {"render.camera", "follow_pan", Kind::Bool, PF_FIELD(render.camera.follow_pan), anyValue(), ""},
 };
 // clang-format on
 #undef PF_FIELD
+#undef PF_ENUM
 
-constexpr std::string_view kSections[] = {"physics", "drive", "run", "engine", "output"};
+// Every section of kKeys; "a.b" is the sub-table [a.b].
+constexpr std::string_view kSections[] = {"physics", "drive",  "run",          "engine",
+                                          "output",  "render", "render.camera"};
 constexpr std::size_t kKeyCount = std::size(kKeys);
 
 std::size_t indexOf(std::string_view section, std::string_view name) {
@@ -250,6 +365,11 @@ std::string show(const toml::node& node) {
   if (auto* s = node.as_string()) return quote(s->get());
   if (auto* f = node.as_floating_point()) return formatDouble(f->get());
   if (node.is_table()) return "a table";
+  if (auto* a = node.as_array()) {
+    std::string out = "[";
+    for (const toml::node& e : *a) out += (out.size() > 1 ? ", " : "") + show(e);
+    return out + "]";
+  }
   std::ostringstream os;
   node.visit([&](const auto& n) { os << n; });
   return os.str();
@@ -281,25 +401,34 @@ std::string rangeText(const KeyDesc& k, double sigma) {
     if (!r.in_sigma) return formatGeneral(b, 15);
     return b == 1.0 ? std::string("sigma") : formatGeneral(b, 15) + " sigma";
   };
-  std::string text;
+  std::string text = r.even ? "even and " : r.power_of_two ? "a power of 2 " : "";
   if (std::isfinite(r.lo) && std::isfinite(r.hi))
-    text = std::string("in ") + (r.lo_open ? "(" : "[") + bound(r.lo) + ", " + bound(r.hi) +
-           (r.hi_open ? ")" : "]");
+    text += std::string("in ") + (r.lo_open ? "(" : "[") + bound(r.lo) + ", " + bound(r.hi) +
+            (r.hi_open ? ")" : "]");
   else if (std::isfinite(r.lo))
-    text = (r.lo_open ? "> " : ">= ") + bound(r.lo);
+    text += (r.lo_open ? "> " : ">= ") + bound(r.lo);
   else if (std::isfinite(r.hi))
-    text = (r.hi_open ? "< " : "<= ") + bound(r.hi);
+    text += (r.hi_open ? "< " : "<= ") + bound(r.hi);
+  else if (k.kind == Kind::Vec3Length)
+    text = r.nonzero ? "3 finite lengths, not all zero" : "3 finite lengths";
   else
     text = "finite";
   if (r.in_sigma)
     text += " (sigma = " + formatGeneral(sigma, 15) + " m)";
-  else if (!k.unit.empty() && text != "finite")
+  else if (!k.unit.empty() && text != "finite" && k.kind != Kind::Vec3Length)
     text += " " + std::string(k.unit);
   return text;
 }
 
-std::string_view typeExpected(Kind kind) {
-  switch (kind) {
+// "a", "b", "c" (the valid values of an Enum key).
+std::string quotedList(Names names) {
+  std::string out;
+  for (std::string_view n : names) out += (out.empty() ? "" : ", ") + quote(n);
+  return out;
+}
+
+std::string typeExpected(const KeyDesc& k) {
+  switch (k.kind) {
     case Kind::Bool:
       return "true or false";
     case Kind::Int:
@@ -315,6 +444,11 @@ std::string_view typeExpected(Kind kind) {
       return "a string";
     case Kind::Path:
       return "a string: \"random\" or a snapshot file path";
+    case Kind::Enum:
+      return "a string, one of " + quotedList(k.names);
+    case Kind::Vec3Length:
+      return "an array of 3 lengths (numbers in metres or strings such as \"30 sigma\"), "
+             "e.g. [0.0, \"-40 sigma\", \"30 sigma\"]";
   }
   return "";
 }
@@ -388,6 +522,13 @@ bool isSection(std::string_view name) {
     fail(where, "unknown section '[" + std::string(section) + "]' in key '" +
                     fullName(section, name) + "' (" + hint(closest(section, sections)) +
                     valid_sections + ")");
+  const std::string full = fullName(section, name);
+  if (isSection(full))  // only from --set: in a file a section that is not a table fails earlier
+    fail(where, "'" + full + "' is the section [" + full +
+                    "], not a key; set one of its keys: " + joined(keysOf(full)));
+  if (is_table && !section.empty())
+    fail(where, "unknown section '[" + full + "]' (" + hint(closest(full, sections)) +
+                    valid_sections + ")");
   std::optional<std::string> suggestion;
   for (const KeyDesc& k : kKeys)  // the right name in the wrong section
     if (k.name == name && k.section != section) suggestion = fullName(k);
@@ -399,21 +540,28 @@ bool isSection(std::string_view name) {
                           : "unknown key '" + std::string(name) + "'") +
                     " (" + hint(suggestion) + valid_sections +
                     "; valid top-level keys: " + joined(keysOf("")) + ")");
-  fail(where, "unknown key '" + fullName(section, name) + "' (" + hint(suggestion) +
-                  "valid keys: " + joined(keysOf(section)) + ")");
+  std::string subsections;
+  for (std::string_view sub : kSections)
+    if (sub.size() > section.size() && sub.starts_with(section) && sub[section.size()] == '.')
+      subsections += (subsections.empty() ? "; sub-tables: [" : ", [") + std::string(sub) + "]";
+  fail(where, "unknown key '" + full + "' (" + hint(suggestion) +
+                  "valid keys: " + joined(keysOf(section)) + subsections + ")");
 }
 
 // ---------------------------------------------------------------------------
 // Raw values: checked, but lengths in sigma units not yet resolved.
 
 struct Raw {
-  std::string where;  // "file:line" or "--set key=value"
-  std::string shown;  // the value as written
+  std::string where;        // "file:line" or "--set key=value"
+  std::string shown;        // the value as written
+  std::uint64_t order = 0;  // when it was read: later values (child files, --set) are larger
   bool flag = false;
   std::int64_t integer = 0;
   double number = 0;  // Real, Angle/Phase [deg], Length [m, or sigma if in_sigma]
   bool in_sigma = false;
-  std::string text;  // Text, Path
+  std::string text;                 // Text, Path, Enum (the name; `integer` is its index)
+  std::array<double, 3> vec{};      // Vec3Length, each component like `number`
+  std::array<bool, 3> vec_sigma{};  //   and `in_sigma`
 };
 
 using Layer = std::vector<std::optional<Raw>>;  // indexed like kKeys
@@ -447,7 +595,22 @@ double numberOf(const toml::node& node) {
 }
 
 bool needsSigma(const KeyDesc& k, const Raw& r) {
+  if (k.kind == Kind::Vec3Length)
+    return k.range.in_sigma ||
+           std::find(r.vec_sigma.begin(), r.vec_sigma.end(), true) != r.vec_sigma.end();
   return k.kind == Kind::Length && (r.in_sigma || k.range.in_sigma);
+}
+
+// A Vec3Length value in metres.
+Vec3 vectorOf(const Raw& r, double sigma) {
+  Vec3 v;
+  for (int i = 0; i < 3; ++i) v[i] = r.vec_sigma[i] ? r.vec[i] * sigma : r.vec[i];
+  return v;
+}
+
+std::string vectorText(const Vec3& v, int digits) {
+  return "[" + formatGeneral(v.x(), digits) + ", " + formatGeneral(v.y(), digits) + ", " +
+         formatGeneral(v.z(), digits) + "]";
 }
 
 // Throws unless the value is in the key's range (model.md M4 ranges).
@@ -465,15 +628,24 @@ void checkRange(const KeyDesc& k, const Raw& r, double sigma) {
     case Kind::Phase:
       v = r.number;
       break;
+    case Kind::Vec3Length: {
+      const Vec3 m = vectorOf(r, sigma);
+      if (m.allFinite() && (!k.range.nonzero || !m.isZero(0))) return;
+      const std::string metres = needsSigma(k, r) ? " (" + vectorText(m, 15) + " m)" : "";
+      fail(r.where, fullName(k) + " = " + r.shown + metres + " is out of range: must be " +
+                        rangeText(k, sigma));
+    }
     case Kind::Bool:
     case Kind::Text:
     case Kind::Path:
+    case Kind::Enum:
       return;
   }
   const Range& g = k.range;
   const double lo = g.in_sigma ? g.lo * sigma : g.lo, hi = g.in_sigma ? g.hi * sigma : g.hi;
-  const bool ok =
-      std::isfinite(v) && (g.lo_open ? v > lo : v >= lo) && (g.hi_open ? v < hi : v <= hi);
+  const bool ok = std::isfinite(v) && (g.lo_open ? v > lo : v >= lo) &&
+                  (g.hi_open ? v < hi : v <= hi) && (!g.even || r.integer % 2 == 0) &&
+                  (!g.power_of_two || (r.integer > 0 && (r.integer & (r.integer - 1)) == 0));
   if (ok) return;
   const std::string metres = r.in_sigma ? " (" + formatGeneral(v, 15) + " m)" : "";
   fail(r.where,
@@ -482,12 +654,14 @@ void checkRange(const KeyDesc& k, const Raw& r, double sigma) {
 
 // Type and unit check of one value; ranges too unless they need sigma.
 Raw decode(const KeyDesc& k, const toml::node& node, std::string where, const fs::path& dir) {
+  static std::atomic<std::uint64_t> counter{0};
   Raw r;
   r.where = std::move(where);
   r.shown = show(node);
+  r.order = ++counter;
   auto wrongType = [&] {
-    fail(r.where, fullName(k) + " = " + r.shown + " has the wrong type: expected " +
-                      std::string(typeExpected(k.kind)));
+    fail(r.where,
+         fullName(k) + " = " + r.shown + " has the wrong type: expected " + typeExpected(k));
   };
   switch (k.kind) {
     case Kind::Bool:
@@ -531,6 +705,38 @@ Raw decode(const KeyDesc& k, const toml::node& node, std::string where, const fs
         std::error_code ec;
         const fs::path p = fs::absolute(dir / r.text, ec);
         r.text = (ec ? dir / r.text : p).lexically_normal().generic_string();
+      }
+      break;
+    }
+    case Kind::Enum: {
+      if (!node.is_string()) wrongType();
+      r.text = node.as_string()->get();
+      const auto it = std::find(k.names.begin(), k.names.end(), r.text);
+      if (it == k.names.end()) {
+        std::vector<std::string_view> candidates;
+        for (std::string_view n : k.names)
+          if (!n.empty()) candidates.push_back(n);
+        const auto suggestion = closest(r.text, candidates);
+        fail(r.where, fullName(k) + " = " + r.shown + " is not valid: must be one of " +
+                          quotedList(k.names) +
+                          (suggestion ? " (did you mean " + quote(*suggestion) + "?)" : ""));
+      }
+      r.integer = it - k.names.begin();
+      break;
+    }
+    case Kind::Vec3Length: {
+      const toml::array* a = node.as_array();
+      if (!a || a->size() != 3) wrongType();
+      for (std::size_t i = 0; i < 3; ++i) {
+        const toml::node& e = *a->get(i);
+        if (e.is_number()) {
+          r.vec[i] = numberOf(e);
+        } else if (!e.is_string() || !parseLength(e.as_string()->get(), r.vec[i], r.vec_sigma[i])) {
+          fail(r.where, fullName(k) + " = " + r.shown + ": component " + std::to_string(i + 1) +
+                            " = " + show(e) +
+                            " is not a valid length: expected a number in metres or "
+                            "\"<number> <unit>\" with unit sigma, mm, cm or m, e.g. \"30 sigma\"");
+        }
       }
       break;
     }
@@ -606,24 +812,40 @@ Layer loadLayer(const std::string& text, const std::string& file, std::vector<Ch
   }
   Layer layer = root.contains("base") ? loadBase(*root.get("base"), file, chain) : Layer(kKeyCount);
   const fs::path dir = fs::path(file).parent_path();
-  auto set = [&](std::string_view section, std::string_view name, const toml::node& node,
-                 const std::string& where) {
-    const std::size_t i = indexOf(section, name);
-    if (i == kKeyCount) failUnknown(where, section, name, node.is_table());
-    layer[i] = decode(kKeys[i], node, where, dir);
+  // toml++ iterates a table in key order; the values are decoded in file order
+  // (so the first error in the file is the one reported, and later lines count
+  // as later changes in checkTogether).
+  struct Entry {
+    std::string section, name;
+    const toml::node* node;
   };
-  for (auto&& [key, node] : root) {
-    const std::string where = at(file, node);
-    if (key.str() == "base") continue;
-    if (!isSection(key.str())) {
-      set("", key.str(), node, where);
-      continue;
+  std::vector<Entry> entries;
+  // The keys of `table`, which is `section`; sub-tables such as [render.camera] recurse.
+  auto walk = [&](auto& self, const toml::table& table, std::string_view section) -> void {
+    for (auto&& [key, node] : table) {
+      if (section.empty() && key.str() == "base") continue;
+      const std::string sub = fullName(section, key.str());
+      if (!isSection(sub)) {
+        entries.push_back({std::string(section), std::string(key.str()), &node});
+        continue;
+      }
+      const toml::table* t = node.as_table();
+      if (!t)
+        fail(at(file, node),
+             sub + " = " + show(node) + " has the wrong type: expected a table [" + sub + "]");
+      self(self, *t, sub);
     }
-    const toml::table* table = node.as_table();
-    if (!table)
-      fail(where, std::string(key.str()) + " = " + show(node) +
-                      " has the wrong type: expected a table [" + std::string(key.str()) + "]");
-    for (auto&& [name, value] : *table) set(key.str(), name.str(), value, at(file, value));
+  };
+  walk(walk, root, "");
+  std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    const auto &pa = a.node->source().begin, &pb = b.node->source().begin;
+    return pa.line != pb.line ? pa.line < pb.line : pa.column < pb.column;
+  });
+  for (const Entry& e : entries) {
+    const std::string where = at(file, *e.node);
+    const std::size_t i = indexOf(e.section, e.name);
+    if (i == kKeyCount) failUnknown(where, e.section, e.name, e.node->is_table());
+    layer[i] = decode(kKeys[i], *e.node, where, dir);
   }
   return layer;
 }
@@ -636,7 +858,7 @@ void applyOverride(Layer& layer, const std::string& text) {
   const std::string_view path = trim(std::string_view(text).substr(0, eq));
   const std::string value(trim(std::string_view(text).substr(eq + 1)));
   if (path == "base") fail(where, "base cannot be set on the command line; use it in a scene file");
-  const auto dot = path.find('.');
+  const auto dot = path.rfind('.');  // render.camera.eye: section render.camera
   const std::string_view section = dot == path.npos ? std::string_view{} : path.substr(0, dot);
   const std::string_view name = dot == path.npos ? path : path.substr(dot + 1);
   const std::size_t i = indexOf(section, name);
@@ -670,6 +892,39 @@ double physical(const KeyDesc& k, const Raw& r, double sigma) {
   }
 }
 
+// Checks that involve several keys, on the final values; errors name the origin
+// of the involved value that was read last (the most recent change).
+void checkTogether(const Scene& scene, const Layer& layer) {
+  auto origin = [&](std::initializer_list<std::string_view> names) {
+    const Raw* last = nullptr;
+    for (std::string_view n : names) {
+      const auto dot = n.rfind('.');
+      const std::size_t i = indexOf(n.substr(0, dot), n.substr(dot + 1));
+      if (layer[i] && (!last || layer[i]->order > last->order)) last = &*layer[i];
+    }
+    return last ? last->where : std::string("<struct defaults>");
+  };
+  const render::RenderConfig& r = scene.render;
+  if (r.colour_min > r.colour_max)
+    fail(origin({"render.colour_min", "render.colour_max"}),
+         "render.colour_min = " + formatGeneral(r.colour_min, 15) +
+             " > render.colour_max = " + formatGeneral(r.colour_max, 15) +
+             ": the colour-bar range needs min <= max (min = max: automatic)");
+  const render::CameraConfig& c = r.camera;
+  if (c.preset == render::CameraPreset::Free) {
+    const Vec3 view = c.target - c.eye;
+    const std::string where = origin(
+        {"render.camera.preset", "render.camera.eye", "render.camera.target", "render.camera.up"});
+    if (view.isZero(0))
+      fail(where, "render.camera.eye = render.camera.target = " + vectorText(c.eye, 15) +
+                      " m: the free camera needs eye != target");
+    if (view.cross(c.up).norm() <= 1e-9 * view.norm() * c.up.norm())
+      fail(where, "render.camera.up = " + vectorText(c.up, 15) +
+                      " is along the view direction target - eye = " + vectorText(view, 15) +
+                      " m: the free camera needs an up direction across the view");
+  }
+}
+
 // Final values into a Scene: sigma first, then everything else against it.
 Scene resolve(const Layer& layer, std::string name, std::string source) {
   Scene scene;
@@ -689,19 +944,26 @@ Scene resolve(const Layer& layer, std::string name, std::string source) {
     }
     std::visit(
         [&](auto get) {
-          auto& field = get(scene);
-          using T = std::remove_reference_t<decltype(field)>;
-          if constexpr (std::is_same_v<T, bool>)
-            field = r.flag;
-          else if constexpr (std::is_same_v<T, std::string>)
-            field = r.text;
-          else if constexpr (std::is_integral_v<T>)
-            field = static_cast<T>(r.integer);
-          else
-            field = physical(k, r, sigma);
+          if constexpr (std::is_same_v<decltype(get), EnumField>) {
+            get.set(scene, static_cast<int>(r.integer));
+          } else {
+            auto& field = get(scene);
+            using T = std::remove_reference_t<decltype(field)>;
+            if constexpr (std::is_same_v<T, bool>)
+              field = r.flag;
+            else if constexpr (std::is_same_v<T, std::string>)
+              field = r.text;
+            else if constexpr (std::is_integral_v<T>)
+              field = static_cast<T>(r.integer);
+            else if constexpr (std::is_same_v<T, Vec3>)
+              field = vectorOf(r, sigma);
+            else
+              field = physical(k, r, sigma);
+          }
         },
         k.field);
   }
+  checkTogether(scene, layer);
   // The app runs settle_time with the pan at rest; the drive starts after it.
   scene.sim.pan.drive_start = scene.run.settle_time;
   return scene;
@@ -749,23 +1011,31 @@ std::string resolvedSceneToml(const Scene& scene) {
     std::string comment;
     const std::string value = std::visit(
         [&](auto get) -> std::string {
-          const auto& field = get(s);
-          using T = std::remove_cvref_t<decltype(field)>;
-          if constexpr (std::is_same_v<T, bool>)
-            return field ? "true" : "false";
-          else if constexpr (std::is_same_v<T, std::string>)
-            return quote(field);
-          else if constexpr (std::is_integral_v<T>)
-            return std::to_string(field);
-          else {
-            if (k.kind == Kind::Angle || k.kind == Kind::Phase) return degreesText(field);
-            if (&k == &kKeys[kSigma])
-              comment = formatGeneral(field * 1000, 15) + " mm";
-            else if (k.kind == Kind::Length)
-              comment = formatGeneral(field / sigma, 12) + " sigma";
-            else
-              comment = k.unit;
-            return formatDouble(field);
+          if constexpr (std::is_same_v<decltype(get), EnumField>) {
+            return quote(k.names[static_cast<std::size_t>(get.get(s))]);
+          } else {
+            const auto& field = get(s);
+            using T = std::remove_cvref_t<decltype(field)>;
+            if constexpr (std::is_same_v<T, Vec3>) {
+              if (!k.unit.empty()) comment = vectorText(field / sigma, 6) + " sigma";
+              return "[" + formatDouble(field.x()) + ", " + formatDouble(field.y()) + ", " +
+                     formatDouble(field.z()) + "]";
+            } else if constexpr (std::is_same_v<T, bool>)
+              return field ? "true" : "false";
+            else if constexpr (std::is_same_v<T, std::string>)
+              return quote(field);
+            else if constexpr (std::is_integral_v<T>)
+              return std::to_string(field);
+            else {
+              if (k.kind == Kind::Angle || k.kind == Kind::Phase) return degreesText(field);
+              if (&k == &kKeys[kSigma])
+                comment = formatGeneral(field * 1000, 15) + " mm";
+              else if (k.kind == Kind::Length)
+                comment = formatGeneral(field / sigma, 12) + " sigma";
+              else
+                comment = k.unit;
+              return formatDouble(field);
+            }
           }
         },
         k.field);

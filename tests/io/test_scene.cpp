@@ -98,6 +98,40 @@ void expectSameScene(const Scene& a, const Scene& b) {
   EXPECT_EQ(a.output.snapshots, b.output.snapshots);
   EXPECT_EQ(a.output.snapshot_stride, b.output.snapshot_stride);
   EXPECT_EQ(a.output.measures, b.output.measures);
+  EXPECT_EQ(ea.record_bottom_hits, eb.record_bottom_hits);
+  EXPECT_EQ(ma.tc_time, mb.tc_time);
+  const auto &ra = a.render, &rb = b.render;
+  EXPECT_EQ(ra.width, rb.width);
+  EXPECT_EQ(ra.height, rb.height);
+  EXPECT_EQ(ra.colour, rb.colour);
+  EXPECT_EQ(ra.colour_min, rb.colour_min);
+  EXPECT_EQ(ra.colour_max, rb.colour_max);
+  EXPECT_EQ(ra.colour_map, rb.colour_map);
+  EXPECT_EQ(ra.show_wall, rb.show_wall);
+  EXPECT_EQ(ra.show_lid, rb.show_lid);
+  EXPECT_EQ(ra.show_guides, rb.show_guides);
+  EXPECT_EQ(ra.wall_height, rb.wall_height);
+  EXPECT_EQ(ra.samples, rb.samples);
+  EXPECT_EQ(ra.show_text, rb.show_text);
+  EXPECT_EQ(ra.show_colour_bar, rb.show_colour_bar);
+  EXPECT_EQ(ra.title, rb.title);
+  EXPECT_EQ(ra.fps, rb.fps);
+  EXPECT_EQ(ra.crf, rb.crf);
+  EXPECT_EQ(ra.time_mapping, rb.time_mapping);
+  EXPECT_EQ(ra.slow_motion, rb.slow_motion);
+  EXPECT_EQ(ra.time_lapse, rb.time_lapse);
+  EXPECT_EQ(ra.strobe_phase_deg, rb.strobe_phase_deg);
+  EXPECT_EQ(ra.start, rb.start);
+  EXPECT_EQ(ra.length, rb.length);
+  EXPECT_EQ(ra.movie, rb.movie);
+  EXPECT_EQ(ra.poster, rb.poster);
+  const auto &ca = ra.camera, &cb = rb.camera;
+  EXPECT_EQ(ca.preset, cb.preset);
+  EXPECT_EQ(ca.eye, cb.eye);  // Eigen ==: exact, component by component
+  EXPECT_EQ(ca.target, cb.target);
+  EXPECT_EQ(ca.up, cb.up);
+  EXPECT_EQ(ca.fov_deg, cb.fov_deg);
+  EXPECT_EQ(ca.follow_pan, cb.follow_pan);
 }
 
 // The struct defaults, with the drive starting after the settle.
@@ -143,7 +177,9 @@ TEST(Scene, DefaultSceneHasTheM4Values) {
 
 TEST(Scene, EmptySceneGivesTheStructDefaults) {
   expectSameScene(parseScene("", "empty.toml"), structDefaults("empty"));
-  expectSameScene(parseScene("[physics]\n[drive]\n[run]\n[engine]\n[output]\n", "sections.toml"),
+  expectSameScene(parseScene("[physics]\n[drive]\n[run]\n[engine]\n[output]\n[render]\n"
+                             "[render.camera]\n",
+                             "sections.toml"),
                   structDefaults("sections"));
 }
 
@@ -258,6 +294,241 @@ TEST(Scene, OverrideValuesAreTomlOrBareStrings) {
   EXPECT_EQ(defaultScene({"description=a b c"}).description, "a b c");
 }
 
+// --- [render] -----------------------------------------------------------------
+
+TEST(Scene, RenderValues) {
+  const Scene s = parseScene(
+      "[render]\nwidth = 1920\nheight = 1080\ncolour = \"tracer-radius\"\ncolour_map = "
+      "\"viridis\"\n"
+      "show_guides = true\nfps = 60\ncrf = 51\ntime_mapping = \"time-lapse\"\ntime_lapse = 4\n"
+      "movie = false\nwall_height = \"6 sigma\"\nsamples = 1\nstart = 0.5\nlength = 2\n"
+      "[render.camera]\npreset = \"side\"\nfov_deg = 50\nfollow_pan = true\n",
+      "r.toml", {"physics.sigma=0.01"});
+  const render::RenderConfig& r = s.render;
+  EXPECT_EQ(r.width, 1920);
+  EXPECT_EQ(r.height, 1080);
+  EXPECT_EQ(r.colour, render::ColourMode::TracerRadius);
+  EXPECT_EQ(r.colour_map, "viridis");
+  EXPECT_TRUE(r.show_guides);
+  EXPECT_EQ(r.fps, 60.0);
+  EXPECT_EQ(r.crf, 51);
+  EXPECT_EQ(r.time_mapping, render::TimeMapping::TimeLapse);
+  EXPECT_EQ(r.time_lapse, 4.0);
+  EXPECT_FALSE(r.movie);
+  EXPECT_DOUBLE_EQ(r.wall_height, 0.06);
+  EXPECT_EQ(r.samples, 1);
+  EXPECT_EQ(r.start, 0.5);
+  EXPECT_EQ(r.length, 2.0);
+  EXPECT_EQ(r.camera.preset, render::CameraPreset::Side);
+  EXPECT_EQ(r.camera.fov_deg, 50.0);
+  EXPECT_TRUE(r.camera.follow_pan);
+  // Every name of every enum, in enum order.
+  const char* colours[] = {"uniform", "speed", "height",        "tangential",
+                           "radial",  "spin",  "tracer-radius", "tracer-height"};
+  for (int i = 0; i < 8; ++i)
+    EXPECT_EQ(defaultScene({std::string("render.colour=") + colours[i]}).render.colour,
+              static_cast<render::ColourMode>(i));
+  const char* mappings[] = {"real-time", "slow-motion", "time-lapse", "stroboscopic"};
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(defaultScene({std::string("render.time_mapping=") + mappings[i]}).render.time_mapping,
+              static_cast<render::TimeMapping>(i));
+  const char* presets[] = {"oblique", "top", "side", "free"};
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(
+        defaultScene({std::string("render.camera.preset=") + presets[i]}).render.camera.preset,
+        static_cast<render::CameraPreset>(i));
+}
+
+TEST(Scene, CameraVectorsInSigmaUnitsFollowTheFinalSigma) {
+  const Scene s = parseScene(
+      "[render.camera]\npreset = \"free\"\neye = [\"0 m\", \"-40 sigma\", \"30\xCF\x83\"]\n"
+      "target = [0, 0.01, \"2 sigma\"]\nup = [\"1 cm\", \"0 mm\", 1]\n",
+      "cam.toml", {"physics.sigma=0.01"});
+  const auto& c = s.render.camera;
+  EXPECT_EQ(c.eye.x(), 0.0);
+  EXPECT_DOUBLE_EQ(c.eye.y(), -0.4);
+  EXPECT_DOUBLE_EQ(c.eye.z(), 0.3);
+  EXPECT_EQ(c.target, Vec3(0.0, 0.01, 2 * 0.01));
+  EXPECT_EQ(c.up, Vec3(0.01, 0.0, 1.0));
+  // The default scene with sigma overridden: a sigma-unit eye scales with it.
+  const Scene d =
+      defaultScene({"render.camera.eye=[0, \"-10 sigma\", \"5 sigma\"]", "physics.sigma=2 cm"});
+  EXPECT_EQ(d.render.camera.eye, Vec3(0.0, -10 * 0.02, 5 * 0.02));
+}
+
+TEST_F(SceneFiles, CameraVectorInABaseFollowsTheChildsSigma) {
+  write("base.toml", "[render.camera]\neye = [0, \"-20 sigma\", \"10 sigma\"]\n");
+  const Scene s = loadScene(write("child.toml", "base = \"base.toml\"\nphysics.sigma = 0.01\n"));
+  EXPECT_EQ(s.render.camera.eye, Vec3(0.0, -20 * 0.01, 10 * 0.01));
+}
+
+TEST(Scene, RenderOverridesOfNestedKeys) {
+  const Scene s = defaultScene({"render.colour=height", "render.camera.preset=top",
+                                "render.camera.eye=[\"0 m\",\"-40 sigma\",\"30 sigma\"]",
+                                "render.camera.fov_deg = 60", "render.title=My run: f = 25.5 Hz",
+                                "render.colour_map=", "render.show_text=false", "render.width=640",
+                                "render.time_mapping=\"real-time\""});
+  const double sigma = 0.0115;
+  EXPECT_EQ(s.render.colour, render::ColourMode::Height);
+  EXPECT_EQ(s.render.camera.preset, render::CameraPreset::Top);
+  EXPECT_EQ(s.render.camera.eye, Vec3(0.0, -40 * sigma, 30 * sigma));
+  EXPECT_EQ(s.render.camera.fov_deg, 60.0);
+  EXPECT_EQ(s.render.title, "My run: f = 25.5 Hz");  // a bare string
+  EXPECT_EQ(s.render.colour_map, "");
+  EXPECT_FALSE(s.render.show_text);
+  EXPECT_EQ(s.render.width, 640);
+  EXPECT_EQ(s.render.time_mapping, render::TimeMapping::RealTime);
+  // Later --set over earlier, and over the file.
+  EXPECT_EQ(parseScene("render.camera.preset = \"side\"", "p.toml",
+                       {"render.camera.preset=free", "render.camera.preset=oblique"})
+                .render.camera.preset,
+            render::CameraPreset::Oblique);
+}
+
+TEST(Scene, RenderTablesMayBeWrittenAnyTomlWay) {
+  // Dotted keys, an inline table and the [render.camera] header all set the same keys.
+  const Scene a =
+      parseScene("render.camera.preset = \"top\"\nrender.camera.fov_deg = 20\n", "a.toml");
+  const Scene b = parseScene("[render]\ncamera = { preset = \"top\", fov_deg = 20 }\n", "b.toml");
+  const Scene c = parseScene("[render.camera]\npreset = \"top\"\nfov_deg = 20\n", "c.toml");
+  for (const Scene* s : {&a, &b, &c}) {
+    EXPECT_EQ(s->render.camera.preset, render::CameraPreset::Top);
+    EXPECT_EQ(s->render.camera.fov_deg, 20.0);
+  }
+}
+
+TEST(SceneErrors, RenderEnums) {
+  const std::string m =
+      errorOf([] { parseScene("[render]\ncolour = \"hieght\"\n", "scenes/bad.toml"); });
+  EXPECT_EQ(m,
+            "scenes/bad.toml:2: render.colour = \"hieght\" is not valid: must be one of "
+            "\"uniform\", \"speed\", \"height\", \"tangential\", \"radial\", \"spin\", "
+            "\"tracer-radius\", \"tracer-height\" (did you mean \"height\"?)");
+  expectContains(errorOf([] { parseScene("\n[render.camera]\npreset = \"fisheye\"\n", "c.toml"); }),
+                 {"c.toml:3:", "render.camera.preset = \"fisheye\" is not valid",
+                  "one of \"oblique\", \"top\", \"side\", \"free\""});
+  expectContains(errorOf([] { defaultScene({"render.time_mapping=slow_motion"}); }),
+                 {"--set render.time_mapping=slow_motion:", "render.time_mapping = \"slow_motion\"",
+                  "\"real-time\", \"slow-motion\", \"time-lapse\", \"stroboscopic\"",
+                  "did you mean \"slow-motion\"?"});
+  expectContains(errorOf([] { parseScene("render.colour_map = \"jet\"", "m.toml"); }),
+                 {"m.toml:1:", "render.colour_map = \"jet\" is not valid",
+                  "one of \"\", \"viridis\", \"diverging\""});
+  expectContains(errorOf([] { parseScene("render.colour = 2", "t.toml"); }),
+                 {"t.toml:1:",
+                  "render.colour = 2 has the wrong type: expected a string, one of "
+                  "\"uniform\", \"speed\""});
+  // Names are exact: no case folding.
+  EXPECT_THROW(defaultScene({"render.camera.preset=Top"}), InputError);
+}
+
+TEST(SceneErrors, RenderRanges) {
+  EXPECT_EQ(errorOf([] { parseScene("[render]\nwidth = 1279\n", "w.toml"); }),
+            "w.toml:2: render.width = 1279 is out of range: must be even and in [16, 7680] px");
+  expectContains(errorOf([] { defaultScene({"render.height=721"}); }),
+                 {"--set render.height=721:", "must be even and in [16, 7680] px"});
+  expectContains(errorOf([] { parseScene("render.width = 8", "s.toml"); }),
+                 {"s.toml:1:", "render.width = 8", "must be even and in [16, 7680] px"});
+  expectContains(errorOf([] { parseScene("render.width = 7682", "s.toml"); }),
+                 {"render.width = 7682", "in [16, 7680]"});
+  expectContains(errorOf([] { parseScene("render.width = 1280.0", "f.toml"); }),
+                 {"render.width = 1280.0", "expected an integer"});
+  expectContains(errorOf([] { parseScene("render.fps = 0", "f.toml"); }),
+                 {"render.fps = 0", "must be in (0, 240] frames/s"});
+  expectContains(errorOf([] { parseScene("render.fps = 241", "f.toml"); }),
+                 {"render.fps = 241", "must be in (0, 240] frames/s"});
+  expectContains(errorOf([] { parseScene("render.crf = 52", "c.toml"); }),
+                 {"render.crf = 52", "must be in [0, 51]"});
+  expectContains(errorOf([] { parseScene("render.slow_motion = 0.5", "m.toml"); }),
+                 {"render.slow_motion = 0.5", "must be >= 1"});
+  expectContains(errorOf([] { parseScene("render.time_lapse = 0", "m.toml"); }),
+                 {"render.time_lapse = 0", "must be >= 1"});
+  expectContains(errorOf([] { parseScene("render.samples = 3", "m.toml"); }),
+                 {"render.samples = 3", "must be a power of 2 in [1, 8]"});
+  expectContains(errorOf([] { parseScene("render.samples = 16", "m.toml"); }),
+                 {"render.samples = 16", "must be a power of 2 in [1, 8]"});
+  expectContains(errorOf([] { parseScene("render.samples = 0", "m.toml"); }),
+                 {"render.samples = 0", "must be a power of 2 in [1, 8]"});
+  expectContains(errorOf([] { parseScene("render.length = -1", "l.toml"); }),
+                 {"render.length = -1", "must be >= 0 s"});
+  expectContains(errorOf([] { parseScene("render.wall_height = \"-1 sigma\"", "w.toml"); }),
+                 {"render.wall_height = \"-1 sigma\" (-0.0115 m)", "must be >= 0 m"});
+  expectContains(errorOf([] { parseScene("render.camera.fov_deg = 170", "v.toml"); }),
+                 {"render.camera.fov_deg = 170", "must be in (1, 170) deg"});
+  expectContains(errorOf([] { parseScene("render.camera.fov_deg = 1", "v.toml"); }),
+                 {"render.camera.fov_deg = 1", "must be in (1, 170) deg"});
+  EXPECT_NO_THROW(
+      parseScene("render.width = 16\nrender.height = 7680\nrender.crf = 0\n"
+                 "render.fps = 240\nrender.slow_motion = 1\nrender.time_lapse = 1\n"
+                 "render.samples = 8\n",
+                 "ok.toml"));
+  EXPECT_EQ(defaultScene({"render.samples=2"}).render.samples, 2);
+}
+
+TEST(SceneErrors, CameraVectors) {
+  expectContains(errorOf([] { parseScene("render.camera.eye = [0, 1]", "e.toml"); }),
+                 {"e.toml:1:", "render.camera.eye = [0, 1] has the wrong type",
+                  "expected an array of 3 lengths"});
+  expectContains(errorOf([] { parseScene("render.camera.eye = 0.3", "e.toml"); }),
+                 {"render.camera.eye = 0.3 has the wrong type", "an array of 3 lengths"});
+  expectContains(
+      errorOf([] { parseScene("render.camera.target = [0, \"3 furlongs\", 1]", "t.toml"); }),
+      {"t.toml:1:", "render.camera.target = [0, \"3 furlongs\", 1]: component 2 = \"3 furlongs\"",
+       "is not a valid length", "sigma, mm, cm or m"});
+  expectContains(errorOf([] { parseScene("render.camera.up = [0, 0, true]", "u.toml"); }),
+                 {"component 3 = true", "is not a valid length"});
+  expectContains(errorOf([] { parseScene("render.camera.up = [0, \"0 sigma\", 0.0]", "u.toml"); }),
+                 {"u.toml:1:", "render.camera.up = [0, \"0 sigma\", 0.0] ([0, 0, 0] m)",
+                  "must be 3 finite lengths, not all zero"});
+  expectContains(errorOf([] { parseScene("render.camera.eye = [0, nan, 1]", "n.toml"); }),
+                 {"render.camera.eye = [0, nan, 1]", "must be 3 finite lengths"});
+}
+
+TEST(SceneErrors, RenderKeysTogether) {
+  expectContains(
+      errorOf([] { parseScene("[render]\ncolour_min = 2\ncolour_max = 1\n", "c.toml"); }),
+      {"c.toml:3:", "render.colour_min = 2 > render.colour_max = 1", "min <= max"});
+  // A free camera needs eye != target and an up across the view; presets ignore them.
+  expectContains(errorOf([] {
+                   parseScene(
+                       "[render.camera]\npreset = \"free\"\neye = [0, 0, 0.1]\n"
+                       "target = [0, 0, \"10 cm\"]\n",
+                       "f.toml");
+                 }),
+                 {"f.toml:4:", "eye != target"});
+  expectContains(errorOf([] {
+                   defaultScene({"render.camera.preset=free", "render.camera.eye=[0, 0, 1]",
+                                 "render.camera.target=[0,0,0]"});
+                 }),
+                 {"--set render.camera.target=[0,0,0]:", "render.camera.up = [0, 0, 1]",
+                  "along the view direction"});
+  EXPECT_NO_THROW(defaultScene({"render.camera.eye=[0, 0, 1]", "render.camera.target=[0,0,0]"}));
+}
+
+TEST(SceneErrors, RenderUnknownKeysAndSections) {
+  expectContains(errorOf([] { parseScene("[render.camera]\nfov = 30\n", "k.toml"); }),
+                 {"k.toml:2:", "unknown key 'render.camera.fov'", "did you mean 'fov_deg'?",
+                  "valid keys: preset, eye, target, up, fov_deg, follow_pan"});
+  expectContains(
+      errorOf([] { parseScene("[render]\nwdth = 30\n", "k.toml"); }),
+      {"unknown key 'render.wdth'", "did you mean 'width'?", "sub-tables: [render.camera]"});
+  expectContains(errorOf([] { parseScene("[render]\npreset = \"top\"\n", "k.toml"); }),
+                 {"k.toml:2:", "did you mean 'render.camera.preset'?"});
+  expectContains(errorOf([] { parseScene("[render.camra]\npreset = \"top\"\n", "s.toml"); }),
+                 {"unknown section '[render.camra]'", "did you mean 'render.camera'?"});
+  expectContains(errorOf([] { parseScene("[render]\ncamera = \"top\"\n", "t.toml"); }),
+                 {"t.toml:2:", "render.camera = \"top\" has the wrong type",
+                  "expected a table [render.camera]"});
+  expectContains(
+      errorOf([] { defaultScene({"render.camera=top"}); }),
+      {"--set render.camera=top:", "section [render.camera], not a key", "preset, eye, target"});
+  expectContains(errorOf([] { defaultScene({"camera.preset=top"}); }),
+                 {"unknown section '[camera]'", "did you mean 'render.camera'?"});
+  expectContains(errorOf([] { defaultScene({"render.camera.fov_dg=3"}); }),
+                 {"--set render.camera.fov_dg=3:", "unknown key 'render.camera.fov_dg'",
+                  "did you mean 'fov_deg'?"});
+}
+
 // --- errors -------------------------------------------------------------------
 
 TEST(SceneErrors, UnknownKeyWithSuggestion) {
@@ -271,8 +542,9 @@ TEST(SceneErrors, UnknownKeyWithSuggestion) {
 }
 
 TEST(SceneErrors, UnknownSection) {
-  const std::string m = errorOf([] { parseScene("[drive]\n\n[render]\nwidth = 3\n", "r.toml"); });
-  expectContains(m, {"r.toml:3:", "unknown section '[render]'", "valid sections: physics, drive"});
+  const std::string m = errorOf([] { parseScene("[drive]\n\n[graphics]\nwidth = 3\n", "r.toml"); });
+  expectContains(m, {"r.toml:3:", "unknown section '[graphics]'",
+                     "valid sections: physics, drive, run, engine, output, render, render.camera"});
   expectContains(errorOf([] { parseScene("frequency = 3\n", "t.toml"); }),
                  {"t.toml:1:", "unknown key 'frequency'", "did you mean 'drive.frequency'?"});
 }
@@ -314,6 +586,14 @@ TEST(SceneErrors, OutOfRange) {
   expectContains(
       errorOf([] { parseScene("physics.lid_height = \"0.5 sigma\"\n", "h.toml"); }),
       {"h.toml:1:", "physics.lid_height = \"0.5 sigma\" (0.00575 m)", "must be > sigma"});
+}
+
+TEST(SceneErrors, TheFirstErrorInFileOrderIsReported) {
+  // toml++ keeps keys sorted; errors still follow the lines of the file.
+  expectContains(errorOf([] { parseScene("[run]\nseed = -1\nduration = -1\n", "o.toml"); }),
+                 {"o.toml:2:", "run.seed = -1"});
+  expectContains(errorOf([] { parseScene("[render]\nwidth = 3\ncrf = 99\n", "o.toml"); }),
+                 {"o.toml:2:", "render.width = 3"});
 }
 
 TEST(SceneErrors, BadValueIsAnErrorEvenWhenOverridden) {
@@ -366,8 +646,8 @@ TEST(SceneErrors, BadOverride) {
                  {"--set physics.restitution=0:", "must be in (0, 1]"});
   expectContains(errorOf([] { defaultScene({"drive.frequency"}); }),
                  {"--set drive.frequency:", "expected section.key=value"});
-  expectContains(errorOf([] { defaultScene({"render.width=3"}); }),
-                 {"--set render.width=3:", "unknown section '[render]'"});
+  expectContains(errorOf([] { defaultScene({"graphics.width=3"}); }),
+                 {"--set graphics.width=3:", "unknown section '[graphics]'"});
   expectContains(errorOf([] { defaultScene({"phyiscs.sigma=0.01"}); }),
                  {"unknown section '[phyiscs]'", "did you mean 'physics'?"});
   expectContains(errorOf([] { defaultScene({"base=x.toml"}); }),
@@ -383,9 +663,18 @@ TEST(Scene, ResolvedTomlRoundTrip) {
       "lid = false\nbeta0 = -0.2\n"
       "[drive]\nphase_shift_deg = -1234.5678\nfrequency = 23.4\n"
       "[run]\nseed = 9007199254740993\ninitial = \"snap.pfs\"\ninitial_frame = 12\n"
-      "[engine]\nvalidate = true\nroot_tolerance = 3e-13\n[output]\nsnapshot_stride = 3\n",
-      "dir/odd.toml", {"run.settle_time=0.3"});
+      "[engine]\nvalidate = true\nroot_tolerance = 3e-13\n[output]\nsnapshot_stride = 3\n"
+      "[render]\nwidth = 642\ncolour = \"tracer-height\"\ncolour_min = -0.1\ncolour_max = 0.3\n"
+      "colour_map = \"diverging\"\nshow_lid = true\ntitle = \"a \\\"title\\\"\"\nfps = 23.976\n"
+      "crf = 0\ntime_mapping = \"stroboscopic\"\nstrobe_phase_deg = -37.5\nposter = false\n"
+      "wall_height = \"4.5 sigma\"\nsamples = 8\nstart = -0.05\nlength = 1.25\n"
+      "[render.camera]\npreset = \"free\"\neye = [\"0.1 sigma\", \"-40 sigma\", \"3.3 cm\"]\n"
+      "target = [0, 0.1, \"1 mm\"]\nup = [\"1 sigma\", 0.3, 1e-3]\nfov_deg = 12.34\n"
+      "follow_pan = true\n",
+      "dir/odd.toml", {"run.settle_time=0.3", "render.camera.fov_deg=1.0000001"});
   EXPECT_EQ(odd.description, "odd \"quoted\" \\ \ttab \nline \u00e9");
+  EXPECT_EQ(odd.render.title, "a \"title\"");
+  EXPECT_EQ(odd.render.camera.eye.y(), -40 * 0.0123456789);
   for (const Scene& s : {defaultScene(), odd}) {
     const std::string text = resolvedSceneToml(s);
     const Scene back = parseScene(text, s.name + ".toml");  // name = file stem
@@ -411,9 +700,14 @@ TEST(Scene, ResolvedAnglesRoundTripExactly) {
 
 TEST(Scene, ResolvedTomlIsReadable) {
   const std::string text = resolvedSceneToml(defaultScene());
-  expectContains(text,
-                 {"[physics]\n", "sigma = 0.0115  # 11.5 mm", "pan_radius = 0.14375  # 12.5 sigma",
-                  "tilt_deg = 1.5", "phase_shift_deg = 144.0", "[output]\n", "measures = true"});
+  expectContains(
+      text,
+      {"[physics]\n", "sigma = 0.0115  # 11.5 mm", "pan_radius = 0.14375  # 12.5 sigma",
+       "tilt_deg = 1.5", "phase_shift_deg = 144.0", "[output]\n", "measures = true",
+       "[render]\nwidth = 1280\n", "colour = \"speed\"\n", "colour_map = \"\"\n",
+       "fps = 30.0  # frames/s\n", "time_mapping = \"slow-motion\"\n",
+       "[render.camera]\npreset = \"oblique\"\n",
+       "eye = [0.0, -0.45, 0.3]  # [0, -39.1304, 26.087] sigma\n", "fov_deg = 35.0  # deg\n"});
 }
 
 // --- the scenes/ directory ----------------------------------------------------
