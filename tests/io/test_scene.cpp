@@ -413,7 +413,7 @@ TEST(SceneErrors, RenderEnums) {
                   "did you mean \"slow-motion\"?"});
   expectContains(errorOf([] { parseScene("render.colour_map = \"jet\"", "m.toml"); }),
                  {"m.toml:1:", "render.colour_map = \"jet\" is not valid",
-                  "one of \"\", \"viridis\", \"diverging\""});
+                  "one of \"\", \"viridis\", \"magma\", \"diverging\", \"coolwarm\""});
   expectContains(errorOf([] { parseScene("render.colour = 2", "t.toml"); }),
                  {"t.toml:1:",
                   "render.colour = 2 has the wrong type: expected a string, one of "
