@@ -16,6 +16,14 @@ namespace panflow::app {
 
 namespace {
 
+render::TimeMap makeTimeMap(const render::RenderConfig& rc, double drive_start, double period,
+                            double t0, double t_end) {
+  double start = std::max(t0, drive_start + rc.start);
+  if (start > t_end) start = rc.length > 0 ? std::max(t0, t_end - rc.length) : t0;
+  const double end = rc.length > 0 ? std::min(t_end, start + rc.length) : t_end;
+  return render::TimeMap(rc, start, end, drive_start, period);
+}
+
 class MovieSink final : public FrameSink {
  public:
   MovieSink(const io::Scene& scene, const sim::SimConfig& config, const std::string& out_dir,
@@ -26,11 +34,7 @@ class MovieSink final : public FrameSink {
         geometry_(analysis::MeasureGeometry::fromConfig(config)),
         renderer_(scene.render, config),
         colours_(scene.render, kin_),
-        map_(scene.render, std::max(t0, config.pan.drive_start + scene.render.start),
-             scene.render.length > 0
-                 ? std::min(t_end, config.pan.drive_start + scene.render.start + scene.render.length)
-                 : t_end,
-             config.pan.drive_start, kin_.period()),
+        map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)),
         out_dir_(out_dir) {
     while (std::isfinite(map_.time(frame_count_))) ++frame_count_;
     if (scene.render.movie && frame_count_ > 0)

@@ -112,8 +112,9 @@ time_mapping = "slow-motion"           # real-time, slow-motion, time-lapse or s
 slow_motion = 10.0                     # slow-motion: simulated time runs this many times slower
 time_lapse = 10.0                      # time-lapse: simulated time runs this many times faster
 strobe_phase_deg = 0.0                 # stroboscopic: pan phase of the frames (one per period)
-start = 0.0                            # [s] drive time of the first movie frame (clipped to the run)
-length = 0.0                           # [s] simulated time to film; 0 = to the end of the run
+start = 2.0                            # [s] drive time of the first movie frame (after the M4 transient);
+                                       #   a shorter run films its last `length` seconds
+length = 1.0                           # [s] simulated time to film; 0 = to the end of the run
 movie = true                           # `panflow run` writes movie.mp4
 poster = true                          # `panflow run` writes poster.png (the last frame)
 

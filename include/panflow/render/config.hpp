@@ -51,8 +51,11 @@ struct RenderConfig {
   double slow_motion = 10;           // simulated time runs this many times slower (SlowMotion)
   double time_lapse = 10;            // simulated time runs this many times faster (TimeLapse)
   double strobe_phase_deg = 0;       // pan phase of the stroboscopic frames
-  double start = 0;                  // drive time [s] of the first movie frame
-  double length = 0;                 // simulated seconds to film; 0 = to the end of the run
+  // Movie window: from drive time `start` (after the M4 transient) for
+  // `length` simulated seconds (0 = to the end); a run that ends before
+  // `start` films its last `length` seconds instead.
+  double start = 2;
+  double length = 1;
   bool movie = true;                 // write movie.mp4 in `panflow run`
   bool poster = true;                // write poster.png (the last frame) in `panflow run`
 };
