@@ -37,6 +37,7 @@ class MovieSink final : public FrameSink {
         map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)),
         out_dir_(out_dir) {
     while (std::isfinite(map_.time(frame_count_))) ++frame_count_;
+    if (!(scene.render.colour_min < scene.render.colour_max)) setPhysicalRange();
     if (scene.render.movie && frame_count_ > 0)
       encoder_ = std::make_unique<io::VideoEncoder>(
           (std::filesystem::path(out_dir) / "movie.mp4").string(), scene.render.width,
@@ -44,6 +45,23 @@ class MovieSink final : public FrameSink {
   }
 
   double nextTime() const override { return map_.time(k_); }
+
+  // Without a configured range, scale colours by the drive rather than by the
+  // first frame (which may be a bed at rest): speeds by the pan's orbital
+  // speed A_c omega, heights by the bed depth, spins by A_c omega / (sigma/2).
+  void setPhysicalRange() {
+    const double orbit_speed = config_.pan.orbit_radius * kin_.omega();
+    if (!(orbit_speed > 0)) return;  // static pan: leave it to the first frame
+    using render::ColourMode;
+    switch (scene_.render.colour) {
+      case ColourMode::Speed: colours_.setRange(0, 1.5 * orbit_speed); break;
+      case ColourMode::Tangential:
+      case ColourMode::Radial: colours_.setRange(-orbit_speed, orbit_speed); break;
+      case ColourMode::Height: colours_.setRange(0, 2 * geometry_.bed_depth); break;
+      case ColourMode::Spin: colours_.setRange(0, 2 * orbit_speed / config_.material.sigma); break;
+      default: break;
+    }
+  }
 
   void consume(const sim::Frame& frame) override {
     const render::RenderConfig& rc = scene_.render;

@@ -96,7 +96,7 @@ width = 1280                           # [px] video and poster width: even (yuv4
 height = 720                           # [px] height: even, 16 to 7680
 colour = "speed"                       # uniform, speed, height, tangential, radial, spin, tracer-radius, tracer-height
 colour_min = 0.0                       # colour-bar range, SI unit of the colour mode;
-colour_max = 0.0                       #   min = max: automatic (from the first frame)
+colour_max = 0.0                       #   min = max: automatic (from the drive: speeds 0..1.5 A_c omega, heights 0..2H)
 colour_map = ""                        # "viridis", "magma", "diverging" (= "coolwarm"), or "" (viridis for magnitudes, diverging for signed modes)
 show_wall = true                       # translucent, cut-away side wall
 show_lid = false
