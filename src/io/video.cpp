@@ -1,1 +1,443 @@
-// placeholder
+#include "panflow/io/video.hpp"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libavutil/error.h>
+#include <libavutil/imgutils.h>
+#include <libavutil/log.h>
+#include <libavutil/opt.h>
+#include <libavutil/pixdesc.h>
+#include <libswscale/swscale.h>
+}
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <string_view>
+
+#include "panflow/core/error.hpp"
+#include "panflow/io/atomic_file.hpp"
+
+namespace panflow::io {
+
+namespace {
+
+void quietLibav() {
+  static std::once_flag once;
+  std::call_once(once, [] { av_log_set_level(AV_LOG_ERROR); });
+}
+
+// av_err2str is a C compound-literal macro; this is its C++ equivalent.
+std::string avErr(int err) {
+  char buf[AV_ERROR_MAX_STRING_SIZE] = {0};
+  if (av_strerror(err, buf, sizeof buf) < 0) return "libav error " + std::to_string(err);
+  return buf;
+}
+
+// libavformat treats "name:" prefixes as protocols; force the file protocol
+// so that any local path (even one with a colon) means that file.
+std::string fileUrl(const std::string& path) { return "file:" + path; }
+
+constexpr std::array<std::string_view, 10> kPresets = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                                       "medium",    "slow",      "slower",   "veryslow", "placebo"};
+
+std::string nameOr(const char* name) { return name ? name : "unknown"; }
+
+}  // namespace
+
+// ---- validation ----------------------------------------------------------------
+
+void checkVideoSize(int width, int height) {
+  const std::string got = std::to_string(width) + "x" + std::to_string(height);
+  if (width < 2 || height < 2 || width > 16384 || height > 16384)
+    throw Error("video size " + got + " is out of range: width and height must be in 2..16384");
+  if (width % 2 != 0 || height % 2 != 0)
+    throw Error("video size " + got +
+                " is not allowed: H.264 yuv420p needs an even width and height (e.g. " +
+                std::to_string(width + width % 2) + "x" + std::to_string(height + height % 2) + ")");
+}
+
+FrameRate frameRateForFps(double fps) {
+  if (!std::isfinite(fps) || fps <= 0 || fps > 1000)
+    throw Error("video frame rate " + std::to_string(fps) + " is out of range: it must be in (0, 1000] fps");
+  for (int k : {24, 30, 48, 60, 120, 240}) {
+    if (std::abs(fps - k * 1000.0 / 1001.0) < 0.005) return {k * 1000, 1001};
+  }
+  FrameRate best{static_cast<int>(std::lround(fps)), 1};
+  double best_err = std::abs(best.value() - fps);
+  for (int den = 2; den <= 1000 && best_err > 1e-9; ++den) {
+    const long num = std::lround(fps * den);
+    const double err = std::abs(double(num) / den - fps);
+    if (num > 0 && err < best_err - 1e-12) best = {static_cast<int>(num), den}, best_err = err;
+  }
+  if (best.num <= 0) best = {1, static_cast<int>(std::lround(1.0 / fps))};  // tiny rates
+  return best;
+}
+
+// ---- encoder -------------------------------------------------------------------
+
+struct VideoEncoder::Impl {
+  std::string path;
+  int width = 0, height = 0;
+  FrameRate rate;
+  std::unique_ptr<AtomicFile> file;  // owns the temp name (registry, cleanup, rename)
+  AVFormatContext* fmt = nullptr;
+  AVCodecContext* ctx = nullptr;
+  AVStream* stream = nullptr;
+  SwsContext* sws = nullptr;
+  AVFrame* frame = nullptr;
+  AVPacket* pkt = nullptr;
+  long frames = 0;
+  bool finished = false;
+  bool failed = false;
+
+  ~Impl() {
+    av_packet_free(&pkt);
+    av_frame_free(&frame);
+    sws_freeContext(sws);
+    avcodec_free_context(&ctx);
+    if (fmt) {
+      if (fmt->pb) avio_closep(&fmt->pb);  // no trailer: the file is incomplete and will be removed
+      avformat_free_context(fmt);
+    }
+    // `file` is destroyed after this body: without commit() it unlinks the temp file.
+  }
+
+  [[noreturn]] void fail(const std::string& what, int err) {
+    failed = true;
+    std::string msg = "cannot write video " + path + ": " + what;
+    if (err != 0) msg += ": " + avErr(err);
+    throw Error(msg);
+  }
+
+  // Moves every packet the encoder has ready into the muxer.
+  void drain() {
+    for (;;) {
+      int r = avcodec_receive_packet(ctx, pkt);
+      if (r == AVERROR(EAGAIN) || r == AVERROR_EOF) return;
+      if (r < 0) fail("encoding failed", r);
+      pkt->duration = 1;  // constant frame rate: the codec time base is one frame
+      av_packet_rescale_ts(pkt, ctx->time_base, stream->time_base);
+      pkt->stream_index = stream->index;
+      r = av_interleaved_write_frame(fmt, pkt);  // takes the packet's reference
+      if (r < 0) fail("writing a packet failed", r);
+    }
+  }
+};
+
+VideoEncoder::VideoEncoder(const std::string& path, int width, int height, double fps, int crf,
+                           const std::string& preset) {
+  quietLibav();
+  auto bad = [&](const std::string& why) { return Error("cannot write video " + path + ": " + why); };
+  if (path.empty()) throw Error("cannot write video: empty path");
+  try {
+    checkVideoSize(width, height);
+  } catch (const Error& e) {
+    throw bad(e.what());
+  }
+  FrameRate rate;
+  try {
+    rate = frameRateForFps(fps);
+  } catch (const Error& e) {
+    throw bad(e.what());
+  }
+  if (crf < 0 || crf > 51) throw bad("crf " + std::to_string(crf) + " is not in 0..51 (lower is better quality)");
+  bool preset_ok = false;
+  for (auto p : kPresets) preset_ok = preset_ok || p == preset;
+  if (!preset_ok)
+    throw bad("unknown x264 preset \"" + preset +
+              "\" (valid: ultrafast superfast veryfast faster fast medium slow slower veryslow placebo)");
+
+  const AVCodec* codec = avcodec_find_encoder_by_name("libx264");
+  if (!codec) throw bad("this libavcodec has no libx264 encoder");
+
+  auto m = std::make_unique<Impl>();
+  m->path = path;
+  m->width = width;
+  m->height = height;
+  m->rate = rate;
+  m->file = std::make_unique<AtomicFile>(path);  // throws, naming the path, if it cannot be created
+  const std::string url = fileUrl(m->file->tempPath());
+
+  int r = avformat_alloc_output_context2(&m->fmt, nullptr, "mp4", url.c_str());
+  if (r < 0 || !m->fmt) m->fail("cannot create the MP4 muxer", r);
+  m->stream = avformat_new_stream(m->fmt, nullptr);
+  m->ctx = avcodec_alloc_context3(codec);
+  m->frame = av_frame_alloc();
+  m->pkt = av_packet_alloc();
+  if (!m->stream || !m->ctx || !m->frame || !m->pkt) m->fail("out of memory", AVERROR(ENOMEM));
+
+  AVCodecContext* c = m->ctx;
+  c->width = width;
+  c->height = height;
+  c->pix_fmt = AV_PIX_FMT_YUV420P;
+  c->time_base = AVRational{rate.den, rate.num};  // one tick per frame
+  c->framerate = AVRational{rate.num, rate.den};
+  c->sample_aspect_ratio = AVRational{1, 1};
+  c->color_range = AVCOL_RANGE_MPEG;
+  c->colorspace = AVCOL_SPC_BT709;
+  c->color_primaries = AVCOL_PRI_BT709;
+  c->color_trc = AVCOL_TRC_BT709;
+  if (m->fmt->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+  if ((r = av_opt_set(c->priv_data, "preset", preset.c_str(), 0)) < 0) m->fail("cannot set preset " + preset, r);
+  if ((r = av_opt_set(c->priv_data, "crf", std::to_string(crf).c_str(), 0)) < 0) m->fail("cannot set crf", r);
+  if ((r = avcodec_open2(c, codec, nullptr)) < 0) m->fail("cannot open the libx264 encoder", r);
+
+  if ((r = avcodec_parameters_from_context(m->stream->codecpar, c)) < 0) m->fail("cannot set stream parameters", r);
+  m->stream->time_base = c->time_base;  // a hint; the muxer picks its own (read back below)
+  m->stream->avg_frame_rate = c->framerate;
+  m->stream->r_frame_rate = c->framerate;
+
+  if ((r = avio_open(&m->fmt->pb, url.c_str(), AVIO_FLAG_WRITE)) < 0)
+    m->fail("cannot open " + m->file->tempPath(), r);
+  AVDictionary* opts = nullptr;
+  av_dict_set(&opts, "movflags", "+faststart", 0);
+  r = avformat_write_header(m->fmt, &opts);
+  av_dict_free(&opts);
+  if (r < 0) m->fail("cannot write the MP4 header", r);
+
+  AVFrame* f = m->frame;
+  f->format = AV_PIX_FMT_YUV420P;
+  f->width = width;
+  f->height = height;
+  f->color_range = AVCOL_RANGE_MPEG;
+  f->colorspace = AVCOL_SPC_BT709;
+  f->color_primaries = AVCOL_PRI_BT709;
+  f->color_trc = AVCOL_TRC_BT709;
+  if ((r = av_frame_get_buffer(f, 0)) < 0) m->fail("cannot allocate a frame", r);
+
+  m->sws = sws_getContext(width, height, AV_PIX_FMT_RGBA, width, height, AV_PIX_FMT_YUV420P,
+                          SWS_BILINEAR | SWS_ACCURATE_RND, nullptr, nullptr, nullptr);
+  if (!m->sws) m->fail("cannot create the RGBA -> YUV420P converter", 0);
+  // RGB is full range; the output is limited-range BT.709 (swscale's default is BT.601).
+  const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
+  if (sws_setColorspaceDetails(m->sws, bt709, 1, bt709, 0, 0, 1 << 16, 1 << 16) < 0)
+    m->fail("cannot set the BT.709 conversion", 0);
+
+  impl_ = std::move(m);
+}
+
+VideoEncoder::~VideoEncoder() = default;
+
+void VideoEncoder::add(const Image& image) {
+  Impl& m = *impl_;
+  if (m.finished) throw Error("cannot add a frame to video " + m.path + ": finish() was already called");
+  if (m.failed) throw Error("cannot add a frame to video " + m.path + ": the encoder failed earlier");
+  if (image.width != m.width || image.height != m.height ||
+      image.pixels.size() != std::size_t(image.width) * image.height * 4)
+    throw Error("cannot add a frame to video " + m.path + ": frame is " + std::to_string(image.width) + "x" +
+                std::to_string(image.height) + ", the video is " + std::to_string(m.width) + "x" +
+                std::to_string(m.height));
+  int r = av_frame_make_writable(m.frame);
+  if (r < 0) m.fail("cannot get a writable frame", r);
+  const std::uint8_t* src[1] = {image.pixels.data()};
+  const int src_stride[1] = {image.width * 4};
+  sws_scale(m.sws, src, src_stride, 0, image.height, m.frame->data, m.frame->linesize);
+  m.frame->pts = m.frames;
+  r = avcodec_send_frame(m.ctx, m.frame);
+  if (r < 0) m.fail("encoding frame " + std::to_string(m.frames) + " failed", r);
+  ++m.frames;
+  m.drain();
+}
+
+void VideoEncoder::finish() {
+  Impl& m = *impl_;
+  if (m.finished) throw Error("finish() of video " + m.path + " called twice");
+  if (m.failed) throw Error("cannot finish video " + m.path + ": the encoder failed earlier");
+  if (m.frames == 0) {
+    m.failed = true;
+    throw Error("cannot finish video " + m.path + ": no frames were added");
+  }
+  int r = avcodec_send_frame(m.ctx, nullptr);  // flush
+  if (r < 0) m.fail("flushing the encoder failed", r);
+  m.drain();
+  if ((r = av_write_trailer(m.fmt)) < 0) m.fail("cannot write the MP4 index", r);
+  if ((r = avio_closep(&m.fmt->pb)) < 0) m.fail("cannot close " + m.file->tempPath(), r);
+  try {
+    m.file->commit();  // fsync (same inode as libavformat wrote) + rename onto path
+  } catch (...) {
+    m.failed = true;
+    throw;
+  }
+  m.finished = true;
+}
+
+const std::string& VideoEncoder::path() const { return impl_->path; }
+int VideoEncoder::width() const { return impl_->width; }
+int VideoEncoder::height() const { return impl_->height; }
+FrameRate VideoEncoder::frameRate() const { return impl_->rate; }
+long VideoEncoder::frameCount() const { return impl_->frames; }
+bool VideoEncoder::finished() const { return impl_->finished; }
+
+// ---- decoder -------------------------------------------------------------------
+
+struct VideoDecoder::Impl {
+  std::string path;
+  AVFormatContext* fmt = nullptr;
+  AVCodecContext* ctx = nullptr;
+  AVStream* stream = nullptr;
+  SwsContext* sws = nullptr;
+  AVFrame* frame = nullptr;
+  AVPacket* pkt = nullptr;
+  long frames = 0;
+  bool flushed = false;  // null packet sent
+  bool done = false;
+
+  ~Impl() {
+    av_packet_free(&pkt);
+    av_frame_free(&frame);
+    sws_freeContext(sws);
+    avcodec_free_context(&ctx);
+    avformat_close_input(&fmt);
+  }
+
+  [[noreturn]] void fail(const std::string& what, int err) const {
+    std::string msg = "cannot read video " + path + ": " + what;
+    if (err != 0) msg += ": " + avErr(err);
+    throw InputError(msg);
+  }
+
+  // Decodes the next frame into `frame`; false at the end of the stream.
+  bool next() {
+    if (done) return false;
+    for (;;) {
+      int r = avcodec_receive_frame(ctx, frame);
+      if (r == 0) {
+        ++frames;
+        return true;
+      }
+      if (r == AVERROR_EOF) {
+        done = true;
+        return false;
+      }
+      if (r != AVERROR(EAGAIN)) fail("decoding failed", r);
+      if (flushed) {  // cannot happen per the API; do not spin
+        done = true;
+        return false;
+      }
+      r = av_read_frame(fmt, pkt);
+      if (r == AVERROR_EOF) {
+        if ((r = avcodec_send_packet(ctx, nullptr)) < 0) fail("flushing the decoder failed", r);
+        flushed = true;
+        continue;
+      }
+      if (r < 0) fail("reading a packet failed", r);
+      if (pkt->stream_index != stream->index) {
+        av_packet_unref(pkt);
+        continue;
+      }
+      r = avcodec_send_packet(ctx, pkt);
+      av_packet_unref(pkt);
+      if (r < 0 && r != AVERROR(EAGAIN)) fail("decoding failed", r);
+    }
+  }
+};
+
+VideoDecoder::VideoDecoder(const std::string& path) {
+  quietLibav();
+  auto m = std::make_unique<Impl>();
+  m->path = path;
+  const std::string url = fileUrl(path);
+  int r = avformat_open_input(&m->fmt, url.c_str(), nullptr, nullptr);
+  if (r < 0) m->fail("cannot open", r);
+  if ((r = avformat_find_stream_info(m->fmt, nullptr)) < 0) m->fail("cannot read the stream information", r);
+  const AVCodec* codec = nullptr;
+  r = av_find_best_stream(m->fmt, AVMEDIA_TYPE_VIDEO, -1, -1, &codec, 0);
+  if (r == AVERROR_STREAM_NOT_FOUND) m->fail("the file has no video stream", 0);
+  if (r == AVERROR_DECODER_NOT_FOUND || (r >= 0 && !codec)) m->fail("no decoder for the video stream", 0);
+  if (r < 0) m->fail("cannot find the video stream", r);
+  m->stream = m->fmt->streams[r];
+  m->ctx = avcodec_alloc_context3(codec);
+  m->frame = av_frame_alloc();
+  m->pkt = av_packet_alloc();
+  if (!m->ctx || !m->frame || !m->pkt) m->fail("out of memory", AVERROR(ENOMEM));
+  if ((r = avcodec_parameters_to_context(m->ctx, m->stream->codecpar)) < 0) m->fail("bad stream parameters", r);
+  m->ctx->thread_count = 0;  // automatic
+  if ((r = avcodec_open2(m->ctx, codec, nullptr)) < 0) m->fail("cannot open the decoder", r);
+  impl_ = std::move(m);
+}
+
+VideoDecoder::~VideoDecoder() = default;
+
+int VideoDecoder::width() const { return impl_->stream->codecpar->width; }
+int VideoDecoder::height() const { return impl_->stream->codecpar->height; }
+
+double VideoDecoder::fps() const {
+  AVRational q = impl_->stream->avg_frame_rate;
+  if (q.num <= 0 || q.den <= 0) q = impl_->stream->r_frame_rate;
+  return (q.num > 0 && q.den > 0) ? av_q2d(q) : 0.0;
+}
+
+double VideoDecoder::duration() const {
+  const AVStream* s = impl_->stream;
+  if (s->duration != AV_NOPTS_VALUE && s->duration > 0) return double(s->duration) * av_q2d(s->time_base);
+  if (impl_->fmt->duration != AV_NOPTS_VALUE && impl_->fmt->duration > 0)
+    return double(impl_->fmt->duration) / AV_TIME_BASE;
+  return 0.0;
+}
+
+std::string VideoDecoder::codec() const { return nameOr(avcodec_get_name(impl_->stream->codecpar->codec_id)); }
+
+std::string VideoDecoder::pixelFormat() const {
+  return nameOr(av_get_pix_fmt_name(static_cast<AVPixelFormat>(impl_->stream->codecpar->format)));
+}
+
+VideoColour VideoDecoder::colour() const {
+  const AVCodecParameters* p = impl_->stream->codecpar;
+  return {nameOr(av_color_space_name(p->color_space)), nameOr(av_color_primaries_name(p->color_primaries)),
+          nameOr(av_color_transfer_name(p->color_trc)), nameOr(av_color_range_name(p->color_range))};
+}
+
+bool VideoDecoder::read(Image& out) {
+  Impl& m = *impl_;
+  if (!m.next()) return false;
+  const AVFrame* f = m.frame;
+  const auto src_fmt = static_cast<AVPixelFormat>(f->format);
+  m.sws = sws_getCachedContext(m.sws, f->width, f->height, src_fmt, f->width, f->height, AV_PIX_FMT_RGBA,
+                               SWS_BILINEAR | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, nullptr, nullptr, nullptr);
+  if (!m.sws) m.fail("cannot create a converter from " + nameOr(av_get_pix_fmt_name(src_fmt)) + " to RGBA", 0);
+  int space = SWS_CS_DEFAULT;  // BT.601 when untagged
+  switch (f->colorspace) {
+    case AVCOL_SPC_BT709: space = SWS_CS_ITU709; break;
+    case AVCOL_SPC_FCC: space = SWS_CS_FCC; break;
+    case AVCOL_SPC_SMPTE240M: space = SWS_CS_SMPTE240M; break;
+    case AVCOL_SPC_BT2020_NCL:
+    case AVCOL_SPC_BT2020_CL: space = SWS_CS_BT2020; break;
+    default: break;
+  }
+  const int* coeffs = sws_getCoefficients(space);
+  const int src_range = f->color_range == AVCOL_RANGE_JPEG ? 1 : 0;
+  sws_setColorspaceDetails(m.sws, coeffs, src_range, coeffs, 1, 0, 1 << 16, 1 << 16);
+  if (out.width != f->width || out.height != f->height || out.pixels.size() != std::size_t(f->width) * f->height * 4)
+    out = Image(f->width, f->height);
+  std::uint8_t* dst[1] = {out.pixels.data()};
+  const int dst_stride[1] = {f->width * 4};
+  sws_scale(m.sws, f->data, f->linesize, 0, f->height, dst, dst_stride);
+  return true;
+}
+
+bool VideoDecoder::readLuma(std::vector<std::uint8_t>& y) {
+  Impl& m = *impl_;
+  if (!m.next()) return false;
+  const AVFrame* f = m.frame;
+  const AVPixFmtDescriptor* d = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(f->format));
+  if (!d || (d->flags & (AV_PIX_FMT_FLAG_RGB | AV_PIX_FMT_FLAG_PAL)) || d->comp[0].depth != 8 || d->comp[0].step != 1)
+    m.fail("readLuma needs an 8-bit planar YUV stream, not " + nameOr(d ? d->name : nullptr), 0);
+  y.resize(std::size_t(f->width) * f->height);
+  for (int row = 0; row < f->height; ++row)
+    std::memcpy(y.data() + std::size_t(row) * f->width, f->data[0] + std::ptrdiff_t(row) * f->linesize[0],
+                std::size_t(f->width));
+  return true;
+}
+
+long VideoDecoder::countFrames() {
+  while (impl_->next()) {
+  }
+  return impl_->frames;
+}
+
+long VideoDecoder::framesRead() const { return impl_->frames; }
+
+}  // namespace panflow::io
