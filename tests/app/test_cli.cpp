@@ -10,7 +10,9 @@
 #include <string>
 
 #include "panflow/io/csv.hpp"
+#include "panflow/io/png.hpp"
 #include "panflow/io/snapshot.hpp"
+#include "panflow/io/video.hpp"
 
 namespace fs = std::filesystem;
 
@@ -145,4 +147,49 @@ TEST(Cli, ResolvedSceneReproducesTheRunAndSnapshotsRestart) {
   EXPECT_NEAR(csv.rows.front()[1], fa.drive_time, 1e-12);  // same pan phase
   EXPECT_NEAR(csv.rows.back()[0], fa.time + 0.01, 1e-9);
   fs::remove_all(a), fs::remove_all(b), fs::remove_all(c);
+}
+
+TEST(Cli, RunWritesMovieAndPosterThatAgree) {
+  const fs::path out = freshDir("run");
+  // 0.02 s settle + 0.05 s drive; film drive times 0.01..0.04 at slow motion 10x, 30 fps:
+  // 0.03 s * 300 frames/s = 9 intervals -> 10 frames.
+  const Result r = run("run -q --duration 0.05 --set run.settle_time=0.02 --set render.width=320 "
+                       "--set render.height=180 --set render.start=0.01 --set render.length=0.03 "
+                       "--out " + out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));  // run streams frames; no trajectory on disk
+  EXPECT_TRUE(fs::exists(out / "measures.csv"));
+  panflow::io::VideoDecoder video((out / "movie.mp4").string());
+  EXPECT_EQ(video.width(), 320);
+  EXPECT_EQ(video.height(), 180);
+  EXPECT_NEAR(video.fps(), 30.0, 1e-9);
+  panflow::Image frame, last;
+  long frames = 0;
+  while (video.read(frame)) last = frame, ++frames;
+  EXPECT_EQ(frames, 10);
+  // The poster is the last movie frame (before compression).
+  const panflow::Image poster = panflow::io::readPng((out / "poster.png").string());
+  ASSERT_EQ(poster.width, 320);
+  ASSERT_EQ(poster.height, 180);
+  double error = 0;
+  for (std::size_t i = 0; i < poster.pixels.size(); i += 4)
+    for (int c = 0; c < 3; ++c) error += std::abs(poster.pixels[i + c] - last.pixels[i + c]);
+  EXPECT_LT(error / (poster.pixels.size() / 4 * 3), 6.0);
+  fs::remove_all(out);
+}
+
+TEST(Cli, RenderSnapshotsStroboscopicWithoutSimulating) {
+  const fs::path out = freshDir("render");
+  // 25.5 Hz: period 39.2 ms. Snapshots every 1 ms over 0.2 s of drive.
+  ASSERT_EQ(run("simulate -q --duration 0.2 --set run.settle_time=0.01 --set output.snapshot_stride=1 "
+                "--out " + out.string()).status, 0);
+  const Result r = run("render -q " + (out / "snapshots.pfs").string() +
+                       " --set render.time_mapping=stroboscopic --set render.start=0 --set render.length=0"
+                       " --set render.width=160 --set render.height=120 --set render.camera.preset=top");
+  ASSERT_EQ(r.status, 0) << r.output;
+  panflow::io::VideoDecoder video((out / "movie.mp4").string());
+  EXPECT_EQ(video.width(), 160);
+  // Phase-0 instants in drive time [0, 0.2]: 0, T, ..., 5T (5T = 0.196 s): 6 frames.
+  EXPECT_EQ(video.countFrames(), 6);
+  fs::remove_all(out);
 }
