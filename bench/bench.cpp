@@ -26,7 +26,6 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
-#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -91,6 +90,14 @@ std::string gitCommit() {
       if (line.size() > 41 && line.compare(41, std::string::npos, ref) == 0) id = line.substr(0, 40);
   }
   return id.empty() ? "unknown" : id.substr(0, 12) + " (" + ref.substr(ref.rfind('/') + 1) + ")";
+}
+
+// The 1, 5 and 15 minute load averages.
+std::string loadAverage() {
+  std::istringstream in(readFirstLine("/proc/loadavg"));
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a.empty() ? "unknown" : a + " " + b + " " + c;
 }
 
 // kB from a "Key:   123 kB" line of /proc/self/status.
@@ -251,7 +258,7 @@ Window caseA(bool quick) {
   const double v_std = 1.0;            // m/s per component
   const double tau = kSigma / v_std;   // time unit
   Engine e(cfg, jitteredFcc(cfg, 7, v_std), 0.0);
-  e.advanceTo(10 * tau);  // equilibrate: ~ 10 collisions per particle and more
+  e.advanceTo(10 * tau);  // equilibrate: about 240 collisions per particle
   return measure("(a) elastic, static, N=2000, phi=0.5", e, 10 * tau + (quick ? 20 : 100) * tau);
 }
 
@@ -363,8 +370,10 @@ int main(int argc, char** argv) {
   std::cout << "## panflow_bench" << (quick ? " --quick" : "") << "\n\n"
             << "- date: " << date << "\n"
             << "- machine: " << sysconf(_SC_NPROCESSORS_ONLN) << " CPUs online, " << cpuModel()
-            << "\n- commit: " << gitCommit() << "\n- single thread; wall and process-CPU time; "
-               "events exclude stale pops (counted apart)\n"
+            << "\n- commit: " << gitCommit() << "\n- load average at start: "
+            << loadAverage() << " (shared machine: compare within one run)\n"
+            << "- single thread; wall and process-CPU time; events exclude stale pops (counted "
+               "apart)\n"
             << std::flush;
 
   std::vector<Window> ws;

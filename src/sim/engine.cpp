@@ -233,11 +233,12 @@ void Engine::predict(std::uint32_t i) {
 
   // Moving boundaries, searched only up to the best event so far (M3).
   const Ballistic flight{p.r, p.v, now_, config_.material.gravity};
+  const FlightStart start = bounds_.start(flight, poseNow());
   static constexpr Boundary kBoundaries[] = {Boundary::Bottom, Boundary::Wall, Boundary::Lid};
   static constexpr EventKind kKinds[] = {EventKind::Bottom, EventKind::Wall, EventKind::Lid};
   for (int k = 0; k < 3; ++k) {
     if (kBoundaries[k] == Boundary::Lid && !bounds_.hasLid()) continue;
-    const RootResult r = bounds_.firstContact(kBoundaries[k], flight, now_, best.time);
+    const RootResult r = bounds_.firstContact(kBoundaries[k], flight, best.time, start);
     root_iterations_ += r.iterations;
     if (r.contact)
       best = {r.time, -1, 0, kKinds[k]};

@@ -44,14 +44,23 @@ GapSample Boundaries::gap(Boundary b, const PanPose& pose, const Vec3& r, const 
   }
 }
 
+FlightStart Boundaries::start(const Ballistic& flight, const PanPose& pose) const {
+  return {pose, std::hypot(flight.v0.x(), flight.v0.y()), std::hypot(flight.r0.x(), flight.r0.y())};
+}
+
 double Boundaries::curvatureBound(Boundary b, const Ballistic& flight, bool moving,
                                   double span) const {
+  return curvatureBound(b, flight, moving, span, start(flight, kin_.pose(flight.t0)));
+}
+
+double Boundaries::curvatureBound(Boundary b, const Ballistic& flight, bool moving, double span,
+                                  const FlightStart& start) const {
   const double w = moving ? omega_ : 0.0;
   const Vec3& v = flight.v0;
-  const double vh = std::hypot(v.x(), v.y());
+  const double vh = start.vh;
   if (b != Boundary::Wall) {
     // |f''| <= g cos(gamma) + sin(gamma) (2 w |v_h| + w^2 max|r_h|) (engine notes).
-    const double rh = std::hypot(flight.r0.x(), flight.r0.y()) + vh * span;
+    const double rh = start.rh + vh * span;
     return g_ * cos_tilt_ + sin_tilt_ * (2 * w * vh + w * w * rh);
   }
   // q = P_n p, the part of p = r - C perpendicular to the axis; rho^2 = |q|^2,
@@ -61,11 +70,11 @@ double Boundaries::curvatureBound(Boundary b, const Ballistic& flight, bool movi
   const double ws = w * sin_tilt_;
   const double vz = std::abs(v.z()) + g_ * span;
   const double p_rate = vh + vz + orbit_ * w;  // |p'|
-  const Vec3 p0 = flight.r0 - kin_.pose(flight.t0).centre;
+  const Vec3 p0 = flight.r0 - start.pose.centre;
   const double p_max = p0.norm() + p_rate * span;
   const double perp_rate = vh + vz * sin_tilt_ + orbit_ * w;  // |P_n p'|
   const double q_rate = perp_rate + ws * p_max;
-  const double pn0 = p0.dot(kin_.pose(flight.t0).normal);
+  const double pn0 = p0.dot(start.pose.normal);
   const double rho0 = std::sqrt(std::max(p0.squaredNorm() - pn0 * pn0, 0.0));
   const double rho_max = rho0 + q_rate * span;
   const double q_acc = g_ * sin_tilt_ + orbit_ * w * w + 2 * ws * p_rate +
@@ -79,6 +88,29 @@ RootResult Boundaries::firstContact(Boundary b, const Ballistic& flight, double 
   const bool moving = kin_.pose(t0).moving || kin_.pose(t1).moving;
   const double m = curvatureBound(b, flight, moving, t1 - flight.t0);
   auto g = [&](double t) {
+    const PanPose pose = kin_.pose(t);
+    return gap(b, pose, flight.position(t), flight.velocity(t));
+  };
+  return sim::firstContact(g, t0, t1, m, tol_);
+}
+
+RootResult Boundaries::firstContact(Boundary b, const Ballistic& flight, double t1,
+                                    const FlightStart& start) const {
+  if (b == Boundary::Lid && !has_lid_) return {t1, false, 0};
+  const double t0 = flight.t0;
+  const PanPose& pose0 = start.pose;
+  // pose(t0).moving || pose(t1).moving, without evaluating pose(t1) (the same
+  // test as PanKinematics::pose).
+  const bool moving = pose0.moving || (kin_.driveTime(t1) >= 0 && kin_.omega() > 0);
+  const double m = curvatureBound(b, flight, moving, t1 - t0, start);
+  if (!moving) {
+    // The resting pan's pose is the same at every t in [t0, t1) (only its
+    // time stamp differs, which the gap does not read).
+    auto g = [&](double t) { return gap(b, pose0, flight.position(t), flight.velocity(t)); };
+    return sim::firstContact(g, t0, t1, m, tol_);
+  }
+  auto g = [&](double t) {
+    if (t == t0) return gap(b, pose0, flight.position(t), flight.velocity(t));
     const PanPose pose = kin_.pose(t);
     return gap(b, pose, flight.position(t), flight.velocity(t));
   };

@@ -75,6 +75,14 @@ RootResult firstContact(GapFn&& gap, double t0, double t1, double curvature_boun
   return {t, false, max_iterations};
 }
 
+// What the boundary searches of one prediction share, computed once (the
+// searches then give bit-identical results with fewer evaluations).
+struct FlightStart {
+  PanPose pose;  // the pan at flight.t0
+  double vh;     // horizontal speed, hypot(v0.x, v0.y)
+  double rh;     // horizontal distance from the z-axis, hypot(r0.x, r0.y)
+};
+
 // The pan's boundaries for one scene: gap functions and curvature bounds.
 class Boundaries {
  public:
@@ -83,8 +91,17 @@ class Boundaries {
   GapSample gap(Boundary b, const PanPose& pose, const Vec3& r, const Vec3& v) const;
   // Upper bound of |f''| for boundary b along the flight over [t0, t0 + span].
   double curvatureBound(Boundary b, const Ballistic& flight, bool moving, double span) const;
+  // The shared part of the searches of one flight; pose_at_t0 = pose(flight.t0).
+  FlightStart start(const Ballistic& flight, const PanPose& pose_at_t0) const;
+  // The same bound as above, with start(flight, pose(flight.t0)) given.
+  double curvatureBound(Boundary b, const Ballistic& flight, bool moving, double span,
+                        const FlightStart& start) const;
   // First contact of the flight with boundary b in [t0, t1).
   RootResult firstContact(Boundary b, const Ballistic& flight, double t0, double t1) const;
+  // The same search from t0 = flight.t0 with start(flight, pose(t0)) given:
+  // bit-identical results, fewer evaluations (no pose while the pan rests).
+  RootResult firstContact(Boundary b, const Ballistic& flight, double t1,
+                          const FlightStart& start) const;
   // Inward unit normal of boundary b at particle position r (M2.2, M2.3).
   Vec3 inwardNormal(Boundary b, const PanPose& pose, const Vec3& r) const;
 
