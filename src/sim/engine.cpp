@@ -98,6 +98,10 @@ void Engine::buildCells() {
   cell_xyz_.assign(3 * n, 0);
   for (std::uint32_t i = 0; i < n; ++i) {
     int c[3];
+    if (!finite(state_[i].r) || !finite(state_[i].v) || !finite(state_[i].w))
+      throw PhysicsError("nan", i, now_,
+                         "particle " + std::to_string(i) + " has a non-finite initial position, "
+                         "velocity or spin");
     if (!grid_.locate(state_[i].r, c))
       throw PhysicsError("escape", i, now_,
                          "particle " + std::to_string(i) + " at (" + fmt(state_[i].r.x()) + ", " +
