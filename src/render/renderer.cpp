@@ -1,1 +1,810 @@
-// placeholder
+#include "panflow/render/renderer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "gl_api.hpp"
+#include "panflow/core/error.hpp"
+#include "panflow/sim/initial.hpp"
+
+namespace panflow::render {
+
+namespace {
+
+using Mat4 = Eigen::Matrix4d;
+using Mat4f = Eigen::Matrix4f;
+
+// Scene colours (sRGB): a light "slide" look.
+const Vec3 kBackgroundTop(0.975, 0.980, 0.988);
+const Vec3 kBackgroundBottom(0.855, 0.880, 0.910);
+const Vec3 kBottomColour(0.880, 0.860, 0.820);
+const Vec3 kBottomLines(0.640, 0.615, 0.575);
+const Vec3 kRimColour(0.380, 0.400, 0.430);
+const Vec3 kBaseColour(0.640, 0.650, 0.670);
+const Vec3 kGlassColour(0.700, 0.790, 0.880);
+const Vec3 kArrowColour(0.850, 0.250, 0.150);
+const Vec3 kOrbitColour(0.150, 0.350, 0.800);
+const Rgba kDefaultParticle{95, 125, 170, 255};
+// View-space key light (from the upper left, in front of the picture).
+const Eigen::Vector3f kLight = Eigen::Vector3f(-0.45f, 0.65f, 0.62f).normalized();
+constexpr double kPresetFov = 30;         // degrees, Oblique and Side
+constexpr double kObliqueElevation = 35;  // degrees above the horizon
+constexpr double kObliqueAzimuth = 30;    // degrees, from -y towards +x
+constexpr double kFill = 0.90;            // fraction of the frame the pan fills
+constexpr double kGlassInside = 0.30, kGlassOutside = 0.07, kLidGlass = 0.12;
+
+Mat4 lookAt(const Vec3& eye, const Vec3& target, const Vec3& up_hint) {
+  const Vec3 f = (target - eye).normalized();
+  Vec3 s = f.cross(up_hint);
+  if (s.norm() < 1e-9) s = f.cross(std::abs(f.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY());
+  s.normalize();
+  const Vec3 u = s.cross(f);
+  Mat4 m = Mat4::Identity();
+  m.block<1, 3>(0, 0) = s.transpose();
+  m.block<1, 3>(1, 0) = u.transpose();
+  m.block<1, 3>(2, 0) = -f.transpose();
+  m(0, 3) = -s.dot(eye);
+  m(1, 3) = -u.dot(eye);
+  m(2, 3) = f.dot(eye);
+  return m;
+}
+
+Mat4 perspective(double fov_deg, double aspect, double near, double far) {
+  const double t = 1.0 / std::tan(0.5 * degToRad(fov_deg));
+  Mat4 m = Mat4::Zero();
+  m(0, 0) = t / aspect;
+  m(1, 1) = t;
+  m(2, 2) = (far + near) / (near - far);
+  m(2, 3) = 2 * far * near / (near - far);
+  m(3, 2) = -1;
+  return m;
+}
+
+Mat4 orthographic(double half_width, double half_height, double near, double far) {
+  Mat4 m = Mat4::Identity();
+  m(0, 0) = 1 / half_width;
+  m(1, 1) = 1 / half_height;
+  m(2, 2) = -2 / (far - near);
+  m(2, 3) = -(far + near) / (far - near);
+  return m;
+}
+
+Mat4 projectionOf(const CameraState& c, double aspect) {
+  return c.orthographic
+             ? orthographic(c.ortho_half_height * aspect, c.ortho_half_height, c.near_plane, c.far_plane)
+             : perspective(c.fov_deg, aspect, c.near_plane, c.far_plane);
+}
+
+void uploadMatrix(GLint location, const Mat4& m) {
+  const Mat4f f = m.cast<float>();
+  gl::UniformMatrix4fv(location, 1, GL_FALSE, f.data());  // Eigen is column-major, as GL
+}
+
+std::uint8_t toByte(double v) { return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255)); }
+
+std::string hex(unsigned v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "0x%x", v);
+  return b;
+}
+
+// Interleaved position + normal triangles, in pan coordinates.
+struct MeshData {
+  std::vector<float> v;
+  void add(const Vec3& p, const Vec3& n) {
+    v.insert(v.end(), {float(p.x()), float(p.y()), float(p.z()), float(n.x()), float(n.y()), float(n.z())});
+  }
+};
+
+// A fan of 64 triangles: llvmpipe shades the 4x4 blocks along every edge of
+// thin triangles more than once, and the rim line covers the polygon's edge
+// (at most 0.0012 R inside the circle).
+MeshData diskMesh(double radius, double z) {
+  MeshData m;
+  constexpr int kDiskSegments = 64;
+  for (int i = 0; i < kDiskSegments; ++i) {
+    const double a0 = 2 * kPi * i / kDiskSegments, a1 = 2 * kPi * (i + 1) / kDiskSegments;
+    m.add(Vec3(0, 0, z), Vec3::UnitZ());
+    m.add(Vec3(radius * std::cos(a0), radius * std::sin(a0), z), Vec3::UnitZ());
+    m.add(Vec3(radius * std::cos(a1), radius * std::sin(a1), z), Vec3::UnitZ());
+  }
+  return m;
+}
+
+// Outward normals, counter-clockwise seen from outside.
+MeshData cylinderMesh(double radius, double z0, double z1) {
+  MeshData m;
+  constexpr int kSegments = 128;
+  for (int i = 0; i < kSegments; ++i) {
+    const double a0 = 2 * kPi * i / kSegments, a1 = 2 * kPi * (i + 1) / kSegments;
+    const Vec3 n0(std::cos(a0), std::sin(a0), 0), n1(std::cos(a1), std::sin(a1), 0);
+    const Vec3 p00(radius * n0.x(), radius * n0.y(), z0), p10(radius * n1.x(), radius * n1.y(), z0);
+    const Vec3 p11(radius * n1.x(), radius * n1.y(), z1), p01(radius * n0.x(), radius * n0.y(), z1);
+    m.add(p00, n0), m.add(p10, n1), m.add(p11, n1);
+    m.add(p00, n0), m.add(p11, n1), m.add(p01, n0);
+  }
+  return m;
+}
+
+struct Mesh {
+  GLuint vao = 0, vbo = 0;
+  GLsizei count = 0;
+};
+
+Mesh uploadMesh(const MeshData& data) {
+  Mesh m;
+  gl::GenVertexArrays(1, &m.vao);
+  gl::GenBuffers(1, &m.vbo);
+  gl::BindVertexArray(m.vao);
+  gl::BindBuffer(GL_ARRAY_BUFFER, m.vbo);
+  gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.v.size() * sizeof(float)), data.v.data(), GL_STATIC_DRAW);
+  gl::EnableVertexAttribArray(0);
+  gl::VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  gl::EnableVertexAttribArray(1);
+  gl::VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                          reinterpret_cast<const void*>(3 * sizeof(float)));
+  gl::BindVertexArray(0);
+  m.count = GLsizei(data.v.size() / 6);
+  return m;
+}
+
+// Quads are four vertices carrying the same primitive plus a corner number,
+// drawn as two indexed triangles: llvmpipe runs instanced draws as one
+// pipeline pass per instance (~10 us each), which would dominate the frame.
+struct SphereVertex {
+  float x, y, z, r;
+  std::uint8_t colour[4];  // rgb, corner
+};
+static_assert(sizeof(SphereVertex) == 20);
+
+// Index patterns of the polygons (vertices per polygon, triangles).
+struct Shape {
+  int vertices;
+  std::vector<std::uint32_t> pattern;
+};
+const Shape& quadShape() {
+  static const Shape s{4, {0, 1, 2, 2, 1, 3}};
+  return s;
+}
+const Shape& octagonShape() {  // fan around vertex 0
+  static const Shape s{8, {0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 5, 0, 5, 6, 0, 6, 7}};
+  return s;
+}
+const Shape& ringShape() {  // vertex 2k outer, 2k + 1 inner
+  static const Shape s = [] {
+    Shape r{16, {}};
+    for (std::uint32_t k = 0; k < 8; ++k) {
+      const std::uint32_t o0 = 2 * k, i0 = 2 * k + 1, o1 = (2 * k + 2) % 16, i1 = (2 * k + 3) % 16;
+      r.pattern.insert(r.pattern.end(), {o0, i0, o1, o1, i0, i1});
+    }
+    return r;
+  }();
+  return s;
+}
+// Spheres at least this big on screen (radius, pixels) are drawn as an
+// octagon (core pass) and an octagonal ring (edge pass) instead of quads:
+// 37% fewer pixels in the core pass and ~70% fewer in the edge pass, for 6x
+// the vertices (which llvmpipe processes on one thread).
+constexpr double kPolygonMinRadiusPx = 7;
+
+struct IndexBuffer {
+  GLuint ibo = 0;
+  std::size_t capacity = 0;  // polygons
+};
+
+struct LineInstance {
+  float p0[4];  // lab xyz, half width
+  float p1[4];
+  std::uint8_t colour[4];
+  float caps[3];  // round cap at the start, at the end; corner
+};
+static_assert(sizeof(LineInstance) == 48);
+
+// Line batches (one draw each; four vertices per segment).
+struct LineBatch {
+  std::vector<LineInstance> lines;
+  void segment(const Vec3& a, const Vec3& b, double hw0, double hw1, const Vec3& colour, double alpha,
+               bool cap0 = true, bool cap1 = true) {
+    LineInstance l{};
+    for (int k = 0; k < 3; ++k) l.p0[k] = float(a[k]), l.p1[k] = float(b[k]);
+    l.p0[3] = float(hw0), l.p1[3] = float(hw1);
+    l.colour[0] = toByte(colour.x()), l.colour[1] = toByte(colour.y()), l.colour[2] = toByte(colour.z());
+    l.colour[3] = toByte(alpha);
+    l.caps[0] = cap0 ? 1.f : 0.f, l.caps[1] = cap1 ? 1.f : 0.f;
+    for (int corner = 0; corner < 4; ++corner) {
+      l.caps[2] = float(corner);
+      lines.push_back(l);
+    }
+  }
+  // A circle of `n` segments: centre + radius (cos a e1 + sin a e2).
+  void circle(const Vec3& centre, const Vec3& e1, const Vec3& e2, double radius, double hw, const Vec3& colour,
+              double alpha, int n = 128) {
+    for (int k = 0; k < n; ++k) {
+      const double a0 = 2 * kPi * k / n, a1 = 2 * kPi * (k + 1) / n;
+      segment(centre + radius * (std::cos(a0) * e1 + std::sin(a0) * e2),
+              centre + radius * (std::cos(a1) * e1 + std::sin(a1) * e2), hw, hw, colour, alpha);
+    }
+  }
+};
+
+double tubeRadius(const sim::SimConfig& sim) { return std::max(0.12 * sim.material.sigma, 0.006 * sim.pan.radius); }
+double baseThickness(const sim::SimConfig& sim) { return 0.5 * sim.material.sigma; }
+
+}  // namespace
+
+struct Renderer::Gl {
+  GLuint fbo = 0, colour_rb = 0, depth_rb = 0;
+  GLuint resolve_fbo = 0, resolve_rb = 0;  // samples > 1 only
+  GLuint sphere_prog = 0, mesh_prog = 0, bottom_prog = 0, background_prog = 0, line_prog = 0;
+  GLuint empty_vao = 0;
+  GLuint sphere_vao = 0, sphere_vbo = 0;
+  GLuint line_vao = 0, line_vbo = 0;
+  IndexBuffer quad_ibo, octagon_ibo, ring_ibo;
+  Mesh disk, wall, base, lid;
+  std::vector<SphereVertex> sphere_vertices;
+  std::vector<std::uint64_t> keys;
+};
+
+Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim, std::shared_ptr<GlContext> context)
+    : config_(config), sim_(sim), kinematics_(sim.pan), context_(std::move(context)), gl_(std::make_unique<Gl>()) {
+  if (config_.width < 16 || config_.height < 16 || config_.width > 16384 || config_.height > 16384)
+    throw InputError("render size " + std::to_string(config_.width) + "x" + std::to_string(config_.height) +
+                     " is out of range (16 to 16384 pixels each way)");
+  if (!context_) context_ = createHeadlessContext();
+  context_->makeCurrent();
+  gl::load(*context_);
+
+  // Drawn wall height.
+  const double sigma = sim_.material.sigma, R = sim_.pan.radius;
+  const double lid = sim_.pan.has_lid ? sim_.pan.lid_height : std::numeric_limits<double>::infinity();
+  if (config_.wall_height > 0) {
+    wall_height_ = config_.wall_height;
+  } else if (config_.show_lid && sim_.pan.has_lid) {
+    wall_height_ = sim_.pan.lid_height;
+  } else {
+    // Bed depth at a loose packing (volume fraction 0.55).
+    const double bed = double(sim_.particles) * (kPi / 6) * sigma * sigma * sigma / (0.55 * kPi * R * R);
+    wall_height_ = std::min(std::max(1.5 * bed + sigma, 3 * sigma), lid);
+  }
+
+  // The framebuffer everything is drawn into. Single-sampled by default:
+  // every edge that matters has an analytic coverage, which costs a fraction
+  // of 4x MSAA on llvmpipe. With samples > 1 it is multisampled and resolved
+  // into a single-sampled one for the read-back.
+  Gl& g = *gl_;
+  const int w = config_.width, h = config_.height;
+  GLint max_samples = 1;
+  gl::GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  samples_ = std::clamp(config_.samples, 1, std::max(1, int(max_samples)));
+  auto makeRb = [&](GLenum format, int samples) {
+    GLuint rb = 0;
+    gl::GenRenderbuffers(1, &rb);
+    gl::BindRenderbuffer(GL_RENDERBUFFER, rb);
+    gl::RenderbufferStorageMultisample(GL_RENDERBUFFER, samples > 1 ? samples : 0, format, w, h);
+    return rb;
+  };
+  auto check = [&](const char* what) {
+    const GLenum status = gl::CheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+      throw Error(std::string("OpenGL ") + what + " framebuffer " + std::to_string(w) + "x" + std::to_string(h) +
+                  " is incomplete (status " + hex(status) + ")");
+  };
+  g.colour_rb = makeRb(GL_RGBA8, samples_);
+  g.depth_rb = makeRb(GL_DEPTH_COMPONENT24, samples_);
+  gl::GenFramebuffers(1, &g.fbo);
+  gl::BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+  gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, g.colour_rb);
+  gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.depth_rb);
+  check("draw");
+  if (samples_ > 1) {
+    g.resolve_rb = makeRb(GL_RGBA8, 1);
+    gl::GenFramebuffers(1, &g.resolve_fbo);
+    gl::BindFramebuffer(GL_FRAMEBUFFER, g.resolve_fbo);
+    gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, g.resolve_rb);
+    check("resolve");
+  }
+
+  g.sphere_prog = linkProgram("sphere.vert.glsl", "sphere.frag.glsl");
+  g.mesh_prog = linkProgram("mesh.vert.glsl", "mesh.frag.glsl");
+  g.bottom_prog = linkProgram("mesh.vert.glsl", "bottom.frag.glsl");
+  g.background_prog = linkProgram("background.vert.glsl", "background.frag.glsl");
+  g.line_prog = linkProgram("line.vert.glsl", "line.frag.glsl");
+
+  gl::GenVertexArrays(1, &g.empty_vao);
+  for (IndexBuffer* b : {&g.quad_ibo, &g.octagon_ibo, &g.ring_ibo}) gl::GenBuffers(1, &b->ibo);
+  gl::GenVertexArrays(1, &g.sphere_vao);
+  gl::GenBuffers(1, &g.sphere_vbo);
+  gl::BindVertexArray(g.sphere_vao);
+  gl::BindBuffer(GL_ARRAY_BUFFER, g.sphere_vbo);
+  gl::EnableVertexAttribArray(0);
+  gl::EnableVertexAttribArray(1);  // (pointers set per pass: the buffer holds one block per shape)
+
+  gl::GenVertexArrays(1, &g.line_vao);
+  gl::GenBuffers(1, &g.line_vbo);
+  gl::BindVertexArray(g.line_vao);
+  gl::BindBuffer(GL_ARRAY_BUFFER, g.line_vbo);
+  gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.quad_ibo.ibo);
+  const auto stride = GLsizei(sizeof(LineInstance));
+  gl::EnableVertexAttribArray(0);
+  gl::VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, stride, nullptr);
+  gl::EnableVertexAttribArray(1);
+  gl::VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(LineInstance, p1)));
+  gl::EnableVertexAttribArray(2);
+  gl::VertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride,
+                          reinterpret_cast<const void*>(offsetof(LineInstance, colour)));
+  gl::EnableVertexAttribArray(3);
+  gl::VertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(LineInstance, caps)));
+  gl::BindVertexArray(0);
+
+  buildPanMeshes();
+  setupCamera();
+  const GLenum err = gl::GetError();
+  if (err != GL_NO_ERROR) throw Error("OpenGL error " + hex(err) + " while setting up the renderer");
+}
+
+Renderer::~Renderer() {
+  if (!gl_ || !context_) return;
+  try {
+    context_->makeCurrent();
+  } catch (...) {
+    return;
+  }
+  Gl& g = *gl_;
+  for (GLuint p : {g.sphere_prog, g.mesh_prog, g.bottom_prog, g.background_prog, g.line_prog})
+    if (p) gl::DeleteProgram(p);
+  for (Mesh* m : {&g.disk, &g.wall, &g.base, &g.lid}) {
+    if (m->vbo) gl::DeleteBuffers(1, &m->vbo);
+    if (m->vao) gl::DeleteVertexArrays(1, &m->vao);
+  }
+  for (GLuint b : {g.sphere_vbo, g.line_vbo, g.quad_ibo.ibo, g.octagon_ibo.ibo, g.ring_ibo.ibo})
+    if (b) gl::DeleteBuffers(1, &b);
+  for (GLuint a : {g.empty_vao, g.sphere_vao, g.line_vao})
+    if (a) gl::DeleteVertexArrays(1, &a);
+  for (GLuint f : {g.fbo, g.resolve_fbo})
+    if (f) gl::DeleteFramebuffers(1, &f);
+  for (GLuint r : {g.colour_rb, g.depth_rb, g.resolve_rb})
+    if (r) gl::DeleteRenderbuffers(1, &r);
+}
+
+void Renderer::buildPanMeshes() {
+  const double R = sim_.pan.radius;
+  Gl& g = *gl_;
+  g.disk = uploadMesh(diskMesh(R, 0));
+  g.wall = uploadMesh(cylinderMesh(R, 0, wall_height_));
+  g.base = uploadMesh(cylinderMesh(R, -baseThickness(sim_), 0));
+  if (sim_.pan.has_lid) g.lid = uploadMesh(diskMesh(R, sim_.pan.lid_height));
+}
+
+void Renderer::setupCamera() {
+  const double R = sim_.pan.radius, A = sim_.pan.orbit_radius, tube = tubeRadius(sim_);
+  const double sigma = sim_.material.sigma;
+  const double slope = R * std::sin(std::abs(sim_.pan.tilt));
+  const double top = std::max(wall_height_, config_.show_lid && sim_.pan.has_lid ? sim_.pan.lid_height : 0.0);
+  const double rho = R + A + tube;  // lab-frame radius the pan reaches
+  const double z_low = -baseThickness(sim_) - slope - tube, z_high = top + slope + tube;
+  const double aspect = double(config_.width) / config_.height;
+  const Vec3 centre(0, 0, 0.5 * (z_low + z_high));
+  const double bound = std::hypot(rho, 0.5 * (z_high - z_low));
+  // Depth range: the pan's bounding sphere, widened for particles thrown
+  // above the rim.
+  const double reach = 1.6 * bound + 4 * sigma;
+
+  std::vector<Vec3> points;  // the pan's lab-frame envelope over its orbit
+  for (double z : {z_low, z_high})
+    for (int k = 0; k < 90; ++k) {
+      const double a = 2 * kPi * k / 90;
+      points.emplace_back(rho * std::cos(a), rho * std::sin(a), z);
+    }
+
+  CameraState c;
+  const CameraConfig& cc = config_.camera;
+  auto depthRange = [&](CameraState& cam) {
+    const double dist = (cam.eye - centre).norm();
+    cam.near_plane = std::max(dist - reach, 0.005 * bound);
+    cam.far_plane = dist + reach;
+  };
+  if (cc.preset == CameraPreset::Top) {
+    c.orthographic = true;
+    c.target = Vec3(0, 0, 0);
+    c.eye = Vec3(0, 0, z_high + 2 * bound);
+    c.up = Vec3::UnitY();
+    c.ortho_half_height = std::max(rho / kFill, rho / (kFill * aspect));
+    c.fov_deg = 0;
+    depthRange(c);
+  } else if (cc.preset == CameraPreset::Free) {
+    if (!(cc.fov_deg > 0 && cc.fov_deg < 180))
+      throw InputError("camera fov_deg " + std::to_string(cc.fov_deg) + " is out of range (0 to 180 degrees)");
+    if ((cc.eye - cc.target).norm() <= 0) throw InputError("camera eye and target coincide");
+    c.eye = cc.eye;
+    c.target = cc.target;
+    c.up = cc.up;
+    c.fov_deg = cc.fov_deg;
+    depthRange(c);
+  } else {
+    Vec3 dir;  // from the target to the eye
+    if (cc.preset == CameraPreset::Oblique) {
+      const double el = degToRad(kObliqueElevation), az = degToRad(kObliqueAzimuth);
+      dir = Vec3(std::sin(az) * std::cos(el), -std::cos(az) * std::cos(el), std::sin(el));
+    } else {
+      dir = Vec3(0, -1, 0);
+    }
+    c.up = Vec3::UnitZ();
+    c.fov_deg = kPresetFov;
+    c.target = centre;
+    const double tan_half = std::tan(0.5 * degToRad(c.fov_deg));
+    // Distance so that every envelope point is inside kFill of the frame,
+    // then re-centre the target on the projected extent; a few rounds.
+    for (int round = 0; round < 4; ++round) {
+      auto extent = [&](double d, Eigen::Vector4d* box) {
+        const Mat4 view = lookAt(c.target + d * dir, c.target, c.up);
+        const Mat4 proj = perspective(c.fov_deg, aspect, 1e-4 * d, 10 * d);
+        double m = 0;
+        Eigen::Vector4d b(1e9, -1e9, 1e9, -1e9);
+        for (const Vec3& p : points) {
+          const Eigen::Vector4d q = proj * view * p.homogeneous();
+          if (q.w() <= 0) return 1e9;
+          const double x = q.x() / q.w(), y = q.y() / q.w();
+          b = Eigen::Vector4d(std::min(b[0], x), std::max(b[1], x), std::min(b[2], y), std::max(b[3], y));
+          m = std::max({m, std::abs(x), std::abs(y)});
+        }
+        if (box) *box = b;
+        return m;
+      };
+      double lo = 1.01 * bound, hi = 100 * bound;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (extent(mid, nullptr) > kFill ? lo : hi) = mid;
+      }
+      Eigen::Vector4d box;
+      extent(hi, &box);
+      const Mat4 view = lookAt(c.target + hi * dir, c.target, c.up);
+      const Vec3 right = view.block<1, 3>(0, 0).transpose(), up = view.block<1, 3>(1, 0).transpose();
+      const double cx = 0.5 * (box[0] + box[1]), cy = 0.5 * (box[2] + box[3]);
+      c.target += cx * hi * tan_half * aspect * right + cy * hi * tan_half * up;
+      c.eye = c.target + hi * dir;
+    }
+    depthRange(c);
+  }
+  base_camera_ = c;
+}
+
+CameraState Renderer::camera(double time) const {
+  CameraState c = base_camera_;
+  if (config_.camera.follow_pan) {
+    const Vec3 shift = kinematics_.pose(time).centre;
+    c.eye += shift;
+    c.target += shift;
+  }
+  return c;
+}
+
+Eigen::Matrix4d Renderer::viewMatrix(double time) const {
+  const CameraState c = camera(time);
+  return lookAt(c.eye, c.target, c.up);
+}
+
+Eigen::Matrix4d Renderer::projectionMatrix(double time) const {
+  return projectionOf(camera(time), double(config_.width) / config_.height);
+}
+
+Eigen::Vector2d Renderer::project(const Vec3& lab_point, double time) const {
+  const Eigen::Vector4d q = projectionMatrix(time) * viewMatrix(time) * lab_point.homogeneous();
+  return Eigen::Vector2d((q.x() / q.w() + 1) * 0.5 * config_.width, (1 - q.y() / q.w()) * 0.5 * config_.height);
+}
+
+double Renderer::viewDepth(const Vec3& lab_point, double time) const {
+  return -(viewMatrix(time) * lab_point.homogeneous()).z();
+}
+
+double Renderer::projectedRadius(const Vec3& lab_centre, double radius, double time) const {
+  const CameraState c = camera(time);
+  const double half_h = 0.5 * config_.height;
+  if (c.orthographic) return radius * half_h / c.ortho_half_height;
+  const double d = (lab_centre - c.eye).norm();
+  if (d <= radius) return std::numeric_limits<double>::infinity();
+  const double tan_theta = radius / std::sqrt(d * d - radius * radius);
+  return half_h / std::tan(0.5 * degToRad(c.fov_deg)) * tan_theta;
+}
+
+Rgba Renderer::backgroundAt(int y) const {
+  const double t = (config_.height - y - 0.5) / config_.height;
+  const Vec3 c = kBackgroundBottom + t * (kBackgroundTop - kBackgroundBottom);
+  return {toByte(c.x()), toByte(c.y()), toByte(c.z()), 255};
+}
+
+Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours) {
+  const std::size_t n = frame.position.size();
+  if (!particle_colours.empty() && particle_colours.size() != n)
+    throw Error("render: " + std::to_string(particle_colours.size()) + " particle colours for " +
+                std::to_string(n) + " particles");
+  if (n >= (std::size_t(1) << 32)) throw Error("render: too many particles");
+  context_->makeCurrent();
+  Gl& g = *gl_;
+  const int w = config_.width, h = config_.height;
+  const double t = frame.time;
+  const CameraState cam = camera(t);
+  const Mat4 view = lookAt(cam.eye, cam.target, cam.up);
+  const Mat4 proj = projectionOf(cam, double(w) / h);
+  const sim::PanPose pose = kinematics_.pose(t);
+  const Eigen::Matrix3d Q = kinematics_.orientation(pose);
+  Mat4 model = Mat4::Identity();
+  model.block<3, 3>(0, 0) = Q;
+  model.block<3, 1>(0, 3) = pose.centre;
+  const Eigen::Vector3f up_view = (view.block<3, 3>(0, 0) * Vec3::UnitZ()).cast<float>();
+  const int ortho = cam.orthographic ? 1 : 0;
+  const double tan_half = std::tan(0.5 * degToRad(cam.fov_deg));
+  // Pixel size: per unit distance (perspective) or in metres (orthographic).
+  const double pixel = cam.orthographic ? 2 * cam.ortho_half_height / h : 2 * tan_half / h;
+
+  gl::BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+  gl::Viewport(0, 0, w, h);
+  gl::Disable(GL_DITHER);
+  gl::Disable(GL_BLEND);
+  gl::Disable(GL_CULL_FACE);
+  gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  gl::DepthMask(GL_TRUE);
+  gl::ClearDepth(1.0);
+  gl::Clear(GL_DEPTH_BUFFER_BIT);
+
+  auto uniform = [](GLuint prog, const char* name) { return gl::GetUniformLocation(prog, name); };
+  // Index buffer for `count` polygons of a shape, grown on demand; bound
+  // to the currently bound vertex array.
+  auto bindIndices = [&](IndexBuffer& b, const Shape& shape, std::size_t count) {
+    gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, b.ibo);
+    if (count <= b.capacity) return;
+    const std::size_t capacity = std::max<std::size_t>(count, 2 * b.capacity);
+    std::vector<std::uint32_t> idx;
+    idx.reserve(capacity * shape.pattern.size());
+    for (std::size_t q = 0; q < capacity; ++q)
+      for (std::uint32_t i : shape.pattern) idx.push_back(std::uint32_t(q * shape.vertices) + i);
+    gl::BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(idx.size() * sizeof(std::uint32_t)), idx.data(),
+                   GL_STATIC_DRAW);
+    b.capacity = capacity;
+  };
+  auto common = [&](GLuint prog) {
+    gl::UseProgram(prog);
+    uploadMatrix(uniform(prog, "u_view"), view);
+    uploadMatrix(uniform(prog, "u_proj"), proj);
+    const GLint m = uniform(prog, "u_model");
+    if (m >= 0) uploadMatrix(m, model);
+    gl::Uniform1i(uniform(prog, "u_ortho"), ortho);
+    gl::Uniform3f(uniform(prog, "u_light"), kLight.x(), kLight.y(), kLight.z());
+    gl::Uniform3f(uniform(prog, "u_up_view"), up_view.x(), up_view.y(), up_view.z());
+  };
+  auto vec3 = [&](GLuint prog, const char* name, const Vec3& v) {
+    gl::Uniform3f(uniform(prog, name), float(v.x()), float(v.y()), float(v.z()));
+  };
+  auto draw = [](const Mesh& m) {
+    if (!m.count) return;
+    gl::BindVertexArray(m.vao);
+    gl::DrawArrays(GL_TRIANGLES, 0, m.count);
+  };
+
+  // 1. Background gradient (writes alpha 1 everywhere; alpha is masked after).
+  gl::Disable(GL_DEPTH_TEST);
+  gl::UseProgram(g.background_prog);
+  vec3(g.background_prog, "u_top", kBackgroundTop);
+  vec3(g.background_prog, "u_bottom", kBackgroundBottom);
+  gl::Uniform1f(uniform(g.background_prog, "u_height"), float(h));
+  gl::BindVertexArray(g.empty_vao);
+  gl::DrawArrays(GL_TRIANGLES, 0, 3);
+  gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
+  gl::Enable(GL_DEPTH_TEST);
+  gl::DepthFunc(GL_LESS);
+
+  // 2. Opaque pan: the bottom with its polar grid, the base band under it.
+  common(g.bottom_prog);
+  vec3(g.bottom_prog, "u_colour", kBottomColour);
+  vec3(g.bottom_prog, "u_line_colour", kBottomLines);
+  gl::Uniform1f(uniform(g.bottom_prog, "u_sigma"), float(sim_.material.sigma));
+  draw(g.disk);
+  common(g.mesh_prog);
+  gl::Uniform1i(uniform(g.mesh_prog, "u_glass"), 0);
+  gl::Uniform4f(uniform(g.mesh_prog, "u_colour"), float(kBaseColour.x()), float(kBaseColour.y()),
+                float(kBaseColour.z()), 1.f);
+  draw(g.base);
+
+  // 3. Spheres, front to back: opaque cores, then the blended edge band.
+  g.keys.clear();
+  const Vec3 forward = (cam.target - cam.eye).normalized();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!particle_colours.empty() && particle_colours[i].a == 0) continue;
+    const float depth = std::max(0.0f, float((frame.position[i] - cam.eye).dot(forward)));
+    std::uint32_t bits;
+    std::memcpy(&bits, &depth, 4);  // non-negative floats order as their bits
+    g.keys.push_back((std::uint64_t(bits) << 32) | std::uint32_t(i));
+  }
+  std::sort(g.keys.begin(), g.keys.end());
+  const std::size_t spheres = g.keys.size();
+  const bool polygons =
+      spheres > 0 && projectedRadius(cam.target, particleRadius(), t) >= kPolygonMinRadiusPx;
+  const Shape& core_shape = polygons ? octagonShape() : quadShape();
+  const Shape& edge_shape = polygons ? ringShape() : quadShape();
+  const std::size_t core_block = spheres * std::size_t(core_shape.vertices);
+  g.sphere_vertices.resize(core_block + (polygons ? spheres * std::size_t(edge_shape.vertices) : 0));
+  const float radius = float(particleRadius());
+  for (std::size_t k = 0; k < spheres; ++k) {
+    const std::size_t i = std::size_t(g.keys[k] & 0xffffffffu);
+    const Vec3& p = frame.position[i];
+    const Rgba c = particle_colours.empty() ? kDefaultParticle : particle_colours[i];
+    SphereVertex v{float(p.x()), float(p.y()), float(p.z()), radius, {c.r, c.g, c.b, 0}};
+    for (int corner = 0; corner < core_shape.vertices; ++corner) {
+      v.colour[3] = std::uint8_t(corner);
+      g.sphere_vertices[k * std::size_t(core_shape.vertices) + std::size_t(corner)] = v;
+    }
+    if (polygons)
+      for (int corner = 0; corner < edge_shape.vertices; ++corner) {
+        v.colour[3] = std::uint8_t(corner);
+        g.sphere_vertices[core_block + k * std::size_t(edge_shape.vertices) + std::size_t(corner)] = v;
+      }
+  }
+  if (spheres > 0) {
+    common(g.sphere_prog);
+    gl::Uniform1f(uniform(g.sphere_prog, "u_pixel"), float(pixel));
+    gl::BindVertexArray(g.sphere_vao);
+    gl::BindBuffer(GL_ARRAY_BUFFER, g.sphere_vbo);
+    gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(g.sphere_vertices.size() * sizeof(SphereVertex)),
+                   g.sphere_vertices.data(), GL_STREAM_DRAW);
+    auto pointers = [&](std::size_t first_vertex) {
+      const std::size_t offset = first_vertex * sizeof(SphereVertex);
+      gl::VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(SphereVertex), reinterpret_cast<const void*>(offset));
+      gl::VertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(SphereVertex),
+                              reinterpret_cast<const void*>(offset + offsetof(SphereVertex, colour)));
+    };
+    const GLint pass = uniform(g.sphere_prog, "u_pass"), shape = uniform(g.sphere_prog, "u_shape");
+    // Core pass: opaque, depth written.
+    pointers(0);
+    bindIndices(polygons ? g.octagon_ibo : g.quad_ibo, core_shape, spheres);
+    gl::Uniform1i(pass, 0);
+    gl::Uniform1i(shape, polygons ? 1 : 0);
+    gl::DrawElements(GL_TRIANGLES, GLsizei(spheres * core_shape.pattern.size()), GL_UNSIGNED_INT, nullptr);
+    // Edge pass: blended over what is behind, depth tested only.
+    if (polygons) pointers(core_block);
+    bindIndices(polygons ? g.ring_ibo : g.quad_ibo, edge_shape, spheres);
+    gl::Uniform1i(pass, 1);
+    gl::Uniform1i(shape, polygons ? 2 : 0);
+    gl::Enable(GL_BLEND);
+    gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+    gl::DepthMask(GL_FALSE);
+    gl::DrawElements(GL_TRIANGLES, GLsizei(spheres * edge_shape.pattern.size()), GL_UNSIGNED_INT, nullptr);
+  }
+
+  // 4. Glass: the wall (far half seen from inside, then the near half), lid.
+  gl::Enable(GL_BLEND);
+  gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+  gl::DepthMask(GL_FALSE);
+  const bool lid = config_.show_lid && sim_.pan.has_lid;
+  common(g.mesh_prog);
+  gl::Uniform1i(uniform(g.mesh_prog, "u_glass"), 1);
+  gl::Uniform4f(uniform(g.mesh_prog, "u_colour"), float(kGlassColour.x()), float(kGlassColour.y()),
+                float(kGlassColour.z()), 1.f);
+  if (config_.show_wall) {
+    gl::Uniform1f(uniform(g.mesh_prog, "u_alpha_inside"), float(kGlassInside));
+    gl::Uniform1f(uniform(g.mesh_prog, "u_alpha_outside"), float(kGlassOutside));
+    gl::Enable(GL_CULL_FACE);
+    gl::CullFace(GL_FRONT);
+    draw(g.wall);
+    gl::CullFace(GL_BACK);
+    draw(g.wall);
+    gl::Disable(GL_CULL_FACE);
+  }
+  if (lid) {
+    gl::Uniform1f(uniform(g.mesh_prog, "u_alpha_inside"), float(kLidGlass));
+    gl::Uniform1f(uniform(g.mesh_prog, "u_alpha_outside"), float(kLidGlass));
+    draw(g.lid);
+  }
+
+  // 5. Lines: rims as lit tubes (depth tested), then the guides on top.
+  const double R = sim_.pan.radius, tube = tubeRadius(sim_);
+  const Vec3 e1 = Q.col(0), e2 = Q.col(1), nrm = pose.normal;
+  auto drawLines = [&](const LineBatch& batch, bool world_width, bool tube_shading, double depth_offset) {
+    if (batch.lines.empty()) return;
+    common(g.line_prog);
+    gl::Uniform1i(uniform(g.line_prog, "u_world_width"), world_width ? 1 : 0);
+    gl::Uniform1i(uniform(g.line_prog, "u_tube"), tube_shading ? 1 : 0);
+    gl::Uniform1f(uniform(g.line_prog, "u_px_per_m"), float(1.0 / pixel));
+    gl::Uniform1f(uniform(g.line_prog, "u_depth_offset"), float(depth_offset));
+    gl::Uniform2f(uniform(g.line_prog, "u_viewport"), float(w), float(h));
+    const std::size_t quads = batch.lines.size() / 4;
+    gl::BindVertexArray(g.line_vao);
+    bindIndices(g.quad_ibo, quadShape(), quads);
+    gl::BindBuffer(GL_ARRAY_BUFFER, g.line_vbo);
+    gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(batch.lines.size() * sizeof(LineInstance)), batch.lines.data(),
+                   GL_STREAM_DRAW);
+    gl::DrawElements(GL_TRIANGLES, GLsizei(6 * quads), GL_UNSIGNED_INT, nullptr);
+  };
+  {
+    LineBatch rims;
+    const Vec3& C = pose.centre;
+    rims.circle(C, e1, e2, R, tube, kRimColour, 1.0);                                  // bottom edge
+    rims.circle(C - baseThickness(sim_) * nrm, e1, e2, R, 0.5 * tube, kRimColour, 1.0);  // base band's foot
+    if (config_.show_wall) rims.circle(C + wall_height_ * nrm, e1, e2, R, tube, kRimColour, 1.0);
+    if (lid && (!config_.show_wall || std::abs(wall_height_ - sim_.pan.lid_height) > 1e-9 * R))
+      rims.circle(C + sim_.pan.lid_height * nrm, e1, e2, R, tube, kRimColour, 1.0);
+    gl::DepthFunc(GL_LEQUAL);
+    drawLines(rims, true, true, 1.5 * tube);
+    gl::DepthFunc(GL_LESS);
+  }
+  if (config_.show_guides) {
+    LineBatch guides;
+    const Vec3& C = pose.centre;
+    const double A = sim_.pan.orbit_radius;
+    // Orbit of C: the horizontal circle of radius A_c about the origin.
+    if (A > 0) guides.circle(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), A, 1.2, kOrbitColour, 0.95, 96);
+    // Horizontal direction of n, drawn in the bottom plane from C: it points
+    // to the pan's low side.
+    Vec3 d(nrm.x(), nrm.y(), 0);
+    if (d.norm() > 1e-12) {
+      d -= d.dot(nrm) * nrm;
+      d.normalize();
+      const double len = 0.6 * R, head = 0.1 * R;
+      const Vec3 neck = C + (len - head) * d, tip = C + len * d;
+      const double px_per_m = 1.0 / pixel / (cam.orthographic ? 1.0 : (C - cam.eye).norm());
+      const double shaft_px = std::max(1.5, 0.012 * R * px_per_m), head_px = std::max(4.0, 0.045 * R * px_per_m);
+      guides.segment(C, neck, shaft_px, shaft_px, kArrowColour, 0.95, true, false);
+      guides.segment(neck, tip, head_px, 0.0, kArrowColour, 0.95, false, false);
+    }
+    guides.segment(C, C, 3.5, 3.5, kOrbitColour, 1.0);  // a dot at C
+    gl::Disable(GL_DEPTH_TEST);
+    drawLines(guides, false, false, 0.0);
+    gl::Enable(GL_DEPTH_TEST);
+  }
+  gl::Disable(GL_BLEND);
+  gl::DepthMask(GL_TRUE);
+  gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+
+  // Resolve (if multisampled) and read back (GL rows are bottom-up).
+  if (samples_ > 1) {
+    gl::BindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo);
+    gl::BindFramebuffer(GL_DRAW_FRAMEBUFFER, g.resolve_fbo);
+    gl::BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    gl::BindFramebuffer(GL_FRAMEBUFFER, g.resolve_fbo);
+  }
+  gl::ReadBuffer(GL_COLOR_ATTACHMENT0);
+  gl::PixelStorei(GL_PACK_ALIGNMENT, 1);
+  Image image;
+  image.width = w;
+  image.height = h;
+  image.pixels.resize(std::size_t(w) * h * 4);
+  gl::ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
+  const auto row = std::ptrdiff_t(w) * 4;
+  for (int y = 0; y < h / 2; ++y)
+    std::swap_ranges(image.pixels.begin() + y * row, image.pixels.begin() + (y + 1) * row,
+                     image.pixels.begin() + (h - 1 - y) * row);
+  const GLenum err = gl::GetError();
+  if (err != GL_NO_ERROR)
+    throw Error("OpenGL error " + hex(err) + " while rendering the frame at t = " + std::to_string(t));
+  return image;
+}
+
+double benchmarkRenderMs(const RenderConfig& config, const sim::SimConfig& sim, int frames, std::uint64_t seed) {
+  Renderer renderer(config, sim);
+  const sim::ParticleState state = sim::makeRandomBed(sim, 0.35, seed);
+  sim::Frame frame;
+  frame.position = state.position;
+  std::vector<Rgba> colours(frame.position.size());
+  sim::Rng rng(seed);
+  for (Rgba& c : colours)
+    c = Rgba{std::uint8_t(60 + rng.next() % 160), std::uint8_t(60 + rng.next() % 160),
+             std::uint8_t(60 + rng.next() % 160), 255};
+  const double period = renderer.kinematics().period();
+  const double dt = std::isfinite(period) ? period / 17 : 0.01;
+  frame.time = sim.pan.drive_start;
+  renderer.render(frame, colours);  // shader JIT
+  std::vector<double> ms;
+  for (int k = 0; k < std::max(1, frames); ++k) {
+    frame.time = sim.pan.drive_start + (k + 1) * dt;
+    const auto t0 = std::chrono::steady_clock::now();
+    renderer.render(frame, colours);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::nth_element(ms.begin(), ms.begin() + std::ptrdiff_t(ms.size() / 2), ms.end());
+  return ms[ms.size() / 2];
+}
+
+}  // namespace panflow::render

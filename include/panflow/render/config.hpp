@@ -38,9 +38,11 @@ struct RenderConfig {
   // (clamped to [3 sigma, lid height]). The model's wall has no top; this is
   // only how much of it is drawn.
   double wall_height = 0;
-  // MSAA samples of the GL frame (1, 2, 4, 8). Sphere edges use an analytic
-  // coverage turned into samples (alpha to coverage); with 1 their edges alias.
-  int samples = 4;
+  // MSAA samples of the GL frame (1, 2, 4, 8). Spheres, rims, guides and the
+  // grid are antialiased analytically whatever this is; more samples only
+  // smooth the remaining polygon edges (the glass wall's outline, the base
+  // band) and cost about 2x per frame on llvmpipe at 4.
+  int samples = 1;
   bool show_text = true;        // title, time, f, alpha, frame number, measures
   bool show_colour_bar = true;
   std::string title = "";       // "" = the scene name and description

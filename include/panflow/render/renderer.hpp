@@ -1,0 +1,121 @@
+// The 3D renderer: a frame (positions at one instant) plus per-particle
+// colours in, an RGBA image out. It sees the pan only through its kinematics
+// (model.md M1) and never the engine. Everything is drawn into the
+// renderer's own framebuffer object of a headless GL context (OSMesa today).
+//
+// Scene: a soft vertical gradient background; the pan at the frame's pose
+// (bottom disk with a polar grid: rings every 2 sigma, spokes every 30
+// degrees, a dot at C; a translucent glass side wall, stronger on the far
+// half; rims drawn as lit tubes at the wall's foot and top and the base
+// band's foot; the lid if RenderConfig::show_lid); spheres as ray-cast
+// camera-facing impostors (Blinn-Phong + hemisphere ambient), drawn front to
+// back; guides on top if show_guides (the horizontal direction of the
+// normal n drawn in the bottom plane as an arrow from C, pointing to the
+// pan's low side; the orbit circle of C; a dot at C).
+//
+// Antialiasing is analytic everywhere, single-sampled unless config.samples > 1: sphere silhouettes
+// (a second pass blends the one-pixel edge band over what lies behind),
+// rim and guide lines (coverage from the pixel distance to the segment),
+// grid lines. Each sphere takes its centre's depth over its whole quad, so
+// llvmpipe's early depth test works (no gl_FragDepth); see sphere.vert.glsl.
+//
+// Cameras (CameraConfig):
+//  - Oblique: perspective, fov 30 degrees, 35 degrees above the horizon,
+//    azimuth 30 degrees right of -y; distance and target fitted so the pan
+//    (wall and rims, over its whole orbit) fills ~90% of the tighter axis.
+//  - Top: orthographic looking down -z (x right, y up in the image), the pan
+//    rim (plus the orbit) filling 90% of the frame height. Orthographic so
+//    that in-plane distances read the same everywhere and 2D overlays map
+//    linearly.
+//  - Side: perspective, fov 30 degrees, horizontal view along +y, fitted.
+//  - Free: eye, target, up, fov_deg from the config.
+//  - follow_pan: eye and target both translate with C(t) (a camera riding
+//    with the pan's orbit, so the bed stays put and only the tilt moves).
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "panflow/core/image.hpp"
+#include "panflow/core/types.hpp"
+#include "panflow/render/config.hpp"
+#include "panflow/render/context.hpp"
+#include "panflow/sim/frame.hpp"
+#include "panflow/sim/kinematics.hpp"
+#include "panflow/sim/params.hpp"
+
+namespace panflow::render {
+
+// The camera actually used (lab frame, metres) at one time.
+struct CameraState {
+  Vec3 eye = Vec3::Zero();
+  Vec3 target = Vec3::Zero();
+  Vec3 up = Vec3::UnitZ();
+  double fov_deg = 30;          // vertical, perspective only
+  bool orthographic = false;
+  double ortho_half_height = 0; // [m], orthographic only
+  double near_plane = 0, far_plane = 0;
+};
+
+class Renderer {
+ public:
+  // Creates its own headless context unless one is given (a context may be
+  // shared by several renderers; each render() makes it current).
+  Renderer(const RenderConfig& config, const sim::SimConfig& sim,
+           std::shared_ptr<GlContext> context = nullptr);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Renders the frame at frame.time. particle_colours: one per particle (the
+  // alpha is ignored except that alpha 0 hides the particle), or empty for a
+  // uniform grey-blue. Throws Error if the sizes differ.
+  Image render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours);
+
+  // Pixel coordinates (x right, y down, pixel centres at +0.5) of a lab point
+  // at a frame time, as the renderer draws it.
+  Eigen::Vector2d project(const Vec3& lab_point, double time) const;
+  // Depth of a lab point along the view direction [m] (for overlay ordering).
+  double viewDepth(const Vec3& lab_point, double time) const;
+  Eigen::Matrix4d viewMatrix(double time) const;        // lab -> eye (GL: looking along -z)
+  Eigen::Matrix4d projectionMatrix(double time) const;  // eye -> clip (GL conventions)
+  CameraState camera(double time) const;
+  // Radius in pixels of the silhouette of a sphere (exact on the view axis;
+  // off axis the perspective silhouette is an ellipse stretched radially by
+  // ~1/cos of the off-axis angle, i.e. < 2% inside the default framing).
+  double projectedRadius(const Vec3& lab_centre, double radius, double time) const;
+
+  // Background colour of image row y (top = 0).
+  Rgba backgroundAt(int y) const;
+  double particleRadius() const { return 0.5 * sim_.material.sigma; }
+  double wallHeight() const { return wall_height_; }  // drawn side-wall height [m]
+  const sim::PanKinematics& kinematics() const { return kinematics_; }
+  const RenderConfig& config() const { return config_; }
+  int width() const { return config_.width; }
+  int height() const { return config_.height; }
+  int samples() const { return samples_; }  // MSAA samples in use (config.samples, capped by the driver)
+  const GlContext& context() const { return *context_; }
+
+ private:
+  struct Gl;  // GL objects (renderer.cpp)
+  void buildPanMeshes();
+  void setupCamera();
+
+  RenderConfig config_;
+  sim::SimConfig sim_;
+  sim::PanKinematics kinematics_;
+  std::shared_ptr<GlContext> context_;
+  std::unique_ptr<Gl> gl_;
+  CameraState base_camera_;  // at rest (before follow_pan's translation)
+  double wall_height_ = 0;
+  int samples_ = 1;
+};
+
+// Median wall-clock milliseconds per render() (including readback) over
+// `frames` frames of a random bed (sim::makeRandomBed, fill 0.35) of
+// sim.particles particles, after one warm-up frame (shader JIT).
+double benchmarkRenderMs(const RenderConfig& config, const sim::SimConfig& sim, int frames = 20,
+                         std::uint64_t seed = 1);
+
+}  // namespace panflow::render

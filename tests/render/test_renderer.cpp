@@ -1,0 +1,329 @@
+// Renderer: geometry of the picture (spheres where project() says, with the
+// analytic radius, occlusion, the pan rim at its M1 pose, the empty pan) and
+// shader error reporting. PANFLOW_RENDER_SAMPLES=<dir> also writes sample
+// figures there (for looking at them).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+#include <string>
+
+#include "panflow/core/error.hpp"
+#include "panflow/io/png.hpp"
+#include "panflow/render/context.hpp"
+#include "panflow/render/renderer.hpp"
+#include "panflow/sim/initial.hpp"
+
+namespace panflow::render {
+namespace {
+
+std::shared_ptr<GlContext> sharedContext() {
+  static std::shared_ptr<GlContext> context = createHeadlessContext();
+  return context;
+}
+
+int colourDistance(Rgba a, Rgba b) {
+  return std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
+}
+
+const char* presetName(CameraPreset p) {
+  switch (p) {
+    case CameraPreset::Oblique: return "oblique";
+    case CameraPreset::Top: return "top";
+    case CameraPreset::Side: return "side";
+    case CameraPreset::Free: return "free";
+  }
+  return "?";
+}
+
+RenderConfig configFor(CameraPreset preset, int w = 960, int h = 540) {
+  RenderConfig rc;
+  rc.width = w;
+  rc.height = h;
+  rc.camera.preset = preset;
+  if (preset == CameraPreset::Free) {
+    rc.camera.eye = Vec3(0.22, -0.26, 0.40);
+    rc.camera.target = Vec3(0.0, 0.0, 0.01);
+    rc.camera.fov_deg = 40;
+  }
+  return rc;
+}
+
+void maybeWrite(const std::string& name, const Image& image) {
+  if (const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES")) io::writePng(std::string(dir) + "/" + name, image);
+}
+
+// The run of pixels differing from `reference` by more than `threshold`
+// along a row (dx=1) or column (dy=1) through (x, y): [first, last].
+std::optional<std::pair<int, int>> run(const Image& image, const Image& reference, int x, int y, bool row,
+                                       int threshold = 40) {
+  auto differs = [&](int i) {
+    const int px = row ? i : x, py = row ? y : i;
+    return colourDistance(image.at(px, py), reference.at(px, py)) > threshold;
+  };
+  const int c = row ? x : y, n = row ? image.width : image.height;
+  if (!differs(c)) return std::nullopt;
+  int a = c, b = c;
+  while (a > 0 && differs(a - 1)) --a;
+  while (b < n - 1 && differs(b + 1)) ++b;
+  return std::make_pair(a, b);
+}
+
+const std::vector<CameraPreset> kPresets = {CameraPreset::Oblique, CameraPreset::Top, CameraPreset::Side,
+                                            CameraPreset::Free};
+
+constexpr double kTime = 0.0131;  // pan well into its orbit (period 1/25.5 s)
+
+}  // namespace
+
+TEST(Renderer, SphereAtProjectedCentreWithAnalyticRadius) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  for (CameraPreset preset : kPresets) {
+    for (int variant = 0; variant < 3; ++variant) {
+      // 0: plain, 1: follow_pan, 2: 4x MSAA (oblique only)
+      const bool follow = variant == 1;
+      if (variant == 2 && preset != CameraPreset::Oblique) continue;
+      {
+        RenderConfig rc = configFor(preset);
+        rc.camera.follow_pan = follow;
+        rc.samples = variant == 2 ? 4 : 1;
+        Renderer r(rc, sim, sharedContext());
+        const sim::PanPose pose = r.kinematics().pose(kTime);
+        sim::Frame empty;
+        empty.time = kTime;
+        const Image reference = r.render(empty, {});
+        // Off the view axis on purpose, resting on the bottom.
+        for (const Vec3& pan_point : {Vec3(2 * sigma, 1 * sigma, 0.5 * sigma), Vec3(-5 * sigma, 3 * sigma, 0.5 * sigma)}) {
+          sim::Frame f = empty;
+          const Vec3 p = r.kinematics().toLab(pose, pan_point);
+          f.position = {p};
+          const Image image = r.render(f, {Rgba{220, 30, 30, 255}});
+          maybeWrite(std::string("sphere_") + presetName(preset) + (follow ? "_follow" : "") + ".png", image);
+          const Eigen::Vector2d c = r.project(p, kTime);
+          const double radius = r.projectedRadius(p, r.particleRadius(), kTime);
+          SCOPED_TRACE(std::string(presetName(preset)) + (follow ? " follow" : "") +
+                       (variant == 2 ? " msaa" : "") + " at " + std::to_string(c.x()) + ", " + std::to_string(c.y()) +
+                       " radius " + std::to_string(radius));
+          ASSERT_GT(radius, 4);
+          const int x = int(std::floor(c.x())), y = int(std::floor(c.y()));
+          ASSERT_TRUE(image.contains(x, y));
+          for (bool row : {true, false}) {
+            const auto span = run(image, reference, x, y, row);
+            ASSERT_TRUE(span.has_value()) << (row ? "row" : "column");
+            const double centre = 0.5 * (span->first + span->second + 1);
+            const double half = 0.5 * (span->second - span->first + 1);
+            EXPECT_NEAR(centre, row ? c.x() : c.y(), 1.0) << (row ? "row" : "column");
+            EXPECT_NEAR(half, radius, 1.0) << (row ? "row" : "column");
+          }
+          // The centre pixel is the sphere's colour, shaded (red dominates).
+          const Rgba mid = image.at(x, y);
+          EXPECT_GT(int(mid.r), int(mid.g) + 60);
+          if (variant > 0) break;
+        }
+      }
+    }
+  }
+}
+
+TEST(Renderer, NearerSphereOccludesFartherOne) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  for (CameraPreset preset : kPresets) {
+    SCOPED_TRACE(presetName(preset));
+    Renderer r(configFor(preset), sim, sharedContext());
+    const CameraState cam = r.camera(kTime);
+    const sim::PanPose pose = r.kinematics().pose(kTime);
+    const Vec3 far = r.kinematics().toLab(pose, Vec3(1 * sigma, 2 * sigma, 0.5 * sigma));
+    // One diameter and a half nearer the camera, shifted sideways by 0.6 sigma.
+    const Vec3 toward = cam.orthographic ? (cam.eye - cam.target).normalized() : (cam.eye - far).normalized();
+    Vec3 side = toward.cross(Vec3::UnitZ());
+    if (side.norm() < 1e-6) side = Vec3::UnitX();
+    side.normalize();
+    const Vec3 near = far + 1.5 * sigma * toward + 0.6 * sigma * side;
+    const Rgba red{220, 30, 30, 255}, blue{30, 60, 220, 255};
+    for (bool near_first : {true, false}) {
+      sim::Frame f;
+      f.time = kTime;
+      f.position = near_first ? std::vector<Vec3>{near, far} : std::vector<Vec3>{far, near};
+      const Image image = r.render(f, near_first ? std::vector<Rgba>{red, blue} : std::vector<Rgba>{blue, red});
+      maybeWrite(std::string("occlusion_") + presetName(preset) + ".png", image);
+      // Overlap: halfway between the projected centres (inside both silhouettes).
+      const Eigen::Vector2d pn = r.project(near, kTime), pf = r.project(far, kTime);
+      const Eigen::Vector2d mid = 0.5 * (pn + pf);
+      const Rgba at_mid = image.at(int(mid.x()), int(mid.y()));
+      EXPECT_GT(int(at_mid.r), int(at_mid.b) + 60) << "overlap pixel is not the near (red) sphere";
+      // The far sphere shows on its side away from the near one.
+      const Eigen::Vector2d away = pf + 0.8 * r.projectedRadius(far, r.particleRadius(), kTime) * (pf - pn).normalized();
+      const Rgba at_far = image.at(int(away.x()), int(away.y()));
+      EXPECT_GT(int(at_far.b), int(at_far.r) + 60) << "far (blue) sphere not visible beside the near one";
+    }
+  }
+}
+
+TEST(Renderer, PanRimWhereThePoseSays) {
+  sim::SimConfig sim;
+  const double R = sim.pan.radius;
+  for (CameraPreset preset : kPresets) {
+    for (double t : {0.0, kTime, 0.027}) {
+      SCOPED_TRACE(std::string(presetName(preset)) + " t = " + std::to_string(t));
+      RenderConfig rc = configFor(preset);
+      Renderer r(rc, sim, sharedContext());
+      rc.show_wall = false;
+      Renderer bare(rc, sim, sharedContext());
+      sim::Frame f;
+      f.time = t;
+      const Image image = r.render(f, {});
+      const Image no_wall = bare.render(f, {});
+      maybeWrite(std::string("rim_") + presetName(preset) + "_" + std::to_string(int(t * 1e4)) + ".png", image);
+      const sim::PanPose pose = r.kinematics().pose(t);
+      int checked = 0;
+      for (int k = 0; k < 8; ++k) {
+        const double a = 2 * kPi * (k + 0.5) / 8;
+        const Vec3 rim = r.kinematics().toLab(pose, Vec3(R * std::cos(a), R * std::sin(a), r.wallHeight()));
+        const Eigen::Vector2d p = r.project(rim, t);
+        const int x = int(std::floor(p.x())), y = int(std::floor(p.y()));
+        ASSERT_TRUE(image.contains(x, y)) << "rim point " << k << " outside the frame";
+        const Rgba px = image.at(x, y), bg = r.backgroundAt(y);
+        EXPECT_GT(colourDistance(px, bg), 30) << "rim point " << k;
+        // The rim is dark grey: darker than the background and the bottom.
+        EXPECT_LT(int(px.g) + 40, int(bg.g)) << "rim point " << k;
+        // Seen from the top the wall's top and bottom rims coincide; from
+        // elsewhere the top rim is not in the picture without the wall.
+        if (preset != CameraPreset::Top) {
+          EXPECT_GT(colourDistance(px, no_wall.at(x, y)), 30) << "rim point " << k;
+        }
+        ++checked;
+      }
+      EXPECT_EQ(checked, 8);
+      // Seen from the top, the rim of another pose (half a period later: C
+      // moved by 2 A_c = sigma) is not where this one's is.
+      if (preset == CameraPreset::Top) {
+        const sim::PanPose other = r.kinematics().pose(t + 0.5 * r.kinematics().period());
+        const Vec3 d = (other.centre - pose.centre).normalized();
+        for (double s : {-1.0, 1.0}) {
+          const double a = std::atan2(s * d.y(), s * d.x());
+          const Vec3 rim = r.kinematics().toLab(other, Vec3(R * std::cos(a), R * std::sin(a), r.wallHeight()));
+          const Eigen::Vector2d p = r.project(rim, t);
+          const int x = int(std::floor(p.x())), y = int(std::floor(p.y()));
+          EXPECT_LT(colourDistance(image.at(x, y), no_wall.at(x, y)), 30) << "rim of the other pose found";
+        }
+      }
+    }
+  }
+}
+
+TEST(Renderer, EmptyPanShowsBottomAndBackgroundCorners) {
+  sim::SimConfig sim;
+  for (CameraPreset preset : kPresets) {
+    SCOPED_TRACE(presetName(preset));
+    Renderer r(configFor(preset), sim, sharedContext());
+    sim::Frame f;
+    f.time = kTime;
+    const Image image = r.render(f, {});
+    ASSERT_EQ(image.width, 960);
+    ASSERT_EQ(image.height, 540);
+    maybeWrite(std::string("empty_") + presetName(preset) + ".png", image);
+    const Vec3 C = r.kinematics().pose(kTime).centre;
+    const Eigen::Vector2d c = r.project(C, kTime);
+    const int x = int(c.x()), y = int(c.y());
+    ASSERT_TRUE(image.contains(x, y));
+    EXPECT_GT(colourDistance(image.at(x, y), r.backgroundAt(y)), 30);
+    for (auto [cx, cy] : {std::pair{1, 1}, {958, 1}, {1, 538}, {958, 538}, {480, 1}}) {
+      EXPECT_LE(colourDistance(image.at(cx, cy), r.backgroundAt(cy)), 2) << cx << ", " << cy;
+      EXPECT_EQ(image.at(cx, cy).a, 255);
+    }
+    // The gradient: lighter at the top.
+    EXPECT_GT(int(image.at(1, 1).g), int(image.at(1, 538).g) + 10);
+  }
+}
+
+TEST(Renderer, ProjectMatchesTheMatrices) {
+  sim::SimConfig sim;
+  for (CameraPreset preset : kPresets) {
+    RenderConfig rc = configFor(preset);
+    rc.camera.follow_pan = true;
+    Renderer r(rc, sim, sharedContext());
+    const Vec3 p(0.03, -0.02, 0.01);
+    const Eigen::Vector4d q = r.projectionMatrix(kTime) * r.viewMatrix(kTime) * p.homogeneous();
+    const Eigen::Vector2d e((q.x() / q.w() + 1) * 480, (1 - q.y() / q.w()) * 270);
+    EXPECT_LT((r.project(p, kTime) - e).norm(), 1e-9);
+    // follow_pan: the pan centre stays put in the picture.
+    const Eigen::Vector2d c0 = r.project(r.kinematics().pose(0.0).centre, 0.0);
+    const Eigen::Vector2d c1 = r.project(r.kinematics().pose(kTime).centre, kTime);
+    EXPECT_LT((c0 - c1).norm(), 1e-6) << presetName(preset);
+  }
+}
+
+TEST(Renderer, ColoursMustMatchAndAlphaZeroHides) {
+  sim::SimConfig sim;
+  Renderer r(configFor(CameraPreset::Top), sim, sharedContext());
+  sim::Frame f;
+  f.time = kTime;
+  f.position = {r.kinematics().toLab(r.kinematics().pose(kTime), Vec3(0, 0, 0.5 * sim.material.sigma))};
+  EXPECT_THROW(r.render(f, {Rgba{}, Rgba{}}), Error);
+  const Image hidden = r.render(f, {Rgba{255, 0, 0, 0}});
+  sim::Frame empty;
+  empty.time = kTime;
+  EXPECT_EQ(hidden.pixels, r.render(empty, {}).pixels);
+}
+
+TEST(Context, ShaderSyntaxErrorNamesTheFile) {
+  auto context = sharedContext();
+  context->makeCurrent();
+  EXPECT_NE(context->description().find("OSMesa"), std::string::npos);
+  try {
+    compileShader("broken.frag.glsl", "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0) this is not glsl; }\n");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("broken.frag.glsl"), std::string::npos) << what;
+    EXPECT_NE(what.find("error"), std::string::npos) << what;  // the driver's log
+  }
+  // A link error (the fragment stage reads a varying nobody writes) names both files.
+  const std::string vs = "#version 330 core\nvoid main() { gl_Position = vec4(0.0); }\n";
+  const std::string fs = "#version 330 core\nin vec3 v_missing;\nout vec4 c;\nvoid main() { c = vec4(v_missing, 1.0); }\n";
+  try {
+    linkProgram("a.vert.glsl", vs, "b.frag.glsl", fs);
+    // Some drivers accept unmatched inputs; then there is nothing to test.
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("a.vert.glsl"), std::string::npos) << what;
+    EXPECT_NE(what.find("b.frag.glsl"), std::string::npos) << what;
+  }
+  EXPECT_THROW(compileShader("noextension", "void main() {}"), Error);
+  EXPECT_THROW(linkProgram("missing.vert.glsl", "sphere.frag.glsl"), Error);
+  EXPECT_NE(embeddedShader("sphere.vert.glsl"), nullptr);
+}
+
+TEST(Renderer, SampleFigures) {
+  const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES");
+  if (!dir) GTEST_SKIP() << "set PANFLOW_RENDER_SAMPLES=<dir> to write sample figures";
+  for (bool big : {false, true}) {
+    sim::SimConfig sim;
+    if (big) {
+      sim.particles = 15000;
+      sim.pan.radius = 33 * sim.material.sigma;
+    }
+    const sim::ParticleState st = sim::makeRandomBed(sim, 0.35, 1);
+    sim::Frame f;
+    f.time = sim.pan.drive_start;  // the pose the bed was made in
+    f.position = st.position;
+    std::vector<Rgba> colours;
+    for (const Vec3& p : f.position) {
+      const double h = std::clamp(p.z() / (8 * sim.material.sigma), 0.0, 1.0);
+      colours.push_back(Rgba{std::uint8_t(60 + 180 * h), std::uint8_t(90 + 60 * h), std::uint8_t(200 - 150 * h), 255});
+    }
+    for (CameraPreset preset : kPresets) {
+      RenderConfig rc = configFor(preset, 1280, 720);
+      rc.show_guides = true;
+      Renderer r(rc, sim, sharedContext());
+      io::writePng(std::string(dir) + "/bed" + (big ? "15000_" : "2175_") + presetName(preset) + ".png",
+                   r.render(f, colours));
+    }
+  }
+}
+
+}  // namespace panflow::render
