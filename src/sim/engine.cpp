@@ -47,10 +47,12 @@ CellGrid CellGrid::forPan(const PanParams& pan, const MaterialParams& m, double 
 bool CellGrid::locate(const Vec3& r, int out[3]) const {
   bool inside = true;
   for (int a = 0; a < 3; ++a) {
-    int k = static_cast<int>(std::floor((r[a] - origin[a]) / size[a]));
+    // Stay in double until the range check: a huge coordinate must not
+    // overflow the cast.
+    double k = std::floor((r[a] - origin[a]) / size[a]);
     if (a == 2 && open_top && k >= dims[2]) k = dims[2] - 1;
-    if (k < 0 || k >= dims[a]) inside = false;
-    out[a] = std::clamp(k, 0, dims[a] - 1);
+    if (!(k >= 0 && k < dims[a])) inside = false;
+    out[a] = static_cast<int>(std::clamp(std::isfinite(k) ? k : 0.0, 0.0, double(dims[a] - 1)));
   }
   return inside;
 }

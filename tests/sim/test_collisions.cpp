@@ -127,10 +127,11 @@ void checkRandomPairs(const MaterialParams& mat, std::uint64_t seed, PairStats& 
     // Impulse on particle 1 and the Coulomb bound.
     const Vec3 j = m * (s.v1 - s0.v1);
     const double jn = std::abs(j.dot(n)), jt = (j - j.dot(n) * n).norm();
-    EXPECT_NEAR(jn, 0.5 * m * (1 + e) * (-un), 1e-12 * m * u.norm());
+    EXPECT_NEAR(jn, 0.5 * m * (1 + e) * (-un), 1e-12 * m * u.norm() + 1e-14 * m * vs);
     if (coulomb < mat.beta0) {
       ++stats.sliding;
-      EXPECT_NEAR(jt, mat.friction * jn, 1e-11 * jn) << "sliding, collision " << k;
+      // (j is m times a velocity difference: absolute round-off ~ m eps |v|)
+      EXPECT_NEAR(jt, mat.friction * jn, 1e-11 * jn + 1e-14 * m * vs) << "sliding, collision " << k;
     } else {
       ++stats.sticking;
       EXPECT_LT(jt, mat.friction * jn * (1 + 1e-12)) << "sticking, collision " << k;
@@ -140,7 +141,7 @@ void checkRandomPairs(const MaterialParams& mat, std::uint64_t seed, PairStats& 
     const Vec3 dw = -(5 / (m * sigma)) * n.cross(j);
     EXPECT_LE((s.w1 - s0.w1 - dw).norm(), 1e-10 * (dw.norm() + vs / sigma));
     EXPECT_LE((s.w2 - s0.w2 - dw).norm(), 1e-10 * (dw.norm() + vs / sigma));
-    if (testing::Test::HasFailure()) return;
+    if (::testing::Test::HasFailure()) return;
   }
 }
 
@@ -258,9 +259,9 @@ TEST(WallRule, HeadOnHitOnMovingWall) {
   EXPECT_EQ(v.y(), 0.0);
   EXPECT_EQ(v.z(), 0.0);
   EXPECT_EQ(w, Vec3::Zero());
-  // Receding from the wall: nothing happens, even if the wall is faster.
+  // Moving away from the wall faster than the wall follows: nothing happens.
   Vec3 v2(-0.1, 0, 0), w2(0, 0, 0);
-  EXPECT_FALSE(rules.wall(Vec3(-1, 0, 0), Vec3(-0.2, 0, 0), v2, w2));
+  EXPECT_FALSE(rules.wall(Vec3(-1, 0, 0), Vec3(-0.05, 0, 0), v2, w2));
   EXPECT_EQ(v2, Vec3(-0.1, 0, 0));
   // The wall catches up with a particle moving away more slowly than it.
   Vec3 v3(-0.1, 0, 0), w3(0, 0, 0);
@@ -311,14 +312,15 @@ TEST(WallRule, HandComputedSlidingAndStickingHits) {
   }
   {
     // Slip produced by spin alone: v = (-1, 0, 0), w = (0, 0, 20/sigma):
-    // u = v - (sigma/2) w x n = (-1, 0, 0) - (0, 10, 0); Coulomb -1+7/10 = -0.3 < beta0.
+    // u = v - (sigma/2) w x n = (-1, 0, 0) - (0, 10, 0);
+    // Coulomb -1 + 0.5*2*3.5*(1/10) = -0.65 < beta0: sliding.
     Vec3 v(-1, 0, 0), w(0, 0, 20 / sigma);
     ASSERT_TRUE(rules.wall(n, Vec3::Zero(), v, w));
-    // J/m = (2, 0, 0) - (2/7)(0.7)(0, -10, 0) = (2, 2, 0).
+    // J/m = (2, 0, 0) - (2/7)(0.35)(0, -10, 0) = (2, 1, 0).
     EXPECT_NEAR(v.x(), 1.0, 1e-14);
-    EXPECT_NEAR(v.y(), 2.0, 1e-14);
-    // w' = w - (5/sigma) n x (2, 2, 0) = w - (5/sigma)(0, 0, 2).
-    EXPECT_NEAR(w.z() * sigma, 20 - 10, 1e-11);
+    EXPECT_NEAR(v.y(), 1.0, 1e-14);
+    // w' = w - (5/sigma) n x (2, 1, 0) = w - (5/sigma)(0, 0, 1).
+    EXPECT_NEAR(w.z() * sigma, 20 - 5, 1e-11);
   }
 }
 
@@ -340,19 +342,22 @@ TEST(WallRule, RandomHitsObeyTheLaws) {
     const Vec3 ut = u - un * n;
     ASSERT_TRUE(rules.wall(n, vw, v, w));
     const Vec3 u1 = v - 0.5 * sigma * w.cross(n) - vw;
+    // (u is a difference of velocities up to ~1 m/s: absolute round-off ~ eps |v|)
+    const double tol = 1e-12 * u.norm() + 1e-15 * (v0.norm() + vw.norm() + 0.5 * sigma * w0.norm());
     // e = 1 in the normal direction.
-    EXPECT_NEAR(u1.dot(n), -un, 1e-12 * u.norm());
+    EXPECT_NEAR(u1.dot(n), -un, tol);
     const double coulomb = -1 + mat.friction * 2 * 3.5 * (-un) / ut.norm();
     const double beta = std::min(mat.beta0, coulomb);
-    EXPECT_LE((u1 - u1.dot(n) * n + beta * ut).norm(), 1e-11 * u.norm());
+    EXPECT_LE((u1 - u1.dot(n) * n + beta * ut).norm(), 10 * tol);
     const Vec3 j = m * (v - v0);
     const double jn = std::abs(j.dot(n)), jt = (j - j.dot(n) * n).norm();
+    const double round_off = 1e-14 * m * (v0.norm() + vw.norm());  // j = m (v - v0)
     if (coulomb < mat.beta0) {
       ++sliding;
-      EXPECT_NEAR(jt, mat.friction * jn, 1e-11 * jn);
+      EXPECT_NEAR(jt, mat.friction * jn, 1e-11 * jn + round_off);
     } else {
       ++sticking;
-      EXPECT_LT(jt, mat.friction * jn * (1 + 1e-12));
+      EXPECT_LT(jt, mat.friction * jn * (1 + 1e-12) + round_off);
     }
     // Angular momentum about the contact point is conserved (the impulse acts there).
     const Vec3 arm = 0.5 * sigma * n;  // centre minus contact point
@@ -455,14 +460,16 @@ TEST(BottomRule, RandomHitsScaleTheMirroredRelativeVelocity) {
     ASSERT_TRUE(rules.bottomRule(n, vb, v));
     const Vec3 u1 = v - vb;
     const double e = modelRestitution(mat.bottom_restitution, mat.gravity, mat.sigma, u.norm());
-    EXPECT_NEAR(u1.norm(), e * u.norm(), 1e-13 * u.norm());
-    EXPECT_NEAR(u1.dot(n), -e * u.dot(n), 1e-13 * u.norm());
+    // (u' = v' - V_b: absolute round-off ~ eps |V_b|)
+    const double tol = 1e-13 * u.norm() + 1e-15 * vb.norm();
+    EXPECT_NEAR(u1.norm(), e * u.norm(), tol);
+    EXPECT_NEAR(u1.dot(n), -e * u.dot(n), tol);
     const Vec3 t0 = u - u.dot(n) * n, t1 = u1 - u1.dot(n) * n;
-    EXPECT_LE((t1 - e * t0).norm(), 1e-13 * u.norm());
+    EXPECT_LE((t1 - e * t0).norm(), tol);
     // Elastic: energy in the bottom frame conserved.
     Vec3 ve = vb + u;
     ASSERT_TRUE(rules.bottomRule(n, vb, ve, true));
-    EXPECT_NEAR((ve - vb).norm(), u.norm(), 1e-13 * u.norm());
+    EXPECT_NEAR((ve - vb).norm(), u.norm(), tol);
     if (HasFailure()) return;
   }
 }

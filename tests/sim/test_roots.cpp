@@ -5,12 +5,12 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "helpers.hpp"
 #include "panflow/sim/boundary.hpp"
 #include "panflow/sim/kinematics.hpp"
-#include "roots_check.hpp"
 
 namespace panflow::sim {
 namespace {
@@ -19,15 +19,10 @@ using testing::checkSearch;
 using testing::CheckStats;
 using testing::PanSetup;
 using testing::randomUnit;
-
-PanParams drivenPan(double f, double tilt_deg, double orbit_sigma, double alpha_deg) {
-  PanParams p;
-  p.frequency = f;
-  p.tilt = degToRad(tilt_deg);
-  p.orbit_radius = orbit_sigma * 0.0115;
-  p.phase_shift = degToRad(alpha_deg);
-  return p;
-}
+using testing::drivenPan;
+using testing::makeSetup;
+using testing::scenarios;
+using testing::stressRoots;
 
 const std::vector<PanParams>& kinematicCases() {
   static const std::vector<PanParams> cases = {
@@ -50,7 +45,9 @@ TEST(Kinematics, NormalTiltAndBottomOffset) {
       ASSERT_TRUE(pose.moving);
       EXPECT_NEAR(pose.normal.norm(), 1.0, 1e-15);
       EXPECT_NEAR(pose.normal.z(), std::cos(p.tilt), 1e-15);  // fixed tilt
-      EXPECT_NEAR(pose.normal.dot(pose.centre), expected_offset, 1e-17);
+      // (round-off: the phase omega t - alpha is rounded at ~1e-16 omega t)
+      EXPECT_NEAR(pose.normal.dot(pose.centre), expected_offset,
+                  1e-12 * p.orbit_radius * std::sin(p.tilt) + 1e-18);
       // n precesses counter-clockwise with phase omega t - alpha.
       const double phi = kin.omega() * t - p.phase_shift;
       EXPECT_NEAR(pose.normal.x(), std::sin(p.tilt) * std::cos(phi), 1e-12);
@@ -79,7 +76,7 @@ TEST(Kinematics, OrientationIsARotationTakingZToN) {
       const Vec3 x = testing::randomInBall(rng, 0.3);
       EXPECT_LE((kin.toLab(pose, kin.toPan(pose, x)) - x).norm(), 1e-15);
       const Vec3 on_bottom = kin.toLab(pose, Vec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0));
-      EXPECT_NEAR(pose.normal.dot(on_bottom), kin.bottomOffset(), 1e-16);
+      EXPECT_NEAR(pose.normal.dot(on_bottom), kin.bottomOffset(), 1e-15);
     }
   }
 }
@@ -88,21 +85,33 @@ TEST(Kinematics, MaterialVelocityIsTheDerivativeOfPanFixedPoints) {
   Rng rng(3);
   for (const PanParams& p : kinematicCases()) {
     const PanKinematics kin(p);
-    const double h = 1e-7;
+    // Fourth-order central differences on a grid of exactly representable times
+    // (h = 2^-17 s, t a multiple of 2^-40 s): truncation ~ h^4 omega^5 |x| / 30 and
+    // round-off (mostly of the phase omega t) both ~ 1e-10 m/s.
+    const double h = std::ldexp(1.0, -17);
+    // Relative round-off of the differences: the phase omega (t + k h) is rounded
+    // at ~eps omega t, against a separation omega h.
+    const double phase_noise = 4 * std::numeric_limits<double>::epsilon() * 2.0 / h;
     for (int k = 0; k < 1000; ++k) {
-      const double t = rng.uniform(0.01, 2.0);
+      const double t = std::ldexp(std::round(std::ldexp(rng.uniform(0.01, 2.0), 40)), -40);
       const Vec3 xp(rng.uniform(-0.15, 0.15), rng.uniform(-0.15, 0.15), rng.uniform(0, 0.25));
       const PanPose pose = kin.pose(t);
+      PanPose at[4];
+      const double offsets[4] = {-2, -1, 1, 2};
+      for (int i = 0; i < 4; ++i) at[i] = kin.pose(t + offsets[i] * h);
+      auto derivative = [&](auto&& value) {
+        return Vec3((value(at[0]) - 8 * value(at[1]) + 8 * value(at[2]) - value(at[3])) / (12 * h));
+      };
       const Vec3 x = kin.toLab(pose, xp);
-      const Vec3 numeric = (kin.toLab(kin.pose(t + h), xp) - kin.toLab(kin.pose(t - h), xp)) / (2 * h);
+      const Vec3 numeric = derivative([&](const PanPose& q) { return kin.toLab(q, xp); });
       const Vec3 v = PanKinematics::velocityAt(pose, x);
-      // Truncation ~ h^2 omega^3 |x| / 6 ~ 1e-9 m/s at 55 Hz; round-off ~ 1e-10 m/s.
-      EXPECT_LE((v - numeric).norm(), 1e-7) << "f = " << p.frequency << " t = " << t;
-      const Vec3 dn = (kin.pose(t + h).normal - kin.pose(t - h).normal) / (2 * h);
-      EXPECT_LE((pose.normal_rate - dn).norm(), 1e-7);
+      EXPECT_LE((v - numeric).norm(), 1e-9 + phase_noise * v.norm()) << "f = " << p.frequency << " t = " << t;
+      const Vec3 dn = derivative([](const PanPose& q) { return q.normal; });
+      EXPECT_LE((pose.normal_rate - dn).norm(), 1e-9 + phase_noise * pose.normal_rate.norm())
+          << "f = " << p.frequency << " t = " << t;
       EXPECT_LE((pose.normal_rate - kin.omega() * Vec3::UnitZ().cross(pose.normal)).norm(), 1e-12);
-      const Vec3 dc = (kin.pose(t + h).centre - kin.pose(t - h).centre) / (2 * h);
-      EXPECT_LE((pose.centre_velocity - dc).norm(), 1e-7);
+      const Vec3 dc = derivative([](const PanPose& q) { return q.centre; });
+      EXPECT_LE((pose.centre_velocity - dc).norm(), 1e-9 + phase_noise * pose.centre_velocity.norm());
       // The pan does not spin about its own normal: Omega . n = omega (cos gamma - 1).
       EXPECT_NEAR(pose.angular_velocity.dot(pose.normal), kin.omega() * (std::cos(p.tilt) - 1),
                   1e-12 * kin.omega());
@@ -184,9 +193,8 @@ TEST(RootFinder, TemplateOnAParabolaAndSinusoids) {
   r = firstContact(parabola, 0, 1.0, 1.0, 1e-14);
   EXPECT_FALSE(r.contact);
   EXPECT_EQ(r.time, 1.0);
-  // f = 1.5 + cos(5 t) - t/20: the first root is the first dip below zero,
-  // near t = pi/5 where cos = -1 only if 0.5 - t/20 < 0 ... i.e. far later.
-  // A bound M = 25 (|f''| <= 25).
+  // f = 1.02 + cos(5 t) - t/20 (|f''| <= 25): the first root is in the first
+  // dip, just before t = pi/5.
   auto wave = [](double t) { return GapSample{1.02 + std::cos(5 * t) - t / 20, -5 * std::sin(5 * t) - 1.0 / 20}; };
   r = firstContact(wave, 0, 10, 25.0, 1e-14, 100000);
   ASSERT_TRUE(r.contact);
@@ -222,12 +230,6 @@ TEST(RootFinder, TemplateOnAParabolaAndSinusoids) {
   r = firstContact(resolved, 0, 3, 2.0, 1e-14);
   ASSERT_TRUE(r.contact);
   EXPECT_NEAR(r.time, 1.0, 1e-12);
-}
-
-PanSetup* makeSetup(const PanParams& pan) {
-  SimConfig c;
-  c.pan = pan;
-  return new PanSetup(c);
 }
 
 // Static pan (frequency 0): the bottom gap is an exact parabola and every
@@ -269,11 +271,15 @@ TEST(RootFinder, StaticPanBounceSequenceIsExactParabola) {
   Rng rng(5);
   for (int k = 0; k < 500; ++k) {
     const Vec3 p(rng.uniform(-0.5, 0.5) * rw, rng.uniform(-0.5, 0.5) * rw, 0.05);
-    const Vec3 v = randomUnit(rng) * rng.uniform(0.1, 2.0);
-    const Ballistic flight{p + Vec3(pan.orbit_radius, 0, 0), v, 0.0, s->g()};
+    const double heading = rng.uniform(0, 2 * kPi), speed = rng.uniform(0.2, 2.0);
+    Vec3 v(speed * std::cos(heading), speed * std::sin(heading), 0);
     const double a = v.x() * v.x() + v.y() * v.y(), b = p.x() * v.x() + p.y() * v.y();
     const double c = p.x() * p.x() + p.y() * p.y() - rw * rw;
     const double expected = (-b + std::sqrt(b * b - a * c)) / a;
+    // Apex at mid-flight, so the ball stays near the pan's height (far above the
+    // bottom, rho^2 = |p|^2 - (p.n)^2 loses digits to cancellation).
+    v.z() = 0.5 * s->g() * expected;
+    const Ballistic flight{p + Vec3(pan.orbit_radius, 0, 0), v, 0.0, s->g()};
     const RootResult res = s->bounds.firstContact(Boundary::Wall, flight, 0, expected + 1.0);
     ASSERT_TRUE(res.contact);
     EXPECT_NEAR(res.time, expected, 1e-12 * expected);
@@ -283,100 +289,20 @@ TEST(RootFinder, StaticPanBounceSequenceIsExactParabola) {
 
 // ---------------------------------------- root finder vs brute force
 
-struct Scenario {
-  const char* name;
-  PanParams pan;
-};
-
-std::vector<Scenario> scenarios() {
-  return {{"default", PanParams{}},
-          {"f55", drivenPan(55, 1.5, 0.5, 30)},
-          {"tilt10", drivenPan(25.5, 10, 0.5, 250)},
-          {"orbit2", drivenPan(25.5, 1.5, 2, 144)},
-          {"all", drivenPan(55, 10, 2, 300)}};
-}
-
-// Random flights, grazing flights, and the just-resolved contacts.
-void stressRoots(const Scenario& sc, Boundary b, int random_cases, int grazing_cases,
-                 std::uint64_t seed) {
-  std::unique_ptr<PanSetup> s(makeSetup(sc.pan));
-  Rng rng(seed);
-  CheckStats random_stats, resolved_stats;
-  int failures = 0;
-  for (int k = 0; k < random_cases && failures < 5; ++k) {
-    const testing::Trajectory tr = testing::randomTrajectory(*s, b, rng);
-    ASSERT_GT(s->gapAt(b, tr.flight, tr.t0).f, 0);
-    RootResult found;
-    std::string why = checkSearch(*s, b, tr.flight, tr.t0, tr.t1, random_stats, &found);
-    if (!why.empty()) {
-      ADD_FAILURE() << sc.name << " random case " << k << ": " << why;
-      ++failures;
-      continue;
-    }
-    if (!found.contact) continue;
-    // Resolve it and search again: the next root is strictly later and the first.
-    Vec3 spin = testing::randomInBall(rng, 50.0);
-    Ballistic after = testing::resolveContact(*s, b, tr.flight, found.time, spin);
-    const double t1 = found.time + (tr.t1 - tr.t0);
-    why = checkSearch(*s, b, after, found.time, t1, resolved_stats, nullptr, true);
-    if (!why.empty()) {
-      ADD_FAILURE() << sc.name << " resolved case " << k << ": " << why;
-      ++failures;
-    }
-  }
-  // The stress must actually stress: plenty of contacts found.
-  EXPECT_GT(random_stats.contacts, random_cases / 5) << random_stats.summary();
-  std::cout << "[roots] " << sc.name << " " << testing::boundaryName(b)
-            << " random: " << random_stats.summary() << "\n[roots] " << sc.name << " "
-            << testing::boundaryName(b) << " resolved: " << resolved_stats.summary() << "\n";
-
-  // Constructed grazes: minimum gap +1e-9 sigma (no contact) and -1e-7 sigma (contact).
-  int made = 0, tries = 0;
-  CheckStats graze_stats;
-  while (made < grazing_cases && tries < 50 * grazing_cases && failures < 5) {
-    ++tries;
-    const bool touch = made % 2 == 1;
-    const double target = (touch ? -1e-7 : 1e-9) * s->sigma();
-    testing::Trajectory tr;
-    double t_star;
-    if (!testing::grazingTrajectory(*s, b, target, rng, tr, t_star)) continue;
-    ++made;
-    const double fmin = testing::minimumNear(*s, b, tr.flight, t_star, 2e-6);
-    ASSERT_NEAR(fmin, target, 1e-3 * std::abs(target)) << "construction of the graze";
-    RootResult found;
-    const std::string why = checkSearch(*s, b, tr.flight, tr.t0, tr.t1, graze_stats, &found);
-    if (!why.empty()) {
-      ADD_FAILURE() << sc.name << " graze " << target / s->sigma() << " sigma: " << why;
-      ++failures;
-      continue;
-    }
-    if (touch) {
-      EXPECT_TRUE(found.contact) << sc.name << " " << testing::boundaryName(b)
-                                 << ": missed a graze 1e-7 sigma deep at t* = " << t_star;
-      if (found.contact) EXPECT_LT(found.time, t_star);
-    } else {
-      EXPECT_FALSE(found.contact) << sc.name << " " << testing::boundaryName(b)
-                                  << ": contact at " << found.time << " for a gap minimum of "
-                                  << fmin << " m at t* = " << t_star;
-    }
-  }
-  EXPECT_EQ(made, grazing_cases) << "could not construct the grazing flights (" << tries << " tries)";
-  std::cout << "[roots] " << sc.name << " " << testing::boundaryName(b)
-            << " grazing: " << graze_stats.summary() << "\n";
-}
-
 class RootsVsBruteForce : public ::testing::TestWithParam<int> {};
 
+// Fast versions (the sanitizer run executes these); slow_engine.cpp runs 3000
+// random flights per boundary and drive, with other seeds.
 TEST_P(RootsVsBruteForce, Default) {
   const Boundary b = static_cast<Boundary>(GetParam());
-  stressRoots(scenarios()[0], b, 3000, 200, 100 + GetParam());
+  stressRoots(scenarios()[0], b, 1000, 100, 100 + GetParam());
 }
 
 TEST_P(RootsVsBruteForce, StressedDrives) {
   const Boundary b = static_cast<Boundary>(GetParam());
   const auto all = scenarios();
   for (std::size_t k = 1; k < all.size(); ++k)
-    stressRoots(all[k], b, 300, 40, 200 + 10 * k + GetParam());
+    stressRoots(all[k], b, 150, 20, 200 + 10 * k + GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(Boundaries, RootsVsBruteForce, ::testing::Values(0, 1, 2),
