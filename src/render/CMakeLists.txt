@@ -20,8 +20,9 @@ add_library(panflow_render
   colour.cpp
   text.cpp
   overlay2d.cpp
+  figure.cpp
   ${shader_cpp}
 )
-target_link_libraries(panflow_render PUBLIC panflow_sim PRIVATE PkgConfig::OSMESA Freetype::Freetype)
+target_link_libraries(panflow_render PUBLIC panflow_sim panflow_analysis PRIVATE PkgConfig::OSMESA Freetype::Freetype)
 target_compile_definitions(panflow_render PRIVATE
   PANFLOW_FONT_PATH="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
