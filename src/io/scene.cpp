@@ -102,7 +102,7 @@ show_wall = true                       # translucent, cut-away side wall
 show_lid = false
 show_guides = false                    # projection of the normal and the orbit of the bottom centre
 wall_height = 0.0                      # drawn side-wall height (a length); 0 = automatic (lid, or from the bed depth)
-samples = 4                            # MSAA samples of the GL frame: 1, 2, 4 or 8
+samples = 1                            # MSAA samples: 1, 2, 4 or 8 (spheres and lines are antialiased analytically; 4 costs ~2x)
 show_text = true                       # title, time, f, alpha, frame number, measures
 show_colour_bar = true
 title = ""                             # "" = the scene name and description
