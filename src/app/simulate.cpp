@@ -165,7 +165,7 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
         engine.advanceTo(std::max(t, engine.time()));
         const sim::Frame frame = engine.takeFrame();
         for (FrameSink* sink : sinks)
-          if (sink->nextTime() <= t) sink->consume(frame);
+          if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
         t_reached = frame.time;
         counts = frame.counts;
         root_iterations = engine.rootIterations();

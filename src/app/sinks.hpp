@@ -24,6 +24,9 @@ class FrameSink {
   virtual double nextTime() const = 0;
   virtual void consume(const sim::Frame& frame) = 0;
   virtual void commit() {}
+  // True for sinks that must see every frame the run makes (bottom hits are
+  // handed out once, with whichever frame comes next).
+  virtual bool everyFrame() const { return false; }
 };
 
 // Running mean with a naive standard error.
