@@ -10,6 +10,7 @@
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/scene.hpp"
+#include "figure_cmd.hpp"
 #include "movie.hpp"
 #include "render_snapshots.hpp"
 #include "simulate.hpp"
@@ -107,6 +108,35 @@ int main(int argc, char** argv) {
   render->add_option("--out", render_options.out_dir, "output folder (default: the snapshot file's)");
   render->add_flag("--quiet,-q", render_quiet, "no progress bar");
 
+  panflow::app::FigureOptions figure_options;
+  bool figure_quiet = false;
+  CLI::App* figure = app.add_subcommand(
+      "figure",
+      "Draw one of the paper's field figures of a state point (model.md M5) and write "
+      "<kind>.png and the field as <kind>.csv (cell centres, values, sample counts) under "
+      "output/<scene>/ (or --out). Simulates SCENE (default: built-in) unless --from gives a "
+      "snapshot file. Kinds: velocity-bottom (mean velocity of the layer nearest the bottom, seen "
+      "from above), velocity-section (in-plane velocity of a vertical slab one sigma thick through "
+      "the centre, direction only), pressure (contact-zone pressure in the frame turning with "
+      "omega t, with the azimuth of its maximum), slice (the slab's particles with its velocity).");
+  figure->add_option("SCENE", figure_options.scene, "scene file (default: the built-in default scene)");
+  figure->add_option("--kind", figure_options.kind, "velocity-bottom | velocity-section | pressure | slice")
+      ->required()
+      ->check(CLI::IsMember(panflow::app::figureKinds()));
+  figure->add_option("--from", figure_options.from, "average saved snapshots (.pfs) instead of simulating");
+  figure->add_option("--snapshots", figure_options.snapshots,
+                     "frames averaged for velocity fields (default 400 = the paper's 0.4 s at 1 ms)")
+      ->check(CLI::PositiveNumber);
+  figure->add_option("--azimuth", figure_options.azimuth_deg, "section azimuth in degrees (lab frame)");
+  figure->add_flag("--follow-normal", figure_options.follow_normal,
+                   "section turns with the azimuth of the pan normal");
+  figure->add_option("--set", figure_options.sets, "override a scene value (repeatable)")
+      ->type_name("SECTION.KEY=VALUE");
+  figure->add_option("--duration", figure_options.duration, "driven time to simulate [s]")
+      ->check(CLI::PositiveNumber);
+  figure->add_option("--out", figure_options.out_dir, "output folder");
+  figure->add_flag("--quiet,-q", figure_quiet, "no progress bar");
+
   CLI11_PARSE(app, argc, argv);
 
   std::signal(SIGINT, onSignal);
@@ -131,6 +161,10 @@ int main(int argc, char** argv) {
         return panflow::app::makeMovieSink(scene, config, out, t0, t_end);
       };
       return panflow::app::simulate(scene, options);
+    }
+    if (*figure) {
+      figure_options.progress = !figure_quiet;
+      return panflow::app::makeFigure(figure_options);
     }
     if (*render) {
       render_options.progress = !render_quiet;

@@ -1,1 +1,1140 @@
-// placeholder
+// Paper figures of the M5 fields on the CPU (see figure.hpp).
+#include "panflow/render/figure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <optional>
+#include <utility>
+
+#include "panflow/core/error.hpp"
+#include "panflow/core/types.hpp"
+#include "panflow/render/colour.hpp"
+
+namespace panflow::render {
+
+const Font& figureFont() {
+  static const Font font(defaultFontPath());
+  return font;
+}
+
+namespace {
+
+constexpr double kTwoPi = 2 * kPi;
+
+std::string format(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+// Replaces an ASCII hyphen-minus used as a sign by U+2212 MINUS SIGN.
+std::string trueMinus(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const bool sign = s[i] == '-' && (i == 0 || s[i - 1] == 'e' || s[i - 1] == ' ' || s[i - 1] == '(');
+    if (sign) out += "\u2212";
+    else out += s[i];
+  }
+  return out;
+}
+
+// Removes trailing code points until it fits, then adds an ellipsis.
+std::string elide(const Font& font, const std::string& s, int px, int max_width) {
+  if (font.width(s, px) <= max_width) return s;
+  std::string t = s;
+  while (!t.empty()) {
+    std::size_t cut = t.size() - 1;
+    while (cut > 0 && (static_cast<unsigned char>(t[cut]) & 0xC0) == 0x80) --cut;
+    t.resize(cut);
+    if (font.width(t + "\u2026", px) <= max_width) return t + "\u2026";
+  }
+  return "";
+}
+
+double clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
+
+// Restores every pixel outside `keep` on destruction: what is drawn while it
+// lives is clipped to `keep`.
+class ClipTo {
+ public:
+  ClipTo(Image& image, const Rect& keep) : image_(image), saved_(image), keep_(keep) {}
+  ~ClipTo() {
+    for (int y = 0; y < image_.height; ++y) {
+      const bool row_in = y >= keep_.y && y < keep_.bottom();
+      for (int x = 0; x < image_.width; ++x) {
+        if (row_in && x >= keep_.x && x < keep_.right()) continue;
+        const std::size_t k = (std::size_t(y) * image_.width + x) * 4;
+        std::copy_n(&saved_.pixels[k], 4, &image_.pixels[k]);
+      }
+    }
+  }
+  ClipTo(const ClipTo&) = delete;
+  ClipTo& operator=(const ClipTo&) = delete;
+
+ private:
+  Image& image_;
+  Image saved_;
+  Rect keep_;
+};
+
+// Text rotated 90 degrees counter-clockwise (reading upwards): its ink box
+// has its left edge at x and is centred vertically on y_centre. Returns the
+// rect covered.
+Rect drawTextUp(Image* image, const Font& font, int x, int y_centre, const std::string& text, int px,
+                Rgba colour) {
+  const TextBounds lb = font.bounds(text, px);
+  if (lb.empty()) return {};
+  const int tw = lb.right - lb.left, th = lb.bottom - lb.top;
+  const int y0 = y_centre - tw / 2;
+  if (image) {
+    Image glyphs(tw, th, Rgba{0, 0, 0, 255});
+    font.draw(glyphs, -lb.left, -lb.top, text, px, Rgba{255, 255, 255, 255});
+    // Glyph pixel (u, v) goes to (x + v, y0 + tw - 1 - u).
+    for (int v = 0; v < th; ++v)
+      for (int u = 0; u < tw; ++u) {
+        const int cov = glyphs.at(u, v).r;
+        if (cov) blendPixel(*image, x + v, y0 + tw - 1 - u, colour, cov / 255.0);
+      }
+  }
+  return {x, y0, th, tw};
+}
+
+// Filled triangle, antialiased by the distance of each pixel centre to the
+// nearest edge (coverage = 0.5 + signed distance, clamped).
+void fillTriangle(Image& image, double ax, double ay, double bx, double by, double cx, double cy,
+                  Rgba colour) {
+  const double area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
+  if (!(std::abs(area) > 1e-9)) return;
+  if (area < 0) std::swap(bx, cx), std::swap(by, cy);  // counter-clockwise in (x, y) pixel axes
+  const double px[3] = {ax, bx, cx}, py[3] = {ay, by, cy};
+  double nx[3], ny[3], off[3];
+  for (int k = 0; k < 3; ++k) {
+    const int m = (k + 1) % 3;
+    const double ex = px[m] - px[k], ey = py[m] - py[k], len = std::hypot(ex, ey);
+    // Inward normal for this orientation: (-ey, ex) / len.
+    nx[k] = -ey / len, ny[k] = ex / len;
+    off[k] = -(nx[k] * px[k] + ny[k] * py[k]);
+  }
+  const int x0 = std::max(0, static_cast<int>(std::floor(std::min({ax, bx, cx}) - 1)));
+  const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(std::max({ax, bx, cx}) + 1)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(std::min({ay, by, cy}) - 1)));
+  const int y1 = std::min(image.height - 1, static_cast<int>(std::ceil(std::max({ay, by, cy}) + 1)));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      double d = 1e300;
+      for (int k = 0; k < 3; ++k) d = std::min(d, nx[k] * x + ny[k] * y + off[k]);
+      const double cov = clamp01(d + 0.5);
+      if (cov > 0) blendPixel(image, x, y, colour, cov);
+    }
+}
+
+void fillDisc(Image& image, double cx, double cy, double r, Rgba colour) {
+  const int x0 = std::max(0, static_cast<int>(std::floor(cx - r - 1)));
+  const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(cx + r + 1)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(cy - r - 1)));
+  const int y1 = std::min(image.height - 1, static_cast<int>(std::ceil(cy + r + 1)));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const double cov = clamp01(r + 0.5 - std::hypot(x - cx, y - cy));
+      if (cov > 0) blendPixel(image, x, y, colour, cov);
+    }
+}
+
+// ---------------------------------------------------------------- layout
+
+struct Margins {
+  int top = 0, bottom = 0, left = 0, right = 0;
+};
+
+constexpr int kBarWidth = 26;
+constexpr int kBarGap = 26;       // frame to colour bar
+constexpr int kTitleGap = 16;     // subtitle (or title) to the frame
+constexpr int kLineGap = 6;       // title to subtitle
+constexpr int kTickLabelGap = 5;  // tick to its label
+constexpr int kLabelGap = 10;     // tick labels to the axis label
+
+ColourBarStyle barStyle(const FigureStyle& st) {
+  ColourBarStyle cb;
+  cb.font_px = st.tick_px;
+  cb.text = st.text;
+  cb.outline = st.frame;
+  cb.draw_panel = false;
+  cb.padding = 0;
+  cb.tick_length = 6;
+  cb.label_along_bar = true;
+  return cb;
+}
+
+int tickTarget(int pixels, const FigureStyle& st) {
+  return std::max(3, static_cast<int>(std::lround(double(pixels) / std::max(20, st.tick_spacing_px))) + 1);
+}
+
+std::vector<double> ticksWithStep(double min, double max, double step) {
+  std::vector<double> t;
+  if (!(step > 0) || !(min < max)) return t;
+  const double eps = 1e-9;
+  const long long k0 = static_cast<long long>(std::ceil(min / step - eps));
+  const long long k1 = static_cast<long long>(std::floor(max / step + eps));
+  for (long long k = k0; k <= k1 && t.size() < 1000; ++k) t.push_back(k == 0 ? 0.0 : k * step);
+  return t;
+}
+
+// One step for both axes (equal aspect: the same pixel spacing), from the
+// axis with the larger pixel extent; an axis that would get fewer than two
+// ticks with it takes its own.
+double commonStep(double xr_min, double xr_max, double yr_min, double yr_max, int w_px, int h_px,
+                  const FigureStyle& st) {
+  if (w_px >= h_px) return niceStep(xr_min, xr_max, tickTarget(w_px, st));
+  return niceStep(yr_min, yr_max, tickTarget(h_px, st));
+}
+
+double axisStep(double min, double max, double common, int px, const FigureStyle& st) {
+  if (ticksWithStep(min, max, common).size() >= 2) return common;
+  return niceStep(min, max, std::max(3, tickTarget(px, st)));
+}
+
+int maxLabelWidth(const Font& font, const std::vector<double>& ticks, double step, int px) {
+  int w = 0;
+  for (double v : ticks) w = std::max(w, font.width(formatTick(v, step), px));
+  return w;
+}
+
+Margins margins(const Font& font, const AxesLayoutOptions& o, double x_min, double x_max, double y_min,
+                double y_max, int plot_w, int plot_h) {
+  const FigureStyle& st = o.style;
+  Margins m;
+  const int f = st.frame_px;
+  // Top: title, subtitle.
+  m.top = st.margin;
+  if (!o.title.empty()) m.top += font.ascent(st.title_px) + font.descent(st.title_px);
+  if (!o.subtitle.empty())
+    m.top += (o.title.empty() ? 0 : kLineGap) + font.ascent(st.subtitle_px) + font.descent(st.subtitle_px);
+  m.top += (o.title.empty() && o.subtitle.empty()) ? f + 4 : kTitleGap + f;
+  // Bottom: ticks, tick labels, x label / legend row.
+  m.bottom = f + st.tick_length + kTickLabelGap + font.ascent(st.tick_px) + font.descent(st.tick_px);
+  if (!o.x_label.empty() || o.legend)
+    m.bottom += kLabelGap + font.ascent(st.label_px) + font.descent(st.label_px) + (o.legend ? 6 : 0);
+  m.bottom += st.margin;
+  // Left: y label, tick labels.
+  const double common = commonStep(x_min, x_max, y_min, y_max, plot_w, plot_h, st);
+  const double ystep = axisStep(y_min, y_max, common, plot_h, st);
+  const double xstep = axisStep(x_min, x_max, common, plot_w, st);
+  m.left = st.margin + f + st.tick_length + kTickLabelGap +
+           maxLabelWidth(font, ticksWithStep(y_min, y_max, ystep), ystep, st.tick_px);
+  if (!o.y_label.empty()) {
+    const TextBounds b = font.bounds(o.y_label, st.label_px);
+    m.left += kLabelGap + (b.empty() ? 0 : b.bottom - b.top);
+  }
+  // Right: colour bar, or room for the last x tick label.
+  const std::vector<double> xt = ticksWithStep(x_min, x_max, xstep);
+  const int half_label = xt.empty() ? 0 : font.width(formatTick(xt.back(), xstep), st.tick_px) / 2 + 2;
+  m.right = st.margin + std::max(f, half_label);
+  if (o.colour_bar) {
+    const Rect bar{0, 0, kBarWidth, std::max(100, plot_h)};
+    const Rect foot = colourBarFootprint(font, bar, o.colour_min, o.colour_max, o.colour_label, 6,
+                                         barStyle(st));
+    m.right = st.margin + f + kBarGap + (foot.right() - bar.x);
+  }
+  return m;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- Axes
+
+Axes Axes::layout(const Rect& area, double x_min, double x_max, double y_min, double y_max, double unit,
+                  const AxesLayoutOptions& o) {
+  if (!(x_min < x_max) || !(y_min < y_max) || !std::isfinite(x_min) || !std::isfinite(x_max) ||
+      !std::isfinite(y_min) || !std::isfinite(y_max))
+    throw Error("figure axes: empty or non-finite data range [" + format("%g", x_min) + ", " +
+                format("%g", x_max) + "] x [" + format("%g", y_min) + ", " + format("%g", y_max) + "]");
+  if (!(unit > 0) || !std::isfinite(unit)) throw Error("figure axes: unit must be > 0, not " + format("%g", unit));
+  const Font& font = o.font ? *o.font : figureFont();
+  const double xr = x_max - x_min, yr = y_max - y_min;
+  // Margins depend on the ticks, which depend on the plot size: two passes.
+  int pw = std::max(16, area.w - 200), ph = std::max(16, area.h - 200);
+  Margins m;
+  double s = 1;
+  for (int pass = 0; pass < 2; ++pass) {
+    m = margins(font, o, x_min, x_max, y_min, y_max, pw, ph);
+    const int aw = area.w - m.left - m.right, ah = area.h - m.top - m.bottom;
+    s = std::min(aw / xr, ah / yr);
+    pw = static_cast<int>(std::floor(s * xr + 1e-9));
+    ph = static_cast<int>(std::floor(s * yr + 1e-9));
+  }
+  if (pw < 16 || ph < 16)
+    throw Error("figure axes: " + std::to_string(area.w) + " x " + std::to_string(area.h) +
+                " pixels leave no room for the plot");
+  const int aw = area.w - m.left - m.right, ah = area.h - m.top - m.bottom;
+  Axes a;
+  a.x_min = x_min, a.x_max = x_max, a.y_min = y_min, a.y_max = y_max;
+  a.unit = unit;
+  a.scale = s;
+  a.plot = {area.x + m.left + (aw - pw) / 2, area.y + m.top + (ah - ph) / 2, pw, ph};
+  a.title = o.title, a.subtitle = o.subtitle, a.x_label = o.x_label, a.y_label = o.y_label;
+  a.style = o.style;
+  a.font = o.font;
+  if (o.colour_bar) {
+    a.colour_bar = {a.plot.right() + o.style.frame_px + kBarGap, a.plot.y, kBarWidth, a.plot.h};
+    a.colour_min = o.colour_min, a.colour_max = o.colour_max, a.colour_label = o.colour_label;
+  }
+  if (o.legend) {
+    const FigureStyle& st = o.style;
+    a.legend_baseline = a.plot.bottom() + st.frame_px + st.tick_length + kTickLabelGap +
+                        font.ascent(st.tick_px) + font.descent(st.tick_px) + kLabelGap +
+                        font.ascent(st.label_px) + 3;
+  }
+  return a;
+}
+
+int Axes::fittedHeight(int width, double x_min, double x_max, double y_min, double y_max,
+                       const AxesLayoutOptions& o) {
+  if (!(x_min < x_max) || !(y_min < y_max)) throw Error("figure axes: empty data range");
+  const Font& font = o.font ? *o.font : figureFont();
+  const double ratio = (y_max - y_min) / (x_max - x_min);
+  int pw = std::max(16, width - 200), ph = std::max(16, static_cast<int>(pw * ratio));
+  int height = 0;
+  for (int pass = 0; pass < 3; ++pass) {
+    const Margins m = margins(font, o, x_min, x_max, y_min, y_max, pw, ph);
+    pw = std::max(16, width - m.left - m.right);
+    ph = static_cast<int>(std::ceil(pw * ratio));
+    height = m.top + m.bottom + ph;
+  }
+  return height;
+}
+
+double Axes::xTickStep() const {
+  const double common = commonStep(x_min, x_max, y_min, y_max, plot.w, plot.h, style);
+  return axisStep(x_min, x_max, common, plot.w, style);
+}
+double Axes::yTickStep() const {
+  const double common = commonStep(x_min, x_max, y_min, y_max, plot.w, plot.h, style);
+  return axisStep(y_min, y_max, common, plot.h, style);
+}
+std::vector<double> Axes::xTicks() const { return ticksWithStep(x_min, x_max, xTickStep()); }
+std::vector<double> Axes::yTicks() const { return ticksWithStep(y_min, y_max, yTickStep()); }
+
+void clearFigure(Image& image, const FigureStyle& style) {
+  fillRect(image, {0, 0, image.width, image.height}, style.background);
+}
+
+void drawAxes(Image& image, const Axes& a) {
+  const Font& font = a.textFont();
+  const FigureStyle& st = a.style;
+  const int f = st.frame_px;
+  const Rect& p = a.plot;
+  strokeRect(image, {p.x - f, p.y - f, p.w + 2 * f, p.h + 2 * f}, f, st.frame);
+
+  const TextBounds digits = font.bounds("0123456789", st.tick_px);
+  const int digit_h = digits.empty() ? st.tick_px * 3 / 4 : -digits.top;
+  const int tw = std::max(1, f);
+  // x ticks.
+  const double xs = a.xTickStep();
+  const int x_label_baseline = p.bottom() + f + st.tick_length + kTickLabelGap + font.ascent(st.tick_px);
+  for (double v : a.xTicks()) {
+    const int c = static_cast<int>(std::lround(a.pixelX(v)));
+    fillRect(image, {c - tw / 2, p.bottom() + f, tw, st.tick_length}, st.frame);
+    const std::string s = formatTick(v, xs);
+    font.draw(image, c - font.width(s, st.tick_px) / 2, x_label_baseline, s, st.tick_px, st.text);
+  }
+  // y ticks.
+  const double ys = a.yTickStep();
+  int widest = 0;
+  for (double v : a.yTicks()) {
+    const int r = static_cast<int>(std::lround(a.pixelY(v)));
+    fillRect(image, {p.x - f - st.tick_length, r - tw / 2, st.tick_length, tw}, st.frame);
+    const std::string s = formatTick(v, ys);
+    const int w = font.width(s, st.tick_px);
+    widest = std::max(widest, w);
+    font.draw(image, p.x - f - st.tick_length - kTickLabelGap - w, r + (digit_h + 1) / 2, s, st.tick_px,
+              st.text);
+  }
+  // Axis labels.
+  if (!a.x_label.empty()) {
+    const int baseline = x_label_baseline + font.descent(st.tick_px) + kLabelGap + font.ascent(st.label_px);
+    const int w = font.width(a.x_label, st.label_px);
+    font.draw(image, p.x + (p.w - w) / 2, baseline, a.x_label, st.label_px, st.text);
+  }
+  if (!a.y_label.empty()) {
+    const TextBounds b = font.bounds(a.y_label, st.label_px);
+    const int th = b.empty() ? 0 : b.bottom - b.top;
+    const int x = p.x - f - st.tick_length - kTickLabelGap - widest - kLabelGap - th;
+    drawTextUp(&image, font, x, p.y + p.h / 2, a.y_label, st.label_px, st.text);
+  }
+  // Title block, centred over the plot but kept inside the image.
+  int cursor = p.y - f - kTitleGap;
+  auto centred = [&](const std::string& text, int px, Rgba colour, int baseline) {
+    const std::string t = elide(font, text, px, image.width - 2 * st.margin);
+    const int w = font.width(t, px);
+    int x = p.x + (p.w - w) / 2;
+    x = std::clamp(x, st.margin, std::max(st.margin, image.width - st.margin - w));
+    font.draw(image, x, baseline, t, px, colour);
+  };
+  if (!a.subtitle.empty()) {
+    centred(a.subtitle, st.subtitle_px, st.subtitle_text, cursor - font.descent(st.subtitle_px));
+    cursor -= font.ascent(st.subtitle_px) + font.descent(st.subtitle_px) + kLineGap;
+  }
+  if (!a.title.empty()) centred(a.title, st.title_px, st.text, cursor - font.descent(st.title_px));
+}
+
+Rect drawFigureColourBar(Image& image, const Axes& axes, const std::string& map, double min, double max,
+                         const std::string& label) {
+  if (axes.colour_bar.empty()) return {};
+  return drawColourBar(image, axes.textFont(), axes.colour_bar, map, min, max, label, 6,
+                       barStyle(axes.style));
+}
+
+// ---------------------------------------------------------------- arrows
+
+void drawArrow(Image& image, double x0, double y0, double x1, double y1, double shaft_px,
+               double head_length_px, double head_width_px, Rgba colour) {
+  const double dx = x1 - x0, dy = y1 - y0, len = std::hypot(dx, dy);
+  if (!std::isfinite(len)) return;
+  if (len < 1e-9) {
+    fillDisc(image, x1, y1, std::max(shaft_px, 1.0) * 0.75, colour);
+    return;
+  }
+  const double ux = dx / len, uy = dy / len;
+  const double hl = std::min(head_length_px, len);
+  const double hw = head_width_px / 2;
+  // Shaft up to just inside the head's base (the head covers the join).
+  const double shaft_end = len - hl * 0.6;
+  if (shaft_end > 0) drawLine(image, x0, y0, x0 + ux * shaft_end, y0 + uy * shaft_end, shaft_px, colour);
+  const double bx = x1 - ux * hl, by = y1 - uy * hl;
+  fillTriangle(image, x1, y1, bx - uy * hw, by + ux * hw, bx + uy * hw, by - ux * hw, colour);
+}
+
+namespace {
+
+struct ArrowCell {
+  double cx, cy;  // pixels
+  double u, v, mag;
+};
+
+std::vector<ArrowCell> arrowCells(const Axes& axes, const analysis::VectorField& field,
+                                  const ArrowStyle& style) {
+  std::vector<ArrowCell> cells;
+  const analysis::CellGrid& g = field.grid;
+  if (field.u.size() < g.size() || field.v.size() < g.size()) return cells;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j;
+      const std::int64_t count = k < field.count.size() ? field.count[k] : 0;
+      if (count <= 0 || count < style.min_count) continue;
+      const double u = field.u[k], v = field.v[k];
+      if (!std::isfinite(u) || !std::isfinite(v)) continue;
+      cells.push_back({axes.fieldPixelX(g.centreX(i)), axes.fieldPixelY(g.centreY(j)), u, v, std::hypot(u, v)});
+    }
+  return cells;
+}
+
+// The value among 1, 2, 2.5, 5 times a power of ten nearest to v (v > 0) in
+// ratio.
+double niceNearest(double v) {
+  const double mag = std::pow(10.0, std::floor(std::log10(v)));
+  double best = mag, best_err = 1e300;
+  for (double n : {1.0, 2.0, 2.5, 5.0, 10.0}) {
+    const double err = std::abs(std::log(n * mag / v));
+    if (err < best_err) best = n * mag, best_err = err;
+  }
+  return best;
+}
+
+double percentile95(std::vector<double> m) {
+  if (m.empty()) return 0;
+  const std::size_t k = std::min(m.size() - 1, static_cast<std::size_t>(std::floor(0.95 * (m.size() - 1) + 0.5)));
+  std::nth_element(m.begin(), m.begin() + static_cast<std::ptrdiff_t>(k), m.end());
+  return m[k];
+}
+
+double cellPixels(const Axes& axes, const analysis::CellGrid& g) {
+  return std::min(std::abs(g.dx), std::abs(g.dy)) / axes.unit * axes.scale;
+}
+
+}  // namespace
+
+ArrowFieldResult arrowFieldScale(const Axes& axes, const analysis::VectorField& field, const ArrowStyle& style) {
+  ArrowFieldResult r;
+  const std::vector<ArrowCell> cells = arrowCells(axes, field, style);
+  std::vector<double> mags;
+  double max_mag = 0;
+  for (const ArrowCell& c : cells) mags.push_back(c.mag), max_mag = std::max(max_mag, c.mag);
+  const double p95 = percentile95(mags);
+  const double typical = p95 > 0 ? p95 : max_mag;
+  if (style.length == ArrowLength::Magnitude) {
+    if (style.pixels_per_value > 0) r.pixels_per_value = style.pixels_per_value;
+    else if (typical > 0) r.pixels_per_value = style.typical_cells * cellPixels(axes, field.grid) / typical;
+    else r.pixels_per_value = 0;
+    if (style.legend) r.legend_value = style.legend_value > 0 ? style.legend_value : typical > 0 ? niceNearest(typical) : 0;
+  }
+  if (style.colour_min < style.colour_max) {
+    r.colour_min = style.colour_min, r.colour_max = style.colour_max;
+  } else {
+    r.colour_min = 0, r.colour_max = max_mag > 0 ? max_mag : 1;
+  }
+  return r;
+}
+
+ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::VectorField& field,
+                                const ArrowStyle& style) {
+  if (style.by_magnitude) colourMap(style.map, 0);  // InputError before drawing
+  ArrowFieldResult r = arrowFieldScale(axes, field, style);
+  const std::vector<ArrowCell> cells = arrowCells(axes, field, style);
+  const double cell_px = cellPixels(axes, field.grid);
+  const double shaft = style.shaft_px > 0 ? style.shaft_px : std::max(1.3, cell_px / 18);
+  const double max_head = style.max_head_cells * cell_px;
+  auto colourOf = [&](double mag) {
+    if (!style.by_magnitude) return style.colour;
+    return colourMap(style.map, (mag - r.colour_min) / (r.colour_max - r.colour_min));
+  };
+  {
+    ClipTo clip(image, axes.plot);
+    for (const ArrowCell& c : cells) {
+      double len;
+      if (style.length == ArrowLength::Fixed) len = style.fixed_cells * cell_px;
+      else len = c.mag * r.pixels_per_value;
+      if (!std::isfinite(len)) continue;
+      // Pixel direction (y down).
+      const double ux = c.mag > 0 ? c.u / c.mag : 0, uy = c.mag > 0 ? -c.v / c.mag : 0;
+      const double hl = std::min(style.head_length * len, max_head);
+      drawArrow(image, c.cx - 0.5 * len * ux, c.cy - 0.5 * len * uy, c.cx + 0.5 * len * ux,
+                c.cy + 0.5 * len * uy, shaft, hl, hl * style.head_width, colourOf(c.mag));
+      ++r.arrows;
+    }
+  }
+  if (style.by_magnitude && style.colour_bar && !axes.colour_bar.empty())
+    r.colour_bar = drawFigureColourBar(image, axes, style.map, r.colour_min, r.colour_max, style.colour_label);
+  if (style.length == ArrowLength::Magnitude && style.legend && r.legend_value > 0 && axes.legend_baseline >= 0 &&
+      r.pixels_per_value > 0) {
+    const Font& font = axes.textFont();
+    const int px = axes.style.label_px;
+    const std::string text = trueMinus(format("%g", r.legend_value)) + " " + style.unit;
+    const int tw = font.width(text, px);
+    const double len = r.legend_value * r.pixels_per_value;
+    const int right = axes.plot.right();
+    const int text_x = right - tw;
+    const double y = axes.legend_baseline - font.ascent(px) * 0.36;
+    const double x1 = text_x - 10, x0 = x1 - len;
+    const double hl = std::min(style.head_length * len, max_head);
+    drawArrow(image, x0, y, x1, y, shaft, hl, hl * style.head_width, axes.style.text);
+    font.draw(image, text_x, axes.legend_baseline, text, px, axes.style.text);
+    const TextBounds tb = font.bounds(text, px);
+    r.legend = unite(Rect{static_cast<int>(std::floor(x0)), static_cast<int>(y - hl), static_cast<int>(len) + 1,
+                          static_cast<int>(2 * hl) + 1},
+                     Rect{text_x + tb.left, axes.legend_baseline + tb.top, tb.right - tb.left, tb.bottom - tb.top});
+  } else {
+    r.legend_value = 0;
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------- scalars
+
+void drawScalarMap(Image& image, const Axes& axes, const analysis::ScalarField& field, const std::string& map,
+                   double min, double max, const ScalarMapOptions& options) {
+  colourMap(map, 0);
+  if (!(min < max) || !std::isfinite(min) || !std::isfinite(max))
+    throw Error("scalar map: colour range must satisfy min < max, got [" + format("%g", min) + ", " +
+                format("%g", max) + "]");
+  const analysis::CellGrid& g = field.grid;
+  if (field.value.size() < g.size()) return;
+  const Rect& p = axes.plot;
+  const double clip_r = options.clip_radius;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j;
+      const double value = field.value[k];
+      if (!std::isfinite(value)) continue;
+      if (options.min_count > 0 && (k >= field.count.size() || field.count[k] < options.min_count)) continue;
+      const Rgba c = colourMap(map, (value - min) / (max - min));
+      // Pixel centres inside [left, right) x (bottom, top] of the cell.
+      const double xa = axes.fieldPixelX(g.x0 + i * g.dx), xb = axes.fieldPixelX(g.x0 + (i + 1) * g.dx);
+      const double ya = axes.fieldPixelY(g.y0 + (j + 1) * g.dy), yb = axes.fieldPixelY(g.y0 + j * g.dy);
+      const int c0 = std::max(p.x, static_cast<int>(std::ceil(std::min(xa, xb))));
+      const int c1 = std::min(p.right(), static_cast<int>(std::ceil(std::max(xa, xb))));
+      const int r0 = std::max(p.y, static_cast<int>(std::ceil(std::min(ya, yb))));
+      const int r1 = std::min(p.bottom(), static_cast<int>(std::ceil(std::max(ya, yb))));
+      for (int y = r0; y < r1; ++y)
+        for (int x = c0; x < c1; ++x) {
+          if (!image.contains(x, y)) continue;
+          if (clip_r > 0) {
+            const double d = std::hypot(axes.dataX(x) - options.clip_cx, axes.dataY(y) - options.clip_cy);
+            const double cov = clamp01((clip_r - d) * axes.scale + 0.5);
+            if (cov <= 0) continue;
+            if (cov < 1) {
+              blendPixel(image, x, y, c, cov);
+              continue;
+            }
+          }
+          image.set(x, y, c);
+        }
+    }
+}
+
+namespace {
+
+using Polyline = std::vector<analysis::Point2>;
+
+// Chains segments sharing bit-identical endpoints into polylines.
+std::vector<Polyline> chain(const std::vector<analysis::Segment>& segs) {
+  using Key = std::pair<double, double>;
+  std::multimap<Key, std::size_t> ends;
+  for (std::size_t s = 0; s < segs.size(); ++s) {
+    ends.emplace(Key{segs[s].a.x, segs[s].a.y}, s);
+    ends.emplace(Key{segs[s].b.x, segs[s].b.y}, s);
+  }
+  std::vector<char> used(segs.size(), 0);
+  auto take = [&](const analysis::Point2& at) -> std::optional<analysis::Point2> {
+    auto [lo, hi] = ends.equal_range(Key{at.x, at.y});
+    for (auto it = lo; it != hi; ++it) {
+      const std::size_t s = it->second;
+      if (used[s]) continue;
+      used[s] = 1;
+      const analysis::Segment& g = segs[s];
+      return (g.a.x == at.x && g.a.y == at.y) ? g.b : g.a;
+    }
+    return std::nullopt;
+  };
+  std::vector<Polyline> lines;
+  for (std::size_t s = 0; s < segs.size(); ++s) {
+    if (used[s]) continue;
+    used[s] = 1;
+    Polyline fwd{segs[s].a, segs[s].b};
+    while (auto n = take(fwd.back())) fwd.push_back(*n);
+    Polyline back{segs[s].a};
+    while (auto n = take(back.back())) back.push_back(*n);
+    Polyline line(back.rbegin(), back.rend());
+    line.insert(line.end(), fwd.begin() + 1, fwd.end());
+    lines.push_back(std::move(line));
+  }
+  return lines;
+}
+
+bool overlaps(const Rect& a, const Rect& b) {
+  return a.x < b.right() && b.x < a.right() && a.y < b.bottom() && b.y < a.bottom();
+}
+
+bool insideRect(const Rect& inner, const Rect& outer) {
+  return inner.x >= outer.x && inner.y >= outer.y && inner.right() <= outer.right() &&
+         inner.bottom() <= outer.bottom();
+}
+
+}  // namespace
+
+void drawHaloText(Image& image, const Font& font, int x, int baseline, const std::string& text, int px,
+                  Rgba colour, Rgba halo, int halo_px) {
+  const TextBounds b = font.bounds(text, px);
+  if (b.empty()) return;
+  if (halo_px > 0) {
+    const int pad = halo_px + 1;
+    const int w = b.right - b.left + 2 * pad, h = b.bottom - b.top + 2 * pad;
+    Image glyphs(w, h, Rgba{0, 0, 0, 255});
+    font.draw(glyphs, pad - b.left, pad - b.top, text, px, Rgba{255, 255, 255, 255});
+    // Dilate the coverage by a disc of radius halo_px.
+    for (int y = 0; y < h; ++y)
+      for (int xx = 0; xx < w; ++xx) {
+        int cov = 0;
+        for (int dy = -halo_px; dy <= halo_px && cov < 255; ++dy)
+          for (int dx = -halo_px; dx <= halo_px; ++dx) {
+            if (dx * dx + dy * dy > halo_px * halo_px + halo_px) continue;
+            const int sx = xx + dx, sy = y + dy;
+            if (sx < 0 || sy < 0 || sx >= w || sy >= h) continue;
+            cov = std::max<int>(cov, glyphs.at(sx, sy).r);
+          }
+        if (cov) blendPixel(image, x + b.left - pad + xx, baseline + b.top - pad + y, halo, cov / 255.0);
+      }
+  }
+  font.draw(image, x, baseline, text, px, colour);
+}
+
+ContourResult drawContours(Image& image, const Axes& axes, const analysis::ScalarField& field,
+                           const std::vector<double>& levels, const ContourStyle& style) {
+  if (!style.map.empty()) colourMap(style.map, 0);
+  ContourResult result;
+  double step = style.label_step;
+  if (!(step > 0)) {
+    std::vector<double> sorted(levels);
+    std::sort(sorted.begin(), sorted.end());
+    for (std::size_t i = 1; i < sorted.size(); ++i) {
+      const double d = sorted[i] - sorted[i - 1];
+      if (d > 0 && (!(step > 0) || d < step)) step = d;
+    }
+  }
+  struct Pending {
+    double level;
+    Rgba colour;
+    std::vector<Polyline> lines;  // pixels
+  };
+  std::vector<Pending> pending;
+  {
+    ClipTo clip(image, axes.plot);
+    for (double level : levels) {
+      const std::vector<analysis::Segment> segs = analysis::contourSegments(field, level);
+      if (segs.empty()) continue;
+      Rgba colour = style.colour;
+      if (!style.map.empty() && style.colour_min < style.colour_max)
+        colour = colourMap(style.map, (level - style.colour_min) / (style.colour_max - style.colour_min));
+      for (const analysis::Segment& s : segs)
+        drawLine(image, axes.fieldPixelX(s.a.x), axes.fieldPixelY(s.a.y), axes.fieldPixelX(s.b.x),
+                 axes.fieldPixelY(s.b.y), style.width_px, colour);
+      result.segments += static_cast<int>(segs.size());
+      Pending p{level, colour, chain(segs)};
+      for (Polyline& line : p.lines)
+        for (analysis::Point2& q : line) q = {axes.fieldPixelX(q.x), axes.fieldPixelY(q.y)};
+      pending.push_back(std::move(p));
+    }
+  }
+  if (!style.labels) return result;
+  const Font& font = axes.textFont();
+  const Rect inner{axes.plot.x + 2, axes.plot.y + 2, axes.plot.w - 4, axes.plot.h - 4};
+  for (const Pending& p : pending) {
+    const std::string text = formatTick(p.level, step > 0 ? step : std::abs(p.level));
+    const TextBounds tb = font.bounds(text, style.label_px);
+    if (tb.empty()) continue;
+    const int tw = tb.right - tb.left, th = tb.bottom - tb.top;
+    // Candidates every few pixels along every line long enough to carry the
+    // label; the best one is far from earlier labels and the areas to avoid,
+    // on a fairly straight stretch of a long line.
+    const int pad = style.halo_px + 1;
+    double best_score = -1e300;
+    Rect best_box;
+    int best_x = 0, best_baseline = 0;
+    for (const Polyline& line : p.lines) {
+      std::vector<double> arc(line.size(), 0.0);
+      for (std::size_t i = 1; i < line.size(); ++i)
+        arc[i] = arc[i - 1] + std::hypot(line[i].x - line[i - 1].x, line[i].y - line[i - 1].y);
+      const double len = arc.back();
+      if (len < tw * 1.5) continue;
+      auto pointAt = [&](double want) {
+        want = std::clamp(want, 0.0, len);
+        const std::size_t i = static_cast<std::size_t>(
+            std::max<std::ptrdiff_t>(1, std::lower_bound(arc.begin(), arc.end(), want) - arc.begin()));
+        const std::size_t j = std::min(i, line.size() - 1);
+        const double d = arc[j] - arc[j - 1];
+        const double t = d > 0 ? (want - arc[j - 1]) / d : 0;
+        return analysis::Point2{line[j - 1].x + t * (line[j].x - line[j - 1].x),
+                                line[j - 1].y + t * (line[j].y - line[j - 1].y)};
+      };
+      const double step = std::max(6.0, len / 60);
+      for (double sarc = 0.75 * tw; sarc <= len - 0.75 * tw; sarc += step) {
+        const analysis::Point2 at = pointAt(sarc);
+        const int x = static_cast<int>(std::lround(at.x - tw / 2.0 - tb.left));
+        const int baseline = static_cast<int>(std::lround(at.y + th / 2.0 - tb.bottom));
+        const Rect box{x + tb.left - pad, baseline + tb.top - pad, tw + 2 * pad, th + 2 * pad};
+        if (!insideRect(box, inner)) continue;
+        bool clash = false;
+        for (const Rect& r : result.label_boxes) clash = clash || overlaps(r, box);
+        for (const Rect& r : style.avoid) clash = clash || overlaps(r, box);
+        if (clash) continue;
+        // Distance (pixels) from the box centre to earlier labels and avoided areas.
+        const double bx = box.x + box.w / 2.0, by = box.y + box.h / 2.0;
+        double room = 250;
+        auto away = [&](const Rect& r) {
+          const double dx = std::max({r.x - bx, 0.0, bx - r.right()});
+          const double dy = std::max({r.y - by, 0.0, by - r.bottom()});
+          room = std::min(room, std::hypot(dx, dy));
+        };
+        for (const Rect& r : result.label_boxes) away(r);
+        for (const Rect& r : style.avoid) away(r);
+        // Straightness: the turn between the chords before and after.
+        const analysis::Point2 a = pointAt(sarc - 0.6 * tw), b = pointAt(sarc + 0.6 * tw);
+        const double t1 = std::atan2(at.y - a.y, at.x - a.x), t2 = std::atan2(b.y - at.y, b.x - at.x);
+        double turn = std::abs(t2 - t1);
+        if (turn > kPi) turn = 2 * kPi - turn;
+        const double centred = 1 - std::abs(sarc / len - 0.5);  // the middle of a line reads best
+        const double score = room + 0.08 * std::min(len, 600.0) - 60 * turn + 20 * centred;
+        if (score > best_score) best_score = score, best_box = box, best_x = x, best_baseline = baseline;
+      }
+    }
+    if (best_score > -1e300) {
+      drawHaloText(image, font, best_x, best_baseline, text, style.label_px, style.label_text, style.halo,
+                   style.halo_px);
+      result.label_boxes.push_back(best_box);
+      result.labelled.push_back(p.level);
+    }
+  }
+  return result;
+}
+
+// ---------------------------------------------------------------- markers
+
+void strokeCircle(Image& image, const Axes& axes, double cx, double cy, double radius, double width_px,
+                  Rgba colour) {
+  if (!(radius > 0) || !(width_px > 0)) return;
+  const double pcx = axes.pixelX(cx), pcy = axes.pixelY(cy), pr = radius * axes.scale;
+  const double hw = std::max(width_px, 1.0) / 2, ink = std::min(width_px, 1.0);
+  const double reach = pr + hw + 1;
+  const int x0 = std::max(0, static_cast<int>(std::floor(pcx - reach)));
+  const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(pcx + reach)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(pcy - reach)));
+  const int y1 = std::min(image.height - 1, static_cast<int>(std::ceil(pcy + reach)));
+  ClipTo clip(image, axes.plot);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const double d = std::abs(std::hypot(x - pcx, y - pcy) - pr);
+      const double cov = clamp01(hw + 0.5 - d) * ink;
+      if (cov > 0) blendPixel(image, x, y, colour, cov);
+    }
+}
+
+void fillSector(Image& image, const Axes& axes, double cx, double cy, double r_inner, double r_outer, double a0,
+                double a1, Rgba colour) {
+  if (!(r_outer > r_inner) || !std::isfinite(a0) || !std::isfinite(a1)) return;
+  const bool full = std::abs(a1 - a0) >= kTwoPi;
+  double sweep = std::fmod(a1 - a0, kTwoPi);
+  if (sweep < 0) sweep += kTwoPi;
+  if (!full && !(sweep > 0)) return;
+  const double pcx = axes.pixelX(cx), pcy = axes.pixelY(cy), s = axes.scale;
+  const double reach = r_outer * s + 1;
+  const int x0 = std::max(axes.plot.x, static_cast<int>(std::floor(pcx - reach)));
+  const int x1 = std::min(axes.plot.right() - 1, static_cast<int>(std::ceil(pcx + reach)));
+  const int y0 = std::max(axes.plot.y, static_cast<int>(std::floor(pcy - reach)));
+  const int y1 = std::min(axes.plot.bottom() - 1, static_cast<int>(std::ceil(pcy + reach)));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const double dx = x - pcx, dy = pcy - y;  // y up
+      const double r = std::hypot(dx, dy);      // pixels
+      double cov = clamp01(r_outer * s - r + 0.5);
+      if (r_inner > 0) cov *= clamp01(r - r_inner * s + 0.5);
+      if (cov <= 0) continue;
+      if (!full) {
+        double t = std::atan2(dy, dx) - a0;
+        t = std::fmod(t, kTwoPi);
+        if (t < 0) t += kTwoPi;
+        // Pixel distance to the two boundary rays (positive inside).
+        double inside;
+        if (t <= sweep) inside = std::min(t, sweep - t) * r;
+        else inside = -std::min(t - sweep, kTwoPi - t) * r;
+        if (std::abs(inside) > r) inside = inside > 0 ? r : -r;  // wide angles near the centre
+        cov *= clamp01(inside + 0.5);
+      }
+      if (cov > 0) blendPixel(image, x, y, colour, cov);
+    }
+}
+
+ContactZoneAngles contactZoneAngles(double alpha_rad) {
+  auto wrap = [](double a) {
+    a = std::fmod(a + kPi, kTwoPi);
+    if (a < 0) a += kTwoPi;
+    return a - kPi;
+  };
+  const double n = wrap(-alpha_rad);
+  return {n, wrap(n - kPi), n};
+}
+
+void drawRisingHalf(Image& image, const Axes& axes, const ContactZoneMarkers& m) {
+  if (!std::isfinite(m.rising_from) || !std::isfinite(m.rising_to) || !(m.pan_radius > 0)) return;
+  if (m.rising_outside) {
+    const double band = 10.0 / axes.scale;  // 10 px wide, a few px outside the rim
+    const double r0 = m.pan_radius + 3.0 / axes.scale;
+    Rgba c = m.rising_colour;
+    c.a = static_cast<std::uint8_t>(std::min(255, c.a * 4));
+    fillSector(image, axes, 0, 0, r0, r0 + band, m.rising_from, m.rising_to, c);
+  } else {
+    fillSector(image, axes, 0, 0, 0, m.pan_radius, m.rising_from, m.rising_to, m.rising_colour);
+  }
+  if (m.rising_label.empty()) return;
+  // The label at the middle of the arc: outside the band, or inside the rim.
+  double sweep = std::fmod(m.rising_to - m.rising_from, kTwoPi);
+  if (sweep < 0) sweep += kTwoPi;
+  if (std::abs(m.rising_to - m.rising_from) >= kTwoPi) sweep = kTwoPi;
+  const double mid = m.rising_from + 0.5 * sweep;
+  const double ux = std::cos(mid), uy = -std::sin(mid);
+  const Font& font = axes.textFont();
+  const int px = axes.style.tick_px;
+  const TextBounds tb = font.bounds(m.rising_label, px);
+  if (tb.empty()) return;
+  const double w = tb.right - tb.left, h = tb.bottom - tb.top;
+  const double half = 0.5 * (std::abs(ux) * w + std::abs(uy) * h);
+  const double rp = m.pan_radius * axes.scale;
+  const double reach = m.rising_outside ? rp + 3 + 10 + 6 + half : rp - 12 - half;
+  const double cx = axes.pixelX(0) + ux * reach, cy = axes.pixelY(0) + uy * reach;
+  int x = static_cast<int>(std::lround(cx - w / 2 - tb.left));
+  int baseline = static_cast<int>(std::lround(cy + h / 2 - tb.bottom));
+  x = std::clamp(x, axes.plot.x + 2 - tb.left, axes.plot.right() - 2 - tb.right);
+  baseline = std::clamp(baseline, axes.plot.y + 2 - tb.top, axes.plot.bottom() - 2 - tb.bottom);
+  Rgba c = m.rising_colour;
+  // The shade's hue, dark enough to read.
+  c = {static_cast<std::uint8_t>(c.r / 2), static_cast<std::uint8_t>(c.g / 2), static_cast<std::uint8_t>(c.b / 2 + 40), 255};
+  drawHaloText(image, font, x, baseline, m.rising_label, px, c, axes.style.background, 2);
+}
+
+void drawContactZoneMarkers(Image& image, const Axes& axes, const ContactZoneMarkers& m) {
+  if (m.pan_radius > 0) strokeCircle(image, axes, 0, 0, m.pan_radius, m.rim_px, m.rim_colour);
+  if (!m.normal_arrows || !(m.pan_radius > 0)) return;
+  const Font& font = axes.textFont();
+  const int px = axes.style.label_px;
+  const double len = m.normal_length * m.pan_radius * axes.scale;
+  const double cx = axes.pixelX(0), cy = axes.pixelY(0);
+  const double shaft = 2.4, hl = std::min(16.0, 0.3 * len), hw = hl * 0.75;
+  for (int sign : {1, -1}) {
+    const double ux = sign * std::cos(m.normal_azimuth), uy = -sign * std::sin(m.normal_azimuth);
+    {
+      ClipTo clip(image, axes.plot);
+      drawArrow(image, cx, cy, cx + ux * len, cy + uy * len, shaft, hl, hw, m.arrow_colour);
+    }
+    const std::string text = sign > 0 ? "n" : "\u2212n";
+    const TextBounds tb = font.bounds(text, px);
+    if (tb.empty()) continue;
+    // Beyond the tip, the text's centre 0.5 em + half its size further out.
+    const double w = tb.right - tb.left, h = tb.bottom - tb.top;
+    const double reach = 6 + 0.5 * (std::abs(ux) * w + std::abs(uy) * h);
+    const double tx = cx + ux * (len + reach), ty = cy + uy * (len + reach);
+    drawHaloText(image, font, static_cast<int>(std::lround(tx - w / 2 - tb.left)),
+                 static_cast<int>(std::lround(ty + h / 2 - tb.bottom)), text, px, m.arrow_colour,
+                 axes.style.background, 2);
+  }
+  const double dot = 3.0;
+  fillDisc(image, cx, cy, dot, m.arrow_colour);
+}
+
+void drawAzimuthMarker(Image& image, const Axes& axes, double azimuth, double rim_radius, double radius,
+                       const std::string& label, Rgba colour) {
+  if (!std::isfinite(azimuth)) return;
+  const double ux = std::cos(azimuth), uy = -std::sin(azimuth);  // pixels, y down
+  const double cx = axes.pixelX(0), cy = axes.pixelY(0);
+  const double r_tip = rim_radius * axes.scale + 4, size = 16;
+  const double tx = cx + ux * r_tip, ty = cy + uy * r_tip;
+  const double bx = cx + ux * (r_tip + size), by = cy + uy * (r_tip + size);
+  const double hw = size * 0.5;
+  {
+    ClipTo clip(image, axes.plot);
+    fillTriangle(image, tx, ty, bx - uy * hw, by + ux * hw, bx + uy * hw, by - ux * hw, colour);
+    if (radius > 0) {
+      const double px = cx + ux * radius * axes.scale, py = cy + uy * radius * axes.scale;
+      const double rr = std::max(7.0, 0.55 * axes.scale);
+      // A white ring under a coloured one: visible on any fill.
+      for (int pass = 0; pass < 2; ++pass) {
+        const Rgba c = pass == 0 ? axes.style.background : colour;
+        const double w = pass == 0 ? 5.0 : 2.4;
+        strokeCircle(image, axes, axes.dataX(px), axes.dataY(py), rr / axes.scale, w, c);
+      }
+    }
+  }
+  if (!label.empty()) {
+    const Font& font = axes.textFont();
+    const int fpx = axes.style.tick_px;
+    const TextBounds tb = font.bounds(label, fpx);
+    if (tb.empty()) return;
+    const double w = tb.right - tb.left, h = tb.bottom - tb.top;
+    const double reach = r_tip + size + 6 + 0.5 * (std::abs(ux) * w + std::abs(uy) * h);
+    const double lx = cx + ux * reach, ly = cy + uy * reach;
+    int x = static_cast<int>(std::lround(lx - w / 2 - tb.left));
+    int baseline = static_cast<int>(std::lround(ly + h / 2 - tb.bottom));
+    // Keep it inside the plot.
+    x = std::clamp(x, axes.plot.x + 2 - tb.left, axes.plot.right() - 2 - tb.right);
+    baseline = std::clamp(baseline, axes.plot.y + 2 - tb.top, axes.plot.bottom() - 2 - tb.bottom);
+    drawHaloText(image, font, x, baseline, label, fpx, colour, axes.style.background, 2);
+  }
+}
+
+// ---------------------------------------------------------------- whole figures
+
+namespace {
+
+void checkSigma(const FigureInfo& info) {
+  if (!(info.sigma > 0) || !std::isfinite(info.sigma))
+    throw Error("figure: sigma must be > 0 (the axes' length unit), not " + format("%g", info.sigma));
+  if (info.width < 64) throw Error("figure: width " + std::to_string(info.width) + " is too small");
+}
+
+struct Range {
+  double x0, x1, y0, y1;
+};
+
+Range gridRange(const analysis::CellGrid& g, double unit) {
+  const double xa = g.x0 / unit, xb = (g.x0 + g.nx * g.dx) / unit;
+  const double ya = g.y0 / unit, yb = (g.y0 + g.ny * g.dy) / unit;
+  return {std::min(xa, xb), std::max(xa, xb), std::min(ya, yb), std::max(ya, yb)};
+}
+
+Image makeImage(const FigureInfo& info, const Range& r, const AxesLayoutOptions& o, Axes& axes) {
+  const int height = info.height > 0 ? info.height : Axes::fittedHeight(info.width, r.x0, r.x1, r.y0, r.y1, o);
+  Image image(info.width, height);
+  clearFigure(image, info.style);
+  axes = Axes::layout({0, 0, info.width, height}, r.x0, r.x1, r.y0, r.y1, info.sigma, o);
+  return image;
+}
+
+std::string axisLabel(const std::string& name, const std::string& unit) { return name + " / " + unit; }
+
+std::string degrees(double rad) {
+  double d = radToDeg(rad);
+  if (std::abs(d) < 0.5) d = 0;
+  return trueMinus(format("%.0f", d)) + "\u00b0";
+}
+
+// Passes of a 1-2-1 (separable) smoothing over finite neighbours.
+analysis::ScalarField smoothed(const analysis::ScalarField& f, int passes) {
+  analysis::ScalarField out = f;
+  const int nx = f.grid.nx, ny = f.grid.ny;
+  if (out.value.size() < f.grid.size()) return out;
+  std::vector<double> tmp(out.value.size());
+  for (int p = 0; p < passes; ++p)
+    for (int dir = 0; dir < 2; ++dir) {
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j;
+          const double v = out.value[k];
+          if (!std::isfinite(v)) {
+            tmp[k] = v;
+            continue;
+          }
+          double sum = 2 * v, w = 2;
+          for (int s : {-1, 1}) {
+            const int ii = dir == 0 ? i + s : i, jj = dir == 1 ? j + s : j;
+            if (ii < 0 || jj < 0 || ii >= nx || jj >= ny) continue;
+            const double n = out.value[static_cast<std::size_t>(ii) + static_cast<std::size_t>(nx) * jj];
+            if (std::isfinite(n)) sum += n, w += 1;
+          }
+          tmp[k] = sum / w;
+        }
+      out.value.swap(tmp);
+    }
+  return out;
+}
+
+}  // namespace
+
+Image velocityFigure(const analysis::VectorField& field, const FigureInfo& info) {
+  checkSigma(info);
+  if (field.grid.nx <= 0 || field.grid.ny <= 0) throw Error("velocity figure: the field has no cells");
+  const Range r = gridRange(field.grid, info.sigma);
+  const bool plan = field.x_name == "x" && field.y_name == "y";
+
+  AxesLayoutOptions o;
+  o.title = info.title, o.subtitle = info.subtitle, o.style = info.style;
+  o.x_label = axisLabel(field.x_name, info.unit_name);
+  o.y_label = axisLabel(field.y_name, info.unit_name);
+  const ArrowStyle& as = info.arrows;
+  o.legend = as.length == ArrowLength::Magnitude && as.legend;
+  o.colour_bar = as.by_magnitude && as.colour_bar;
+  o.colour_label = as.colour_label;
+  // The colour range does not depend on the layout (only on the field).
+  {
+    Axes probe;
+    probe.unit = info.sigma;
+    const ArrowFieldResult s = arrowFieldScale(probe, field, as);
+    o.colour_min = s.colour_min, o.colour_max = s.colour_max;
+  }
+  Axes axes;
+  Image image = makeImage(info, r, o, axes);
+  if (plan && info.draw_rim && info.pan_radius > 0)
+    strokeCircle(image, axes, 0, 0, info.pan_radius / info.sigma, 1.6, Rgba{150, 150, 150, 255});
+  drawArrowField(image, axes, field, as);
+  drawAxes(image, axes);
+  return image;
+}
+
+std::string pressurePeakText(const analysis::PressurePeak& peak, double sigma, const std::string& unit_name) {
+  std::string s = "maximum at \u03b8 \u2212 \u03c9t = " + degrees(peak.azimuth);
+  if (sigma > 0) s += " (r = " + format("%.1f", peak.radius / sigma) + " " + unit_name + ")";
+  const analysis::CircularStats& b = peak.block_maxima;
+  if (b.samples > 0) {
+    s += ", block maxima ";
+    if (std::isfinite(b.spread))
+      s += degrees(b.mean) + " \u00b1 " + format("%.0f", radToDeg(b.spread)) + "\u00b0";
+    else
+      s += "without preferred direction";
+    s += " (n = " + std::to_string(b.samples) + ")";
+  }
+  return s;
+}
+
+Image pressureFigure(const analysis::ScalarField& field, const analysis::PressurePeak& peak,
+                     const FigureInfo& info) {
+  checkSigma(info);
+  if (field.grid.nx <= 0 || field.grid.ny <= 0) throw Error("pressure figure: the field has no cells");
+  colourMap(info.pressure_map, 0);
+  const double unit = info.sigma;
+  const double R = info.pan_radius > 0 ? info.pan_radius / unit : 0;
+  Range r = gridRange(field.grid, unit);
+  // Room outside the rim for the rising band and the maximum's marker.
+  const double reach = R > 0 ? R + 2.2 : 0;
+  r.x0 = std::min(r.x0, -reach), r.x1 = std::max(r.x1, reach);
+  r.y0 = std::min(r.y0, -reach), r.y1 = std::max(r.y1, reach);
+
+  double pmin = info.pressure_min, pmax = info.pressure_max;
+  if (!(pmin < pmax)) {
+    pmin = 0, pmax = 0;
+    for (double v : field.value)
+      if (std::isfinite(v)) pmax = std::max(pmax, v);
+    if (!(pmax > 0)) pmax = 1;
+  }
+
+  AxesLayoutOptions o;
+  o.title = info.title, o.style = info.style;
+  o.subtitle = info.subtitle;
+  if (info.peak_marker) o.subtitle += (o.subtitle.empty() ? "" : "; ") + pressurePeakText(peak, unit, info.unit_name);
+  o.x_label = axisLabel(field.x_name, info.unit_name);
+  o.y_label = axisLabel(field.y_name, info.unit_name);
+  o.colour_bar = true;
+  o.colour_min = pmin, o.colour_max = pmax, o.colour_label = info.colour_label;
+  Axes axes;
+  Image image = makeImage(info, r, o, axes);
+
+  ContactZoneMarkers m;
+  m.pan_radius = R;
+  m.normal_azimuth = info.normal_azimuth;
+  m.rising_from = info.rising_from, m.rising_to = info.rising_to;
+  m.rising_outside = info.pressure_fill;
+
+  if (!info.pressure_fill) drawRisingHalf(image, axes, m);
+  ScalarMapOptions so;
+  so.clip_radius = R;
+  so.min_count = 1;  // squares without hits (beyond the contact disc) stay empty
+  if (info.pressure_fill) drawScalarMap(image, axes, field, info.pressure_map, pmin, pmax, so);
+  // Levels over the values that were measured (squares with hits), unless
+  // the caller fixed the range.
+  double lmin = pmin, lmax = pmax;
+  if (!(info.pressure_min < info.pressure_max)) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t k = 0; k < field.value.size() && k < field.count.size(); ++k)
+      if (field.count[k] > 0 && std::isfinite(field.value[k]))
+        lo = std::min(lo, field.value[k]), hi = std::max(hi, field.value[k]);
+    if (lo < hi) lmin = lo, lmax = hi;
+  }
+  const std::vector<double> levels = analysis::contourLevels(lmin, lmax, info.contour_count);
+  ContourStyle cs;
+  if (info.pressure_fill) {
+    cs.colour = {15, 15, 15, 200};
+    cs.width_px = 1.4;
+  } else {
+    cs.map = info.pressure_map, cs.colour_min = pmin, cs.colour_max = pmax;
+    cs.width_px = 2.2;
+  }
+  // Squares without hits are no data for the contours (else every level
+  // would also run along the edge of the contact disc).
+  analysis::ScalarField contoured = field;
+  for (std::size_t k = 0; k < contoured.value.size(); ++k)
+    if (k >= contoured.count.size() || contoured.count[k] <= 0) contoured.value[k] = std::nan("");
+  if (info.contour_smoothing > 0) contoured = smoothed(contoured, info.contour_smoothing);
+  // Keep labels off the n / −n arrows and the maximum's ring.
+  if (m.normal_arrows && R > 0) {
+    const double len = m.normal_length * R * axes.scale + 30;
+    for (double d = -len; d <= len; d += 10) {
+      const double x = axes.pixelX(0) + d * std::cos(m.normal_azimuth);
+      const double y = axes.pixelY(0) - d * std::sin(m.normal_azimuth);
+      cs.avoid.push_back({static_cast<int>(x) - 12, static_cast<int>(y) - 12, 24, 24});
+    }
+  }
+  if (info.peak_marker && std::isfinite(peak.azimuth)) {
+    const double rr = std::max(7.0, 0.55 * axes.scale) + 4;
+    const double x = axes.pixelX(peak.radius / unit * std::cos(peak.azimuth));
+    const double y = axes.pixelY(peak.radius / unit * std::sin(peak.azimuth));
+    cs.avoid.push_back({static_cast<int>(x - rr), static_cast<int>(y - rr), static_cast<int>(2 * rr) + 1,
+                        static_cast<int>(2 * rr) + 1});
+  }
+  drawContours(image, axes, contoured, levels, cs);
+  if (info.pressure_fill) drawRisingHalf(image, axes, m);
+  drawContactZoneMarkers(image, axes, m);
+  if (info.peak_marker && R > 0 && std::isfinite(peak.azimuth))
+    drawAzimuthMarker(image, axes, peak.azimuth, R, peak.radius / unit, "max", Rgba{200, 30, 30, 255});
+  drawFigureColourBar(image, axes, info.pressure_map, pmin, pmax, info.colour_label);
+  drawAxes(image, axes);
+  return image;
+}
+
+}  // namespace panflow::render

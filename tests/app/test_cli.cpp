@@ -193,3 +193,28 @@ TEST(Cli, RenderSnapshotsStroboscopicWithoutSimulating) {
   EXPECT_EQ(video.countFrames(), 6);
   fs::remove_all(out);
 }
+
+TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
+  const fs::path out = freshDir("figure");
+  ASSERT_EQ(run("simulate -q --duration 0.05 --set run.settle_time=0.01 --set output.snapshot_stride=1 "
+                "--out " + out.string()).status, 0);
+  const std::string snaps = (out / "snapshots.pfs").string();
+  const Result r = run("figure --kind velocity-bottom --from " + snaps + " --snapshots 30");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const panflow::Image png = panflow::io::readPng((out / "velocity-bottom.png").string());
+  EXPECT_GT(png.width, 400);
+  const auto csv = panflow::io::readCsv((out / "velocity-bottom.csv").string());
+  ASSERT_EQ(csv.columns.size(), 5u);
+  EXPECT_EQ(csv.columns[4], "count");
+  // Every sample is a particle-frame of the bottom layer: the counts add up to
+  // at most 30 frames x N, and some cells are filled.
+  double samples = 0;
+  for (const auto& row : csv.rows) samples += row[4];
+  EXPECT_GT(samples, 30 * 100);
+  EXPECT_LE(samples, 30 * 2175);
+  // Pressure needs bottom hits, which snapshot files don't hold: a clear error.
+  const Result p = run("figure --kind pressure --from " + snaps);
+  EXPECT_EQ(p.status, 1);
+  EXPECT_NE(p.output.find("bottom collisions"), std::string::npos) << p.output;
+  fs::remove_all(out);
+}

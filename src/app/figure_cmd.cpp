@@ -1,0 +1,268 @@
+#include "figure_cmd.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "panflow/analysis/fields.hpp"
+#include "panflow/analysis/measures.hpp"
+#include "panflow/core/error.hpp"
+#include "panflow/io/csv.hpp"
+#include "panflow/io/png.hpp"
+#include "panflow/io/scene.hpp"
+#include "panflow/io/snapshot.hpp"
+#include "panflow/render/figure.hpp"
+#include "simulate.hpp"
+
+namespace panflow::app {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string stateText(const sim::SimConfig& c) {
+  std::ostringstream s;
+  s.precision(4);
+  s << "f = " << c.pan.frequency << " Hz, \u03b1 = " << radToDeg(c.pan.phase_shift) << "\u00b0";
+  return s.str();
+}
+
+// What a figure averages: velocity fields of the last frames, or the
+// contact-zone pressure of every bottom hit after the transient.
+class FieldCollector {
+ public:
+  FieldCollector(const FigureOptions& o, const sim::SimConfig& config)
+      : options_(o), config_(config), kin_(config.pan),
+        geometry_(analysis::MeasureGeometry::fromConfig(config)) {
+    if (o.kind == "velocity-bottom") {
+      bottom_.emplace(kin_, analysis::BottomFieldOptions::forGeometry(geometry_, config.pan));
+    } else if (o.kind == "velocity-section" || o.kind == "slice") {
+      slab_.emplace(kin_, analysis::SlabFieldOptions::forGeometry(
+                              geometry_, config.pan,
+                              o.follow_normal ? analysis::SlabAzimuth::FollowNormal
+                                              : analysis::SlabAzimuth::Fixed,
+                              degToRad(o.azimuth_deg)));
+    }
+  }
+  void add(const sim::Frame& f) {
+    if (bottom_) bottom_->add(f);
+    if (slab_) slab_->add(f);
+    if (pressure_) pressure_->add(f);
+    last_ = f;
+  }
+  void startPressure(double start_time) {
+    auto opts = analysis::PressureOptions::forGeometry(geometry_, config_.pan);
+    opts.revolutions = 0;  // as many as the run gives
+    pressure_.emplace(kin_, opts, start_time);
+  }
+  long frames() const {
+    return bottom_ ? bottom_->frames() : slab_ ? slab_->frames() : pressure_ ? pressure_->windows() : 0;
+  }
+
+  // Draws the figure and writes <kind>.png and <kind>.csv into out.
+  void write(const std::string& out, const std::string& source_note) const {
+    namespace fs = std::filesystem;
+    render::FigureInfo info;
+    info.sigma = config_.material.sigma;
+    info.pan_radius = config_.pan.radius;
+    const std::string state = stateText(config_);
+    analysis::FieldTable table;
+    Image image;
+    if (bottom_) {
+      const auto field = bottom_->field();
+      info.title = state + " \u2014 velocity of the bottom layer";
+      info.subtitle = "mean lab velocity over " + std::to_string(bottom_->frames()) +
+                      " snapshots, seen from above" + source_note;
+      image = render::velocityFigure(field, info);
+      table = analysis::toTable(field);
+    } else if (slab_ && options_.kind == "velocity-section") {
+      const auto field = slab_->field();
+      info.title = state + " \u2014 velocity in the vertical section";
+      info.subtitle = sectionText() + ", " + std::to_string(slab_->frames()) +
+                      " snapshots; arrows show direction only" + source_note;
+      info.arrows.length = render::ArrowLength::Fixed;
+      image = render::velocityFigure(field, info);
+      table = analysis::toTable(field);
+    } else if (slab_) {
+      image = sliceFigure(info, state, source_note);
+      table = analysis::toTable(slab_->field());
+    } else if (pressure_) {
+      const auto map = pressure_->map();
+      const auto peak = pressure_->peak();
+      const auto angles = render::contactZoneAngles(config_.pan.phase_shift);
+      info.title = state + " \u2014 contact-zone pressure (co-rotating with \u03c9t)";
+      std::ostringstream sub;
+      sub.precision(3);
+      sub << pressure_->revolutions() << " revolutions, " << pressure_->acceptedHits()
+          << " bottom hits; " << render::pressurePeakText(peak, config_.material.sigma);
+      info.subtitle = sub.str();
+      info.normal_azimuth = angles.normal_azimuth;
+      info.rising_from = angles.rising_from;
+      info.rising_to = angles.rising_to;
+      image = render::pressureFigure(map, peak, info);
+      table = analysis::toTable(map);
+    }
+    const fs::path dir(out);
+    io::writePng((dir / (options_.kind + ".png")).string(), image);
+    io::CsvWriter csv((dir / (options_.kind + ".csv")).string(), table.columns);
+    for (const auto& row : table.rows) csv.row(row);
+    csv.commit();
+  }
+
+ private:
+  std::string sectionText() const {
+    std::ostringstream s;
+    s.precision(4);
+    if (options_.follow_normal)
+      s << "slab one \u03c3 thick through the pan centre, along the pan normal's azimuth";
+    else
+      s << "slab one \u03c3 thick through the pan centre at azimuth " << options_.azimuth_deg << "\u00b0";
+    return s.str();
+  }
+
+  // The particles of the slab in the last frame, drawn as discs in (s, z),
+  // with the slab's mean in-plane velocity (direction only) over them.
+  Image sliceFigure(render::FigureInfo& info, const std::string& state,
+                    const std::string& source_note) const {
+    const auto field = slab_->field();
+    const double sigma = config_.material.sigma;
+    render::AxesLayoutOptions lo;
+    lo.title = state + " \u2014 cross-section slice";
+    lo.subtitle = sectionText() + "; particles of the last snapshot, mean velocity of " +
+                  std::to_string(slab_->frames()) + source_note;
+    lo.x_label = "s / \u03c3";
+    lo.y_label = "z / \u03c3";
+    const auto& g = field.grid;
+    const double x0 = g.x0 / sigma, x1 = (g.x0 + g.nx * g.dx) / sigma;
+    const double y0 = g.y0 / sigma, y1 = (g.y0 + g.ny * g.dy) / sigma;
+    const int width = info.width;
+    const int height = render::Axes::fittedHeight(width, x0, x1, y0, y1, lo);
+    Image image(width, height);
+    render::clearFigure(image, lo.style);
+    const render::Axes axes =
+        render::Axes::layout({0, 0, width, height}, x0, x1, y0, y1, sigma, lo);
+    // Discs: particles whose centre lies within half a sigma of the mid-plane.
+    const double psi = slab_->azimuthAt(last_.time);
+    const Vec3 s_hat(std::cos(psi), std::sin(psi), 0);
+    const Vec3 origin = kin_.pose(last_.time).centre;
+    for (const Vec3& r : last_.position) {
+      const Vec3 d = r - origin;
+      const double off = d.x() * -s_hat.y() + d.y() * s_hat.x();
+      if (std::abs(off) > 0.5 * sigma) continue;
+      const double s = d.dot(s_hat) / sigma, z = r.z() / sigma;
+      // Cut at the mid-plane: the disc shows the sphere's section there.
+      const double radius = std::sqrt(std::max(0.25 - (off / sigma) * (off / sigma), 0.0));
+      render::fillSector(image, axes, s, z, 0, radius, 0, 2 * kPi, {200, 200, 205, 255});
+      render::strokeCircle(image, axes, s, z, radius, 1.0, {120, 120, 130, 255});
+    }
+    render::drawAxes(image, axes);
+    render::ArrowStyle arrows;
+    arrows.length = render::ArrowLength::Fixed;
+    render::drawArrowField(image, axes, field, arrows);
+    return image;
+  }
+
+  const FigureOptions& options_;
+  sim::SimConfig config_;
+  sim::PanKinematics kin_;
+  analysis::MeasureGeometry geometry_;
+  std::optional<analysis::BottomVelocityField> bottom_;
+  std::optional<analysis::SlabVelocityField> slab_;
+  std::optional<analysis::PressureAccumulator> pressure_;
+  sim::Frame last_;
+};
+
+// Frames of a run for the figure: velocity kinds take the last N snapshot
+// times; pressure sees every frame after the transient (bottom hits come with
+// whichever frame is next).
+class FigureSink final : public FrameSink {
+ public:
+  FigureSink(FieldCollector& c, bool pressure, double first, double dt, double pressure_start)
+      : c_(c), pressure_(pressure), first_(first), dt_(dt), pressure_start_(pressure_start) {}
+  double nextTime() const override { return pressure_ ? kInf : first_ + k_ * dt_; }
+  bool everyFrame() const override { return pressure_; }
+  void consume(const sim::Frame& f) override {
+    if (pressure_) {
+      if (!started_ && f.time >= pressure_start_) c_.startPressure(f.time), started_ = true;
+      if (started_) c_.add(f);
+      return;
+    }
+    c_.add(f);
+    ++k_;
+  }
+
+ private:
+  FieldCollector& c_;
+  bool pressure_;
+  double first_, dt_, pressure_start_;
+  long k_ = 0;
+  bool started_ = false;
+};
+
+}  // namespace
+
+int makeFigure(const FigureOptions& o) {
+  namespace fs = std::filesystem;
+  const auto& kinds = figureKinds();
+  if (std::find(kinds.begin(), kinds.end(), o.kind) == kinds.end())
+    throw InputError("--kind " + o.kind +
+                     ": not a figure kind; valid: velocity-bottom, velocity-section, pressure, slice");
+  std::vector<std::string> sets = o.sets;
+  if (o.duration > 0) sets.push_back("run.duration=" + std::to_string(o.duration));
+
+  if (!o.from.empty()) {
+    if (o.kind == "pressure")
+      throw InputError("--kind pressure --from " + o.from +
+                       ": snapshot files do not store bottom collisions; run the figure from the "
+                       "scene (without --from)");
+    io::SnapshotReader reader(o.from);
+    const io::Scene scene =
+        o.scene.empty() ? io::parseScene(reader.header().scene_text, o.from + " (embedded scene)", sets)
+                        : io::loadScene(o.scene, sets);
+    if (reader.frameCount() == 0) throw InputError("snapshot file " + o.from + ": no frames");
+    sim::SimConfig config = scene.sim;
+    const sim::Frame first = reader.read(0);
+    config.pan.drive_start = first.time - first.drive_time;
+    FieldCollector collector(o, config);
+    const long n = static_cast<long>(reader.frameCount());
+    const long from = std::max(0L, n - o.snapshots);
+    for (long i = from; i < n; ++i) collector.add(reader.read(static_cast<std::size_t>(i)));
+    const fs::path out = o.out_dir.empty() ? fs::path(o.from).parent_path() : fs::path(o.out_dir);
+    fs::create_directories(out.empty() ? fs::path(".") : out);
+    collector.write(out.string(), " (from " + fs::path(o.from).filename().string() + ")");
+    std::fprintf(stderr, "panflow figure: %s.png and %s.csv in %s (%ld frames)\n", o.kind.c_str(),
+                 o.kind.c_str(), out.string().c_str(), collector.frames());
+    return 0;
+  }
+
+  if (o.kind == "pressure") sets.push_back("engine.record_bottom_hits=true");
+  sets.push_back("output.snapshots=false");
+  const io::Scene scene = o.scene.empty() ? io::defaultScene(sets) : io::loadScene(o.scene, sets);
+  SimulateOptions so;
+  so.out_dir = o.out_dir;
+  so.progress = o.progress;
+  std::unique_ptr<FieldCollector> collector;
+  std::string out_dir;
+  so.extra_sink = [&](const sim::SimConfig& config, const std::string& out, double t0,
+                      double t_end) -> std::unique_ptr<FrameSink> {
+    collector = std::make_unique<FieldCollector>(o, config);
+    out_dir = out;
+    const double dt = scene.run.snapshot_interval;
+    const double first = std::max(t0, t_end - (o.snapshots - 1) * dt);
+    // M4 protocol: pressure after the 2 s transient (half a shorter run).
+    const double pressure_start =
+        config.pan.drive_start + std::min(2.0, 0.5 * (t_end - config.pan.drive_start));
+    return std::make_unique<FigureSink>(*collector, o.kind == "pressure", first, dt, pressure_start);
+  };
+  const int status = simulate(scene, so);
+  if (status != 0) return status;
+  collector->write(out_dir, "");
+  std::fprintf(stderr, "panflow figure: %s.png and %s.csv in %s\n", o.kind.c_str(), o.kind.c_str(),
+               out_dir.c_str());
+  return 0;
+}
+
+}  // namespace panflow::app
