@@ -4,3 +4,7 @@ add_executable(panflow_bench bench.cpp)
 target_link_libraries(panflow_bench PRIVATE panflow_sim)
 # Only to read the commit from .git (no git process is started).
 target_compile_definitions(panflow_bench PRIVATE PANFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Rendering and encoding: panflow_bench_render [--frames K]
+add_executable(panflow_bench_render bench_render.cpp)
+target_link_libraries(panflow_bench_render PRIVATE panflow_render panflow_io)

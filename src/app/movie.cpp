@@ -1,12 +1,16 @@
 #include "movie.hpp"
 
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
+#include <optional>
 
+#include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/video.hpp"
 #include "panflow/render/colour.hpp"
+#include "panflow/render/figure.hpp"
 #include "panflow/render/overlay2d.hpp"
 #include "panflow/render/renderer.hpp"
 #include "panflow/render/text.hpp"
@@ -38,6 +42,19 @@ class MovieSink final : public FrameSink {
         out_dir_(out_dir) {
     while (std::isfinite(map_.time(frame_count_))) ++frame_count_;
     if (!(scene.render.colour_min < scene.render.colour_max)) setPhysicalRange();
+    // Field overlays average a trailing window of the movie's own frames
+    // (about 0.1 s of simulated time, at least 5 frames).
+    const double spacing = frame_count_ > 1 ? map_.time(1) - map_.time(0) : 1.0;
+    const std::size_t window = static_cast<std::size_t>(std::clamp(0.1 / spacing, 5.0, 400.0));
+    if (scene.render.overlay == "bottom-arrows") {
+      auto o = analysis::BottomFieldOptions::forGeometry(geometry_, config.pan);
+      o.window = window;
+      bottom_field_.emplace(kin_, o);
+    } else if (scene.render.overlay == "section") {
+      auto o = analysis::SlabFieldOptions::forGeometry(geometry_, config.pan);
+      o.window = window;
+      section_field_.emplace(kin_, o);
+    }
     if (scene.render.movie && frame_count_ > 0)
       encoder_ = std::make_unique<io::VideoEncoder>(
           (std::filesystem::path(out_dir) / "movie.mp4").string(), scene.render.width,
@@ -66,6 +83,8 @@ class MovieSink final : public FrameSink {
   void consume(const sim::Frame& frame) override {
     const render::RenderConfig& rc = scene_.render;
     Image image = renderer_.render(frame, colours_.colours(frame));
+    if (bottom_field_) drawBottomArrows(image, frame);
+    if (section_field_) drawSectionInset(image, frame);
     if (rc.show_colour_bar && colours_.hasColourBar()) {
       const int bar_h = image.height / 2, bar_w = std::max(12, image.width / 80);
       const render::Rect bar{image.width - bar_w - image.width / 12, (image.height - bar_h) / 2,
@@ -101,6 +120,53 @@ class MovieSink final : public FrameSink {
     ++k_;
   }
 
+  // Bottom-layer arrows in the 3D view: from each cell centre on the bottom
+  // plane, along the mean velocity; two cells long at the pan's orbital speed,
+  // white over a dark outline so they read over any colour map.
+  void drawBottomArrows(Image& image, const sim::Frame& frame) {
+    bottom_field_->add(frame);
+    const analysis::VectorField field = bottom_field_->field();
+    const sim::PanPose pose = kin_.pose(frame.time);
+    const double sigma = config_.material.sigma;
+    const double speed_scale = std::max(config_.pan.orbit_radius * kin_.omega(), 1e-3);
+    const double lift = kin_.bottomOffset() + 0.5 * sigma;
+    for (std::size_t c = 0; c < field.grid.size(); ++c) {
+      if (field.count[c] == 0) continue;
+      const double x = field.grid.centreX(static_cast<int>(c % field.grid.nx));
+      const double y = field.grid.centreY(static_cast<int>(c / field.grid.nx));
+      // Height of the bottom plane n.r = d under (x, y), plus sigma/2.
+      const double z = (lift - pose.normal.x() * x - pose.normal.y() * y) / pose.normal.z();
+      const Vec3 a(x, y, z);
+      const Vec3 v(field.u[c], field.v[c], 0);
+      const Vec3 b = a + v * (2 * field.grid.dx / speed_scale);
+      const Eigen::Vector2d pa = renderer_.project(a, frame.time), pb = renderer_.project(b, frame.time);
+      const double len = (pb - pa).norm();
+      if (len < 1) continue;
+      const double head = std::min(0.4 * len, 9.0);
+      render::drawArrow(image, pa.x(), pa.y(), pb.x(), pb.y(), 3.4, head + 1.5, 0.8 * head + 2,
+                        {20, 20, 20, 200});
+      render::drawArrow(image, pa.x(), pa.y(), pb.x(), pb.y(), 1.6, head, 0.8 * head,
+                        {255, 255, 255, 255});
+    }
+  }
+
+  // The vertical section's velocity field as an inset in the lower left
+  // (the text panel is top left, the colour bar right).
+  void drawSectionInset(Image& image, const sim::Frame& frame) {
+    section_field_->add(frame);
+    render::FigureInfo info;
+    info.sigma = config_.material.sigma;
+    info.pan_radius = config_.pan.radius;
+    info.width = std::max(320, image.width * 2 / 5);
+    info.title = "vertical section, velocity direction";
+    info.arrows.length = render::ArrowLength::Fixed;
+    const Image inset = render::velocityFigure(section_field_->field(), info);
+    const int x0 = 8, y0 = image.height - inset.height - 8;
+    for (int y = 0; y < inset.height; ++y)
+      for (int x = 0; x < inset.width; ++x)
+        if (image.contains(x0 + x, y0 + y)) image.set(x0 + x, y0 + y, inset.at(x, y));
+  }
+
   void commit() override {
     if (encoder_) encoder_->finish();
     if (scene_.render.poster && last_.width > 0)
@@ -117,6 +183,8 @@ class MovieSink final : public FrameSink {
   render::Font font_;
   render::TimeMap map_;
   analysis::PeriodAverager strobe_{geometry_};
+  std::optional<analysis::BottomVelocityField> bottom_field_;
+  std::optional<analysis::SlabVelocityField> section_field_;
   std::string out_dir_;
   std::unique_ptr<io::VideoEncoder> encoder_;
   Image last_;

@@ -101,6 +101,7 @@ colour_map = ""                        # "viridis", "magma", "diverging" (= "coo
 show_wall = true                       # translucent, cut-away side wall
 show_lid = false
 show_guides = false                    # projection of the normal and the orbit of the bottom centre
+overlay = "none"                       # none, bottom-arrows (velocity arrows of the bottom layer), section (inset of the vertical section)
 wall_height = 0.0                      # drawn side-wall height (a length); 0 = automatic (lid, or from the bed depth)
 samples = 1                            # MSAA samples: 1, 2, 4 or 8 (spheres and lines are antialiased analytically; 4 costs ~2x)
 show_text = true                       # title, time, f, alpha, frame number, measures
@@ -194,6 +195,7 @@ constexpr std::string_view kColourModes[] = {"uniform", "speed", "height",      
 constexpr std::string_view kTimeMappings[] = {"real-time", "slow-motion", "time-lapse",
                                               "stroboscopic"};
 // Not an enum: checked here so a typo fails before the run, stored as the name.
+constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
 constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging", "coolwarm"};  // render::colourMapNames()
 static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
 static_assert(std::size(kColourModes) == std::size_t(render::ColourMode::TracerHeight) + 1);
@@ -269,6 +271,7 @@ const KeyDesc kKeys[] = {
     {"render", "colour_min", Kind::Real, PF_FIELD(render.colour_min), anyValue(), ""},
     {"render", "colour_max", Kind::Real, PF_FIELD(render.colour_max), anyValue(), ""},
     {"render", "colour_map", Kind::Enum, PF_FIELD(render.colour_map), anyValue(), "", 0, kColourMaps},
+    {"render", "overlay", Kind::Enum, PF_FIELD(render.overlay), anyValue(), "", 0, kOverlays},
     {"render", "show_wall", Kind::Bool, PF_FIELD(render.show_wall), anyValue(), ""},
     {"render", "show_lid", Kind::Bool, PF_FIELD(render.show_lid), anyValue(), ""},
     {"render", "show_guides", Kind::Bool, PF_FIELD(render.show_guides), anyValue(), ""},

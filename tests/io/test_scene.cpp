@@ -110,6 +110,7 @@ void expectSameScene(const Scene& a, const Scene& b) {
   EXPECT_EQ(ra.show_wall, rb.show_wall);
   EXPECT_EQ(ra.show_lid, rb.show_lid);
   EXPECT_EQ(ra.show_guides, rb.show_guides);
+  EXPECT_EQ(ra.overlay, rb.overlay);
   EXPECT_EQ(ra.wall_height, rb.wall_height);
   EXPECT_EQ(ra.samples, rb.samples);
   EXPECT_EQ(ra.show_text, rb.show_text);

@@ -43,6 +43,11 @@ struct RenderConfig {
   // smooth the remaining polygon edges (the glass wall's outline, the base
   // band) and cost about 2x per frame on llvmpipe at 4.
   int samples = 1;
+  // Field overlay of the animation (model.md M5 fields, trailing window):
+  // "none", "bottom-arrows" (bottom-layer velocity arrows drawn in the 3D
+  // view, best with the top camera) or "section" (the vertical section's
+  // velocity field as an inset beside the 3D view).
+  std::string overlay = "none";
   bool show_text = true;        // title, time, f, alpha, frame number, measures
   bool show_colour_bar = true;
   std::string title = "";       // "" = the scene name and description
