@@ -413,16 +413,32 @@ struct ArrowCell {
   double u, v, mag;
 };
 
+std::int64_t effectiveMinCount(const analysis::VectorField& field, const ArrowStyle& style) {
+  std::int64_t min_count = std::max<std::int64_t>(1, style.min_count);
+  if (style.min_count_fraction > 0) {
+    std::vector<std::int64_t> counts;
+    for (std::int64_t c : field.count)
+      if (c > 0) counts.push_back(c);
+    if (!counts.empty()) {
+      const std::size_t mid = counts.size() / 2;
+      std::nth_element(counts.begin(), counts.begin() + static_cast<std::ptrdiff_t>(mid), counts.end());
+      min_count = std::max(min_count, static_cast<std::int64_t>(std::ceil(style.min_count_fraction * counts[mid] - 1e-9)));
+    }
+  }
+  return min_count;
+}
+
 std::vector<ArrowCell> arrowCells(const Axes& axes, const analysis::VectorField& field,
                                   const ArrowStyle& style) {
   std::vector<ArrowCell> cells;
   const analysis::CellGrid& g = field.grid;
   if (field.u.size() < g.size() || field.v.size() < g.size()) return cells;
+  const std::int64_t min_count = effectiveMinCount(field, style);
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j;
       const std::int64_t count = k < field.count.size() ? field.count[k] : 0;
-      if (count <= 0 || count < style.min_count) continue;
+      if (count < min_count) continue;
       const double u = field.u[k], v = field.v[k];
       if (!std::isfinite(u) || !std::isfinite(v)) continue;
       cells.push_back({axes.fieldPixelX(g.centreX(i)), axes.fieldPixelY(g.centreY(j)), u, v, std::hypot(u, v)});
@@ -457,6 +473,7 @@ double cellPixels(const Axes& axes, const analysis::CellGrid& g) {
 
 ArrowFieldResult arrowFieldScale(const Axes& axes, const analysis::VectorField& field, const ArrowStyle& style) {
   ArrowFieldResult r;
+  r.min_count = effectiveMinCount(field, style);
   const std::vector<ArrowCell> cells = arrowCells(axes, field, style);
   std::vector<double> mags;
   double max_mag = 0;
@@ -835,34 +852,61 @@ void drawRisingHalf(Image& image, const Axes& axes, const ContactZoneMarkers& m)
   } else {
     fillSector(image, axes, 0, 0, 0, m.pan_radius, m.rising_from, m.rising_to, m.rising_colour);
   }
-  if (m.rising_label.empty()) return;
-  // The label at the middle of the arc: outside the band, or inside the rim.
+}
+
+namespace {
+
+double angleBetween(double a, double b) {
+  double d = std::fmod(std::abs(a - b), kTwoPi);
+  return d > kPi ? kTwoPi - d : d;
+}
+
+// The rising half's label outside the rim, near the middle of its arc but
+// away from label_avoid_azimuth.
+void drawRisingLabel(Image& image, const Axes& axes, const ContactZoneMarkers& m) {
+  if (m.rising_label.empty() || !std::isfinite(m.rising_from) || !std::isfinite(m.rising_to) ||
+      !(m.pan_radius > 0))
+    return;
   double sweep = std::fmod(m.rising_to - m.rising_from, kTwoPi);
   if (sweep < 0) sweep += kTwoPi;
   if (std::abs(m.rising_to - m.rising_from) >= kTwoPi) sweep = kTwoPi;
-  const double mid = m.rising_from + 0.5 * sweep;
-  const double ux = std::cos(mid), uy = -std::sin(mid);
+  double at = m.rising_from + 0.5 * sweep;
+  if (std::isfinite(m.label_avoid_azimuth)) {
+    double best = -1;
+    for (double f : {0.5, 0.35, 0.65, 0.2, 0.8}) {
+      const double cand = m.rising_from + f * sweep;
+      const double d = angleBetween(cand, m.label_avoid_azimuth);
+      if (d >= degToRad(35)) {
+        at = cand;
+        break;
+      }
+      if (d > best) best = d, at = cand;
+    }
+  }
+  const double ux = std::cos(at), uy = -std::sin(at);
   const Font& font = axes.textFont();
   const int px = axes.style.tick_px;
   const TextBounds tb = font.bounds(m.rising_label, px);
   if (tb.empty()) return;
   const double w = tb.right - tb.left, h = tb.bottom - tb.top;
   const double half = 0.5 * (std::abs(ux) * w + std::abs(uy) * h);
-  const double rp = m.pan_radius * axes.scale;
-  const double reach = m.rising_outside ? rp + 3 + 10 + 6 + half : rp - 12 - half;
+  const double reach = m.pan_radius * axes.scale + (m.rising_outside ? 3 + 10 : 0) + 8 + half;
   const double cx = axes.pixelX(0) + ux * reach, cy = axes.pixelY(0) + uy * reach;
   int x = static_cast<int>(std::lround(cx - w / 2 - tb.left));
   int baseline = static_cast<int>(std::lround(cy + h / 2 - tb.bottom));
   x = std::clamp(x, axes.plot.x + 2 - tb.left, axes.plot.right() - 2 - tb.right);
   baseline = std::clamp(baseline, axes.plot.y + 2 - tb.top, axes.plot.bottom() - 2 - tb.bottom);
-  Rgba c = m.rising_colour;
   // The shade's hue, dark enough to read.
-  c = {static_cast<std::uint8_t>(c.r / 2), static_cast<std::uint8_t>(c.g / 2), static_cast<std::uint8_t>(c.b / 2 + 40), 255};
+  const Rgba c = {static_cast<std::uint8_t>(m.rising_colour.r / 2), static_cast<std::uint8_t>(m.rising_colour.g / 2),
+                  static_cast<std::uint8_t>(std::min(255, m.rising_colour.b / 2 + 40)), 255};
   drawHaloText(image, font, x, baseline, m.rising_label, px, c, axes.style.background, 2);
 }
 
+}  // namespace
+
 void drawContactZoneMarkers(Image& image, const Axes& axes, const ContactZoneMarkers& m) {
   if (m.pan_radius > 0) strokeCircle(image, axes, 0, 0, m.pan_radius, m.rim_px, m.rim_colour);
+  drawRisingLabel(image, axes, m);
   if (!m.normal_arrows || !(m.pan_radius > 0)) return;
   const Font& font = axes.textFont();
   const int px = axes.style.label_px;
@@ -1080,23 +1124,12 @@ Image pressureFigure(const analysis::ScalarField& field, const analysis::Pressur
   m.normal_azimuth = info.normal_azimuth;
   m.rising_from = info.rising_from, m.rising_to = info.rising_to;
   m.rising_outside = info.pressure_fill;
+  if (info.peak_marker) m.label_avoid_azimuth = peak.azimuth;
 
   if (!info.pressure_fill) drawRisingHalf(image, axes, m);
   ScalarMapOptions so;
-  so.clip_radius = R;
-  so.min_count = 1;  // squares without hits (beyond the contact disc) stay empty
+  so.clip_radius = R;  // squares without hits are measured zeros: drawn
   if (info.pressure_fill) drawScalarMap(image, axes, field, info.pressure_map, pmin, pmax, so);
-  // Levels over the values that were measured (squares with hits), unless
-  // the caller fixed the range.
-  double lmin = pmin, lmax = pmax;
-  if (!(info.pressure_min < info.pressure_max)) {
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::size_t k = 0; k < field.value.size() && k < field.count.size(); ++k)
-      if (field.count[k] > 0 && std::isfinite(field.value[k]))
-        lo = std::min(lo, field.value[k]), hi = std::max(hi, field.value[k]);
-    if (lo < hi) lmin = lo, lmax = hi;
-  }
-  const std::vector<double> levels = analysis::contourLevels(lmin, lmax, info.contour_count);
   ContourStyle cs;
   if (info.pressure_fill) {
     cs.colour = {15, 15, 15, 200};
@@ -1105,12 +1138,26 @@ Image pressureFigure(const analysis::ScalarField& field, const analysis::Pressur
     cs.map = info.pressure_map, cs.colour_min = pmin, cs.colour_max = pmax;
     cs.width_px = 2.2;
   }
-  // Squares without hits are no data for the contours (else every level
-  // would also run along the edge of the contact disc).
+  // Squares reaching beyond the contact disc (R - sigma/2) collect fewer
+  // hits than their area suggests: left out of the contours, else every level
+  // would also run along the edge.
   analysis::ScalarField contoured = field;
-  for (std::size_t k = 0; k < contoured.value.size(); ++k)
-    if (k >= contoured.count.size() || contoured.count[k] <= 0) contoured.value[k] = std::nan("");
+  const double contour_r = info.contour_radius < 0 ? info.pan_radius - info.sigma : info.contour_radius;
+  if (contour_r > 0)
+    for (int j = 0; j < field.grid.ny; ++j)
+      for (int i = 0; i < field.grid.nx; ++i)
+        if (std::hypot(field.grid.centreX(i), field.grid.centreY(j)) > contour_r * (1 + 1e-12))
+          contoured.value[static_cast<std::size_t>(i) + static_cast<std::size_t>(field.grid.nx) * j] = std::nan("");
   if (info.contour_smoothing > 0) contoured = smoothed(contoured, info.contour_smoothing);
+  // Levels over the contoured squares, unless the caller fixed the range.
+  double lmin = pmin, lmax = pmax;
+  if (!(info.pressure_min < info.pressure_max)) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (double v : contoured.value)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    if (lo < hi) lmin = lo, lmax = hi;
+  }
+  const std::vector<double> levels = analysis::contourLevels(lmin, lmax, info.contour_count);
   // Keep labels off the n / −n arrows and the maximum's ring.
   if (m.normal_arrows && R > 0) {
     const double len = m.normal_length * R * axes.scale + 30;

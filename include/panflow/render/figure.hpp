@@ -102,8 +102,10 @@ struct Axes {
   double fieldPixelY(double y) const { return pixelY(y / unit); }
   double dataX(double px) const { return x_min + (px - plot.x + 0.5) / scale; }
   double dataY(double py) const { return y_min + (plot.bottom() - 0.5 - py) / scale; }
-  // Major tick values (niceTicks over the range, about one per
-  // style.tick_spacing_px) and their step.
+  // Major tick values: multiples of one nice step (niceStep for about one
+  // tick per style.tick_spacing_px along the longer side, shared by both
+  // axes since they have one scale; an axis it would give fewer than two
+  // ticks gets its own step).
   std::vector<double> xTicks() const;
   std::vector<double> yTicks() const;
   double xTickStep() const;
@@ -147,9 +149,12 @@ struct ArrowStyle {
   std::string map = "viridis";
   double colour_min = 0, colour_max = 0;
   Rgba colour = {20, 20, 20, 255};
-  // Cells with fewer samples than this (and all cells with count 0 or a
-  // non-finite value) get no arrow.
+  // Cells with fewer samples than max(min_count, ceil(min_count_fraction x
+  // the median count of the non-empty cells)) get no arrow, nor do cells with
+  // count 0 or a non-finite value. (Lab-frame grids have rim cells the pan
+  // covers only now and then: a handful of samples with a biased mean.)
   std::int64_t min_count = 1;
+  double min_count_fraction = 0.05;
   double shaft_px = 0;   // 0: scaled with the cell size (about cell / 18, at least 1.3)
   double head_length = 0.38;  // fraction of the arrow length, capped by max_head_cells
   double max_head_cells = 0.32;
@@ -167,6 +172,7 @@ struct ArrowStyle {
 
 struct ArrowFieldResult {
   int arrows = 0;               // glyphs drawn
+  std::int64_t min_count = 1;   // the sample threshold used
   double pixels_per_value = 0;  // magnitude mode: the scale used
   double colour_min = 0, colour_max = 0;
   double legend_value = 0;      // 0 if no legend was drawn
@@ -174,7 +180,8 @@ struct ArrowFieldResult {
 };
 
 // Arrow glyphs centred on the cell centres (shaft and filled head, pointing
-// along (u, v) with y up). PanflowError (InputError) for an unknown map.
+// along (u, v) with y up), then the colour bar and (magnitude mode) the scale
+// arrow in the places the layout reserved. InputError for an unknown map.
 ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::VectorField& field,
                                 const ArrowStyle& style = {});
 // The colour range and the magnitude scale drawArrowField would use.
@@ -269,7 +276,11 @@ struct ContactZoneMarkers {
   // a band just outside the rim (over a filled map).
   bool rising_outside = false;
   Rgba rising_colour = {70, 130, 200, 46};
-  std::string rising_label = "rising";  // at the middle of the arc; empty: none
+  // Label just outside the rim near the middle of the rising arc, moved
+  // along the arc away from label_avoid_azimuth (the maximum's marker) when
+  // within 35 degrees of it; empty: none. Drawn by drawContactZoneMarkers.
+  std::string rising_label = "rising";
+  double label_avoid_azimuth = std::numeric_limits<double>::quiet_NaN();
   Rgba rim_colour = {20, 20, 20, 255};
   double rim_px = 2.0;
   Rgba arrow_colour = {20, 20, 20, 255};
@@ -277,7 +288,7 @@ struct ContactZoneMarkers {
 
 // The rising-half shading (if any). Call before the data when inside the rim.
 void drawRisingHalf(Image& image, const Axes& axes, const ContactZoneMarkers& markers);
-// Rim circle, n and −n arrows with their labels.
+// Rim circle, the rising half's label, n and −n arrows with their labels.
 void drawContactZoneMarkers(Image& image, const Axes& axes, const ContactZoneMarkers& markers);
 // A marker at azimuth `azimuth` [rad]: a filled triangle just outside the
 // circle of radius `rim_radius` pointing at the centre, labelled `label`, and
@@ -320,6 +331,10 @@ struct FigureInfo {
   // contourLevels(lo, hi, contour_count): lo, hi the range of the squares
   // with hits (or pressure_min, pressure_max when given).
   int contour_count = 8;
+  // Squares whose centres lie farther than this [m] from the pan centre are
+  // left out of the contours (they reach beyond the contact disc R - sigma/2
+  // and collect fewer hits than their area suggests); < 0: R - sigma; 0: none.
+  double contour_radius = -1;
   // Passes of a 1-2-1 smoothing over finite neighbours applied to the values
   // before contouring (not to the filled map); 0: none.
   int contour_smoothing = 0;
@@ -334,9 +349,9 @@ struct FigureInfo {
 // scale arrow; the pan rim on plan views.
 Image velocityFigure(const analysis::VectorField& field, const FigureInfo& info);
 
-// The contact-zone pressure: labelled contours (squares without hits are no
-// data), optionally over a filled map (pressure_fill), colour bar, rim, n and
-// −n, rising half, and the maximum's marker; the subtitle gets "max at θ − ωt = 38° (r = 9.5σ),
+// The contact-zone pressure: labelled contours, optionally over a filled map
+// (pressure_fill; squares without hits are measured zeros and drawn), colour
+// bar, rim, n and −n, rising half, and the maximum's marker; the subtitle gets "max at θ − ωt = 38° (r = 9.5σ),
 // block maxima 41° ± 15° (n = 300)".
 Image pressureFigure(const analysis::ScalarField& field, const analysis::PressurePeak& peak,
                      const FigureInfo& info);
