@@ -40,18 +40,6 @@ std::string trueMinus(const std::string& s) {
   return out;
 }
 
-// Removes trailing code points until it fits, then adds an ellipsis.
-std::string elide(const Font& font, const std::string& s, int px, int max_width) {
-  if (font.width(s, px) <= max_width) return s;
-  std::string t = s;
-  while (!t.empty()) {
-    std::size_t cut = t.size() - 1;
-    while (cut > 0 && (static_cast<unsigned char>(t[cut]) & 0xC0) == 0x80) --cut;
-    t.resize(cut);
-    if (font.width(t + "\u2026", px) <= max_width) return t + "\u2026";
-  }
-  return "";
-}
 
 double clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
 
@@ -366,7 +354,7 @@ void drawAxes(Image& image, const Axes& a) {
   // Title block, centred over the plot but kept inside the image.
   int cursor = p.y - f - kTitleGap;
   auto centred = [&](const std::string& text, int px, Rgba colour, int baseline) {
-    const std::string t = elide(font, text, px, image.width - 2 * st.margin);
+    const std::string t = elideText(font, text, px, image.width - 2 * st.margin);
     const int w = font.width(t, px);
     int x = p.x + (p.w - w) / 2;
     x = std::clamp(x, st.margin, std::max(st.margin, image.width - st.margin - w));

@@ -128,18 +128,6 @@ std::string format(const char* fmt, double v) {
   return buf;
 }
 
-// Removes trailing code points until it fits, then adds an ellipsis.
-std::string elide(const Font& font, const std::string& s, int px, int max_width) {
-  if (font.width(s, px) <= max_width) return s;
-  std::string t = s;
-  while (!t.empty()) {
-    std::size_t cut = t.size() - 1;
-    while (cut > 0 && (static_cast<unsigned char>(t[cut]) & 0xC0) == 0x80) --cut;
-    t.resize(cut);
-    if (font.width(t + "\u2026", px) <= max_width) return t + "\u2026";
-  }
-  return "";
-}
 
 }  // namespace
 
@@ -287,7 +275,7 @@ Rect drawFrameText(Image& image, const Font& font, const std::vector<std::string
   int w = 0, h = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const int px = i == 0 ? st.title_px : st.body_px;
-    text.push_back(elide(font, lines[i], px, max_text_w));
+    text.push_back(elideText(font, lines[i], px, max_text_w));
     w = std::max(w, font.width(text.back(), px));
     h += font.ascent(px) + font.descent(px) + (i + 1 < lines.size() ? st.line_gap : 0);
   }

@@ -259,4 +259,17 @@ bool Font::hasGlyph(char32_t c) const {
   return FT_Get_Char_Index(impl_->face, c) != 0;
 }
 
+// Removes trailing code points until it fits, then adds an ellipsis.
+std::string elideText(const Font& font, const std::string& s, int px, int max_width) {
+  if (font.width(s, px) <= max_width) return s;
+  std::string t = s;
+  while (!t.empty()) {
+    std::size_t cut = t.size() - 1;
+    while (cut > 0 && (static_cast<unsigned char>(t[cut]) & 0xC0) == 0x80) --cut;
+    t.resize(cut);
+    if (font.width(t + "\u2026", px) <= max_width) return t + "\u2026";
+  }
+  return "";
+}
+
 }  // namespace panflow::render

@@ -65,4 +65,8 @@ class Font {
   std::unique_ptr<Impl> impl_;
 };
 
+// `s` cut at a code point and ended with an ellipsis so that it fits in
+// max_width pixels at pixel size px (unchanged if it fits).
+std::string elideText(const Font& font, const std::string& s, int px, int max_width);
+
 }  // namespace panflow::render
