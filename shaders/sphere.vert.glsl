@@ -1,18 +1,24 @@
 #version 330 core
-// Sphere impostor: a camera-facing polygon per sphere around its silhouette
-// (plus a 1-pixel margin for the analytic edge), its vertices all carrying
-// the same sphere and a corner number, drawn as indexed triangles (not
-// instancing, which llvmpipe runs as one pipeline pass per instance, ~10 us
-// each). u_shape: 0 a quad (4 corners), 1 an octagon around the core (8),
-// 2 an octagonal ring around the edge band only (16: outer, inner, ...), so
-// that big spheres rasterize fewer pixels in each pass.
+// Sphere impostor: a camera-facing quad per sphere, large enough to hold its
+// silhouette plus a 1-pixel margin for the analytic edge. The four vertices
+// all carry the same sphere and a corner number and are drawn as two indexed
+// triangles (not instanced: llvmpipe runs an instanced draw as one pipeline
+// pass per instance, ~10 us each).
 //
-// The whole polygon gets the depth of the sphere's centre (no gl_FragDepth:
-// llvmpipe then rejects hidden fragments before shading them, and spheres
-// are drawn front to back). For equal, non-overlapping spheres this orders
-// them as a painter would, and it puts them correctly against the pan: the
-// bottom under a resting sphere and the wall behind it are farther than its
-// centre, the near rim is nearer.
+// The quad lies in the plane through the centre perpendicular to the line of
+// sight, where the tangent cone (half angle asin(r/d)) cuts the circle of
+// radius s = r d / sqrt(d^2 - r^2) that projects to the silhouette. Each
+// sphere is shaded as seen along its own line of sight (its ~1 degree
+// extent makes that exact to ~r/d): the fragment shader gets the quad
+// coordinate in units of s and the lighting vectors in the sphere's frame
+// (u, v across the line of sight, w towards the eye), so that it needs no
+// ray cast, only a square root per fragment.
+//
+// The whole quad gets the depth of the sphere's centre (no gl_FragDepth,
+// which would cost a late depth test per fragment). The spheres are ordered
+// among themselves by drawing them back to front; the centre depth orders
+// them against the pan drawn afterwards: the wall behind a sphere is farther
+// than its centre, the rim of the near wall nearer.
 layout(location = 0) in vec4 a_sphere;  // lab centre (xyz) and radius (w)
 layout(location = 1) in vec4 a_colour;  // sRGB colour (rgb), quad corner 0..3 (a * 255)
 
@@ -20,59 +26,49 @@ uniform mat4 u_view;
 uniform mat4 u_proj;
 uniform int u_ortho;      // 1: orthographic projection
 uniform float u_pixel;    // perspective: pixel size per unit distance; ortho: pixel size [m]
-uniform int u_shape;      // 0 quad, 1 octagon, 2 ring
+uniform vec3 u_light;     // view space, towards the key light
+uniform vec3 u_up_view;   // lab +z in view space (hemisphere ambient)
 
-out vec3 v_pos;           // view-space point on the quad
-flat out vec3 v_centre;   // view-space sphere centre
-flat out float v_radius;
-flat out vec3 v_colour;
-
-invariant gl_Position;
+noperspective out vec2 v_q;  // position in the quad plane, units of s
+flat out float v_edge;       // s / pixel size: coverage slope
+flat out vec3 v_colour;      // linear (gamma 2)
+flat out vec3 v_light;       // u_light in the sphere's frame (u, v, w)
+flat out vec3 v_up;          // u_up_view in the sphere's frame
+flat out vec3 v_halfway;     // Blinn-Phong half vector in the sphere's frame
 
 const vec2 kCorners[4] = vec2[4](vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(-1.0, 1.0), vec2(1.0, 1.0));
 
 void main() {
-  int corner = int(a_colour.a * 255.0 + 0.5);
+  vec2 q = kCorners[int(a_colour.a * 255.0 + 0.5) & 3];
   vec3 c = (u_view * vec4(a_sphere.xyz, 1.0)).xyz;
   float r = a_sphere.w;
-  // Silhouette radius s and pixel size px in the polygon's plane: the plane
-  // through the centre perpendicular to the line of sight (perspective: the
-  // tangent cone, half angle asin(r/d), meets it in a circle of radius
-  // r d / sqrt(d^2 - r^2)), or the view plane (orthographic).
-  vec3 u, v;
+  vec3 u, v, w;
   float s, px;
   if (u_ortho != 0) {
     u = vec3(1.0, 0.0, 0.0);
     v = vec3(0.0, 1.0, 0.0);
+    w = vec3(0.0, 0.0, 1.0);
     s = r;
     px = u_pixel;
   } else {
     float d = length(c);
-    vec3 w = c / max(d, 1e-12);
-    u = normalize(cross(w, abs(w.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0)));
-    v = cross(u, w);
+    w = -c / max(d, 1e-12);
+    u = normalize(cross(abs(w.y) < 0.99 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0), w));
+    v = cross(w, u);
     s = r * d / sqrt(max(d * d - r * r, 1e-12 * d * d));
     px = u_pixel * d;
   }
-  vec2 q;
-  const float kSec = 1.0823922;  // 1 / cos(pi / 8): octagon around a circle
-  if (u_shape == 0) {
-    q = kCorners[corner & 3] * (s + px);
-  } else if (u_shape == 1) {
-    float a = float(corner) * 0.78539816;
-    q = vec2(cos(a), sin(a)) * (s * kSec);
-  } else {
-    float a = float(corner / 2) * 0.78539816;
-    float radius = (corner % 2 == 0) ? (s + px) * kSec : max(s - px, 0.0);
-    q = vec2(cos(a), sin(a)) * radius;
-  }
-  vec3 p = c + q.x * u + q.y * v;
-  v_pos = p;
-  v_centre = c;
-  v_radius = r;
-  v_colour = a_colour.rgb;
+  float extent = 1.0 + px / s;  // the quad's half side, units of s
+  vec3 p = c + (q.x * u + q.y * v) * (extent * s);
+  v_q = q * extent;
+  v_edge = s / px;
+  v_colour = a_colour.rgb * a_colour.rgb;
+  mat3 to_local = transpose(mat3(u, v, w));
+  v_light = to_local * u_light;
+  v_up = to_local * u_up_view;
+  v_halfway = normalize(v_light + vec3(0.0, 0.0, 1.0));
   vec4 clip = u_proj * vec4(p, 1.0);
   vec4 centre_clip = u_proj * vec4(c, 1.0);
-  clip.z = centre_clip.z / centre_clip.w * clip.w;  // constant depth over the polygon
+  clip.z = centre_clip.z / centre_clip.w * clip.w;  // constant depth over the quad
   gl_Position = clip;
 }

@@ -16,6 +16,14 @@
 
 #include "panflow/core/error.hpp"
 
+#if defined(__SANITIZE_ADDRESS__)
+// Mesa 22's OSMesa keeps ~320 bytes per context (state-tracker framebuffer
+// objects made by OSMesaMakeCurrent) past OSMesaDestroyContext, even when the
+// context is released first: not ours to free, so LeakSanitizer is told to
+// ignore allocations made inside libOSMesa (in every binary that renders).
+extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+#endif
+
 namespace panflow::render {
 
 namespace gl {
@@ -93,7 +101,12 @@ OsMesaContext::OsMesaContext() {
 }
 
 OsMesaContext::~OsMesaContext() {
-  if (context_) OSMesaDestroyContext(static_cast<OSMesaContext>(context_));
+  if (!context_) return;
+  // Release it first: a context destroyed while current keeps its window
+  // framebuffer referenced, which then leaks.
+  if (OSMesaGetCurrentContext() == static_cast<OSMesaContext>(context_))
+    OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+  OSMesaDestroyContext(static_cast<OSMesaContext>(context_));
 }
 
 void OsMesaContext::makeCurrent() {

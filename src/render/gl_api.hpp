@@ -30,7 +30,6 @@ class GlContext;
   X(PFNGLREADPIXELSPROC, ReadPixels)                             \
   X(PFNGLFINISHPROC, Finish)                                     \
   X(PFNGLDRAWARRAYSPROC, DrawArrays)                             \
-  X(PFNGLDRAWARRAYSINSTANCEDPROC, DrawArraysInstanced)           \
   X(PFNGLDRAWELEMENTSPROC, DrawElements)                         \
   X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers)                   \
   X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)             \
@@ -71,7 +70,6 @@ class GlContext;
   X(PFNGLBUFFERDATAPROC, BufferData)                             \
   X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)           \
   X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)   \
-  X(PFNGLVERTEXATTRIBDIVISORPROC, VertexAttribDivisor)
 
 namespace panflow::render::gl {
 

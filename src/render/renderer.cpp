@@ -162,55 +162,26 @@ struct SphereVertex {
 };
 static_assert(sizeof(SphereVertex) == 20);
 
-// Index patterns of the polygons (vertices per polygon, triangles).
-struct Shape {
-  int vertices;
-  std::vector<std::uint32_t> pattern;
-};
-const Shape& quadShape() {
-  static const Shape s{4, {0, 1, 2, 2, 1, 3}};
-  return s;
-}
-const Shape& octagonShape() {  // fan around vertex 0
-  static const Shape s{8, {0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 5, 0, 5, 6, 0, 6, 7}};
-  return s;
-}
-const Shape& ringShape() {  // vertex 2k outer, 2k + 1 inner
-  static const Shape s = [] {
-    Shape r{16, {}};
-    for (std::uint32_t k = 0; k < 8; ++k) {
-      const std::uint32_t o0 = 2 * k, i0 = 2 * k + 1, o1 = (2 * k + 2) % 16, i1 = (2 * k + 3) % 16;
-      r.pattern.insert(r.pattern.end(), {o0, i0, o1, o1, i0, i1});
-    }
-    return r;
-  }();
-  return s;
-}
-// Spheres at least this big on screen (radius, pixels) are drawn as an
-// octagon (core pass) and an octagonal ring (edge pass) instead of quads:
-// 37% fewer pixels in the core pass and ~70% fewer in the edge pass, for 6x
-// the vertices (which llvmpipe processes on one thread).
-constexpr double kPolygonMinRadiusPx = 7;
-
-struct IndexBuffer {
+// Indices 0 1 2 2 1 3, 4 5 6 6 5 7, ... for `capacity` quads.
+struct QuadIndices {
   GLuint ibo = 0;
-  std::size_t capacity = 0;  // polygons
+  std::size_t capacity = 0;
 };
 
-struct LineInstance {
+struct LineVertex {
   float p0[4];  // lab xyz, half width
   float p1[4];
   std::uint8_t colour[4];
   float caps[3];  // round cap at the start, at the end; corner
 };
-static_assert(sizeof(LineInstance) == 48);
+static_assert(sizeof(LineVertex) == 48);
 
 // Line batches (one draw each; four vertices per segment).
 struct LineBatch {
-  std::vector<LineInstance> lines;
+  std::vector<LineVertex> lines;
   void segment(const Vec3& a, const Vec3& b, double hw0, double hw1, const Vec3& colour, double alpha,
                bool cap0 = true, bool cap1 = true) {
-    LineInstance l{};
+    LineVertex l{};
     for (int k = 0; k < 3; ++k) l.p0[k] = float(a[k]), l.p1[k] = float(b[k]);
     l.p0[3] = float(hw0), l.p1[3] = float(hw1);
     l.colour[0] = toByte(colour.x()), l.colour[1] = toByte(colour.y()), l.colour[2] = toByte(colour.z());
@@ -244,7 +215,7 @@ struct Renderer::Gl {
   GLuint empty_vao = 0;
   GLuint sphere_vao = 0, sphere_vbo = 0;
   GLuint line_vao = 0, line_vbo = 0;
-  IndexBuffer quad_ibo, octagon_ibo, ring_ibo;
+  QuadIndices quad_ibo;  // shared by the sphere and line vertex arrays
   Mesh disk, wall, base, lid;
   std::vector<SphereVertex> sphere_vertices;
   std::vector<std::uint64_t> keys;
@@ -316,29 +287,33 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim, std::s
   g.line_prog = linkProgram("line.vert.glsl", "line.frag.glsl");
 
   gl::GenVertexArrays(1, &g.empty_vao);
-  for (IndexBuffer* b : {&g.quad_ibo, &g.octagon_ibo, &g.ring_ibo}) gl::GenBuffers(1, &b->ibo);
+  gl::GenBuffers(1, &g.quad_ibo.ibo);
   gl::GenVertexArrays(1, &g.sphere_vao);
   gl::GenBuffers(1, &g.sphere_vbo);
   gl::BindVertexArray(g.sphere_vao);
   gl::BindBuffer(GL_ARRAY_BUFFER, g.sphere_vbo);
+  gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.quad_ibo.ibo);
   gl::EnableVertexAttribArray(0);
-  gl::EnableVertexAttribArray(1);  // (pointers set per pass: the buffer holds one block per shape)
+  gl::VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(SphereVertex), nullptr);
+  gl::EnableVertexAttribArray(1);
+  gl::VertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(SphereVertex),
+                          reinterpret_cast<const void*>(offsetof(SphereVertex, colour)));
 
   gl::GenVertexArrays(1, &g.line_vao);
   gl::GenBuffers(1, &g.line_vbo);
   gl::BindVertexArray(g.line_vao);
   gl::BindBuffer(GL_ARRAY_BUFFER, g.line_vbo);
   gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.quad_ibo.ibo);
-  const auto stride = GLsizei(sizeof(LineInstance));
+  const auto stride = GLsizei(sizeof(LineVertex));
   gl::EnableVertexAttribArray(0);
   gl::VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, stride, nullptr);
   gl::EnableVertexAttribArray(1);
-  gl::VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(LineInstance, p1)));
+  gl::VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(LineVertex, p1)));
   gl::EnableVertexAttribArray(2);
   gl::VertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride,
-                          reinterpret_cast<const void*>(offsetof(LineInstance, colour)));
+                          reinterpret_cast<const void*>(offsetof(LineVertex, colour)));
   gl::EnableVertexAttribArray(3);
-  gl::VertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(LineInstance, caps)));
+  gl::VertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(LineVertex, caps)));
   gl::BindVertexArray(0);
 
   buildPanMeshes();
@@ -361,7 +336,7 @@ Renderer::~Renderer() {
     if (m->vbo) gl::DeleteBuffers(1, &m->vbo);
     if (m->vao) gl::DeleteVertexArrays(1, &m->vao);
   }
-  for (GLuint b : {g.sphere_vbo, g.line_vbo, g.quad_ibo.ibo, g.octagon_ibo.ibo, g.ring_ibo.ibo})
+  for (GLuint b : {g.sphere_vbo, g.line_vbo, g.quad_ibo.ibo})
     if (b) gl::DeleteBuffers(1, &b);
   for (GLuint a : {g.empty_vao, g.sphere_vao, g.line_vao})
     if (a) gl::DeleteVertexArrays(1, &a);
@@ -522,7 +497,7 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   if (!particle_colours.empty() && particle_colours.size() != n)
     throw Error("render: " + std::to_string(particle_colours.size()) + " particle colours for " +
                 std::to_string(n) + " particles");
-  if (n >= (std::size_t(1) << 32)) throw Error("render: too many particles");
+  if (n >= (std::size_t(1) << 30)) throw Error("render: too many particles");
   context_->makeCurrent();
   Gl& g = *gl_;
   const int w = config_.width, h = config_.height;
@@ -552,16 +527,20 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   gl::Clear(GL_DEPTH_BUFFER_BIT);
 
   auto uniform = [](GLuint prog, const char* name) { return gl::GetUniformLocation(prog, name); };
-  // Index buffer for `count` polygons of a shape, grown on demand; bound
-  // to the currently bound vertex array.
-  auto bindIndices = [&](IndexBuffer& b, const Shape& shape, std::size_t count) {
+  // Binds the quad index buffer to the current vertex array, grown to at
+  // least `quads` quads.
+  auto bindQuadIndices = [&](std::size_t quads) {
+    QuadIndices& b = g.quad_ibo;
     gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, b.ibo);
-    if (count <= b.capacity) return;
-    const std::size_t capacity = std::max<std::size_t>(count, 2 * b.capacity);
+    if (quads <= b.capacity) return;
+    const std::size_t capacity = std::max<std::size_t>(quads, 2 * b.capacity);
+    if (4 * capacity > std::numeric_limits<std::uint32_t>::max()) throw Error("render: too many quads");
     std::vector<std::uint32_t> idx;
-    idx.reserve(capacity * shape.pattern.size());
-    for (std::size_t q = 0; q < capacity; ++q)
-      for (std::uint32_t i : shape.pattern) idx.push_back(std::uint32_t(q * shape.vertices) + i);
+    idx.reserve(6 * capacity);
+    for (std::size_t q = 0; q < capacity; ++q) {
+      const auto v = std::uint32_t(4 * q);
+      idx.insert(idx.end(), {v, v + 1, v + 2, v + 2, v + 1, v + 3});
+    }
     gl::BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(idx.size() * sizeof(std::uint32_t)), idx.data(),
                    GL_STATIC_DRAW);
     b.capacity = capacity;
@@ -609,39 +588,38 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
                 float(kBaseColour.z()), 1.f);
   draw(g.base);
 
-  // 3. Spheres, front to back: opaque cores, then the blended edge band.
+  // 3. Spheres, back to front (painter's order), blended with their
+  // analytic edge coverage. Measured on llvmpipe (instructions per frame,
+  // callgrind, 720p), this single pass beats drawing front to back with early
+  // depth rejection plus a second pass for the blended edges: 443 vs 459 M
+  // for 2175 spheres, 893 vs 1014 M for 15000 (with a ray-casting shader;
+  // the local-frame shader of sphere.frag.glsl then took 2175 to 342 M):
+  // rasterizing every quad twice costs more than shading hidden fragments.
+  // Each quad writes its centre's depth (for the glass and the rims drawn
+  // after); for the depth test against the pan see below.
   g.keys.clear();
   const Vec3 forward = (cam.target - cam.eye).normalized();
   for (std::size_t i = 0; i < n; ++i) {
     if (!particle_colours.empty() && particle_colours[i].a == 0) continue;
-    const float depth = std::max(0.0f, float((frame.position[i] - cam.eye).dot(forward)));
+    // Painter's order of equal, non-overlapping spheres: distance from the
+    // eye (perspective), depth along the view (orthographic).
+    const Vec3 rel = frame.position[i] - cam.eye;
+    const float dist = std::max(0.0f, float(cam.orthographic ? rel.dot(forward) : rel.norm()));
     std::uint32_t bits;
-    std::memcpy(&bits, &depth, 4);  // non-negative floats order as their bits
-    g.keys.push_back((std::uint64_t(bits) << 32) | std::uint32_t(i));
+    std::memcpy(&bits, &dist, 4);  // non-negative floats order as their bits
+    g.keys.push_back((std::uint64_t(~bits) << 32) | std::uint32_t(i));  // farthest first
   }
   std::sort(g.keys.begin(), g.keys.end());
   const std::size_t spheres = g.keys.size();
-  const bool polygons =
-      spheres > 0 && projectedRadius(cam.target, particleRadius(), t) >= kPolygonMinRadiusPx;
-  const Shape& core_shape = polygons ? octagonShape() : quadShape();
-  const Shape& edge_shape = polygons ? ringShape() : quadShape();
-  const std::size_t core_block = spheres * std::size_t(core_shape.vertices);
-  g.sphere_vertices.resize(core_block + (polygons ? spheres * std::size_t(edge_shape.vertices) : 0));
+  g.sphere_vertices.resize(4 * spheres);
   const float radius = float(particleRadius());
   for (std::size_t k = 0; k < spheres; ++k) {
     const std::size_t i = std::size_t(g.keys[k] & 0xffffffffu);
     const Vec3& p = frame.position[i];
     const Rgba c = particle_colours.empty() ? kDefaultParticle : particle_colours[i];
-    SphereVertex v{float(p.x()), float(p.y()), float(p.z()), radius, {c.r, c.g, c.b, 0}};
-    for (int corner = 0; corner < core_shape.vertices; ++corner) {
-      v.colour[3] = std::uint8_t(corner);
-      g.sphere_vertices[k * std::size_t(core_shape.vertices) + std::size_t(corner)] = v;
-    }
-    if (polygons)
-      for (int corner = 0; corner < edge_shape.vertices; ++corner) {
-        v.colour[3] = std::uint8_t(corner);
-        g.sphere_vertices[core_block + k * std::size_t(edge_shape.vertices) + std::size_t(corner)] = v;
-      }
+    for (std::uint8_t corner = 0; corner < 4; ++corner)
+      g.sphere_vertices[4 * k + corner] =
+          SphereVertex{float(p.x()), float(p.y()), float(p.z()), radius, {c.r, c.g, c.b, corner}};
   }
   if (spheres > 0) {
     common(g.sphere_prog);
@@ -650,28 +628,18 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     gl::BindBuffer(GL_ARRAY_BUFFER, g.sphere_vbo);
     gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(g.sphere_vertices.size() * sizeof(SphereVertex)),
                    g.sphere_vertices.data(), GL_STREAM_DRAW);
-    auto pointers = [&](std::size_t first_vertex) {
-      const std::size_t offset = first_vertex * sizeof(SphereVertex);
-      gl::VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(SphereVertex), reinterpret_cast<const void*>(offset));
-      gl::VertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(SphereVertex),
-                              reinterpret_cast<const void*>(offset + offsetof(SphereVertex, colour)));
-    };
-    const GLint pass = uniform(g.sphere_prog, "u_pass"), shape = uniform(g.sphere_prog, "u_shape");
-    // Core pass: opaque, depth written.
-    pointers(0);
-    bindIndices(polygons ? g.octagon_ibo : g.quad_ibo, core_shape, spheres);
-    gl::Uniform1i(pass, 0);
-    gl::Uniform1i(shape, polygons ? 1 : 0);
-    gl::DrawElements(GL_TRIANGLES, GLsizei(spheres * core_shape.pattern.size()), GL_UNSIGNED_INT, nullptr);
-    // Edge pass: blended over what is behind, depth tested only.
-    if (polygons) pointers(core_block);
-    bindIndices(polygons ? g.ring_ibo : g.quad_ibo, edge_shape, spheres);
-    gl::Uniform1i(pass, 1);
-    gl::Uniform1i(shape, polygons ? 2 : 0);
+    bindQuadIndices(spheres);
     gl::Enable(GL_BLEND);
     gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
-    gl::DepthMask(GL_FALSE);
-    gl::DrawElements(GL_TRIANGLES, GLsizei(spheres * edge_shape.pattern.size()), GL_UNSIGNED_INT, nullptr);
+    // Spheres among themselves: the painter's order alone (a depth test
+    // would use the view depth, which orders touching neighbours off the
+    // view axis slightly differently). Against the pan drawn so far (bottom,
+    // base band): only an eye below the bottom plane can see the bottom in
+    // front of a sphere; then the depth test is on.
+    const bool eye_above_bottom = pose.normal.dot(cam.eye) > kinematics_.bottomOffset();
+    gl::DepthFunc(eye_above_bottom ? GL_ALWAYS : GL_LESS);
+    gl::DrawElements(GL_TRIANGLES, GLsizei(6 * spheres), GL_UNSIGNED_INT, nullptr);
+    gl::DepthFunc(GL_LESS);
   }
 
   // 4. Glass: the wall (far half seen from inside, then the near half), lid.
@@ -712,9 +680,9 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     gl::Uniform2f(uniform(g.line_prog, "u_viewport"), float(w), float(h));
     const std::size_t quads = batch.lines.size() / 4;
     gl::BindVertexArray(g.line_vao);
-    bindIndices(g.quad_ibo, quadShape(), quads);
+    bindQuadIndices(quads);
     gl::BindBuffer(GL_ARRAY_BUFFER, g.line_vbo);
-    gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(batch.lines.size() * sizeof(LineInstance)), batch.lines.data(),
+    gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(batch.lines.size() * sizeof(LineVertex)), batch.lines.data(),
                    GL_STREAM_DRAW);
     gl::DrawElements(GL_TRIANGLES, GLsizei(6 * quads), GL_UNSIGNED_INT, nullptr);
   };

@@ -270,6 +270,81 @@ TEST(Renderer, ColoursMustMatchAndAlphaZeroHides) {
   EXPECT_EQ(hidden.pixels, r.render(empty, {}).pixels);
 }
 
+TEST(Renderer, GuidesArrowPointsToTheLowSide) {
+  sim::SimConfig sim;
+  RenderConfig rc = configFor(CameraPreset::Top);
+  Renderer plain(rc, sim, sharedContext());
+  rc.show_guides = true;
+  Renderer guided(rc, sim, sharedContext());
+  sim::Frame f;
+  f.time = kTime;
+  const Image a = plain.render(f, {}), b = guided.render(f, {});
+  maybeWrite("guides_top.png", b);
+  const sim::PanPose pose = guided.kinematics().pose(kTime);
+  Vec3 low(pose.normal.x(), pose.normal.y(), 0);
+  low.normalize();
+  // The low side: the bottom plane's height falls along the horizontal part of n.
+  const Vec3 C = pose.centre, R = sim.pan.radius * low;
+  const double z_low = (sim.pan.orbit_radius * std::sin(sim.pan.tilt) * std::cos(sim.pan.phase_shift) -
+                        pose.normal.dot(C + R)) / pose.normal.z();
+  EXPECT_LT(z_low, 0);
+  for (double f_along : {0.2, 0.4}) {
+    const Eigen::Vector2d on = guided.project(C + f_along * R, kTime);
+    const Eigen::Vector2d off = guided.project(C - f_along * R, kTime);
+    const Rgba p_on = b.at(int(on.x()), int(on.y()));
+    EXPECT_GT(colourDistance(p_on, a.at(int(on.x()), int(on.y()))), 60) << "no arrow at " << f_along;
+    EXPECT_GT(int(p_on.r), int(p_on.b) + 60);  // the arrow is red
+    EXPECT_LE(colourDistance(b.at(int(off.x()), int(off.y())), a.at(int(off.x()), int(off.y()))), 2)
+        << "arrow on the high side at " << f_along;
+  }
+}
+
+TEST(Renderer, LidAndWallHeight) {
+  sim::SimConfig sim;
+  RenderConfig rc = configFor(CameraPreset::Oblique);
+  {
+    Renderer r(rc, sim, sharedContext());  // automatic: from the bed depth, at least 3 sigma
+    EXPECT_GE(r.wallHeight(), 3 * sim.material.sigma);
+    EXPECT_LT(r.wallHeight(), sim.pan.lid_height);
+  }
+  rc.wall_height = 0.05;
+  EXPECT_DOUBLE_EQ(Renderer(rc, sim, sharedContext()).wallHeight(), 0.05);
+  rc.wall_height = 0;
+  rc.show_lid = true;
+  Renderer r(rc, sim, sharedContext());
+  EXPECT_DOUBLE_EQ(r.wallHeight(), sim.pan.lid_height);
+  sim::Frame f;
+  f.time = kTime;
+  const Image image = r.render(f, {});
+  maybeWrite("lid_oblique.png", image);
+  const sim::PanPose pose = r.kinematics().pose(kTime);
+  for (int k = 0; k < 6; ++k) {  // the lid's rim, where the pose puts it, is in the picture
+    const double a = 2 * kPi * (k + 0.25) / 6;
+    const Vec3 p = r.kinematics().toLab(pose, Vec3(sim.pan.radius * std::cos(a), sim.pan.radius * std::sin(a),
+                                                   sim.pan.lid_height));
+    const Eigen::Vector2d q = r.project(p, kTime);
+    ASSERT_TRUE(image.contains(int(q.x()), int(q.y())));
+    EXPECT_LT(int(image.at(int(q.x()), int(q.y())).g) + 40, int(r.backgroundAt(int(q.y())).g)) << k;
+  }
+}
+
+TEST(Renderer, OwnContextAndBadCameras) {
+  sim::SimConfig sim;
+  RenderConfig rc = configFor(CameraPreset::Oblique, 64, 48);
+  Renderer r(rc, sim);  // its own OSMesa context
+  EXPECT_NE(r.context().description().find("OSMesa"), std::string::npos);
+  sim::Frame f;
+  EXPECT_EQ(r.render(f, {}).pixels.size(), std::size_t(64 * 48 * 4));
+  rc.camera.preset = CameraPreset::Free;
+  rc.camera.fov_deg = 0;
+  EXPECT_THROW(Renderer(rc, sim, sharedContext()), InputError);
+  rc.camera.fov_deg = 30;
+  rc.camera.eye = rc.camera.target;
+  EXPECT_THROW(Renderer(rc, sim, sharedContext()), InputError);
+  rc = configFor(CameraPreset::Top, 8, 8);
+  EXPECT_THROW(Renderer(rc, sim, sharedContext()), InputError);
+}
+
 TEST(Context, ShaderSyntaxErrorNamesTheFile) {
   auto context = sharedContext();
   context->makeCurrent();

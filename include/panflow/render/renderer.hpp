@@ -7,17 +7,18 @@
 // (bottom disk with a polar grid: rings every 2 sigma, spokes every 30
 // degrees, a dot at C; a translucent glass side wall, stronger on the far
 // half; rims drawn as lit tubes at the wall's foot and top and the base
-// band's foot; the lid if RenderConfig::show_lid); spheres as ray-cast
-// camera-facing impostors (Blinn-Phong + hemisphere ambient), drawn front to
-// back; guides on top if show_guides (the horizontal direction of the
-// normal n drawn in the bottom plane as an arrow from C, pointing to the
-// pan's low side; the orbit circle of C; a dot at C).
+// band's foot; the lid if RenderConfig::show_lid); spheres as camera-facing
+// quad impostors shaded per fragment (Blinn-Phong + hemisphere ambient),
+// drawn back to front; guides on top if show_guides (the horizontal direction
+// of the normal n drawn in the bottom plane as an arrow from C, pointing to
+// the pan's low side; the orbit circle of C; a dot at C).
 //
-// Antialiasing is analytic everywhere, single-sampled unless config.samples > 1: sphere silhouettes
-// (a second pass blends the one-pixel edge band over what lies behind),
-// rim and guide lines (coverage from the pixel distance to the segment),
-// grid lines. Each sphere takes its centre's depth over its whole quad, so
-// llvmpipe's early depth test works (no gl_FragDepth); see sphere.vert.glsl.
+// Antialiasing is analytic, single-sampled unless config.samples > 1: sphere
+// silhouettes (coverage from the distance to the silhouette, blended in
+// painter's order), rim and guide lines (coverage from the pixel distance to
+// the segment), grid lines. Each sphere takes its centre's depth over its
+// whole quad (no gl_FragDepth); see shaders/sphere.vert.glsl for why that
+// orders it correctly against the pan.
 //
 // Cameras (CameraConfig):
 //  - Oblique: perspective, fov 30 degrees, 35 degrees above the horizon,
@@ -30,7 +31,8 @@
 //  - Side: perspective, fov 30 degrees, horizontal view along +y, fitted.
 //  - Free: eye, target, up, fov_deg from the config.
 //  - follow_pan: eye and target both translate with C(t) (a camera riding
-//    with the pan's orbit, so the bed stays put and only the tilt moves).
+//    with the pan's orbit, so the bed stays put and only the tilt moves; a
+//    Free camera's eye and target are then relative to C).
 #pragma once
 
 #include <Eigen/Core>
