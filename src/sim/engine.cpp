@@ -472,9 +472,7 @@ void Engine::validateAll() const {
   std::vector<Vec3> r(state_.size());
   for (std::size_t i = 0; i < state_.size(); ++i) {
     const Particle& p = state_[i];
-    const double dt = now_ - p.t;
-    r[i] = p.r + p.v * dt;
-    r[i].z() -= 0.5 * g * dt * dt;
+    r[i] = Ballistic{p.r, p.v, p.t, g}.position(now_);
     if (!finite(r[i]) || !finite(p.v) || !finite(p.w))
       throw PhysicsError("nan", static_cast<long>(i), now_,
                          "particle " + std::to_string(i) + " has a non-finite state at t = " +
@@ -530,11 +528,9 @@ Frame Engine::takeFrame() {
   const double g = config_.material.gravity;
   for (std::size_t i = 0; i < n; ++i) {
     const Particle& p = state_[i];
-    const double dt = now_ - p.t;
-    f.position[i] = p.r + p.v * dt;
-    f.position[i].z() -= 0.5 * g * dt * dt;
-    f.velocity[i] = p.v;
-    f.velocity[i].z() -= g * dt;
+    const Ballistic flight{p.r, p.v, p.t, g};
+    f.position[i] = flight.position(now_);
+    f.velocity[i] = flight.velocity(now_);
     f.spin[i] = p.w;
   }
   f.counts = counts_;
