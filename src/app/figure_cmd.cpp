@@ -55,7 +55,7 @@ class FieldCollector {
   }
   void startPressure(double start_time) {
     auto opts = analysis::PressureOptions::forGeometry(geometry_, config_.pan);
-    opts.revolutions = 0;  // as many as the run gives
+    opts.revolutions = options_.revolutions;  // 0: as many as the run gives
     pressure_.emplace(kin_, opts, start_time);
   }
   long frames() const {
@@ -102,6 +102,7 @@ class FieldCollector {
       info.normal_azimuth = angles.normal_azimuth;
       info.rising_from = angles.rising_from;
       info.rising_to = angles.rising_to;
+      info.pressure_fill = true;  // labelled contours over a filled map
       image = render::pressureFigure(map, peak, info);
       table = analysis::toTable(map);
     }
@@ -239,6 +240,13 @@ int makeFigure(const FigureOptions& o) {
   }
 
   if (o.kind == "pressure") sets.push_back("engine.record_bottom_hits=true");
+  if (o.kind == "pressure" && o.revolutions > 0) {
+    // The 2 s transient (M4), then the requested whole revolutions.
+    const io::Scene probe = o.scene.empty() ? io::defaultScene(sets) : io::loadScene(o.scene, sets);
+    if (!(probe.sim.pan.frequency > 0))
+      throw InputError("--revolutions needs a moving pan (drive.frequency > 0)");
+    sets.push_back("run.duration=" + std::to_string(2.0 + o.revolutions / probe.sim.pan.frequency));
+  }
   sets.push_back("output.snapshots=false");
   const io::Scene scene = o.scene.empty() ? io::defaultScene(sets) : io::loadScene(o.scene, sets);
   SimulateOptions so;
@@ -254,7 +262,8 @@ int makeFigure(const FigureOptions& o) {
     const double first = std::max(t0, t_end - (o.snapshots - 1) * dt);
     // M4 protocol: pressure after the 2 s transient (half a shorter run).
     const double pressure_start =
-        config.pan.drive_start + std::min(2.0, 0.5 * (t_end - config.pan.drive_start));
+        config.pan.drive_start +
+        (o.revolutions > 0 ? 2.0 : std::min(2.0, 0.5 * (t_end - config.pan.drive_start)));
     return std::make_unique<FigureSink>(*collector, o.kind == "pressure", first, dt, pressure_start);
   };
   const int status = simulate(scene, so);

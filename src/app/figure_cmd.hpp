@@ -16,6 +16,7 @@ struct FigureOptions {
   double azimuth_deg = 0;         // section / slice azimuth (lab frame)
   bool follow_normal = false;     // section turns with the pan normal instead
   double duration = -1;           // overrides run.duration
+  double revolutions = 0;         // pressure: revolutions to average after the transient (paper 300)
   bool progress = true;
 };
 

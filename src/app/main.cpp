@@ -134,6 +134,10 @@ int main(int argc, char** argv) {
       ->type_name("SECTION.KEY=VALUE");
   figure->add_option("--duration", figure_options.duration, "driven time to simulate [s]")
       ->check(CLI::PositiveNumber);
+  figure->add_option("--revolutions", figure_options.revolutions,
+                     "pressure: pan revolutions averaged after the 2 s transient (the paper: 300; "
+                     "sets run.duration); default: all the run gives")
+      ->check(CLI::PositiveNumber);
   figure->add_option("--out", figure_options.out_dir, "output folder");
   figure->add_flag("--quiet,-q", figure_quiet, "no progress bar");
 
