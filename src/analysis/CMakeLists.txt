@@ -2,5 +2,6 @@ add_library(panflow_analysis
   measures.cpp
   fields.cpp
   contours.cpp
+  regime.cpp
 )
 target_link_libraries(panflow_analysis PUBLIC panflow_sim)
