@@ -1,0 +1,47 @@
+// Results of state points over the forcing plane (f, alpha), as plain
+// structs: what `panflow sweep` measures per point and what its figures draw.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace panflow::analysis {
+
+// One state point's measures after the transient (M4 protocol), with
+// block-averaged standard errors (regime.hpp), and its classification (M5).
+struct StatePointResult {
+  double frequency = 0;  // f [Hz]
+  double alpha_deg = 0;  // alpha [degrees]
+  std::string status = "completed";  // "completed" | "failed"
+  std::string failure;               // the diagnosis when failed
+
+  // Classification (regime.hpp): "heap" | "toroidal" | "gas" ("" if failed).
+  std::string regime;
+  std::string tangential;  // "with" | "against" | "none"
+  std::string radial;      // "outward" | "inward" | "none"
+  double confidence = 0;   // standard errors past the deciding threshold
+  std::string reason;
+
+  // Period-averaged circulation (M5) [rad/s]: mean and standard error.
+  double omega_t = 0, omega_t_se = 0;
+  double omega_r = 0, omega_r_se = 0;
+  // Instantaneous lab-frame means (include the orbit; not for classifying).
+  double omega_t_instant = 0, omega_r_instant = 0;
+  // Bed height statistics [m above the bottom plane], per snapshot then
+  // averaged: centre of mass, spread (standard deviation of the particle
+  // heights), the fraction of particles with centre > 2 H above the bottom.
+  double com_height = 0, com_height_se = 0;
+  double height_spread = 0;
+  double far_fraction = 0, far_fraction_se = 0;
+  // Granular temperature T = <|v - u_cell|^2> / 3 [m^2/s^2], u_cell the mean
+  // velocity of the particle's 2 sigma cube at that snapshot.
+  double granular_temperature = 0, granular_temperature_se = 0;
+
+  // Cost.
+  int periods = 0;  // pan periods averaged
+  double simulated_time = 0, wall_seconds = 0;
+  double events = 0;
+  std::string thumbnail;  // file name of the stroboscopic thumbnail ("" none)
+};
+
+}  // namespace panflow::analysis
