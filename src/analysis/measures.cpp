@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <tuple>
 
 namespace panflow::analysis {
 
@@ -66,6 +68,54 @@ InstantMeasures measure(const sim::Frame& frame, const MeasureGeometry& geo,
     m.max_height = height_max;
   }
   return m;
+}
+
+BedStatistics bedStatistics(const sim::Frame& frame, const MeasureGeometry& geo,
+                            const sim::PanKinematics& kin) {
+  BedStatistics b;
+  const std::size_t n = frame.position.size();
+  if (n == 0) return b;
+  const sim::PanPose pose = kin.pose(frame.time);
+  const double d = kin.bottomOffset();
+  double sum = 0, sum2 = 0;
+  std::size_t far = 0;
+  for (const Vec3& r : frame.position) {
+    const double h = pose.normal.dot(r) - d;
+    sum += h, sum2 += h * h;
+    if (h > 2 * geo.bed_depth) ++far;
+  }
+  b.com_height = sum / n;
+  b.height_spread = std::sqrt(std::max(sum2 / n - b.com_height * b.com_height, 0.0));
+  b.far_fraction = static_cast<double>(far) / n;
+
+  // Cubes keyed by integer coordinates; an ordered map keeps the sums'
+  // order (and so the result) independent of memory layout.
+  const double edge = 2 * geo.sigma;
+  using Key = std::tuple<long, long, long>;
+  struct Cube {
+    Vec3 sum = Vec3::Zero();
+    long count = 0;
+  };
+  std::map<Key, Cube> cubes;
+  std::vector<Key> key_of(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& r = frame.position[i];
+    key_of[i] = {std::lround(std::floor(r.x() / edge)), std::lround(std::floor(r.y() / edge)),
+                 std::lround(std::floor(r.z() / edge))};
+    Cube& c = cubes[key_of[i]];
+    c.sum += frame.velocity[i];
+    ++c.count;
+  }
+  double fluctuation = 0;
+  std::size_t counted = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Cube& c = cubes[key_of[i]];
+    if (c.count < 2) continue;
+    fluctuation += (frame.velocity[i] - c.sum / static_cast<double>(c.count)).squaredNorm();
+    ++counted;
+  }
+  b.granular_temperature = counted ? fluctuation / (3.0 * counted) : 0.0;
+  return b;
 }
 
 std::optional<Circulation> PeriodAverager::add(const sim::Frame& frame) {

@@ -5,9 +5,10 @@ add_library(panflow_io
   csv.cpp
   png.cpp
   video.cpp
+  sweep_io.cpp
 )
 find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
-target_link_libraries(panflow_io PUBLIC panflow_sim
+target_link_libraries(panflow_io PUBLIC panflow_sim panflow_analysis
   PRIVATE tomlplusplus::tomlplusplus PNG::PNG PkgConfig::FFMPEG)

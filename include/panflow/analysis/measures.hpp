@@ -39,6 +39,24 @@ Circulation circulation(const std::vector<Vec3>& position, const std::vector<Vec
 InstantMeasures measure(const sim::Frame& frame, const MeasureGeometry& geometry,
                         const sim::PanKinematics& kinematics);
 
+// Bed statistics of one frame (issue: regimes over (f, alpha)); heights are
+// centre heights above the bottom plane n(t).x = d.
+struct BedStatistics {
+  double com_height = 0;     // mean height [m]
+  double height_spread = 0;  // standard deviation of the heights [m]
+  // Fraction of particles with centre more than 2 H above the bottom (H the
+  // bed depth of MeasureGeometry): the gas criterion of regime.hpp.
+  double far_fraction = 0;
+  // Granular temperature T = <|v_i - u_c|^2> / 3 [m^2/s^2]: u_c the mean
+  // velocity of the particles in particle i's lab-frame cube of edge
+  // 2 sigma at this instant, so collective motion (the pan's orbit, the
+  // circulation) does not count as agitation. Particles alone in their cube
+  // are left out (their fluctuation is undefined); 0 if none remain.
+  double granular_temperature = 0;
+};
+BedStatistics bedStatistics(const sim::Frame& frame, const MeasureGeometry& geometry,
+                            const sim::PanKinematics& kinematics);
+
 // Period-averaged circulation (M5): each particle's velocity replaced by its
 // displacement over one whole pan period divided by the period, evaluated at
 // the mid-point of the displacement. Feed it frames one period apart.

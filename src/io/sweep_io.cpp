@@ -1,0 +1,233 @@
+#include "panflow/io/sweep_io.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "panflow/core/error.hpp"
+#include "panflow/io/atomic_file.hpp"
+#include "panflow/io/csv.hpp"
+
+namespace panflow::io {
+
+namespace {
+
+using analysis::StatePointResult;
+
+// One descriptor table for the result file, its reader and the CSV, so the
+// three cannot drift apart.
+struct NumberField {
+  const char* name;
+  double StatePointResult::*member;
+  bool in_csv;  // false: cost, not reproduced bit for bit (timings CSV)
+};
+const NumberField kNumbers[] = {
+    {"frequency", &StatePointResult::frequency, true},
+    {"alpha_deg", &StatePointResult::alpha_deg, true},
+    {"confidence", &StatePointResult::confidence, true},
+    {"omega_t", &StatePointResult::omega_t, true},
+    {"omega_t_se", &StatePointResult::omega_t_se, true},
+    {"omega_r", &StatePointResult::omega_r, true},
+    {"omega_r_se", &StatePointResult::omega_r_se, true},
+    {"omega_t_instant", &StatePointResult::omega_t_instant, true},
+    {"omega_r_instant", &StatePointResult::omega_r_instant, true},
+    {"com_height", &StatePointResult::com_height, true},
+    {"com_height_se", &StatePointResult::com_height_se, true},
+    {"height_spread", &StatePointResult::height_spread, true},
+    {"far_fraction", &StatePointResult::far_fraction, true},
+    {"far_fraction_se", &StatePointResult::far_fraction_se, true},
+    {"granular_temperature", &StatePointResult::granular_temperature, true},
+    {"granular_temperature_se", &StatePointResult::granular_temperature_se, true},
+    {"simulated_time", &StatePointResult::simulated_time, true},
+    {"events", &StatePointResult::events, true},
+    {"wall_seconds", &StatePointResult::wall_seconds, false},
+};
+struct TextField {
+  const char* name;
+  std::string StatePointResult::*member;
+};
+const TextField kTexts[] = {
+    {"status", &StatePointResult::status},     {"regime", &StatePointResult::regime},
+    {"tangential", &StatePointResult::tangential}, {"radial", &StatePointResult::radial},
+    {"failure", &StatePointResult::failure},   {"reason", &StatePointResult::reason},
+    {"thumbnail", &StatePointResult::thumbnail},
+};
+
+// TOML has no NaN literal in every reader's taste; toml++ reads "nan".
+std::string tomlNumber(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::string s = formatCsvNumber(v);
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";  // keep it a float
+  return s;
+}
+
+std::string tomlString(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    if (c == '\n') {
+      q += "\\n";
+      continue;
+    }
+    q += c;
+  }
+  return q + "\"";
+}
+
+// CSV cells: the text fields are fixed words except failure/reason, which the
+// CSV leaves out (they live in the result files).
+std::string csvText(const std::string& s) { return s.empty() ? "-" : s; }
+
+double parseNumber(const std::string& text, const std::string& option, const std::string& whole) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw InputError(option + " " + whole + ": \"" + text +
+                     "\" is not a number; valid: a list like 23.4,25.5,27 or a range "
+                     "start:stop:count like 5:55:15");
+  return v;
+}
+
+}  // namespace
+
+std::vector<double> parseSweepAxis(const std::string& text, const std::string& option,
+                                   bool periodic_degrees) {
+  std::vector<double> values;
+  if (text.find(':') != std::string::npos) {
+    std::vector<std::string> parts;
+    std::stringstream ss(text);
+    for (std::string p; std::getline(ss, p, ':');) parts.push_back(p);
+    if (parts.size() != 3)
+      throw InputError(option + " " + text +
+                       ": a range is start:stop:count (three fields), e.g. 5:55:15");
+    const double start = parseNumber(parts[0], option, text);
+    const double stop = parseNumber(parts[1], option, text);
+    const double count_value = parseNumber(parts[2], option, text);
+    if (count_value < 1 || count_value != std::floor(count_value) || count_value > 100000)
+      throw InputError(option + " " + text + ": count \"" + parts[2] +
+                       "\" must be a whole number from 1 to 100000");
+    const long count = static_cast<long>(count_value);
+    const double span = stop - start;
+    const bool whole_turns = periodic_degrees && span != 0 &&
+                             std::abs(std::remainder(span, 360.0)) < 1e-9 * std::max(1.0, std::abs(span));
+    if (count == 1) {
+      values.push_back(start);
+    } else {
+      const double divisions = whole_turns ? count : count - 1;
+      for (long i = 0; i < count; ++i) values.push_back(start + span * (i / divisions));
+    }
+  } else {
+    std::stringstream ss(text);
+    for (std::string p; std::getline(ss, p, ',');) values.push_back(parseNumber(p, option, text));
+    if (values.empty())
+      throw InputError(option + " \"" + text + "\": no values; give a list or start:stop:count");
+  }
+  std::sort(values.begin(), values.end());
+  for (std::size_t i = 1; i < values.size(); ++i)
+    if (values[i] == values[i - 1])
+      throw InputError(option + " " + text + ": the value " + formatCsvNumber(values[i]) +
+                       " appears twice; values must be distinct");
+  return values;
+}
+
+std::string statePointStem(double frequency, double alpha_deg) {
+  std::string stem = "f";  // appended piecewise: GCC 12 warns falsely on "f" + string
+  stem += formatCsvNumber(frequency);
+  stem += "_a";
+  stem += formatCsvNumber(alpha_deg);
+  return stem;
+}
+
+std::uint64_t textHash(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void writeStatePointResult(const std::string& path, const StatePointResult& r,
+                           std::uint64_t scene_hash) {
+  std::ostringstream s;
+  s << "# panflow sweep: one state point (docs/sweep.md)\n";
+  char hash[32];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(scene_hash));
+  s << "scene_hash = \"" << hash << "\"\n";
+  s << "periods = " << r.periods << "\n";
+  for (const TextField& f : kTexts) s << f.name << " = " << tomlString(r.*f.member) << "\n";
+  for (const NumberField& f : kNumbers) s << f.name << " = " << tomlNumber(r.*f.member) << "\n";
+  writeFileAtomic(path, s.str());
+}
+
+std::optional<StoredResult> readStatePointResult(const std::string& path) {
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(path + ": not a sweep result file: " + std::string(e.description()) +
+                     "; delete it to have the point simulated again");
+  }
+  auto missing = [&](const char* key) {
+    return InputError(path + ": key '" + key +
+                      "' is missing or has the wrong type; delete the file to have the point "
+                      "simulated again");
+  };
+  StoredResult out;
+  const auto hash = t["scene_hash"].value<std::string>();
+  if (!hash) throw missing("scene_hash");
+  out.scene_hash = std::stoull(*hash, nullptr, 16);
+  const auto periods = t["periods"].value<std::int64_t>();
+  if (!periods) throw missing("periods");
+  out.result.periods = static_cast<int>(*periods);
+  for (const TextField& f : kTexts) {
+    const auto v = t[f.name].value<std::string>();
+    if (!v) throw missing(f.name);
+    out.result.*f.member = *v;
+  }
+  for (const NumberField& f : kNumbers) {
+    const auto v = t[f.name].value<double>();
+    if (!v) throw missing(f.name);
+    out.result.*f.member = *v;
+  }
+  return out;
+}
+
+void writeSweepCsv(const std::string& path, const std::vector<StatePointResult>& points) {
+  std::ostringstream s;
+  s << "frequency,alpha_deg,status,regime,tangential,radial,periods";
+  for (const NumberField& f : kNumbers)
+    if (f.in_csv && f.member != &StatePointResult::frequency && f.member != &StatePointResult::alpha_deg)
+      s << "," << f.name;
+  s << "\n";
+  for (const StatePointResult& p : points) {
+    s << formatCsvNumber(p.frequency) << "," << formatCsvNumber(p.alpha_deg) << "," << csvText(p.status)
+      << "," << csvText(p.regime) << "," << csvText(p.tangential) << "," << csvText(p.radial) << ","
+      << p.periods;
+    for (const NumberField& f : kNumbers)
+      if (f.in_csv && f.member != &StatePointResult::frequency && f.member != &StatePointResult::alpha_deg)
+        s << "," << formatCsvNumber(p.*f.member);
+    s << "\n";
+  }
+  writeFileAtomic(path, s.str());
+}
+
+void writeSweepTimingsCsv(const std::string& path, const std::vector<StatePointResult>& points) {
+  CsvWriter csv(path, {"frequency", "alpha_deg", "wall_seconds", "simulated_time", "events",
+                       "wall_seconds_per_simulated_second"});
+  for (const StatePointResult& p : points)
+    csv.row({p.frequency, p.alpha_deg, p.wall_seconds, p.simulated_time, p.events,
+             p.simulated_time > 0 ? p.wall_seconds / p.simulated_time : std::nan("")});
+  csv.commit();
+}
+
+}  // namespace panflow::io
