@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <tuple>
+#include <cstdint>
+#include <utility>
 
 namespace panflow::analysis {
 
@@ -88,31 +88,30 @@ BedStatistics bedStatistics(const sim::Frame& frame, const MeasureGeometry& geo,
   b.height_spread = std::sqrt(std::max(sum2 / n - b.com_height * b.com_height, 0.0));
   b.far_fraction = static_cast<double>(far) / n;
 
-  // Cubes keyed by integer coordinates; an ordered map keeps the sums'
-  // order (and so the result) independent of memory layout.
+  // Particles sorted by their cube's key, so each cube is one run of the
+  // sorted list (cheaper than a map, and the order is fixed by the keys).
   const double edge = 2 * geo.sigma;
-  using Key = std::tuple<long, long, long>;
-  struct Cube {
-    Vec3 sum = Vec3::Zero();
-    long count = 0;
-  };
-  std::map<Key, Cube> cubes;
-  std::vector<Key> key_of(n);
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& r = frame.position[i];
-    key_of[i] = {std::lround(std::floor(r.x() / edge)), std::lround(std::floor(r.y() / edge)),
-                 std::lround(std::floor(r.z() / edge))};
-    Cube& c = cubes[key_of[i]];
-    c.sum += frame.velocity[i];
-    ++c.count;
+    auto cell = [&](double x) { return static_cast<std::uint64_t>(std::floor(x / edge) + (1 << 20)) & 0x1fffff; };
+    keyed[i] = {(cell(r.x()) << 42) | (cell(r.y()) << 21) | cell(r.z()), static_cast<std::uint32_t>(i)};
   }
+  std::sort(keyed.begin(), keyed.end());
   double fluctuation = 0;
   std::size_t counted = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Cube& c = cubes[key_of[i]];
-    if (c.count < 2) continue;
-    fluctuation += (frame.velocity[i] - c.sum / static_cast<double>(c.count)).squaredNorm();
-    ++counted;
+  for (std::size_t first = 0; first < n;) {
+    std::size_t last = first;
+    Vec3 sum = Vec3::Zero();
+    while (last < n && keyed[last].first == keyed[first].first) sum += frame.velocity[keyed[last++].second];
+    const std::size_t count = last - first;
+    if (count >= 2) {
+      const Vec3 mean = sum / static_cast<double>(count);
+      for (std::size_t k = first; k < last; ++k)
+        fluctuation += (frame.velocity[keyed[k].second] - mean).squaredNorm();
+      counted += count;
+    }
+    first = last;
   }
   b.granular_temperature = counted ? fluctuation / (3.0 * counted) : 0.0;
   return b;

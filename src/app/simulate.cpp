@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "panflow/analysis/measures.hpp"
+#include "panflow/analysis/regime.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
@@ -80,6 +81,66 @@ std::string quoted(const std::string& s) {
 
 void requestStop() { g_stop = true; }
 
+namespace {
+
+constexpr int kBlocks = 10;
+using analysis::BlockStats;
+
+BlockStats blockStats(const std::vector<double>& series, int blocks) {
+  if (static_cast<int>(series.size()) < 2 * blocks) blocks = static_cast<int>(series.size()) / 2;
+  if (blocks < 2) return {std::nan(""), std::nan(""), 0};
+  return analysis::blockAverage(series, blocks);
+}
+
+// Means with block standard errors and the regime (regime.hpp) of the
+// averaging window.
+analysis::StatePointResult statePoint(const sim::SimConfig& config, const PeriodSink& periods,
+                                      const SnapshotSink& snapshots) {
+  analysis::StatePointResult p;
+  p.frequency = config.pan.frequency;
+  p.alpha_deg = config.pan.phase_shift * 180 / kPi;
+  p.periods = static_cast<int>(periods.omega_t_series.size());
+  const BlockStats wt = blockStats(periods.omega_t_series, kBlocks);
+  const BlockStats wr = blockStats(periods.omega_r_series, kBlocks);
+  p.omega_t = wt.mean, p.omega_t_se = wt.standard_error;
+  p.omega_r = wr.mean, p.omega_r_se = wr.standard_error;
+  p.omega_t_instant = snapshots.omega_t.mean();
+  p.omega_r_instant = snapshots.omega_r.mean();
+  std::vector<double> com, spread, far, temperature;
+  for (const analysis::BedStatistics& b : snapshots.bed) {
+    com.push_back(b.com_height), spread.push_back(b.height_spread);
+    far.push_back(b.far_fraction), temperature.push_back(b.granular_temperature);
+  }
+  const BlockStats c = blockStats(com, kBlocks), f = blockStats(far, kBlocks),
+                   T = blockStats(temperature, kBlocks);
+  p.com_height = c.mean, p.com_height_se = c.standard_error;
+  p.height_spread = blockStats(spread, kBlocks).mean;
+  p.far_fraction = f.mean, p.far_fraction_se = f.standard_error;
+  p.granular_temperature = T.mean, p.granular_temperature_se = T.standard_error;
+  const int blocks = std::min({kBlocks, p.periods / 2, static_cast<int>(far.size()) / 2});
+  if (blocks < 2) {
+    p.reason = "not classified: " + std::to_string(p.periods) + " pan periods and " +
+               std::to_string(far.size()) +
+               " bed samples after the transient; need at least 4 of each (run longer)";
+    return p;
+  }
+  analysis::ClassifierOptions options;
+  options.blocks = blocks;
+  options.has_lid = config.pan.has_lid;
+  const analysis::Classification k =
+      analysis::classify(periods.omega_t_series, periods.omega_r_series, far, options);
+  p.regime = analysis::regimeName(k.regime);
+  p.tangential = k.tangential;
+  p.radial = k.radial;
+  p.confidence = k.confidence;
+  p.reason = k.reason;
+  return p;
+}
+
+}  // namespace
+
+double transientTime(const io::Scene& scene) { return std::min(2.0, 0.5 * scene.run.duration); }
+
 int simulate(const io::Scene& scene, const SimulateOptions& options) {
   namespace fs = std::filesystem;
   using Clock = std::chrono::steady_clock;
@@ -104,7 +165,7 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   const sim::PanKinematics kin(config.pan);
   const double period = kin.period();
   // M4 protocol: at least 2 s of drive before averaging (half the run if shorter).
-  const double transient = std::min(2.0, 0.5 * scene.run.duration);
+  const double transient = transientTime(scene);
 
   std::unique_ptr<io::SnapshotWriter> snapshot_file;
   if (scene.output.snapshots) {
@@ -135,6 +196,7 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   }
   SnapshotSink snapshots(t0, dt, geometry, kin, transient, std::move(measures_csv),
                          std::move(snapshot_file), scene.output.snapshot_stride);
+  snapshots.stats_stride = std::max(1L, std::lround(0.01 / dt));
   PeriodSink periods(t0, config.pan.drive_start, period, geometry, transient, std::move(period_csv));
   std::vector<FrameSink*> sinks{&snapshots, &periods};
   std::unique_ptr<FrameSink> movie;
@@ -182,6 +244,12 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   }
 
   const double simulated = t_reached - t0;
+  analysis::StatePointResult point = statePoint(config, periods, snapshots);
+  point.status = status == "completed" ? "completed" : "failed";
+  point.failure = failure;
+  point.simulated_time = simulated;
+  point.wall_seconds = wall_seconds;
+  point.events = static_cast<double>(counts.total());
   std::ostringstream s;
   s << "# panflow run summary (" << scene.name << ")\n";
   s << "status = " << quoted(status) << "\n";
@@ -209,9 +277,36 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   s << "omega_t_instant = " << num(snapshots.omega_t.mean()) << "  # rad/s\n";
   s << "omega_r_instant = " << num(snapshots.omega_r.mean()) << "  # rad/s\n";
   s << "com_height = " << num(snapshots.com_height.mean()) << "  # m above the bottom plane\n";
+  s << "# block averages (" << kBlocks << " blocks; standard errors that allow for correlation)\n";
+  s << "omega_t_period_se = " << num(point.omega_t_se) << "  # rad/s\n";
+  s << "omega_r_period_se = " << num(point.omega_r_se) << "  # rad/s\n";
+  s << "com_height_se = " << num(point.com_height_se) << "  # m\n";
+  s << "height_spread = " << num(point.height_spread) << "  # m, standard deviation of centre heights\n";
+  s << "far_fraction = " << num(point.far_fraction) << "  # +- " << num(point.far_fraction_se)
+    << ", particles more than 2 H above the bottom\n";
+  s << "granular_temperature = " << num(point.granular_temperature) << "  # m^2/s^2, +- "
+    << num(point.granular_temperature_se) << "\n";
+  s << "\n[classification]  # model.md M5 regimes; criterion in docs/sweep.md\n";
+  s << "regime = " << quoted(point.regime) << "\n";
+  s << "tangential = " << quoted(point.tangential) << "  # with / against the pan's rotation\n";
+  s << "radial = " << quoted(point.radial) << "  # outward / inward along the top surface\n";
+  s << "confidence = " << num(point.confidence) << "  # standard errors past the deciding threshold\n";
+  s << "reason = " << quoted(point.reason) << "\n";
   io::writeFileAtomic((out / "summary.toml").string(), s.str());
 
-  std::fprintf(stderr, "%s: %s after %.4g s simulated, %.4g s wall (%.3g M events/s); outputs in %s\n",
+  if (options.result) {
+    SimulateResult& r = *options.result;
+    r.status = status;
+    r.failure = failure;
+    r.simulated_time = simulated;
+    r.wall_seconds = wall_seconds;
+    r.events = static_cast<double>(counts.total());
+    r.point = point;
+    r.first_mark = std::move(periods.first_mark);
+    r.last_mark = std::move(periods.last_mark);
+  }
+  if (options.summary_line)
+    std::fprintf(stderr, "%s: %s after %.4g s simulated, %.4g s wall (%.3g M events/s); outputs in %s\n",
                scene.name.c_str(), status.c_str(), simulated, wall_seconds,
                wall_seconds > 0 ? counts.total() / wall_seconds / 1e6 : 0.0, out.string().c_str());
   if (!failure.empty()) std::fprintf(stderr, "%s\n", failure.c_str());

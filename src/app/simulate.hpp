@@ -5,19 +5,39 @@
 #include <memory>
 #include <string>
 
+#include "panflow/analysis/sweep.hpp"
 #include "panflow/io/scene.hpp"
 #include "sinks.hpp"
 
 namespace panflow::app {
 
+// What a finished (or failed) run reports back to an in-process caller.
+struct SimulateResult {
+  std::string status;   // "completed" | "failed" | "interrupted"
+  std::string failure;  // "[kind] diagnosis" when failed
+  double simulated_time = 0, wall_seconds = 0;
+  double events = 0;
+  // The state point's measures and regime (classification needs at least 4
+  // periods after the transient; regime "" otherwise, reason says why).
+  analysis::StatePointResult point;
+  // Stroboscopic frames (pan phase 0) at the start and end of the averaging.
+  sim::Frame first_mark, last_mark;
+};
+
+// M4 protocol: the drive time before averaging starts, 2 s (half the run if
+// that is shorter).
+double transientTime(const io::Scene& scene);
+
 struct SimulateOptions {
   std::string out_dir;  // empty: output/<scene name>
   bool progress = true;
+  bool summary_line = true;  // the one-line result on stderr at the end
   // An additional frame consumer (the movie of `panflow run`), built once the
   // run's config, output folder and time span [t0, t_end] are known.
   std::function<std::unique_ptr<FrameSink>(const sim::SimConfig&, const std::string& out_dir,
                                            double t0, double t_end)>
       extra_sink;
+  SimulateResult* result = nullptr;  // filled when given
 };
 
 // Runs the scene and writes its outputs; returns the process exit code

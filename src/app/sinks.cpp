@@ -17,6 +17,7 @@ void SnapshotSink::consume(const sim::Frame& frame) {
   const analysis::InstantMeasures im = analysis::measure(frame, geometry_, kin_);
   if (frame.drive_time >= transient_ - 1e-12) {
     omega_t.add(im.omega_t), omega_r.add(im.omega_r), com_height.add(im.com_height);
+    if (stats_count_++ % stats_stride == 0) bed.push_back(analysis::bedStatistics(frame, geometry_, kin_));
   }
   if (csv_) {
     std::vector<double> row{frame.time,   frame.drive_time, frame.pan_phase,
@@ -53,8 +54,13 @@ void PeriodSink::consume(const sim::Frame& frame) {
   if (auto c = averager_.add(frame)) {
     if (csv_) csv_->row({static_cast<double>(m_), frame.time, frame.drive_time, c->omega_t, c->omega_r});
     // The period ending here started after the transient.
-    if (frame.drive_time - period_ >= transient_ - 1e-12) omega_t.add(c->omega_t), omega_r.add(c->omega_r);
+    if (frame.drive_time - period_ >= transient_ - 1e-12) {
+      omega_t.add(c->omega_t), omega_r.add(c->omega_r);
+      omega_t_series.push_back(c->omega_t), omega_r_series.push_back(c->omega_r);
+      last_mark = frame;
+    }
   }
+  if (first_mark.position.empty() && frame.drive_time >= transient_ - 1e-12) first_mark = frame;
   ++m_;
 }
 

@@ -54,6 +54,11 @@ class SnapshotSink final : public FrameSink {
   void consume(const sim::Frame& frame) override;
   void commit() override;
   Mean omega_t, omega_r, com_height;
+  // Bed statistics after the transient, every stats_stride-th snapshot (a
+  // 10 ms spacing is plenty for means of a bed that moves on the pan period
+  // and keeps the cost of the cube sort out of the run's budget).
+  std::vector<analysis::BedStatistics> bed;
+  long stats_stride = 1;
 
  private:
   double t0_, dt_;
@@ -64,6 +69,7 @@ class SnapshotSink final : public FrameSink {
   std::unique_ptr<io::CsvWriter> csv_;
   std::unique_ptr<io::SnapshotWriter> snapshots_;
   long stride_;
+  long stats_count_ = 0;
   sim::EventCounts previous_;
 };
 
@@ -76,6 +82,10 @@ class PeriodSink final : public FrameSink {
   void consume(const sim::Frame& frame) override;
   void commit() override;
   Mean omega_t, omega_r;
+  // The same after-transient periods as series (for block averages), and the
+  // stroboscopic frames (pan phase 0) at their start and end.
+  std::vector<double> omega_t_series, omega_r_series;
+  sim::Frame first_mark, last_mark;  // empty positions: none yet
 
  private:
   double drive_start_, period_;
