@@ -1,2 +1,13 @@
-add_executable(panflow main.cpp simulate.cpp sinks.cpp movie.cpp render_snapshots.cpp figure_cmd.cpp)
+add_executable(panflow main.cpp simulate.cpp sinks.cpp movie.cpp render_snapshots.cpp figure_cmd.cpp
+  sweep.cpp sweep_outputs.cpp thumbnail.cpp)
 target_link_libraries(panflow PRIVATE panflow_sim panflow_analysis panflow_io panflow_render CLI11::CLI11)
+# MPI sweeps (`mpirun -n K panflow sweep ...`) when OpenMPI (or another MPI)
+# is installed; without it panflow sweeps on local worker processes only.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  target_link_libraries(panflow PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(panflow PRIVATE PANFLOW_MPI)
+  message(STATUS "panflow: MPI sweeps enabled (${MPI_CXX_LIBRARY_VERSION_STRING})")
+else()
+  message(STATUS "panflow: MPI not found; sweeps run on local processes only")
+endif()

@@ -14,6 +14,9 @@
 #include "movie.hpp"
 #include "render_snapshots.hpp"
 #include "simulate.hpp"
+#include "sweep.hpp"
+
+#include <filesystem>
 
 namespace {
 
@@ -141,6 +144,47 @@ int main(int argc, char** argv) {
   figure->add_option("--out", figure_options.out_dir, "output folder");
   figure->add_flag("--quiet,-q", figure_quiet, "no progress bar");
 
+  panflow::app::SweepOptions sweep_options;
+  bool sweep_quiet = false, sweep_no_thumbnails = false;
+  double sweep_duration = -1;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep",
+      "Run a grid of state points over the forcing plane (f, alpha) and write under "
+      "output/<scene>/sweep/ (or --out): points/<f..._a...>.toml per point (measures with block "
+      "standard errors, regime, reason; written atomically), points/<...>/ (summary, resolved scene, "
+      "thumbnail), sweep.csv (all points), timings.csv, circulation.png (omega_t, omega_r against "
+      "alpha per f), phase_diagram.png (regimes over (f, alpha)) and atlas.png (the thumbnails at "
+      "their (f, alpha)). A sweep started again skips the points already done. Under mpirun (when "
+      "built with MPI) the ranks share the points. See docs/sweep.md.");
+  sweep->add_option("SCENE", sweep_options.scene, "scene file (default: the built-in default scene)");
+  sweep->add_option("--f", sweep_options.f_axis,
+                    "frequencies [Hz]: start:stop:count (both ends included) or a list a,b,c")
+      ->capture_default_str();
+  sweep->add_option("--alpha", sweep_options.alpha_axis,
+                    "phase shifts [deg]: start:stop:count (a whole turn leaves out the end, which "
+                    "is the start again) or a list")
+      ->capture_default_str();
+  sweep->add_option("--jobs,-j", sweep_options.jobs, "worker processes (default: the number of cores)")
+      ->check(CLI::NonNegativeNumber);
+  sweep->add_option("--set", sweep_options.sets, "override a scene value for every point (repeatable)")
+      ->type_name("SECTION.KEY=VALUE");
+  sweep->add_option("--duration", sweep_duration, "driven time per point [s] (overrides run.duration)")
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--out", sweep_options.out_dir, "sweep folder (default output/<scene>/sweep)");
+  sweep->add_flag("--retry-failed", sweep_options.retry_failed, "run again the points recorded as failed");
+  sweep->add_flag("--no-thumbnails", sweep_no_thumbnails, "no thumbnails (and no atlas)");
+  sweep->add_flag("--quiet,-q", sweep_quiet, "no progress lines");
+
+  panflow::app::SweepPointOptions point_options;
+  bool point_no_thumbnail = false;
+  CLI::App* sweep_point = app.add_subcommand(
+      "sweep-point", "One state point of a sweep (what `sweep` runs in each worker process).");
+  sweep_point->group("");  // internal: not listed in --help
+  sweep_point->add_option("SCENE", point_options.scene, "scene file");
+  sweep_point->add_option("--set", point_options.sets, "override a scene value (repeatable)");
+  sweep_point->add_option("--out", point_options.out_dir, "the point's folder")->required();
+  sweep_point->add_flag("--no-thumbnail", point_no_thumbnail, "no thumbnail");
+
   CLI11_PARSE(app, argc, argv);
 
   std::signal(SIGINT, onSignal);
@@ -169,6 +213,17 @@ int main(int argc, char** argv) {
     if (*figure) {
       figure_options.progress = !figure_quiet;
       return panflow::app::makeFigure(figure_options);
+    }
+    if (*sweep) {
+      sweep_options.progress = !sweep_quiet;
+      sweep_options.thumbnails = !sweep_no_thumbnails;
+      if (sweep_duration > 0) sweep_options.sets.push_back("run.duration=" + std::to_string(sweep_duration));
+      sweep_options.self = std::filesystem::read_symlink("/proc/self/exe").string();
+      return panflow::app::sweep(sweep_options);
+    }
+    if (*sweep_point) {
+      point_options.thumbnail = !point_no_thumbnail;
+      return panflow::app::sweepPoint(point_options);
     }
     if (*render) {
       render_options.progress = !render_quiet;

@@ -80,6 +80,7 @@ std::string quoted(const std::string& s) {
 }  // namespace
 
 void requestStop() { g_stop = true; }
+bool stopRequested() { return g_stop; }
 
 namespace {
 

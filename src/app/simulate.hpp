@@ -46,5 +46,6 @@ int simulate(const io::Scene& scene, const SimulateOptions& options);
 
 // Set by the SIGINT handler; the job stops at the next frame.
 void requestStop();
+bool stopRequested();
 
 }  // namespace panflow::app

@@ -1,0 +1,43 @@
+// The `sweep` job: many state points over the forcing plane (f, alpha), each
+// simulated, measured and classified, then the combined CSV and the figures.
+// Local runs spread the points over worker processes (`--jobs`); under
+// mpirun the ranks share them (when built with MPI). A restarted sweep skips
+// the points whose result file is already there (docs/sweep.md).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace panflow::app {
+
+struct SweepOptions {
+  std::string scene;               // scene file; empty: the built-in default
+  std::vector<std::string> sets;   // scene overrides, applied to every point
+  std::string f_axis = "5:55:15";  // --f
+  std::string alpha_axis = "0:360:24";  // --alpha
+  int jobs = 0;                    // worker processes; 0: the number of cores
+  std::string out_dir;             // default output/<scene>/sweep
+  bool progress = true;
+  bool thumbnails = true;
+  bool retry_failed = false;       // re-run points whose result says "failed"
+  std::string self;                // path of the panflow executable (workers)
+};
+
+// Returns the exit code: 0 all points completed, 2 some failed, 130
+// interrupted. Throws InputError on bad input (before anything runs).
+int sweep(const SweepOptions& options);
+
+// One state point in this process (the worker of a local sweep): simulate,
+// render the thumbnail, write <out_dir>.toml last. Returns 0 when the result
+// file was written (also for a physics failure, which it records), 130 if
+// interrupted.
+struct SweepPointOptions {
+  std::string scene;
+  std::vector<std::string> sets;  // include drive.frequency / drive.phase_shift_deg
+  std::string out_dir;            // the point's folder; the result goes next to it
+  bool thumbnail = true;
+  bool quiet = false;  // no result line on stderr (MPI ranks report their own)
+};
+int sweepPoint(const SweepPointOptions& options);
+
+}  // namespace panflow::app

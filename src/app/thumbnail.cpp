@@ -1,0 +1,90 @@
+#include "thumbnail.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "panflow/analysis/measures.hpp"
+#include "panflow/render/colour.hpp"
+#include "panflow/render/overlay2d.hpp"
+#include "panflow/render/renderer.hpp"
+
+namespace panflow::app {
+
+namespace {
+
+// Antialiased filled disc (coverage from the distance to the edge).
+void fillDisc(Image& image, double cx, double cy, double radius, Rgba colour) {
+  const int x0 = static_cast<int>(std::floor(cx - radius - 1)), x1 = static_cast<int>(std::ceil(cx + radius + 1));
+  const int y0 = static_cast<int>(std::floor(cy - radius - 1)), y1 = static_cast<int>(std::ceil(cy + radius + 1));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const double coverage = std::clamp(radius + 0.5 - std::hypot(x - cx, y - cy), 0.0, 1.0);
+      if (coverage > 0 && image.contains(x, y)) render::blendPixel(image, x, y, colour, coverage);
+    }
+}
+
+// Particles within sigma/2 of the vertical plane through the pan centre
+// along lab x, at their height above the bottom plane: s across, h up.
+Image crossSection(const io::Scene& scene, const sim::Frame& frame, const std::vector<Rgba>& colours,
+                   int width) {
+  const sim::SimConfig& c = scene.sim;
+  const sim::PanKinematics kin(c.pan);
+  const double sigma = c.material.sigma;
+  const double half = c.pan.radius + c.pan.orbit_radius;
+  const double scale = width / (2 * half);  // px per m
+  // Up to the lid (gas fills it), at most as tall as wide.
+  const double top = std::min(c.pan.has_lid ? c.pan.lid_height
+                                            : 6 * analysis::MeasureGeometry::fromConfig(c).bed_depth,
+                              2 * half);
+  const int height = static_cast<int>(std::ceil(top * scale));
+  Image image(width, height, {236, 236, 240, 255});
+  const sim::PanPose pose = kin.pose(frame.time);
+  for (std::size_t i = 0; i < frame.position.size(); ++i) {
+    const Vec3 d = frame.position[i] - pose.centre;
+    if (std::abs(d.y()) > 0.5 * sigma) continue;
+    const double h = pose.normal.dot(frame.position[i]) - kin.bottomOffset();
+    const double r = std::sqrt(std::max(0.25 * sigma * sigma - d.y() * d.y(), 0.0));
+    fillDisc(image, (d.x() + half) * scale, height - h * scale, r * scale, colours[i]);
+  }
+  // The bottom and the side wall where the section cuts them.
+  render::fillRect(image, {0, height - 2, width, 2}, {60, 60, 70, 255});
+  for (double side : {-1.0, 1.0}) {
+    const int x = static_cast<int>(std::lround((side * c.pan.radius + half) * scale));
+    render::fillRect(image, {x - 1, 0, 2, height}, {60, 60, 70, 255});
+  }
+  return image;
+}
+
+}  // namespace
+
+Image stateThumbnail(const io::Scene& scene, const sim::Frame& first, const sim::Frame& last) {
+  render::RenderConfig rc = scene.render;
+  rc.width = rc.height = kThumbnailSize;
+  rc.camera = render::CameraConfig{};
+  rc.camera.preset = render::CameraPreset::Top;
+  rc.colour = render::ColourMode::TracerRadius;
+  rc.colour_map = "";
+  rc.show_text = rc.show_colour_bar = rc.show_guides = rc.show_lid = false;
+  rc.overlay = "none";
+  rc.samples = 1;
+  const sim::PanKinematics kin(scene.sim.pan);
+  render::ParticleColours colours(rc, kin);
+  colours.colours(first);  // fixes the bands
+  const std::vector<Rgba> c = colours.colours(last);
+  render::Renderer renderer(rc, scene.sim);
+  const Image top = renderer.render(last, c);
+  const Image section = crossSection(scene, last, c, kThumbnailSize);
+
+  const int gap = 4;
+  Image out(2 * kThumbnailSize + gap, std::max(kThumbnailSize, section.height), {255, 255, 255, 255});
+  auto paste = [&](const Image& src, int ox, int oy) {
+    for (int y = 0; y < src.height; ++y)
+      for (int x = 0; x < src.width; ++x)
+        if (out.contains(ox + x, oy + y)) out.set(ox + x, oy + y, src.at(x, y));
+  };
+  paste(top, 0, (out.height - top.height) / 2);
+  paste(section, kThumbnailSize + gap, (out.height - section.height) / 2);
+  return out;
+}
+
+}  // namespace panflow::app
