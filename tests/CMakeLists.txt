@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(MPI COMPONENTS CXX QUIET)
 include(GoogleTest)
 # One test binary per module from tests/<module>/*.cpp; files named slow_*.cpp
 # go into test_<module>_slow, labelled "slow" (skipped by the sanitizer run).
@@ -8,6 +9,9 @@ function(panflow_test name label)
   target_compile_definitions(${name} PRIVATE
     PANFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PANFLOW_BINARY="$<TARGET_FILE:panflow>")
+  if(MPI_CXX_FOUND)
+    target_compile_definitions(${name} PRIVATE PANFLOW_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
   add_dependencies(${name} panflow)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${label})
 endfunction()
