@@ -1,6 +1,10 @@
 #include "sweep_outputs.hpp"
 
+#include <cstdio>
+
+#include "panflow/io/png.hpp"
 #include "panflow/io/sweep_io.hpp"
+#include "panflow/render/sweep_figures.hpp"
 
 namespace panflow::app {
 
@@ -9,12 +13,44 @@ namespace fs = std::filesystem;
 namespace {
 const char* const kOutputs[] = {"sweep.csv", "timings.csv", "circulation.png", "phase_diagram.png",
                                 "atlas.png"};
-}
 
-void writeSweepOutputs(const fs::path& dir, const io::Scene& /*base*/,
+// "N = 2175, R = 12.5 σ, lid 20 σ": what the points share.
+std::string sharedParameters(const io::Scene& s) {
+  const double sigma = s.sim.material.sigma;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s: N = %ld, R = %.3g \u03c3, A_c = %.3g \u03c3, \u03b3 = %.3g\u00b0, %s, %.3g s per point",
+                s.name.c_str(), s.sim.particles, s.sim.pan.radius / sigma, s.sim.pan.orbit_radius / sigma,
+                s.sim.pan.tilt * 180 / kPi, s.sim.pan.has_lid ? "lid" : "no lid", s.run.duration);
+  return buf;
+}
+}  // namespace
+
+void writeSweepOutputs(const fs::path& dir, const io::Scene& base,
                        const std::vector<analysis::StatePointResult>& points) {
   io::writeSweepCsv((dir / "sweep.csv").string(), points);
   io::writeSweepTimingsCsv((dir / "timings.csv").string(), points);
+
+  render::SweepFigureInfo info;
+  info.subtitle = sharedParameters(base);
+  info.title = "Circulation against the phase shift (period-averaged, \u00b1 1 SE)";
+  io::writePng((dir / "circulation.png").string(), render::circulationFigure(points, info));
+  info.title = "Regimes over the forcing plane";
+  io::writePng((dir / "phase_diagram.png").string(), render::phaseDiagram(points, info));
+
+  std::vector<Image> thumbnails;
+  bool any = false;
+  for (const analysis::StatePointResult& p : points) {
+    thumbnails.emplace_back();
+    if (p.thumbnail.empty() || !fs::exists(dir / "points" / p.thumbnail)) continue;
+    thumbnails.back() = io::readPng((dir / "points" / p.thumbnail).string());
+    any = true;
+  }
+  if (any) {
+    info.title = "Stroboscopic thumbnails (top view | section), bands by initial radius";
+    io::writePng((dir / "atlas.png").string(), render::thumbnailAtlas(points, thumbnails, info));
+  } else {
+    fs::remove(dir / "atlas.png");
+  }
 }
 
 void removeSweepOutputs(const fs::path& dir) {

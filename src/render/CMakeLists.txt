@@ -21,6 +21,8 @@ add_library(panflow_render
   text.cpp
   overlay2d.cpp
   figure.cpp
+  plot.cpp
+  sweep_figures.cpp
   ${shader_cpp}
 )
 target_link_libraries(panflow_render PUBLIC panflow_sim panflow_analysis PRIVATE PkgConfig::OSMESA Freetype::Freetype)

@@ -11,6 +11,7 @@
 #include "panflow/core/error.hpp"
 #include "panflow/core/types.hpp"
 #include "panflow/render/colour.hpp"
+#include "figure_internal.hpp"
 
 namespace panflow::render {
 
@@ -19,9 +20,9 @@ const Font& figureFont() {
   return font;
 }
 
-namespace {
+// ---------------------------------------------------------------- shared helpers
 
-constexpr double kTwoPi = 2 * kPi;
+namespace detail {
 
 std::string format(const char* fmt, double v) {
   char buf[64];
@@ -29,7 +30,6 @@ std::string format(const char* fmt, double v) {
   return buf;
 }
 
-// Replaces an ASCII hyphen-minus used as a sign by U+2212 MINUS SIGN.
 std::string trueMinus(const std::string& s) {
   std::string out;
   for (std::size_t i = 0; i < s.size(); ++i) {
@@ -40,36 +40,6 @@ std::string trueMinus(const std::string& s) {
   return out;
 }
 
-
-double clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
-
-// Restores every pixel outside `keep` on destruction: what is drawn while it
-// lives is clipped to `keep`.
-class ClipTo {
- public:
-  ClipTo(Image& image, const Rect& keep) : image_(image), saved_(image), keep_(keep) {}
-  ~ClipTo() {
-    for (int y = 0; y < image_.height; ++y) {
-      const bool row_in = y >= keep_.y && y < keep_.bottom();
-      for (int x = 0; x < image_.width; ++x) {
-        if (row_in && x >= keep_.x && x < keep_.right()) continue;
-        const std::size_t k = (std::size_t(y) * image_.width + x) * 4;
-        std::copy_n(&saved_.pixels[k], 4, &image_.pixels[k]);
-      }
-    }
-  }
-  ClipTo(const ClipTo&) = delete;
-  ClipTo& operator=(const ClipTo&) = delete;
-
- private:
-  Image& image_;
-  Image saved_;
-  Rect keep_;
-};
-
-// Text rotated 90 degrees counter-clockwise (reading upwards): its ink box
-// has its left edge at x and is centred vertically on y_centre. Returns the
-// rect covered.
 Rect drawTextUp(Image* image, const Font& font, int x, int y_centre, const std::string& text, int px,
                 Rgba colour) {
   const TextBounds lb = font.bounds(text, px);
@@ -89,8 +59,7 @@ Rect drawTextUp(Image* image, const Font& font, int x, int y_centre, const std::
   return {x, y0, th, tw};
 }
 
-// Filled triangle, antialiased by the distance of each pixel centre to the
-// nearest edge (coverage = 0.5 + signed distance, clamped).
+// Coverage = 0.5 + signed distance to the nearest edge, clamped.
 void fillTriangle(Image& image, double ax, double ay, double bx, double by, double cx, double cy,
                   Rgba colour) {
   const double area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
@@ -130,18 +99,22 @@ void fillDisc(Image& image, double cx, double cy, double r, Rgba colour) {
     }
 }
 
-// ---------------------------------------------------------------- layout
-
-struct Margins {
-  int top = 0, bottom = 0, left = 0, right = 0;
-};
-
-constexpr int kBarWidth = 26;
-constexpr int kBarGap = 26;       // frame to colour bar
-constexpr int kTitleGap = 16;     // subtitle (or title) to the frame
-constexpr int kLineGap = 6;       // title to subtitle
-constexpr int kTickLabelGap = 5;  // tick to its label
-constexpr int kLabelGap = 10;     // tick labels to the axis label
+void strokeRing(Image& image, double cx, double cy, double r, double width_px, Rgba colour) {
+  if (!(r > 0) || !(width_px > 0)) return;
+  // Thinner than a pixel: one pixel wide with proportionally less ink.
+  const double hw = std::max(width_px, 1.0) / 2, ink = std::min(width_px, 1.0);
+  const double reach = r + hw + 1;
+  const int x0 = std::max(0, static_cast<int>(std::floor(cx - reach)));
+  const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(cx + reach)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(cy - reach)));
+  const int y1 = std::min(image.height - 1, static_cast<int>(std::ceil(cy + reach)));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const double d = std::abs(std::hypot(x - cx, y - cy) - r);
+      const double cov = clamp01(hw + 0.5 - d) * ink;
+      if (cov > 0) blendPixel(image, x, y, colour, cov);
+    }
+}
 
 ColourBarStyle barStyle(const FigureStyle& st) {
   ColourBarStyle cb;
@@ -169,6 +142,111 @@ std::vector<double> ticksWithStep(double min, double max, double step) {
   return t;
 }
 
+int maxLabelWidth(const Font& font, const std::vector<double>& ticks, double step, int px) {
+  int w = 0;
+  for (double v : ticks) w = std::max(w, font.width(formatTick(v, step), px));
+  return w;
+}
+
+int titleBlockHeight(const Font& font, const FigureStyle& st, const std::string& title,
+                     const std::string& subtitle) {
+  const int f = st.frame_px;
+  int top = st.margin;
+  if (!title.empty()) top += font.ascent(st.title_px) + font.descent(st.title_px);
+  if (!subtitle.empty())
+    top += (title.empty() ? 0 : kLineGap) + font.ascent(st.subtitle_px) + font.descent(st.subtitle_px);
+  top += (title.empty() && subtitle.empty()) ? f + 4 : kTitleGap + f;
+  return top;
+}
+
+int xAxisBlockHeight(const Font& font, const FigureStyle& st, bool tick_labels, bool label_row,
+                     bool legend) {
+  int h = st.frame_px + st.tick_length;
+  if (tick_labels) h += kTickLabelGap + font.ascent(st.tick_px) + font.descent(st.tick_px);
+  if (label_row || legend)
+    h += kLabelGap + font.ascent(st.label_px) + font.descent(st.label_px) + (legend ? 6 : 0);
+  return h;
+}
+
+int yAxisBlockWidth(const Font& font, const FigureStyle& st, int widest_tick_label,
+                    const std::string& y_label) {
+  int w = st.frame_px + st.tick_length + kTickLabelGap + widest_tick_label;
+  if (!y_label.empty()) {
+    const TextBounds b = font.bounds(y_label, st.label_px);
+    w += kLabelGap + (b.empty() ? 0 : b.bottom - b.top);
+  }
+  return w;
+}
+
+void drawFrameTicksAndLabels(Image& image, const Font& font, const FigureStyle& st, const Rect& p,
+                             const std::vector<AxisTick>& x_ticks, const std::vector<AxisTick>& y_ticks,
+                             const std::string& x_label, const std::string& y_label,
+                             const std::string& title, const std::string& subtitle) {
+  const int f = st.frame_px;
+  strokeRect(image, {p.x - f, p.y - f, p.w + 2 * f, p.h + 2 * f}, f, st.frame);
+
+  const TextBounds digits = font.bounds("0123456789", st.tick_px);
+  const int digit_h = digits.empty() ? st.tick_px * 3 / 4 : -digits.top;
+  const int tw = std::max(1, f);
+  // x ticks.
+  const int x_label_baseline = p.bottom() + f + st.tick_length + kTickLabelGap + font.ascent(st.tick_px);
+  for (const AxisTick& t : x_ticks) {
+    const int c = static_cast<int>(std::lround(t.pixel));
+    fillRect(image, {c - tw / 2, p.bottom() + f, tw, st.tick_length}, st.frame);
+    font.draw(image, c - font.width(t.label, st.tick_px) / 2, x_label_baseline, t.label, st.tick_px, st.text);
+  }
+  // y ticks.
+  int widest = 0;
+  for (const AxisTick& t : y_ticks) {
+    const int r = static_cast<int>(std::lround(t.pixel));
+    fillRect(image, {p.x - f - st.tick_length, r - tw / 2, st.tick_length, tw}, st.frame);
+    const int w = font.width(t.label, st.tick_px);
+    widest = std::max(widest, w);
+    font.draw(image, p.x - f - st.tick_length - kTickLabelGap - w, r + (digit_h + 1) / 2, t.label,
+              st.tick_px, st.text);
+  }
+  // Axis labels.
+  if (!x_label.empty()) {
+    const int baseline = x_label_baseline + font.descent(st.tick_px) + kLabelGap + font.ascent(st.label_px);
+    const int w = font.width(x_label, st.label_px);
+    font.draw(image, p.x + (p.w - w) / 2, baseline, x_label, st.label_px, st.text);
+  }
+  if (!y_label.empty()) {
+    const TextBounds b = font.bounds(y_label, st.label_px);
+    const int th = b.empty() ? 0 : b.bottom - b.top;
+    const int x = p.x - f - st.tick_length - kTickLabelGap - widest - kLabelGap - th;
+    drawTextUp(&image, font, x, p.y + p.h / 2, y_label, st.label_px, st.text);
+  }
+  // Title block, centred over the plot but kept inside the image.
+  int cursor = p.y - f - kTitleGap;
+  auto centred = [&](const std::string& text, int px, Rgba colour, int baseline) {
+    const std::string t = elideText(font, text, px, image.width - 2 * st.margin);
+    const int w = font.width(t, px);
+    int x = p.x + (p.w - w) / 2;
+    x = std::clamp(x, st.margin, std::max(st.margin, image.width - st.margin - w));
+    font.draw(image, x, baseline, t, px, colour);
+  };
+  if (!subtitle.empty()) {
+    centred(subtitle, st.subtitle_px, st.subtitle_text, cursor - font.descent(st.subtitle_px));
+    cursor -= font.ascent(st.subtitle_px) + font.descent(st.subtitle_px) + kLineGap;
+  }
+  if (!title.empty()) centred(title, st.title_px, st.text, cursor - font.descent(st.title_px));
+}
+
+}  // namespace detail
+
+using namespace detail;
+
+namespace {
+
+constexpr double kTwoPi = 2 * kPi;
+
+// ---------------------------------------------------------------- layout
+
+struct Margins {
+  int top = 0, bottom = 0, left = 0, right = 0;
+};
+
 // One step for both axes (equal aspect: the same pixel spacing), from the
 // axis with the larger pixel extent; an axis that would get fewer than two
 // ticks with it takes its own.
@@ -183,38 +261,20 @@ double axisStep(double min, double max, double common, int px, const FigureStyle
   return niceStep(min, max, std::max(3, tickTarget(px, st)));
 }
 
-int maxLabelWidth(const Font& font, const std::vector<double>& ticks, double step, int px) {
-  int w = 0;
-  for (double v : ticks) w = std::max(w, font.width(formatTick(v, step), px));
-  return w;
-}
-
 Margins margins(const Font& font, const AxesLayoutOptions& o, double x_min, double x_max, double y_min,
                 double y_max, int plot_w, int plot_h) {
   const FigureStyle& st = o.style;
   Margins m;
   const int f = st.frame_px;
-  // Top: title, subtitle.
-  m.top = st.margin;
-  if (!o.title.empty()) m.top += font.ascent(st.title_px) + font.descent(st.title_px);
-  if (!o.subtitle.empty())
-    m.top += (o.title.empty() ? 0 : kLineGap) + font.ascent(st.subtitle_px) + font.descent(st.subtitle_px);
-  m.top += (o.title.empty() && o.subtitle.empty()) ? f + 4 : kTitleGap + f;
-  // Bottom: ticks, tick labels, x label / legend row.
-  m.bottom = f + st.tick_length + kTickLabelGap + font.ascent(st.tick_px) + font.descent(st.tick_px);
-  if (!o.x_label.empty() || o.legend)
-    m.bottom += kLabelGap + font.ascent(st.label_px) + font.descent(st.label_px) + (o.legend ? 6 : 0);
-  m.bottom += st.margin;
-  // Left: y label, tick labels.
+  m.top = titleBlockHeight(font, st, o.title, o.subtitle);
+  m.bottom = xAxisBlockHeight(font, st, true, !o.x_label.empty(), o.legend) + st.margin;
   const double common = commonStep(x_min, x_max, y_min, y_max, plot_w, plot_h, st);
   const double ystep = axisStep(y_min, y_max, common, plot_h, st);
   const double xstep = axisStep(x_min, x_max, common, plot_w, st);
-  m.left = st.margin + f + st.tick_length + kTickLabelGap +
-           maxLabelWidth(font, ticksWithStep(y_min, y_max, ystep), ystep, st.tick_px);
-  if (!o.y_label.empty()) {
-    const TextBounds b = font.bounds(o.y_label, st.label_px);
-    m.left += kLabelGap + (b.empty() ? 0 : b.bottom - b.top);
-  }
+  m.left = st.margin + yAxisBlockWidth(font, st,
+                                       maxLabelWidth(font, ticksWithStep(y_min, y_max, ystep), ystep,
+                                                     st.tick_px),
+                                       o.y_label);
   // Right: colour bar, or room for the last x tick label.
   const std::vector<double> xt = ticksWithStep(x_min, x_max, xstep);
   const int half_label = xt.empty() ? 0 : font.width(formatTick(xt.back(), xstep), st.tick_px) / 2 + 2;
@@ -309,62 +369,12 @@ void clearFigure(Image& image, const FigureStyle& style) {
 }
 
 void drawAxes(Image& image, const Axes& a) {
-  const Font& font = a.textFont();
-  const FigureStyle& st = a.style;
-  const int f = st.frame_px;
-  const Rect& p = a.plot;
-  strokeRect(image, {p.x - f, p.y - f, p.w + 2 * f, p.h + 2 * f}, f, st.frame);
-
-  const TextBounds digits = font.bounds("0123456789", st.tick_px);
-  const int digit_h = digits.empty() ? st.tick_px * 3 / 4 : -digits.top;
-  const int tw = std::max(1, f);
-  // x ticks.
-  const double xs = a.xTickStep();
-  const int x_label_baseline = p.bottom() + f + st.tick_length + kTickLabelGap + font.ascent(st.tick_px);
-  for (double v : a.xTicks()) {
-    const int c = static_cast<int>(std::lround(a.pixelX(v)));
-    fillRect(image, {c - tw / 2, p.bottom() + f, tw, st.tick_length}, st.frame);
-    const std::string s = formatTick(v, xs);
-    font.draw(image, c - font.width(s, st.tick_px) / 2, x_label_baseline, s, st.tick_px, st.text);
-  }
-  // y ticks.
-  const double ys = a.yTickStep();
-  int widest = 0;
-  for (double v : a.yTicks()) {
-    const int r = static_cast<int>(std::lround(a.pixelY(v)));
-    fillRect(image, {p.x - f - st.tick_length, r - tw / 2, st.tick_length, tw}, st.frame);
-    const std::string s = formatTick(v, ys);
-    const int w = font.width(s, st.tick_px);
-    widest = std::max(widest, w);
-    font.draw(image, p.x - f - st.tick_length - kTickLabelGap - w, r + (digit_h + 1) / 2, s, st.tick_px,
-              st.text);
-  }
-  // Axis labels.
-  if (!a.x_label.empty()) {
-    const int baseline = x_label_baseline + font.descent(st.tick_px) + kLabelGap + font.ascent(st.label_px);
-    const int w = font.width(a.x_label, st.label_px);
-    font.draw(image, p.x + (p.w - w) / 2, baseline, a.x_label, st.label_px, st.text);
-  }
-  if (!a.y_label.empty()) {
-    const TextBounds b = font.bounds(a.y_label, st.label_px);
-    const int th = b.empty() ? 0 : b.bottom - b.top;
-    const int x = p.x - f - st.tick_length - kTickLabelGap - widest - kLabelGap - th;
-    drawTextUp(&image, font, x, p.y + p.h / 2, a.y_label, st.label_px, st.text);
-  }
-  // Title block, centred over the plot but kept inside the image.
-  int cursor = p.y - f - kTitleGap;
-  auto centred = [&](const std::string& text, int px, Rgba colour, int baseline) {
-    const std::string t = elideText(font, text, px, image.width - 2 * st.margin);
-    const int w = font.width(t, px);
-    int x = p.x + (p.w - w) / 2;
-    x = std::clamp(x, st.margin, std::max(st.margin, image.width - st.margin - w));
-    font.draw(image, x, baseline, t, px, colour);
-  };
-  if (!a.subtitle.empty()) {
-    centred(a.subtitle, st.subtitle_px, st.subtitle_text, cursor - font.descent(st.subtitle_px));
-    cursor -= font.ascent(st.subtitle_px) + font.descent(st.subtitle_px) + kLineGap;
-  }
-  if (!a.title.empty()) centred(a.title, st.title_px, st.text, cursor - font.descent(st.title_px));
+  std::vector<AxisTick> xt, yt;
+  const double xs = a.xTickStep(), ys = a.yTickStep();
+  for (double v : a.xTicks()) xt.push_back({a.pixelX(v), formatTick(v, xs)});
+  for (double v : a.yTicks()) yt.push_back({a.pixelY(v), formatTick(v, ys)});
+  drawFrameTicksAndLabels(image, a.textFont(), a.style, a.plot, xt, yt, a.x_label, a.y_label, a.title,
+                          a.subtitle);
 }
 
 Rect drawFigureColourBar(Image& image, const Axes& axes, const std::string& map, double min, double max,
@@ -768,20 +778,8 @@ ContourResult drawContours(Image& image, const Axes& axes, const analysis::Scala
 void strokeCircle(Image& image, const Axes& axes, double cx, double cy, double radius, double width_px,
                   Rgba colour) {
   if (!(radius > 0) || !(width_px > 0)) return;
-  const double pcx = axes.pixelX(cx), pcy = axes.pixelY(cy), pr = radius * axes.scale;
-  const double hw = std::max(width_px, 1.0) / 2, ink = std::min(width_px, 1.0);
-  const double reach = pr + hw + 1;
-  const int x0 = std::max(0, static_cast<int>(std::floor(pcx - reach)));
-  const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(pcx + reach)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(pcy - reach)));
-  const int y1 = std::min(image.height - 1, static_cast<int>(std::ceil(pcy + reach)));
   ClipTo clip(image, axes.plot);
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      const double d = std::abs(std::hypot(x - pcx, y - pcy) - pr);
-      const double cov = clamp01(hw + 0.5 - d) * ink;
-      if (cov > 0) blendPixel(image, x, y, colour, cov);
-    }
+  strokeRing(image, axes.pixelX(cx), axes.pixelY(cy), radius * axes.scale, width_px, colour);
 }
 
 void fillSector(Image& image, const Axes& axes, double cx, double cy, double r_inner, double r_outer, double a0,

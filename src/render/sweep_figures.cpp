@@ -1,0 +1,908 @@
+// Figures of a sweep over the forcing plane (see sweep_figures.hpp; model.md
+// M5: omega_t and omega_r against alpha, the phase diagram of regimes).
+#include "panflow/render/sweep_figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "figure_internal.hpp"
+#include "panflow/analysis/contours.hpp"
+#include "panflow/core/error.hpp"
+#include "panflow/render/colour.hpp"
+
+namespace panflow::render {
+
+using namespace detail;
+using analysis::StatePointResult;
+
+// ---------------------------------------------------------------- classes
+
+RegimeClass regimeClass(const StatePointResult& p) {
+  if (p.status != "completed") return RegimeClass::Failed;
+  if (p.regime == "heap") return RegimeClass::Heap;
+  if (p.regime == "gas") return RegimeClass::Gas;
+  if (p.regime == "toroidal") {
+    if (p.radial == "inward") return RegimeClass::ToroidalInward;
+    if (p.radial == "outward") return RegimeClass::ToroidalOutward;
+    return RegimeClass::ToroidalUnclear;
+  }
+  return RegimeClass::Failed;  // a regime the classifier does not produce
+}
+
+Rgba regimeFill(RegimeClass c) {
+  switch (c) {
+    case RegimeClass::Heap:
+      return {238, 220, 178, 255};
+    case RegimeClass::ToroidalInward:
+      return {189, 214, 240, 255};
+    case RegimeClass::ToroidalOutward:
+      return {250, 196, 170, 255};
+    case RegimeClass::ToroidalUnclear:
+      return {221, 204, 236, 255};
+    case RegimeClass::Gas:
+      return {200, 232, 196, 255};
+    case RegimeClass::Failed:
+      break;
+  }
+  return {222, 222, 222, 255};
+}
+
+Rgba regimeInk(RegimeClass c) {
+  switch (c) {
+    case RegimeClass::Heap:
+      return {166, 124, 42, 255};
+    case RegimeClass::ToroidalInward:
+      return {33, 102, 172, 255};
+    case RegimeClass::ToroidalOutward:
+      return {196, 72, 32, 255};
+    case RegimeClass::ToroidalUnclear:
+      return {118, 72, 156, 255};
+    case RegimeClass::Gas:
+      return {46, 132, 62, 255};
+    case RegimeClass::Failed:
+      break;
+  }
+  return {110, 110, 110, 255};
+}
+
+const char* regimeShortLabel(RegimeClass c) {
+  switch (c) {
+    case RegimeClass::Heap:
+      return "H";
+    case RegimeClass::ToroidalInward:
+      return "T-in";
+    case RegimeClass::ToroidalOutward:
+      return "T-out";
+    case RegimeClass::ToroidalUnclear:
+      return "T";
+    case RegimeClass::Gas:
+      return "G";
+    case RegimeClass::Failed:
+      break;
+  }
+  return "fail";
+}
+
+const char* regimeLegendName(RegimeClass c) {
+  switch (c) {
+    case RegimeClass::Heap:
+      return "heap";
+    case RegimeClass::ToroidalInward:
+      return "toroidal, radial inward";
+    case RegimeClass::ToroidalOutward:
+      return "toroidal, radial outward";
+    case RegimeClass::ToroidalUnclear:
+      return "toroidal, radial unclear";
+    case RegimeClass::Gas:
+      return "gas";
+    case RegimeClass::Failed:
+      break;
+  }
+  return "failed";
+}
+
+// ---------------------------------------------------------------- grid
+
+namespace {
+
+constexpr RegimeClass kAllClasses[] = {RegimeClass::Heap,
+                                       RegimeClass::ToroidalInward,
+                                       RegimeClass::ToroidalOutward,
+                                       RegimeClass::ToroidalUnclear,
+                                       RegimeClass::Gas,
+                                       RegimeClass::Failed};
+
+bool completed(const StatePointResult& p) {
+  return p.status == "completed";
+}
+
+// Groups ascending values: a value joins the group of the first value it is
+// within tolerance of (relative, with 1 as the smallest scale so 0 groups).
+std::vector<double> distinctValues(std::vector<double> v, double tol) {
+  std::sort(v.begin(), v.end());
+  std::vector<double> out;
+  for (double x : v)
+    if (out.empty() || x - out.back() > tol * std::max({std::abs(x), std::abs(out.back()), 1.0}))
+      out.push_back(x);
+  return out;
+}
+
+int groupOf(const std::vector<double>& groups, double x) {
+  // The last group start <= x (groups are separated by more than the tolerance).
+  const auto it = std::upper_bound(groups.begin(), groups.end(), x);
+  if (it == groups.begin()) return 0;
+  return static_cast<int>(it - groups.begin()) - 1;
+}
+
+}  // namespace
+
+SweepGrid sweepGrid(const std::vector<StatePointResult>& points, double tol) {
+  std::vector<double> fs, as;
+  for (const StatePointResult& p : points) {
+    if (!std::isfinite(p.frequency) || !std::isfinite(p.alpha_deg))
+      throw Error("sweep figure: a state point has a non-finite f or alpha (f = " +
+                  format("%g", p.frequency) + " Hz, alpha = " + format("%g", p.alpha_deg) + ")");
+    fs.push_back(p.frequency), as.push_back(p.alpha_deg);
+  }
+  SweepGrid g;
+  g.frequencies = distinctValues(fs, tol);
+  g.alphas = distinctValues(as, tol);
+  g.node_point.assign(g.frequencies.size() * g.alphas.size(), -1);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const int fi = groupOf(g.frequencies, points[i].frequency);
+    const int ai = groupOf(g.alphas, points[i].alpha_deg);
+    g.frequency_index.push_back(fi), g.alpha_index.push_back(ai);
+    int& node = g.node_point[static_cast<std::size_t>(ai) + g.alphas.size() * fi];
+    // A completed point is not replaced by a failed repeat.
+    if (node < 0 || completed(points[i]) || !completed(points[node])) node = static_cast<int>(i);
+  }
+  return g;
+}
+
+std::vector<double> cellEdges(const std::vector<double>& v, double full_min, double full_max) {
+  if (v.empty()) return {};
+  if (v.size() == 1) return {std::min(full_min, v[0]), std::max(full_max, v[0])};
+  std::vector<double> e;
+  e.push_back(v[0] - 0.5 * (v[1] - v[0]));
+  for (std::size_t i = 1; i < v.size(); ++i) e.push_back(0.5 * (v[i - 1] + v[i]));
+  e.push_back(v.back() + 0.5 * (v.back() - v[v.size() - 2]));
+  return e;
+}
+
+// ---------------------------------------------------------------- shared pieces
+
+namespace {
+
+constexpr int kLegendSymbolW = 46;  // legend symbol column
+constexpr int kLegendTextGap = 9;
+
+std::string exact(double v) {
+  return trueMinus(format("%.6g", v == 0 ? 0.0 : v));
+}
+std::string frequencyText(double f) {
+  return "f = " + exact(f) + " Hz";
+}
+
+// The width is used by every figure except an atlas with a fixed cell size.
+void checkWidth(const SweepFigureInfo& info, const char* what) {
+  if (info.width < 200)
+    throw Error(std::string("sweep ") + what + ": width " + std::to_string(info.width) +
+                " is too small");
+}
+
+int legendRowHeight(const Font& font, const FigureStyle& st) {
+  return font.ascent(st.tick_px) + font.descent(st.tick_px) + 9;
+}
+
+int legendTextWidth(const Font& font, const FigureStyle& st,
+                    const std::vector<std::string>& texts) {
+  int w = 0;
+  for (const std::string& t : texts) w = std::max(w, font.width(t, st.tick_px));
+  return kLegendSymbolW + kLegendTextGap + w;
+}
+
+// Alpha ticks every 45 degrees when they are at least 70 px apart, else 90.
+double alphaTickStep(int plot_px, double alpha_range) {
+  return plot_px * 45.0 / std::max(alpha_range, 1.0) >= 70 ? 45 : 90;
+}
+
+// Legend rows top-down from (x, y): a symbol centred in the symbol column at
+// centreY(), then text() writes the row's text and moves to the next row.
+struct LegendCursor {
+  const Font& font;
+  const FigureStyle& st;
+  int x, y;
+  int row = 0;
+  double centreY() const { return y + (row + 0.5) * legendRowHeight(font, st); }
+  void text(Image& image, const std::string& s) {
+    const int baseline = static_cast<int>(
+        std::lround(centreY() + 0.5 * (font.ascent(st.tick_px) - font.descent(st.tick_px))));
+    font.draw(image, x + kLegendSymbolW + kLegendTextGap, baseline, s, st.tick_px, st.text);
+    ++row;
+  }
+  double symbolX() const { return x + 0.5 * kLegendSymbolW; }
+};
+
+void drawX(Image& image, double x0, double y0, double x1, double y1, Rgba colour, double width) {
+  drawLine(image, x0, y0, x1, y1, width, colour);
+  drawLine(image, x0, y1, x1, y0, width, colour);
+}
+
+// ---------------------------------------------------------------- circulation
+
+struct Series {
+  double frequency;
+  Rgba colour;
+  std::vector<const StatePointResult*> points;  // completed, by alpha
+};
+
+std::vector<Series> circulationSeries(const std::vector<StatePointResult>& points,
+                                      const SweepGrid& g, const SweepFigureInfo& info) {
+  std::vector<Series> series;
+  const int n = static_cast<int>(g.frequencies.size());
+  const double f_min = g.frequencies.empty() ? 0 : g.frequencies.front();
+  const double f_max = g.frequencies.empty() ? 0 : g.frequencies.back();
+  for (int fi = 0; fi < n; ++fi) {
+    Series s{g.frequencies[fi], seriesColour(g.frequencies[fi], fi, n, f_min, f_max, info), {}};
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (g.frequency_index[i] == fi && completed(points[i])) s.points.push_back(&points[i]);
+    std::stable_sort(s.points.begin(), s.points.end(),
+                     [](const StatePointResult* a, const StatePointResult* b) {
+                       return a->alpha_deg < b->alpha_deg;
+                     });
+    if (!s.points.empty()) series.push_back(std::move(s));
+  }
+  return series;
+}
+
+std::pair<double, double> circulationRange(const std::vector<StatePointResult>& points,
+                                           bool tangential) {
+  double lo = 0, hi = 0;  // 0 always shown
+  for (const StatePointResult& p : points) {
+    if (!completed(p)) continue;
+    const double m = tangential ? p.omega_t : p.omega_r;
+    double se = tangential ? p.omega_t_se : p.omega_r_se;
+    if (!std::isfinite(m)) continue;
+    if (!std::isfinite(se)) se = 0;
+    lo = std::min(lo, m - std::abs(se)), hi = std::max(hi, m + std::abs(se));
+  }
+  return niceRange(lo, hi, 6, 0.05);
+}
+
+bool circulationColourBar(const SweepGrid& g, const SweepFigureInfo& info) {
+  return static_cast<int>(g.frequencies.size()) > std::max(1, info.max_legend_series);
+}
+
+const char* kColourBarLabel = "frequency f [Hz]";
+
+}  // namespace
+
+Rgba seriesColour(double frequency, int fi, int n, double f_min, double f_max,
+                  const SweepFigureInfo& info) {
+  if (n <= 6) {
+    // Okabe & Ito without the yellow, which is too faint on white.
+    static constexpr int order[] = {4, 5, 2, 6, 0, 1};
+    return bandColour(order[std::clamp(fi, 0, 5)]);
+  }
+  const double t = f_max > f_min ? (frequency - f_min) / (f_max - f_min) : 0;
+  // Above the legend limit the colour bar shows the whole map; below it the
+  // pale top end is left out.
+  return colourMap("viridis", n > std::max(1, info.max_legend_series) ? t : 0.9 * t);
+}
+
+SweepFigureLayout circulationLayout(const std::vector<StatePointResult>& points,
+                                    const SweepFigureInfo& info) {
+  checkWidth(info, "circulation figure");
+  SweepFigureLayout out;
+  out.grid = sweepGrid(points);
+  const SweepGrid& g = out.grid;
+  if (std::none_of(points.begin(), points.end(), completed))
+    throw Error("sweep circulation figure: no completed state point");
+  const Font& font = figureFont();
+  const FigureStyle& st = info.style;
+
+  double x_min = info.alpha_min, x_max = info.alpha_max;
+  for (const StatePointResult& p : points)
+    if (completed(p)) x_min = std::min(x_min, p.alpha_deg), x_max = std::max(x_max, p.alpha_deg);
+  const auto [t_lo, t_hi] = circulationRange(points, true);
+  const auto [r_lo, r_hi] = circulationRange(points, false);
+
+  // The legend (or colour bar) sets the room right of the plots.
+  const bool bar = circulationColourBar(g, info);
+  int reserve;
+  if (bar) {
+    const Rect probe{0, 0, kBarWidth, 400};
+    reserve = colourBarFootprint(font, probe, g.frequencies.front(), g.frequencies.back(),
+                                 kColourBarLabel, 6, barStyle(st))
+                  .right();
+  } else {
+    std::vector<std::string> texts;
+    for (double f : g.frequencies) texts.push_back(frequencyText(f));
+    reserve = legendTextWidth(font, st, texts);
+  }
+
+  PlotLayoutOptions top, bottom;
+  top.title = info.title, top.subtitle = info.subtitle;
+  top.y_label = "\u03c9\u209c, period-averaged [rad/s]";
+  bottom.y_label = "\u03c9\u1d63, period-averaged [rad/s]";
+  bottom.x_label = "phase shift \u03b1 [\u00b0]";
+  for (PlotLayoutOptions* o : {&top, &bottom}) {
+    o->style = st;
+    o->right_reserve = reserve;
+    o->x_tick_step = alphaTickStep(info.width - 2 * reserve, x_max - x_min);
+  }
+
+  // Panel heights: decoration plus equal plots.
+  const int w = info.width;
+  const int top_dec = PlotAxes::decoration({0, 0, w, 1000}, x_min, x_max, t_lo, t_hi, top).second;
+  const int bottom_dec =
+      PlotAxes::decoration({0, 0, w, 1000}, x_min, x_max, r_lo, r_hi, bottom).second;
+  int plot_h;
+  if (info.height > 0)
+    plot_h = (info.height - top_dec - bottom_dec) / 2;
+  else
+    plot_h = std::max(120, static_cast<int>(std::lround(0.3 * w)));
+  if (plot_h < 16)
+    throw Error("sweep circulation figure: height " + std::to_string(info.height) +
+                " leaves no room for the plots");
+  out.width = w;
+  out.height = info.height > 0 ? info.height : top_dec + bottom_dec + 2 * plot_h;
+  const Rect top_area{0, 0, w, top_dec + plot_h};
+  const Rect bottom_area{0, top_area.h, w, out.height - top_area.h};
+  // Line up the two plots: both get the larger left margin.
+  PlotAxes a = PlotAxes::layout(top_area, x_min, x_max, t_lo, t_hi, top);
+  PlotAxes b = PlotAxes::layout(bottom_area, x_min, x_max, r_lo, r_hi, bottom);
+  top.min_left = bottom.min_left = std::max(a.plot.x - top_area.x, b.plot.x - bottom_area.x);
+  a = PlotAxes::layout(top_area, x_min, x_max, t_lo, t_hi, top);
+  b = PlotAxes::layout(bottom_area, x_min, x_max, r_lo, r_hi, bottom);
+  out.panels = {a, b};
+  if (bar)
+    out.legend = {a.reserved.x, a.plot.y, kBarWidth, b.plot.bottom() - a.plot.y};
+  else
+    out.legend = a.reserved;
+  return out;
+}
+
+Image circulationFigure(const std::vector<StatePointResult>& points, const SweepFigureInfo& info) {
+  const SweepFigureLayout layout = circulationLayout(points, info);
+  const FigureStyle& st = info.style;
+  const Font& font = figureFont();
+  Image image(layout.width, layout.height);
+  clearFigure(image, st);
+  const std::vector<Series> series = circulationSeries(points, layout.grid, info);
+
+  const double line_px = 2.2, bar_px = 1.6, cap_half = 4.5, marker_r = 5.0;
+  for (int panel = 0; panel < 2; ++panel) {
+    const PlotAxes& ax = layout.panels[panel];
+    const bool tangential = panel == 0;
+    auto mean = [&](const StatePointResult* p) { return tangential ? p->omega_t : p->omega_r; };
+    auto se = [&](const StatePointResult* p) {
+      const double s = tangential ? p->omega_t_se : p->omega_r_se;
+      return std::isfinite(s) ? std::abs(s) : 0.0;
+    };
+    ClipTo clip(image, ax.plot);
+    // Dashed zero line under the data.
+    const double y0 = ax.pixelY(0);
+    for (double x = ax.plot.x; x < ax.plot.right(); x += 14)
+      drawLine(image, x, y0, std::min<double>(x + 7, ax.plot.right()), y0, 1.2,
+               Rgba{150, 150, 150, 255});
+    for (const Series& s : series) {
+      const StatePointResult* prev = nullptr;
+      for (const StatePointResult* p : s.points) {
+        if (!std::isfinite(mean(p))) {
+          prev = nullptr;  // a gap in the line
+          continue;
+        }
+        if (prev)
+          drawLine(image, ax.pixelX(prev->alpha_deg), ax.pixelY(mean(prev)),
+                   ax.pixelX(p->alpha_deg), ax.pixelY(mean(p)), line_px, s.colour);
+        prev = p;
+      }
+    }
+    for (const Series& s : series)
+      for (const StatePointResult* p : s.points) {
+        if (!std::isfinite(mean(p)) || !(se(p) > 0)) continue;
+        const double x = ax.pixelX(p->alpha_deg);
+        const double lo = ax.pixelY(mean(p) - se(p)), hi = ax.pixelY(mean(p) + se(p));
+        drawLine(image, x, lo, x, hi, bar_px, s.colour);
+        drawLine(image, x - cap_half, lo, x + cap_half, lo, bar_px, s.colour);
+        drawLine(image, x - cap_half, hi, x + cap_half, hi, bar_px, s.colour);
+      }
+    for (const Series& s : series)
+      for (const StatePointResult* p : s.points) {
+        if (!std::isfinite(mean(p))) continue;
+        const double x = ax.pixelX(p->alpha_deg), y = ax.pixelY(mean(p));
+        // A white ring keeps overlapping markers apart.
+        strokeRing(image, x, y, marker_r + 0.9, 1.8, st.background);
+        fillDisc(image, x, y, marker_r, s.colour);
+      }
+  }
+  for (const PlotAxes& ax : layout.panels) drawPlotAxes(image, ax);
+
+  if (circulationColourBar(layout.grid, info)) {
+    const std::vector<double>& fs = layout.grid.frequencies;
+    drawColourBar(image, font, layout.legend, "viridis", fs.front(), fs.back(), kColourBarLabel, 6,
+                  barStyle(st));
+  } else {
+    LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
+    for (const Series& s : series) {
+      const double cy = lc.centreY(), cx = lc.symbolX();
+      drawLine(image, cx - 14, cy, cx + 14, cy, line_px, s.colour);
+      fillDisc(image, cx, cy, marker_r, s.colour);
+      lc.text(image, frequencyText(s.frequency));
+    }
+  }
+  return image;
+}
+
+// ---------------------------------------------------------------- phase diagram
+
+namespace {
+
+enum class Tangential { With, Against, None };
+
+Tangential tangentialOf(const StatePointResult& p) {
+  if (p.tangential == "with") return Tangential::With;
+  if (p.tangential == "against") return Tangential::Against;
+  return Tangential::None;
+}
+
+const Rgba kMarkerInk{25, 25, 25, 255};
+const Rgba kZeroLine{20, 20, 20, 255};
+const Rgba kFailedX{125, 125, 125, 255};
+constexpr double kZeroLinePx = 3.6;
+
+void drawTangentialMarker(Image& image, double x, double y, Tangential t, Rgba background) {
+  switch (t) {
+    case Tangential::With:
+      fillDisc(image, x, y, 7.5, background);
+      fillDisc(image, x, y, 5.8, kMarkerInk);
+      break;
+    case Tangential::Against:
+      fillDisc(image, x, y, 7.5, background);
+      strokeRing(image, x, y, 5.0, 2.2, kMarkerInk);
+      break;
+    case Tangential::None:
+      fillDisc(image, x, y, 3.8, background);
+      fillDisc(image, x, y, 2.4, kMarkerInk);
+      break;
+  }
+}
+
+const char* tangentialLegend(Tangential t) {
+  switch (t) {
+    case Tangential::With:
+      return "\u03c9\u209c with the pan's rotation";
+    case Tangential::Against:
+      return "\u03c9\u209c against the pan's rotation";
+    case Tangential::None:
+      break;
+  }
+  return "\u03c9\u209c not significant";
+}
+
+// Coordinates of the contour nodes along one axis: the grid values, or the
+// two cell edges when there is one value (so a sign change still gives a
+// line across the strip).
+std::vector<double> nodeCoordinates(const std::vector<double>& values,
+                                    const std::vector<double>& edges) {
+  if (values.size() == 1) return edges;
+  return values;
+}
+
+double alongNodes(const std::vector<double>& nodes, double u) {
+  const int n = static_cast<int>(nodes.size());
+  const int i = std::clamp(static_cast<int>(std::floor(u)), 0, n - 2);
+  const double t = u - i;
+  return nodes[i] + t * (nodes[i + 1] - nodes[i]);
+}
+
+// The omega_t = 0 line in (alpha, f) data coordinates.
+std::vector<analysis::Segment> zeroTangentialLine(const std::vector<StatePointResult>& points,
+                                                  const SweepFigureLayout& l) {
+  const SweepGrid& g = l.grid;
+  const std::vector<double> xs = nodeCoordinates(g.alphas, l.x_edges);
+  const std::vector<double> ys = nodeCoordinates(g.frequencies, l.y_edges);
+  const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
+  if (nx < 2 || ny < 2) return {};
+  std::vector<double> nodes(static_cast<std::size_t>(nx) * ny,
+                            std::numeric_limits<double>::quiet_NaN());
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int fi = g.frequencies.size() == 1 ? 0 : j;
+      const int ai = g.alphas.size() == 1 ? 0 : i;
+      const int k = g.pointAt(fi, ai);
+      if (k >= 0 && completed(points[k]) && std::isfinite(points[k].omega_t))
+        nodes[static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j] = points[k].omega_t;
+    }
+  // Index space (unit spacing) mapped piecewise-linearly onto the values:
+  // the same as interpolating along each edge in data space, for any spacing.
+  std::vector<analysis::Segment> segs = analysis::contourSegments(nodes, nx, ny, 0, 0, 1, 1, 0.0);
+  for (analysis::Segment& s : segs)
+    for (analysis::Point2* q : {&s.a, &s.b}) *q = {alongNodes(xs, q->x), alongNodes(ys, q->y)};
+  return segs;
+}
+
+// The pixel columns [c0, c1) and rows [r0, r1) whose centres lie in the cell.
+Rect cellPixels(const PlotAxes& ax, double x0, double x1, double y0, double y1) {
+  const int c0 = static_cast<int>(std::ceil(ax.pixelX(x0)));
+  const int c1 = static_cast<int>(std::ceil(ax.pixelX(x1)));
+  const int r0 = static_cast<int>(std::ceil(ax.pixelY(y1)));
+  const int r1 = static_cast<int>(std::ceil(ax.pixelY(y0)));
+  return {c0, r0, c1 - c0, r1 - r0};
+}
+
+struct PhaseLegend {
+  std::vector<RegimeClass> classes;
+  std::vector<Tangential> markers;
+  bool zero_line = false;
+  std::vector<std::string> texts() const {
+    std::vector<std::string> t;
+    for (RegimeClass c : classes) t.push_back(regimeLegendName(c));
+    if (zero_line) t.push_back("\u03c9\u209c = 0");
+    for (Tangential m : markers) t.push_back(tangentialLegend(m));
+    return t;
+  }
+};
+
+PhaseLegend phaseLegend(const std::vector<StatePointResult>& points,
+                        const std::vector<analysis::Segment>& zero_line) {
+  PhaseLegend l;
+  std::set<RegimeClass> classes;
+  std::set<Tangential> markers;
+  for (const StatePointResult& p : points) {
+    classes.insert(regimeClass(p));
+    if (completed(p)) markers.insert(tangentialOf(p));
+  }
+  for (RegimeClass c : kAllClasses)
+    if (classes.count(c)) l.classes.push_back(c);
+  for (Tangential t : {Tangential::With, Tangential::Against, Tangential::None})
+    if (markers.count(t)) l.markers.push_back(t);
+  l.zero_line = !zero_line.empty();
+  return l;
+}
+
+}  // namespace
+
+SweepFigureLayout phaseDiagramLayout(const std::vector<StatePointResult>& points,
+                                     const SweepFigureInfo& info) {
+  checkWidth(info, "phase diagram");
+  if (points.empty()) throw Error("sweep phase diagram: no state points");
+  SweepFigureLayout out;
+  out.grid = sweepGrid(points);
+  const SweepGrid& g = out.grid;
+  out.x_edges = cellEdges(g.alphas, info.alpha_min, info.alpha_max);
+  out.y_edges = cellEdges(g.frequencies, info.frequency_min, info.frequency_max);
+  const Font& font = figureFont();
+  const FigureStyle& st = info.style;
+  const double x_min = out.x_edges.front(), x_max = out.x_edges.back();
+  const double y_min = out.y_edges.front(), y_max = out.y_edges.back();
+
+  const PhaseLegend legend = phaseLegend(points, zeroTangentialLine(points, out));
+  PlotLayoutOptions o;
+  o.title = info.title, o.subtitle = info.subtitle, o.style = st;
+  o.x_label = "phase shift \u03b1 [\u00b0]";
+  o.y_label = "frequency f [Hz]";
+  o.right_reserve = legendTextWidth(font, st, legend.texts());
+  o.x_tick_step = alphaTickStep(info.width - 2 * o.right_reserve, x_max - x_min);
+  const auto [dec_w, dec_h] =
+      PlotAxes::decoration({0, 0, info.width, 1000}, x_min, x_max, y_min, y_max, o);
+  const int plot_w = info.width - dec_w;
+  // Cells about square, within reason.
+  const double ratio = std::clamp(
+      double(g.frequencies.size()) / std::max<std::size_t>(1, g.alphas.size()), 0.45, 1.0);
+  out.width = info.width;
+  out.height =
+      info.height > 0 ? info.height : dec_h + static_cast<int>(std::lround(plot_w * ratio));
+  out.panels = {PlotAxes::layout({0, 0, out.width, out.height}, x_min, x_max, y_min, y_max, o)};
+  out.legend = out.panels[0].reserved;
+  return out;
+}
+
+Image phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigureInfo& info) {
+  const SweepFigureLayout layout = phaseDiagramLayout(points, info);
+  const PlotAxes& ax = layout.panels[0];
+  const SweepGrid& g = layout.grid;
+  const FigureStyle& st = info.style;
+  const Font& font = figureFont();
+  Image image(layout.width, layout.height);
+  clearFigure(image, st);
+
+  const std::vector<analysis::Segment> zero_line = zeroTangentialLine(points, layout);
+  {
+    ClipTo clip(image, ax.plot);
+    for (std::size_t fi = 0; fi < g.frequencies.size(); ++fi)
+      for (std::size_t ai = 0; ai < g.alphas.size(); ++ai) {
+        const int k = g.pointAt(static_cast<int>(fi), static_cast<int>(ai));
+        if (k < 0) continue;
+        const RegimeClass c = regimeClass(points[k]);
+        const Rect r = cellPixels(ax, layout.x_edges[ai], layout.x_edges[ai + 1],
+                                  layout.y_edges[fi], layout.y_edges[fi + 1]);
+        fillRect(image, r, regimeFill(c));
+        if (c == RegimeClass::Failed) {
+          // An X over the middle of the cell, not reaching its neighbours.
+          const double cx = r.x + 0.5 * (r.w - 1), cy = r.y + 0.5 * (r.h - 1);
+          const double hx = 0.3 * r.w, hy = 0.3 * r.h;
+          drawX(image, cx - hx, cy - hy, cx + hx, cy + hy, kFailedX, 1.6);
+        }
+      }
+    for (const analysis::Segment& s : zero_line)
+      drawLine(image, ax.pixelX(s.a.x), ax.pixelY(s.a.y), ax.pixelX(s.b.x), ax.pixelY(s.b.y),
+               kZeroLinePx, kZeroLine);
+    for (const StatePointResult& p : points)
+      if (completed(p))
+        drawTangentialMarker(image, ax.pixelX(p.alpha_deg), ax.pixelY(p.frequency), tangentialOf(p),
+                             st.background);
+  }
+  drawPlotAxes(image, ax);
+
+  const PhaseLegend legend = phaseLegend(points, zero_line);
+  LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
+  for (RegimeClass c : legend.classes) {
+    const double cy = lc.centreY(), cx = lc.symbolX();
+    const Rect sw{static_cast<int>(cx) - 14, static_cast<int>(cy) - 8, 28, 17};
+    fillRect(image, sw, regimeFill(c));
+    strokeRect(image, sw, 1, regimeInk(c));
+    if (c == RegimeClass::Failed)
+      drawX(image, sw.x + 5, sw.y + 3, sw.right() - 6, sw.bottom() - 4, kFailedX, 1.4);
+    lc.text(image, regimeLegendName(c));
+  }
+  if (legend.zero_line) {
+    const double cy = lc.centreY(), cx = lc.symbolX();
+    drawLine(image, cx - 15, cy, cx + 15, cy, kZeroLinePx, kZeroLine);
+    lc.text(image, "\u03c9\u209c = 0");
+  }
+  for (Tangential t : legend.markers) {
+    drawTangentialMarker(image, lc.symbolX(), lc.centreY(), t, st.background);
+    lc.text(image, tangentialLegend(t));
+  }
+  return image;
+}
+
+// ---------------------------------------------------------------- atlas
+
+Image resampleImage(const Image& src, int width, int height) {
+  if (src.width < 1 || src.height < 1 || width < 1 || height < 1) return {};
+  // Separable weights per target index: a box over the covered source
+  // pixels when shrinking, a tent (bilinear) when enlarging.
+  struct Tap {
+    int index;
+    double weight;
+  };
+  auto taps = [](int n_src, int n_dst) {
+    std::vector<std::vector<Tap>> out(n_dst);
+    const double s = double(n_src) / n_dst;  // source pixels per target pixel
+    for (int t = 0; t < n_dst; ++t) {
+      if (s > 1) {
+        const double a = t * s, b = (t + 1) * s;
+        for (int i = static_cast<int>(std::floor(a)); i < std::min(n_src, int(std::ceil(b))); ++i) {
+          const double w = std::min<double>(b, i + 1) - std::max<double>(a, i);
+          if (w > 0) out[t].push_back({i, w});
+        }
+      } else {
+        const double c = (t + 0.5) * s - 0.5;
+        const int i0 = static_cast<int>(std::floor(c));
+        const double f = c - i0;
+        out[t].push_back({std::clamp(i0, 0, n_src - 1), 1 - f});
+        out[t].push_back({std::clamp(i0 + 1, 0, n_src - 1), f});
+      }
+    }
+    return out;
+  };
+  const auto tx = taps(src.width, width), ty = taps(src.height, height);
+  // Premultiplied, horizontal pass first.
+  std::vector<double> mid(static_cast<std::size_t>(width) * src.height * 4, 0.0);
+  for (int y = 0; y < src.height; ++y)
+    for (int x = 0; x < width; ++x) {
+      double acc[4] = {0, 0, 0, 0}, wsum = 0;
+      for (const Tap& t : tx[x]) {
+        const Rgba c = src.at(t.index, y);
+        const double a = c.a / 255.0;
+        acc[0] += t.weight * c.r * a, acc[1] += t.weight * c.g * a, acc[2] += t.weight * c.b * a;
+        acc[3] += t.weight * a;
+        wsum += t.weight;
+      }
+      double* m = &mid[(static_cast<std::size_t>(y) * width + x) * 4];
+      for (int k = 0; k < 4; ++k) m[k] = wsum > 0 ? acc[k] / wsum : 0;
+    }
+  Image out(width, height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      double acc[4] = {0, 0, 0, 0}, wsum = 0;
+      for (const Tap& t : ty[y]) {
+        const double* m = &mid[(static_cast<std::size_t>(t.index) * width + x) * 4];
+        for (int k = 0; k < 4; ++k) acc[k] += t.weight * m[k];
+        wsum += t.weight;
+      }
+      for (double& v : acc) v = wsum > 0 ? v / wsum : 0;
+      const double a = acc[3];
+      auto channel = [&](double premultiplied) {
+        return static_cast<std::uint8_t>(
+            std::clamp(std::lround(a > 0 ? premultiplied / a : 0), 0L, 255L));
+      };
+      out.set(x, y,
+              {channel(acc[0]), channel(acc[1]), channel(acc[2]),
+               static_cast<std::uint8_t>(std::clamp(std::lround(255 * a), 0L, 255L))});
+    }
+  return out;
+}
+
+namespace {
+
+constexpr int kCellPad = 4;    // cell edge to the frame
+constexpr int kCellFrame = 3;  // frame width
+
+const Image* thumbnailOf(const std::vector<Image>& thumbnails, int k) {
+  if (k < 0 || static_cast<std::size_t>(k) >= thumbnails.size()) return nullptr;
+  const Image& t = thumbnails[k];
+  return t.width > 0 && t.height > 0 ? &t : nullptr;
+}
+
+// Labels of every k-th tick so neighbouring labels do not touch: along x by
+// their widths, along y (vertical) by the text height.
+std::vector<std::string> thinnedLabels(const Font& font, const std::vector<double>& values,
+                                       double spacing_px, int px, bool vertical) {
+  std::vector<std::string> labels;
+  int extent = vertical ? font.ascent(px) + font.descent(px) : 0;
+  for (double v : values) {
+    labels.push_back(exact(v));
+    if (!vertical) extent = std::max(extent, font.width(labels.back(), px));
+  }
+  const int every =
+      std::max(1, static_cast<int>(std::ceil((extent + 10) / std::max(1.0, spacing_px))));
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (i % every != 0) labels[i].clear();
+  return labels;
+}
+
+std::vector<std::string> atlasLegendTexts(const std::vector<RegimeClass>& classes) {
+  std::vector<std::string> t;
+  for (RegimeClass c : classes) t.push_back(regimeLegendName(c));
+  return t;
+}
+
+std::vector<RegimeClass> classesPresent(const std::vector<StatePointResult>& points) {
+  std::set<RegimeClass> present;
+  for (const StatePointResult& p : points) present.insert(regimeClass(p));
+  std::vector<RegimeClass> out;
+  for (RegimeClass c : kAllClasses)
+    if (present.count(c)) out.push_back(c);
+  return out;
+}
+
+// The label tag's box at the top-left inside a frame of `inner` (text ink
+// offsets included).
+int tagPx(const FigureStyle& st) {
+  return std::max(10, st.tick_px - 3);
+}
+
+void drawTag(Image& image, const Font& font, int x, int y, const std::string& text, int px,
+             Rgba fill) {
+  const TextBounds b = font.bounds(text, px);
+  const int pad = 3;
+  const int w = std::max(0, b.right - b.left) + 2 * pad;
+  const int h = font.ascent(px) + font.descent(px) / 2 + pad;
+  fillRect(image, {x, y, w, h}, fill);
+  font.draw(image, x + pad - b.left, y + font.ascent(px) - 1 + pad / 2, text, px,
+            Rgba{255, 255, 255, 255});
+}
+
+}  // namespace
+
+SweepFigureLayout atlasLayout(const std::vector<StatePointResult>& points,
+                              const std::vector<Image>& thumbnails, const SweepFigureInfo& info) {
+  if (info.atlas_cell_px <= 0) checkWidth(info, "thumbnail atlas");
+  if (points.empty()) throw Error("sweep thumbnail atlas: no state points");
+  SweepFigureLayout out;
+  out.grid = sweepGrid(points);
+  const SweepGrid& g = out.grid;
+  const int nc = static_cast<int>(g.alphas.size()), nr = static_cast<int>(g.frequencies.size());
+  const Font& font = figureFont();
+  const FigureStyle& st = info.style;
+  for (int i = 0; i <= nc; ++i) out.x_edges.push_back(i - 0.5);
+  for (int j = 0; j <= nr; ++j) out.y_edges.push_back(j - 0.5);
+
+  // Cell aspect from the first thumbnail there is.
+  double aspect = 1;
+  for (std::size_t k = 0; k < points.size(); ++k)
+    if (const Image* t = thumbnailOf(thumbnails, static_cast<int>(k))) {
+      aspect = std::clamp(double(t->height) / t->width, 0.4, 2.5);
+      break;
+    }
+
+  PlotLayoutOptions o;
+  o.title = info.title, o.subtitle = info.subtitle, o.style = st;
+  o.x_label = "phase shift \u03b1 [\u00b0]";
+  o.y_label = "frequency f [Hz]";
+  for (int i = 0; i < nc; ++i) o.x_tick_values.push_back(i);
+  for (int j = 0; j < nr; ++j) o.y_tick_values.push_back(j);
+  o.right_reserve = legendTextWidth(font, st, atlasLegendTexts(classesPresent(points)));
+  // The cell size (atlas_cell_px = 0) depends on the decoration, which
+  // depends on the labels, thinned by the cell size: measure with every
+  // label first, then again with the thinned ones.
+  o.x_tick_labels = thinnedLabels(font, g.alphas, 1e9, st.tick_px, false);
+  o.y_tick_labels = thinnedLabels(font, g.frequencies, 1e9, st.tick_px, true);
+  const double x0 = -0.5, x1 = nc - 0.5, y0 = -0.5, y1 = nr - 0.5;
+  const Rect probe{0, 0, 4000, 4000};
+  const auto [dec_w0, dec_h0] = PlotAxes::decoration(probe, x0, x1, y0, y1, o);
+  int cell_w = info.atlas_cell_px;
+  if (cell_w <= 0) cell_w = (info.width - dec_w0) / std::max(1, nc);
+  int cell_h = static_cast<int>(std::lround(cell_w * aspect));
+  if (info.height > 0) cell_h = (info.height - dec_h0) / std::max(1, nr);
+  const int smallest = 2 * (kCellPad + kCellFrame) + 4;
+  if (cell_w < smallest || cell_h < smallest)
+    throw Error("sweep thumbnail atlas: cells of " + std::to_string(cell_w) + " x " +
+                std::to_string(cell_h) + " px are too small");
+  o.x_tick_labels = thinnedLabels(font, g.alphas, cell_w, st.tick_px, false);
+  o.y_tick_labels = thinnedLabels(font, g.frequencies, cell_h, st.tick_px, true);
+  const auto [dec_w, dec_h] = PlotAxes::decoration(probe, x0, x1, y0, y1, o);
+  out.width = dec_w + nc * cell_w;
+  out.height = dec_h + nr * cell_h;
+  out.panels = {PlotAxes::layout({0, 0, out.width, out.height}, x0, x1, y0, y1, o)};
+  out.legend = out.panels[0].reserved;
+  return out;
+}
+
+Image thumbnailAtlas(const std::vector<StatePointResult>& points,
+                     const std::vector<Image>& thumbnails, const SweepFigureInfo& info) {
+  const SweepFigureLayout layout = atlasLayout(points, thumbnails, info);
+  const PlotAxes& ax = layout.panels[0];
+  const SweepGrid& g = layout.grid;
+  const FigureStyle& st = info.style;
+  const Font& font = figureFont();
+  Image image(layout.width, layout.height);
+  clearFigure(image, st);
+  const int px = tagPx(st);
+
+  for (std::size_t fi = 0; fi < g.frequencies.size(); ++fi)
+    for (std::size_t ai = 0; ai < g.alphas.size(); ++ai) {
+      const int k = g.pointAt(static_cast<int>(fi), static_cast<int>(ai));
+      if (k < 0) continue;
+      const RegimeClass c = regimeClass(points[k]);
+      const Rect cell = cellPixels(ax, layout.x_edges[ai], layout.x_edges[ai + 1],
+                                   layout.y_edges[fi], layout.y_edges[fi + 1]);
+      const Rect room{cell.x + kCellPad + kCellFrame, cell.y + kCellPad + kCellFrame,
+                      cell.w - 2 * (kCellPad + kCellFrame), cell.h - 2 * (kCellPad + kCellFrame)};
+      Rect content = room;
+      if (const Image* t = thumbnailOf(thumbnails, k)) {
+        // Fitted and centred; the frame hugs the picture, not the cell.
+        const double s = std::min(double(room.w) / t->width, double(room.h) / t->height);
+        content.w = std::clamp(static_cast<int>(std::lround(t->width * s)), 1, room.w);
+        content.h = std::clamp(static_cast<int>(std::lround(t->height * s)), 1, room.h);
+        content.x = room.x + (room.w - content.w) / 2,
+        content.y = room.y + (room.h - content.h) / 2;
+        const Image scaled = resampleImage(*t, content.w, content.h);
+        for (int y = 0; y < content.h; ++y)
+          for (int x = 0; x < content.w; ++x)
+            blendPixel(image, content.x + x, content.y + y, scaled.at(x, y));
+      } else {
+        fillRect(image, content, Rgba{244, 244, 244, 255});
+        const std::string none = "no image";
+        const int w = font.width(none, px);
+        font.draw(image, content.x + (content.w - w) / 2,
+                  content.y + content.h / 2 + font.ascent(px) / 2, none, px,
+                  Rgba{140, 140, 140, 255});
+      }
+      strokeRect(image,
+                 {content.x - kCellFrame, content.y - kCellFrame, content.w + 2 * kCellFrame,
+                  content.h + 2 * kCellFrame},
+                 kCellFrame, regimeInk(c));
+      drawTag(image, font, content.x, content.y, regimeShortLabel(c), px, regimeInk(c));
+    }
+  drawPlotAxes(image, ax);
+
+  LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
+  for (RegimeClass c : classesPresent(points)) {
+    const std::string tag = regimeShortLabel(c);
+    const int tw = font.bounds(tag, px).right - font.bounds(tag, px).left + 6;
+    const int th = font.ascent(px) + font.descent(px) / 2 + 3;
+    drawTag(image, font, static_cast<int>(lc.symbolX()) - tw / 2,
+            static_cast<int>(lc.centreY()) - th / 2, tag, px, regimeInk(c));
+    lc.text(image, regimeLegendName(c));
+  }
+  return image;
+}
+
+}  // namespace panflow::render

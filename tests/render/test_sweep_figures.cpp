@@ -1,0 +1,534 @@
+// Sweep figures (sweep_figures.hpp) and the independent-scale plot axes
+// (plot.hpp) on synthetic state points.
+// PANFLOW_RENDER_SAMPLES=<dir> also writes sample figures there.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "panflow/analysis/sweep.hpp"
+#include "panflow/core/error.hpp"
+#include "panflow/core/types.hpp"
+#include "panflow/io/png.hpp"
+#include "panflow/render/colour.hpp"
+#include "panflow/render/plot.hpp"
+#include "panflow/render/sweep_figures.hpp"
+
+namespace panflow::render {
+namespace {
+
+using analysis::StatePointResult;
+
+const Rgba kWhite{255, 255, 255, 255};
+
+void maybeWrite(const std::string& name, const Image& image) {
+  if (const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES"))
+    io::writePng(std::string(dir) + "/" + name, image);
+}
+
+int colourDistance(Rgba a, Rgba b) {
+  return std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
+}
+bool isInk(Rgba c, int threshold = 40) {
+  return colourDistance(c, kWhite) > threshold;
+}
+bool isDark(Rgba c) {
+  return c.r < 70 && c.g < 70 && c.b < 70;
+}
+
+int px(double v) {
+  return static_cast<int>(std::lround(v));
+}
+
+StatePointResult point(double f, double alpha, const std::string& regime = "heap",
+                       const std::string& radial = "none", double omega_t = 0,
+                       const std::string& tangential = "none") {
+  StatePointResult p;
+  p.frequency = f, p.alpha_deg = alpha;
+  p.regime = regime, p.radial = radial;
+  p.omega_t = omega_t, p.tangential = tangential;
+  return p;
+}
+
+StatePointResult failed(double f, double alpha) {
+  StatePointResult p;
+  p.frequency = f, p.alpha_deg = alpha;
+  p.status = "failed", p.failure = "energy drift";
+  return p;
+}
+
+// ---------------------------------------------------------------- PlotAxes
+
+TEST(PlotAxes, IndependentScalesMapDataToPixelsAndBack) {
+  PlotLayoutOptions o;
+  o.title = "title", o.x_label = "\u03b1 [\u00b0]", o.y_label = "\u03c9 [rad/s]";
+  o.x_tick_step = 45;
+  const PlotAxes a = PlotAxes::layout({0, 0, 900, 500}, 0, 360, -2, 3, o);
+  EXPECT_NE(a.x_scale, a.y_scale);
+  EXPECT_NEAR(a.x_scale, a.plot.w / 360.0, 1e-12);
+  EXPECT_NEAR(a.y_scale, a.plot.h / 5.0, 1e-12);
+  // The range ends lie on the outer edges of the plot's pixels.
+  EXPECT_DOUBLE_EQ(a.pixelX(0), a.plot.x - 0.5);
+  EXPECT_DOUBLE_EQ(a.pixelX(360), a.plot.right() - 0.5);
+  EXPECT_DOUBLE_EQ(a.pixelY(3), a.plot.y - 0.5);
+  EXPECT_DOUBLE_EQ(a.pixelY(-2), a.plot.bottom() - 0.5);
+  // y up: larger values higher in the image.
+  EXPECT_LT(a.pixelY(1), a.pixelY(0));
+  for (double x : {0.0, 17.5, 200.0, 360.0}) EXPECT_NEAR(a.dataX(a.pixelX(x)), x, 1e-9);
+  for (double y : {-2.0, -0.3, 0.0, 2.9}) EXPECT_NEAR(a.dataY(a.pixelY(y)), y, 1e-9);
+  for (int c : {a.plot.x, a.plot.x + 77, a.plot.right() - 1})
+    EXPECT_NEAR(a.pixelX(a.dataX(c)), c, 1e-9);
+
+  const std::vector<double> xt = a.xTicks();
+  ASSERT_EQ(xt.size(), 9u);
+  EXPECT_DOUBLE_EQ(xt[2], 90);
+  EXPECT_EQ(a.xTickLabels()[2], "90");
+
+  // Tick marks below the frame at their columns, nothing between ticks.
+  Image image(900, 500, kWhite);
+  drawPlotAxes(image, a);
+  const int below = a.plot.bottom() + a.style.frame_px + 2;
+  EXPECT_TRUE(isInk(image.at(px(a.pixelX(90)), below)));
+  EXPECT_FALSE(isInk(image.at(px(a.pixelX(112.5)), below)));
+  // Inside the plot stays empty.
+  EXPECT_EQ(image.at(a.plot.x + a.plot.w / 2, a.plot.y + a.plot.h / 2), kWhite);
+}
+
+TEST(PlotAxes, ExplicitTicksAndReservedRoom) {
+  PlotLayoutOptions o;
+  o.x_tick_values = {0, 1, 2};
+  o.x_tick_labels = {"a", "b", "c"};
+  o.y_tick_values = {0, 1};  // labels printed exactly
+  o.right_reserve = 150;
+  const PlotAxes a = PlotAxes::layout({0, 0, 700, 400}, -0.5, 2.5, -0.5, 1.5, o);
+  EXPECT_EQ(a.xTickLabels(), (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_EQ(a.yTickLabels(), (std::vector<std::string>{"0", "1"}));
+  EXPECT_EQ(a.reserved.w, 150);
+  EXPECT_GT(a.reserved.x, a.plot.right());
+  EXPECT_LE(a.reserved.right(), 700);
+  const auto [dw, dh] = PlotAxes::decoration({0, 0, 700, 400}, -0.5, 2.5, -0.5, 1.5, o);
+  EXPECT_EQ(a.plot.w, 700 - dw);
+  EXPECT_EQ(a.plot.h, 400 - dh);
+
+  o.x_tick_labels = {"a"};
+  EXPECT_THROW(PlotAxes::layout({0, 0, 700, 400}, -0.5, 2.5, -0.5, 1.5, o), Error);
+  EXPECT_THROW(PlotAxes::layout({0, 0, 700, 400}, 1, 1, 0, 1), Error);
+}
+
+TEST(PlotAxes, NiceRangeCoversAndRounds) {
+  auto [lo, hi] = niceRange(-0.13, 0.72);
+  EXPECT_LE(lo, -0.13);
+  EXPECT_GE(hi, 0.72);
+  EXPECT_LT(hi - lo, 1.5);
+  std::tie(lo, hi) = niceRange(0, 0);
+  EXPECT_LT(lo, 0);
+  EXPECT_GT(hi, 0);
+}
+
+// ---------------------------------------------------------------- grid
+
+TEST(SweepGrid, GroupsValuesWithinToleranceAndFindsNodes) {
+  std::vector<StatePointResult> pts = {point(25.5, 0), point(25.5 * (1 + 1e-12), 90), point(10, 90),
+                                       point(10, 0), failed(10, 0)};
+  const SweepGrid g = sweepGrid(pts);
+  EXPECT_EQ(g.frequencies, (std::vector<double>{10, 25.5}));
+  EXPECT_EQ(g.alphas, (std::vector<double>{0, 90}));
+  EXPECT_EQ(g.frequency_index[1], 1);
+  EXPECT_EQ(g.pointAt(1, 1), 1);
+  EXPECT_EQ(g.pointAt(0, 0), 3);  // the failed repeat does not replace the completed point
+  // A point missing from the product grid.
+  pts.erase(pts.begin() + 2);
+  EXPECT_EQ(sweepGrid(pts).pointAt(0, 1), -1);
+}
+
+TEST(SweepGrid, CellEdgesHalfWayWithNonUniformSpacing) {
+  EXPECT_EQ(cellEdges({0, 10, 40}, 0, 360), (std::vector<double>{-5, 5, 25, 55}));
+  EXPECT_EQ(cellEdges({144}, 0, 360), (std::vector<double>{0, 360}));
+  EXPECT_EQ(cellEdges({60}, 5, 55), (std::vector<double>{5, 60}));
+  EXPECT_TRUE(cellEdges({}, 0, 1).empty());
+}
+
+// ---------------------------------------------------------------- phase diagram
+
+// A pixel of the cell away from its point's marker: the middle column, a
+// fifth of the way up from the bottom edge (points lie at 1/3 or 1/2 of their
+// cells here).
+Rgba cellSample(const Image& image, const SweepFigureLayout& l, int fi, int ai) {
+  const PlotAxes& a = l.panels[0];
+  const double x = a.pixelX(0.5 * (l.x_edges[ai] + l.x_edges[ai + 1]));
+  const double y = a.pixelY(0.8 * l.y_edges[fi] + 0.2 * l.y_edges[fi + 1]);
+  return image.at(px(x), px(y));
+}
+
+TEST(PhaseDiagram, CellsTakeTheirClassColourOnANonUniformGrid) {
+  // f 10, 20, 40 Hz x alpha 0, 60, 150, 180 degrees; (40, 180) missing.
+  const std::vector<double> fs = {10, 20, 40}, as = {0, 60, 150, 180};
+  std::vector<StatePointResult> pts;
+  for (double f : fs)
+    for (double a : as) {
+      if (f == 40 && a == 180) continue;
+      if (f == 10)
+        pts.push_back(point(f, a, "heap"));
+      else if (f == 20)
+        pts.push_back(point(f, a, "toroidal", a < 100 ? "outward" : "inward"));
+      else
+        pts.push_back(point(f, a, "gas"));
+    }
+  pts[1] = failed(10, 60);
+  pts[7] = point(20, 180, "toroidal", "none");
+  SweepFigureInfo info;
+  info.width = 1000;
+  const SweepFigureLayout l = phaseDiagramLayout(pts, info);
+  const Image image = phaseDiagram(pts, info);
+  ASSERT_EQ(image.width, l.width);
+  ASSERT_EQ(image.height, l.height);
+  maybeWrite("sweep_phase_classes.png", image);
+
+  EXPECT_EQ(l.x_edges, (std::vector<double>{-30, 30, 105, 165, 195}));
+  EXPECT_EQ(l.y_edges, (std::vector<double>{5, 15, 30, 50}));
+  EXPECT_EQ(cellSample(image, l, 0, 0), regimeFill(RegimeClass::Heap));
+  EXPECT_EQ(cellSample(image, l, 0, 2), regimeFill(RegimeClass::Heap));
+  EXPECT_EQ(cellSample(image, l, 0, 1), regimeFill(RegimeClass::Failed));
+  EXPECT_EQ(cellSample(image, l, 1, 0), regimeFill(RegimeClass::ToroidalOutward));
+  EXPECT_EQ(cellSample(image, l, 1, 1), regimeFill(RegimeClass::ToroidalOutward));
+  EXPECT_EQ(cellSample(image, l, 1, 2), regimeFill(RegimeClass::ToroidalInward));
+  EXPECT_EQ(cellSample(image, l, 1, 3), regimeFill(RegimeClass::ToroidalUnclear));
+  EXPECT_EQ(cellSample(image, l, 2, 1), regimeFill(RegimeClass::Gas));
+  EXPECT_EQ(cellSample(image, l, 2, 3), kWhite);  // no point there
+
+  // The cell boundary between alpha 60 and 150 lies at 105 (half-way), not
+  // at the plot's middle: two pixels either side differ.
+  const PlotAxes& a = l.panels[0];
+  const int row = px(a.pixelY(25));
+  EXPECT_EQ(image.at(px(a.pixelX(105)) - 2, row), regimeFill(RegimeClass::ToroidalOutward));
+  EXPECT_EQ(image.at(px(a.pixelX(105)) + 2, row), regimeFill(RegimeClass::ToroidalInward));
+}
+
+TEST(PhaseDiagram, MarkersShowTheTangentialDirection) {
+  std::vector<StatePointResult> pts = {point(10, 0, "heap", "none", 0.5, "with"),
+                                       point(10, 120, "heap", "none", -0.5, "against"),
+                                       point(10, 240, "heap", "none", 0.01, "none"),
+                                       failed(20, 0),
+                                       point(20, 120),
+                                       point(20, 240)};
+  SweepFigureInfo info;
+  info.width = 1000;
+  const SweepFigureLayout l = phaseDiagramLayout(pts, info);
+  const Image image = phaseDiagram(pts, info);
+  const PlotAxes& a = l.panels[0];
+  auto at = [&](double alpha, double f, double dx = 0) {
+    return image.at(px(a.pixelX(alpha) + dx), px(a.pixelY(f)));
+  };
+  EXPECT_TRUE(isDark(at(0, 10)));        // filled
+  EXPECT_FALSE(isDark(at(120, 10)));     // open: light centre...
+  EXPECT_TRUE(isDark(at(120, 10, 5)));   // ...dark ring
+  EXPECT_TRUE(isDark(at(240, 10)));      // small dot
+  EXPECT_FALSE(isDark(at(240, 10, 5)));  // only small
+  EXPECT_FALSE(isDark(at(0, 20)));       // failed: no marker
+}
+
+TEST(PhaseDiagram, ZeroTangentialLineRunsBetweenOppositeSigns) {
+  // omega_t > 0 at alpha 0 and 90, < 0 at 180 and 270, for f = 10, 20, 30.
+  std::vector<StatePointResult> pts;
+  for (double f : {10.0, 20.0, 30.0})
+    for (double a : {0.0, 90.0, 180.0, 270.0}) {
+      const double w = a < 135 ? 1.0 : -1.0;
+      pts.push_back(point(f, a, "toroidal", "outward", w, w > 0 ? "with" : "against"));
+    }
+  SweepFigureInfo info;
+  info.width = 1100;
+  const SweepFigureLayout l = phaseDiagramLayout(pts, info);
+  const Image image = phaseDiagram(pts, info);
+  maybeWrite("sweep_phase_zero_line.png", image);
+  const PlotAxes& a = l.panels[0];
+  // On the boundary between alpha 90 and 180 (between the marker rows).
+  for (double f : {12.5, 15.0, 25.0, 27.5}) {
+    const int row = px(a.pixelY(f)), col = px(a.pixelX(135));
+    EXPECT_TRUE(isDark(image.at(col, row))) << "f = " << f;
+    // A thick line: a pixel either side too, but not 6 px away.
+    EXPECT_TRUE(isDark(image.at(col - 1, row)) && isDark(image.at(col + 1, row)));
+    EXPECT_FALSE(isDark(image.at(col - 6, row)));
+    EXPECT_FALSE(isDark(image.at(col + 6, row)));
+  }
+  // Nothing dark where all omega_t are positive (alpha 0 to 90), away from
+  // the markers.
+  int dark = 0;
+  for (int y = px(a.pixelY(30)); y <= px(a.pixelY(10)); ++y)
+    for (int x = px(a.pixelX(0)); x <= px(a.pixelX(90)); ++x) {
+      bool near_marker = false;
+      for (double f : {10.0, 20.0, 30.0})
+        for (double al : {0.0, 90.0})
+          near_marker = near_marker || std::hypot(x - a.pixelX(al), y - a.pixelY(f)) < 9;
+      if (!near_marker && isDark(image.at(x, y))) ++dark;
+    }
+  EXPECT_EQ(dark, 0);
+}
+
+TEST(PhaseDiagram, ZeroLineInterpolatesOnUnequalValues) {
+  // +1 at alpha 90, -3 at 180: the zero lies a quarter of the way, at 112.5.
+  std::vector<StatePointResult> pts;
+  for (double f : {10.0, 20.0}) {
+    pts.push_back(point(f, 90, "heap", "none", 1.0, "with"));
+    pts.push_back(point(f, 180, "heap", "none", -3.0, "against"));
+  }
+  SweepFigureInfo info;
+  info.width = 1000;
+  const SweepFigureLayout l = phaseDiagramLayout(pts, info);
+  const Image image = phaseDiagram(pts, info);
+  const PlotAxes& a = l.panels[0];
+  const int row = px(a.pixelY(15));
+  EXPECT_TRUE(isDark(image.at(px(a.pixelX(112.5)), row)));
+  EXPECT_FALSE(isDark(image.at(px(a.pixelX(135)), row)));
+}
+
+TEST(PhaseDiagram, FailedPointsBreakTheZeroLine) {
+  // The only sign change is next to a failed point: no line can be drawn.
+  std::vector<StatePointResult> pts = {point(10, 0, "heap", "none", 1), failed(10, 90),
+                                       point(20, 0, "heap", "none", 1),
+                                       point(20, 90, "heap", "none", 1)};
+  pts[1].omega_t = -1;  // a failed point's numbers are not used
+  SweepFigureInfo info;
+  info.width = 900;
+  const SweepFigureLayout l = phaseDiagramLayout(pts, info);
+  const Image image = phaseDiagram(pts, info);
+  const PlotAxes& a = l.panels[0];
+  int dark = 0;
+  const int row = px(a.pixelY(15));
+  for (int x = a.plot.x; x < a.plot.right(); ++x) dark += isDark(image.at(x, row));
+  EXPECT_EQ(dark, 0);
+}
+
+// ---------------------------------------------------------------- circulation
+
+TEST(CirculationFigure, MarkersErrorBarsAndSkippedFailures) {
+  std::vector<StatePointResult> pts;
+  for (double a : {0.0, 90.0, 180.0, 270.0, 360.0}) {
+    StatePointResult p = point(20, a, "toroidal", "outward", 0.1, "with");
+    p.omega_t_se = 0.02, p.omega_r = 0.05, p.omega_r_se = 0.01;
+    pts.push_back(p);
+    StatePointResult q = point(10, a, "heap", "none", -0.5, "against");
+    q.omega_t_se = 0.01, q.omega_r = -0.02, q.omega_r_se = 0.005;
+    pts.push_back(q);
+  }
+  // The point under test: f = 20 Hz, alpha = 180, omega_t = 0.5 +- 0.2.
+  pts[4].omega_t = 0.5, pts[4].omega_t_se = 0.2;
+  pts[4].omega_r = -0.1, pts[4].omega_r_se = 0;
+  // A failed point (whose numbers must not be drawn) at alpha 45, f = 10.
+  StatePointResult bad = failed(10, 45);
+  bad.omega_t = 0.3, bad.omega_r = 0.04;
+  pts.push_back(bad);
+  StatePointResult off_scale = failed(10, 225);
+  off_scale.omega_t = 50;  // would stretch the range if it counted
+  pts.push_back(off_scale);
+
+  SweepFigureInfo info;
+  info.width = 1200;
+  info.title = "circulation";
+  const SweepFigureLayout l = circulationLayout(pts, info);
+  const Image image = circulationFigure(pts, info);
+  maybeWrite("sweep_circulation_test.png", image);
+  ASSERT_EQ(l.panels.size(), 2u);
+  const PlotAxes& t = l.panels[0];
+  const PlotAxes& r = l.panels[1];
+  EXPECT_EQ(t.plot.x, r.plot.x);  // panels line up
+  EXPECT_EQ(t.plot.w, r.plot.w);
+  EXPECT_LT(t.plot.bottom(), r.plot.y);
+  EXPECT_DOUBLE_EQ(t.x_min, 0);
+  EXPECT_DOUBLE_EQ(t.x_max, 360);
+  // y range: all mean +- se of completed points, and 0.
+  EXPECT_GE(t.y_max, 0.7);
+  EXPECT_LT(t.y_max, 1.5);
+  EXPECT_LE(t.y_min, -0.51);
+  EXPECT_LE(r.y_min, -0.1);
+  EXPECT_GE(r.y_max, 0.06);
+
+  const Rgba c20 = seriesColour(20, 1, 2, 10, 20, info);
+  const Rgba c10 = seriesColour(10, 0, 2, 10, 20, info);
+  ASSERT_GT(colourDistance(c10, c20), 60);
+  // Marker centres.
+  const int x = px(t.pixelX(180));
+  EXPECT_EQ(image.at(x, px(t.pixelY(0.5))), c20);
+  EXPECT_EQ(image.at(px(t.pixelX(90)), px(t.pixelY(-0.5))), c10);
+  EXPECT_EQ(image.at(px(r.pixelX(180)), px(r.pixelY(-0.1))), c20);
+  // The error bar reaches 0.5 +- 0.2, with caps, and ends there.
+  const double hi = t.pixelY(0.7), lo = t.pixelY(0.3);
+  ASSERT_GT(lo - hi, 40);
+  EXPECT_EQ(colourDistance(image.at(x, px(0.5 * (hi + lo) - 0.25 * (lo - hi))), c20), 0);
+  EXPECT_LT(colourDistance(image.at(x, px(hi) + 1), c20), 30);
+  EXPECT_LT(colourDistance(image.at(x, px(lo) - 1), c20), 30);
+  EXPECT_LT(colourDistance(image.at(x + 3, px(hi)), c20), 60);  // cap
+  EXPECT_LT(colourDistance(image.at(x - 3, px(lo)), c20), 60);
+  EXPECT_EQ(image.at(x, px(hi) - 4), kWhite);
+  EXPECT_EQ(image.at(x + 3, px(hi) - 4), kWhite);
+  // Failed points: nothing at their values.
+  for (int dy = -3; dy <= 3; ++dy)
+    for (int dx = -3; dx <= 3; ++dx) {
+      EXPECT_EQ(image.at(px(t.pixelX(45)) + dx, px(t.pixelY(0.3)) + dy), kWhite);
+      EXPECT_EQ(image.at(px(r.pixelX(45)) + dx, px(r.pixelY(0.04)) + dy), kWhite);
+    }
+}
+
+TEST(CirculationFigure, ManyFrequenciesGetAColourBarAndNoCompletedPointThrows) {
+  std::vector<StatePointResult> pts;
+  for (int k = 0; k < 14; ++k)
+    for (double a : {0.0, 180.0}) {
+      StatePointResult p = point(5 + 3.5 * k, a, "heap", "none", 0.02 * k * (a > 0 ? 1 : -1));
+      p.omega_t_se = 0.01;
+      pts.push_back(p);
+    }
+  SweepFigureInfo info;
+  info.width = 1200;
+  const SweepFigureLayout l = circulationLayout(pts, info);
+  const Image image = circulationFigure(pts, info);
+  maybeWrite("sweep_circulation_bar.png", image);
+  // The colour bar's gradient spans both panels: viridis at its ends.
+  const int x = l.legend.x + l.legend.w / 2;
+  EXPECT_GT(l.legend.h, l.panels[0].plot.h);
+  EXPECT_LT(colourDistance(image.at(x, l.legend.bottom() - 1), colourMap("viridis", 0)), 8);
+  EXPECT_LT(colourDistance(image.at(x, l.legend.y), colourMap("viridis", 1)), 8);
+
+  EXPECT_THROW(circulationFigure({failed(10, 0)}, info), Error);
+}
+
+// ---------------------------------------------------------------- atlas
+
+TEST(ThumbnailAtlas, CellsShowTheirThumbnailsHighestFrequencyOnTop) {
+  std::vector<StatePointResult> pts = {point(10, 0), point(10, 90, "toroidal", "outward"),
+                                       point(30, 0, "gas"), failed(30, 90),
+                                       point(20, 90, "toroidal", "inward")};
+  const std::vector<Rgba> colours = {
+      {200, 30, 30, 255}, {30, 160, 40, 255}, {40, 60, 200, 255}, {230, 200, 20, 255}, {}};
+  std::vector<Image> thumbs;
+  for (std::size_t i = 0; i + 1 < colours.size(); ++i) thumbs.emplace_back(120, 90, colours[i]);
+  thumbs.emplace_back();  // the last point has no thumbnail
+  SweepFigureInfo info;
+  info.title = "atlas";
+  info.atlas_cell_px = 150;
+  const SweepFigureLayout l = atlasLayout(pts, thumbs, info);
+  const Image image = thumbnailAtlas(pts, thumbs, info);
+  maybeWrite("sweep_atlas_test.png", image);
+  const PlotAxes& a = l.panels[0];
+  EXPECT_NEAR(a.x_scale, 150, 1e-9);
+  EXPECT_NEAR(a.y_scale, 113, 1e-9);  // the thumbnails' aspect ratio, whole pixels
+  EXPECT_EQ(a.xTickLabels(), (std::vector<std::string>{"0", "90"}));
+  EXPECT_EQ(a.yTickLabels(), (std::vector<std::string>{"10", "20", "30"}));
+
+  // Column = alpha index, row = frequency index (y up: highest f at the top).
+  auto centre = [&](int fi, int ai) { return image.at(px(a.pixelX(ai)), px(a.pixelY(fi))); };
+  EXPECT_EQ(centre(0, 0), colours[0]);
+  EXPECT_EQ(centre(0, 1), colours[1]);
+  EXPECT_EQ(centre(2, 0), colours[2]);
+  EXPECT_EQ(centre(2, 1), colours[3]);
+  EXPECT_LT(a.pixelY(2), a.pixelY(0));
+  EXPECT_EQ(centre(1, 0), kWhite);        // no point at (20 Hz, 0)
+  EXPECT_NE(centre(1, 1), colours[3]);    // no thumbnail: not a neighbour's
+  EXPECT_FALSE(isInk(centre(1, 1), 30));  // light "no image" fill
+
+  // Scanning into a cell from its left edge, the first ink is the frame in
+  // the regime's colour.
+  auto frame = [&](int fi, int ai) {
+    const int row = px(a.pixelY(fi));
+    for (int x = px(a.pixelX(ai - 0.5)) + 1; x < px(a.pixelX(ai)); ++x)
+      if (image.at(x, row) != kWhite) return image.at(x, row);
+    return kWhite;
+  };
+  EXPECT_EQ(frame(0, 0), regimeInk(RegimeClass::Heap));
+  EXPECT_EQ(frame(0, 1), regimeInk(RegimeClass::ToroidalOutward));
+  EXPECT_EQ(frame(2, 1), regimeInk(RegimeClass::Failed));
+  EXPECT_EQ(frame(1, 1), regimeInk(RegimeClass::ToroidalInward));
+}
+
+TEST(ThumbnailAtlas, ResampleAveragesWhenShrinkingAndKeepsUniformColours) {
+  Image checker(4, 4, kWhite);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x)
+      if ((x / 2 + y / 2) % 2 == 0) checker.set(x, y, Rgba{0, 0, 0, 255});
+  const Image half = resampleImage(checker, 2, 2);
+  EXPECT_EQ(half.at(0, 0), (Rgba{0, 0, 0, 255}));
+  EXPECT_EQ(half.at(1, 0), kWhite);
+  const Image one = resampleImage(checker, 1, 1);
+  EXPECT_NEAR(one.at(0, 0).r, 127.5, 0.6);
+  const Image up = resampleImage(Image(3, 2, Rgba{10, 20, 30, 255}), 17, 11);
+  for (int y = 0; y < up.height; ++y)
+    for (int x = 0; x < up.width; ++x) ASSERT_EQ(up.at(x, y), (Rgba{10, 20, 30, 255}));
+  EXPECT_EQ(resampleImage(Image(), 4, 4).width, 0);
+}
+
+// ---------------------------------------------------------------- samples
+
+// A plausible sweep: heap at low f, toroidal in between (radial sign
+// switching with alpha), gas at the top; a failed point or two.
+std::vector<StatePointResult> sampleSweep(const std::vector<double>& fs,
+                                          const std::vector<double>& as) {
+  std::vector<StatePointResult> pts;
+  for (double f : fs)
+    for (double a : as) {
+      StatePointResult p;
+      p.frequency = f, p.alpha_deg = a;
+      const double rad = degToRad(a);
+      const double amp = 0.15 + 0.02 * f;
+      p.omega_t = amp * std::cos(rad - degToRad(40)) + 0.1;
+      p.omega_t_se = 0.03 + 0.002 * f;
+      p.omega_r = (f > 15 ? 0.2 : 0.01) * std::sin(rad - degToRad(20));
+      p.omega_r_se = 0.02;
+      p.tangential = std::abs(p.omega_t) < 3 * p.omega_t_se ? "none"
+                     : p.omega_t > 0                        ? "with"
+                                                            : "against";
+      if (f > 46) {
+        p.regime = "gas", p.radial = "none";
+      } else if (std::abs(p.omega_r) > std::max(3 * p.omega_r_se, 0.05)) {
+        p.regime = "toroidal", p.radial = p.omega_r > 0 ? "outward" : "inward";
+      } else if (f > 15 && std::abs(p.omega_r) > 0.04) {
+        p.regime = "toroidal", p.radial = "none";
+      } else {
+        p.regime = "heap", p.radial = "none";
+      }
+      pts.push_back(p);
+    }
+  return pts;
+}
+
+TEST(SweepFigureSamples, WriteSamples) {
+  const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES");
+  if (!dir) GTEST_SKIP() << "set PANFLOW_RENDER_SAMPLES=<dir> to write sample figures";
+  std::vector<double> as, fs;
+  for (int k = 0; k < 24; ++k) as.push_back(15.0 * k);
+  for (double f = 5; f <= 55; f += 10) fs.push_back(f);
+  std::vector<StatePointResult> pts = sampleSweep(fs, as);
+  pts[30] = failed(pts[30].frequency, pts[30].alpha_deg);
+  pts.erase(pts.begin() + 100);  // a gap in the grid
+  SweepFigureInfo info;
+  info.title = "N = 2175, R = 12.5 \u03c3, A\u1d04 = 0.5 \u03c3, \u03b3 = 1.5\u00b0";
+  info.subtitle = "period-averaged circulation after a 2 s transient, \u00b1 1 standard error";
+  io::writePng(std::string(dir) + "/circulation.png", circulationFigure(pts, info));
+  info.subtitle = "regime per state point; \u03c9\u209c = 0 where the tangential flow reverses";
+  io::writePng(std::string(dir) + "/phase_diagram.png", phaseDiagram(pts, info));
+
+  std::vector<double> fine_f;
+  for (int k = 0; k < 15; ++k) fine_f.push_back(5 + 3.5 * k);
+  const std::vector<StatePointResult> many = sampleSweep(fine_f, as);
+  info.subtitle = "15 frequencies";
+  io::writePng(std::string(dir) + "/circulation_many.png", circulationFigure(many, info));
+  io::writePng(std::string(dir) + "/phase_diagram_fine.png", phaseDiagram(many, info));
+
+  // Thumbnails: a disc whose colour follows omega_t on a grey ground.
+  std::vector<Image> thumbs;
+  for (const StatePointResult& p : pts) {
+    Image t(160, 120, Rgba{90, 90, 96, 255});
+    const Rgba c = colourMap("diverging", 0.5 + p.omega_t);
+    for (int y = 0; y < t.height; ++y)
+      for (int x = 0; x < t.width; ++x)
+        if (std::hypot(x - 80, y - 60) < 50 + 8 * std::sin(0.1 * x)) t.set(x, y, c);
+    thumbs.push_back(std::move(t));
+  }
+  thumbs[5] = Image();
+  info.subtitle = "stroboscopic thumbnails";
+  io::writePng(std::string(dir) + "/atlas.png", thumbnailAtlas(pts, thumbs, info));
+}
+
+}  // namespace
+}  // namespace panflow::render
