@@ -25,6 +25,7 @@ endif()
 
 add_subdirectory(src/core)
 add_subdirectory(src/sim)
+add_subdirectory(src/dem)
 add_subdirectory(src/analysis)
 add_subdirectory(src/render)
 add_subdirectory(src/io)

@@ -1,0 +1,446 @@
+#include "panflow/dem/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "panflow/core/error.hpp"
+
+namespace panflow::dem {
+namespace {
+
+std::string fmt(double x) {
+  std::ostringstream s;
+  s.precision(4);
+  s << x;
+  return s.str();
+}
+
+bool finite(const Vec3& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+int kindIndex(sim::EventKind k) {
+  return static_cast<int>(k);
+}
+
+// Normal force (positive: repulsive) for overlap d > 0 and approach rate d'.
+double normalForce(NormalModel model, const NormalLaw& law, double d, double rate) {
+  if (model == NormalModel::Linear) return law.stiffness * d + law.damping * rate;
+  const double root = std::sqrt(d);
+  return law.stiffness * d * root + law.damping * std::sqrt(root) * rate;
+}
+
+// Cundall-Strack tangential force from the spring `spring` (kept in the
+// tangent plane), the tangential slip velocity ut over the step h, and the
+// Coulomb limit mu max(fn, 0) (the spring is cut back while sliding).
+Vec3 tangentialForce(Vec3& spring, const Vec3& ut, const Vec3& normal, double fn, double kt,
+                     double ct, double mu, double h) {
+  const double length = spring.norm();
+  spring -= spring.dot(normal) * normal;  // the contact plane turned: rotate, keep the length
+  const double projected = spring.norm();
+  if (projected > 0) spring *= length / projected;
+  spring += ut * h;
+  Vec3 ft = -kt * spring - ct * ut;
+  const double limit = mu * std::max(fn, 0.0);
+  const double f2 = ft.squaredNorm();
+  if (f2 > limit * limit) {
+    ft = f2 > 0 ? Vec3(ft * (limit / std::sqrt(f2))) : Vec3::Zero();
+    spring = -(ft + ct * ut) / kt;
+  }
+  return ft;
+}
+
+}  // namespace
+
+DemEngine::DemEngine(const sim::SimConfig& config, const sim::ParticleState& initial, double t0,
+                     const DemParams& params)
+    : config_(config),
+      params_(params),
+      laws_(deriveContactLaws(config.material, params)),
+      kin_(config.pan),
+      sigma_(config.material.sigma),
+      half_sigma_(0.5 * config.material.sigma),
+      mass_(config.material.mass),
+      inertia_(config.material.mass * sigma_ * sigma_ / 10),
+      now_(t0),
+      r_(initial.position),
+      v_(initial.velocity) {
+  const std::size_t n = r_.size();
+  if (v_.size() != n || (!initial.spin.empty() && initial.spin.size() != n))
+    throw InputError("dem: the initial state has " + std::to_string(n) + " positions, " +
+                     std::to_string(v_.size()) + " velocities and " +
+                     std::to_string(initial.spin.size()) + " spins");
+  w_ = initial.spin.empty() ? std::vector<Vec3>(n, Vec3::Zero()) : initial.spin;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!finite(r_[i]) || !finite(v_[i]) || !finite(w_[i]))
+      fail("nan", static_cast<long>(i), "has a non-finite initial position, velocity or spin");
+
+  // Speed limit (energy blow-up): the fastest wall point of the pan (M1:
+  // |C'| = A_c omega, |Omega| = 2 omega sin(gamma/2) at up to R + H from C).
+  const auto& pan = config.pan;
+  const double g = config.material.gravity;
+  const sim::PanPose pose0 = kin_.pose(t0);
+  double fall = pan.has_lid ? pan.lid_height : 20 * sigma_;
+  double fastest2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!pan.has_lid) fall = std::max(fall, pose0.normal.dot(r_[i]) - kin_.bottomOffset());
+    fastest2 = std::max(fastest2, v_[i].squaredNorm());
+  }
+  const double omega = kin_.omega();
+  const double wall_speed = std::max(
+      pan.orbit_radius * omega + 2 * omega * std::sin(0.5 * pan.tilt) * (pan.radius + fall),
+      std::sqrt(g * sigma_));
+  const double fast = params.speed_limit_factor * wall_speed;
+  speed_limit2_ = fast * fast + 2 * std::abs(g) * fall + 4 * fastest2;
+  hit_interval_ = params.hit_interval > 0 ? params.hit_interval
+                  : omega > 0             ? 0.01 * kin_.period()
+                                          : 1e-3;
+
+  force_.assign(n, Vec3::Zero());
+  torque_.assign(n, Vec3::Zero());
+  wall_spring_.assign(n, Vec3::Zero());
+  lid_spring_.assign(n, Vec3::Zero());
+  boundary_touch_.assign(n, 0);
+  segments_.assign(n, BottomSegment{});
+  nbr_begin_.assign(n + 1, 0);
+  buildNeighbours();
+  computeForces(0);  // the forces of the first half kick; checks the initial state
+}
+
+void DemEngine::advanceTo(double t) {
+  if (t < now_)
+    throw Error("dem: advanceTo(" + fmt(t) + ") is before the current time " + fmt(now_));
+  const double dt = laws_.time_step;
+  while (now_ < t) {
+    // A remainder within round-off of dt is taken as one full step onto t.
+    if (t - now_ <= dt * (1 + 1e-9)) {
+      step(t - now_);
+      now_ = t;
+    } else {
+      step(dt);
+    }
+  }
+}
+
+void DemEngine::step(double h) {
+  // Velocity Verlet (kick-drift-kick): symplectic, second order for the
+  // conservative forces; the dashpots use the half-step velocities.
+  const std::size_t n = r_.size();
+  const double kick = 0.5 * h / mass_, spin_kick = 0.5 * h / inertia_;
+  const double rebuild2 = 0.25 * params_.skin * params_.skin * sigma_ * sigma_;
+  bool rebuild = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    v_[i] += kick * force_[i];
+    w_[i] += spin_kick * torque_[i];
+    r_[i] += h * v_[i];
+    rebuild = rebuild || (r_[i] - r_at_build_[i]).squaredNorm() > rebuild2;
+  }
+  now_ += h;
+  if (rebuild) buildNeighbours();
+  computeForces(h);
+  for (std::size_t i = 0; i < n; ++i) {
+    v_[i] += kick * force_[i];
+    w_[i] += spin_kick * torque_[i];
+    if (!finite(v_[i]) || !finite(w_[i]) || !finite(r_[i]))
+      fail("nan", static_cast<long>(i), "has a non-finite position, velocity or spin");
+    const double speed2 = std::max(v_[i].squaredNorm(), (half_sigma_ * w_[i]).squaredNorm());
+    if (speed2 > speed_limit2_)
+      fail("energy", static_cast<long>(i),
+           "moves at " + fmt(std::sqrt(speed2)) + " m/s (centre or surface), above the limit " +
+               fmt(speedLimit()) +
+               " m/s (dem.speed_limit_factor = " + fmt(params_.speed_limit_factor) +
+               " x the pan's fastest wall speed or sqrt(g sigma), with free fall from the "
+               "lid): the energy blows up. " +
+               stepAdvice());
+  }
+  ++steps_;
+}
+
+void DemEngine::computeForces(double h) {
+  const std::size_t n = r_.size();
+  const Vec3 gravity(0, 0, -mass_ * config_.material.gravity);
+  for (std::size_t i = 0; i < n; ++i) {
+    force_[i] = gravity;
+    torque_[i].setZero();
+  }
+  const double sigma2 = sigma_ * sigma_;
+  const double mu = config_.material.friction;
+  const double kt = laws_.tangential_stiffness, ct = laws_.pair_tangential_damping;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    for (std::uint32_t k = nbr_begin_[i]; k < nbr_begin_[i + 1]; ++k) {
+      const std::uint32_t j = nbr_j_[k];
+      const Vec3 d = r_[i] - r_[j];
+      const double dist2 = d.squaredNorm();
+      if (dist2 >= sigma2) {
+        nbr_spring_[k].setZero();
+        nbr_touch_[k] = 0;
+        continue;
+      }
+      const double dist = std::sqrt(dist2);
+      const Vec3 normal = d / dist;  // M2.1: n = (r1 - r2)/|r1 - r2|
+      const double overlap = sigma_ - dist;
+      // M2.1: relative velocity of the contact points, here at the midpoint
+      // (arm dist/2 instead of sigma/2: angular momentum is then conserved
+      // exactly; the two differ by at most max_overlap/2).
+      const double arm = 0.5 * dist;
+      const Vec3 u = v_[i] - v_[j] - arm * (w_[i] + w_[j]).cross(normal);
+      const double un = u.dot(normal);
+      checkOverlap(overlap, i, j, -un);
+      if (!nbr_touch_[k]) {
+        nbr_touch_[k] = 1;
+        ++counts_.by_kind[kindIndex(sim::EventKind::Pair)];
+      }
+      const double fn = normalForce(laws_.model, laws_.pair, overlap, -un);
+      const Vec3 ft = tangentialForce(nbr_spring_[k], u - un * normal, normal, fn, kt, ct, mu, h);
+      const Vec3 f = fn * normal + ft;
+      force_[i] += f;
+      force_[j] -= f;
+      const Vec3 tq = -arm * normal.cross(ft);  // equal on both (M2.1)
+      torque_[i] += tq;
+      torque_[j] += tq;
+    }
+  }
+  const sim::PanPose pose = kin_.pose(now_);
+  if (config_.engine.record_bottom_hits) pan_to_lab_ = kin_.orientation(pose);
+  for (std::uint32_t i = 0; i < n; ++i) boundaryForces(i, pose, h);
+}
+
+void DemEngine::boundaryForces(std::uint32_t i, const sim::PanPose& pose, double h) {
+  const Vec3& r = r_[i];
+  const Vec3& n = pose.normal;
+  const auto& pan = config_.pan;
+  const double mu = config_.material.friction;
+  const double kt = laws_.tangential_stiffness, ct = laws_.wall_tangential_damping;
+  std::uint8_t touch = 0;
+  auto begin = [&](int bit, sim::EventKind kind) {
+    touch |= static_cast<std::uint8_t>(1 << bit);
+    if (!(boundary_touch_[i] & (1 << bit))) ++counts_.by_kind[kindIndex(kind)];
+  };
+
+  // Bottom (M1: the plane n.x = bottomOffset()), rough (M2.3).
+  const double height = n.dot(r) - kin_.bottomOffset();
+  if (height < 0)
+    fail("escape", i, "is below the bottom plane (" + fmt(-height / sigma_) + " sigma)");
+  if (height < half_sigma_) {
+    const Vec3 contact = r - height * n;                                   // on the bottom plane
+    const Vec3 u = v_[i] - sim::PanKinematics::velocityAt(pose, contact);  // centre, as M2.3
+    const double un = u.dot(n);
+    checkOverlap(half_sigma_ - height, i, -1, -un);
+    begin(0, sim::EventKind::Bottom);
+    const double fn = normalForce(laws_.model, laws_.bottom, half_sigma_ - height, -un);
+    // Traction on the centre, no torque: one impact scales the tangential
+    // relative velocity by epsilon_b, like M2.3's uniform scaling.
+    force_[i] += fn * n - laws_.bottom_traction * (u - un * n);
+    if (config_.engine.record_bottom_hits) recordBottom(i, pose, contact, fn * h);
+  } else if (segments_[i].open) {
+    flushSegment(i);
+  }
+
+  // Side wall (M1: cylinder of radius R about the axis through C along n)
+  // and lid: M2.2 against an infinite mass, the contact point on the wall's
+  // surface (sigma/2 - overlap from the centre).
+  auto wallContact = [&](const Vec3& inward, double overlap, Vec3& spring, long which) {
+    const double arm = half_sigma_ - overlap;
+    const Vec3 contact = r - arm * inward;
+    const Vec3 u =
+        v_[i] - arm * w_[i].cross(inward) - sim::PanKinematics::velocityAt(pose, contact);
+    const double un = u.dot(inward);
+    checkOverlap(overlap, i, which, -un);
+    const double fn = normalForce(laws_.model, laws_.wall, overlap, -un);
+    const Vec3 ft = tangentialForce(spring, u - un * inward, inward, fn, kt, ct, mu, h);
+    force_[i] += fn * inward + ft;
+    torque_[i] += -arm * inward.cross(ft);
+  };
+  const Vec3 p = r - pose.centre;
+  const Vec3 radial = p - p.dot(n) * n;
+  const double rho = radial.norm();
+  if (rho > pan.radius)
+    fail("escape", i, "is outside the side wall (" + fmt((rho - pan.radius) / sigma_) + " sigma)");
+  if (rho + half_sigma_ > pan.radius) {
+    begin(1, sim::EventKind::Wall);
+    wallContact(-radial / rho, rho + half_sigma_ - pan.radius, wall_spring_[i], -2);
+  } else {
+    wall_spring_[i].setZero();
+  }
+  if (pan.has_lid) {
+    const double below_lid = kin_.bottomOffset() + pan.lid_height - n.dot(r);
+    if (below_lid < 0)
+      fail("escape", i, "is above the lid (" + fmt(-below_lid / sigma_) + " sigma)");
+    if (below_lid < half_sigma_) {
+      begin(2, sim::EventKind::Lid);
+      wallContact(-n, half_sigma_ - below_lid, lid_spring_[i], -3);
+    } else {
+      lid_spring_[i].setZero();
+    }
+  }
+  boundary_touch_[i] = touch;
+}
+
+void DemEngine::recordBottom(std::uint32_t i, const sim::PanPose& pose, const Vec3& contact,
+                             double impulse) {
+  BottomSegment& s = segments_[i];
+  if (s.open && now_ - s.start >= hit_interval_) flushSegment(i);
+  if (!s.open) s = BottomSegment{true, now_};
+  // Position and time weighted by the repulsive part of the impulse (the
+  // linear dashpot pulls briefly at the end of a contact).
+  const Vec3 at = pan_to_lab_.transpose() * (contact - pose.centre);
+  const double weight = std::max(impulse, 0.0);
+  s.impulse += impulse;
+  s.steps += 1;
+  s.x += at.x();
+  s.y += at.y();
+  s.t += now_;
+  s.weight += weight;
+  s.wt += weight * now_;
+  s.wx += weight * at.x();
+  s.wy += weight * at.y();
+}
+
+void DemEngine::flushSegment(std::uint32_t i) {
+  BottomSegment& s = segments_[i];
+  if (s.weight > 0)
+    hits_.push_back({s.wt / s.weight, s.wx / s.weight, s.wy / s.weight, s.impulse});
+  else if (s.steps > 0)  // only pulling steps: plain means
+    hits_.push_back({s.t / s.steps, s.x / s.steps, s.y / s.steps, s.impulse});
+  s.open = false;
+}
+
+void DemEngine::buildNeighbours() {
+  // Cell list over the particles' bounding box, cell edge >= sigma + skin
+  // (grown for sparse gases so that there are at most ~8 cells per particle).
+  const std::size_t n = r_.size();
+  const double cutoff = sigma_ * (1 + params_.skin);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& r : r_) lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
+  double edge = cutoff;
+  int dims[3];
+  for (;;) {
+    double cells = 1;
+    for (int a = 0; a < 3; ++a) {
+      dims[a] = n ? static_cast<int>((hi[a] - lo[a]) / edge) + 1 : 1;
+      cells *= dims[a];
+    }
+    if (cells <= 8.0 * static_cast<double>(n) + 64) break;
+    edge *= 1.26;
+  }
+  std::vector<std::uint32_t> cell_of(n), cell_begin(dims[0] * dims[1] * dims[2] + 1, 0), sorted(n);
+  auto cellIndex = [&](int x, int y, int z) { return x + dims[0] * (y + dims[1] * z); };
+  for (std::size_t i = 0; i < n; ++i) {
+    int c[3];
+    for (int a = 0; a < 3; ++a)
+      c[a] = std::min(static_cast<int>((r_[i][a] - lo[a]) / edge), dims[a] - 1);
+    cell_of[i] = cellIndex(c[0], c[1], c[2]);
+    ++cell_begin[cell_of[i] + 1];
+  }
+  for (std::size_t c = 1; c < cell_begin.size(); ++c) cell_begin[c] += cell_begin[c - 1];
+  std::vector<std::uint32_t> fill(cell_begin.begin(), cell_begin.end() - 1);
+  for (std::uint32_t i = 0; i < n; ++i) sorted[fill[cell_of[i]]++] = i;  // ascending i per cell
+
+  std::vector<std::uint32_t> begin(n + 1, 0), js;
+  std::vector<Vec3> springs;
+  std::vector<std::uint8_t> touch;
+  js.reserve(nbr_j_.size() + n);
+  const double cut2 = cutoff * cutoff;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    begin[i] = static_cast<std::uint32_t>(js.size());
+    const std::uint32_t ci = cell_of[i];
+    const int cx = ci % dims[0], cy = (ci / dims[0]) % dims[1], cz = ci / (dims[0] * dims[1]);
+    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, dims[2] - 1); ++z)
+      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, dims[1] - 1); ++y)
+        for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, dims[0] - 1); ++x) {
+          const int c = cellIndex(x, y, z);
+          for (std::uint32_t s = cell_begin[c]; s < cell_begin[c + 1]; ++s) {
+            const std::uint32_t j = sorted[s];
+            if (j > i && (r_[i] - r_[j]).squaredNorm() < cut2) js.push_back(j);
+          }
+        }
+    std::sort(js.begin() + begin[i], js.end());
+    // Carry the tangential springs of pairs that stay in the list over.
+    std::uint32_t old = nbr_begin_[i];
+    const std::uint32_t old_end = nbr_begin_[i + 1];
+    for (std::size_t k = begin[i]; k < js.size(); ++k) {
+      while (old < old_end && nbr_j_[old] < js[k]) ++old;
+      const bool kept = old < old_end && nbr_j_[old] == js[k];
+      springs.push_back(kept ? nbr_spring_[old] : Vec3::Zero());
+      touch.push_back(kept ? nbr_touch_[old] : 0);
+    }
+  }
+  begin[n] = static_cast<std::uint32_t>(js.size());
+  nbr_begin_.swap(begin);
+  nbr_j_.swap(js);
+  nbr_spring_.swap(springs);
+  nbr_touch_.swap(touch);
+  r_at_build_ = r_;
+  ++counts_.by_kind[kindIndex(sim::EventKind::Cell)];
+}
+
+void DemEngine::checkOverlap(double overlap, std::uint32_t i, long partner, double approach) {
+  max_overlap_seen_ = std::max(max_overlap_seen_, overlap);
+  if (overlap <= params_.max_overlap * sigma_) return;
+  const std::string with = partner >= 0    ? "particle " + std::to_string(partner)
+                           : partner == -1 ? std::string("the bottom")
+                           : partner == -2 ? std::string("the side wall")
+                                           : std::string("the lid");
+  const NormalLaw& law = partner >= 0 ? laws_.pair : partner == -1 ? laws_.bottom : laws_.wall;
+  std::string why;
+  if (laws_.time_step > laws_.shortest_contact_time / 10) {
+    why = stepAdvice();
+  } else {
+    // A resolved contact: the spring itself is too soft for this impact or load.
+    const double g = config_.material.gravity;
+    why = "k_n = " + fmt(params_.stiffness) + " N/m is too soft: an impact at " +
+          fmt(std::abs(approach)) + " m/s sinks about v sqrt(m_eff/k_n) = " +
+          fmt(std::abs(approach) * std::sqrt(law.mass / params_.stiffness) / sigma_) +
+          " sigma, and each particle's weight on a contact m g/k_n = " +
+          fmt(mass_ * g / params_.stiffness / sigma_) +
+          " sigma (a deep bed multiplies it); raise dem.stiffness (the default time step "
+          "follows the contact time).";
+  }
+  fail("overlap", i,
+       "overlaps " + with + " by " + fmt(overlap / sigma_) + " sigma (limit dem.max_overlap = " +
+           fmt(params_.max_overlap) + " sigma), approach speed " + fmt(approach) + " m/s. " + why);
+}
+
+std::string DemEngine::stepAdvice() const {
+  const double tc = laws_.shortest_contact_time;
+  if (laws_.time_step <= tc / 10)
+    return "dt = " + fmt(laws_.time_step) + " s resolves the contact time t_c = " + fmt(tc) +
+           " s of k_n = " + fmt(params_.stiffness) +
+           " N/m; look for a wall moving faster than the contacts can follow or an initial "
+           "state far from rest, or raise dem.speed_limit_factor if such speeds are real.";
+  return "dt = " + fmt(laws_.time_step) + " s is too large for k_n = " + fmt(params_.stiffness) +
+         " N/m: contact time t_c = " + fmt(tc) + " s (" + fmt(tc / laws_.time_step) +
+         " steps per contact); use dt <= t_c/10 = " + fmt(tc / 10) +
+         " s (dem.time_step = 0 takes t_c/dem.steps_per_contact, default t_c/25).";
+}
+
+void DemEngine::fail(const char* kind, long particle, const std::string& what) const {
+  throw PhysicsError(kind, particle, now_,
+                     std::string("dem ") + kind + ": particle " + std::to_string(particle) +
+                         " at t = " + fmt(now_) + " s " + what);
+}
+
+sim::Frame DemEngine::takeFrame() {
+  sim::Frame f;
+  f.time = now_;
+  f.drive_time = kin_.driveTime(now_);
+  f.pan_phase = kin_.phase(now_);
+  f.position = r_;
+  f.velocity = v_;
+  f.spin = w_;
+  f.counts = counts_;
+  // Contacts still open are cut here and continue as new records.
+  for (std::uint32_t i = 0; i < segments_.size(); ++i)
+    if (segments_[i].open) flushSegment(i);
+  std::stable_sort(
+      hits_.begin(), hits_.end(),
+      [](const sim::BottomHit& a, const sim::BottomHit& b) { return a.time < b.time; });
+  f.bottom_hits = std::move(hits_);
+  hits_.clear();
+  return f;
+}
+
+}  // namespace panflow::dem
