@@ -5,7 +5,7 @@ include(GoogleTest)
 # go into test_<module>_slow, labelled "slow" (skipped by the sanitizer run).
 function(panflow_test name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE panflow_sim panflow_dem panflow_analysis panflow_io panflow_render GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE tomlplusplus::tomlplusplus panflow_sim panflow_dem panflow_analysis panflow_io panflow_render GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PANFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PANFLOW_BINARY="$<TARGET_FILE:panflow>")

@@ -12,7 +12,7 @@
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/snapshot.hpp"
-#include "panflow/sim/engine.hpp"
+#include "method.hpp"
 #include "panflow/sim/initial.hpp"
 #include "progress.hpp"
 #include "sinks.hpp"
@@ -211,11 +211,12 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   sim::EventCounts counts;
   double t_reached = t0;
   double wall_seconds = 0;
-  std::uint64_t root_iterations = 0;
+  std::unique_ptr<SimulationMethod> method;
   {
     Progress progress(scene.name, t_end - t0, options.progress);
     try {
-      sim::Engine engine(config, start.state, t0);
+      method = SimulationMethod::make(scene, config, start.state, t0);
+      SimulationMethod& engine = *method;
       const double eps = 1e-12 * std::max(1.0, std::abs(t_end));
       for (;;) {
         if (g_stop) {
@@ -231,7 +232,6 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
           if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
         t_reached = frame.time;
         counts = frame.counts;
-        root_iterations = engine.rootIterations();
         progress.update(t_reached - t0, counts.total());
       }
       if (status == "completed")
@@ -264,7 +264,7 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   s << "events_per_wall_second = " << num(wall_seconds > 0 ? counts.total() / wall_seconds : 0) << "\n";
   s << "stale_predictions = " << counts.stale << "\n";
   s << "tc_elastic_collisions = " << counts.tc_elastic << "  # made elastic by the TC model (physics.tc_time)\n";
-  s << "root_iterations = " << root_iterations << "\n";
+  if (method) s << method->summary();
   s << "\n[events_by_kind]\n";
   for (int kind = 0; kind < sim::kEventKinds; ++kind)
     s << sim::eventKindName(static_cast<sim::EventKind>(kind)) << " = " << counts.by_kind[kind] << "\n";

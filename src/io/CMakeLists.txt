@@ -10,5 +10,5 @@ add_library(panflow_io
 find_package(PNG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
-target_link_libraries(panflow_io PUBLIC panflow_sim panflow_analysis
+target_link_libraries(panflow_io PUBLIC panflow_sim panflow_analysis panflow_dem
   PRIVATE tomlplusplus::tomlplusplus PNG::PNG PkgConfig::FFMPEG)

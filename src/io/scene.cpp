@@ -195,6 +195,8 @@ constexpr std::string_view kColourModes[] = {"uniform", "speed", "height",      
 constexpr std::string_view kTimeMappings[] = {"real-time", "slow-motion", "time-lapse",
                                               "stroboscopic"};
 // Not an enum: checked here so a typo fails before the run, stored as the name.
+constexpr std::string_view kMethods[] = {"event-driven", "dem"};
+constexpr std::string_view kDemModels[] = {"linear", "hertz"};
 constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
 constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging", "coolwarm"};  // render::colourMapNames()
 static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
@@ -260,6 +262,15 @@ const KeyDesc kKeys[] = {
     {"engine", "cell_factor", Kind::Real, PF_FIELD(sim.engine.cell_factor), atLeast(1), ""},
     {"engine", "reference_queue", Kind::Bool, PF_FIELD(sim.engine.reference_queue), anyValue(), ""},
     {"engine", "record_bottom_hits", Kind::Bool, PF_FIELD(sim.engine.record_bottom_hits), anyValue(), ""},
+    {"engine", "method", Kind::Enum, PF_FIELD(method), anyValue(), "", 0, kMethods},
+    // [dem] soft-sphere DEM (engine.method = "dem"); defaults: docs/model-choices.md
+    {"dem", "model", Kind::Enum, PF_FIELD(dem.model), anyValue(), "", 0, kDemModels},
+    {"dem", "stiffness", Kind::Real, PF_FIELD(dem.stiffness), above(0), "N/m (hertz: N/m^1.5)"},
+    {"dem", "time_step", Kind::Real, PF_FIELD(dem.time_step), atLeast(0), "s"},
+    {"dem", "steps_per_contact", Kind::Real, PF_FIELD(dem.steps_per_contact), atLeast(1), ""},
+    {"dem", "tangential_ratio", Kind::Real, PF_FIELD(dem.tangential_ratio), atLeast(0), ""},
+    {"dem", "tangential_damping", Kind::Bool, PF_FIELD(dem.tangential_damping), anyValue(), ""},
+    {"dem", "max_overlap", Kind::Real, PF_FIELD(dem.max_overlap), openClosed(0, 1), ""},
     // [output]
     {"output", "snapshots", Kind::Bool, PF_FIELD(output.snapshots), anyValue(), ""},
     {"output", "snapshot_stride", Kind::Int, PF_FIELD(output.snapshot_stride), atLeast(1), ""},
@@ -307,7 +318,7 @@ const KeyDesc kKeys[] = {
 #undef PF_ENUM
 
 // Every section of kKeys; "a.b" is the sub-table [a.b].
-constexpr std::string_view kSections[] = {"physics", "drive",  "run",          "engine",
+constexpr std::string_view kSections[] = {"physics", "drive",  "run",          "engine", "dem",
                                           "output",  "render", "render.camera"};
 constexpr std::size_t kKeyCount = std::size(kKeys);
 

@@ -545,7 +545,7 @@ TEST(SceneErrors, UnknownKeyWithSuggestion) {
 TEST(SceneErrors, UnknownSection) {
   const std::string m = errorOf([] { parseScene("[drive]\n\n[graphics]\nwidth = 3\n", "r.toml"); });
   expectContains(m, {"r.toml:3:", "unknown section '[graphics]'",
-                     "valid sections: physics, drive, run, engine, output, render, render.camera"});
+                     "valid sections: physics, drive, run, engine, dem, output, render, render.camera"});
   expectContains(errorOf([] { parseScene("frequency = 3\n", "t.toml"); }),
                  {"t.toml:1:", "unknown key 'frequency'", "did you mean 'drive.frequency'?"});
 }

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "panflow/dem/contact.hpp"
 #include "panflow/render/config.hpp"
 #include "panflow/sim/params.hpp"
 
@@ -35,6 +36,10 @@ struct Scene {
   std::string source;       // path of the scene file ("<built-in default>" for the default)
   std::string description;  // free text of the top file (not inherited from a base)
   sim::SimConfig sim;
+  // engine.method: "event-driven" (the exact model, M3) or "dem" (the
+  // soft-sphere approximation of module dem, with the [dem] settings).
+  std::string method = "event-driven";
+  dem::DemParams dem;
   RunConfig run;
   OutputConfig output;
   render::RenderConfig render;
