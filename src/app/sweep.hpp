@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "job_pool.hpp"
+
 namespace panflow::app {
 
 struct SweepOptions {
@@ -27,17 +29,6 @@ struct SweepOptions {
 // interrupted. Throws InputError on bad input (before anything runs).
 int sweep(const SweepOptions& options);
 
-// One state point in this process (the worker of a local sweep): simulate,
-// render the thumbnail, write <out_dir>.toml last. Returns 0 when the result
-// file was written (also for a physics failure, which it records), 130 if
-// interrupted.
-struct SweepPointOptions {
-  std::string scene;
-  std::vector<std::string> sets;  // include drive.frequency / drive.phase_shift_deg
-  std::string out_dir;            // the point's folder; the result goes next to it
-  bool thumbnail = true;
-  bool quiet = false;  // no result line on stderr (MPI ranks report their own)
-};
-int sweepPoint(const SweepPointOptions& options);
+
 
 }  // namespace panflow::app

@@ -1,0 +1,302 @@
+#include "job_pool.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#ifdef PANFLOW_MPI
+#include <mpi.h>
+#endif
+
+#include "panflow/core/error.hpp"
+#include "panflow/io/png.hpp"
+#include "panflow/io/scene.hpp"
+#include "panflow/io/sweep_io.hpp"
+#include "simulate.hpp"
+#include "thumbnail.hpp"
+
+namespace panflow::app {
+
+namespace fs = std::filesystem;
+using analysis::StatePointResult;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+io::Scene loadAny(const std::string& scene, const std::vector<std::string>& sets) {
+  return scene.empty() ? io::defaultScene(sets) : io::loadScene(scene, sets);
+}
+
+std::string clockText(double seconds) {
+  if (!std::isfinite(seconds)) return "--:--:--";
+  const long s = static_cast<long>(seconds + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return buf;
+}
+
+std::string pointText(const StatePointResult& r) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "f = %g Hz, alpha = %g deg", r.frequency, r.alpha_deg);
+  std::string s = buf;
+  if (r.status != "completed") return s + ": FAILED " + r.failure;
+  if (r.regime.empty()) return s + ": not classified";
+  return s + ": " + r.regime + " (tangential " + r.tangential + ", radial " + r.radial + ")";
+}
+
+struct Tally {
+  std::size_t total = 0, done_before = 0, done = 0, failed = 0;
+  double wall_done = 0;  // wall seconds of the points finished in this run
+  std::size_t finished_here = 0;
+};
+
+void report(const std::string& what, const Tally& t, std::size_t running, int jobs,
+            const std::string& last) {
+  const std::size_t remaining = t.total - t.done - running;
+  const double per_point = t.finished_here ? t.wall_done / t.finished_here : NAN;
+  const double eta = per_point * (remaining + 0.5 * running) / std::max(1, jobs);
+  std::fprintf(stderr, "%s: %zu/%zu done (%zu failed), %zu running, ETA %s  %s\n", what.c_str(), t.done,
+               t.total, t.failed, running, clockText(eta).c_str(), last.c_str());
+  std::fflush(stderr);
+}
+
+// Worker process for one point: `panflow sweep-point` with the point's
+// overrides, its output in the point's log file. It dies with the parent.
+pid_t spawnWorker(const std::string& self, const PoolOptions& o, const PointJob& p) {
+  std::vector<std::string> args{self, "sweep-point", "--out", p.dir.string()};
+  if (!o.scene.empty()) args.push_back(o.scene);
+  for (const std::string& s : p.sets) args.insert(args.end(), {"--set", s});
+  if (!o.thumbnails) args.push_back("--no-thumbnail");
+  fs::create_directories(p.dir);
+  const std::string log = (p.dir / "log.txt").string();
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw Error(std::string("sweep: fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(130);  // the parent died before prctl
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) dup2(fd, 1), dup2(fd, 2), close(fd);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(self.c_str(), argv.data());
+    std::fprintf(stderr, "sweep: cannot run %s: %s\n", self.c_str(), std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string lastLine(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+// Runs the pending points on local worker processes. Returns false if
+// interrupted.
+bool runLocal(const PoolOptions& o, const std::vector<const PointJob*>& pending, int jobs,
+              Tally& tally) {
+  std::map<pid_t, const PointJob*> running;
+  std::map<pid_t, Clock::time_point> started;
+  std::size_t next = 0;
+  bool stopping = false;
+  while (next < pending.size() || !running.empty()) {
+    if (stopRequested() && !stopping) {
+      stopping = true;
+      for (const auto& [pid, point] : running) kill(pid, SIGTERM);
+    }
+    while (!stopping && running.size() < static_cast<std::size_t>(jobs) && next < pending.size()) {
+      const PointJob* p = pending[next++];
+      const pid_t pid = spawnWorker(o.self, o, *p);
+      running[pid] = p;
+      started[pid] = Clock::now();
+    }
+    if (stopping && running.empty()) break;
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      continue;
+    }
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const PointJob* p = it->second;
+    running.erase(it);
+    const double wall = std::chrono::duration<double>(Clock::now() - started[pid]).count();
+    std::string line;
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+      const auto stored = io::readStatePointResult(p->result_path.string());
+      if (stored) {
+        ++tally.done;
+        if (stored->result.status != "completed") ++tally.failed;
+        line = pointText(stored->result);
+      } else {
+        line = "worker finished without a result file: " + p->result_path.string();
+      }
+      tally.wall_done += wall;
+      ++tally.finished_here;
+    } else if (stopping) {
+      continue;
+    } else {
+      const std::string why = WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status))
+                                                : "killed by signal " + std::to_string(WTERMSIG(status));
+      line = "worker for " + p->dir.filename().string() + " " + why + ": " +
+             lastLine(p->dir / "log.txt") + " (log: " + (p->dir / "log.txt").string() +
+             "; the point is run again next time)";
+    }
+    if (o.progress) report(o.what, tally, running.size(), jobs, line);
+  }
+  return !stopping;
+}
+
+bool underMpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+}  // namespace
+
+int sweepPoint(const SweepPointOptions& o) {
+  const io::Scene scene = loadAny(o.scene, o.sets);
+  const std::uint64_t hash = io::textHash(io::resolvedSceneToml(scene));
+  SimulateResult run;
+  SimulateOptions so;
+  so.out_dir = o.out_dir;
+  so.progress = false;
+  so.summary_line = !o.quiet;
+  so.result = &run;
+  simulate(scene, so);
+  if (run.status == "interrupted") return 130;
+  StatePointResult r = run.point;
+  if (o.thumbnail && !run.last_mark.position.empty()) {
+    const Image thumb = stateThumbnail(scene, run.first_mark, run.last_mark);
+    const fs::path path = fs::path(o.out_dir) / "thumbnail.png";
+    io::writePng(path.string(), thumb);
+    r.thumbnail = (fs::path(o.out_dir).filename() / "thumbnail.png").string();
+  }
+  fs::path result_path = fs::path(o.out_dir);
+  result_path += ".toml";
+  io::writeStatePointResult(result_path.string(), r, hash);
+  return 0;
+}
+
+
+PointJob makePointJob(const std::string& scene, std::vector<std::string> sets, const fs::path& dir) {
+  PointJob job;
+  job.scene_hash = io::textHash(io::resolvedSceneToml(loadAny(scene, sets)));
+  job.sets = std::move(sets);
+  job.dir = dir;
+  job.result_path = dir;
+  job.result_path += ".toml";
+  return job;
+}
+
+MpiSession::MpiSession() {
+  if (!underMpi()) return;
+#ifdef PANFLOW_MPI
+  MPI_Init(nullptr, nullptr);
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks_);
+  active_ = true;
+#else
+  throw InputError(
+      "started under MPI (mpirun) but this panflow was built without MPI; install "
+      "libopenmpi-dev and rebuild (CMake finds it), or run without mpirun (--jobs)");
+#endif
+}
+
+MpiSession::~MpiSession() {
+#ifdef PANFLOW_MPI
+  if (active_) MPI_Finalize();
+#endif
+}
+
+int MpiSession::broadcast(int value) const {
+#ifdef PANFLOW_MPI
+  if (active_) MPI_Bcast(&value, 1, MPI_INT, 0, MPI_COMM_WORLD);
+#endif
+  return value;
+}
+
+PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs, const MpiSession& mpi) {
+  Tally tally;
+  tally.total = jobs.size();
+  std::vector<const PointJob*> pending;
+  for (const PointJob& job : jobs) {
+    fs::create_directories(job.dir.parent_path());
+    const auto stored = io::readStatePointResult(job.result_path.string());
+    const bool reusable = stored && stored->scene_hash == job.scene_hash &&
+                          !(o.retry_failed && stored->result.status != "completed");
+    if (reusable) {
+      ++tally.done_before, ++tally.done;
+      if (stored->result.status != "completed") ++tally.failed;
+    } else {
+      pending.push_back(&job);
+    }
+  }
+  const int workers = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+  if (o.progress && mpi.rank() == 0)
+    std::fprintf(stderr, "%s: %zu already done, %zu to run on %d %s\n", o.what.c_str(), tally.done_before,
+                 pending.size(), mpi.active() ? mpi.ranks() : workers,
+                 mpi.active() ? "MPI ranks" : "worker processes");
+  PoolOutcome outcome;
+  outcome.done_before = tally.done_before;
+  if (!mpi.active()) {
+    outcome.completed = runLocal(o, pending, workers, tally);
+    return outcome;
+  }
+#ifdef PANFLOW_MPI
+  // Every rank has read the same files before any rank writes one.
+  MPI_Barrier(MPI_COMM_WORLD);
+  bool completed = true;
+  // Round-robin over the pending jobs; each rank runs its own in-process.
+  for (std::size_t i = static_cast<std::size_t>(mpi.rank()); i < pending.size();
+       i += static_cast<std::size_t>(mpi.ranks())) {
+    SweepPointOptions po{o.scene, pending[i]->sets, pending[i]->dir.string(), o.thumbnails, true};
+    fs::create_directories(po.out_dir);
+    if (sweepPoint(po) == 130) {
+      completed = false;
+      break;
+    }
+    const auto stored = io::readStatePointResult(pending[i]->result_path.string());
+    if (o.progress && stored)
+      std::fprintf(stderr, "%s [rank %d/%d]: %s\n", o.what.c_str(), mpi.rank(), mpi.ranks(),
+                   pointText(stored->result).c_str());
+  }
+  int mine = completed ? 1 : 0, all = 0;
+  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  outcome.completed = all == 1;
+#endif
+  return outcome;
+}
+
+std::vector<std::optional<StatePointResult>> jobResults(const std::vector<PointJob>& jobs) {
+  std::vector<std::optional<StatePointResult>> out;
+  for (const PointJob& job : jobs) {
+    const auto stored = io::readStatePointResult(job.result_path.string());
+    if (stored && stored->scene_hash == job.scene_hash)
+      out.push_back(stored->result);
+    else
+      out.emplace_back();
+  }
+  return out;
+}
+
+}  // namespace panflow::app

@@ -1,0 +1,83 @@
+// Runs many independent simulations ("point jobs": a scene with overrides,
+// a folder, a result file) on local worker processes or MPI ranks, skipping
+// the jobs whose result file already holds a result made from the same
+// resolved scene. Used by sweep, chart and stability.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "panflow/analysis/sweep.hpp"
+
+namespace panflow::app {
+
+struct PointJob {
+  std::vector<std::string> sets;     // overrides of the base scene for this job
+  std::filesystem::path dir;         // the job's folder (summary, log, thumbnail)
+  std::filesystem::path result_path; // <dir>.toml, written last
+  std::uint64_t scene_hash = 0;      // of the resolved scene of this job
+};
+
+// A job for `scene` (empty: the built-in default) with these overrides in
+// folder `dir`; loads the scene (InputError on bad input) to hash it.
+PointJob makePointJob(const std::string& scene, std::vector<std::string> sets,
+                      const std::filesystem::path& dir);
+
+struct PoolOptions {
+  std::string scene;  // the base scene file ("" = built-in default)
+  std::string self;   // the panflow executable (workers)
+  int jobs = 0;       // local worker processes; 0: the number of cores
+  bool thumbnails = true;
+  bool retry_failed = false;
+  bool progress = true;
+  std::string what = "sweep";  // prefix of progress lines
+};
+
+// MPI for the lifetime of the object when the process runs under mpirun
+// (and panflow was built with MPI; InputError otherwise).
+class MpiSession {
+ public:
+  MpiSession();
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  bool active() const { return active_; }
+  int rank() const { return rank_; }
+  int ranks() const { return ranks_; }
+  // Rank 0's value on every rank (identity without MPI).
+  int broadcast(int value) const;
+
+ private:
+  bool active_ = false;
+  int rank_ = 0, ranks_ = 1;
+};
+
+struct PoolOutcome {
+  bool completed = true;  // false: interrupted
+  std::size_t done_before = 0;
+};
+
+// Runs every job that has no reusable result; with an active MpiSession the
+// ranks share them round-robin, otherwise local workers do.
+PoolOutcome runPointJobs(const PoolOptions& options, const std::vector<PointJob>& jobs,
+                         const MpiSession& mpi);
+
+// The stored result of each job (nullopt: none, or made from another scene).
+std::vector<std::optional<analysis::StatePointResult>> jobResults(const std::vector<PointJob>& jobs);
+
+// One job in this process (the worker): simulate, thumbnail, result file.
+// Returns 0 when the result file was written (also for a physics failure,
+// which it records), 130 if interrupted.
+struct SweepPointOptions {
+  std::string scene;
+  std::vector<std::string> sets;
+  std::string out_dir;  // the job's folder; the result goes to <out_dir>.toml
+  bool thumbnail = true;
+  bool quiet = false;   // no result line on stderr (MPI ranks report their own)
+};
+int sweepPoint(const SweepPointOptions& options);
+
+}  // namespace panflow::app
