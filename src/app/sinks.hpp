@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/snapshot.hpp"
@@ -93,6 +94,26 @@ class PeriodSink final : public FrameSink {
   analysis::PeriodAverager averager_;
   double transient_;
   std::unique_ptr<io::CsvWriter> csv_;
+};
+
+// Every frame after the transient when bottom hits are recorded: the
+// contact-zone pressure in the frame turning with omega t (M5), for the
+// azimuth of its maximum.
+class PressureSink final : public FrameSink {
+ public:
+  PressureSink(const sim::PanKinematics& kinematics, const analysis::PressureOptions& options,
+               double start_time)
+      : accumulator_(kinematics, options, start_time), start_(start_time) {}
+  double nextTime() const override { return std::numeric_limits<double>::infinity(); }
+  bool everyFrame() const override { return true; }
+  void consume(const sim::Frame& frame) override {
+    if (frame.time >= start_) accumulator_.add(frame);
+  }
+  const analysis::PressureAccumulator& accumulator() const { return accumulator_; }
+
+ private:
+  analysis::PressureAccumulator accumulator_;
+  double start_;
 };
 
 }  // namespace panflow::app

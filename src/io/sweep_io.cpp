@@ -40,6 +40,8 @@ const NumberField kNumbers[] = {
     {"far_fraction_se", &StatePointResult::far_fraction_se, true},
     {"granular_temperature", &StatePointResult::granular_temperature, true},
     {"granular_temperature_se", &StatePointResult::granular_temperature_se, true},
+    {"contact_azimuth_deg", &StatePointResult::contact_azimuth_deg, true},
+    {"contact_azimuth_se_deg", &StatePointResult::contact_azimuth_se_deg, true},
     {"simulated_time", &StatePointResult::simulated_time, true},
     {"events", &StatePointResult::events, true},
     {"wall_seconds", &StatePointResult::wall_seconds, false},
@@ -194,8 +196,14 @@ std::optional<StoredResult> readStatePointResult(const std::string& path) {
     if (!v) throw missing(f.name);
     out.result.*f.member = *v;
   }
+  // Numbers a file of an older panflow lacks read as NaN (not measured).
   for (const NumberField& f : kNumbers) {
-    const auto v = t[f.name].value<double>();
+    const toml::node* node = t.get(f.name);
+    if (!node) {
+      out.result.*f.member = std::nan("");
+      continue;
+    }
+    const auto v = node->value<double>();
     if (!v) throw missing(f.name);
     out.result.*f.member = *v;
   }

@@ -2,6 +2,7 @@
 // structs: what `panflow sweep` measures per point and what its figures draw.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,11 @@ struct StatePointResult {
   // Granular temperature T = <|v - u_cell|^2> / 3 [m^2/s^2], u_cell the mean
   // velocity of the particle's 2 sigma cube at that snapshot.
   double granular_temperature = 0, granular_temperature_se = 0;
+
+  // Azimuth of the contact-zone pressure maximum relative to omega t
+  // (M5) [degrees], and its standard error from the per-period maxima; NaN
+  // unless the run recorded bottom hits (engine.record_bottom_hits).
+  double contact_azimuth_deg = NAN, contact_azimuth_se_deg = NAN;
 
   // Cost.
   int periods = 0;  // pan periods averaged
