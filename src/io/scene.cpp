@@ -61,6 +61,9 @@ friction = 0.5                         # mu (M2.1)
 beta0 = 0.35                           # rolling tangential restitution (M2.1)
 velocity_dependent_restitution = true  # e(v) of M2; false only for stability studies
 tc_time = 2e-6                         # s; TC model: collisions within tc_time of the last are elastic (0 = off)
+vertical_wall = false                  # approximation (M1): side wall about the vertical through C, not the tilted axis
+small_angle_bottom = false             # approximation (M1): bottom/lid normal to first order in gamma (sin ~ gamma, cos ~ 1)
+spin = true                            # false: smooth spheres, no tangential impulse in M2.1/M2.2, spins stay zero
 
 [drive]
 frequency = 25.5                       # f [Hz]; 0 = static pan
@@ -239,6 +242,11 @@ const KeyDesc kKeys[] = {
     {"physics", "velocity_dependent_restitution", Kind::Bool,
      PF_FIELD(sim.material.velocity_dependent_restitution), anyValue(), ""},
     {"physics", "tc_time", Kind::Real, PF_FIELD(sim.material.tc_time), atLeast(0), "s"},
+    // Named approximations (model.md M1 last paragraph; sim::MaterialParams)
+    {"physics", "vertical_wall", Kind::Bool, PF_FIELD(sim.material.vertical_wall), anyValue(), ""},
+    {"physics", "small_angle_bottom", Kind::Bool,
+     PF_FIELD(sim.material.small_angle_bottom), anyValue(), ""},
+    {"physics", "spin", Kind::Bool, PF_FIELD(sim.material.spin), anyValue(), ""},
     // [drive] M1
     {"drive", "frequency", Kind::Real, PF_FIELD(sim.pan.frequency), atLeast(0), "Hz"},
     {"drive", "phase_shift_deg", Kind::Phase, PF_FIELD(sim.pan.phase_shift), anyValue(), "deg"},

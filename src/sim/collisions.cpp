@@ -10,10 +10,20 @@ CollisionRules CollisionRules::fromParams(const MaterialParams& m) {
                         m.beta0,
                         Restitution(m.restitution, v0, m.velocity_dependent_restitution),
                         Restitution(m.bottom_restitution, v0, m.velocity_dependent_restitution),
-                        m.wall_restitution};
+                        m.wall_restitution,
+                        m.spin};
 }
 
 bool CollisionRules::pair(const Vec3& n, PairState& s) const {
+  if (!spin) {
+    // Smooth spheres: only u_n' = -e u_n of M2.1; u_t and the spins are untouched.
+    const double un_s = (s.v1 - s.v2).dot(n);
+    if (un_s >= 0) return false;
+    const Vec3 j = -0.5 * mass * (1 + particle(-un_s)) * un_s * n;
+    s.v1 += j / mass;
+    s.v2 -= j / mass;
+    return true;
+  }
   // M2.1: relative velocity of the contact points.
   const Vec3 u = s.v1 - s.v2 - 0.5 * sigma * (s.w1 + s.w2).cross(n);
   const double un_s = u.dot(n);
@@ -34,6 +44,12 @@ bool CollisionRules::pair(const Vec3& n, PairState& s) const {
 bool CollisionRules::wall(const Vec3& n_wall, const Vec3& wall_velocity, Vec3& v,
                           Vec3& w) const {
   // M2.2: the wall has infinite mass; e is the constant wall restitution.
+  if (!spin) {  // smooth spheres: normal part only
+    const double un_s = (v - wall_velocity).dot(n_wall);
+    if (un_s >= 0) return false;
+    v -= (1 + wall_restitution) * un_s * n_wall;
+    return true;
+  }
   const Vec3 u = v - 0.5 * sigma * w.cross(n_wall) - wall_velocity;
   const double un_s = u.dot(n_wall);
   if (un_s >= 0) return false;

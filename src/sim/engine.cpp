@@ -73,8 +73,12 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
     throw Error("engine: initial state arrays differ in length");
   horizon_ = std::isfinite(kin_.period()) ? config.engine.horizon_fraction * kin_.period() : 1.0;
   state_.resize(n);
+  // Smooth spheres (MaterialParams::spin false) carry no spin: a snapshot from
+  // a rough run must not bring stale spins along.
+  const bool spin = config.material.spin;
   for (std::size_t i = 0; i < n; ++i)
-    state_[i] = {initial.position[i], initial.velocity[i], initial.spin[i], now_};
+    state_[i] = {initial.position[i], initial.velocity[i],
+                 spin ? initial.spin[i] : Vec3(Vec3::Zero()), now_};
   events_.assign(n, Event{kInf, -1, 0, EventKind::Recheck});
   count_.assign(n, 0);
   storm_.assign(n, StormWindow{});
@@ -359,7 +363,7 @@ void Engine::collideBoundary(std::uint32_t i, Boundary b) {
   const PanPose& pose = poseNow();
   const Vec3 n = bounds_.inwardNormal(b, pose, p.r);
   const Vec3 contact = p.r - 0.5 * config_.material.sigma * n;
-  const Vec3 wall_velocity = PanKinematics::velocityAt(pose, contact);
+  const Vec3 wall_velocity = bounds_.surfaceVelocity(b, pose, contact, n);  // M1, or approximated
   EventKind kind;
   const double tc = config_.material.tc_time;
   const bool elastic = tc > 0 && now_ - last_collision_[i] < tc;

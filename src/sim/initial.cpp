@@ -25,6 +25,15 @@ ParticleState makeRandomBed(const SimConfig& config, double fill_fraction, std::
   const double top = config.pan.has_lid ? config.pan.lid_height - 0.5 * sigma - jitter
                                         : std::numeric_limits<double>::infinity();
   Rng rng(seed);
+  PanKinematics kin(config.pan);
+  const PanPose pose = kin.pose(config.pan.drive_start);
+  // Inside the side wall: distance from the tilted axis (M1), or the horizontal
+  // distance from C for the vertical wall (MaterialParams::vertical_wall).
+  auto inside = [&](const Vec3& site) {
+    if (!config.material.vertical_wall) return std::hypot(site.x(), site.y()) <= reach;
+    const Vec3 lab = kin.toLab(pose, site);
+    return std::hypot(lab.x() - pose.centre.x(), lab.y() - pose.centre.y()) <= reach;
+  };
 
   // Sites layer by layer (pan coordinates: origin at C, z along n).
   const int half = static_cast<int>(std::floor(reach / spacing));
@@ -41,7 +50,7 @@ ParticleState makeRandomBed(const SimConfig& config, double fill_fraction, std::
     for (int ix = -half; ix <= half; ++ix)
       for (int iy = -half; iy <= half; ++iy) {
         const double x = ix * spacing, y = iy * spacing;
-        if (std::hypot(x, y) <= reach) layer_sites.emplace_back(x, y, z);
+        if (inside(Vec3(x, y, z))) layer_sites.emplace_back(x, y, z);
       }
     // Random order within the layer, so a partial top layer is random.
     for (std::size_t k = layer_sites.size(); k > 1; --k)
@@ -54,8 +63,6 @@ ParticleState makeRandomBed(const SimConfig& config, double fill_fraction, std::
       throw InputError("the random bed does not fit: the pan is narrower than one particle");
   }
 
-  PanKinematics kin(config.pan);
-  const PanPose pose = kin.pose(config.pan.drive_start);
   const double v_scale = 0.1 * std::sqrt(config.material.gravity * sigma);
   ParticleState st;
   st.position.reserve(n);

@@ -18,19 +18,58 @@ Boundaries::Boundaries(const PanKinematics& kinematics, const MaterialParams& ma
       cos_tilt_(std::cos(kinematics.params().tilt)),
       omega_(kinematics.omega()),
       orbit_(kinematics.params().orbit_radius),
-      tol_(tolerance) {}
+      tol_(tolerance),
+      vertical_wall_(material.vertical_wall),
+      small_angle_(material.small_angle_bottom),
+      small_angle_scale_(kinematics.params().tilt > 0
+                             ? kinematics.params().tilt / std::sin(kinematics.params().tilt)
+                             : 1.0),
+      small_angle_tilt_(kinematics.params().tilt) {
+  if (small_angle_) {
+    // n_a.C = gamma A_c cos(alpha), constant like n.C (M1 identity, first order).
+    const double offset = small_angle_tilt_ * orbit_ * std::cos(kinematics.params().phase_shift);
+    bottom_offset_ = offset + 0.5 * material.sigma;
+    lid_offset_ = offset + kinematics.params().lid_height - 0.5 * material.sigma;
+  }
+}
+
+Vec3 Boundaries::smallAngleNormal(const PanPose& pose) const {
+  // n_a = (gamma cos phi, gamma sin phi, 1) = (k n_x, k n_y, 1): no trigonometry.
+  return {small_angle_scale_ * pose.normal.x(), small_angle_scale_ * pose.normal.y(), 1.0};
+}
 
 GapSample Boundaries::gap(Boundary b, const PanPose& pose, const Vec3& r, const Vec3& v) const {
   switch (b) {
     case Boundary::Bottom: {
+      if (small_angle_) {
+        // Vertical height above the small-angle bottom z_b = C_z - gamma (x - C)_h.(cos phi,
+        // sin phi), less sigma/2 (n_a has z-component 1; dn_a/dt = k dn/dt).
+        const Vec3 na = smallAngleNormal(pose);
+        return {na.dot(r) - bottom_offset_,
+                small_angle_scale_ * pose.normal_rate.dot(r) + na.dot(v)};
+      }
       // Centre height above the plane n.x = d, less sigma/2 (M1).
       return {pose.normal.dot(r) - bottom_offset_, pose.normal_rate.dot(r) + pose.normal.dot(v)};
     }
     case Boundary::Lid: {
+      if (small_angle_) {
+        const Vec3 na = smallAngleNormal(pose);
+        return {lid_offset_ - na.dot(r),
+                -(small_angle_scale_ * pose.normal_rate.dot(r) + na.dot(v))};
+      }
       return {lid_offset_ - pose.normal.dot(r), -(pose.normal_rate.dot(r) + pose.normal.dot(v))};
     }
     case Boundary::Wall:
     default: {
+      if (vertical_wall_) {
+        // The same form with rho the horizontal distance from C (vertical axis).
+        const double px = r.x() - pose.centre.x(), py = r.y() - pose.centre.y();
+        const double rho2 = px * px + py * py;
+        const double drho2 =
+            2 * (px * (v.x() - pose.centre_velocity.x()) + py * (v.y() - pose.centre_velocity.y()));
+        const double inv = 0.5 / wall_radius_;
+        return {(wall_radius_ * wall_radius_ - rho2) * inv, -drho2 * inv};
+      }
       // (Rw^2 - rho^2) / (2 Rw), rho the distance from the tilted axis: smooth
       // everywhere and ~ Rw - rho near the wall.
       const Vec3 p = r - pose.centre;
@@ -61,7 +100,18 @@ double Boundaries::curvatureBound(Boundary b, const Ballistic& flight, bool movi
   if (b != Boundary::Wall) {
     // |f''| <= g cos(gamma) + sin(gamma) (2 w |v_h| + w^2 max|r_h|) (engine notes).
     const double rh = start.rh + vh * span;
+    if (small_angle_)  // n_a: z-component 1, |n_a'| = gamma w, |n_a''| = gamma w^2
+      return g_ + small_angle_tilt_ * (2 * w * vh + w * w * rh);
     return g_ * cos_tilt_ + sin_tilt_ * (2 * w * vh + w * w * rh);
+  }
+  if (vertical_wall_) {
+    // q = (r - C)_h: q' = v_h - C', q'' = -C'' (gravity is vertical), |C''| = A_c w^2;
+    // (rho^2)'' = 2|q'|^2 + 2 q.q''.
+    const double q_rate = vh + orbit_ * w;
+    const double rho0 =
+        std::hypot(flight.r0.x() - start.pose.centre.x(), flight.r0.y() - start.pose.centre.y());
+    const double rho_max = rho0 + q_rate * span;
+    return (2 * q_rate * q_rate + 2 * rho_max * orbit_ * w * w) / (2 * wall_radius_);
   }
   // q = P_n p, the part of p = r - C perpendicular to the axis; rho^2 = |q|^2,
   // (rho^2)'' = 2|q'|^2 + 2 q.q'' with q' = P_n p' + P_n' p, and
@@ -120,16 +170,37 @@ RootResult Boundaries::firstContact(Boundary b, const Ballistic& flight, double 
 Vec3 Boundaries::inwardNormal(Boundary b, const PanPose& pose, const Vec3& r) const {
   switch (b) {
     case Boundary::Bottom:
-      return pose.normal;
+      return small_angle_ ? smallAngleNormal(pose).normalized() : pose.normal;
     case Boundary::Lid:
-      return -pose.normal;
+      return small_angle_ ? Vec3(-smallAngleNormal(pose).normalized()) : Vec3(-pose.normal);
     case Boundary::Wall:
     default: {
+      if (vertical_wall_)
+        return -Vec3(r.x() - pose.centre.x(), r.y() - pose.centre.y(), 0).normalized();
       const Vec3 p = r - pose.centre;
       const Vec3 q = p - p.dot(pose.normal) * pose.normal;
       return -q.normalized();
     }
   }
+}
+
+Vec3 Boundaries::surfaceVelocity(Boundary b, const PanPose& pose, const Vec3& x,
+                                 const Vec3& inward_normal) const {
+  const Vec3 material = PanKinematics::velocityAt(pose, x);  // M1
+  if (b == Boundary::Wall && vertical_wall_) {
+    // The vertical cylinder only translates with C: normal part C'.n_w (what
+    // the gap's rate says); tangential part the pan's, so the wall still drags
+    // particles up and down as in M2.2.
+    const double normal = inward_normal.dot(pose.centre_velocity);
+    return material + (normal - material.dot(inward_normal)) * inward_normal;
+  }
+  if (b != Boundary::Wall && small_angle_ && pose.moving) {
+    // The small-angle planes are carried by Omega_a = w (z - n_a/|n_a|)
+    // (n_a' = Omega_a x n_a), so V.n_a is the plane's own normal velocity.
+    const Vec3 omega_a = omega_ * (Vec3::UnitZ() - smallAngleNormal(pose).normalized());
+    return pose.centre_velocity + omega_a.cross(x - pose.centre);
+  }
+  return material;
 }
 
 }  // namespace panflow::sim

@@ -100,6 +100,9 @@ void expectSameScene(const Scene& a, const Scene& b) {
   EXPECT_EQ(a.output.measures, b.output.measures);
   EXPECT_EQ(ea.record_bottom_hits, eb.record_bottom_hits);
   EXPECT_EQ(ma.tc_time, mb.tc_time);
+  EXPECT_EQ(ma.vertical_wall, mb.vertical_wall);
+  EXPECT_EQ(ma.small_angle_bottom, mb.small_angle_bottom);
+  EXPECT_EQ(ma.spin, mb.spin);
   const auto &ra = a.render, &rb = b.render;
   EXPECT_EQ(ra.width, rb.width);
   EXPECT_EQ(ra.height, rb.height);
@@ -566,6 +569,46 @@ TEST(SceneErrors, WrongType) {
                   "sigma, mm, cm or m"});
   expectContains(errorOf([] { parseScene("physics.sigma = \"1 sigma\"", "s.toml"); }),
                  {"s.toml:1:", "physics.sigma", "cannot be in sigma units"});
+}
+
+// The named approximations (model.md M1; sim::MaterialParams): defaults are the
+// exact model, each key parses, is written in the resolved scene and read back.
+TEST(Scene, ApproximationKeys) {
+  const Scene d = defaultScene();
+  EXPECT_FALSE(d.sim.material.vertical_wall);
+  EXPECT_FALSE(d.sim.material.small_angle_bottom);
+  EXPECT_TRUE(d.sim.material.spin);
+  expectContains(resolvedSceneToml(d),
+                 {"vertical_wall = false\n", "small_angle_bottom = false\n", "spin = true\n"});
+  const Scene s = parseScene(
+      "[physics]\nvertical_wall = true\nsmall_angle_bottom = true\nspin = false\n", "a.toml");
+  EXPECT_TRUE(s.sim.material.vertical_wall);
+  EXPECT_TRUE(s.sim.material.small_angle_bottom);
+  EXPECT_FALSE(s.sim.material.spin);
+  const std::string text = resolvedSceneToml(s);
+  expectContains(text, {"[physics]\n", "vertical_wall = true\n", "small_angle_bottom = true\n",
+                        "spin = false\n"});
+  const Scene back = parseScene(text, "a.toml");
+  expectSameScene(back, s);
+  EXPECT_EQ(resolvedSceneToml(back), text);
+  // One at a time, also as --set overrides.
+  EXPECT_TRUE(defaultScene({"physics.vertical_wall=true"}).sim.material.vertical_wall);
+  EXPECT_TRUE(defaultScene({"physics.small_angle_bottom=true"}).sim.material.small_angle_bottom);
+  EXPECT_FALSE(defaultScene({"physics.spin=false"}).sim.material.spin);
+}
+
+TEST(SceneErrors, ApproximationKeysAreBooleans) {
+  expectContains(
+      errorOf([] { parseScene("\n[physics]\nvertical_wall = 1\n", "v.toml"); }),
+      {"v.toml:3:", "physics.vertical_wall = 1 has the wrong type", "expected true or false"});
+  expectContains(errorOf([] { parseScene("[physics]\nsmall_angle_bottom = \"yes\"\n", "s.toml"); }),
+                 {"s.toml:2:", "physics.small_angle_bottom = \"yes\" has the wrong type",
+                  "expected true or false"});
+  expectContains(errorOf([] { parseScene("physics.spin = 0.0", "w.toml"); }),
+                 {"w.toml:1:", "physics.spin = 0.0 has the wrong type", "expected true or false"});
+  // The right name in the wrong section.
+  expectContains(errorOf([] { parseScene("[engine]\nspin = false\n", "e.toml"); }),
+                 {"e.toml:2:", "unknown key 'engine.spin'", "physics.spin"});
 }
 
 TEST(SceneErrors, OutOfRange) {

@@ -282,6 +282,25 @@ struct Trajectory {
   double t0, t1;
 };
 
+// With an approximated boundary (MaterialParams::vertical_wall,
+// small_angle_bottom) a point placed in pan coordinates is not at the intended
+// gap: move it along the boundary's normal until the gap is `intended` (Newton;
+// the gap is linear or quadratic along the normal). No-op for the exact model.
+inline Vec3 placeAtGap(const PanSetup& s, Boundary b, const PanPose& pose, Vec3 r,
+                       double intended) {
+  const bool approximated =
+      b == Boundary::Wall ? s.bounds.verticalWall() : s.bounds.smallAngleBottom();
+  if (!approximated) return r;
+  for (int it = 0; it < 8; ++it) {
+    const Vec3 n = s.bounds.inwardNormal(b, pose, r);
+    const double f = s.bounds.gap(b, pose, r, Vec3::Zero()).f;
+    const double h = 1e-6 * s.sigma();
+    const double slope = (s.bounds.gap(b, pose, r + h * n, Vec3::Zero()).f - f) / h;
+    r += (intended - f) / slope * n;
+  }
+  return r;
+}
+
 inline Trajectory randomTrajectory(const PanSetup& s, Boundary b, Rng& rng) {
   const double sigma = s.sigma();
   const double period = s.kin.period();
@@ -301,7 +320,11 @@ inline Trajectory randomTrajectory(const PanSetup& s, Boundary b, Rng& rng) {
   rho = std::clamp(rho, 0.0, rw * (1 - 1e-12));
   z = std::clamp(z, 0.5 * sigma * (1 + 1e-9), lid - 0.5e-9 * sigma);
   const double th = rng.uniform(0, 2 * kPi);
-  const Vec3 r = s.kin.toLab(pose, Vec3(rho * std::cos(th), rho * std::sin(th), z));
+  const double intended = b == Boundary::Bottom ? z - 0.5 * sigma
+                          : b == Boundary::Lid  ? lid - z
+                                                : (rw * rw - rho * rho) / (2 * rw);
+  const Vec3 r = placeAtGap(
+      s, b, pose, s.kin.toLab(pose, Vec3(rho * std::cos(th), rho * std::sin(th), z)), intended);
   Vec3 v;
   if (rng.uniform() < 0.25)
     v = PanKinematics::velocityAt(pose, r) + randomInBall(rng, rng.uniform(0.01, 0.3));
@@ -331,7 +354,7 @@ inline bool grazingTrajectory(const PanSetup& s, Boundary b, double target, Rng&
     pan = Vec3(rho * std::cos(th), rho * std::sin(th),
                b == Boundary::Bottom ? 0.5 * sigma + target : lid - target);
   }
-  const Vec3 r = s.kin.toLab(pose, pan);
+  const Vec3 r = placeAtGap(s, b, pose, s.kin.toLab(pose, pan), target);
   Vec3 v = rng.uniform() < 0.5 ? Vec3(PanKinematics::velocityAt(pose, r) + randomInBall(rng, 0.5))
                                : Vec3(randomUnit(rng) * rng.uniform(0, 2.0));
   // df is affine in v: remove the rate with the gradient (twice, for round-off).
@@ -393,7 +416,7 @@ inline Ballistic resolveContact(const PanSetup& s, Boundary b, const Ballistic& 
   const Vec3 r = f.position(t);
   Vec3 v = f.velocity(t);
   const Vec3 n = s.bounds.inwardNormal(b, pose, r);
-  const Vec3 vw = PanKinematics::velocityAt(pose, r - 0.5 * s.sigma() * n);
+  const Vec3 vw = s.bounds.surfaceVelocity(b, pose, r - 0.5 * s.sigma() * n, n);
   if (b == Boundary::Bottom)
     s.rules.bottomRule(n, vw, v);
   else
@@ -411,9 +434,10 @@ inline PanParams drivenPan(double f, double tilt_deg, double orbit_sigma, double
   return p;
 }
 
-inline PanSetup* makeSetup(const PanParams& pan) {
+inline PanSetup* makeSetup(const PanParams& pan, const MaterialParams& material = {}) {
   SimConfig c;
   c.pan = pan;
+  c.material = material;
   return new PanSetup(c);
 }
 
@@ -432,8 +456,8 @@ inline std::vector<Scenario> scenarios() {
 
 // Random flights, grazing flights, and the just-resolved contacts.
 inline void stressRoots(const Scenario& sc, Boundary b, int random_cases, int grazing_cases,
-                 std::uint64_t seed) {
-  std::unique_ptr<PanSetup> s(makeSetup(sc.pan));
+                        std::uint64_t seed, const MaterialParams& material = {}) {
+  std::unique_ptr<PanSetup> s(makeSetup(sc.pan, material));
   Rng rng(seed);
   CheckStats random_stats, resolved_stats;
   int failures = 0;

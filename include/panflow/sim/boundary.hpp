@@ -104,6 +104,15 @@ class Boundaries {
                           const FlightStart& start) const;
   // Inward unit normal of boundary b at particle position r (M2.2, M2.3).
   Vec3 inwardNormal(Boundary b, const PanPose& pose, const Vec3& r) const;
+  // Velocity of boundary b at the contact point x (M2.2, M2.3): the pan's
+  // material velocity V(x, t) of M1, except where an approximation changes the
+  // boundary's motion (MaterialParams::vertical_wall, small_angle_bottom); its
+  // normal part always matches the gap's rate.
+  Vec3 surfaceVelocity(Boundary b, const PanPose& pose, const Vec3& x,
+                       const Vec3& inward_normal) const;
+
+  bool verticalWall() const { return vertical_wall_; }
+  bool smallAngleBottom() const { return small_angle_; }
 
   bool hasLid() const { return has_lid_; }
   double tolerance() const { return tol_; }
@@ -119,6 +128,13 @@ class Boundaries {
   double sin_tilt_, cos_tilt_;
   double omega_, orbit_;
   double tol_;
+  // Approximations (MaterialParams): the small-angle normal is
+  // n_a = (k n_x, k n_y, 1) with k = gamma / sin(gamma), from the exact n.
+  bool vertical_wall_, small_angle_;
+  double small_angle_scale_;  // k
+  double small_angle_tilt_;   // gamma, |n_a'| / omega
+  // Small-angle normal n_a (unnormalised) and its rate.
+  Vec3 smallAngleNormal(const PanPose& pose) const;
 };
 
 }  // namespace panflow::sim

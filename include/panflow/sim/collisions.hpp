@@ -45,6 +45,9 @@ struct CollisionRules {
   double mu, beta0;
   Restitution particle, bottom;
   double wall_restitution;
+  // false: smooth spheres (MaterialParams::spin), no tangential impulse in
+  // pair() and wall(); spins are left unchanged.
+  bool spin = true;
 
   static CollisionRules fromParams(const MaterialParams& m);
 

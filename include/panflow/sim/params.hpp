@@ -31,6 +31,27 @@ struct MaterialParams {
   // bottom). 0 switches it off (pure model.md M2). The default makes the
   // fewest collisions elastic on the default scene (docs/model-choices.md).
   double tc_time = 2e-6;
+
+  // Named approximations of the exact model (model.md M1, last paragraph:
+  // "they must be named ... and never silently used"). The defaults are the
+  // exact model; the scene writes them out in every resolved scene.
+  //
+  // Side wall = the vertical cylinder of radius R about the vertical line
+  // through C(t), instead of about the tilted axis n(t) (M1). It translates
+  // with C: its normal velocity is C'.n_w, while its tangential velocity at the
+  // contact stays that of the pan's material V(x, t) (M2.2), so the gap and the
+  // collision rule agree on whether a particle approaches.
+  bool vertical_wall = false;
+  // Bottom (and the lid, parallel to it) with the first-order normal
+  // n_a = (gamma cos phi, gamma sin phi, 1) (sin gamma ~ gamma, cos gamma ~ 1):
+  // the gap is the vertical height of the centre above the bottom, n_a.(r - C)
+  // - sigma/2 with n_a unnormalised; the collision rule M2.3 uses n_a / |n_a|.
+  // The orbit of C stays exact.
+  bool small_angle_bottom = false;
+  // false: smooth spheres. No tangential impulse in the pair rule (M2.1) nor
+  // in the side-wall/lid rule (M2.2), only normal restitution; spins stay zero
+  // (the engine zeroes initial spins). The rough bottom M2.3 is unchanged.
+  bool spin = true;
 };
 
 // Pan geometry and drive (M1).
