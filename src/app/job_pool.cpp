@@ -77,7 +77,7 @@ void report(const std::string& what, const Tally& t, std::size_t running, int jo
 // overrides, its output in the point's log file. It dies with the parent.
 pid_t spawnWorker(const std::string& self, const PoolOptions& o, const PointJob& p) {
   std::vector<std::string> args{self, "sweep-point", "--out", p.dir.string()};
-  if (!o.scene.empty()) args.push_back(o.scene);
+  if (!p.scene.empty()) args.push_back(p.scene);
   for (const std::string& s : p.sets) args.insert(args.end(), {"--set", s});
   if (!o.thumbnails) args.push_back("--no-thumbnail");
   fs::create_directories(p.dir);
@@ -200,6 +200,7 @@ int sweepPoint(const SweepPointOptions& o) {
 
 PointJob makePointJob(const std::string& scene, std::vector<std::string> sets, const fs::path& dir) {
   PointJob job;
+  job.scene = scene;
   job.scene_hash = io::textHash(io::resolvedSceneToml(loadAny(scene, sets)));
   job.sets = std::move(sets);
   job.dir = dir;
@@ -269,7 +270,7 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
   // Round-robin over the pending jobs; each rank runs its own in-process.
   for (std::size_t i = static_cast<std::size_t>(mpi.rank()); i < pending.size();
        i += static_cast<std::size_t>(mpi.ranks())) {
-    SweepPointOptions po{o.scene, pending[i]->sets, pending[i]->dir.string(), o.thumbnails, true};
+    SweepPointOptions po{pending[i]->scene, pending[i]->sets, pending[i]->dir.string(), o.thumbnails, true};
     fs::create_directories(po.out_dir);
     if (sweepPoint(po) == 130) {
       completed = false;

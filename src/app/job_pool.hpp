@@ -15,6 +15,7 @@
 namespace panflow::app {
 
 struct PointJob {
+  std::string scene;                 // scene file ("" = the built-in default)
   std::vector<std::string> sets;     // overrides of the base scene for this job
   std::filesystem::path dir;         // the job's folder (summary, log, thumbnail)
   std::filesystem::path result_path; // <dir>.toml, written last
@@ -27,7 +28,6 @@ PointJob makePointJob(const std::string& scene, std::vector<std::string> sets,
                       const std::filesystem::path& dir);
 
 struct PoolOptions {
-  std::string scene;  // the base scene file ("" = built-in default)
   std::string self;   // the panflow executable (workers)
   int jobs = 0;       // local worker processes; 0: the number of cores
   bool thumbnails = true;

@@ -264,7 +264,8 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   point.failure = failure;
   point.simulated_time = simulated;
   point.wall_seconds = wall_seconds;
-  point.events = static_cast<double>(counts.total());
+  // Work: events (event-driven) or time steps (DEM).
+  point.events = static_cast<double>(method ? method->work() : counts.total());
   std::ostringstream s;
   s << "# panflow run summary (" << scene.name << ")\n";
   s << "status = " << quoted(status) << "\n";

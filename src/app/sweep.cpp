@@ -50,7 +50,6 @@ int sweep(const SweepOptions& o) {
     std::fprintf(stderr, "sweep: %zu points (%zu f x %zu alpha) in %s\n", jobs.size(), fs_values.size(),
                  alphas.size(), out.string().c_str());
   PoolOptions po;
-  po.scene = o.scene;
   po.self = o.self;
   po.jobs = o.jobs;
   po.thumbnails = o.thumbnails;
