@@ -23,6 +23,7 @@ add_library(panflow_render
   figure.cpp
   plot.cpp
   sweep_figures.cpp
+  chart_figures.cpp
   ${shader_cpp}
 )
 target_link_libraries(panflow_render PUBLIC panflow_sim panflow_analysis PRIVATE PkgConfig::OSMESA Freetype::Freetype)

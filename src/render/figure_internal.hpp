@@ -1,11 +1,13 @@
-// Helpers shared by the CPU figures (figure.cpp, plot.cpp, sweep_figures.cpp):
-// number formatting, clipping, rotated text, filled shapes, and the pieces of
-// the axes layout (title block, tick-label rows and columns, the frame with
-// its ticks and labels). Not installed: an implementation detail of
-// panflow_render. Pixels as in overlay2d.hpp: pixel (i, j) is centred at (i, j).
+// Helpers shared by the CPU figures (figure.cpp, plot.cpp, sweep_figures.cpp,
+// chart_figures.cpp): number formatting, clipping, rotated text, filled
+// shapes, the pieces of the axes layout (title block, tick-label rows and
+// columns, the frame with its ticks and labels), grid cells and legends. Not
+// installed: an implementation detail of panflow_render. Pixels as in
+// overlay2d.hpp: pixel (i, j) is centred at (i, j).
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -13,6 +15,7 @@
 #include "panflow/core/image.hpp"
 #include "panflow/render/figure.hpp"
 #include "panflow/render/overlay2d.hpp"
+#include "panflow/render/plot.hpp"
 #include "panflow/render/text.hpp"
 
 namespace panflow::render::detail {
@@ -30,6 +33,21 @@ std::string format(const char* fmt, double v);
 std::string trueMinus(const std::string& s);
 inline double clamp01(double v) {
   return std::clamp(v, 0.0, 1.0);
+}
+// A value printed exactly (%.6g, true minus sign, never "-0").
+inline std::string exact(double v) {
+  return trueMinus(format("%.6g", v == 0 ? 0.0 : v));
+}
+// The distinct values of v, ascending: a value joins the group of the first
+// value it is within tol of (relative, with 1 as the smallest scale so 0
+// groups); a group takes its smallest value.
+inline std::vector<double> distinctValues(std::vector<double> v, double tol) {
+  std::sort(v.begin(), v.end());
+  std::vector<double> out;
+  for (double x : v)
+    if (out.empty() || x - out.back() > tol * std::max({std::abs(x), std::abs(out.back()), 1.0}))
+      out.push_back(x);
+  return out;
 }
 
 // Restores every pixel outside `keep` on destruction: what is drawn while it
@@ -111,5 +129,74 @@ void drawFrameTicksAndLabels(Image& image, const Font& font, const FigureStyle& 
                              const std::vector<AxisTick>& y_ticks, const std::string& x_label,
                              const std::string& y_label, const std::string& title,
                              const std::string& subtitle);
+
+// ---------------------------------------------------------------- grids and legends
+
+// The pixel columns [c0, c1) and rows [r0, r1) whose centres lie in the data
+// cell [x0, x1] x [y0, y1].
+inline Rect cellPixels(const PlotAxes& ax, double x0, double x1, double y0, double y1) {
+  const int c0 = static_cast<int>(std::ceil(ax.pixelX(x0)));
+  const int c1 = static_cast<int>(std::ceil(ax.pixelX(x1)));
+  const int r0 = static_cast<int>(std::ceil(ax.pixelY(y1)));
+  const int r1 = static_cast<int>(std::ceil(ax.pixelY(y0)));
+  return {c0, r0, c1 - c0, r1 - r0};
+}
+
+// Labels (exact values) of every k-th tick so neighbouring labels do not
+// touch: along x by their widths, along y (vertical) by the text height.
+inline std::vector<std::string> thinnedLabels(const Font& font, const std::vector<double>& values,
+                                              double spacing_px, int px, bool vertical) {
+  std::vector<std::string> labels;
+  int extent = vertical ? font.ascent(px) + font.descent(px) : 0;
+  for (double v : values) {
+    labels.push_back(exact(v));
+    if (!vertical) extent = std::max(extent, font.width(labels.back(), px));
+  }
+  const int every =
+      std::max(1, static_cast<int>(std::ceil((extent + 10) / std::max(1.0, spacing_px))));
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (i % every != 0) labels[i].clear();
+  return labels;
+}
+
+inline constexpr int kLegendSymbolW = 46;  // legend symbol column
+inline constexpr int kLegendTextGap = 9;
+
+inline int legendRowHeight(const Font& font, const FigureStyle& st) {
+  return font.ascent(st.tick_px) + font.descent(st.tick_px) + 9;
+}
+
+// The width of a legend with these texts (symbol column included).
+inline int legendTextWidth(const Font& font, const FigureStyle& st,
+                           const std::vector<std::string>& texts) {
+  int w = 0;
+  for (const std::string& t : texts) w = std::max(w, font.width(t, st.tick_px));
+  return kLegendSymbolW + kLegendTextGap + w;
+}
+
+// Legend rows top-down from (x, y): a symbol centred in the symbol column at
+// centreY(), then text() writes the row's text and moves to the next row.
+struct LegendCursor {
+  const Font& font;
+  const FigureStyle& st;
+  int x, y;
+  int row = 0;
+  double centreY() const { return y + (row + 0.5) * legendRowHeight(font, st); }
+  void text(Image& image, const std::string& s) { text(image, s, st.text); }
+  void text(Image& image, const std::string& s, Rgba colour) {
+    const int baseline = static_cast<int>(
+        std::lround(centreY() + 0.5 * (font.ascent(st.tick_px) - font.descent(st.tick_px))));
+    font.draw(image, x + kLegendSymbolW + kLegendTextGap, baseline, s, st.tick_px, colour);
+    ++row;
+  }
+  double symbolX() const { return x + 0.5 * kLegendSymbolW; }
+};
+
+// A cross from (x0, y0) to (x1, y1) and from (x0, y1) to (x1, y0).
+inline void drawX(Image& image, double x0, double y0, double x1, double y1, Rgba colour,
+                  double width) {
+  drawLine(image, x0, y0, x1, y1, width, colour);
+  drawLine(image, x0, y1, x1, y0, width, colour);
+}
 
 }  // namespace panflow::render::detail

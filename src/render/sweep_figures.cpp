@@ -118,17 +118,6 @@ bool completed(const StatePointResult& p) {
   return p.status == "completed";
 }
 
-// Groups ascending values: a value joins the group of the first value it is
-// within tolerance of (relative, with 1 as the smallest scale so 0 groups).
-std::vector<double> distinctValues(std::vector<double> v, double tol) {
-  std::sort(v.begin(), v.end());
-  std::vector<double> out;
-  for (double x : v)
-    if (out.empty() || x - out.back() > tol * std::max({std::abs(x), std::abs(out.back()), 1.0}))
-      out.push_back(x);
-  return out;
-}
-
 int groupOf(const std::vector<double>& groups, double x) {
   // The last group start <= x (groups are separated by more than the tolerance).
   const auto it = std::upper_bound(groups.begin(), groups.end(), x);
@@ -175,12 +164,6 @@ std::vector<double> cellEdges(const std::vector<double>& v, double full_min, dou
 
 namespace {
 
-constexpr int kLegendSymbolW = 46;  // legend symbol column
-constexpr int kLegendTextGap = 9;
-
-std::string exact(double v) {
-  return trueMinus(format("%.6g", v == 0 ? 0.0 : v));
-}
 std::string frequencyText(double f) {
   return "f = " + exact(f) + " Hz";
 }
@@ -192,42 +175,9 @@ void checkWidth(const SweepFigureInfo& info, const char* what) {
                 " is too small");
 }
 
-int legendRowHeight(const Font& font, const FigureStyle& st) {
-  return font.ascent(st.tick_px) + font.descent(st.tick_px) + 9;
-}
-
-int legendTextWidth(const Font& font, const FigureStyle& st,
-                    const std::vector<std::string>& texts) {
-  int w = 0;
-  for (const std::string& t : texts) w = std::max(w, font.width(t, st.tick_px));
-  return kLegendSymbolW + kLegendTextGap + w;
-}
-
 // Alpha ticks every 45 degrees when they are at least 70 px apart, else 90.
 double alphaTickStep(int plot_px, double alpha_range) {
   return plot_px * 45.0 / std::max(alpha_range, 1.0) >= 70 ? 45 : 90;
-}
-
-// Legend rows top-down from (x, y): a symbol centred in the symbol column at
-// centreY(), then text() writes the row's text and moves to the next row.
-struct LegendCursor {
-  const Font& font;
-  const FigureStyle& st;
-  int x, y;
-  int row = 0;
-  double centreY() const { return y + (row + 0.5) * legendRowHeight(font, st); }
-  void text(Image& image, const std::string& s) {
-    const int baseline = static_cast<int>(
-        std::lround(centreY() + 0.5 * (font.ascent(st.tick_px) - font.descent(st.tick_px))));
-    font.draw(image, x + kLegendSymbolW + kLegendTextGap, baseline, s, st.tick_px, st.text);
-    ++row;
-  }
-  double symbolX() const { return x + 0.5 * kLegendSymbolW; }
-};
-
-void drawX(Image& image, double x0, double y0, double x1, double y1, Rgba colour, double width) {
-  drawLine(image, x0, y0, x1, y1, width, colour);
-  drawLine(image, x0, y1, x1, y0, width, colour);
 }
 
 // ---------------------------------------------------------------- circulation
@@ -525,15 +475,6 @@ std::vector<analysis::Segment> zeroTangentialLine(const std::vector<StatePointRe
   return segs;
 }
 
-// The pixel columns [c0, c1) and rows [r0, r1) whose centres lie in the cell.
-Rect cellPixels(const PlotAxes& ax, double x0, double x1, double y0, double y1) {
-  const int c0 = static_cast<int>(std::ceil(ax.pixelX(x0)));
-  const int c1 = static_cast<int>(std::ceil(ax.pixelX(x1)));
-  const int r0 = static_cast<int>(std::ceil(ax.pixelY(y1)));
-  const int r1 = static_cast<int>(std::ceil(ax.pixelY(y0)));
-  return {c0, r0, c1 - c0, r1 - r0};
-}
-
 struct PhaseLegend {
   std::vector<RegimeClass> classes;
   std::vector<Tangential> markers;
@@ -738,23 +679,6 @@ const Image* thumbnailOf(const std::vector<Image>& thumbnails, int k) {
   if (k < 0 || static_cast<std::size_t>(k) >= thumbnails.size()) return nullptr;
   const Image& t = thumbnails[k];
   return t.width > 0 && t.height > 0 ? &t : nullptr;
-}
-
-// Labels of every k-th tick so neighbouring labels do not touch: along x by
-// their widths, along y (vertical) by the text height.
-std::vector<std::string> thinnedLabels(const Font& font, const std::vector<double>& values,
-                                       double spacing_px, int px, bool vertical) {
-  std::vector<std::string> labels;
-  int extent = vertical ? font.ascent(px) + font.descent(px) : 0;
-  for (double v : values) {
-    labels.push_back(exact(v));
-    if (!vertical) extent = std::max(extent, font.width(labels.back(), px));
-  }
-  const int every =
-      std::max(1, static_cast<int>(std::ceil((extent + 10) / std::max(1.0, spacing_px))));
-  for (std::size_t i = 0; i < labels.size(); ++i)
-    if (i % every != 0) labels[i].clear();
-  return labels;
 }
 
 std::vector<std::string> atlasLegendTexts(const std::vector<RegimeClass>& classes) {
