@@ -15,6 +15,7 @@
 #include "render_snapshots.hpp"
 #include "simulate.hpp"
 #include "sweep.hpp"
+#include "chart.hpp"
 
 #include <filesystem>
 
@@ -175,6 +176,30 @@ int main(int argc, char** argv) {
   sweep->add_flag("--no-thumbnails", sweep_no_thumbnails, "no thumbnails (and no atlas)");
   sweep->add_flag("--quiet,-q", sweep_quiet, "no progress lines");
 
+  panflow::app::ChartOptions chart_options;
+  bool chart_quiet = false;
+  CLI::App* chart = app.add_subcommand(
+      "chart",
+      "Speed against accuracy: run each method and level of modelling (event-driven exact, looser "
+      "root tolerance, vertical wall, small-angle bottom, smooth spheres, smaller pan, shorter run; "
+      "soft-sphere DEM at several steps and stiffnesses) at representative state points (heap, "
+      "toroidal inward and outward, gas; or one per SCENE) and compare each with a longer exact "
+      "reference: chart.png, chart.csv and chart.md (the table of docs/accuracy.md) under "
+      "output/chart/ (or --out). Runs are kept: a chart started again reuses them.");
+  chart->add_option("SCENE", chart_options.scenes, "scenes, one state point each (default: the built-in points)");
+  chart->add_option("--set", chart_options.sets, "override a scene value for every run (repeatable)")
+      ->type_name("SECTION.KEY=VALUE");
+  chart->add_option("--duration", chart_options.duration, "driven time per run [s] (default: the scene's)")
+      ->check(CLI::PositiveNumber);
+  chart->add_option("--reference-factor", chart_options.reference_factor,
+                    "the reference runs this many times longer (default 3)")
+      ->check(CLI::Range(1.0, 100.0));
+  chart->add_flag("--quick", chart_options.quick, "tiny configuration (300 particles, 2 points, 6 settings)");
+  chart->add_option("--jobs,-j", chart_options.jobs, "worker processes (default: the number of cores)")
+      ->check(CLI::NonNegativeNumber);
+  chart->add_option("--out", chart_options.out_dir, "output folder");
+  chart->add_flag("--quiet,-q", chart_quiet, "no progress lines");
+
   panflow::app::SweepPointOptions point_options;
   bool point_no_thumbnail = false;
   CLI::App* sweep_point = app.add_subcommand(
@@ -220,6 +245,11 @@ int main(int argc, char** argv) {
       if (sweep_duration > 0) sweep_options.sets.push_back("run.duration=" + std::to_string(sweep_duration));
       sweep_options.self = std::filesystem::read_symlink("/proc/self/exe").string();
       return panflow::app::sweep(sweep_options);
+    }
+    if (*chart) {
+      chart_options.progress = !chart_quiet;
+      chart_options.self = std::filesystem::read_symlink("/proc/self/exe").string();
+      return panflow::app::chart(chart_options);
     }
     if (*sweep_point) {
       point_options.thumbnail = !point_no_thumbnail;

@@ -200,13 +200,11 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   snapshots.stats_stride = std::max(1L, std::lround(0.01 / dt));
   PeriodSink periods(t0, config.pan.drive_start, period, geometry, transient, std::move(period_csv));
   std::vector<FrameSink*> sinks{&snapshots, &periods};
-  std::unique_ptr<PressureSink> pressure;
+  std::unique_ptr<ContactZoneSink> contact_zone;
   if (config.engine.record_bottom_hits && std::isfinite(period)) {
-    analysis::PressureOptions po = analysis::PressureOptions::forGeometry(geometry, config.pan);
-    po.revolutions = 0;       // all the run gives
-    po.block_windows = 20;    // one maximum per pan period (20 windows of 0.05 T)
-    pressure = std::make_unique<PressureSink>(kin, po, config.pan.drive_start + transient);
-    sinks.push_back(pressure.get());
+    contact_zone = std::make_unique<ContactZoneSink>(config.pan.drive_start, kin.omega(),
+                                                     config.pan.drive_start + transient);
+    sinks.push_back(contact_zone.get());
   }
   std::unique_ptr<FrameSink> movie;
   if (options.extra_sink) {
@@ -254,11 +252,9 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
 
   const double simulated = t_reached - t0;
   analysis::StatePointResult point = statePoint(config, periods, snapshots);
-  if (pressure && pressure->accumulator().acceptedHits() > 0) {
-    const analysis::PressurePeak peak = pressure->accumulator().peak();
-    point.contact_azimuth_deg = peak.azimuth * 180 / kPi;
-    const long n = peak.block_maxima.samples;
-    if (n > 1) point.contact_azimuth_se_deg = peak.block_maxima.spread / std::sqrt(double(n)) * 180 / kPi;
+  if (contact_zone) {
+    point.contact_azimuth_deg = contact_zone->azimuthDeg();
+    point.contact_azimuth_se_deg = contact_zone->azimuthSeDeg();
   }
   point.status = status == "completed" ? "completed" : "failed";
   point.failure = failure;
@@ -302,8 +298,9 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
     << ", particles more than 2 H above the bottom\n";
   s << "granular_temperature = " << num(point.granular_temperature) << "  # m^2/s^2, +- "
     << num(point.granular_temperature_se) << "\n";
-  if (pressure)
-    s << "contact_azimuth = " << num(point.contact_azimuth_deg) << "  # deg, pressure maximum relative to omega t, +- "
+  if (contact_zone)
+    s << "contact_azimuth = " << num(point.contact_azimuth_deg)
+      << "  # deg, contact-zone direction (first harmonic of the bottom impulses) relative to omega t, +- "
       << num(point.contact_azimuth_se_deg) << "\n";
   s << "\n[classification]  # model.md M5 regimes; criterion in docs/sweep.md\n";
   s << "regime = " << quoted(point.regime) << "\n";

@@ -68,4 +68,38 @@ void PeriodSink::commit() {
   if (csv_) csv_->commit();
 }
 
+void ContactZoneSink::consume(const sim::Frame& frame) {
+  const double period = 2 * kPi / omega_;
+  for (const sim::BottomHit& hit : frame.bottom_hits) {
+    if (hit.time < start_) continue;
+    const auto block = static_cast<std::size_t>((hit.time - start_) / period);
+    if (block >= blocks_.size()) blocks_.resize(block + 1, {0.0, 0.0});
+    const double angle = std::atan2(hit.y, hit.x) - omega_ * (hit.time - drive_start_);
+    blocks_[block].first += hit.impulse * std::cos(angle);
+    blocks_[block].second += hit.impulse * std::sin(angle);
+  }
+}
+
+double ContactZoneSink::azimuthDeg() const {
+  double c = 0, s = 0;
+  for (const auto& [bc, bs] : blocks_) c += bc, s += bs;
+  if (c == 0 && s == 0) return std::nan("");
+  return std::atan2(s, c) * 180 / kPi;
+}
+
+double ContactZoneSink::azimuthSeDeg() const {
+  // Unit vectors of the period directions: circular spread sqrt(-2 ln Rbar).
+  double c = 0, s = 0;
+  long n = 0;
+  for (const auto& [bc, bs] : blocks_) {
+    const double norm = std::hypot(bc, bs);
+    if (norm == 0) continue;
+    c += bc / norm, s += bs / norm, ++n;
+  }
+  if (n < 2) return std::nan("");
+  const double resultant = std::min(1.0, std::hypot(c, s) / n);
+  const double spread = std::sqrt(-2 * std::log(std::max(resultant, 1e-300)));
+  return spread / std::sqrt(static_cast<double>(n)) * 180 / kPi;
+}
+
 }  // namespace panflow::app

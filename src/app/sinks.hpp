@@ -97,23 +97,28 @@ class PeriodSink final : public FrameSink {
 };
 
 // Every frame after the transient when bottom hits are recorded: the
-// contact-zone pressure in the frame turning with omega t (M5), for the
-// azimuth of its maximum.
-class PressureSink final : public FrameSink {
+// direction of the contact zone in the frame turning with omega t (M5), as
+// the first angular harmonic of the co-rotated bottom impulses (the
+// impulse-weighted mean direction; robust where the single hottest square
+// of the map jumps between neighbours), per pan period, so that its
+// standard error comes from independent-ish blocks.
+class ContactZoneSink final : public FrameSink {
  public:
-  PressureSink(const sim::PanKinematics& kinematics, const analysis::PressureOptions& options,
-               double start_time)
-      : accumulator_(kinematics, options, start_time), start_(start_time) {}
+  ContactZoneSink(double drive_start, double omega, double start_time)
+      : drive_start_(drive_start), omega_(omega), start_(start_time) {}
   double nextTime() const override { return std::numeric_limits<double>::infinity(); }
   bool everyFrame() const override { return true; }
-  void consume(const sim::Frame& frame) override {
-    if (frame.time >= start_) accumulator_.add(frame);
-  }
-  const analysis::PressureAccumulator& accumulator() const { return accumulator_; }
+  void consume(const sim::Frame& frame) override;
+  // Mean direction over the periods [deg, relative to omega t] and its
+  // standard error (circular standard deviation of the period directions /
+  // sqrt(periods)); NaN without hits (SE: with fewer than 2 periods).
+  double azimuthDeg() const;
+  double azimuthSeDeg() const;
+  long periods() const { return static_cast<long>(blocks_.size()); }
 
  private:
-  analysis::PressureAccumulator accumulator_;
-  double start_;
+  double drive_start_, omega_, start_;
+  std::vector<std::pair<double, double>> blocks_;  // impulse-weighted (cos, sin) sums per period
 };
 
 }  // namespace panflow::app

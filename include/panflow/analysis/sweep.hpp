@@ -38,9 +38,10 @@ struct StatePointResult {
   // velocity of the particle's 2 sigma cube at that snapshot.
   double granular_temperature = 0, granular_temperature_se = 0;
 
-  // Azimuth of the contact-zone pressure maximum relative to omega t
-  // (M5) [degrees], and its standard error from the per-period maxima; NaN
-  // unless the run recorded bottom hits (engine.record_bottom_hits).
+  // Direction of the contact zone relative to omega t (M5) [degrees]: the
+  // first angular harmonic of the co-rotated bottom impulses, and its
+  // standard error from the per-period directions; NaN unless the run
+  // recorded bottom hits (engine.record_bottom_hits).
   double contact_azimuth_deg = NAN, contact_azimuth_se_deg = NAN;
 
   // Cost.
