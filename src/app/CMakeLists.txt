@@ -1,5 +1,5 @@
 add_executable(panflow main.cpp simulate.cpp sinks.cpp movie.cpp render_snapshots.cpp figure_cmd.cpp
-  sweep.cpp sweep_outputs.cpp thumbnail.cpp method.cpp job_pool.cpp chart.cpp chart_settings.cpp)
+  sweep.cpp sweep_outputs.cpp thumbnail.cpp method.cpp job_pool.cpp chart.cpp chart_settings.cpp stability.cpp)
 target_link_libraries(panflow PRIVATE panflow_sim panflow_dem panflow_analysis panflow_io panflow_render CLI11::CLI11)
 # MPI sweeps (`mpirun -n K panflow sweep ...`) when OpenMPI (or another MPI)
 # is installed; without it panflow sweeps on local worker processes only.

@@ -16,6 +16,7 @@
 #include "simulate.hpp"
 #include "sweep.hpp"
 #include "chart.hpp"
+#include "stability.hpp"
 
 #include <filesystem>
 
@@ -200,6 +201,36 @@ int main(int argc, char** argv) {
   chart->add_option("--out", chart_options.out_dir, "output folder");
   chart->add_flag("--quiet,-q", chart_quiet, "no progress lines");
 
+  panflow::app::StabilityOptions stability_options;
+  bool stability_quiet = false;
+  CLI::App* stability = app.add_subcommand(
+      "stability",
+      "Where methods fail: run each method setting known to break (event-driven without the TC "
+      "model, constant restitution, low bottom restitution, a loose root tolerance; DEM with too "
+      "large a step or too soft a spring) next to the working defaults over a set of frequencies, "
+      "and map which runs stay valid, which get slow (event rates exploding) and which stop with "
+      "a diagnosis: stability.png and stability.csv (with each diagnosis) under "
+      "output/<scene>/stability/ (or --out). See docs/stability.md.");
+  stability->add_option("SCENE", stability_options.scene, "scene file (default: the built-in default)");
+  stability->add_option("--f", stability_options.f_axis, "frequencies [Hz]: list or start:stop:count")
+      ->capture_default_str();
+  stability->add_option("--duration", stability_options.duration, "driven time per run [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  stability->add_option("--slow-events", stability_options.slow_events,
+                        "events per particle per simulated second above which a run is 'slow'")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  stability->add_option("--set", stability_options.sets, "override a scene value for every run")
+      ->type_name("SECTION.KEY=VALUE");
+  stability->add_flag("--quick", stability_options.quick, "tiny bed (300 particles, R = 6 sigma)");
+  stability->add_flag("--validate", stability_options.validate,
+                      "validation mode in every run (overlaps and containment after every event; slow)");
+  stability->add_option("--jobs,-j", stability_options.jobs, "worker processes (default: the number of cores)")
+      ->check(CLI::NonNegativeNumber);
+  stability->add_option("--out", stability_options.out_dir, "output folder");
+  stability->add_flag("--quiet,-q", stability_quiet, "no progress lines");
+
   panflow::app::SweepPointOptions point_options;
   bool point_no_thumbnail = false;
   CLI::App* sweep_point = app.add_subcommand(
@@ -250,6 +281,11 @@ int main(int argc, char** argv) {
       chart_options.progress = !chart_quiet;
       chart_options.self = std::filesystem::read_symlink("/proc/self/exe").string();
       return panflow::app::chart(chart_options);
+    }
+    if (*stability) {
+      stability_options.progress = !stability_quiet;
+      stability_options.self = std::filesystem::read_symlink("/proc/self/exe").string();
+      return panflow::app::stability(stability_options);
     }
     if (*sweep_point) {
       point_options.thumbnail = !point_no_thumbnail;

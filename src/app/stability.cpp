@@ -1,0 +1,142 @@
+#include "stability.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "job_pool.hpp"
+#include "panflow/analysis/chart.hpp"
+#include "panflow/io/atomic_file.hpp"
+#include "panflow/io/csv.hpp"
+#include "panflow/io/png.hpp"
+#include "panflow/io/scene.hpp"
+#include "panflow/io/sweep_io.hpp"
+#include "panflow/render/chart_figures.hpp"
+
+namespace panflow::app {
+
+namespace fs = std::filesystem;
+using analysis::StabilityCell;
+
+namespace {
+
+struct StabilityRowSetting {
+  std::string method, name, slug;
+  std::vector<std::string> sets;
+};
+
+// The settings where each method is known to break (issue: stability), next
+// to the one that works.
+std::vector<StabilityRowSetting> rowSettings() {
+  const std::string dem = "engine.method=\"dem\"";
+  return {
+      {"event-driven", "model: e(v) and TC 2 µs", "ed_model", {}},
+      {"event-driven", "no TC model", "ed_no_tc", {"physics.tc_time=0"}},
+      {"event-driven", "constant e and no TC", "ed_constant_e",
+       {"physics.velocity_dependent_restitution=false", "physics.tc_time=0"}},
+      {"event-driven", "ε_b = 0.4 and no TC", "ed_eb04", {"physics.bottom_restitution=0.4", "physics.tc_time=0"}},
+      {"event-driven", "root tolerance 0.05 σ", "ed_root_loose", {"engine.root_tolerance=0.05"}},
+      {"dem", "defaults (dt = t_c/25)", "dem_default", {dem}},
+      {"dem", "dt = t_c/5", "dem_dt5", {dem, "dem.steps_per_contact=5"}},
+      {"dem", "dt = t_c/1.5", "dem_dt1", {dem, "dem.steps_per_contact=1.5"}},
+      {"dem", "soft k = 300 N/m", "dem_soft", {dem, "dem.stiffness=300"}},
+  };
+}
+
+std::string failureKind(const std::string& failure) {
+  const auto close = failure.find(']');
+  return failure.size() > 1 && failure[0] == '[' && close != std::string::npos ? failure.substr(1, close - 1)
+                                                                              : "failed";
+}
+
+}  // namespace
+
+int stability(const StabilityOptions& o) {
+  std::vector<std::string> base_sets = o.sets;
+  if (o.validate) base_sets.push_back("engine.validate=true");
+  if (o.quick) base_sets.insert(base_sets.begin(), {"physics.particles=300", "physics.pan_radius=\"6 sigma\""});
+  const io::Scene base = o.scene.empty() ? io::defaultScene(base_sets) : io::loadScene(o.scene, base_sets);
+  const std::vector<double> frequencies = io::parseSweepAxis(o.f_axis, "--f", false);
+  const fs::path out = o.out_dir.empty() ? fs::path("output") / base.name / "stability" : fs::path(o.out_dir);
+  const auto rows = rowSettings();
+  std::vector<PointJob> jobs;
+  for (const StabilityRowSetting& row : rows)
+    for (double f : frequencies) {
+      std::vector<std::string> sets = base_sets;
+      sets.insert(sets.end(), {"output.snapshots=false", "output.measures=false",
+                               "run.duration=" + io::formatCsvNumber(o.duration),
+                               "drive.frequency=" + io::formatCsvNumber(f)});
+      sets.insert(sets.end(), row.sets.begin(), row.sets.end());
+      jobs.push_back(makePointJob(o.scene, sets, out / "runs" / (row.slug + "_f" + io::formatCsvNumber(f))));
+    }
+  const MpiSession mpi;
+  if (o.progress && mpi.rank() == 0)
+    std::fprintf(stderr, "stability: %zu settings x %zu frequencies in %s\n", rows.size(), frequencies.size(),
+                 out.string().c_str());
+  PoolOptions po;
+  po.self = o.self;
+  po.jobs = o.jobs;
+  po.thumbnails = false;
+  po.progress = o.progress;
+  po.what = "stability";
+  const PoolOutcome outcome = runPointJobs(po, jobs, mpi);
+  if (mpi.rank() != 0) return mpi.broadcast(0);
+  if (!outcome.completed) {
+    std::fprintf(stderr, "stability: interrupted; run the same command again to continue\n");
+    return mpi.broadcast(130);
+  }
+
+  const auto results = jobResults(jobs);
+  std::vector<StabilityCell> cells;
+  std::ostringstream csv;
+  csv << "method,setting,frequency,status,failure_kind,events_per_particle_per_second,"
+         "wall_seconds_per_simulated_second,note\n";
+  for (std::size_t ri = 0; ri < rows.size(); ++ri)
+    for (std::size_t fi = 0; fi < frequencies.size(); ++fi) {
+      const auto& r = results[ri * frequencies.size() + fi];
+      if (!r) continue;
+      StabilityCell c;
+      c.frequency = frequencies[fi];
+      c.method = rows[ri].method;
+      c.setting = rows[ri].name;
+      c.cost = r->simulated_time > 0 ? r->wall_seconds / r->simulated_time : 0;
+      const double rate = r->simulated_time > 0 ? r->events / (base.sim.particles * r->simulated_time) : 0;
+      if (r->status != "completed") {
+        c.status = "failed";
+        c.failure_kind = failureKind(r->failure);
+        c.note = r->failure;
+      } else if (c.method == "event-driven" && rate > o.slow_events) {
+        c.status = "slow";
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      "%.0f events per particle per simulated second (limit %.0f): enduring contacts", rate,
+                      o.slow_events);
+        c.note = buf;
+      } else {
+        c.status = "valid";
+        c.note = r->regime.empty() ? "completed" : r->regime;
+      }
+      std::string note = c.note;
+      for (char& ch : note)
+        if (ch == ',' || ch == '\n' || ch == '"') ch = ';';
+      std::string setting = c.setting;
+      for (char& ch : setting)
+        if (ch == ',') ch = ';';
+      csv << c.method << "," << setting << "," << io::formatCsvNumber(c.frequency) << "," << c.status << ","
+          << (c.failure_kind.empty() ? "-" : c.failure_kind) << "," << io::formatCsvNumber(rate) << ","
+          << io::formatCsvNumber(c.cost) << "," << note << "\n";
+      cells.push_back(c);
+    }
+  io::writeFileAtomic((out / "stability.csv").string(), csv.str());
+  render::StabilityMapInfo info;
+  info.title = "Where methods fail";
+  info.subtitle = base.name + ": N = " + std::to_string(base.sim.particles) + ", " +
+                  io::formatCsvNumber(o.duration) + " s of drive per run; slow: more than " +
+                  io::formatCsvNumber(o.slow_events) + " events per particle per simulated second";
+  io::writePng((out / "stability.png").string(), render::stabilityMap(cells, info));
+  std::fprintf(stderr, "stability: %zu cells; stability.png and stability.csv in %s\n", cells.size(),
+               out.string().c_str());
+  return mpi.broadcast(0);
+}
+
+}  // namespace panflow::app
