@@ -12,6 +12,7 @@
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/snapshot.hpp"
+#include "fidelity.hpp"
 #include "method.hpp"
 #include "panflow/sim/initial.hpp"
 #include "progress.hpp"
@@ -142,7 +143,9 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config, const Period
 
 double transientTime(const io::Scene& scene) { return std::min(2.0, 0.5 * scene.run.duration); }
 
-int simulate(const io::Scene& scene, const SimulateOptions& options) {
+int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
+  FidelityChoice fidelity;
+  const io::Scene scene = applyFidelity(input_scene, fidelity);
   namespace fs = std::filesystem;
   using Clock = std::chrono::steady_clock;
   const fs::path out = options.out_dir.empty() ? fs::path("output") / scene.name : fs::path(options.out_dir);
@@ -276,6 +279,8 @@ int simulate(const io::Scene& scene, const SimulateOptions& options) {
   s << "stale_predictions = " << counts.stale << "\n";
   s << "tc_elastic_collisions = " << counts.tc_elastic << "  # made elastic by the TC model (physics.tc_time)\n";
   if (method) s << method->summary();
+  if (fidelity.applied)
+    s << "fidelity_choice = " << quoted(fidelity.setting) << "\nfidelity_reason = " << quoted(fidelity.reason) << "\n";
   s << "\n[events_by_kind]\n";
   for (int kind = 0; kind < sim::kEventKinds; ++kind)
     s << sim::eventKindName(static_cast<sim::EventKind>(kind)) << " = " << counts.by_kind[kind] << "\n";

@@ -77,6 +77,9 @@ seed = 1                               # random-bed seed
 initial = "random"                     # "random" or a snapshot file (relative to this file)
 initial_frame = -1                     # frame of the snapshot file, -1 = last
 fill_fraction = 0.35                   # random bed: volume fraction of the loose packing
+fidelity = ""                          # "" (run as given) or "preview" / "figure" / "measurement": panflow picks the cheapest method (docs/accuracy.md)
+error_target = 0.0                     # [rad/s] > 0: picks the cheapest method whose omega_t, omega_r errors stay below it
+chart = ""                             # chart.csv for those choices; "" = the built-in one (scenes/default.chart.csv)
 
 [engine]
 validate = false                       # full invariant checks after every event (slow)
@@ -198,6 +201,7 @@ constexpr std::string_view kColourModes[] = {"uniform", "speed", "height",      
 constexpr std::string_view kTimeMappings[] = {"real-time", "slow-motion", "time-lapse",
                                               "stroboscopic"};
 // Not an enum: checked here so a typo fails before the run, stored as the name.
+constexpr std::string_view kFidelities[] = {"", "preview", "figure", "measurement"};
 constexpr std::string_view kMethods[] = {"event-driven", "dem"};
 constexpr std::string_view kDemModels[] = {"linear", "hertz"};
 constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
@@ -258,6 +262,9 @@ const KeyDesc kKeys[] = {
     {"run", "initial", Kind::Path, PF_FIELD(run.initial), anyValue(), ""},
     {"run", "initial_frame", Kind::Int, PF_FIELD(run.initial_frame), atLeast(-1), ""},
     {"run", "fill_fraction", Kind::Real, PF_FIELD(run.fill_fraction), openClosed(0, 0.5), ""},
+    {"run", "fidelity", Kind::Enum, PF_FIELD(run.fidelity), anyValue(), "", 0, kFidelities},
+    {"run", "error_target", Kind::Real, PF_FIELD(run.error_target), atLeast(0), "rad/s"},
+    {"run", "chart", Kind::Text, PF_FIELD(run.chart), anyValue(), ""},
     // [engine]
     {"engine", "validate", Kind::Bool, PF_FIELD(sim.engine.validate), anyValue(), ""},
     {"engine", "overlap_tolerance", Kind::Real,

@@ -23,6 +23,13 @@ struct RunConfig {
   std::string initial = "random";    // "random" or a snapshot file path
   long initial_frame = -1;           // frame of the snapshot file, -1 = last
   double fill_fraction = 0.35;       // random bed: volume fraction of the initial loose packing
+  // Purpose instead of a method (app/fidelity.hpp): "" runs the scene as
+  // given; "preview" | "figure" | "measurement" or error_target > 0 [rad/s]
+  // pick the cheapest chart setting that meets it. chart: a chart.csv of
+  // `panflow chart` ("" = the built-in one).
+  std::string fidelity;
+  double error_target = 0;
+  std::string chart;
 };
 
 struct OutputConfig {
