@@ -39,13 +39,7 @@ ChartEntry compare(const ChartPoint& point, const ChartSetting& setting, const S
   e.method = setting.method;
   e.is_reference = setting.reference;
   e.status = run.status;
-  if (run.status != "completed") {
-    // "[storm] diagnosis..." -> "storm"
-    const auto close = run.failure.find(']');
-    e.failure_kind = run.failure.size() > 1 && run.failure[0] == '[' && close != std::string::npos
-                         ? run.failure.substr(1, close - 1)
-                         : "failed";
-  }
+  if (run.status != "completed") e.failure_kind = failureKind(run.failure);
   e.cost = run.simulated_time > 0 ? run.wall_seconds / run.simulated_time : NAN;
   e.work_rate = run.wall_seconds > 0 ? run.events / run.wall_seconds : NAN;
   e.error_omega_t = std::abs(run.omega_t - reference.omega_t);

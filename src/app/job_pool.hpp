@@ -36,6 +36,10 @@ struct PoolOptions {
   std::string what = "sweep";  // prefix of progress lines
 };
 
+// "[storm] diagnosis..." (SimulateResult::failure) -> "storm"; "failed" if
+// the text has no kind.
+std::string failureKind(const std::string& failure);
+
 // MPI for the lifetime of the object when the process runs under mpirun
 // (and panflow was built with MPI; InputError otherwise).
 class MpiSession {

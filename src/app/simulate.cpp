@@ -65,18 +65,7 @@ std::string num(double x) {
   return o.str();
 }
 
-std::string quoted(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    if (c == '\n') {
-      q += "\\n";
-      continue;
-    }
-    q += c;
-  }
-  return q + "\"";
-}
+std::string quoted(const std::string& s) { return io::tomlQuote(s); }
 
 }  // namespace
 

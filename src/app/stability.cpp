@@ -43,11 +43,6 @@ std::vector<StabilityRowSetting> rowSettings() {
   };
 }
 
-std::string failureKind(const std::string& failure) {
-  const auto close = failure.find(']');
-  return failure.size() > 1 && failure[0] == '[' && close != std::string::npos ? failure.substr(1, close - 1)
-                                                                              : "failed";
-}
 
 }  // namespace
 

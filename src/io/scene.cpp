@@ -1076,4 +1076,6 @@ std::string resolvedSceneToml(const Scene& scene) {
   return out.str();
 }
 
+std::string tomlQuote(std::string_view s) { return quote(s); }
+
 }  // namespace panflow::io

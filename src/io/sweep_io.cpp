@@ -9,6 +9,7 @@
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
+#include "panflow/io/scene.hpp"
 
 namespace panflow::io {
 
@@ -66,18 +67,6 @@ std::string tomlNumber(double v) {
   return s;
 }
 
-std::string tomlString(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    if (c == '\n') {
-      q += "\\n";
-      continue;
-    }
-    q += c;
-  }
-  return q + "\"";
-}
 
 // CSV cells: the text fields are fixed words except failure/reason, which the
 // CSV leaves out (they live in the result files).
@@ -165,7 +154,7 @@ void writeStatePointResult(const std::string& path, const StatePointResult& r,
   std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(scene_hash));
   s << "scene_hash = \"" << hash << "\"\n";
   s << "periods = " << r.periods << "\n";
-  for (const TextField& f : kTexts) s << f.name << " = " << tomlString(r.*f.member) << "\n";
+  for (const TextField& f : kTexts) s << f.name << " = " << tomlQuote(r.*f.member) << "\n";
   for (const NumberField& f : kNumbers) s << f.name << " = " << tomlNumber(r.*f.member) << "\n";
   writeFileAtomic(path, s.str());
 }

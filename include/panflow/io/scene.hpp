@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -63,6 +64,9 @@ Scene defaultScene(const std::vector<std::string>& overrides = {});
 // Parses scene text; `source` names it in error messages.
 Scene parseScene(const std::string& text, const std::string& source,
                  const std::vector<std::string>& overrides = {});
+
+// A TOML basic string of s (quotes, escapes), as the resolved scene writes them.
+std::string tomlQuote(std::string_view s);
 
 // Every value used, as TOML that loadScene() reads back to the same Scene.
 std::string resolvedSceneToml(const Scene& scene);
