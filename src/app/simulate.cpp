@@ -316,9 +316,10 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     r.last_mark = std::move(periods.last_mark);
   }
   if (options.summary_line)
-    std::fprintf(stderr, "%s: %s after %.4g s simulated, %.4g s wall (%.3g M events/s); outputs in %s\n",
-               scene.name.c_str(), status.c_str(), simulated, wall_seconds,
-               wall_seconds > 0 ? counts.total() / wall_seconds / 1e6 : 0.0, out.string().c_str());
+    std::fprintf(stderr, "%s: %s after %.4g s simulated, %.4g s wall (%.3g M %s/s); outputs in %s\n",
+                 scene.name.c_str(), status.c_str(), simulated, wall_seconds,
+                 wall_seconds > 0 ? point.events / wall_seconds / 1e6 : 0.0,
+                 scene.method == "dem" ? "time steps" : "events", out.string().c_str());
   if (!failure.empty()) std::fprintf(stderr, "%s\n", failure.c_str());
   if (status == "failed") return 2;
   if (status == "interrupted") return 130;
