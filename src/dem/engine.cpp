@@ -93,6 +93,7 @@ DemEngine::DemEngine(const sim::SimConfig& config, const sim::ParticleState& ini
   const double wall_speed = std::max(
       pan.orbit_radius * omega + 2 * omega * std::sin(0.5 * pan.tilt) * (pan.radius + fall),
       std::sqrt(g * sigma_));
+  fastest_wall_speed_ = wall_speed;
   const double fast = params.speed_limit_factor * wall_speed;
   speed_limit2_ = fast * fast + 2 * std::abs(g) * fall + 4 * fastest2;
   hit_interval_ = params.hit_interval > 0 ? params.hit_interval
@@ -104,6 +105,7 @@ DemEngine::DemEngine(const sim::SimConfig& config, const sim::ParticleState& ini
   wall_spring_.assign(n, Vec3::Zero());
   lid_spring_.assign(n, Vec3::Zero());
   boundary_touch_.assign(n, 0);
+  boundary_impact_.assign(n, Vec3::Zero());
   segments_.assign(n, BottomSegment{});
   nbr_begin_.assign(n + 1, 0);
   buildNeighbours();
@@ -188,11 +190,12 @@ void DemEngine::computeForces(double h) {
       const double arm = 0.5 * dist;
       const Vec3 u = v_[i] - v_[j] - arm * (w_[i] + w_[j]).cross(normal);
       const double un = u.dot(normal);
-      checkOverlap(overlap, i, j, -un);
       if (!nbr_touch_[k]) {
         nbr_touch_[k] = 1;
+        nbr_impact_[k] = -un;
         ++counts_.by_kind[kindIndex(sim::EventKind::Pair)];
       }
+      checkOverlap(overlap, i, j, -un, nbr_impact_[k]);
       const double fn = normalForce(laws_.model, laws_.pair, overlap, -un);
       const Vec3 ft = tangentialForce(nbr_spring_[k], u - un * normal, normal, fn, kt, ct, mu, h);
       const Vec3 f = fn * normal + ft;
@@ -215,9 +218,15 @@ void DemEngine::boundaryForces(std::uint32_t i, const sim::PanPose& pose, double
   const double mu = config_.material.friction;
   const double kt = laws_.tangential_stiffness, ct = laws_.wall_tangential_damping;
   std::uint8_t touch = 0;
-  auto begin = [&](int bit, sim::EventKind kind) {
+  // Marks contact `bit` as touching; returns its impact speed (set from the
+  // approach rate when the contact begins).
+  auto begin = [&](int bit, sim::EventKind kind, double approach) {
     touch |= static_cast<std::uint8_t>(1 << bit);
-    if (!(boundary_touch_[i] & (1 << bit))) ++counts_.by_kind[kindIndex(kind)];
+    if (!(boundary_touch_[i] & (1 << bit))) {
+      ++counts_.by_kind[kindIndex(kind)];
+      boundary_impact_[i][bit] = approach;
+    }
+    return boundary_impact_[i][bit];
   };
 
   // Bottom (M1: the plane n.x = bottomOffset()), rough (M2.3).
@@ -228,8 +237,7 @@ void DemEngine::boundaryForces(std::uint32_t i, const sim::PanPose& pose, double
     const Vec3 contact = r - height * n;                                   // on the bottom plane
     const Vec3 u = v_[i] - sim::PanKinematics::velocityAt(pose, contact);  // centre, as M2.3
     const double un = u.dot(n);
-    checkOverlap(half_sigma_ - height, i, -1, -un);
-    begin(0, sim::EventKind::Bottom);
+    checkOverlap(half_sigma_ - height, i, -1, -un, begin(0, sim::EventKind::Bottom, -un));
     const double fn = normalForce(laws_.model, laws_.bottom, half_sigma_ - height, -un);
     // Traction on the centre, no torque: one impact scales the tangential
     // relative velocity by epsilon_b, like M2.3's uniform scaling.
@@ -242,13 +250,14 @@ void DemEngine::boundaryForces(std::uint32_t i, const sim::PanPose& pose, double
   // Side wall (M1: cylinder of radius R about the axis through C along n)
   // and lid: M2.2 against an infinite mass, the contact point on the wall's
   // surface (sigma/2 - overlap from the centre).
-  auto wallContact = [&](const Vec3& inward, double overlap, Vec3& spring, long which) {
+  auto wallContact = [&](const Vec3& inward, double overlap, Vec3& spring, long which, int bit,
+                         sim::EventKind kind) {
     const double arm = half_sigma_ - overlap;
     const Vec3 contact = r - arm * inward;
     const Vec3 u =
         v_[i] - arm * w_[i].cross(inward) - sim::PanKinematics::velocityAt(pose, contact);
     const double un = u.dot(inward);
-    checkOverlap(overlap, i, which, -un);
+    checkOverlap(overlap, i, which, -un, begin(bit, kind, -un));
     const double fn = normalForce(laws_.model, laws_.wall, overlap, -un);
     const Vec3 ft = tangentialForce(spring, u - un * inward, inward, fn, kt, ct, mu, h);
     force_[i] += fn * inward + ft;
@@ -260,8 +269,8 @@ void DemEngine::boundaryForces(std::uint32_t i, const sim::PanPose& pose, double
   if (rho > pan.radius)
     fail("escape", i, "is outside the side wall (" + fmt((rho - pan.radius) / sigma_) + " sigma)");
   if (rho + half_sigma_ > pan.radius) {
-    begin(1, sim::EventKind::Wall);
-    wallContact(-radial / rho, rho + half_sigma_ - pan.radius, wall_spring_[i], -2);
+    wallContact(-radial / rho, rho + half_sigma_ - pan.radius, wall_spring_[i], -2, 1,
+                sim::EventKind::Wall);
   } else {
     wall_spring_[i].setZero();
   }
@@ -270,8 +279,7 @@ void DemEngine::boundaryForces(std::uint32_t i, const sim::PanPose& pose, double
     if (below_lid < 0)
       fail("escape", i, "is above the lid (" + fmt(-below_lid / sigma_) + " sigma)");
     if (below_lid < half_sigma_) {
-      begin(2, sim::EventKind::Lid);
-      wallContact(-n, half_sigma_ - below_lid, lid_spring_[i], -3);
+      wallContact(-n, half_sigma_ - below_lid, lid_spring_[i], -3, 2, sim::EventKind::Lid);
     } else {
       lid_spring_[i].setZero();
     }
@@ -342,6 +350,7 @@ void DemEngine::buildNeighbours() {
   std::vector<std::uint32_t> begin(n + 1, 0), js;
   std::vector<Vec3> springs;
   std::vector<std::uint8_t> touch;
+  std::vector<double> impacts;
   js.reserve(nbr_j_.size() + n);
   const double cut2 = cutoff * cutoff;
   for (std::uint32_t i = 0; i < n; ++i) {
@@ -366,6 +375,7 @@ void DemEngine::buildNeighbours() {
       const bool kept = old < old_end && nbr_j_[old] == js[k];
       springs.push_back(kept ? nbr_spring_[old] : Vec3::Zero());
       touch.push_back(kept ? nbr_touch_[old] : 0);
+      impacts.push_back(kept ? nbr_impact_[old] : 0.0);
     }
   }
   begin[n] = static_cast<std::uint32_t>(js.size());
@@ -373,11 +383,13 @@ void DemEngine::buildNeighbours() {
   nbr_j_.swap(js);
   nbr_spring_.swap(springs);
   nbr_touch_.swap(touch);
+  nbr_impact_.swap(impacts);
   r_at_build_ = r_;
   ++counts_.by_kind[kindIndex(sim::EventKind::Cell)];
 }
 
-void DemEngine::checkOverlap(double overlap, std::uint32_t i, long partner, double approach) {
+void DemEngine::checkOverlap(double overlap, std::uint32_t i, long partner, double approach,
+                             double impact) {
   max_overlap_seen_ = std::max(max_overlap_seen_, overlap);
   if (overlap <= params_.max_overlap * sigma_) return;
   const std::string with = partner >= 0    ? "particle " + std::to_string(partner)
@@ -389,19 +401,37 @@ void DemEngine::checkOverlap(double overlap, std::uint32_t i, long partner, doub
   if (laws_.time_step > laws_.shortest_contact_time / 10) {
     why = stepAdvice();
   } else {
-    // A resolved contact: the spring itself is too soft for this impact or load.
+    // A resolved contact: the spring itself is too soft for this impact or
+    // load. The impact speed is the approach rate when the contact began:
+    // near the deepest point the current rate is far below it.
     const double g = config_.material.gravity;
-    why = "k_n = " + fmt(params_.stiffness) + " N/m is too soft: an impact at " +
-          fmt(std::abs(approach)) + " m/s sinks about v sqrt(m_eff/k_n) = " +
-          fmt(std::abs(approach) * std::sqrt(law.mass / params_.stiffness) / sigma_) +
-          " sigma, and each particle's weight on a contact m g/k_n = " +
-          fmt(mass_ * g / params_.stiffness / sigma_) +
+    const double v = std::max(impact, std::abs(approach));
+    // Undamped deepest overlap of that impact; it scales as k^-1/2 for both
+    // laws (Hertz: k_h ~ k^5/4), which gives the stiffness that takes it.
+    const double sink = laws_.model == NormalModel::Linear
+                            ? v * std::sqrt(law.mass / law.stiffness)
+                            : std::pow(1.25 * law.mass * v * v / law.stiffness, 0.4);
+    const double ratio = sink / (params_.max_overlap * sigma_);
+    why = "k_n = " + fmt(params_.stiffness) + " N/m is too soft: an impact at " + fmt(v) +
+          " m/s sinks about " + fmt(sink / sigma_) + " sigma, and each particle's weight on a " +
+          "contact m g/k_n = " + fmt(mass_ * g / params_.stiffness / sigma_) +
           " sigma (a deep bed multiplies it); raise dem.stiffness (the default time step "
-          "follows the contact time).";
+          "follows the contact time)";
+    if (ratio > 1)
+      why += ", to >= " + fmt(params_.stiffness * ratio * ratio) + " N/m for this impact";
+    why += ".";
+    if (partner < -1 && kin_.omega() > 0 && v > fastest_wall_speed_)
+      // Faster than the wall can hit a resting particle. M2.2's wall and lid
+      // are elastic and move with the pan, so a particle above the bed gains
+      // up to twice the wall's normal speed per bounce (Fermi acceleration;
+      // the event-driven engine shows the same speeds).
+      why += " Wall and lid are elastic (M2.2) and move at up to " + fmt(fastest_wall_speed_) +
+             " m/s (M1): particles thrown above the bed gain speed bounce after bounce.";
   }
   fail("overlap", i,
        "overlaps " + with + " by " + fmt(overlap / sigma_) + " sigma (limit dem.max_overlap = " +
-           fmt(params_.max_overlap) + " sigma), approach speed " + fmt(approach) + " m/s. " + why);
+           fmt(params_.max_overlap) + " sigma), impact speed " + fmt(impact) +
+           " m/s (approach now " + fmt(approach) + " m/s). " + why);
 }
 
 std::string DemEngine::stepAdvice() const {

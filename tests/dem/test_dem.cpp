@@ -343,6 +343,46 @@ TEST(DemFailure, UnstableStepWithALaxOverlapLimitIsAnEnergyBlowUp) {
   }
 }
 
+// A fast wall impact: the diagnosis names the impact speed (the approach rate
+// when the contact began, not the slower rate at the deepest point) and a
+// stiffness that takes it, and that stiffness does. Such impacts are real in
+// the driven pan (f = 25 Hz, alpha = 0): the elastic, moving wall and lid of
+// M2.2 speed up particles above the bed to several times the wall speed, in
+// the event-driven engine as well.
+TEST(DemFailure, FastWallImpactNamesItsSpeedAndTheStiffnessThatTakesIt) {
+  SimConfig c = staticPan(1, 4);
+  c.material.gravity = 0;
+  const double sigma = c.material.sigma, speed = 4;
+  ParticleState st;
+  st.position = {Vec3(c.pan.radius - 0.6 * sigma, 0, 3 * sigma)};
+  st.velocity = {Vec3(speed, 0, 0)};
+  st.spin = {Vec3::Zero()};
+  double suggested = 0;
+  try {
+    DemEngine engine(c, st);  // k_n = 2e4 N/m: 4 m/s sinks 4 sqrt(m/k_n) = 0.074 sigma
+    engine.advanceTo(0.01);
+    FAIL() << "a 4 m/s wall impact on k_n = 2e4 N/m did not overlap by 0.05 sigma";
+  } catch (const PhysicsError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(e.kind(), "overlap") << what;
+    EXPECT_NE(what.find("side wall"), std::string::npos) << what;
+    const std::size_t impact = what.find("impact speed ");
+    ASSERT_NE(impact, std::string::npos) << what;
+    EXPECT_NEAR(std::stod(what.substr(impact + 13)), speed, 0.01 * speed) << what;
+    EXPECT_NE(what.find("too soft"), std::string::npos) << what;
+    const std::size_t at = what.find("to >= ");
+    ASSERT_NE(at, std::string::npos) << what;
+    suggested = std::stod(what.substr(at + 6));
+    std::cout << "[dem] " << what << "\n";
+  }
+  // Undamped (e = 1): k_n >= m (v / (max_overlap sigma))^2.
+  const double needed = c.material.mass * std::pow(speed / (DemParams{}.max_overlap * sigma), 2);
+  EXPECT_NEAR(suggested, needed, 0.01 * needed);
+  DemEngine stiff(c, st, 0, DemParams{.stiffness = 1.05 * suggested});
+  EXPECT_NO_THROW(stiff.advanceTo(0.01));
+  EXPECT_LT(stiff.maxOverlap(), DemParams{}.max_overlap);
+}
+
 // ------------------------------------------------------------ vibrating pan
 
 class DemPanModels : public ::testing::TestWithParam<const char*> {};

@@ -77,8 +77,9 @@ class DemEngine {
   void recordBottom(std::uint32_t i, const sim::PanPose& pose, const Vec3& contact, double impulse);
   void flushSegment(std::uint32_t i);
   void buildNeighbours();
-  // partner: a particle, or -1 bottom, -2 side wall, -3 lid.
-  void checkOverlap(double overlap, std::uint32_t i, long partner, double approach);
+  // partner: a particle, or -1 bottom, -2 side wall, -3 lid; approach: the
+  // current rate, impact: the approach speed when the contact began.
+  void checkOverlap(double overlap, std::uint32_t i, long partner, double approach, double impact);
   [[noreturn]] void fail(const char* kind, long particle, const std::string& what) const;
   std::string stepAdvice() const;
 
@@ -92,6 +93,7 @@ class DemEngine {
   double speed_limit2_ = 0;
   double hit_interval_ = 0;
   double max_overlap_seen_ = 0;
+  double fastest_wall_speed_ = 0;  // bound on the pan's wall speed [m/s] (diagnosis)
 
   std::vector<Vec3> r_, v_, w_, force_, torque_;
   // Verlet list: neighbours j > i of i at nbr_begin_[i] .. nbr_begin_[i+1],
@@ -99,10 +101,12 @@ class DemEngine {
   std::vector<std::uint32_t> nbr_begin_, nbr_j_;
   std::vector<Vec3> nbr_spring_;
   std::vector<std::uint8_t> nbr_touch_;
+  std::vector<double> nbr_impact_;  // approach speed when the contact began
   std::vector<Vec3> r_at_build_;
   // Boundary contacts: tangential springs of side wall and lid, flags.
   std::vector<Vec3> wall_spring_, lid_spring_;
   std::vector<std::uint8_t> boundary_touch_;  // bit 0 bottom, 1 wall, 2 lid
+  std::vector<Vec3> boundary_impact_;         // approach speed when begun: bottom, wall, lid
   std::vector<BottomSegment> segments_;
   Eigen::Matrix3d pan_to_lab_;  // orientation at the current step (bottom hits)
 
