@@ -54,11 +54,6 @@ ChartEntry compare(const ChartPoint& point, const ChartSetting& setting, const S
   return e;
 }
 
-std::string csvText(const std::string& s) {
-  std::string out;
-  for (char c : s) out += (c == ',' || c == '\n' || c == '"') ? ';' : c;
-  return out.empty() ? "-" : out;
-}
 
 void writeChartCsv(const fs::path& path, const std::vector<ChartEntry>& entries) {
   std::ostringstream s;
@@ -67,9 +62,9 @@ void writeChartCsv(const fs::path& path, const std::vector<ChartEntry>& entries)
        "error_com_height,error_azimuth_deg,reference_se_omega_t,reference_se_omega_r,"
        "reference_se_com_height,reference_se_azimuth_deg\n";
   for (const ChartEntry& e : entries) {
-    s << csvText(e.point) << "," << io::formatCsvNumber(e.frequency) << "," << io::formatCsvNumber(e.alpha_deg)
-      << "," << csvText(e.setting) << "," << e.method << "," << (e.is_reference ? 1 : 0) << "," << e.status
-      << "," << csvText(e.failure_kind) << "," << (e.same_regime ? 1 : 0);
+    s << chartCsvText(e.point) << "," << io::formatCsvNumber(e.frequency) << "," << io::formatCsvNumber(e.alpha_deg)
+      << "," << chartCsvText(e.setting) << "," << e.method << "," << (e.is_reference ? 1 : 0) << "," << e.status
+      << "," << chartCsvText(e.failure_kind) << "," << (e.same_regime ? 1 : 0);
     for (double v : {e.cost, e.work_rate, e.error_omega_t, e.error_omega_r, e.error_com_height,
                      e.error_azimuth_deg, e.reference_se_omega_t, e.reference_se_omega_r,
                      e.reference_se_com_height, e.reference_se_azimuth_deg})

@@ -128,7 +128,7 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
     std::string why;
     if (!meets(r, scene.run.fidelity, scene.run.error_target, why)) continue;
     bool known = false;
-    for (const ChartSetting& s : settings) known = known || s.name == r.setting;
+    for (const ChartSetting& s : settings) known = known || chartCsvText(s.name) == r.setting;
     if (!known) continue;
     if (!pick || r.cost < pick->cost) pick = &r, pick_why = why;
   }
@@ -145,13 +145,13 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
                     "; running the exact event-driven method as the scene gives it";
     return scene;
   }
-  choice.setting = pick->setting;
+  choice.setting = pick->setting;  // as the chart spells it
   char cost[64];
   std::snprintf(cost, sizeof cost, "%.3g", pick->cost);
   choice.reason = purpose + ": picked '" + pick->setting + "', the cheapest setting that met it " + where +
                   " (" + pick_why + "; cost " + cost + " wall s per simulated s in " + source + ")";
   for (const ChartSetting& s : settings) {
-    if (s.name != pick->setting) continue;
+    if (chartCsvText(s.name) != pick->setting) continue;
     std::vector<std::string> sets = s.sets;
     if (s.duration_factor != 1)
       sets.push_back("run.duration=" + io::formatCsvNumber(scene.run.duration * s.duration_factor));
