@@ -29,8 +29,8 @@ double angleError(double a, double b) {
   return std::abs(d);
 }
 
-ChartEntry compare(const ChartPoint& point, const ChartSetting& setting, const StatePointResult& run,
-                   const StatePointResult& reference) {
+ChartEntry compare(const ChartPoint& point, const ChartSetting& setting,
+                   const StatePointResult& run, const StatePointResult& reference) {
   ChartEntry e;
   e.point = point.label;
   e.frequency = run.frequency;
@@ -54,7 +54,6 @@ ChartEntry compare(const ChartPoint& point, const ChartSetting& setting, const S
   return e;
 }
 
-
 void writeChartCsv(const fs::path& path, const std::vector<ChartEntry>& entries) {
   std::ostringstream s;
   s << "point,frequency,alpha_deg,setting,method,is_reference,status,failure_kind,same_regime,"
@@ -62,9 +61,10 @@ void writeChartCsv(const fs::path& path, const std::vector<ChartEntry>& entries)
        "error_com_height,error_azimuth_deg,reference_se_omega_t,reference_se_omega_r,"
        "reference_se_com_height,reference_se_azimuth_deg\n";
   for (const ChartEntry& e : entries) {
-    s << chartCsvText(e.point) << "," << io::formatCsvNumber(e.frequency) << "," << io::formatCsvNumber(e.alpha_deg)
-      << "," << chartCsvText(e.setting) << "," << e.method << "," << (e.is_reference ? 1 : 0) << "," << e.status
-      << "," << chartCsvText(e.failure_kind) << "," << (e.same_regime ? 1 : 0);
+    s << chartCsvText(e.point) << "," << io::formatCsvNumber(e.frequency) << ","
+      << io::formatCsvNumber(e.alpha_deg) << "," << chartCsvText(e.setting) << "," << e.method
+      << "," << (e.is_reference ? 1 : 0) << "," << e.status << "," << chartCsvText(e.failure_kind)
+      << "," << (e.same_regime ? 1 : 0);
     for (double v : {e.cost, e.work_rate, e.error_omega_t, e.error_omega_r, e.error_com_height,
                      e.error_azimuth_deg, e.reference_se_omega_t, e.reference_se_omega_r,
                      e.reference_se_com_height, e.reference_se_azimuth_deg})
@@ -92,11 +92,12 @@ void writeChartTable(const fs::path& path, const std::vector<ChartEntry>& entrie
       current = e.point;
       s << "\n### " << e.point << " (f = " << io::formatCsvNumber(e.frequency)
         << " Hz, α = " << io::formatCsvNumber(e.alpha_deg) << "°)\n\n"
-        << "| setting | cost [wall s / sim s] | work / wall s | Δω_t [rad/s] | Δω_r [rad/s] | Δh [σ] | "
+        << "| setting | cost [wall s / sim s] | work / wall s | Δω_t [rad/s] | Δω_r [rad/s] | Δh "
+           "[σ] | "
            "Δazimuth [°] | regime |\n|---|---|---|---|---|---|---|---|\n";
       s << "| reference ±1 SE | | | " << fixed(e.reference_se_omega_t, 3) << " | "
-        << fixed(e.reference_se_omega_r, 3) << " | " << fixed(e.reference_se_com_height / sigma, 3) << " | "
-        << fixed(e.reference_se_azimuth_deg, 1) << " | |\n";
+        << fixed(e.reference_se_omega_r, 3) << " | " << fixed(e.reference_se_com_height / sigma, 3)
+        << " | " << fixed(e.reference_se_azimuth_deg, 1) << " | |\n";
     }
     s << "| " << e.setting << " | ";
     if (e.status != "completed") {
@@ -107,7 +108,8 @@ void writeChartTable(const fs::path& path, const std::vector<ChartEntry>& entrie
     std::snprintf(work, sizeof work, "%.3g", e.work_rate);
     s << fixed(e.cost, 2) << " | " << work << " | " << fixed(e.error_omega_t, 3) << " | "
       << fixed(e.error_omega_r, 3) << " | " << fixed(e.error_com_height / sigma, 3) << " | "
-      << fixed(e.error_azimuth_deg, 1) << " | " << (e.same_regime ? "same" : "**differs**") << " |\n";
+      << fixed(e.error_azimuth_deg, 1) << " | " << (e.same_regime ? "same" : "**differs**")
+      << " |\n";
   }
   io::writeFileAtomic(path.string(), s.str());
 }
@@ -118,24 +120,26 @@ int chart(const ChartOptions& o) {
   const std::vector<ChartPoint> points = chartPoints(o.scenes, o.sets, o.quick);
   const io::Scene base = points.front().load();
   const double duration = o.duration > 0 ? o.duration : (o.quick ? 1.0 : base.run.duration);
-  const std::vector<ChartSetting> settings = chartSettings(base, duration, o.reference_factor, o.quick);
-  const fs::path out = !o.out_dir.empty()           ? fs::path(o.out_dir)
+  const std::vector<ChartSetting> settings =
+      chartSettings(base, duration, o.reference_factor, o.quick);
+  const fs::path out = !o.out_dir.empty()     ? fs::path(o.out_dir)
                        : o.scenes.size() == 1 ? fs::path("output") / base.name / "chart"
                                               : fs::path("output") / "chart";
   std::vector<PointJob> jobs;
   for (const ChartPoint& p : points)
     for (const ChartSetting& s : settings) {
       std::vector<std::string> sets = p.sets;
-      sets.insert(sets.end(), {"output.snapshots=false", "output.measures=false",
-                               "engine.record_bottom_hits=true",
-                               "run.duration=" + io::formatCsvNumber(duration * s.duration_factor)});
+      sets.insert(
+          sets.end(),
+          {"output.snapshots=false", "output.measures=false", "engine.record_bottom_hits=true",
+           "run.duration=" + io::formatCsvNumber(duration * s.duration_factor)});
       sets.insert(sets.end(), s.sets.begin(), s.sets.end());
       jobs.push_back(makePointJob(p.scene, sets, out / "runs" / (p.slug + "__" + s.slug)));
     }
   const MpiSession mpi;
   if (o.progress && mpi.rank() == 0)
-    std::fprintf(stderr, "chart: %zu state points x %zu settings in %s\n", points.size(), settings.size(),
-                 out.string().c_str());
+    std::fprintf(stderr, "chart: %zu state points x %zu settings in %s\n", points.size(),
+                 settings.size(), out.string().c_str());
   PoolOptions po;
   po.self = o.self;
   po.jobs = o.jobs;
@@ -151,7 +155,8 @@ int chart(const ChartOptions& o) {
   for (std::size_t pi = 0; pi < points.size(); ++pi) {
     const auto& reference = results[pi * settings.size()];  // settings.front() is the reference
     if (!reference || reference->status != "completed") {
-      std::fprintf(stderr, "chart: the reference of '%s' %s; its point is left out\n", points[pi].label.c_str(),
+      std::fprintf(stderr, "chart: the reference of '%s' %s; its point is left out\n",
+                   points[pi].label.c_str(),
                    reference ? ("failed: " + reference->failure).c_str() : "did not run");
       code = 2;
       continue;
@@ -161,7 +166,9 @@ int chart(const ChartOptions& o) {
         entries.push_back(compare(points[pi], settings[si], *r, *reference));
   }
   if (!outcome.completed) {
-    std::fprintf(stderr, "chart: interrupted; run the same command again to continue (done runs are kept)\n");
+    std::fprintf(
+        stderr,
+        "chart: interrupted; run the same command again to continue (done runs are kept)\n");
     return mpi.broadcast(130);
   }
   if (entries.empty()) return mpi.broadcast(2);
@@ -171,14 +178,15 @@ int chart(const ChartOptions& o) {
   if (o.quick) command += " --quick";
   writeChartTable(out / "chart.md", entries, base.sim.material.sigma, command);
   render::ChartFigureInfo info;
-  info.title = "Speed against accuracy: errors against a " + io::formatCsvNumber(o.reference_factor) +
-               "x longer exact run";
+  info.title = "Speed against accuracy: errors against a " +
+               io::formatCsvNumber(o.reference_factor) + "x longer exact run";
   info.subtitle = base.name + ": N = " + std::to_string(base.sim.particles) + ", " +
-                  io::formatCsvNumber(duration) + " s of drive per run; band: the reference's own ±2 SE";
+                  io::formatCsvNumber(duration) +
+                  " s of drive per run; band: the reference's own ±2 SE";
   info.sigma = base.sim.material.sigma;
   io::writePng((out / "chart.png").string(), render::chartFigure(entries, info));
-  std::fprintf(stderr, "chart: %zu runs compared; chart.png, chart.csv and chart.md in %s\n", entries.size(),
-               out.string().c_str());
+  std::fprintf(stderr, "chart: %zu runs compared; chart.png, chart.csv and chart.md in %s\n",
+               entries.size(), out.string().c_str());
   return mpi.broadcast(code);
 }
 

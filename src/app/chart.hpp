@@ -15,9 +15,9 @@ struct ChartOptions {
   std::vector<std::string> sets;  // overrides for every run
   double duration = 0;            // driven time per run [s]; 0: the scene's run.duration
   double reference_factor = 3;    // the reference runs this many times longer
-  bool quick = false;             // tiny configuration (tests): 300 particles, R = 6 sigma, 2 points
+  bool quick = false;  // tiny configuration (tests): 300 particles, R = 6 sigma, 2 points
   int jobs = 0;
-  std::string out_dir;            // default output/chart (or output/<scene>/chart for one scene)
+  std::string out_dir;  // default output/chart (or output/<scene>/chart for one scene)
   bool progress = true;
   std::string self;
 };

@@ -19,7 +19,8 @@ io::Scene ChartPoint::load() const {
 
 namespace {
 
-const std::vector<std::string> kQuickBed = {"physics.particles=300", "physics.pan_radius=\"6 sigma\""};
+const std::vector<std::string> kQuickBed = {"physics.particles=300",
+                                            "physics.pan_radius=\"6 sigma\""};
 
 ChartPoint statePoint(const std::string& label, const std::string& slug, double f, double alpha,
                       std::vector<std::string> sets, bool quick) {
@@ -55,35 +56,65 @@ std::vector<ChartPoint> chartPoints(const std::vector<std::string>& scenes,
   return points;
 }
 
-std::vector<ChartSetting> chartSettings(const io::Scene& base, double /*duration*/, double reference_factor,
-                                        bool quick) {
+std::vector<ChartSetting> chartSettings(const io::Scene& base, double /*duration*/,
+                                        double reference_factor, bool quick) {
   const std::string ed = "event-driven", dem = "dem";
   std::vector<ChartSetting> s;
-  s.push_back({"event-driven reference", "reference", ed,
-               {"run.seed=" + std::to_string(base.run.seed + 1000)}, reference_factor, true});
+  s.push_back({"event-driven reference",
+               "reference",
+               ed,
+               {"run.seed=" + std::to_string(base.run.seed + 1000)},
+               reference_factor,
+               true});
   s.push_back({"event-driven (exact)", "exact", ed, {}, 1, false});
   s.push_back({"root tolerance 1e-6 σ", "root_1e-6", ed, {"engine.root_tolerance=1e-6"}, 1, false});
   if (!quick) {
-    s.push_back({"root tolerance 1e-3 σ", "root_1e-3", ed, {"engine.root_tolerance=1e-3"}, 1, false});
-    s.push_back({"vertical side wall", "vertical_wall", ed, {"physics.vertical_wall=true"}, 1, false});
-    s.push_back({"small-angle bottom", "small_angle", ed, {"physics.small_angle_bottom=true"}, 1, false});
+    s.push_back(
+        {"root tolerance 1e-3 σ", "root_1e-3", ed, {"engine.root_tolerance=1e-3"}, 1, false});
+    s.push_back(
+        {"vertical side wall", "vertical_wall", ed, {"physics.vertical_wall=true"}, 1, false});
+    s.push_back(
+        {"small-angle bottom", "small_angle", ed, {"physics.small_angle_bottom=true"}, 1, false});
   }
   s.push_back({"smooth spheres (no spin)", "smooth", ed, {"physics.spin=false"}, 1, false});
   if (!quick) {
     // Same bed depth with 0.7 R: N scales with the area.
     const long n = std::lround(base.sim.particles * 0.49);
-    s.push_back({"smaller pan 0.7 R, same depth", "small_pan", ed,
+    s.push_back({"smaller pan 0.7 R, same depth",
+                 "small_pan",
+                 ed,
                  {"physics.particles=" + std::to_string(n),
                   "physics.pan_radius=" + io::formatCsvNumber(0.7 * base.sim.pan.radius)},
-                 1, false});
+                 1,
+                 false});
     s.push_back({"shorter run (3/4)", "short", ed, {}, 0.75, false});
   }
   s.push_back({"DEM (defaults)", "dem", dem, {"engine.method=\"dem\""}, 1, false});
-  s.push_back({"DEM, dt = t_c/10", "dem_dt10", dem, {"engine.method=\"dem\"", "dem.steps_per_contact=10"}, 1, false});
+  s.push_back({"DEM, dt = t_c/10",
+               "dem_dt10",
+               dem,
+               {"engine.method=\"dem\"", "dem.steps_per_contact=10"},
+               1,
+               false});
   if (!quick) {
-    s.push_back({"DEM, soft k = 5e3", "dem_soft", dem, {"engine.method=\"dem\"", "dem.stiffness=5e3"}, 1, false});
-    s.push_back({"DEM, stiff k = 8e4", "dem_stiff", dem, {"engine.method=\"dem\"", "dem.stiffness=8e4"}, 1, false});
-    s.push_back({"DEM, Hertz", "dem_hertz", dem, {"engine.method=\"dem\"", "dem.model=\"hertz\""}, 1, false});
+    s.push_back({"DEM, soft k = 5e3",
+                 "dem_soft",
+                 dem,
+                 {"engine.method=\"dem\"", "dem.stiffness=5e3"},
+                 1,
+                 false});
+    s.push_back({"DEM, stiff k = 8e4",
+                 "dem_stiff",
+                 dem,
+                 {"engine.method=\"dem\"", "dem.stiffness=8e4"},
+                 1,
+                 false});
+    s.push_back({"DEM, Hertz",
+                 "dem_hertz",
+                 dem,
+                 {"engine.method=\"dem\"", "dem.model=\"hertz\""},
+                 1,
+                 false});
   }
   return s;
 }

@@ -20,7 +20,7 @@ struct ChartPoint {
 };
 
 struct ChartSetting {
-  std::string name;    // "dem, dt = t_c/10"
+  std::string name;  // "dem, dt = t_c/10"
   std::string slug;
   std::string method;  // "event-driven" | "dem"
   std::vector<std::string> sets;
@@ -43,7 +43,7 @@ std::vector<ChartPoint> chartPoints(const std::vector<std::string>& scenes,
 // The reference first (exact event-driven, reference_factor times longer,
 // another seed so its noise is independent), then the exact method at the
 // chart's length, the named approximations and the DEM settings.
-std::vector<ChartSetting> chartSettings(const io::Scene& base, double duration, double reference_factor,
-                                        bool quick);
+std::vector<ChartSetting> chartSettings(const io::Scene& base, double duration,
+                                        double reference_factor, bool quick);
 
 }  // namespace panflow::app

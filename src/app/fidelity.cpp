@@ -35,10 +35,10 @@ std::vector<ChartRow> readChart(const std::string& text, const std::string& sour
   }
   std::map<std::string, std::size_t> col;
   for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
-  for (const char* need : {"point", "frequency", "alpha_deg", "setting", "is_reference", "status", "same_regime",
-                           "wall_seconds_per_simulated_second", "error_omega_t", "error_omega_r",
-                           "error_com_height", "reference_se_omega_t", "reference_se_omega_r",
-                           "reference_se_com_height"})
+  for (const char* need :
+       {"point", "frequency", "alpha_deg", "setting", "is_reference", "status", "same_regime",
+        "wall_seconds_per_simulated_second", "error_omega_t", "error_omega_r", "error_com_height",
+        "reference_se_omega_t", "reference_se_omega_r", "reference_se_com_height"})
     if (!col.count(need))
       throw InputError(source + ": not a chart.csv of panflow chart (no column '" + need + "')");
   std::vector<ChartRow> rows;
@@ -50,8 +50,9 @@ std::vector<ChartRow> readChart(const std::string& text, const std::string& sour
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
     if (c.size() != header.size())
-      throw InputError(source + ":" + std::to_string(line_number) + ": " + std::to_string(c.size()) +
-                       " cells, the header has " + std::to_string(header.size()));
+      throw InputError(source + ":" + std::to_string(line_number) + ": " +
+                       std::to_string(c.size()) + " cells, the header has " +
+                       std::to_string(header.size()));
     auto num = [&](const char* name) {
       try {
         return std::stod(c[col[name]]);
@@ -61,9 +62,10 @@ std::vector<ChartRow> readChart(const std::string& text, const std::string& sour
     };
     rows.push_back({c[col["point"]], c[col["setting"]], num("frequency"), num("alpha_deg"),
                     num("wall_seconds_per_simulated_second"), c[col["is_reference"]] == "1",
-                    c[col["status"]] == "completed", c[col["same_regime"]] == "1", num("error_omega_t"),
-                    num("error_omega_r"), num("error_com_height"), num("reference_se_omega_t"),
-                    num("reference_se_omega_r"), num("reference_se_com_height")});
+                    c[col["status"]] == "completed", c[col["same_regime"]] == "1",
+                    num("error_omega_t"), num("error_omega_r"), num("error_com_height"),
+                    num("reference_se_omega_t"), num("reference_se_omega_r"),
+                    num("reference_se_com_height")});
   }
   return rows;
 }
@@ -73,7 +75,8 @@ bool meets(const ChartRow& r, const std::string& fidelity, double target, std::s
   if (!r.completed || !r.same_regime) return false;
   char buf[256];
   if (target > 0) {
-    std::snprintf(buf, sizeof buf, "errors |d omega_t| = %.3g, |d omega_r| = %.3g rad/s <= target %.3g rad/s",
+    std::snprintf(buf, sizeof buf,
+                  "errors |d omega_t| = %.3g, |d omega_r| = %.3g rad/s <= target %.3g rad/s",
                   r.error_t, r.error_r, target);
     why = buf;
     return r.error_t <= target && r.error_r <= target;
@@ -83,10 +86,11 @@ bool meets(const ChartRow& r, const std::string& fidelity, double target, std::s
     return true;
   }
   const double k = fidelity == "figure" ? 5 : 2;
-  std::snprintf(buf, sizeof buf,
-                "same regime; |d omega_t| = %.3g <= %g SE (%.3g), |d omega_r| = %.3g <= %g SE (%.3g) rad/s%s",
-                r.error_t, k, k * r.se_t, r.error_r, k, k * r.se_r,
-                fidelity == "measurement" ? "; bed height within 2 SE" : "");
+  std::snprintf(
+      buf, sizeof buf,
+      "same regime; |d omega_t| = %.3g <= %g SE (%.3g), |d omega_r| = %.3g <= %g SE (%.3g) rad/s%s",
+      r.error_t, k, k * r.se_t, r.error_r, k, k * r.se_r,
+      fidelity == "measurement" ? "; bed height within 2 SE" : "");
   why = buf;
   const bool circulation = r.error_t <= k * r.se_t && r.error_r <= k * r.se_r;
   return fidelity == "measurement" ? circulation && r.error_h <= 2 * r.se_h : circulation;
@@ -102,7 +106,8 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
     std::ifstream in(scene.run.chart);
     if (!in)
       throw InputError(scene.source + ": run.chart = \"" + scene.run.chart +
-                       "\" cannot be read; give a chart.csv written by panflow chart, or \"\" for the built-in one");
+                       "\" cannot be read; give a chart.csv written by panflow chart, or \"\" for "
+                       "the built-in one");
     std::stringstream s;
     s << in.rdbuf();
     text = s.str();
@@ -132,11 +137,14 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
     if (!known) continue;
     if (!pick || r.cost < pick->cost) pick = &r, pick_why = why;
   }
-  const std::string purpose = scene.run.error_target > 0
-                                  ? "error target " + io::formatCsvNumber(scene.run.error_target) + " rad/s"
-                                  : "fidelity \"" + scene.run.fidelity + "\"";
+  const std::string purpose =
+      scene.run.error_target > 0
+          ? "error target " + io::formatCsvNumber(scene.run.error_target) + " rad/s"
+          : "fidelity \"" + scene.run.fidelity + "\"";
   char where[160];
-  std::snprintf(where, sizeof where, "at the chart's point '%s' (f = %g Hz, alpha = %g deg), the nearest to f = %g Hz, alpha = %g deg",
+  std::snprintf(where, sizeof where,
+                "at the chart's point '%s' (f = %g Hz, alpha = %g deg), the nearest to f = %g Hz, "
+                "alpha = %g deg",
                 nearest.c_str(), nearest_f, nearest_alpha, f, alpha);
   choice.applied = true;
   if (!pick) {
@@ -148,8 +156,9 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
   choice.setting = pick->setting;  // as the chart spells it
   char cost[64];
   std::snprintf(cost, sizeof cost, "%.3g", pick->cost);
-  choice.reason = purpose + ": picked '" + pick->setting + "', the cheapest setting that met it " + where +
-                  " (" + pick_why + "; cost " + cost + " wall s per simulated s in " + source + ")";
+  choice.reason = purpose + ": picked '" + pick->setting + "', the cheapest setting that met it " +
+                  where + " (" + pick_why + "; cost " + cost + " wall s per simulated s in " +
+                  source + ")";
   for (const ChartSetting& s : settings) {
     if (chartCsvText(s.name) != pick->setting) continue;
     std::vector<std::string> sets = s.sets;

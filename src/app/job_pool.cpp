@@ -68,8 +68,8 @@ void report(const std::string& what, const Tally& t, std::size_t running, int jo
   const std::size_t remaining = t.total - t.done - running;
   const double per_point = t.finished_here ? t.wall_done / t.finished_here : NAN;
   const double eta = per_point * (remaining + 0.5 * running) / std::max(1, jobs);
-  std::fprintf(stderr, "%s: %zu/%zu done (%zu failed), %zu running, ETA %s  %s\n", what.c_str(), t.done,
-               t.total, t.failed, running, clockText(eta).c_str(), last.c_str());
+  std::fprintf(stderr, "%s: %zu/%zu done (%zu failed), %zu running, ETA %s  %s\n", what.c_str(),
+               t.done, t.total, t.failed, running, clockText(eta).c_str(), last.c_str());
   std::fflush(stderr);
 }
 
@@ -154,8 +154,9 @@ bool runLocal(const PoolOptions& o, const std::vector<const PointJob*>& pending,
     } else if (stopping) {
       continue;
     } else {
-      const std::string why = WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status))
-                                                : "killed by signal " + std::to_string(WTERMSIG(status));
+      const std::string why = WIFEXITED(status)
+                                  ? "exited with status " + std::to_string(WEXITSTATUS(status))
+                                  : "killed by signal " + std::to_string(WTERMSIG(status));
       line = "worker for " + p->dir.filename().string() + " " + why + ": " +
              lastLine(p->dir / "log.txt") + " (log: " + (p->dir / "log.txt").string() +
              "; the point is run again next time)";
@@ -197,14 +198,15 @@ int sweepPoint(const SweepPointOptions& o) {
   return 0;
 }
 
-
 std::string failureKind(const std::string& failure) {
   const auto close = failure.find(']');
-  return failure.size() > 1 && failure[0] == '[' && close != std::string::npos ? failure.substr(1, close - 1)
-                                                                              : "failed";
+  return failure.size() > 1 && failure[0] == '[' && close != std::string::npos
+             ? failure.substr(1, close - 1)
+             : "failed";
 }
 
-PointJob makePointJob(const std::string& scene, std::vector<std::string> sets, const fs::path& dir) {
+PointJob makePointJob(const std::string& scene, std::vector<std::string> sets,
+                      const fs::path& dir) {
   PointJob job;
   job.scene = scene;
   job.scene_hash = io::textHash(io::resolvedSceneToml(loadAny(scene, sets)));
@@ -242,7 +244,8 @@ int MpiSession::broadcast(int value) const {
   return value;
 }
 
-PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs, const MpiSession& mpi) {
+PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs,
+                         const MpiSession& mpi) {
   Tally tally;
   tally.total = jobs.size();
   std::vector<const PointJob*> pending;
@@ -260,8 +263,8 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
   }
   const int workers = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
   if (o.progress && mpi.rank() == 0)
-    std::fprintf(stderr, "%s: %zu already done, %zu to run on %d %s\n", o.what.c_str(), tally.done_before,
-                 pending.size(), mpi.active() ? mpi.ranks() : workers,
+    std::fprintf(stderr, "%s: %zu already done, %zu to run on %d %s\n", o.what.c_str(),
+                 tally.done_before, pending.size(), mpi.active() ? mpi.ranks() : workers,
                  mpi.active() ? "MPI ranks" : "worker processes");
   PoolOutcome outcome;
   outcome.done_before = tally.done_before;
@@ -276,7 +279,8 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
   // Round-robin over the pending jobs; each rank runs its own in-process.
   for (std::size_t i = static_cast<std::size_t>(mpi.rank()); i < pending.size();
        i += static_cast<std::size_t>(mpi.ranks())) {
-    SweepPointOptions po{pending[i]->scene, pending[i]->sets, pending[i]->dir.string(), o.thumbnails, true};
+    SweepPointOptions po{pending[i]->scene, pending[i]->sets, pending[i]->dir.string(),
+                         o.thumbnails, true};
     fs::create_directories(po.out_dir);
     if (sweepPoint(po) == 130) {
       completed = false;

@@ -15,11 +15,11 @@
 namespace panflow::app {
 
 struct PointJob {
-  std::string scene;                 // scene file ("" = the built-in default)
-  std::vector<std::string> sets;     // overrides of the base scene for this job
-  std::filesystem::path dir;         // the job's folder (summary, log, thumbnail)
-  std::filesystem::path result_path; // <dir>.toml, written last
-  std::uint64_t scene_hash = 0;      // of the resolved scene of this job
+  std::string scene;                  // scene file ("" = the built-in default)
+  std::vector<std::string> sets;      // overrides of the base scene for this job
+  std::filesystem::path dir;          // the job's folder (summary, log, thumbnail)
+  std::filesystem::path result_path;  // <dir>.toml, written last
+  std::uint64_t scene_hash = 0;       // of the resolved scene of this job
 };
 
 // A job for `scene` (empty: the built-in default) with these overrides in
@@ -28,8 +28,8 @@ PointJob makePointJob(const std::string& scene, std::vector<std::string> sets,
                       const std::filesystem::path& dir);
 
 struct PoolOptions {
-  std::string self;   // the panflow executable (workers)
-  int jobs = 0;       // local worker processes; 0: the number of cores
+  std::string self;  // the panflow executable (workers)
+  int jobs = 0;      // local worker processes; 0: the number of cores
   bool thumbnails = true;
   bool retry_failed = false;
   bool progress = true;
@@ -70,7 +70,8 @@ PoolOutcome runPointJobs(const PoolOptions& options, const std::vector<PointJob>
                          const MpiSession& mpi);
 
 // The stored result of each job (nullopt: none, or made from another scene).
-std::vector<std::optional<analysis::StatePointResult>> jobResults(const std::vector<PointJob>& jobs);
+std::vector<std::optional<analysis::StatePointResult>> jobResults(
+    const std::vector<PointJob>& jobs);
 
 // One job in this process (the worker): simulate, thumbnail, result file.
 // Returns 0 when the result file was written (also for a physics failure,
@@ -80,7 +81,7 @@ struct SweepPointOptions {
   std::vector<std::string> sets;
   std::string out_dir;  // the job's folder; the result goes to <out_dir>.toml
   bool thumbnail = true;
-  bool quiet = false;   // no result line on stderr (MPI ranks report their own)
+  bool quiet = false;  // no result line on stderr (MPI ranks report their own)
 };
 int sweepPoint(const SweepPointOptions& options);
 

@@ -11,7 +11,8 @@ namespace {
 
 class EventDriven final : public SimulationMethod {
  public:
-  EventDriven(const sim::SimConfig& c, const sim::ParticleState& s, double t0) : engine_(c, s, t0) {}
+  EventDriven(const sim::SimConfig& c, const sim::ParticleState& s, double t0)
+      : engine_(c, s, t0) {}
   void advanceTo(double t) override { engine_.advanceTo(t); }
   double time() const override { return engine_.time(); }
   sim::Frame takeFrame() override {
@@ -34,7 +35,8 @@ class EventDriven final : public SimulationMethod {
 
 class SoftSphere final : public SimulationMethod {
  public:
-  SoftSphere(const sim::SimConfig& c, const sim::ParticleState& s, double t0, const dem::DemParams& p)
+  SoftSphere(const sim::SimConfig& c, const sim::ParticleState& s, double t0,
+             const dem::DemParams& p)
       : engine_(c, s, t0, p) {}
   void advanceTo(double t) override { engine_.advanceTo(t); }
   double time() const override { return engine_.time(); }
@@ -44,9 +46,11 @@ class SoftSphere final : public SimulationMethod {
     const dem::ContactLaws& laws = engine_.laws();
     std::ostringstream s;
     s.precision(6);
-    s << "method = \"dem\"  # soft spheres; events_by_kind count contacts begun, cell = neighbour-list rebuilds\n";
+    s << "method = \"dem\"  # soft spheres; events_by_kind count contacts begun, cell = "
+         "neighbour-list rebuilds\n";
     s << "dem_time_step = " << engine_.timeStep() << "  # s\n";
-    s << "dem_contact_time = " << laws.shortest_contact_time << "  # s, shortest contact (undamped pair)\n";
+    s << "dem_contact_time = " << laws.shortest_contact_time
+      << "  # s, shortest contact (undamped pair)\n";
     s << "dem_steps = " << engine_.steps() << "\n";
     s << "dem_max_overlap = " << engine_.maxOverlap() << "  # fraction of sigma, deepest seen\n";
     return s.str();
@@ -60,7 +64,8 @@ class SoftSphere final : public SimulationMethod {
 
 std::unique_ptr<SimulationMethod> SimulationMethod::make(const io::Scene& scene,
                                                          const sim::SimConfig& config,
-                                                         const sim::ParticleState& state, double t0) {
+                                                         const sim::ParticleState& state,
+                                                         double t0) {
   if (scene.method == "dem") return std::make_unique<SoftSphere>(config, state, t0, scene.dem);
   return std::make_unique<EventDriven>(config, state, t0);
 }

@@ -25,7 +25,8 @@ class SimulationMethod {
   // Work units done so far: events (event-driven) or time steps (DEM).
   virtual std::uint64_t work() const = 0;
 
-  static std::unique_ptr<SimulationMethod> make(const io::Scene& scene, const sim::SimConfig& config,
+  static std::unique_ptr<SimulationMethod> make(const io::Scene& scene,
+                                                const sim::SimConfig& config,
                                                 const sim::ParticleState& state, double t0);
 };
 

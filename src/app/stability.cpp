@@ -32,9 +32,14 @@ std::vector<StabilityRowSetting> rowSettings() {
   return {
       {"event-driven", "model: e(v) and TC 2 µs", "ed_model", {}},
       {"event-driven", "no TC model", "ed_no_tc", {"physics.tc_time=0"}},
-      {"event-driven", "constant e and no TC", "ed_constant_e",
+      {"event-driven",
+       "constant e and no TC",
+       "ed_constant_e",
        {"physics.velocity_dependent_restitution=false", "physics.tc_time=0"}},
-      {"event-driven", "ε_b = 0.4 and no TC", "ed_eb04", {"physics.bottom_restitution=0.4", "physics.tc_time=0"}},
+      {"event-driven",
+       "ε_b = 0.4 and no TC",
+       "ed_eb04",
+       {"physics.bottom_restitution=0.4", "physics.tc_time=0"}},
       {"event-driven", "root tolerance 0.05 σ", "ed_root_loose", {"engine.root_tolerance=0.05"}},
       {"dem", "defaults (dt = t_c/25)", "dem_default", {dem}},
       {"dem", "dt = t_c/5", "dem_dt5", {dem, "dem.steps_per_contact=5"}},
@@ -43,16 +48,19 @@ std::vector<StabilityRowSetting> rowSettings() {
   };
 }
 
-
 }  // namespace
 
 int stability(const StabilityOptions& o) {
   std::vector<std::string> base_sets = o.sets;
   if (o.validate) base_sets.push_back("engine.validate=true");
-  if (o.quick) base_sets.insert(base_sets.begin(), {"physics.particles=300", "physics.pan_radius=\"6 sigma\""});
-  const io::Scene base = o.scene.empty() ? io::defaultScene(base_sets) : io::loadScene(o.scene, base_sets);
+  if (o.quick)
+    base_sets.insert(base_sets.begin(),
+                     {"physics.particles=300", "physics.pan_radius=\"6 sigma\""});
+  const io::Scene base =
+      o.scene.empty() ? io::defaultScene(base_sets) : io::loadScene(o.scene, base_sets);
   const std::vector<double> frequencies = io::parseSweepAxis(o.f_axis, "--f", false);
-  const fs::path out = o.out_dir.empty() ? fs::path("output") / base.name / "stability" : fs::path(o.out_dir);
+  const fs::path out =
+      o.out_dir.empty() ? fs::path("output") / base.name / "stability" : fs::path(o.out_dir);
   const auto rows = rowSettings();
   std::vector<PointJob> jobs;
   for (const StabilityRowSetting& row : rows)
@@ -62,12 +70,13 @@ int stability(const StabilityOptions& o) {
                                "run.duration=" + io::formatCsvNumber(o.duration),
                                "drive.frequency=" + io::formatCsvNumber(f)});
       sets.insert(sets.end(), row.sets.begin(), row.sets.end());
-      jobs.push_back(makePointJob(o.scene, sets, out / "runs" / (row.slug + "_f" + io::formatCsvNumber(f))));
+      jobs.push_back(
+          makePointJob(o.scene, sets, out / "runs" / (row.slug + "_f" + io::formatCsvNumber(f))));
     }
   const MpiSession mpi;
   if (o.progress && mpi.rank() == 0)
-    std::fprintf(stderr, "stability: %zu settings x %zu frequencies in %s\n", rows.size(), frequencies.size(),
-                 out.string().c_str());
+    std::fprintf(stderr, "stability: %zu settings x %zu frequencies in %s\n", rows.size(),
+                 frequencies.size(), out.string().c_str());
   PoolOptions po;
   po.self = o.self;
   po.jobs = o.jobs;
@@ -95,7 +104,8 @@ int stability(const StabilityOptions& o) {
       c.method = rows[ri].method;
       c.setting = rows[ri].name;
       c.cost = r->simulated_time > 0 ? r->wall_seconds / r->simulated_time : 0;
-      const double rate = r->simulated_time > 0 ? r->events / (base.sim.particles * r->simulated_time) : 0;
+      const double rate =
+          r->simulated_time > 0 ? r->events / (base.sim.particles * r->simulated_time) : 0;
       if (r->status != "completed") {
         c.status = "failed";
         c.failure_kind = failureKind(r->failure);
@@ -103,9 +113,10 @@ int stability(const StabilityOptions& o) {
       } else if (c.method == "event-driven" && rate > o.slow_events) {
         c.status = "slow";
         char buf[160];
-        std::snprintf(buf, sizeof buf,
-                      "%.0f events per particle per simulated second (limit %.0f): enduring contacts", rate,
-                      o.slow_events);
+        std::snprintf(
+            buf, sizeof buf,
+            "%.0f events per particle per simulated second (limit %.0f): enduring contacts", rate,
+            o.slow_events);
         c.note = buf;
       } else {
         c.status = "valid";
@@ -117,9 +128,9 @@ int stability(const StabilityOptions& o) {
       std::string setting = c.setting;
       for (char& ch : setting)
         if (ch == ',') ch = ';';
-      csv << c.method << "," << setting << "," << io::formatCsvNumber(c.frequency) << "," << c.status << ","
-          << (c.failure_kind.empty() ? "-" : c.failure_kind) << "," << io::formatCsvNumber(rate) << ","
-          << io::formatCsvNumber(c.cost) << "," << note << "\n";
+      csv << c.method << "," << setting << "," << io::formatCsvNumber(c.frequency) << ","
+          << c.status << "," << (c.failure_kind.empty() ? "-" : c.failure_kind) << ","
+          << io::formatCsvNumber(rate) << "," << io::formatCsvNumber(c.cost) << "," << note << "\n";
       cells.push_back(c);
     }
   io::writeFileAtomic((out / "stability.csv").string(), csv.str());
@@ -129,8 +140,8 @@ int stability(const StabilityOptions& o) {
                   io::formatCsvNumber(o.duration) + " s of drive per run; slow: more than " +
                   io::formatCsvNumber(o.slow_events) + " events per particle per simulated second";
   io::writePng((out / "stability.png").string(), render::stabilityMap(cells, info));
-  std::fprintf(stderr, "stability: %zu cells; stability.png and stability.csv in %s\n", cells.size(),
-               out.string().c_str());
+  std::fprintf(stderr, "stability: %zu cells; stability.png and stability.csv in %s\n",
+               cells.size(), out.string().c_str());
   return mpi.broadcast(0);
 }
 

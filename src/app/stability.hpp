@@ -13,14 +13,14 @@ struct StabilityOptions {
   std::string scene;              // "" = built-in default
   std::vector<std::string> sets;  // overrides for every run
   std::string f_axis = "5,15,25,50,100";
-  double duration = 1.5;          // driven time per run [s]
+  double duration = 1.5;  // driven time per run [s]
   // Event-driven runs with more events per particle per simulated second
   // than this are "slow" (the map's amber): a deterministic measure of cost.
   double slow_events = 3000;
-  bool quick = false;             // tiny bed (300 particles, R = 6 sigma)
-  bool validate = false;          // engine.validate for every run (overlaps after every event)
+  bool quick = false;     // tiny bed (300 particles, R = 6 sigma)
+  bool validate = false;  // engine.validate for every run (overlaps after every event)
   int jobs = 0;
-  std::string out_dir;            // default output/<scene>/stability
+  std::string out_dir;  // default output/<scene>/stability
   bool progress = true;
   std::string self;
 };

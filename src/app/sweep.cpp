@@ -33,22 +33,26 @@ int sweep(const SweepOptions& o) {
   // Everything that can be wrong with the input is found before any point
   // runs (and before MPI starts: an error on one rank would leave the others
   // waiting).
-  const io::Scene base = o.scene.empty() ? io::defaultScene(o.sets) : io::loadScene(o.scene, o.sets);
+  const io::Scene base =
+      o.scene.empty() ? io::defaultScene(o.sets) : io::loadScene(o.scene, o.sets);
   const std::vector<double> fs_values = io::parseSweepAxis(o.f_axis, "--f", false);
   const std::vector<double> alphas = io::parseSweepAxis(o.alpha_axis, "--alpha", true);
   for (double f : fs_values)
     if (f <= 0)
-      throw InputError("--f " + o.f_axis + ": frequencies must be > 0 Hz (got " + io::formatCsvNumber(f) + ")");
-  const fs::path out = o.out_dir.empty() ? fs::path("output") / base.name / "sweep" : fs::path(o.out_dir);
+      throw InputError("--f " + o.f_axis + ": frequencies must be > 0 Hz (got " +
+                       io::formatCsvNumber(f) + ")");
+  const fs::path out =
+      o.out_dir.empty() ? fs::path("output") / base.name / "sweep" : fs::path(o.out_dir);
   std::vector<PointJob> jobs;
   for (double f : fs_values)
     for (double a : alphas)
-      jobs.push_back(makePointJob(o.scene, pointSets(o.sets, f, a), out / "points" / io::statePointStem(f, a)));
+      jobs.push_back(makePointJob(o.scene, pointSets(o.sets, f, a),
+                                  out / "points" / io::statePointStem(f, a)));
 
   const MpiSession mpi;
   if (o.progress && mpi.rank() == 0)
-    std::fprintf(stderr, "sweep: %zu points (%zu f x %zu alpha) in %s\n", jobs.size(), fs_values.size(),
-                 alphas.size(), out.string().c_str());
+    std::fprintf(stderr, "sweep: %zu points (%zu f x %zu alpha) in %s\n", jobs.size(),
+                 fs_values.size(), alphas.size(), out.string().c_str());
   PoolOptions po;
   po.self = o.self;
   po.jobs = o.jobs;
@@ -62,8 +66,9 @@ int sweep(const SweepOptions& o) {
     std::vector<StatePointResult> results;
     for (const auto& r : jobResults(jobs))
       if (r) results.push_back(*r);
-    const auto failed = static_cast<std::size_t>(std::count_if(
-        results.begin(), results.end(), [](const StatePointResult& r) { return r.status != "completed"; }));
+    const auto failed = static_cast<std::size_t>(
+        std::count_if(results.begin(), results.end(),
+                      [](const StatePointResult& r) { return r.status != "completed"; }));
     if (!outcome.completed || results.size() != jobs.size()) {
       // Combined outputs only for a whole grid: a partial CSV would look complete.
       removeSweepOutputs(out);
@@ -74,8 +79,8 @@ int sweep(const SweepOptions& o) {
       code = outcome.completed ? 2 : 130;
     } else {
       writeSweepOutputs(out, base, results);
-      std::fprintf(stderr, "sweep: %zu points (%zu failed); outputs in %s\n", results.size(), failed,
-                   out.string().c_str());
+      std::fprintf(stderr, "sweep: %zu points (%zu failed); outputs in %s\n", results.size(),
+                   failed, out.string().c_str());
       code = failed ? 2 : 0;
     }
   }

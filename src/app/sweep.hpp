@@ -13,22 +13,20 @@
 namespace panflow::app {
 
 struct SweepOptions {
-  std::string scene;               // scene file; empty: the built-in default
-  std::vector<std::string> sets;   // scene overrides, applied to every point
-  std::string f_axis = "5:55:15";  // --f
+  std::string scene;                    // scene file; empty: the built-in default
+  std::vector<std::string> sets;        // scene overrides, applied to every point
+  std::string f_axis = "5:55:15";       // --f
   std::string alpha_axis = "0:360:24";  // --alpha
-  int jobs = 0;                    // worker processes; 0: the number of cores
-  std::string out_dir;             // default output/<scene>/sweep
+  int jobs = 0;                         // worker processes; 0: the number of cores
+  std::string out_dir;                  // default output/<scene>/sweep
   bool progress = true;
   bool thumbnails = true;
-  bool retry_failed = false;       // re-run points whose result says "failed"
-  std::string self;                // path of the panflow executable (workers)
+  bool retry_failed = false;  // re-run points whose result says "failed"
+  std::string self;           // path of the panflow executable (workers)
 };
 
 // Returns the exit code: 0 all points completed, 2 some failed, 130
 // interrupted. Throws InputError on bad input (before anything runs).
 int sweep(const SweepOptions& options);
-
-
 
 }  // namespace panflow::app

@@ -18,9 +18,11 @@ const char* const kOutputs[] = {"sweep.csv", "timings.csv", "circulation.png", "
 std::string sharedParameters(const io::Scene& s) {
   const double sigma = s.sim.material.sigma;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%s: N = %ld, R = %.3g \u03c3, A_c = %.3g \u03c3, \u03b3 = %.3g\u00b0, %s, %.3g s per point",
-                s.name.c_str(), s.sim.particles, s.sim.pan.radius / sigma, s.sim.pan.orbit_radius / sigma,
-                s.sim.pan.tilt * 180 / kPi, s.sim.pan.has_lid ? "lid" : "no lid", s.run.duration);
+  std::snprintf(
+      buf, sizeof buf,
+      "%s: N = %ld, R = %.3g \u03c3, A_c = %.3g \u03c3, \u03b3 = %.3g\u00b0, %s, %.3g s per point",
+      s.name.c_str(), s.sim.particles, s.sim.pan.radius / sigma, s.sim.pan.orbit_radius / sigma,
+      s.sim.pan.tilt * 180 / kPi, s.sim.pan.has_lid ? "lid" : "no lid", s.run.duration);
   return buf;
 }
 }  // namespace

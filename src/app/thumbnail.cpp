@@ -14,8 +14,10 @@ namespace {
 
 // Antialiased filled disc (coverage from the distance to the edge).
 void fillDisc(Image& image, double cx, double cy, double radius, Rgba colour) {
-  const int x0 = static_cast<int>(std::floor(cx - radius - 1)), x1 = static_cast<int>(std::ceil(cx + radius + 1));
-  const int y0 = static_cast<int>(std::floor(cy - radius - 1)), y1 = static_cast<int>(std::ceil(cy + radius + 1));
+  const int x0 = static_cast<int>(std::floor(cx - radius - 1)),
+            x1 = static_cast<int>(std::ceil(cx + radius + 1));
+  const int y0 = static_cast<int>(std::floor(cy - radius - 1)),
+            y1 = static_cast<int>(std::ceil(cy + radius + 1));
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
       const double coverage = std::clamp(radius + 0.5 - std::hypot(x - cx, y - cy), 0.0, 1.0);
@@ -25,17 +27,17 @@ void fillDisc(Image& image, double cx, double cy, double radius, Rgba colour) {
 
 // Particles within sigma/2 of the vertical plane through the pan centre
 // along lab x, at their height above the bottom plane: s across, h up.
-Image crossSection(const io::Scene& scene, const sim::Frame& frame, const std::vector<Rgba>& colours,
-                   int width) {
+Image crossSection(const io::Scene& scene, const sim::Frame& frame,
+                   const std::vector<Rgba>& colours, int width) {
   const sim::SimConfig& c = scene.sim;
   const sim::PanKinematics kin(c.pan);
   const double sigma = c.material.sigma;
   const double half = c.pan.radius + c.pan.orbit_radius;
   const double scale = width / (2 * half);  // px per m
   // Up to the lid (gas fills it), at most as tall as wide.
-  const double top = std::min(c.pan.has_lid ? c.pan.lid_height
-                                            : 6 * analysis::MeasureGeometry::fromConfig(c).bed_depth,
-                              2 * half);
+  const double top = std::min(
+      c.pan.has_lid ? c.pan.lid_height : 6 * analysis::MeasureGeometry::fromConfig(c).bed_depth,
+      2 * half);
   const int height = static_cast<int>(std::ceil(top * scale));
   Image image(width, height, {236, 236, 240, 255});
   const sim::PanPose pose = kin.pose(frame.time);
@@ -76,7 +78,8 @@ Image stateThumbnail(const io::Scene& scene, const sim::Frame& first, const sim:
   const Image section = crossSection(scene, last, c, kThumbnailSize);
 
   const int gap = 4;
-  Image out(2 * kThumbnailSize + gap, std::max(kThumbnailSize, section.height), {255, 255, 255, 255});
+  Image out(2 * kThumbnailSize + gap, std::max(kThumbnailSize, section.height),
+            {255, 255, 255, 255});
   auto paste = [&](const Image& src, int ox, int oy) {
     for (int y = 0; y < src.height; ++y)
       for (int x = 0; x < src.width; ++x)

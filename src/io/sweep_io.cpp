@@ -1,10 +1,11 @@
 #include "panflow/io/sweep_io.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
@@ -52,9 +53,9 @@ struct TextField {
   std::string StatePointResult::*member;
 };
 const TextField kTexts[] = {
-    {"status", &StatePointResult::status},     {"regime", &StatePointResult::regime},
+    {"status", &StatePointResult::status},         {"regime", &StatePointResult::regime},
     {"tangential", &StatePointResult::tangential}, {"radial", &StatePointResult::radial},
-    {"failure", &StatePointResult::failure},   {"reason", &StatePointResult::reason},
+    {"failure", &StatePointResult::failure},       {"reason", &StatePointResult::reason},
     {"thumbnail", &StatePointResult::thumbnail},
 };
 
@@ -67,10 +68,11 @@ std::string tomlNumber(double v) {
   return s;
 }
 
-
 // CSV cells: the text fields are fixed words except failure/reason, which the
 // CSV leaves out (they live in the result files).
-std::string csvText(const std::string& s) { return s.empty() ? "-" : s; }
+std::string csvText(const std::string& s) {
+  return s.empty() ? "-" : s;
+}
 
 double parseNumber(const std::string& text, const std::string& option, const std::string& whole) {
   std::size_t used = 0;
@@ -107,8 +109,9 @@ std::vector<double> parseSweepAxis(const std::string& text, const std::string& o
                        "\" must be a whole number from 1 to 100000");
     const long count = static_cast<long>(count_value);
     const double span = stop - start;
-    const bool whole_turns = periodic_degrees && span != 0 &&
-                             std::abs(std::remainder(span, 360.0)) < 1e-9 * std::max(1.0, std::abs(span));
+    const bool whole_turns =
+        periodic_degrees && span != 0 &&
+        std::abs(std::remainder(span, 360.0)) < 1e-9 * std::max(1.0, std::abs(span));
     if (count == 1) {
       values.push_back(start);
     } else {
@@ -203,15 +206,17 @@ void writeSweepCsv(const std::string& path, const std::vector<StatePointResult>&
   std::ostringstream s;
   s << "frequency,alpha_deg,status,regime,tangential,radial,periods";
   for (const NumberField& f : kNumbers)
-    if (f.in_csv && f.member != &StatePointResult::frequency && f.member != &StatePointResult::alpha_deg)
+    if (f.in_csv && f.member != &StatePointResult::frequency &&
+        f.member != &StatePointResult::alpha_deg)
       s << "," << f.name;
   s << "\n";
   for (const StatePointResult& p : points) {
-    s << formatCsvNumber(p.frequency) << "," << formatCsvNumber(p.alpha_deg) << "," << csvText(p.status)
-      << "," << csvText(p.regime) << "," << csvText(p.tangential) << "," << csvText(p.radial) << ","
-      << p.periods;
+    s << formatCsvNumber(p.frequency) << "," << formatCsvNumber(p.alpha_deg) << ","
+      << csvText(p.status) << "," << csvText(p.regime) << "," << csvText(p.tangential) << ","
+      << csvText(p.radial) << "," << p.periods;
     for (const NumberField& f : kNumbers)
-      if (f.in_csv && f.member != &StatePointResult::frequency && f.member != &StatePointResult::alpha_deg)
+      if (f.in_csv && f.member != &StatePointResult::frequency &&
+          f.member != &StatePointResult::alpha_deg)
         s << "," << formatCsvNumber(p.*f.member);
     s << "\n";
   }

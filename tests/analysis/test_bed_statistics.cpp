@@ -20,7 +20,8 @@ struct PanAtRest {
   PanAtRest() {}
   Vec3 at(double x, double y, double h) const {
     const sim::PanPose p = kin.pose(0.0);
-    return Vec3(x, y, (kin.bottomOffset() + h - p.normal.x() * x - p.normal.y() * y) / p.normal.z());
+    return Vec3(x, y,
+                (kin.bottomOffset() + h - p.normal.x() * x - p.normal.y() * y) / p.normal.z());
   }
 };
 

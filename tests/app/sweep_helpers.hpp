@@ -39,7 +39,8 @@ inline std::string slurp(const fs::path& p) {
 }
 
 inline fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("panflow_sweep_" + name + "_" + std::to_string(getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("panflow_sweep_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(d);
   return d;
 }
@@ -47,8 +48,10 @@ inline fs::path freshDir(const std::string& name) {
 // 300 particles in a pan of 6 sigma, 1 s of drive per point: a few tenths of
 // a second each. The f = 25 Hz points get 12 periods after the transient.
 inline std::string tinySweepArgs(bool quiet = true) {
-  return std::string("--set physics.particles=300 --set 'physics.pan_radius=\"6 sigma\"' --duration 1 "
-                     "--f 10,25 --alpha 0,144") + (quiet ? " -q" : "");
+  return std::string(
+             "--set physics.particles=300 --set 'physics.pan_radius=\"6 sigma\"' --duration 1 "
+             "--f 10,25 --alpha 0,144") +
+         (quiet ? " -q" : "");
 }
 
 }  // namespace sweep_test

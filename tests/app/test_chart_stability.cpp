@@ -31,7 +31,8 @@ std::vector<std::map<std::string, std::string>> table(const fs::path& path) {
     const auto cells = split(line);
     EXPECT_EQ(cells.size(), header.size()) << line;
     std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < std::min(cells.size(), header.size()); ++i) row[header[i]] = cells[i];
+    for (std::size_t i = 0; i < std::min(cells.size(), header.size()); ++i)
+      row[header[i]] = cells[i];
     rows.push_back(row);
   }
   return rows;
@@ -41,7 +42,8 @@ std::vector<std::map<std::string, std::string>> table(const fs::path& path) {
 
 TEST(Chart, QuickChartComparesEverySettingWithTheReference) {
   const fs::path out = freshDir("chart");
-  const Result r = run(std::string(PANFLOW_BINARY) + " chart --quick -j 2 -q --out " + out.string());
+  const Result r =
+      run(std::string(PANFLOW_BINARY) + " chart --quick -j 2 -q --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto rows = table(out / "chart.csv");
   ASSERT_EQ(rows.size(), 2u * 6u);  // 2 state points x 6 settings
@@ -75,14 +77,19 @@ TEST(Chart, QuickChartComparesEverySettingWithTheReference) {
 
 TEST(Stability, EachFailureCaseStopsWithItsDiagnosis) {
   const fs::path out = freshDir("stability");
-  const Result r = run(std::string(PANFLOW_BINARY) + " stability --quick --f 5,25 --duration 0.6 -j 2 -q --out " +
-                       out.string());
+  const Result r = run(std::string(PANFLOW_BINARY) +
+                       " stability --quick --f 5,25 --duration 0.6 -j 2 -q --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   std::map<std::pair<std::string, std::string>, std::map<std::string, std::string>> cell;
-  for (const auto& row : table(out / "stability.csv")) cell[{row.at("setting"), row.at("frequency")}] = row;
+  for (const auto& row : table(out / "stability.csv"))
+    cell[{row.at("setting"), row.at("frequency")}] = row;
   ASSERT_EQ(cell.size(), 9u * 2u);
-  auto status = [&](const std::string& setting, const std::string& f) { return cell.at({setting, f}).at("status"); };
-  auto note = [&](const std::string& setting, const std::string& f) { return cell.at({setting, f}).at("note"); };
+  auto status = [&](const std::string& setting, const std::string& f) {
+    return cell.at({setting, f}).at("status");
+  };
+  auto note = [&](const std::string& setting, const std::string& f) {
+    return cell.at({setting, f}).at("note");
+  };
   // The model's safety nets hold at 25 Hz; at 5 Hz the heap's enduring
   // contacts make the event rate explode (slow, not wrong).
   EXPECT_EQ(status("model: e(v) and TC 2 µs", "25"), "valid");

@@ -1,7 +1,6 @@
 // run.fidelity / run.error_target: the cheapest chart setting that meets the
 // purpose at the nearest chart point is picked, applied and explained.
 #include <gtest/gtest.h>
-
 #include <toml++/toml.h>
 
 #include "sweep_helpers.hpp"
@@ -20,19 +19,24 @@ fs::path writeChart(const fs::path& dir) {
          "wall_seconds_per_simulated_second,work_per_wall_second,error_omega_t,error_omega_r,"
          "error_com_height,error_azimuth_deg,reference_se_omega_t,reference_se_omega_r,"
          "reference_se_com_height,reference_se_azimuth_deg\n"
-         "p,25,144,event-driven reference,event-driven,1,completed,-,1,3,1e6,0,0,0,0,0.1,0.1,1e-4,1\n"
-         "p,25,144,event-driven (exact),event-driven,0,completed,-,1,2,1e6,0.05,0.05,1e-4,1,0.1,0.1,1e-4,1\n"
+         "p,25,144,event-driven "
+         "reference,event-driven,1,completed,-,1,3,1e6,0,0,0,0,0.1,0.1,1e-4,1\n"
+         "p,25,144,event-driven "
+         "(exact),event-driven,0,completed,-,1,2,1e6,0.05,0.05,1e-4,1,0.1,0.1,1e-4,1\n"
          "p,25,144,DEM (defaults),dem,0,completed,-,1,1,1e5,0.15,0.15,1e-4,1,0.1,0.1,1e-4,1\n"
-         "p,25,144,smooth spheres (no spin),event-driven,0,completed,-,0,0.5,1e6,3,1,1e-3,5,0.1,0.1,1e-4,1\n"
+         "p,25,144,smooth spheres (no "
+         "spin),event-driven,0,completed,-,0,0.5,1e6,3,1,1e-3,5,0.1,0.1,1e-4,1\n"
          "far,80,0,DEM (defaults),dem,0,completed,-,1,0.1,1e5,0,0,0,0,0.1,0.1,1e-4,1\n";
   return path;
 }
 
 toml::table simulate(const fs::path& chart, const std::string& purpose, const fs::path& out) {
-  const Result r = run(std::string(PANFLOW_BINARY) +
-                       " simulate -q --set physics.particles=200 --set 'physics.pan_radius=\"5 sigma\"' "
-                       "--duration 0.3 --set drive.frequency=26 --set drive.phase_shift_deg=150 "
-                       "--set 'run.chart=\"" + chart.string() + "\"' " + purpose + " --out " + out.string());
+  const Result r =
+      run(std::string(PANFLOW_BINARY) +
+          " simulate -q --set physics.particles=200 --set 'physics.pan_radius=\"5 sigma\"' "
+          "--duration 0.3 --set drive.frequency=26 --set drive.phase_shift_deg=150 "
+          "--set 'run.chart=\"" +
+          chart.string() + "\"' " + purpose + " --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.output;
   return toml::parse_file((out / "summary.toml").string());
 }
@@ -59,7 +63,8 @@ TEST(Fidelity, MeasurementNeedsTheTwoSeBandAndFallsBackToExact) {
   t = simulate(writeChart(dir), "--set run.error_target=0.01", dir / "b");
   EXPECT_EQ(t["fidelity_choice"].value_or(std::string()), "event-driven (exact)");
   EXPECT_EQ(t["method"].value_or(std::string()), "event-driven");
-  EXPECT_NE(t["fidelity_reason"].value_or(std::string()).find("no cheaper setting"), std::string::npos);
+  EXPECT_NE(t["fidelity_reason"].value_or(std::string()).find("no cheaper setting"),
+            std::string::npos);
   // A target the exact run meets but DEM does not.
   t = simulate(writeChart(dir), "--set run.error_target=0.1", dir / "c");
   EXPECT_EQ(t["fidelity_choice"].value_or(std::string()), "event-driven (exact)");
@@ -68,7 +73,8 @@ TEST(Fidelity, MeasurementNeedsTheTwoSeBandAndFallsBackToExact) {
 
 TEST(Fidelity, UnreadableChartNamesTheKey) {
   const Result r = run(std::string(PANFLOW_BINARY) +
-                       " simulate -q --duration 0.1 --set run.fidelity=figure --set 'run.chart=\"/nonexistent/c.csv\"'");
+                       " simulate -q --duration 0.1 --set run.fidelity=figure --set "
+                       "'run.chart=\"/nonexistent/c.csv\"'");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("run.chart"), std::string::npos) << r.output;
 }

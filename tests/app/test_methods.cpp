@@ -1,7 +1,6 @@
 // The two methods (event-driven reference, soft-sphere DEM) on the same short
 // state points: the same signs of the circulation.
 #include <gtest/gtest.h>
-
 #include <toml++/toml.h>
 
 #include "sweep_helpers.hpp"
@@ -17,14 +16,15 @@ struct Measured {
 
 Measured simulate(const std::string& method, double f, double alpha) {
   const fs::path out = freshDir("method_" + method + std::to_string(static_cast<int>(f)));
-  const Result r = run(std::string(PANFLOW_BINARY) + " simulate -q --set engine.method=" + method +
-                       " --set physics.particles=300 --set 'physics.pan_radius=\"6 sigma\"' --duration 2" +
-                       " --set drive.frequency=" + std::to_string(f) +
-                       " --set drive.phase_shift_deg=" + std::to_string(alpha) + " --out " + out.string());
+  const Result r =
+      run(std::string(PANFLOW_BINARY) + " simulate -q --set engine.method=" + method +
+          " --set physics.particles=300 --set 'physics.pan_radius=\"6 sigma\"' --duration 2" +
+          " --set drive.frequency=" + std::to_string(f) +
+          " --set drive.phase_shift_deg=" + std::to_string(alpha) + " --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.output;
   const toml::table t = toml::parse_file((out / "summary.toml").string());
-  Measured m{t["measures"]["omega_t_period"].value_or(NAN), t["measures"]["omega_r_period"].value_or(NAN),
-             t["method"].value_or(std::string())};
+  Measured m{t["measures"]["omega_t_period"].value_or(NAN),
+             t["measures"]["omega_r_period"].value_or(NAN), t["method"].value_or(std::string())};
   fs::remove_all(out);
   return m;
 }

@@ -36,7 +36,8 @@ std::vector<std::string> lines(const std::string& text) {
 
 TEST(Sweep, TinyGridWritesEveryPointCsvAndFigures) {
   const fs::path out = freshDir("tiny");
-  const Result r = run(std::string(PANFLOW_BINARY) + " sweep " + tinySweepArgs() + " -j 2 --out " + out.string());
+  const Result r = run(std::string(PANFLOW_BINARY) + " sweep " + tinySweepArgs() + " -j 2 --out " +
+                       out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(resultFiles(out / "points"), 4u);
   // One CSV row per point, sorted by f then alpha, matching its result file.
@@ -46,7 +47,8 @@ TEST(Sweep, TinyGridWritesEveryPointCsvAndFigures) {
   const std::set<std::string> regimes{"heap", "toroidal", "gas"};
   for (int i = 0; i < 4; ++i) {
     const auto stored = panflow::io::readStatePointResult(
-        (out / "points" / (panflow::io::statePointStem(expected[i][0], expected[i][1]) + ".toml")).string());
+        (out / "points" / (panflow::io::statePointStem(expected[i][0], expected[i][1]) + ".toml"))
+            .string());
     ASSERT_TRUE(stored);
     const auto& p = stored->result;
     EXPECT_EQ(p.status, "completed");
@@ -77,10 +79,12 @@ TEST(Sweep, TinyGridWritesEveryPointCsvAndFigures) {
 TEST(Sweep, KilledAndRestartedGivesTheSameCsv) {
   const std::string args = tinySweepArgs() + " -j 1";
   const fs::path whole = freshDir("whole");
-  ASSERT_EQ(run(std::string(PANFLOW_BINARY) + " sweep " + args + " --out " + whole.string()).status, 0);
+  ASSERT_EQ(run(std::string(PANFLOW_BINARY) + " sweep " + args + " --out " + whole.string()).status,
+            0);
 
   const fs::path cut = freshDir("cut");
-  const std::string command = "exec " + std::string(PANFLOW_BINARY) + " sweep " + args + " --out " + cut.string() + " >/dev/null 2>&1";
+  const std::string command = "exec " + std::string(PANFLOW_BINARY) + " sweep " + args + " --out " +
+                              cut.string() + " >/dev/null 2>&1";
   pid_t pid = 0;
   const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
   ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
@@ -97,7 +101,8 @@ TEST(Sweep, KilledAndRestartedGivesTheSameCsv) {
   ASSERT_LT(done, 4u) << "the sweep finished before it could be killed";
   EXPECT_FALSE(fs::exists(cut / "sweep.csv"));
 
-  const Result again = run(std::string(PANFLOW_BINARY) + " sweep " + tinySweepArgs() + " -j 1 --out " + cut.string());
+  const Result again = run(std::string(PANFLOW_BINARY) + " sweep " + tinySweepArgs() +
+                           " -j 1 --out " + cut.string());
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_EQ(resultFiles(cut / "points"), 4u);
   EXPECT_EQ(slurp(cut / "sweep.csv"), slurp(whole / "sweep.csv"));
@@ -107,9 +112,11 @@ TEST(Sweep, KilledAndRestartedGivesTheSameCsv) {
 
 TEST(Sweep, ChangedSceneRunsThePointsAgain) {
   const fs::path out = freshDir("changed");
-  const std::string base = std::string(PANFLOW_BINARY) + " sweep --set physics.particles=200 "
-                           "--set 'physics.pan_radius=\"5 sigma\"' --duration 0.6 --f 25 --alpha 144 --out " +
-                           out.string();
+  const std::string base =
+      std::string(PANFLOW_BINARY) +
+      " sweep --set physics.particles=200 "
+      "--set 'physics.pan_radius=\"5 sigma\"' --duration 0.6 --f 25 --alpha 144 --out " +
+      out.string();
   ASSERT_EQ(run(base).status, 0);
   const Result same = run(base);
   EXPECT_NE(same.output.find("1 already done, 0 to run"), std::string::npos) << same.output;

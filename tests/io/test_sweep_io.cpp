@@ -49,7 +49,8 @@ TEST(SweepAxis, FullTurnOfAlphaDropsTheRepeatedEnd) {
 }
 
 TEST(SweepAxis, ListsAreSortedAndSingleCountGivesStart) {
-  EXPECT_EQ(io::parseSweepAxis("27,23.4,25.5", "--f", false), (std::vector<double>{23.4, 25.5, 27}));
+  EXPECT_EQ(io::parseSweepAxis("27,23.4,25.5", "--f", false),
+            (std::vector<double>{23.4, 25.5, 27}));
   EXPECT_EQ(io::parseSweepAxis("25.5:99:1", "--f", false), (std::vector<double>{25.5}));
 }
 
@@ -74,7 +75,8 @@ TEST(SweepResult, RoundTripsEveryValueExactly) {
   r.granular_temperature = std::nan("");
   r.periods = 204;
   r.wall_seconds = 12.5;
-  const fs::path path = fs::temp_directory_path() / ("panflow_result_" + std::to_string(getpid()) + ".toml");
+  const fs::path path =
+      fs::temp_directory_path() / ("panflow_result_" + std::to_string(getpid()) + ".toml");
   io::writeStatePointResult(path.string(), r, 0xfedcba9876543210ull);
   const auto back = io::readStatePointResult(path.string());
   ASSERT_TRUE(back);
@@ -91,7 +93,8 @@ TEST(SweepResult, RoundTripsEveryValueExactly) {
 }
 
 TEST(SweepResult, CorruptFileIsAnErrorNamingIt) {
-  const fs::path path = fs::temp_directory_path() / ("panflow_bad_" + std::to_string(getpid()) + ".toml");
+  const fs::path path =
+      fs::temp_directory_path() / ("panflow_bad_" + std::to_string(getpid()) + ".toml");
   std::ofstream(path) << "status = \"completed\"\n";  // no scene_hash
   try {
     io::readStatePointResult(path.string());
@@ -110,7 +113,8 @@ TEST(SweepCsv, HasNoWallTimeAndOneRowPerPoint) {
   points[0].wall_seconds = 1.25;
   points[1].frequency = 50;
   points[1].status = "failed";
-  const fs::path path = fs::temp_directory_path() / ("panflow_sweep_" + std::to_string(getpid()) + ".csv");
+  const fs::path path =
+      fs::temp_directory_path() / ("panflow_sweep_" + std::to_string(getpid()) + ".csv");
   io::writeSweepCsv(path.string(), points);
   const std::string text = slurp(path);
   EXPECT_EQ(text.find("wall"), std::string::npos);

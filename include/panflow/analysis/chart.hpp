@@ -11,7 +11,7 @@ namespace panflow::analysis {
 // One (state point, setting) run compared with the state point's long exact
 // event-driven reference.
 struct ChartEntry {
-  std::string point;    // state point label, e.g. "toroidal inward"
+  std::string point;  // state point label, e.g. "toroidal inward"
   double frequency = 0, alpha_deg = 0;
   std::string setting;  // e.g. "dem dt = tc/10", "event-driven root tol 1e-6"
   std::string method;   // "event-driven" | "dem"

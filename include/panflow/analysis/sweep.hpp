@@ -11,8 +11,8 @@ namespace panflow::analysis {
 // One state point's measures after the transient (M4 protocol), with
 // block-averaged standard errors (regime.hpp), and its classification (M5).
 struct StatePointResult {
-  double frequency = 0;  // f [Hz]
-  double alpha_deg = 0;  // alpha [degrees]
+  double frequency = 0;              // f [Hz]
+  double alpha_deg = 0;              // alpha [degrees]
   std::string status = "completed";  // "completed" | "failed"
   std::string failure;               // the diagnosis when failed
 
