@@ -1,9 +1,9 @@
 // A sweep under MPI with 2 ranks gives the same CSV as the local run.
 #include <gtest/gtest.h>
 
-#include "sweep_helpers.hpp"
+#include "cli_helpers.hpp"
 
-using namespace sweep_test;
+using namespace cli_test;
 
 TEST(SweepMpi, TwoRanksGiveTheSameCsvAsWorkerProcesses) {
 #ifndef PANFLOW_MPIEXEC

@@ -7,9 +7,9 @@
 #include <map>
 
 #include "panflow/io/png.hpp"
-#include "sweep_helpers.hpp"
+#include "cli_helpers.hpp"
 
-using namespace sweep_test;
+using namespace cli_test;
 
 namespace {
 

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_helpers.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/snapshot.hpp"
@@ -18,34 +19,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int status;
-  std::string output;  // stdout + stderr
-};
+using cli_test::freshDir;
+using cli_test::Result;
+using cli_test::slurp;
 
+// panflow with these arguments.
 Result run(const std::string& args) {
-  const std::string cmd = std::string(PANFLOW_BINARY) + " " + args + " 2>&1";
-  Result r{-1, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("panflow_cli_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(d);
-  return d;
+  return cli_test::run(std::string(PANFLOW_BINARY) + " " + args);
 }
 
 }  // namespace
@@ -60,8 +40,10 @@ TEST(Cli, HelpListsSubcommandAndOptions) {
 TEST(Cli, ShortValidatedRunWritesCompleteOutputs) {
   const fs::path out = freshDir("ok");
   // 20 ms settle + 60 ms driven at 1 ms snapshots: 81 rows; stride 20 -> frames 0,20,40,60,80.
-  const Result r = run("simulate -q --validate --duration 0.06 --set run.settle_time=0.02 "
-                       "--set output.snapshot_stride=20 --out " + out.string());
+  const Result r =
+      run("simulate -q --validate --duration 0.06 --set run.settle_time=0.02 "
+          "--set output.snapshot_stride=20 --out " +
+          out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto csv = panflow::io::readCsv((out / "measures.csv").string());
   ASSERT_EQ(csv.rows.size(), 81u);
@@ -86,23 +68,28 @@ TEST(Cli, ShortValidatedRunWritesCompleteOutputs) {
 
 TEST(Cli, SameSeedSameTrajectoryDifferentSeedDifferent) {
   const fs::path a = freshDir("seed_a"), b = freshDir("seed_b"), c = freshDir("seed_c");
-  const std::string common = "simulate -q --duration 0.02 --set run.settle_time=0.01 "
-                             "--set output.snapshot_stride=30 ";
+  const std::string common =
+      "simulate -q --duration 0.02 --set run.settle_time=0.01 "
+      "--set output.snapshot_stride=30 ";
   ASSERT_EQ(run(common + "--out " + a.string()).status, 0);
   ASSERT_EQ(run(common + "--out " + b.string()).status, 0);
   ASSERT_EQ(run(common + "--set run.seed=2 --out " + c.string()).status, 0);
-  panflow::io::SnapshotReader ra((a / "snapshots.pfs").string()), rb((b / "snapshots.pfs").string()),
-      rc((c / "snapshots.pfs").string());
+  panflow::io::SnapshotReader ra((a / "snapshots.pfs").string()),
+      rb((b / "snapshots.pfs").string()), rc((c / "snapshots.pfs").string());
   const auto fa = ra.read(ra.frameCount() - 1), fb = rb.read(rb.frameCount() - 1),
              fc = rc.read(rc.frameCount() - 1);
-  EXPECT_EQ(0, std::memcmp(fa.position.data(), fb.position.data(), fa.position.size() * sizeof(fa.position[0])));
-  EXPECT_EQ(0, std::memcmp(fa.velocity.data(), fb.velocity.data(), fa.velocity.size() * sizeof(fa.velocity[0])));
-  EXPECT_NE(0, std::memcmp(fa.position.data(), fc.position.data(), fa.position.size() * sizeof(fa.position[0])));
+  EXPECT_EQ(0, std::memcmp(fa.position.data(), fb.position.data(),
+                           fa.position.size() * sizeof(fa.position[0])));
+  EXPECT_EQ(0, std::memcmp(fa.velocity.data(), fb.velocity.data(),
+                           fa.velocity.size() * sizeof(fa.velocity[0])));
+  EXPECT_NE(0, std::memcmp(fa.position.data(), fc.position.data(),
+                           fa.position.size() * sizeof(fa.position[0])));
   fs::remove_all(a), fs::remove_all(b), fs::remove_all(c);
 }
 
 TEST(Cli, BadSceneValueIsAnInputErrorNamingTheKey) {
-  const Result r = run("simulate -q --set physics.restitution=1.5 --out " + freshDir("bad").string());
+  const Result r =
+      run("simulate -q --set physics.restitution=1.5 --out " + freshDir("bad").string());
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("physics.restitution"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("1.5"), std::string::npos) << r.output;
@@ -114,9 +101,11 @@ TEST(Cli, BadSceneValueIsAnInputErrorNamingTheKey) {
 TEST(Cli, PhysicsFailureStopsWithDiagnosisAndNoCompleteLookingFiles) {
   // Low bottom restitution without the TC safety net: round-off at the bottom (M2.3).
   const fs::path out = freshDir("storm");
-  const Result r = run("simulate -q --duration 0.5 --set run.settle_time=0.05 "
-                       "--set physics.bottom_restitution=0.3 --set physics.tc_time=0 "
-                       "--set engine.storm_events=3000 --out " + out.string());
+  const Result r =
+      run("simulate -q --duration 0.5 --set run.settle_time=0.05 "
+          "--set physics.bottom_restitution=0.3 --set physics.tc_time=0 "
+          "--set engine.storm_events=3000 --out " +
+          out.string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("event storm"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out / "measures.csv"));
@@ -130,13 +119,20 @@ TEST(Cli, PhysicsFailureStopsWithDiagnosisAndNoCompleteLookingFiles) {
 TEST(Cli, ResolvedSceneReproducesTheRunAndSnapshotsRestart) {
   const fs::path a = freshDir("resolved_a"), b = freshDir("resolved_b"), c = freshDir("restart");
   ASSERT_EQ(run("simulate -q --duration 0.02 --set run.settle_time=0.01 --set run.seed=5 "
-                "--set output.snapshot_stride=10 --out " + a.string()).status, 0);
+                "--set output.snapshot_stride=10 --out " +
+                a.string())
+                .status,
+            0);
   // The resolved scene is a scene file: running it gives the identical trajectory.
-  ASSERT_EQ(run("simulate -q " + (a / "scene.resolved.toml").string() + " --out " + b.string()).status, 0);
-  panflow::io::SnapshotReader ra((a / "snapshots.pfs").string()), rb((b / "snapshots.pfs").string());
+  ASSERT_EQ(
+      run("simulate -q " + (a / "scene.resolved.toml").string() + " --out " + b.string()).status,
+      0);
+  panflow::io::SnapshotReader ra((a / "snapshots.pfs").string()),
+      rb((b / "snapshots.pfs").string());
   ASSERT_EQ(ra.frameCount(), rb.frameCount());
   const auto fa = ra.read(ra.frameCount() - 1), fb = rb.read(rb.frameCount() - 1);
-  EXPECT_EQ(0, std::memcmp(fa.position.data(), fb.position.data(), fa.position.size() * sizeof(fa.position[0])));
+  EXPECT_EQ(0, std::memcmp(fa.position.data(), fb.position.data(),
+                           fa.position.size() * sizeof(fa.position[0])));
   // A restart from the last frame continues its clock and pan phase.
   const Result r = run("simulate -q --duration 0.01 --set run.initial=\\\"" +
                        (a / "snapshots.pfs").string() + "\\\" --out " + c.string());
@@ -153,9 +149,11 @@ TEST(Cli, RunWritesMovieAndPosterThatAgree) {
   const fs::path out = freshDir("run");
   // 0.02 s settle + 0.05 s drive; film drive times 0.01..0.04 at slow motion 10x, 30 fps:
   // 0.03 s * 300 frames/s = 9 intervals -> 10 frames.
-  const Result r = run("run -q --duration 0.05 --set run.settle_time=0.02 --set render.width=320 "
-                       "--set render.height=180 --set render.start=0.01 --set render.length=0.03 "
-                       "--out " + out.string());
+  const Result r =
+      run("run -q --duration 0.05 --set run.settle_time=0.02 --set render.width=320 "
+          "--set render.height=180 --set render.start=0.01 --set render.length=0.03 "
+          "--out " +
+          out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));  // run streams frames; no trajectory on disk
   EXPECT_TRUE(fs::exists(out / "measures.csv"));
@@ -181,11 +179,16 @@ TEST(Cli, RunWritesMovieAndPosterThatAgree) {
 TEST(Cli, RenderSnapshotsStroboscopicWithoutSimulating) {
   const fs::path out = freshDir("render");
   // 25.5 Hz: period 39.2 ms. Snapshots every 1 ms over 0.2 s of drive.
-  ASSERT_EQ(run("simulate -q --duration 0.2 --set run.settle_time=0.01 --set output.snapshot_stride=1 "
-                "--out " + out.string()).status, 0);
-  const Result r = run("render -q " + (out / "snapshots.pfs").string() +
-                       " --set render.time_mapping=stroboscopic --set render.start=0 --set render.length=0"
-                       " --set render.width=160 --set render.height=120 --set render.camera.preset=top");
+  ASSERT_EQ(
+      run("simulate -q --duration 0.2 --set run.settle_time=0.01 --set output.snapshot_stride=1 "
+          "--out " +
+          out.string())
+          .status,
+      0);
+  const Result r =
+      run("render -q " + (out / "snapshots.pfs").string() +
+          " --set render.time_mapping=stroboscopic --set render.start=0 --set render.length=0"
+          " --set render.width=160 --set render.height=120 --set render.camera.preset=top");
   ASSERT_EQ(r.status, 0) << r.output;
   panflow::io::VideoDecoder video((out / "movie.mp4").string());
   EXPECT_EQ(video.width(), 160);
@@ -196,8 +199,12 @@ TEST(Cli, RenderSnapshotsStroboscopicWithoutSimulating) {
 
 TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
   const fs::path out = freshDir("figure");
-  ASSERT_EQ(run("simulate -q --duration 0.05 --set run.settle_time=0.01 --set output.snapshot_stride=1 "
-                "--out " + out.string()).status, 0);
+  ASSERT_EQ(
+      run("simulate -q --duration 0.05 --set run.settle_time=0.01 --set output.snapshot_stride=1 "
+          "--out " +
+          out.string())
+          .status,
+      0);
   const std::string snaps = (out / "snapshots.pfs").string();
   const Result r = run("figure --kind velocity-bottom --from " + snaps + " --snapshots 30");
   ASSERT_EQ(r.status, 0) << r.output;

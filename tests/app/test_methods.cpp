@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 #include <toml++/toml.h>
 
-#include "sweep_helpers.hpp"
+#include "cli_helpers.hpp"
 
-using namespace sweep_test;
+using namespace cli_test;
 
 namespace {
 

@@ -10,9 +10,9 @@
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/sweep_io.hpp"
-#include "sweep_helpers.hpp"
+#include "cli_helpers.hpp"
 
-using namespace sweep_test;
+using namespace cli_test;
 extern char** environ;
 
 namespace {

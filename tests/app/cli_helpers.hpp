@@ -1,4 +1,4 @@
-// Shared by the sweep tests: run panflow, read files, a tiny sweep's arguments.
+// Shared by the command-line tests: run panflow, read files, a tiny sweep's arguments.
 #pragma once
 
 #include <sys/wait.h>
@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-namespace sweep_test {
+namespace cli_test {
 
 namespace fs = std::filesystem;
 
@@ -40,7 +40,7 @@ inline std::string slurp(const fs::path& p) {
 
 inline fs::path freshDir(const std::string& name) {
   const fs::path d =
-      fs::temp_directory_path() / ("panflow_sweep_" + name + "_" + std::to_string(getpid()));
+      fs::temp_directory_path() / ("panflow_test_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(d);
   return d;
 }
@@ -54,4 +54,4 @@ inline std::string tinySweepArgs(bool quiet = true) {
          (quiet ? " -q" : "");
 }
 
-}  // namespace sweep_test
+}  // namespace cli_test
