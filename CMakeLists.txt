@@ -12,6 +12,7 @@ endif()
 option(PANFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PANFLOW_TESTS "Build the tests" ON)
 option(PANFLOW_BENCH "Build the benchmarks" ON)
+option(PANFLOW_MPI "MPI sweeps (mpirun -n K panflow sweep) when an MPI is installed" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)

@@ -1,5 +1,7 @@
 find_package(GTest REQUIRED)
-find_package(MPI COMPONENTS CXX QUIET)
+if(PANFLOW_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
 include(GoogleTest)
 # One test binary per module from tests/<module>/*.cpp; files named slow_*.cpp
 # go into test_<module>_slow, labelled "slow" (skipped by the sanitizer run).
@@ -9,7 +11,7 @@ function(panflow_test name label)
   target_compile_definitions(${name} PRIVATE
     PANFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PANFLOW_BINARY="$<TARGET_FILE:panflow>")
-  if(MPI_CXX_FOUND)
+  if(PANFLOW_MPI AND MPI_CXX_FOUND)
     target_compile_definitions(${name} PRIVATE PANFLOW_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   endif()
   add_dependencies(${name} panflow)
