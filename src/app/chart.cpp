@@ -61,9 +61,9 @@ void writeChartCsv(const fs::path& path, const std::vector<ChartEntry>& entries)
        "error_com_height,error_azimuth_deg,reference_se_omega_t,reference_se_omega_r,"
        "reference_se_com_height,reference_se_azimuth_deg\n";
   for (const ChartEntry& e : entries) {
-    s << chartCsvText(e.point) << "," << io::formatCsvNumber(e.frequency) << ","
-      << io::formatCsvNumber(e.alpha_deg) << "," << chartCsvText(e.setting) << "," << e.method
-      << "," << (e.is_reference ? 1 : 0) << "," << e.status << "," << chartCsvText(e.failure_kind)
+    s << io::csvLabel(e.point) << "," << io::formatCsvNumber(e.frequency) << ","
+      << io::formatCsvNumber(e.alpha_deg) << "," << io::csvLabel(e.setting) << "," << e.method
+      << "," << (e.is_reference ? 1 : 0) << "," << e.status << "," << io::csvLabel(e.failure_kind)
       << "," << (e.same_regime ? 1 : 0);
     for (double v : {e.cost, e.work_rate, e.error_omega_t, e.error_omega_r, e.error_com_height,
                      e.error_azimuth_deg, e.reference_se_omega_t, e.reference_se_omega_r,
@@ -129,10 +129,9 @@ int chart(const ChartOptions& o) {
   for (const ChartPoint& p : points)
     for (const ChartSetting& s : settings) {
       std::vector<std::string> sets = p.sets;
-      sets.insert(
-          sets.end(),
-          {"output.snapshots=false", "output.measures=false", "engine.record_bottom_hits=true",
-           "run.duration=" + io::formatCsvNumber(duration * s.duration_factor)});
+      sets.insert(sets.end(),
+                  {"engine.record_bottom_hits=true",
+                   "run.duration=" + io::formatCsvNumber(duration * s.duration_factor)});
       sets.insert(sets.end(), s.sets.begin(), s.sets.end());
       jobs.push_back(makePointJob(p.scene, sets, out / "runs" / (p.slug + "__" + s.slug)));
     }
@@ -140,13 +139,12 @@ int chart(const ChartOptions& o) {
   if (o.progress && mpi.rank() == 0)
     std::fprintf(stderr, "chart: %zu state points x %zu settings in %s\n", points.size(),
                  settings.size(), out.string().c_str());
-  PoolOptions po;
-  po.self = o.self;
-  po.jobs = o.jobs;
-  po.thumbnails = false;
-  po.progress = o.progress;
-  po.what = "chart";
-  const PoolOutcome outcome = runPointJobs(po, jobs, mpi);
+  const PoolOutcome outcome = runPointJobs({.self = o.self,
+                                            .jobs = o.jobs,
+                                            .thumbnails = false,
+                                            .progress = o.progress,
+                                            .what = "chart"},
+                                           jobs, mpi);
   if (mpi.rank() != 0) return mpi.broadcast(0);
 
   const auto results = jobResults(jobs);

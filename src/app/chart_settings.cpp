@@ -7,12 +7,6 @@
 
 namespace panflow::app {
 
-std::string chartCsvText(const std::string& text) {
-  std::string out;
-  for (char c : text) out += (c == ',' || c == '\n' || c == '"') ? ';' : c;
-  return out.empty() ? "-" : out;
-}
-
 io::Scene ChartPoint::load() const {
   return scene.empty() ? io::defaultScene(sets) : io::loadScene(scene, sets);
 }

@@ -28,10 +28,6 @@ struct ChartSetting {
   bool reference = false;
 };
 
-// A label as chart.csv holds it (no quoting: commas, quotes and line breaks
-// become ';'; empty becomes '-'), for matching settings to chart rows.
-std::string chartCsvText(const std::string& text);
-
 // One point per scene (labelled by the scene name), or the built-in
 // representative points of the default scene: heap (10 Hz, 144°), toroidal
 // inward (25.5 Hz, 144°), toroidal outward (25 Hz, 0°), gas (140 Hz, 144°)

@@ -133,7 +133,7 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
     std::string why;
     if (!meets(r, scene.run.fidelity, scene.run.error_target, why)) continue;
     bool known = false;
-    for (const ChartSetting& s : settings) known = known || chartCsvText(s.name) == r.setting;
+    for (const ChartSetting& s : settings) known = known || io::csvLabel(s.name) == r.setting;
     if (!known) continue;
     if (!pick || r.cost < pick->cost) pick = &r, pick_why = why;
   }
@@ -160,7 +160,7 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
                   where + " (" + pick_why + "; cost " + cost + " wall s per simulated s in " +
                   source + ")";
   for (const ChartSetting& s : settings) {
-    if (chartCsvText(s.name) != pick->setting) continue;
+    if (io::csvLabel(s.name) != pick->setting) continue;
     std::vector<std::string> sets = s.sets;
     if (s.duration_factor != 1)
       sets.push_back("run.duration=" + io::formatCsvNumber(scene.run.duration * s.duration_factor));

@@ -207,6 +207,9 @@ std::string failureKind(const std::string& failure) {
 
 PointJob makePointJob(const std::string& scene, std::vector<std::string> sets,
                       const fs::path& dir) {
+  // A job keeps only what it needs: no snapshots, no per-frame CSV (first,
+  // so the caller's overrides can still ask for them).
+  sets.insert(sets.begin(), {"output.snapshots=false", "output.measures=false"});
   PointJob job;
   job.scene = scene;
   job.scene_hash = io::textHash(io::resolvedSceneToml(loadAny(scene, sets)));

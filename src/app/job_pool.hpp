@@ -23,7 +23,8 @@ struct PointJob {
 };
 
 // A job for `scene` (empty: the built-in default) with these overrides in
-// folder `dir`; loads the scene (InputError on bad input) to hash it.
+// folder `dir`, writing no snapshots or per-frame CSV unless the overrides
+// ask; loads the scene (InputError on bad input) to hash it.
 PointJob makePointJob(const std::string& scene, std::vector<std::string> sets,
                       const std::filesystem::path& dir);
 
@@ -36,7 +37,7 @@ struct PoolOptions {
   std::string what = "sweep";  // prefix of progress lines
 };
 
-// "[storm] diagnosis..." (SimulateResult::failure) -> "storm"; "failed" if
+// "[storm] diagnosis..." (StatePointResult::failure) -> "storm"; "failed" if
 // the text has no kind.
 std::string failureKind(const std::string& failure);
 

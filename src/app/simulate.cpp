@@ -91,10 +91,6 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config, const Period
   p.frequency = config.pan.frequency;
   p.alpha_deg = config.pan.phase_shift * 180 / kPi;
   p.periods = static_cast<int>(periods.omega_t_series.size());
-  const BlockStats wt = blockStats(periods.omega_t_series, kBlocks);
-  const BlockStats wr = blockStats(periods.omega_r_series, kBlocks);
-  p.omega_t = wt.mean, p.omega_t_se = wt.standard_error;
-  p.omega_r = wr.mean, p.omega_r_se = wr.standard_error;
   p.omega_t_instant = snapshots.omega_t.mean();
   p.omega_r_instant = snapshots.omega_r.mean();
   std::vector<double> com, spread, far, temperature;
@@ -102,24 +98,32 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config, const Period
     com.push_back(b.com_height), spread.push_back(b.height_spread);
     far.push_back(b.far_fraction), temperature.push_back(b.granular_temperature);
   }
-  const BlockStats c = blockStats(com, kBlocks), f = blockStats(far, kBlocks),
-                   T = blockStats(temperature, kBlocks);
+  const BlockStats c = blockStats(com, kBlocks), T = blockStats(temperature, kBlocks);
   p.com_height = c.mean, p.com_height_se = c.standard_error;
   p.height_spread = blockStats(spread, kBlocks).mean;
-  p.far_fraction = f.mean, p.far_fraction_se = f.standard_error;
   p.granular_temperature = T.mean, p.granular_temperature_se = T.standard_error;
+  auto take = [&p](const BlockStats& wt, const BlockStats& wr, const BlockStats& f) {
+    p.omega_t = wt.mean, p.omega_t_se = wt.standard_error;
+    p.omega_r = wr.mean, p.omega_r_se = wr.standard_error;
+    p.far_fraction = f.mean, p.far_fraction_se = f.standard_error;
+  };
   const int blocks = std::min({kBlocks, p.periods / 2, static_cast<int>(far.size()) / 2});
   if (blocks < 2) {
+    take(blockStats(periods.omega_t_series, kBlocks), blockStats(periods.omega_r_series, kBlocks),
+         blockStats(far, kBlocks));
     p.reason = "not classified: " + std::to_string(p.periods) + " pan periods and " +
                std::to_string(far.size()) +
                " bed samples after the transient; need at least 4 of each (run longer)";
     return p;
   }
+  // The classifier's block averages are the reported ones, so the summary
+  // and the reason quote the same numbers.
   analysis::ClassifierOptions options;
   options.blocks = blocks;
   options.has_lid = config.pan.has_lid;
   const analysis::Classification k =
       analysis::classify(periods.omega_t_series, periods.omega_r_series, far, options);
+  take(k.omega_t, k.omega_r, k.far_fraction);
   p.regime = analysis::regimeName(k.regime);
   p.tangential = k.tangential;
   p.radial = k.radial;
@@ -274,19 +278,17 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   for (int kind = 0; kind < sim::kEventKinds; ++kind)
     s << sim::eventKindName(static_cast<sim::EventKind>(kind)) << " = " << counts.by_kind[kind] << "\n";
   s << "\n[measures]  # means after " << num(transient) << " s of drive (M4 protocol)\n";
+  s << "# means and standard errors from " << kBlocks
+    << " block averages (errors that allow for correlation between samples)\n";
   s << "# period-averaged: displacement over one pan period / period (M5; classify with these)\n";
-  s << "omega_t_period = " << num(periods.omega_t.mean()) << "  # rad/s, +- "
-    << num(periods.omega_t.standardError()) << " (naive standard error, " << periods.omega_t.n << " periods)\n";
-  s << "omega_r_period = " << num(periods.omega_r.mean()) << "  # rad/s, +- "
-    << num(periods.omega_r.standardError()) << "\n";
+  s << "omega_t_period = " << num(point.omega_t) << "  # rad/s, +- " << num(point.omega_t_se) << " ("
+    << point.periods << " periods)\n";
+  s << "omega_r_period = " << num(point.omega_r) << "  # rad/s, +- " << num(point.omega_r_se) << "\n";
   s << "# instantaneous lab-frame velocities (include the orbit with the pan: spurious omega_r)\n";
-  s << "omega_t_instant = " << num(snapshots.omega_t.mean()) << "  # rad/s\n";
-  s << "omega_r_instant = " << num(snapshots.omega_r.mean()) << "  # rad/s\n";
-  s << "com_height = " << num(snapshots.com_height.mean()) << "  # m above the bottom plane\n";
-  s << "# block averages (" << kBlocks << " blocks; standard errors that allow for correlation)\n";
-  s << "omega_t_period_se = " << num(point.omega_t_se) << "  # rad/s\n";
-  s << "omega_r_period_se = " << num(point.omega_r_se) << "  # rad/s\n";
-  s << "com_height_se = " << num(point.com_height_se) << "  # m\n";
+  s << "omega_t_instant = " << num(point.omega_t_instant) << "  # rad/s\n";
+  s << "omega_r_instant = " << num(point.omega_r_instant) << "  # rad/s\n";
+  s << "com_height = " << num(point.com_height) << "  # m above the bottom plane, +- "
+    << num(point.com_height_se) << "\n";
   s << "height_spread = " << num(point.height_spread) << "  # m, standard deviation of centre heights\n";
   s << "far_fraction = " << num(point.far_fraction) << "  # +- " << num(point.far_fraction_se)
     << ", particles more than 2 H above the bottom\n";
@@ -307,10 +309,6 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   if (options.result) {
     SimulateResult& r = *options.result;
     r.status = status;
-    r.failure = failure;
-    r.simulated_time = simulated;
-    r.wall_seconds = wall_seconds;
-    r.events = static_cast<double>(counts.total());
     r.point = point;
     r.first_mark = std::move(periods.first_mark);
     r.last_mark = std::move(periods.last_mark);

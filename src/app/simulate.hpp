@@ -13,12 +13,10 @@ namespace panflow::app {
 
 // What a finished (or failed) run reports back to an in-process caller.
 struct SimulateResult {
-  std::string status;   // "completed" | "failed" | "interrupted"
-  std::string failure;  // "[kind] diagnosis" when failed
-  double simulated_time = 0, wall_seconds = 0;
-  double events = 0;
-  // The state point's measures and regime (classification needs at least 4
-  // periods after the transient; regime "" otherwise, reason says why).
+  std::string status;  // "completed" | "failed" | "interrupted"
+  // The state point's measures, regime (classification needs at least 4
+  // periods after the transient; regime "" otherwise, reason says why),
+  // failure diagnosis and cost.
   analysis::StatePointResult point;
   // Stroboscopic frames (pan phase 0) at the start and end of the averaging.
   sim::Frame first_mark, last_mark;

@@ -10,19 +10,26 @@ SnapshotSink::SnapshotSink(double t0, double dt, const analysis::MeasureGeometry
                            const sim::PanKinematics& kinematics, double transient,
                            std::unique_ptr<io::CsvWriter> csv,
                            std::unique_ptr<io::SnapshotWriter> snapshots, long stride)
-    : t0_(t0), dt_(dt), geometry_(geometry), kin_(kinematics), transient_(transient),
-      csv_(std::move(csv)), snapshots_(std::move(snapshots)), stride_(stride) {}
+    : t0_(t0),
+      dt_(dt),
+      geometry_(geometry),
+      kin_(kinematics),
+      transient_(transient),
+      csv_(std::move(csv)),
+      snapshots_(std::move(snapshots)),
+      stride_(stride) {}
 
 void SnapshotSink::consume(const sim::Frame& frame) {
   const analysis::InstantMeasures im = analysis::measure(frame, geometry_, kin_);
   if (frame.drive_time >= transient_ - 1e-12) {
-    omega_t.add(im.omega_t), omega_r.add(im.omega_r), com_height.add(im.com_height);
-    if (stats_count_++ % stats_stride == 0) bed.push_back(analysis::bedStatistics(frame, geometry_, kin_));
+    omega_t.add(im.omega_t), omega_r.add(im.omega_r);
+    if (stats_count_++ % stats_stride == 0)
+      bed.push_back(analysis::bedStatistics(frame, geometry_, kin_));
   }
   if (csv_) {
-    std::vector<double> row{frame.time,   frame.drive_time, frame.pan_phase,
-                            im.omega_t,   im.omega_r,       im.ke_trans,
-                            im.ke_rot,    im.com_height,    im.max_height};
+    std::vector<double> row{frame.time, frame.drive_time, frame.pan_phase,
+                            im.omega_t, im.omega_r,       im.ke_trans,
+                            im.ke_rot,  im.com_height,    im.max_height};
     for (int kind = 0; kind < sim::kEventKinds; ++kind)
       row.push_back(static_cast<double>(frame.counts.by_kind[kind] - previous_.by_kind[kind]));
     csv_->row(row);
@@ -40,7 +47,10 @@ void SnapshotSink::commit() {
 PeriodSink::PeriodSink(double t0, double drive_start, double period,
                        const analysis::MeasureGeometry& g, double transient,
                        std::unique_ptr<io::CsvWriter> csv)
-    : drive_start_(drive_start), period_(period), averager_(g), transient_(transient),
+    : drive_start_(drive_start),
+      period_(period),
+      averager_(g),
+      transient_(transient),
       csv_(std::move(csv)) {
   if (std::isfinite(period))
     m_ = static_cast<long>(std::max(0.0, std::ceil((t0 - drive_start) / period - 1e-9)));
@@ -52,10 +62,10 @@ double PeriodSink::nextTime() const {
 
 void PeriodSink::consume(const sim::Frame& frame) {
   if (auto c = averager_.add(frame)) {
-    if (csv_) csv_->row({static_cast<double>(m_), frame.time, frame.drive_time, c->omega_t, c->omega_r});
+    if (csv_)
+      csv_->row({static_cast<double>(m_), frame.time, frame.drive_time, c->omega_t, c->omega_r});
     // The period ending here started after the transient.
     if (frame.drive_time - period_ >= transient_ - 1e-12) {
-      omega_t.add(c->omega_t), omega_r.add(c->omega_r);
       omega_t_series.push_back(c->omega_t), omega_r_series.push_back(c->omega_r);
       last_mark = frame;
     }

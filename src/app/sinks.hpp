@@ -30,17 +30,12 @@ class FrameSink {
   virtual bool everyFrame() const { return false; }
 };
 
-// Running mean with a naive standard error.
+// Running mean (NaN without samples).
 struct Mean {
-  double sum = 0, sum2 = 0;
+  double sum = 0;
   long n = 0;
-  void add(double x) { sum += x, sum2 += x * x, ++n; }
+  void add(double x) { sum += x, ++n; }
   double mean() const { return n ? sum / n : std::nan(""); }
-  double standardError() const {
-    if (n < 2) return std::nan("");
-    const double m = mean();
-    return std::sqrt(std::max(sum2 / n - m * m, 0.0) / (n - 1));
-  }
 };
 
 // Snapshot times t0 + k dt: measures.csv rows, snapshots.pfs frames (every
@@ -54,7 +49,7 @@ class SnapshotSink final : public FrameSink {
   double nextTime() const override { return t0_ + k_ * dt_; }
   void consume(const sim::Frame& frame) override;
   void commit() override;
-  Mean omega_t, omega_r, com_height;
+  Mean omega_t, omega_r;  // instantaneous, after the transient
   // Bed statistics after the transient, every stats_stride-th snapshot (a
   // 10 ms spacing is plenty for means of a bed that moves on the pan period
   // and keeps the cost of the cube sort out of the run's budget).
@@ -82,8 +77,7 @@ class PeriodSink final : public FrameSink {
   double nextTime() const override;
   void consume(const sim::Frame& frame) override;
   void commit() override;
-  Mean omega_t, omega_r;
-  // The same after-transient periods as series (for block averages), and the
+  // The after-transient periods' circulation (for block averages), and the
   // stroboscopic frames (pan phase 0) at their start and end.
   std::vector<double> omega_t_series, omega_r_series;
   sim::Frame first_mark, last_mark;  // empty positions: none yet

@@ -66,8 +66,7 @@ int stability(const StabilityOptions& o) {
   for (const StabilityRowSetting& row : rows)
     for (double f : frequencies) {
       std::vector<std::string> sets = base_sets;
-      sets.insert(sets.end(), {"output.snapshots=false", "output.measures=false",
-                               "run.duration=" + io::formatCsvNumber(o.duration),
+      sets.insert(sets.end(), {"run.duration=" + io::formatCsvNumber(o.duration),
                                "drive.frequency=" + io::formatCsvNumber(f)});
       sets.insert(sets.end(), row.sets.begin(), row.sets.end());
       jobs.push_back(
@@ -77,13 +76,12 @@ int stability(const StabilityOptions& o) {
   if (o.progress && mpi.rank() == 0)
     std::fprintf(stderr, "stability: %zu settings x %zu frequencies in %s\n", rows.size(),
                  frequencies.size(), out.string().c_str());
-  PoolOptions po;
-  po.self = o.self;
-  po.jobs = o.jobs;
-  po.thumbnails = false;
-  po.progress = o.progress;
-  po.what = "stability";
-  const PoolOutcome outcome = runPointJobs(po, jobs, mpi);
+  const PoolOutcome outcome = runPointJobs({.self = o.self,
+                                            .jobs = o.jobs,
+                                            .thumbnails = false,
+                                            .progress = o.progress,
+                                            .what = "stability"},
+                                           jobs, mpi);
   if (mpi.rank() != 0) return mpi.broadcast(0);
   if (!outcome.completed) {
     std::fprintf(stderr, "stability: interrupted; run the same command again to continue\n");
@@ -122,15 +120,10 @@ int stability(const StabilityOptions& o) {
         c.status = "valid";
         c.note = r->regime.empty() ? "completed" : r->regime;
       }
-      std::string note = c.note;
-      for (char& ch : note)
-        if (ch == ',' || ch == '\n' || ch == '"') ch = ';';
-      std::string setting = c.setting;
-      for (char& ch : setting)
-        if (ch == ',') ch = ';';
-      csv << c.method << "," << setting << "," << io::formatCsvNumber(c.frequency) << ","
-          << c.status << "," << (c.failure_kind.empty() ? "-" : c.failure_kind) << ","
-          << io::formatCsvNumber(rate) << "," << io::formatCsvNumber(c.cost) << "," << note << "\n";
+      csv << c.method << "," << io::csvLabel(c.setting) << "," << io::formatCsvNumber(c.frequency)
+          << "," << c.status << "," << io::csvLabel(c.failure_kind) << ","
+          << io::formatCsvNumber(rate) << "," << io::formatCsvNumber(c.cost) << ","
+          << io::csvLabel(c.note) << "\n";
       cells.push_back(c);
     }
   io::writeFileAtomic((out / "stability.csv").string(), csv.str());

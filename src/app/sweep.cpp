@@ -20,8 +20,6 @@ namespace {
 
 std::vector<std::string> pointSets(const std::vector<std::string>& sets, double f, double alpha) {
   std::vector<std::string> s = sets;
-  // A sweep keeps per point only what it needs: no snapshots, no per-frame CSV.
-  s.insert(s.begin(), {"output.snapshots=false", "output.measures=false"});
   s.push_back("drive.frequency=" + io::formatCsvNumber(f));
   s.push_back("drive.phase_shift_deg=" + io::formatCsvNumber(alpha));
   return s;
@@ -53,13 +51,12 @@ int sweep(const SweepOptions& o) {
   if (o.progress && mpi.rank() == 0)
     std::fprintf(stderr, "sweep: %zu points (%zu f x %zu alpha) in %s\n", jobs.size(),
                  fs_values.size(), alphas.size(), out.string().c_str());
-  PoolOptions po;
-  po.self = o.self;
-  po.jobs = o.jobs;
-  po.thumbnails = o.thumbnails;
-  po.retry_failed = o.retry_failed;
-  po.progress = o.progress;
-  const PoolOutcome outcome = runPointJobs(po, jobs, mpi);
+  const PoolOutcome outcome = runPointJobs({.self = o.self,
+                                            .jobs = o.jobs,
+                                            .thumbnails = o.thumbnails,
+                                            .retry_failed = o.retry_failed,
+                                            .progress = o.progress},
+                                           jobs, mpi);
 
   int code = 0;
   if (mpi.rank() == 0) {

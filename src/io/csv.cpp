@@ -106,4 +106,10 @@ CsvTable readCsv(const std::string& path) {
   return t;
 }
 
+std::string csvLabel(const std::string& text) {
+  std::string out;
+  for (char c : text) out += (c == ',' || c == '\n' || c == '"') ? ';' : c;
+  return out.empty() ? "-" : out;
+}
+
 }  // namespace panflow::io

@@ -68,12 +68,6 @@ std::string tomlNumber(double v) {
   return s;
 }
 
-// CSV cells: the text fields are fixed words except failure/reason, which the
-// CSV leaves out (they live in the result files).
-std::string csvText(const std::string& s) {
-  return s.empty() ? "-" : s;
-}
-
 double parseNumber(const std::string& text, const std::string& option, const std::string& whole) {
   std::size_t used = 0;
   double v = 0;
@@ -212,8 +206,8 @@ void writeSweepCsv(const std::string& path, const std::vector<StatePointResult>&
   s << "\n";
   for (const StatePointResult& p : points) {
     s << formatCsvNumber(p.frequency) << "," << formatCsvNumber(p.alpha_deg) << ","
-      << csvText(p.status) << "," << csvText(p.regime) << "," << csvText(p.tangential) << ","
-      << csvText(p.radial) << "," << p.periods;
+      << csvLabel(p.status) << "," << csvLabel(p.regime) << "," << csvLabel(p.tangential) << ","
+      << csvLabel(p.radial) << "," << p.periods;
     for (const NumberField& f : kNumbers)
       if (f.in_csv && f.member != &StatePointResult::frequency &&
           f.member != &StatePointResult::alpha_deg)

@@ -38,6 +38,10 @@ class CsvWriter {
   std::string line_;  // reused formatting buffer
 };
 
+// A text cell for the CSV files panflow writes without quoting: commas,
+// quotes and line breaks become ';', an empty text becomes '-'.
+std::string csvLabel(const std::string& text);
+
 // Shortest round-trip text of a double as CsvWriter writes it.
 std::string formatCsvNumber(double v);
 
