@@ -120,8 +120,7 @@ int chart(const ChartOptions& o) {
   const std::vector<ChartPoint> points = chartPoints(o.scenes, o.sets, o.quick);
   const io::Scene base = points.front().load();
   const double duration = o.duration > 0 ? o.duration : (o.quick ? 1.0 : base.run.duration);
-  const std::vector<ChartSetting> settings =
-      chartSettings(base, duration, o.reference_factor, o.quick);
+  const std::vector<ChartSetting> settings = chartSettings(base, o.reference_factor, o.quick);
   const fs::path out = !o.out_dir.empty()     ? fs::path(o.out_dir)
                        : o.scenes.size() == 1 ? fs::path("output") / base.name / "chart"
                                               : fs::path("output") / "chart";

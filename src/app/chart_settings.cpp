@@ -50,8 +50,8 @@ std::vector<ChartPoint> chartPoints(const std::vector<std::string>& scenes,
   return points;
 }
 
-std::vector<ChartSetting> chartSettings(const io::Scene& base, double /*duration*/,
-                                        double reference_factor, bool quick) {
+std::vector<ChartSetting> chartSettings(const io::Scene& base, double reference_factor,
+                                        bool quick) {
   const std::string ed = "event-driven", dem = "dem";
   std::vector<ChartSetting> s;
   s.push_back({"event-driven reference",

@@ -39,7 +39,6 @@ std::vector<ChartPoint> chartPoints(const std::vector<std::string>& scenes,
 // The reference first (exact event-driven, reference_factor times longer,
 // another seed so its noise is independent), then the exact method at the
 // chart's length, the named approximations and the DEM settings.
-std::vector<ChartSetting> chartSettings(const io::Scene& base, double duration,
-                                        double reference_factor, bool quick);
+std::vector<ChartSetting> chartSettings(const io::Scene& base, double reference_factor, bool quick);
 
 }  // namespace panflow::app

@@ -125,7 +125,7 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
     if (d < best) best = d, nearest = r.point, nearest_f = r.frequency, nearest_alpha = r.alpha_deg;
   }
   if (nearest.empty()) throw InputError(source + ": the chart has no runs");
-  const std::vector<ChartSetting> settings = chartSettings(scene, scene.run.duration, 3, false);
+  const std::vector<ChartSetting> settings = chartSettings(scene, 3, false);
   const ChartRow* pick = nullptr;
   std::string pick_why;
   for (const ChartRow& r : rows) {
