@@ -60,6 +60,19 @@ panflow::io::Scene loadScene(const SceneArgs& a) {
   return a.scene.empty() ? panflow::io::defaultScene(sets) : panflow::io::loadScene(a.scene, sets);
 }
 
+// The options every many-run job (sweep, chart, stability) takes.
+void addJobArgs(CLI::App* cmd, std::vector<std::string>& sets, int& jobs, std::string& out_dir,
+                bool& quiet, const std::string& out_help) {
+  cmd->add_option("--set", sets, "override a scene value for every run (repeatable)")
+      ->type_name("SECTION.KEY=VALUE");
+  cmd->add_option("--jobs,-j", jobs, "worker processes (default: the number of cores)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--out", out_dir, out_help);
+  cmd->add_flag("--quiet,-q", quiet, "no progress lines");
+}
+
+std::string selfPath() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -166,16 +179,12 @@ int main(int argc, char** argv) {
                     "phase shifts [deg]: start:stop:count (a whole turn leaves out the end, which "
                     "is the start again) or a list")
       ->capture_default_str();
-  sweep->add_option("--jobs,-j", sweep_options.jobs, "worker processes (default: the number of cores)")
-      ->check(CLI::NonNegativeNumber);
-  sweep->add_option("--set", sweep_options.sets, "override a scene value for every point (repeatable)")
-      ->type_name("SECTION.KEY=VALUE");
   sweep->add_option("--duration", sweep_duration, "driven time per point [s] (overrides run.duration)")
       ->check(CLI::PositiveNumber);
-  sweep->add_option("--out", sweep_options.out_dir, "sweep folder (default output/<scene>/sweep)");
   sweep->add_flag("--retry-failed", sweep_options.retry_failed, "run again the points recorded as failed");
   sweep->add_flag("--no-thumbnails", sweep_no_thumbnails, "no thumbnails (and no atlas)");
-  sweep->add_flag("--quiet,-q", sweep_quiet, "no progress lines");
+  addJobArgs(sweep, sweep_options.sets, sweep_options.jobs, sweep_options.out_dir, sweep_quiet,
+             "sweep folder (default output/<scene>/sweep)");
 
   panflow::app::ChartOptions chart_options;
   bool chart_quiet = false;
@@ -188,18 +197,14 @@ int main(int argc, char** argv) {
       "reference: chart.png, chart.csv and chart.md (the table of docs/accuracy.md) under "
       "output/chart/ (or --out). Runs are kept: a chart started again reuses them.");
   chart->add_option("SCENE", chart_options.scenes, "scenes, one state point each (default: the built-in points)");
-  chart->add_option("--set", chart_options.sets, "override a scene value for every run (repeatable)")
-      ->type_name("SECTION.KEY=VALUE");
   chart->add_option("--duration", chart_options.duration, "driven time per run [s] (default: the scene's)")
       ->check(CLI::PositiveNumber);
   chart->add_option("--reference-factor", chart_options.reference_factor,
                     "the reference runs this many times longer (default 3)")
       ->check(CLI::Range(1.0, 100.0));
   chart->add_flag("--quick", chart_options.quick, "tiny configuration (300 particles, 2 points, 6 settings)");
-  chart->add_option("--jobs,-j", chart_options.jobs, "worker processes (default: the number of cores)")
-      ->check(CLI::NonNegativeNumber);
-  chart->add_option("--out", chart_options.out_dir, "output folder");
-  chart->add_flag("--quiet,-q", chart_quiet, "no progress lines");
+  addJobArgs(chart, chart_options.sets, chart_options.jobs, chart_options.out_dir, chart_quiet,
+             "output folder (default output/chart, or output/<scene>/chart for one SCENE)");
 
   panflow::app::StabilityOptions stability_options;
   bool stability_quiet = false;
@@ -221,15 +226,11 @@ int main(int argc, char** argv) {
                         "events per particle per simulated second above which a run is 'slow'")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  stability->add_option("--set", stability_options.sets, "override a scene value for every run")
-      ->type_name("SECTION.KEY=VALUE");
   stability->add_flag("--quick", stability_options.quick, "tiny bed (300 particles, R = 6 sigma)");
   stability->add_flag("--validate", stability_options.validate,
                       "validation mode in every run (overlaps and containment after every event; slow)");
-  stability->add_option("--jobs,-j", stability_options.jobs, "worker processes (default: the number of cores)")
-      ->check(CLI::NonNegativeNumber);
-  stability->add_option("--out", stability_options.out_dir, "output folder");
-  stability->add_flag("--quiet,-q", stability_quiet, "no progress lines");
+  addJobArgs(stability, stability_options.sets, stability_options.jobs, stability_options.out_dir,
+             stability_quiet, "output folder (default output/<scene>/stability)");
 
   panflow::app::SweepPointOptions point_options;
   bool point_no_thumbnail = false;
@@ -274,17 +275,17 @@ int main(int argc, char** argv) {
       sweep_options.progress = !sweep_quiet;
       sweep_options.thumbnails = !sweep_no_thumbnails;
       if (sweep_duration > 0) sweep_options.sets.push_back("run.duration=" + std::to_string(sweep_duration));
-      sweep_options.self = std::filesystem::read_symlink("/proc/self/exe").string();
+      sweep_options.self = selfPath();
       return panflow::app::sweep(sweep_options);
     }
     if (*chart) {
       chart_options.progress = !chart_quiet;
-      chart_options.self = std::filesystem::read_symlink("/proc/self/exe").string();
+      chart_options.self = selfPath();
       return panflow::app::chart(chart_options);
     }
     if (*stability) {
       stability_options.progress = !stability_quiet;
-      stability_options.self = std::filesystem::read_symlink("/proc/self/exe").string();
+      stability_options.self = selfPath();
       return panflow::app::stability(stability_options);
     }
     if (*sweep_point) {
