@@ -290,8 +290,7 @@ LogTicks logTicks(double x_min, double x_max, int plot_px, const Font& font, int
     return t;
   };
   auto fits = [&](const LogTicks& t) {
-    int widest = 0;
-    for (const std::string& s : t.labels) widest = std::max(widest, font.width(s, px));
+    const int widest = widestText(font, t.labels, px);
     for (std::size_t i = 1; i < t.values.size(); ++i)
       if ((t.values[i] - t.values[i - 1]) * px_per_unit < widest + 12) return false;
     return true;
@@ -305,18 +304,16 @@ LogTicks logTicks(double x_min, double x_max, int plot_px, const Font& font, int
   return t;
 }
 
+// The y label of a measure's panels: {short, long} (long where it fits).
+constexpr const char* kMeasureLabels[kChartMeasures][2] = {
+    {"error in \u03c9\u209c [rad/s]", "error in \u03c9\u209c [rad/s]"},
+    {"error in \u03c9\u1d63 [rad/s]", "error in \u03c9\u1d63 [rad/s]"},
+    {"error in bed height [\u03c3]", "error in bed height (com) [\u03c3]"},
+    {"error in azimuth [\u00b0]", "error in contact-zone azimuth [\u00b0]"},
+};
+
 const char* measureLabel(ChartMeasure m, bool long_form) {
-  switch (m) {
-    case ChartMeasure::OmegaT:
-      return "error in \u03c9\u209c [rad/s]";
-    case ChartMeasure::OmegaR:
-      return "error in \u03c9\u1d63 [rad/s]";
-    case ChartMeasure::ComHeight:
-      return long_form ? "error in bed height (com) [\u03c3]" : "error in bed height [\u03c3]";
-    case ChartMeasure::Azimuth:
-      break;
-  }
-  return long_form ? "error in contact-zone azimuth [\u00b0]" : "error in azimuth [\u00b0]";
+  return kMeasureLabels[static_cast<int>(m)][long_form ? 1 : 0];
 }
 
 constexpr int kRowTitleGap = 6;  // row title to the panels below
@@ -324,17 +321,6 @@ const char* kCostLabel = "cost [wall s per simulated s]";
 
 int legendTextLimit(const ChartFigureInfo& info) {
   return std::max(180, static_cast<int>(0.18 * info.width));
-}
-
-int headerHeight(const Font& font, const FigureStyle& st, const std::string& title,
-                 const std::string& subtitle) {
-  int h = st.margin;
-  if (!title.empty()) h += font.ascent(st.title_px) + font.descent(st.title_px);
-  if (!subtitle.empty())
-    h +=
-        (title.empty() ? 0 : kLineGap) + font.ascent(st.subtitle_px) + font.descent(st.subtitle_px);
-  if (!title.empty() || !subtitle.empty()) h += kTitleGap;
-  return h;
 }
 
 // Title and subtitle centred over [x0, x1) from the top margin down.
@@ -376,32 +362,26 @@ Rgba chartSettingColour(int index) {
   return palette[static_cast<std::size_t>(((index % n) + n) % n)];
 }
 
+namespace {
+
+// The magnitude of the measure's one of four values (com height in sigma).
+double inMeasure(ChartMeasure m, double sigma, double omega_t, double omega_r, double com_height,
+                 double azimuth_deg) {
+  const double v[kChartMeasures] = {std::abs(omega_t), std::abs(omega_r),
+                                    std::abs(com_height) / sigma, std::abs(azimuth_deg)};
+  return v[static_cast<int>(m)];
+}
+
+}  // namespace
+
 double chartError(const ChartEntry& e, ChartMeasure m, double sigma) {
-  switch (m) {
-    case ChartMeasure::OmegaT:
-      return std::abs(e.error_omega_t);
-    case ChartMeasure::OmegaR:
-      return std::abs(e.error_omega_r);
-    case ChartMeasure::ComHeight:
-      return std::abs(e.error_com_height) / sigma;
-    case ChartMeasure::Azimuth:
-      break;
-  }
-  return std::abs(e.error_azimuth_deg);
+  return inMeasure(m, sigma, e.error_omega_t, e.error_omega_r, e.error_com_height,
+                   e.error_azimuth_deg);
 }
 
 double chartReferenceSe(const ChartEntry& e, ChartMeasure m, double sigma) {
-  switch (m) {
-    case ChartMeasure::OmegaT:
-      return std::abs(e.reference_se_omega_t);
-    case ChartMeasure::OmegaR:
-      return std::abs(e.reference_se_omega_r);
-    case ChartMeasure::ComHeight:
-      return std::abs(e.reference_se_com_height) / sigma;
-    case ChartMeasure::Azimuth:
-      break;
-  }
-  return std::abs(e.reference_se_azimuth_deg);
+  return inMeasure(m, sigma, e.reference_se_omega_t, e.reference_se_omega_r,
+                   e.reference_se_com_height, e.reference_se_azimuth_deg);
 }
 
 std::vector<int> paretoFront(const std::vector<double>& cost, const std::vector<double>& error) {
@@ -503,7 +483,7 @@ ChartFigureLayout chartLayout(const std::vector<ChartEntry>& entries, const Char
   }
 
   const int header_h =
-      std::max(headerHeight(font, st, info.title, info.subtitle) - panel_style.margin, 0);
+      std::max(titleTextHeight(font, st, info.title, info.subtitle) - panel_style.margin, 0);
   const int row_title_h = font.ascent(st.label_px) + font.descent(st.label_px) + kRowTitleGap;
   std::vector<int> dec_h(rows);
   int dec_sum = 0;
@@ -650,16 +630,14 @@ Image chartFigure(const std::vector<ChartEntry>& entries, const ChartFigureInfo&
       case ChartLegendRow::Failed:
         drawX(image, cx - 4, cy - 4, cx + 4, cy + 4, kGreyed, 1.6);
         break;
-      case ChartLegendRow::Band: {
-        const Rect sw{static_cast<int>(cx) - 14, static_cast<int>(cy) - 8, 28, 17};
-        fillRect(image, sw, kReferenceBandColour);
+      case ChartLegendRow::Band:
+        fillRect(image, lc.swatch(28, 17), kReferenceBandColour);
         break;
-      }
       case ChartLegendRow::Differs:
         drawChartMarker(image, MarkerShape::Disc, cx, cy, st.background, true, st.background);
         break;
       case ChartLegendRow::Pareto:
-        drawLine(image, cx - 15, cy, cx + 15, cy, 1.6, kParetoColour);
+        lc.line(image, 15, 1.6, kParetoColour);
         break;
     }
     const bool grey = row.greyed || row.kind == ChartLegendRow::Failed;
@@ -723,6 +701,15 @@ std::vector<StabilityLegendRow> stabilityLegend(const std::vector<StabilityCell>
     rows.push_back({StabilityStatus::Failed, k, "failed: " + (k.empty() ? "unknown" : k)});
   if (any_missing) rows.push_back({StabilityStatus::Missing, "", "not run"});
   return rows;
+}
+
+// Whether a setting's row lacks a cell at some frequency.
+bool anyMissing(const StabilityMapLayout& l) {
+  for (std::size_t r = 0; r < l.rows.size(); ++r)
+    for (std::size_t c = 0; c < l.frequencies.size(); ++c)
+      if (!l.rows[r].header() && l.cellIndex(static_cast<int>(r), static_cast<int>(c)) < 0)
+        return true;
+  return false;
 }
 
 int cellTextPx(const FigureStyle& st, int row_px) {
@@ -816,18 +803,11 @@ StabilityMapLayout stabilityLayout(const std::vector<StabilityCell>& cells,
   out.cell_index.assign(static_cast<std::size_t>(nr) * nc, -1);
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const int r = out.rowOf(cells[i].method, cells[i].setting);
-    // The last group start <= f (groups are further apart than the tolerance).
-    const auto it =
-        std::upper_bound(out.frequencies.begin(), out.frequencies.end(), cells[i].frequency);
-    const int c = std::max(0, static_cast<int>(it - out.frequencies.begin()) - 1);
+    const int c = groupIndex(out.frequencies, cells[i].frequency);
     out.cell_index[static_cast<std::size_t>(r) * nc + c] = static_cast<int>(i);
   }
 
-  bool any_missing = false;
-  for (int r = 0; r < nr; ++r)
-    for (int c = 0; c < nc; ++c)
-      if (!out.rows[r].header() && out.cellIndex(r, c) < 0) any_missing = true;
-  const std::vector<StabilityLegendRow> legend = stabilityLegend(cells, any_missing);
+  const std::vector<StabilityLegendRow> legend = stabilityLegend(cells, anyMissing(out));
   std::vector<std::string> legend_texts;
   for (const StabilityLegendRow& l : legend) legend_texts.push_back(l.text);
 
@@ -879,7 +859,6 @@ Image stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapIn
   const int nc = static_cast<int>(layout.frequencies.size());
   const int px = cellTextPx(st, ax.plot.h / std::max(1, nr));
 
-  bool any_missing = false;
   for (int r = 0; r < nr; ++r) {
     const StabilityRow& row = layout.rows[r];
     if (row.header()) {
@@ -887,9 +866,8 @@ Image stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapIn
       const Rect band = layout.cell(r, 0);
       fillRect(image, {band.x, band.y + 1, band.w, band.h - 2}, kHeaderBand);
       const std::string t = elideText(font, methodTitle(row.method), st.tick_px, band.w - 12);
-      const int baseline =
-          band.y + (band.h + font.ascent(st.tick_px) - font.descent(st.tick_px)) / 2;
-      font.draw(image, band.x + 8, baseline, t, st.tick_px, st.text);
+      font.draw(image, band.x + 8, centredBaseline(font, band.y, band.h, st.tick_px), t, st.tick_px,
+                st.text);
       continue;
     }
     for (int c = 0; c < nc; ++c) {
@@ -898,7 +876,6 @@ Image stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapIn
       const Rect inner{cell.x + 1, cell.y + 1, cell.w - 2, cell.h - 2};
       const int k = layout.cellIndex(r, c);
       if (k < 0) {
-        any_missing = true;
         strokeRect(image, inner, 1, kMissingOutline);
         continue;
       }
@@ -908,17 +885,15 @@ Image stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapIn
       if (status != StabilityStatus::Failed) continue;
       const std::string code = failureCode(font, cells[k].failure_kind, px, inner.w - 6);
       if (code.empty()) continue;
-      const int baseline = inner.y + (inner.h + font.ascent(px) - font.descent(px)) / 2;
-      font.draw(image, inner.x + (inner.w - font.width(code, px)) / 2, baseline, code, px,
-                textOn(fill));
+      font.draw(image, inner.x + (inner.w - font.width(code, px)) / 2,
+                centredBaseline(font, inner.y, inner.h, px), code, px, textOn(fill));
     }
   }
   drawPlotAxes(image, ax);
 
   LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
-  for (const StabilityLegendRow& l : stabilityLegend(cells, any_missing)) {
-    const double cx = lc.symbolX(), cy = lc.centreY();
-    const Rect sw{static_cast<int>(cx) - 20, static_cast<int>(cy) - 9, 40, 19};
+  for (const StabilityLegendRow& l : stabilityLegend(cells, anyMissing(layout))) {
+    const Rect sw = lc.swatch(40, 19);
     const Rgba fill = stabilityColour(l.status, l.kind);
     fillRect(image, sw, fill);
     if (l.status == StabilityStatus::Missing) strokeRect(image, sw, 1, kMissingOutline);
@@ -926,7 +901,7 @@ Image stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapIn
       const int lpx = std::max(9, st.tick_px - 5);
       const std::string code = failureCode(font, l.kind, lpx, sw.w - 4);
       font.draw(image, sw.x + (sw.w - font.width(code, lpx)) / 2,
-                sw.y + (sw.h + font.ascent(lpx) - font.descent(lpx)) / 2, code, lpx, textOn(fill));
+                centredBaseline(font, sw.y, sw.h, lpx), code, lpx, textOn(fill));
     }
     lc.text(image, l.text);
   }

@@ -8,10 +8,10 @@
 #include <optional>
 #include <utility>
 
+#include "figure_internal.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/core/types.hpp"
 #include "panflow/render/colour.hpp"
-#include "figure_internal.hpp"
 
 namespace panflow::render {
 
@@ -33,15 +33,18 @@ std::string format(const char* fmt, double v) {
 std::string trueMinus(const std::string& s) {
   std::string out;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    const bool sign = s[i] == '-' && (i == 0 || s[i - 1] == 'e' || s[i - 1] == ' ' || s[i - 1] == '(');
-    if (sign) out += "\u2212";
-    else out += s[i];
+    const bool sign =
+        s[i] == '-' && (i == 0 || s[i - 1] == 'e' || s[i - 1] == ' ' || s[i - 1] == '(');
+    if (sign)
+      out += "\u2212";
+    else
+      out += s[i];
   }
   return out;
 }
 
-Rect drawTextUp(Image* image, const Font& font, int x, int y_centre, const std::string& text, int px,
-                Rgba colour) {
+Rect drawTextUp(Image* image, const Font& font, int x, int y_centre, const std::string& text,
+                int px, Rgba colour) {
   const TextBounds lb = font.bounds(text, px);
   if (lb.empty()) return {};
   const int tw = lb.right - lb.left, th = lb.bottom - lb.top;
@@ -77,7 +80,8 @@ void fillTriangle(Image& image, double ax, double ay, double bx, double by, doub
   const int x0 = std::max(0, static_cast<int>(std::floor(std::min({ax, bx, cx}) - 1)));
   const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(std::max({ax, bx, cx}) + 1)));
   const int y0 = std::max(0, static_cast<int>(std::floor(std::min({ay, by, cy}) - 1)));
-  const int y1 = std::min(image.height - 1, static_cast<int>(std::ceil(std::max({ay, by, cy}) + 1)));
+  const int y1 =
+      std::min(image.height - 1, static_cast<int>(std::ceil(std::max({ay, by, cy}) + 1)));
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
       double d = 1e300;
@@ -129,7 +133,8 @@ ColourBarStyle barStyle(const FigureStyle& st) {
 }
 
 int tickTarget(int pixels, const FigureStyle& st) {
-  return std::max(3, static_cast<int>(std::lround(double(pixels) / std::max(20, st.tick_spacing_px))) + 1);
+  return std::max(
+      3, static_cast<int>(std::lround(double(pixels) / std::max(20, st.tick_spacing_px))) + 1);
 }
 
 std::vector<double> ticksWithStep(double min, double max, double step) {
@@ -148,15 +153,30 @@ int maxLabelWidth(const Font& font, const std::vector<double>& ticks, double ste
   return w;
 }
 
+void checkDataRange(const char* what, double x_min, double x_max, double y_min, double y_max) {
+  if (!(x_min < x_max) || !(y_min < y_max) || !std::isfinite(x_min) || !std::isfinite(x_max) ||
+      !std::isfinite(y_min) || !std::isfinite(y_max))
+    throw Error(std::string(what) + ": empty or non-finite data range [" + format("%g", x_min) +
+                ", " + format("%g", x_max) + "] x [" + format("%g", y_min) + ", " +
+                format("%g", y_max) + "]");
+}
+
+int titleTextHeight(const Font& font, const FigureStyle& st, const std::string& title,
+                    const std::string& subtitle) {
+  int h = st.margin;
+  if (!title.empty()) h += font.ascent(st.title_px) + font.descent(st.title_px);
+  if (!subtitle.empty())
+    h +=
+        (title.empty() ? 0 : kLineGap) + font.ascent(st.subtitle_px) + font.descent(st.subtitle_px);
+  if (!title.empty() || !subtitle.empty()) h += kTitleGap;
+  return h;
+}
+
 int titleBlockHeight(const Font& font, const FigureStyle& st, const std::string& title,
                      const std::string& subtitle) {
-  const int f = st.frame_px;
-  int top = st.margin;
-  if (!title.empty()) top += font.ascent(st.title_px) + font.descent(st.title_px);
-  if (!subtitle.empty())
-    top += (title.empty() ? 0 : kLineGap) + font.ascent(st.subtitle_px) + font.descent(st.subtitle_px);
-  top += (title.empty() && subtitle.empty()) ? f + 4 : kTitleGap + f;
-  return top;
+  // No title block: the frame a little below the margin.
+  return titleTextHeight(font, st, title, subtitle) + st.frame_px +
+         (title.empty() && subtitle.empty() ? 4 : 0);
 }
 
 int xAxisBlockHeight(const Font& font, const FigureStyle& st, bool tick_labels, bool label_row,
@@ -179,9 +199,10 @@ int yAxisBlockWidth(const Font& font, const FigureStyle& st, int widest_tick_lab
 }
 
 void drawFrameTicksAndLabels(Image& image, const Font& font, const FigureStyle& st, const Rect& p,
-                             const std::vector<AxisTick>& x_ticks, const std::vector<AxisTick>& y_ticks,
-                             const std::string& x_label, const std::string& y_label,
-                             const std::string& title, const std::string& subtitle) {
+                             const std::vector<AxisTick>& x_ticks,
+                             const std::vector<AxisTick>& y_ticks, const std::string& x_label,
+                             const std::string& y_label, const std::string& title,
+                             const std::string& subtitle) {
   const int f = st.frame_px;
   strokeRect(image, {p.x - f, p.y - f, p.w + 2 * f, p.h + 2 * f}, f, st.frame);
 
@@ -189,11 +210,13 @@ void drawFrameTicksAndLabels(Image& image, const Font& font, const FigureStyle& 
   const int digit_h = digits.empty() ? st.tick_px * 3 / 4 : -digits.top;
   const int tw = std::max(1, f);
   // x ticks.
-  const int x_label_baseline = p.bottom() + f + st.tick_length + kTickLabelGap + font.ascent(st.tick_px);
+  const int x_label_baseline =
+      p.bottom() + f + st.tick_length + kTickLabelGap + font.ascent(st.tick_px);
   for (const AxisTick& t : x_ticks) {
     const int c = static_cast<int>(std::lround(t.pixel));
     fillRect(image, {c - tw / 2, p.bottom() + f, tw, st.tick_length}, st.frame);
-    font.draw(image, c - font.width(t.label, st.tick_px) / 2, x_label_baseline, t.label, st.tick_px, st.text);
+    font.draw(image, c - font.width(t.label, st.tick_px) / 2, x_label_baseline, t.label, st.tick_px,
+              st.text);
   }
   // y ticks.
   int widest = 0;
@@ -207,7 +230,8 @@ void drawFrameTicksAndLabels(Image& image, const Font& font, const FigureStyle& 
   }
   // Axis labels.
   if (!x_label.empty()) {
-    const int baseline = x_label_baseline + font.descent(st.tick_px) + kLabelGap + font.ascent(st.label_px);
+    const int baseline =
+        x_label_baseline + font.descent(st.tick_px) + kLabelGap + font.ascent(st.label_px);
     const int w = font.width(x_label, st.label_px);
     font.draw(image, p.x + (p.w - w) / 2, baseline, x_label, st.label_px, st.text);
   }
@@ -243,10 +267,6 @@ constexpr double kTwoPi = 2 * kPi;
 
 // ---------------------------------------------------------------- layout
 
-struct Margins {
-  int top = 0, bottom = 0, left = 0, right = 0;
-};
-
 // One step for both axes (equal aspect: the same pixel spacing), from the
 // axis with the larger pixel extent; an axis that would get fewer than two
 // ticks with it takes its own.
@@ -261,8 +281,8 @@ double axisStep(double min, double max, double common, int px, const FigureStyle
   return niceStep(min, max, std::max(3, tickTarget(px, st)));
 }
 
-Margins margins(const Font& font, const AxesLayoutOptions& o, double x_min, double x_max, double y_min,
-                double y_max, int plot_w, int plot_h) {
+Margins margins(const Font& font, const AxesLayoutOptions& o, double x_min, double x_max,
+                double y_min, double y_max, int plot_w, int plot_h) {
   const FigureStyle& st = o.style;
   Margins m;
   const int f = st.frame_px;
@@ -271,18 +291,19 @@ Margins margins(const Font& font, const AxesLayoutOptions& o, double x_min, doub
   const double common = commonStep(x_min, x_max, y_min, y_max, plot_w, plot_h, st);
   const double ystep = axisStep(y_min, y_max, common, plot_h, st);
   const double xstep = axisStep(x_min, x_max, common, plot_w, st);
-  m.left = st.margin + yAxisBlockWidth(font, st,
-                                       maxLabelWidth(font, ticksWithStep(y_min, y_max, ystep), ystep,
-                                                     st.tick_px),
-                                       o.y_label);
+  m.left = st.margin +
+           yAxisBlockWidth(
+               font, st, maxLabelWidth(font, ticksWithStep(y_min, y_max, ystep), ystep, st.tick_px),
+               o.y_label);
   // Right: colour bar, or room for the last x tick label.
   const std::vector<double> xt = ticksWithStep(x_min, x_max, xstep);
-  const int half_label = xt.empty() ? 0 : font.width(formatTick(xt.back(), xstep), st.tick_px) / 2 + 2;
+  const int half_label =
+      xt.empty() ? 0 : font.width(formatTick(xt.back(), xstep), st.tick_px) / 2 + 2;
   m.right = st.margin + std::max(f, half_label);
   if (o.colour_bar) {
     const Rect bar{0, 0, kBarWidth, std::max(100, plot_h)};
-    const Rect foot = colourBarFootprint(font, bar, o.colour_min, o.colour_max, o.colour_label, 6,
-                                         barStyle(st));
+    const Rect foot =
+        colourBarFootprint(font, bar, o.colour_min, o.colour_max, o.colour_label, 6, barStyle(st));
     m.right = st.margin + f + kBarGap + (foot.right() - bar.x);
   }
   return m;
@@ -292,13 +313,11 @@ Margins margins(const Font& font, const AxesLayoutOptions& o, double x_min, doub
 
 // ---------------------------------------------------------------- Axes
 
-Axes Axes::layout(const Rect& area, double x_min, double x_max, double y_min, double y_max, double unit,
-                  const AxesLayoutOptions& o) {
-  if (!(x_min < x_max) || !(y_min < y_max) || !std::isfinite(x_min) || !std::isfinite(x_max) ||
-      !std::isfinite(y_min) || !std::isfinite(y_max))
-    throw Error("figure axes: empty or non-finite data range [" + format("%g", x_min) + ", " +
-                format("%g", x_max) + "] x [" + format("%g", y_min) + ", " + format("%g", y_max) + "]");
-  if (!(unit > 0) || !std::isfinite(unit)) throw Error("figure axes: unit must be > 0, not " + format("%g", unit));
+Axes Axes::layout(const Rect& area, double x_min, double x_max, double y_min, double y_max,
+                  double unit, const AxesLayoutOptions& o) {
+  checkDataRange("figure axes", x_min, x_max, y_min, y_max);
+  if (!(unit > 0) || !std::isfinite(unit))
+    throw Error("figure axes: unit must be > 0, not " + format("%g", unit));
   const Font& font = o.font ? *o.font : figureFont();
   const double xr = x_max - x_min, yr = y_max - y_min;
   // Margins depend on the ticks, which depend on the plot size: two passes.
@@ -361,8 +380,12 @@ double Axes::yTickStep() const {
   const double common = commonStep(x_min, x_max, y_min, y_max, plot.w, plot.h, style);
   return axisStep(y_min, y_max, common, plot.h, style);
 }
-std::vector<double> Axes::xTicks() const { return ticksWithStep(x_min, x_max, xTickStep()); }
-std::vector<double> Axes::yTicks() const { return ticksWithStep(y_min, y_max, yTickStep()); }
+std::vector<double> Axes::xTicks() const {
+  return ticksWithStep(x_min, x_max, xTickStep());
+}
+std::vector<double> Axes::yTicks() const {
+  return ticksWithStep(y_min, y_max, yTickStep());
+}
 
 void clearFigure(Image& image, const FigureStyle& style) {
   fillRect(image, {0, 0, image.width, image.height}, style.background);
@@ -373,12 +396,12 @@ void drawAxes(Image& image, const Axes& a) {
   const double xs = a.xTickStep(), ys = a.yTickStep();
   for (double v : a.xTicks()) xt.push_back({a.pixelX(v), formatTick(v, xs)});
   for (double v : a.yTicks()) yt.push_back({a.pixelY(v), formatTick(v, ys)});
-  drawFrameTicksAndLabels(image, a.textFont(), a.style, a.plot, xt, yt, a.x_label, a.y_label, a.title,
-                          a.subtitle);
+  drawFrameTicksAndLabels(image, a.textFont(), a.style, a.plot, xt, yt, a.x_label, a.y_label,
+                          a.title, a.subtitle);
 }
 
-Rect drawFigureColourBar(Image& image, const Axes& axes, const std::string& map, double min, double max,
-                         const std::string& label) {
+Rect drawFigureColourBar(Image& image, const Axes& axes, const std::string& map, double min,
+                         double max, const std::string& label) {
   if (axes.colour_bar.empty()) return {};
   return drawColourBar(image, axes.textFont(), axes.colour_bar, map, min, max, label, 6,
                        barStyle(axes.style));
@@ -399,7 +422,8 @@ void drawArrow(Image& image, double x0, double y0, double x1, double y1, double 
   const double hw = head_width_px / 2;
   // Shaft up to just inside the head's base (the head covers the join).
   const double shaft_end = len - hl * 0.6;
-  if (shaft_end > 0) drawLine(image, x0, y0, x0 + ux * shaft_end, y0 + uy * shaft_end, shaft_px, colour);
+  if (shaft_end > 0)
+    drawLine(image, x0, y0, x0 + ux * shaft_end, y0 + uy * shaft_end, shaft_px, colour);
   const double bx = x1 - ux * hl, by = y1 - uy * hl;
   fillTriangle(image, x1, y1, bx - uy * hw, by + ux * hw, bx + uy * hw, by - ux * hw, colour);
 }
@@ -419,8 +443,11 @@ std::int64_t effectiveMinCount(const analysis::VectorField& field, const ArrowSt
       if (c > 0) counts.push_back(c);
     if (!counts.empty()) {
       const std::size_t mid = counts.size() / 2;
-      std::nth_element(counts.begin(), counts.begin() + static_cast<std::ptrdiff_t>(mid), counts.end());
-      min_count = std::max(min_count, static_cast<std::int64_t>(std::ceil(style.min_count_fraction * counts[mid] - 1e-9)));
+      std::nth_element(counts.begin(), counts.begin() + static_cast<std::ptrdiff_t>(mid),
+                       counts.end());
+      min_count = std::max(
+          min_count,
+          static_cast<std::int64_t>(std::ceil(style.min_count_fraction * counts[mid] - 1e-9)));
     }
   }
   return min_count;
@@ -439,7 +466,8 @@ std::vector<ArrowCell> arrowCells(const Axes& axes, const analysis::VectorField&
       if (count < min_count) continue;
       const double u = field.u[k], v = field.v[k];
       if (!std::isfinite(u) || !std::isfinite(v)) continue;
-      cells.push_back({axes.fieldPixelX(g.centreX(i)), axes.fieldPixelY(g.centreY(j)), u, v, std::hypot(u, v)});
+      cells.push_back(
+          {axes.fieldPixelX(g.centreX(i)), axes.fieldPixelY(g.centreY(j)), u, v, std::hypot(u, v)});
     }
   return cells;
 }
@@ -458,7 +486,8 @@ double niceNearest(double v) {
 
 double percentile95(std::vector<double> m) {
   if (m.empty()) return 0;
-  const std::size_t k = std::min(m.size() - 1, static_cast<std::size_t>(std::floor(0.95 * (m.size() - 1) + 0.5)));
+  const std::size_t k =
+      std::min(m.size() - 1, static_cast<std::size_t>(std::floor(0.95 * (m.size() - 1) + 0.5)));
   std::nth_element(m.begin(), m.begin() + static_cast<std::ptrdiff_t>(k), m.end());
   return m[k];
 }
@@ -469,7 +498,8 @@ double cellPixels(const Axes& axes, const analysis::CellGrid& g) {
 
 }  // namespace
 
-ArrowFieldResult arrowFieldScale(const Axes& axes, const analysis::VectorField& field, const ArrowStyle& style) {
+ArrowFieldResult arrowFieldScale(const Axes& axes, const analysis::VectorField& field,
+                                 const ArrowStyle& style) {
   ArrowFieldResult r;
   r.min_count = effectiveMinCount(field, style);
   const std::vector<ArrowCell> cells = arrowCells(axes, field, style);
@@ -479,10 +509,16 @@ ArrowFieldResult arrowFieldScale(const Axes& axes, const analysis::VectorField& 
   const double p95 = percentile95(mags);
   const double typical = p95 > 0 ? p95 : max_mag;
   if (style.length == ArrowLength::Magnitude) {
-    if (style.pixels_per_value > 0) r.pixels_per_value = style.pixels_per_value;
-    else if (typical > 0) r.pixels_per_value = style.typical_cells * cellPixels(axes, field.grid) / typical;
-    else r.pixels_per_value = 0;
-    if (style.legend) r.legend_value = style.legend_value > 0 ? style.legend_value : typical > 0 ? niceNearest(typical) : 0;
+    if (style.pixels_per_value > 0)
+      r.pixels_per_value = style.pixels_per_value;
+    else if (typical > 0)
+      r.pixels_per_value = style.typical_cells * cellPixels(axes, field.grid) / typical;
+    else
+      r.pixels_per_value = 0;
+    if (style.legend)
+      r.legend_value = style.legend_value > 0 ? style.legend_value
+                       : typical > 0          ? niceNearest(typical)
+                                              : 0;
   }
   if (style.colour_min < style.colour_max) {
     r.colour_min = style.colour_min, r.colour_max = style.colour_max;
@@ -508,8 +544,10 @@ ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::
     ClipTo clip(image, axes.plot);
     for (const ArrowCell& c : cells) {
       double len;
-      if (style.length == ArrowLength::Fixed) len = style.fixed_cells * cell_px;
-      else len = c.mag * r.pixels_per_value;
+      if (style.length == ArrowLength::Fixed)
+        len = style.fixed_cells * cell_px;
+      else
+        len = c.mag * r.pixels_per_value;
       if (!std::isfinite(len)) continue;
       // Pixel direction (y down).
       const double ux = c.mag > 0 ? c.u / c.mag : 0, uy = c.mag > 0 ? -c.v / c.mag : 0;
@@ -520,9 +558,10 @@ ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::
     }
   }
   if (style.by_magnitude && style.colour_bar && !axes.colour_bar.empty())
-    r.colour_bar = drawFigureColourBar(image, axes, style.map, r.colour_min, r.colour_max, style.colour_label);
-  if (style.length == ArrowLength::Magnitude && style.legend && r.legend_value > 0 && axes.legend_baseline >= 0 &&
-      r.pixels_per_value > 0) {
+    r.colour_bar =
+        drawFigureColourBar(image, axes, style.map, r.colour_min, r.colour_max, style.colour_label);
+  if (style.length == ArrowLength::Magnitude && style.legend && r.legend_value > 0 &&
+      axes.legend_baseline >= 0 && r.pixels_per_value > 0) {
     const Font& font = axes.textFont();
     const int px = axes.style.label_px;
     const std::string text = trueMinus(format("%g", r.legend_value)) + " " + style.unit;
@@ -536,9 +575,10 @@ ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::
     drawArrow(image, x0, y, x1, y, shaft, hl, hl * style.head_width, axes.style.text);
     font.draw(image, text_x, axes.legend_baseline, text, px, axes.style.text);
     const TextBounds tb = font.bounds(text, px);
-    r.legend = unite(Rect{static_cast<int>(std::floor(x0)), static_cast<int>(y - hl), static_cast<int>(len) + 1,
-                          static_cast<int>(2 * hl) + 1},
-                     Rect{text_x + tb.left, axes.legend_baseline + tb.top, tb.right - tb.left, tb.bottom - tb.top});
+    r.legend = unite(Rect{static_cast<int>(std::floor(x0)), static_cast<int>(y - hl),
+                          static_cast<int>(len) + 1, static_cast<int>(2 * hl) + 1},
+                     Rect{text_x + tb.left, axes.legend_baseline + tb.top, tb.right - tb.left,
+                          tb.bottom - tb.top});
   } else {
     r.legend_value = 0;
   }
@@ -547,12 +587,13 @@ ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::
 
 // ---------------------------------------------------------------- scalars
 
-void drawScalarMap(Image& image, const Axes& axes, const analysis::ScalarField& field, const std::string& map,
-                   double min, double max, const ScalarMapOptions& options) {
+void drawScalarMap(Image& image, const Axes& axes, const analysis::ScalarField& field,
+                   const std::string& map, double min, double max,
+                   const ScalarMapOptions& options) {
   colourMap(map, 0);
   if (!(min < max) || !std::isfinite(min) || !std::isfinite(max))
-    throw Error("scalar map: colour range must satisfy min < max, got [" + format("%g", min) + ", " +
-                format("%g", max) + "]");
+    throw Error("scalar map: colour range must satisfy min < max, got [" + format("%g", min) +
+                ", " + format("%g", max) + "]");
   const analysis::CellGrid& g = field.grid;
   if (field.value.size() < g.size()) return;
   const Rect& p = axes.plot;
@@ -562,11 +603,14 @@ void drawScalarMap(Image& image, const Axes& axes, const analysis::ScalarField& 
       const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j;
       const double value = field.value[k];
       if (!std::isfinite(value)) continue;
-      if (options.min_count > 0 && (k >= field.count.size() || field.count[k] < options.min_count)) continue;
+      if (options.min_count > 0 && (k >= field.count.size() || field.count[k] < options.min_count))
+        continue;
       const Rgba c = colourMap(map, (value - min) / (max - min));
       // Pixel centres inside [left, right) x (bottom, top] of the cell.
-      const double xa = axes.fieldPixelX(g.x0 + i * g.dx), xb = axes.fieldPixelX(g.x0 + (i + 1) * g.dx);
-      const double ya = axes.fieldPixelY(g.y0 + (j + 1) * g.dy), yb = axes.fieldPixelY(g.y0 + j * g.dy);
+      const double xa = axes.fieldPixelX(g.x0 + i * g.dx),
+                   xb = axes.fieldPixelX(g.x0 + (i + 1) * g.dx);
+      const double ya = axes.fieldPixelY(g.y0 + (j + 1) * g.dy),
+                   yb = axes.fieldPixelY(g.y0 + j * g.dy);
       const int c0 = std::max(p.x, static_cast<int>(std::ceil(std::min(xa, xb))));
       const int c1 = std::min(p.right(), static_cast<int>(std::ceil(std::max(xa, xb))));
       const int r0 = std::max(p.y, static_cast<int>(std::ceil(std::min(ya, yb))));
@@ -575,7 +619,8 @@ void drawScalarMap(Image& image, const Axes& axes, const analysis::ScalarField& 
         for (int x = c0; x < c1; ++x) {
           if (!image.contains(x, y)) continue;
           if (clip_r > 0) {
-            const double d = std::hypot(axes.dataX(x) - options.clip_cx, axes.dataY(y) - options.clip_cy);
+            const double d =
+                std::hypot(axes.dataX(x) - options.clip_cx, axes.dataY(y) - options.clip_cy);
             const double cov = clamp01((clip_r - d) * axes.scale + 0.5);
             if (cov <= 0) continue;
             if (cov < 1) {
@@ -638,8 +683,8 @@ bool insideRect(const Rect& inner, const Rect& outer) {
 
 }  // namespace
 
-void drawHaloText(Image& image, const Font& font, int x, int baseline, const std::string& text, int px,
-                  Rgba colour, Rgba halo, int halo_px) {
+void drawHaloText(Image& image, const Font& font, int x, int baseline, const std::string& text,
+                  int px, Rgba colour, Rgba halo, int halo_px) {
   const TextBounds b = font.bounds(text, px);
   if (b.empty()) return;
   if (halo_px > 0) {
@@ -658,7 +703,8 @@ void drawHaloText(Image& image, const Font& font, int x, int baseline, const std
             if (sx < 0 || sy < 0 || sx >= w || sy >= h) continue;
             cov = std::max<int>(cov, glyphs.at(sx, sy).r);
           }
-        if (cov) blendPixel(image, x + b.left - pad + xx, baseline + b.top - pad + y, halo, cov / 255.0);
+        if (cov)
+          blendPixel(image, x + b.left - pad + xx, baseline + b.top - pad + y, halo, cov / 255.0);
       }
   }
   font.draw(image, x, baseline, text, px, colour);
@@ -690,7 +736,8 @@ ContourResult drawContours(Image& image, const Axes& axes, const analysis::Scala
       if (segs.empty()) continue;
       Rgba colour = style.colour;
       if (!style.map.empty() && style.colour_min < style.colour_max)
-        colour = colourMap(style.map, (level - style.colour_min) / (style.colour_max - style.colour_min));
+        colour = colourMap(style.map,
+                           (level - style.colour_min) / (style.colour_max - style.colour_min));
       for (const analysis::Segment& s : segs)
         drawLine(image, axes.fieldPixelX(s.a.x), axes.fieldPixelY(s.a.y), axes.fieldPixelX(s.b.x),
                  axes.fieldPixelY(s.b.y), style.width_px, colour);
@@ -724,8 +771,8 @@ ContourResult drawContours(Image& image, const Axes& axes, const analysis::Scala
       if (len < tw * 1.5) continue;
       auto pointAt = [&](double want) {
         want = std::clamp(want, 0.0, len);
-        const std::size_t i = static_cast<std::size_t>(
-            std::max<std::ptrdiff_t>(1, std::lower_bound(arc.begin(), arc.end(), want) - arc.begin()));
+        const std::size_t i = static_cast<std::size_t>(std::max<std::ptrdiff_t>(
+            1, std::lower_bound(arc.begin(), arc.end(), want) - arc.begin()));
         const std::size_t j = std::min(i, line.size() - 1);
         const double d = arc[j] - arc[j - 1];
         const double t = d > 0 ? (want - arc[j - 1]) / d : 0;
@@ -755,17 +802,19 @@ ContourResult drawContours(Image& image, const Axes& axes, const analysis::Scala
         for (const Rect& r : style.avoid) away(r);
         // Straightness: the turn between the chords before and after.
         const analysis::Point2 a = pointAt(sarc - 0.6 * tw), b = pointAt(sarc + 0.6 * tw);
-        const double t1 = std::atan2(at.y - a.y, at.x - a.x), t2 = std::atan2(b.y - at.y, b.x - at.x);
+        const double t1 = std::atan2(at.y - a.y, at.x - a.x),
+                     t2 = std::atan2(b.y - at.y, b.x - at.x);
         double turn = std::abs(t2 - t1);
         if (turn > kPi) turn = 2 * kPi - turn;
         const double centred = 1 - std::abs(sarc / len - 0.5);  // the middle of a line reads best
         const double score = room + 0.08 * std::min(len, 600.0) - 60 * turn + 20 * centred;
-        if (score > best_score) best_score = score, best_box = box, best_x = x, best_baseline = baseline;
+        if (score > best_score)
+          best_score = score, best_box = box, best_x = x, best_baseline = baseline;
       }
     }
     if (best_score > -1e300) {
-      drawHaloText(image, font, best_x, best_baseline, text, style.label_px, style.label_text, style.halo,
-                   style.halo_px);
+      drawHaloText(image, font, best_x, best_baseline, text, style.label_px, style.label_text,
+                   style.halo, style.halo_px);
       result.label_boxes.push_back(best_box);
       result.labelled.push_back(p.level);
     }
@@ -775,15 +824,15 @@ ContourResult drawContours(Image& image, const Axes& axes, const analysis::Scala
 
 // ---------------------------------------------------------------- markers
 
-void strokeCircle(Image& image, const Axes& axes, double cx, double cy, double radius, double width_px,
-                  Rgba colour) {
+void strokeCircle(Image& image, const Axes& axes, double cx, double cy, double radius,
+                  double width_px, Rgba colour) {
   if (!(radius > 0) || !(width_px > 0)) return;
   ClipTo clip(image, axes.plot);
   strokeRing(image, axes.pixelX(cx), axes.pixelY(cy), radius * axes.scale, width_px, colour);
 }
 
-void fillSector(Image& image, const Axes& axes, double cx, double cy, double r_inner, double r_outer, double a0,
-                double a1, Rgba colour) {
+void fillSector(Image& image, const Axes& axes, double cx, double cy, double r_inner,
+                double r_outer, double a0, double a1, Rgba colour) {
   if (!(r_outer > r_inner) || !std::isfinite(a0) || !std::isfinite(a1)) return;
   const bool full = std::abs(a1 - a0) >= kTwoPi;
   double sweep = std::fmod(a1 - a0, kTwoPi);
@@ -808,8 +857,10 @@ void fillSector(Image& image, const Axes& axes, double cx, double cy, double r_i
         if (t < 0) t += kTwoPi;
         // Pixel distance to the two boundary rays (positive inside).
         double inside;
-        if (t <= sweep) inside = std::min(t, sweep - t) * r;
-        else inside = -std::min(t - sweep, kTwoPi - t) * r;
+        if (t <= sweep)
+          inside = std::min(t, sweep - t) * r;
+        else
+          inside = -std::min(t - sweep, kTwoPi - t) * r;
         if (std::abs(inside) > r) inside = inside > 0 ? r : -r;  // wide angles near the centre
         cov *= clamp01(inside + 0.5);
       }
@@ -883,7 +934,8 @@ void drawRisingLabel(Image& image, const Axes& axes, const ContactZoneMarkers& m
   x = std::clamp(x, axes.plot.x + 2 - tb.left, axes.plot.right() - 2 - tb.right);
   baseline = std::clamp(baseline, axes.plot.y + 2 - tb.top, axes.plot.bottom() - 2 - tb.bottom);
   // The shade's hue, dark enough to read.
-  const Rgba c = {static_cast<std::uint8_t>(m.rising_colour.r / 2), static_cast<std::uint8_t>(m.rising_colour.g / 2),
+  const Rgba c = {static_cast<std::uint8_t>(m.rising_colour.r / 2),
+                  static_cast<std::uint8_t>(m.rising_colour.g / 2),
                   static_cast<std::uint8_t>(std::min(255, m.rising_colour.b / 2 + 40)), 255};
   drawHaloText(image, font, x, baseline, m.rising_label, px, c, axes.style.background, 2);
 }
@@ -920,8 +972,8 @@ void drawContactZoneMarkers(Image& image, const Axes& axes, const ContactZoneMar
   fillDisc(image, cx, cy, dot, m.arrow_colour);
 }
 
-void drawAzimuthMarker(Image& image, const Axes& axes, double azimuth, double rim_radius, double radius,
-                       const std::string& label, Rgba colour) {
+void drawAzimuthMarker(Image& image, const Axes& axes, double azimuth, double rim_radius,
+                       double radius, const std::string& label, Rgba colour) {
   if (!std::isfinite(azimuth)) return;
   const double ux = std::cos(azimuth), uy = -std::sin(azimuth);  // pixels, y down
   const double cx = axes.pixelX(0), cy = axes.pixelY(0);
@@ -966,7 +1018,8 @@ namespace {
 
 void checkSigma(const FigureInfo& info) {
   if (!(info.sigma > 0) || !std::isfinite(info.sigma))
-    throw Error("figure: sigma must be > 0 (the axes' length unit), not " + format("%g", info.sigma));
+    throw Error("figure: sigma must be > 0 (the axes' length unit), not " +
+                format("%g", info.sigma));
   if (info.width < 64) throw Error("figure: width " + std::to_string(info.width) + " is too small");
 }
 
@@ -981,14 +1034,17 @@ Range gridRange(const analysis::CellGrid& g, double unit) {
 }
 
 Image makeImage(const FigureInfo& info, const Range& r, const AxesLayoutOptions& o, Axes& axes) {
-  const int height = info.height > 0 ? info.height : Axes::fittedHeight(info.width, r.x0, r.x1, r.y0, r.y1, o);
+  const int height =
+      info.height > 0 ? info.height : Axes::fittedHeight(info.width, r.x0, r.x1, r.y0, r.y1, o);
   Image image(info.width, height);
   clearFigure(image, info.style);
   axes = Axes::layout({0, 0, info.width, height}, r.x0, r.x1, r.y0, r.y1, info.sigma, o);
   return image;
 }
 
-std::string axisLabel(const std::string& name, const std::string& unit) { return name + " / " + unit; }
+std::string axisLabel(const std::string& name, const std::string& unit) {
+  return name + " / " + unit;
+}
 
 std::string degrees(double rad) {
   double d = radToDeg(rad);
@@ -1016,7 +1072,8 @@ analysis::ScalarField smoothed(const analysis::ScalarField& f, int passes) {
           for (int s : {-1, 1}) {
             const int ii = dir == 0 ? i + s : i, jj = dir == 1 ? j + s : j;
             if (ii < 0 || jj < 0 || ii >= nx || jj >= ny) continue;
-            const double n = out.value[static_cast<std::size_t>(ii) + static_cast<std::size_t>(nx) * jj];
+            const double n =
+                out.value[static_cast<std::size_t>(ii) + static_cast<std::size_t>(nx) * jj];
             if (std::isfinite(n)) sum += n, w += 1;
           }
           tmp[k] = sum / w;
@@ -1030,7 +1087,8 @@ analysis::ScalarField smoothed(const analysis::ScalarField& f, int passes) {
 
 Image velocityFigure(const analysis::VectorField& field, const FigureInfo& info) {
   checkSigma(info);
-  if (field.grid.nx <= 0 || field.grid.ny <= 0) throw Error("velocity figure: the field has no cells");
+  if (field.grid.nx <= 0 || field.grid.ny <= 0)
+    throw Error("velocity figure: the field has no cells");
   const Range r = gridRange(field.grid, info.sigma);
   const bool plan = field.x_name == "x" && field.y_name == "y";
 
@@ -1058,7 +1116,8 @@ Image velocityFigure(const analysis::VectorField& field, const FigureInfo& info)
   return image;
 }
 
-std::string pressurePeakText(const analysis::PressurePeak& peak, double sigma, const std::string& unit_name) {
+std::string pressurePeakText(const analysis::PressurePeak& peak, double sigma,
+                             const std::string& unit_name) {
   std::string s = "maximum at \u03b8 \u2212 \u03c9t = " + degrees(peak.azimuth);
   if (sigma > 0) s += " (r = " + format("%.1f", peak.radius / sigma) + " " + unit_name + ")";
   const analysis::CircularStats& b = peak.block_maxima;
@@ -1076,7 +1135,8 @@ std::string pressurePeakText(const analysis::PressurePeak& peak, double sigma, c
 Image pressureFigure(const analysis::ScalarField& field, const analysis::PressurePeak& peak,
                      const FigureInfo& info) {
   checkSigma(info);
-  if (field.grid.nx <= 0 || field.grid.ny <= 0) throw Error("pressure figure: the field has no cells");
+  if (field.grid.nx <= 0 || field.grid.ny <= 0)
+    throw Error("pressure figure: the field has no cells");
   colourMap(info.pressure_map, 0);
   const double unit = info.sigma;
   const double R = info.pan_radius > 0 ? info.pan_radius / unit : 0;
@@ -1097,7 +1157,8 @@ Image pressureFigure(const analysis::ScalarField& field, const analysis::Pressur
   AxesLayoutOptions o;
   o.title = info.title, o.style = info.style;
   o.subtitle = info.subtitle;
-  if (info.peak_marker) o.subtitle += (o.subtitle.empty() ? "" : "; ") + pressurePeakText(peak, unit, info.unit_name);
+  if (info.peak_marker)
+    o.subtitle += (o.subtitle.empty() ? "" : "; ") + pressurePeakText(peak, unit, info.unit_name);
   o.x_label = axisLabel(field.x_name, info.unit_name);
   o.y_label = axisLabel(field.y_name, info.unit_name);
   o.colour_bar = true;
@@ -1128,12 +1189,15 @@ Image pressureFigure(const analysis::ScalarField& field, const analysis::Pressur
   // hits than their area suggests: left out of the contours, else every level
   // would also run along the edge.
   analysis::ScalarField contoured = field;
-  const double contour_r = info.contour_radius < 0 ? info.pan_radius - info.sigma : info.contour_radius;
+  const double contour_r =
+      info.contour_radius < 0 ? info.pan_radius - info.sigma : info.contour_radius;
   if (contour_r > 0)
     for (int j = 0; j < field.grid.ny; ++j)
       for (int i = 0; i < field.grid.nx; ++i)
         if (std::hypot(field.grid.centreX(i), field.grid.centreY(j)) > contour_r * (1 + 1e-12))
-          contoured.value[static_cast<std::size_t>(i) + static_cast<std::size_t>(field.grid.nx) * j] = std::nan("");
+          contoured
+              .value[static_cast<std::size_t>(i) + static_cast<std::size_t>(field.grid.nx) * j] =
+              std::nan("");
   if (info.contour_smoothing > 0) contoured = smoothed(contoured, info.contour_smoothing);
   // Levels over the contoured squares, unless the caller fixed the range.
   double lmin = pmin, lmax = pmax;
@@ -1157,14 +1221,15 @@ Image pressureFigure(const analysis::ScalarField& field, const analysis::Pressur
     const double rr = std::max(7.0, 0.55 * axes.scale) + 4;
     const double x = axes.pixelX(peak.radius / unit * std::cos(peak.azimuth));
     const double y = axes.pixelY(peak.radius / unit * std::sin(peak.azimuth));
-    cs.avoid.push_back({static_cast<int>(x - rr), static_cast<int>(y - rr), static_cast<int>(2 * rr) + 1,
-                        static_cast<int>(2 * rr) + 1});
+    cs.avoid.push_back({static_cast<int>(x - rr), static_cast<int>(y - rr),
+                        static_cast<int>(2 * rr) + 1, static_cast<int>(2 * rr) + 1});
   }
   drawContours(image, axes, contoured, levels, cs);
   if (info.pressure_fill) drawRisingHalf(image, axes, m);
   drawContactZoneMarkers(image, axes, m);
   if (info.peak_marker && R > 0 && std::isfinite(peak.azimuth))
-    drawAzimuthMarker(image, axes, peak.azimuth, R, peak.radius / unit, "max", Rgba{200, 30, 30, 255});
+    drawAzimuthMarker(image, axes, peak.azimuth, R, peak.radius / unit, "max",
+                      Rgba{200, 30, 30, 255});
   drawFigureColourBar(image, axes, info.pressure_map, pmin, pmax, info.colour_label);
   drawAxes(image, axes);
   return image;

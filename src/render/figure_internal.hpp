@@ -38,6 +38,23 @@ inline double clamp01(double v) {
 inline std::string exact(double v) {
   return trueMinus(format("%.6g", v == 0 ? 0.0 : v));
 }
+// The index of the group x belongs to: the last group start <= x (groups
+// as distinctValues makes them, further apart than the tolerance; below the
+// first: 0).
+inline int groupIndex(const std::vector<double>& groups, double x) {
+  const auto it = std::upper_bound(groups.begin(), groups.end(), x);
+  return std::max(0, static_cast<int>(it - groups.begin()) - 1);
+}
+// The widest of the texts at size px.
+inline int widestText(const Font& font, const std::vector<std::string>& texts, int px) {
+  int w = 0;
+  for (const std::string& t : texts) w = std::max(w, font.width(t, px));
+  return w;
+}
+// The baseline that centres a line of size px vertically in [top, top + h).
+inline int centredBaseline(const Font& font, int top, int h, int px) {
+  return top + (h + font.ascent(px) - font.descent(px)) / 2;
+}
 // The distinct values of v, ascending: a value joins the group of the first
 // value it is within tol of (relative, with 1 as the smallest scale so 0
 // groups); a group takes its smallest value.
@@ -91,6 +108,14 @@ void strokeRing(Image& image, double cx, double cy, double r, double width_px, R
 
 // ---------------------------------------------------------------- layout pieces
 
+struct Margins {
+  int top = 0, bottom = 0, left = 0, right = 0;
+};
+
+// panflow::Error "<what>: empty or non-finite data range [...]" unless
+// x_min < x_max and y_min < y_max, all finite.
+void checkDataRange(const char* what, double x_min, double x_max, double y_min, double y_max);
+
 // The colour-bar look of the figures (dark outline and text, no panel).
 ColourBarStyle barStyle(const FigureStyle& style);
 // The tick count asked of niceStep for an axis `pixels` long.
@@ -100,6 +125,10 @@ std::vector<double> ticksWithStep(double min, double max, double step);
 // The widest formatTick(v, step) of the ticks.
 int maxLabelWidth(const Font& font, const std::vector<double>& ticks, double step, int px);
 
+// Image top to below the title block: margin, title, subtitle and the gap
+// under them (the margin alone when both are empty).
+int titleTextHeight(const Font& font, const FigureStyle& style, const std::string& title,
+                    const std::string& subtitle);
 // Image top to the top of the frame: margin, title, subtitle, gap and frame.
 int titleBlockHeight(const Font& font, const FigureStyle& style, const std::string& title,
                      const std::string& subtitle);
@@ -169,9 +198,7 @@ inline int legendRowHeight(const Font& font, const FigureStyle& st) {
 // The width of a legend with these texts (symbol column included).
 inline int legendTextWidth(const Font& font, const FigureStyle& st,
                            const std::vector<std::string>& texts) {
-  int w = 0;
-  for (const std::string& t : texts) w = std::max(w, font.width(t, st.tick_px));
-  return kLegendSymbolW + kLegendTextGap + w;
+  return kLegendSymbolW + kLegendTextGap + widestText(font, texts, st.tick_px);
 }
 
 // Legend rows top-down from (x, y): a symbol centred in the symbol column at
@@ -190,6 +217,15 @@ struct LegendCursor {
     ++row;
   }
   double symbolX() const { return x + 0.5 * kLegendSymbolW; }
+  // A w x h swatch centred on the symbol.
+  Rect swatch(int w, int h) const {
+    return {static_cast<int>(symbolX()) - w / 2, static_cast<int>(centreY()) - h / 2, w, h};
+  }
+  // A horizontal line symbol 2 x half_length long.
+  void line(Image& image, double half_length, double width, Rgba colour) const {
+    const double cx = symbolX(), cy = centreY();
+    drawLine(image, cx - half_length, cy, cx + half_length, cy, width, colour);
+  }
 };
 
 // A cross from (x0, y0) to (x1, y1) and from (x0, y1) to (x1, y0).

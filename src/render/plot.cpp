@@ -14,14 +14,6 @@ using namespace detail;
 
 namespace {
 
-struct PlotMargins {
-  int top = 0, bottom = 0, left = 0, right = 0;
-};
-
-std::string exactLabel(double v) {
-  return trueMinus(format("%.6g", v == 0 ? 0.0 : v));
-}
-
 double smallestGap(const std::vector<double>& values) {
   double gap = 0;
   for (std::size_t i = 1; i < values.size(); ++i) {
@@ -49,24 +41,18 @@ std::vector<std::string> labelsOf(const std::vector<double>& ticks,
   std::vector<std::string> out;
   if (!explicit_values.empty()) {
     if (!explicit_labels.empty()) return explicit_labels;
-    for (double v : ticks) out.push_back(exactLabel(v));
+    for (double v : ticks) out.push_back(exact(v));
     return out;
   }
   for (double v : ticks) out.push_back(formatTick(v, step));
   return out;
 }
 
-int widest(const Font& font, const std::vector<std::string>& labels, int px) {
-  int w = 0;
-  for (const std::string& s : labels) w = std::max(w, font.width(s, px));
-  return w;
-}
-
-PlotMargins plotMargins(const Font& font, const PlotLayoutOptions& o, double x_min, double x_max,
-                        double y_min, double y_max, int plot_w, int plot_h) {
+Margins plotMargins(const Font& font, const PlotLayoutOptions& o, double x_min, double x_max,
+                    double y_min, double y_max, int plot_w, int plot_h) {
   const FigureStyle& st = o.style;
   const int f = st.frame_px;
-  PlotMargins m;
+  Margins m;
   m.top = titleBlockHeight(font, st, o.title, o.subtitle);
   // An x label sits below the tick-label row even when the labels are off.
   const bool tick_row = o.show_x_tick_labels || !o.x_label.empty();
@@ -74,7 +60,7 @@ PlotMargins plotMargins(const Font& font, const PlotLayoutOptions& o, double x_m
   const double ystep = autoStep(y_min, y_max, o.y_tick_step, plot_h, st);
   const std::vector<double> yt = ticksOf(o.y_tick_values, y_min, y_max, ystep);
   const int y_label_w =
-      widest(font, labelsOf(yt, o.y_tick_values, o.y_tick_labels, ystep), st.tick_px);
+      widestText(font, labelsOf(yt, o.y_tick_values, o.y_tick_labels, ystep), st.tick_px);
   m.left = std::max(o.min_left, st.margin + yAxisBlockWidth(font, st, y_label_w, o.y_label));
   // Room for half the last x tick label beyond the frame.
   const double xstep = autoStep(x_min, x_max, o.x_tick_step, plot_w, st);
@@ -89,14 +75,6 @@ PlotMargins plotMargins(const Font& font, const PlotLayoutOptions& o, double x_m
   return m;
 }
 
-void checkRange(double x_min, double x_max, double y_min, double y_max) {
-  if (!(x_min < x_max) || !(y_min < y_max) || !std::isfinite(x_min) || !std::isfinite(x_max) ||
-      !std::isfinite(y_min) || !std::isfinite(y_max))
-    throw Error("plot axes: empty or non-finite data range [" + format("%g", x_min) + ", " +
-                format("%g", x_max) + "] x [" + format("%g", y_min) + ", " + format("%g", y_max) +
-                "]");
-}
-
 void checkLabels(const std::vector<double>& values, const std::vector<std::string>& labels,
                  const char* axis) {
   if (!labels.empty() && labels.size() != values.size())
@@ -106,10 +84,10 @@ void checkLabels(const std::vector<double>& values, const std::vector<std::strin
 
 // The margins after two passes (they depend on the ticks, which depend on
 // the plot size when the step is automatic).
-PlotMargins settledMargins(const Font& font, const Rect& area, double x_min, double x_max,
-                           double y_min, double y_max, const PlotLayoutOptions& o) {
+Margins settledMargins(const Font& font, const Rect& area, double x_min, double x_max, double y_min,
+                       double y_max, const PlotLayoutOptions& o) {
   int pw = std::max(16, area.w - 200), ph = std::max(16, area.h - 200);
-  PlotMargins m;
+  Margins m;
   for (int pass = 0; pass < 2; ++pass) {
     m = plotMargins(font, o, x_min, x_max, y_min, y_max, pw, ph);
     pw = area.w - m.left - m.right, ph = area.h - m.top - m.bottom;
@@ -121,11 +99,11 @@ PlotMargins settledMargins(const Font& font, const Rect& area, double x_min, dou
 
 PlotAxes PlotAxes::layout(const Rect& area, double x_min, double x_max, double y_min, double y_max,
                           const PlotLayoutOptions& o) {
-  checkRange(x_min, x_max, y_min, y_max);
+  checkDataRange("plot axes", x_min, x_max, y_min, y_max);
   checkLabels(o.x_tick_values, o.x_tick_labels, "x");
   checkLabels(o.y_tick_values, o.y_tick_labels, "y");
   const Font& font = o.font ? *o.font : figureFont();
-  const PlotMargins m = settledMargins(font, area, x_min, x_max, y_min, y_max, o);
+  const Margins m = settledMargins(font, area, x_min, x_max, y_min, y_max, o);
   const int pw = area.w - m.left - m.right, ph = area.h - m.top - m.bottom;
   if (pw < 16 || ph < 16)
     throw Error("plot axes: " + std::to_string(area.w) + " x " + std::to_string(area.h) +
@@ -149,9 +127,9 @@ PlotAxes PlotAxes::layout(const Rect& area, double x_min, double x_max, double y
 
 std::pair<int, int> PlotAxes::decoration(const Rect& area, double x_min, double x_max, double y_min,
                                          double y_max, const PlotLayoutOptions& o) {
-  checkRange(x_min, x_max, y_min, y_max);
+  checkDataRange("plot axes", x_min, x_max, y_min, y_max);
   const Font& font = o.font ? *o.font : figureFont();
-  const PlotMargins m = settledMargins(font, area, x_min, x_max, y_min, y_max, o);
+  const Margins m = settledMargins(font, area, x_min, x_max, y_min, y_max, o);
   return {m.left + m.right, m.top + m.bottom};
 }
 

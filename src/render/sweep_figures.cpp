@@ -31,76 +31,43 @@ RegimeClass regimeClass(const StatePointResult& p) {
   return RegimeClass::Failed;  // a regime the classifier does not produce
 }
 
+namespace {
+
+struct RegimeLook {
+  Rgba fill, ink;
+  const char* short_label;
+  const char* legend_name;
+};
+
+// Indexed by RegimeClass.
+constexpr RegimeLook kRegimeLooks[] = {
+    {{238, 220, 178, 255}, {166, 124, 42, 255}, "H", "heap"},
+    {{189, 214, 240, 255}, {33, 102, 172, 255}, "T-in", "toroidal, radial inward"},
+    {{250, 196, 170, 255}, {196, 72, 32, 255}, "T-out", "toroidal, radial outward"},
+    {{221, 204, 236, 255}, {118, 72, 156, 255}, "T", "toroidal, radial unclear"},
+    {{200, 232, 196, 255}, {46, 132, 62, 255}, "G", "gas"},
+    {{222, 222, 222, 255}, {110, 110, 110, 255}, "fail", "failed"},
+};
+
+static_assert(std::size(kRegimeLooks) == static_cast<std::size_t>(RegimeClass::Failed) + 1);
+
+const RegimeLook& lookOf(RegimeClass c) {
+  return kRegimeLooks[static_cast<std::size_t>(c)];
+}
+
+}  // namespace
+
 Rgba regimeFill(RegimeClass c) {
-  switch (c) {
-    case RegimeClass::Heap:
-      return {238, 220, 178, 255};
-    case RegimeClass::ToroidalInward:
-      return {189, 214, 240, 255};
-    case RegimeClass::ToroidalOutward:
-      return {250, 196, 170, 255};
-    case RegimeClass::ToroidalUnclear:
-      return {221, 204, 236, 255};
-    case RegimeClass::Gas:
-      return {200, 232, 196, 255};
-    case RegimeClass::Failed:
-      break;
-  }
-  return {222, 222, 222, 255};
+  return lookOf(c).fill;
 }
-
 Rgba regimeInk(RegimeClass c) {
-  switch (c) {
-    case RegimeClass::Heap:
-      return {166, 124, 42, 255};
-    case RegimeClass::ToroidalInward:
-      return {33, 102, 172, 255};
-    case RegimeClass::ToroidalOutward:
-      return {196, 72, 32, 255};
-    case RegimeClass::ToroidalUnclear:
-      return {118, 72, 156, 255};
-    case RegimeClass::Gas:
-      return {46, 132, 62, 255};
-    case RegimeClass::Failed:
-      break;
-  }
-  return {110, 110, 110, 255};
+  return lookOf(c).ink;
 }
-
 const char* regimeShortLabel(RegimeClass c) {
-  switch (c) {
-    case RegimeClass::Heap:
-      return "H";
-    case RegimeClass::ToroidalInward:
-      return "T-in";
-    case RegimeClass::ToroidalOutward:
-      return "T-out";
-    case RegimeClass::ToroidalUnclear:
-      return "T";
-    case RegimeClass::Gas:
-      return "G";
-    case RegimeClass::Failed:
-      break;
-  }
-  return "fail";
+  return lookOf(c).short_label;
 }
-
 const char* regimeLegendName(RegimeClass c) {
-  switch (c) {
-    case RegimeClass::Heap:
-      return "heap";
-    case RegimeClass::ToroidalInward:
-      return "toroidal, radial inward";
-    case RegimeClass::ToroidalOutward:
-      return "toroidal, radial outward";
-    case RegimeClass::ToroidalUnclear:
-      return "toroidal, radial unclear";
-    case RegimeClass::Gas:
-      return "gas";
-    case RegimeClass::Failed:
-      break;
-  }
-  return "failed";
+  return lookOf(c).legend_name;
 }
 
 // ---------------------------------------------------------------- grid
@@ -118,11 +85,20 @@ bool completed(const StatePointResult& p) {
   return p.status == "completed";
 }
 
-int groupOf(const std::vector<double>& groups, double x) {
-  // The last group start <= x (groups are separated by more than the tolerance).
-  const auto it = std::upper_bound(groups.begin(), groups.end(), x);
-  if (it == groups.begin()) return 0;
-  return static_cast<int>(it - groups.begin()) - 1;
+// The classes of the points, in enum order.
+std::vector<RegimeClass> classesPresent(const std::vector<StatePointResult>& points) {
+  std::set<RegimeClass> present;
+  for (const StatePointResult& p : points) present.insert(regimeClass(p));
+  std::vector<RegimeClass> out;
+  for (RegimeClass c : kAllClasses)
+    if (present.count(c)) out.push_back(c);
+  return out;
+}
+
+std::vector<std::string> legendNames(const std::vector<RegimeClass>& classes) {
+  std::vector<std::string> t;
+  for (RegimeClass c : classes) t.push_back(regimeLegendName(c));
+  return t;
 }
 
 }  // namespace
@@ -140,8 +116,8 @@ SweepGrid sweepGrid(const std::vector<StatePointResult>& points, double tol) {
   g.alphas = distinctValues(as, tol);
   g.node_point.assign(g.frequencies.size() * g.alphas.size(), -1);
   for (std::size_t i = 0; i < points.size(); ++i) {
-    const int fi = groupOf(g.frequencies, points[i].frequency);
-    const int ai = groupOf(g.alphas, points[i].alpha_deg);
+    const int fi = groupIndex(g.frequencies, points[i].frequency);
+    const int ai = groupIndex(g.alphas, points[i].alpha_deg);
     g.frequency_index.push_back(fi), g.alpha_index.push_back(ai);
     int& node = g.node_point[static_cast<std::size_t>(ai) + g.alphas.size() * fi];
     // A completed point is not replaced by a failed repeat.
@@ -378,9 +354,8 @@ Image circulationFigure(const std::vector<StatePointResult>& points, const Sweep
   } else {
     LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
     for (const Series& s : series) {
-      const double cy = lc.centreY(), cx = lc.symbolX();
-      drawLine(image, cx - 14, cy, cx + 14, cy, line_px, s.colour);
-      fillDisc(image, cx, cy, marker_r, s.colour);
+      lc.line(image, 14, line_px, s.colour);
+      fillDisc(image, lc.symbolX(), lc.centreY(), marker_r, s.colour);
       lc.text(image, frequencyText(s.frequency));
     }
   }
@@ -480,8 +455,7 @@ struct PhaseLegend {
   std::vector<Tangential> markers;
   bool zero_line = false;
   std::vector<std::string> texts() const {
-    std::vector<std::string> t;
-    for (RegimeClass c : classes) t.push_back(regimeLegendName(c));
+    std::vector<std::string> t = legendNames(classes);
     if (zero_line) t.push_back("\u03c9\u209c = 0");
     for (Tangential m : markers) t.push_back(tangentialLegend(m));
     return t;
@@ -491,14 +465,10 @@ struct PhaseLegend {
 PhaseLegend phaseLegend(const std::vector<StatePointResult>& points,
                         const std::vector<analysis::Segment>& zero_line) {
   PhaseLegend l;
-  std::set<RegimeClass> classes;
+  l.classes = classesPresent(points);
   std::set<Tangential> markers;
-  for (const StatePointResult& p : points) {
-    classes.insert(regimeClass(p));
+  for (const StatePointResult& p : points)
     if (completed(p)) markers.insert(tangentialOf(p));
-  }
-  for (RegimeClass c : kAllClasses)
-    if (classes.count(c)) l.classes.push_back(c);
   for (Tangential t : {Tangential::With, Tangential::Against, Tangential::None})
     if (markers.count(t)) l.markers.push_back(t);
   l.zero_line = !zero_line.empty();
@@ -582,8 +552,7 @@ Image phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigur
   const PhaseLegend legend = phaseLegend(points, zero_line);
   LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
   for (RegimeClass c : legend.classes) {
-    const double cy = lc.centreY(), cx = lc.symbolX();
-    const Rect sw{static_cast<int>(cx) - 14, static_cast<int>(cy) - 8, 28, 17};
+    const Rect sw = lc.swatch(28, 17);
     fillRect(image, sw, regimeFill(c));
     strokeRect(image, sw, 1, regimeInk(c));
     if (c == RegimeClass::Failed)
@@ -591,8 +560,7 @@ Image phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigur
     lc.text(image, regimeLegendName(c));
   }
   if (legend.zero_line) {
-    const double cy = lc.centreY(), cx = lc.symbolX();
-    drawLine(image, cx - 15, cy, cx + 15, cy, kZeroLinePx, kZeroLine);
+    lc.line(image, 15, kZeroLinePx, kZeroLine);
     lc.text(image, "\u03c9\u209c = 0");
   }
   for (Tangential t : legend.markers) {
@@ -681,36 +649,26 @@ const Image* thumbnailOf(const std::vector<Image>& thumbnails, int k) {
   return t.width > 0 && t.height > 0 ? &t : nullptr;
 }
 
-std::vector<std::string> atlasLegendTexts(const std::vector<RegimeClass>& classes) {
-  std::vector<std::string> t;
-  for (RegimeClass c : classes) t.push_back(regimeLegendName(c));
-  return t;
-}
-
-std::vector<RegimeClass> classesPresent(const std::vector<StatePointResult>& points) {
-  std::set<RegimeClass> present;
-  for (const StatePointResult& p : points) present.insert(regimeClass(p));
-  std::vector<RegimeClass> out;
-  for (RegimeClass c : kAllClasses)
-    if (present.count(c)) out.push_back(c);
-  return out;
-}
-
-// The label tag's box at the top-left inside a frame of `inner` (text ink
-// offsets included).
+// The text size of the label tags.
 int tagPx(const FigureStyle& st) {
   return std::max(10, st.tick_px - 3);
 }
 
+constexpr int kTagPad = 3;
+
+// The box of a label tag with its top-left corner at (x, y).
+Rect tagBox(const Font& font, int x, int y, const std::string& text, int px) {
+  const TextBounds b = font.bounds(text, px);
+  return {x, y, std::max(0, b.right - b.left) + 2 * kTagPad,
+          font.ascent(px) + font.descent(px) / 2 + kTagPad};
+}
+
+// White text on a `fill` box, top-left corner at (x, y).
 void drawTag(Image& image, const Font& font, int x, int y, const std::string& text, int px,
              Rgba fill) {
-  const TextBounds b = font.bounds(text, px);
-  const int pad = 3;
-  const int w = std::max(0, b.right - b.left) + 2 * pad;
-  const int h = font.ascent(px) + font.descent(px) / 2 + pad;
-  fillRect(image, {x, y, w, h}, fill);
-  font.draw(image, x + pad - b.left, y + font.ascent(px) - 1 + pad / 2, text, px,
-            Rgba{255, 255, 255, 255});
+  fillRect(image, tagBox(font, x, y, text, px), fill);
+  font.draw(image, x + kTagPad - font.bounds(text, px).left, y + font.ascent(px) - 1 + kTagPad / 2,
+            text, px, Rgba{255, 255, 255, 255});
 }
 
 }  // namespace
@@ -742,7 +700,7 @@ SweepFigureLayout atlasLayout(const std::vector<StatePointResult>& points,
   o.y_label = "frequency f [Hz]";
   for (int i = 0; i < nc; ++i) o.x_tick_values.push_back(i);
   for (int j = 0; j < nr; ++j) o.y_tick_values.push_back(j);
-  o.right_reserve = legendTextWidth(font, st, atlasLegendTexts(classesPresent(points)));
+  o.right_reserve = legendTextWidth(font, st, legendNames(classesPresent(points)));
   // The cell size (atlas_cell_px = 0) depends on the decoration, which
   // depends on the labels, thinned by the cell size: measure with every
   // label first, then again with the thinned ones.
@@ -820,10 +778,9 @@ Image thumbnailAtlas(const std::vector<StatePointResult>& points,
   LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
   for (RegimeClass c : classesPresent(points)) {
     const std::string tag = regimeShortLabel(c);
-    const int tw = font.bounds(tag, px).right - font.bounds(tag, px).left + 6;
-    const int th = font.ascent(px) + font.descent(px) / 2 + 3;
-    drawTag(image, font, static_cast<int>(lc.symbolX()) - tw / 2,
-            static_cast<int>(lc.centreY()) - th / 2, tag, px, regimeInk(c));
+    const Rect size = tagBox(font, 0, 0, tag, px);
+    const Rect at = lc.swatch(size.w, size.h);
+    drawTag(image, font, at.x, at.y, tag, px, regimeInk(c));
     lc.text(image, regimeLegendName(c));
   }
   return image;

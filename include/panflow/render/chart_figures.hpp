@@ -122,7 +122,6 @@ struct StabilityMapInfo {
   int width = 1200;
   int height = 0;  // 0: automatic (rows of row_px)
   int row_px = 34;
-  double sigma = 0.0115;  // unused by the map; kept so both figures take the same info
   FigureStyle style;
 };
 

@@ -19,16 +19,14 @@
 // Regime classes and their colours (fill: the phase diagram's regions, light
 // so that markers and the omega_t = 0 line read over them; ink: the atlas
 // frames and labels, the legend's swatch outlines):
-//   class              regime / radial ("M5", regime.hpp)     fill            ink
-//   Heap               heap                                    (238,220,178)   (166,124,42)  sand
-//   ToroidalInward     toroidal, radial "inward"  (omega_r<0)  (189,214,240)   (33,102,172)  blue
-//   ToroidalOutward    toroidal, radial "outward" (omega_r>0)  (250,196,170)   (196,72,32)
-//   orange-red ToroidalUnclear    toroidal, radial "none" (or other)      (221,204,236)
-//   (118,72,156)  violet Gas                gas                                     (200,232,196)
-//   (46,132,62)   green Failed             status != "completed", or an unknown    (222,222,222)
-//   (110,110,110) grey,
-//                      regime string                                                         with
-//                      an X
+//   class            regime / radial ("M5", regime.hpp)    fill           ink
+//   Heap             heap                                  (238,220,178)  (166,124,42) sand
+//   ToroidalInward   toroidal, radial "inward" (omega_r<0)  (189,214,240)  (33,102,172) blue
+//   ToroidalOutward  toroidal, radial "outward" (omega_r>0) (250,196,170)  (196,72,32) orange-red
+//   ToroidalUnclear  toroidal, radial "none" (or other)    (221,204,236)  (118,72,156) violet
+//   Gas              gas                                   (200,232,196)  (46,132,62) green
+//   Failed           status != "completed", or an unknown  (222,222,222)  (110,110,110) grey,
+//                    regime string                                        with an X
 // Grid nodes without a point stay white.
 #pragma once
 
