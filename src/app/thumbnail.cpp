@@ -12,19 +12,6 @@ namespace panflow::app {
 
 namespace {
 
-// Antialiased filled disc (coverage from the distance to the edge).
-void fillDisc(Image& image, double cx, double cy, double radius, Rgba colour) {
-  const int x0 = static_cast<int>(std::floor(cx - radius - 1)),
-            x1 = static_cast<int>(std::ceil(cx + radius + 1));
-  const int y0 = static_cast<int>(std::floor(cy - radius - 1)),
-            y1 = static_cast<int>(std::ceil(cy + radius + 1));
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      const double coverage = std::clamp(radius + 0.5 - std::hypot(x - cx, y - cy), 0.0, 1.0);
-      if (coverage > 0 && image.contains(x, y)) render::blendPixel(image, x, y, colour, coverage);
-    }
-}
-
 // Particles within sigma/2 of the vertical plane through the pan centre
 // along lab x, at their height above the bottom plane: s across, h up.
 Image crossSection(const io::Scene& scene, const sim::Frame& frame,
@@ -46,7 +33,7 @@ Image crossSection(const io::Scene& scene, const sim::Frame& frame,
     if (std::abs(d.y()) > 0.5 * sigma) continue;
     const double h = pose.normal.dot(frame.position[i]) - kin.bottomOffset();
     const double r = std::sqrt(std::max(0.25 * sigma * sigma - d.y() * d.y(), 0.0));
-    fillDisc(image, (d.x() + half) * scale, height - h * scale, r * scale, colours[i]);
+    render::fillDisc(image, (d.x() + half) * scale, height - h * scale, r * scale, colours[i]);
   }
   // The bottom and the side wall where the section cuts them.
   render::fillRect(image, {0, height - 2, width, 2}, {60, 60, 70, 255});

@@ -91,18 +91,6 @@ void fillTriangle(Image& image, double ax, double ay, double bx, double by, doub
     }
 }
 
-void fillDisc(Image& image, double cx, double cy, double r, Rgba colour) {
-  const int x0 = std::max(0, static_cast<int>(std::floor(cx - r - 1)));
-  const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(cx + r + 1)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(cy - r - 1)));
-  const int y1 = std::min(image.height - 1, static_cast<int>(std::ceil(cy + r + 1)));
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      const double cov = clamp01(r + 0.5 - std::hypot(x - cx, y - cy));
-      if (cov > 0) blendPixel(image, x, y, colour, cov);
-    }
-}
-
 void strokeRing(Image& image, double cx, double cy, double r, double width_px, Rgba colour) {
   if (!(r > 0) || !(width_px > 0)) return;
   // Thinner than a pixel: one pixel wide with proportionally less ink.

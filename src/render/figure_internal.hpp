@@ -101,8 +101,6 @@ Rect drawTextUp(Image* image, const Font& font, int x, int y_centre, const std::
 // nearest edge.
 void fillTriangle(Image& image, double ax, double ay, double bx, double by, double cx, double cy,
                   Rgba colour);
-// Antialiased disc of radius r [px] about (cx, cy).
-void fillDisc(Image& image, double cx, double cy, double r, Rgba colour);
 // Antialiased ring of radius r [px] about (cx, cy), width_px wide.
 void strokeRing(Image& image, double cx, double cy, double r, double width_px, Rgba colour);
 

@@ -29,6 +29,18 @@ void blendPixel(Image& image, int x, int y, Rgba c, double coverage) {
   p[3] = static_cast<std::uint8_t>((255 * cov + p[3] * inv + 127) / 255);
 }
 
+void fillDisc(Image& image, double cx, double cy, double r, Rgba colour) {
+  const int x0 = std::max(0, static_cast<int>(std::floor(cx - r - 1)));
+  const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(cx + r + 1)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(cy - r - 1)));
+  const int y1 = std::min(image.height - 1, static_cast<int>(std::ceil(cy + r + 1)));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const double coverage = std::clamp(r + 0.5 - std::hypot(x - cx, y - cy), 0.0, 1.0);
+      if (coverage > 0) blendPixel(image, x, y, colour, coverage);
+    }
+}
+
 void fillRect(Image& image, const Rect& r, Rgba c) {
   // Clip in 64-bit so huge rects cannot overflow.
   const long long x0 = std::max<long long>(0, r.x), y0 = std::max<long long>(0, r.y);

@@ -29,6 +29,9 @@ Rect unite(const Rect& a, const Rect& b);
 // Source-over blend of c onto pixel (x, y) with extra coverage in [0, 1]
 // (c.a scales it too); does nothing outside the image.
 void blendPixel(Image& image, int x, int y, Rgba c, double coverage = 1.0);
+// Antialiased disc of radius r [px] about (cx, cy) (pixel centres at
+// integers), blended over the image; coverage from the distance to the edge.
+void fillDisc(Image& image, double cx, double cy, double r, Rgba colour);
 // Fills r with c blended over the image (c.a = 255: plain fill).
 void fillRect(Image& image, const Rect& r, Rgba c);
 // A frame `width` pixels wide just inside r.
