@@ -1,5 +1,6 @@
 # Time-stepped soft-sphere DEM, the second simulation method. Shares only the
-# parameters, pan kinematics and frames of panflow_sim; no render, io or GL.
+# parameters, pan kinematics, cell grid and frames of panflow_sim; no render,
+# io or GL.
 add_library(panflow_dem
   contact.cpp
   engine.cpp

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <sstream>
 #include <string>
 
@@ -61,6 +60,7 @@ DemEngine::DemEngine(const sim::SimConfig& config, const sim::ParticleState& ini
       params_(params),
       laws_(deriveContactLaws(config.material, params)),
       kin_(config.pan),
+      grid_(sim::CellGrid::forPan(config.pan, config.material, 1 + params.skin)),
       sigma_(config.material.sigma),
       half_sigma_(0.5 * config.material.sigma),
       mass_(config.material.mass),
@@ -107,6 +107,7 @@ DemEngine::DemEngine(const sim::SimConfig& config, const sim::ParticleState& ini
   boundary_touch_.assign(n, 0);
   boundary_impact_.assign(n, Vec3::Zero());
   segments_.assign(n, BottomSegment{});
+  cell_begin_.assign(grid_.cellCount() + 1, 0);
   nbr_begin_.assign(n + 1, 0);
   buildNeighbours();
   computeForces(0);  // the forces of the first half kick; checks the initial state
@@ -317,52 +318,46 @@ void DemEngine::flushSegment(std::uint32_t i) {
 }
 
 void DemEngine::buildNeighbours() {
-  // Cell list over the particles' bounding box, cell edge >= sigma + skin
-  // (grown for sparse gases so that there are at most ~8 cells per particle).
+  // Cells of the event-driven engine's fixed grid over the pan's reach, edge
+  // >= sigma + skin, so that only neighbouring cells hold pairs in range.
   const std::size_t n = r_.size();
   const double cutoff = sigma_ * (1 + params_.skin);
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (const Vec3& r : r_) lo = lo.cwiseMin(r), hi = hi.cwiseMax(r);
-  double edge = cutoff;
-  int dims[3];
-  for (;;) {
-    double cells = 1;
-    for (int a = 0; a < 3; ++a) {
-      dims[a] = n ? static_cast<int>((hi[a] - lo[a]) / edge) + 1 : 1;
-      cells *= dims[a];
-    }
-    if (cells <= 8.0 * static_cast<double>(n) + 64) break;
-    edge *= 1.26;
-  }
-  std::vector<std::uint32_t> cell_of(n), cell_begin(dims[0] * dims[1] * dims[2] + 1, 0), sorted(n);
-  auto cellIndex = [&](int x, int y, int z) { return x + dims[0] * (y + dims[1] * z); };
+  const int* dims = grid_.dims;
+  std::fill(cell_begin_.begin(), cell_begin_.end(), 0);
+  cell_of_.resize(n);
+  sorted_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     int c[3];
-    for (int a = 0; a < 3; ++a)
-      c[a] = std::min(static_cast<int>((r_[i][a] - lo[a]) / edge), dims[a] - 1);
-    cell_of[i] = cellIndex(c[0], c[1], c[2]);
-    ++cell_begin[cell_of[i] + 1];
+    grid_.locate(r_[i], c);  // clamped into the grid (open top, escapes)
+    cell_of_[i] = grid_.index(c[0], c[1], c[2]);
+    ++cell_begin_[cell_of_[i] + 1];
   }
-  for (std::size_t c = 1; c < cell_begin.size(); ++c) cell_begin[c] += cell_begin[c - 1];
-  std::vector<std::uint32_t> fill(cell_begin.begin(), cell_begin.end() - 1);
-  for (std::uint32_t i = 0; i < n; ++i) sorted[fill[cell_of[i]]++] = i;  // ascending i per cell
+  for (std::size_t c = 1; c < cell_begin_.size(); ++c) cell_begin_[c] += cell_begin_[c - 1];
+  cell_fill_.assign(cell_begin_.begin(), cell_begin_.end() - 1);
+  for (std::uint32_t i = 0; i < n; ++i) sorted_[cell_fill_[cell_of_[i]]++] = i;  // ascending i per cell
 
-  std::vector<std::uint32_t> begin(n + 1, 0), js;
-  std::vector<Vec3> springs;
-  std::vector<std::uint8_t> touch;
-  std::vector<double> impacts;
-  js.reserve(nbr_j_.size() + n);
+  // The new list is built in the scratch arrays, then swapped in.
+  std::vector<std::uint32_t>& begin = scratch_begin_;
+  std::vector<std::uint32_t>& js = scratch_j_;
+  std::vector<Vec3>& springs = scratch_spring_;
+  std::vector<std::uint8_t>& touch = scratch_touch_;
+  std::vector<double>& impacts = scratch_impact_;
+  begin.assign(n + 1, 0);
+  js.clear();
+  springs.clear();
+  touch.clear();
+  impacts.clear();
   const double cut2 = cutoff * cutoff;
   for (std::uint32_t i = 0; i < n; ++i) {
     begin[i] = static_cast<std::uint32_t>(js.size());
-    const std::uint32_t ci = cell_of[i];
+    const std::uint32_t ci = cell_of_[i];
     const int cx = ci % dims[0], cy = (ci / dims[0]) % dims[1], cz = ci / (dims[0] * dims[1]);
     for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, dims[2] - 1); ++z)
       for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, dims[1] - 1); ++y)
         for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, dims[0] - 1); ++x) {
-          const int c = cellIndex(x, y, z);
-          for (std::uint32_t s = cell_begin[c]; s < cell_begin[c + 1]; ++s) {
-            const std::uint32_t j = sorted[s];
+          const int c = grid_.index(x, y, z);
+          for (std::uint32_t s = cell_begin_[c]; s < cell_begin_[c + 1]; ++s) {
+            const std::uint32_t j = sorted_[s];
             if (j > i && (r_[i] - r_[j]).squaredNorm() < cut2) js.push_back(j);
           }
         }

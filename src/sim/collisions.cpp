@@ -44,12 +44,7 @@ bool CollisionRules::pair(const Vec3& n, PairState& s) const {
 bool CollisionRules::wall(const Vec3& n_wall, const Vec3& wall_velocity, Vec3& v,
                           Vec3& w) const {
   // M2.2: the wall has infinite mass; e is the constant wall restitution.
-  if (!spin) {  // smooth spheres: normal part only
-    const double un_s = (v - wall_velocity).dot(n_wall);
-    if (un_s >= 0) return false;
-    v -= (1 + wall_restitution) * un_s * n_wall;
-    return true;
-  }
+  if (!spin) return smoothWall(n_wall, wall_velocity, v, wall_restitution);
   const Vec3 u = v - 0.5 * sigma * w.cross(n_wall) - wall_velocity;
   const double un_s = u.dot(n_wall);
   if (un_s >= 0) return false;
@@ -82,11 +77,15 @@ bool CollisionRules::elasticPair(const Vec3& n, PairState& s) const {
   return true;
 }
 
-bool CollisionRules::elasticWall(const Vec3& n_wall, const Vec3& wall_velocity, Vec3& v) const {
+bool CollisionRules::smoothWall(const Vec3& n_wall, const Vec3& wall_velocity, Vec3& v, double e) {
   const double un = (v - wall_velocity).dot(n_wall);
   if (un >= 0) return false;
-  v -= 2 * un * n_wall;
+  v -= (1 + e) * un * n_wall;
   return true;
+}
+
+bool CollisionRules::elasticWall(const Vec3& n_wall, const Vec3& wall_velocity, Vec3& v) const {
+  return smoothWall(n_wall, wall_velocity, v, 1.0);  // (1 + 1.0) un n = 2 un n exactly
 }
 
 }  // namespace panflow::sim

@@ -196,8 +196,10 @@ Vec3 Boundaries::surfaceVelocity(Boundary b, const PanPose& pose, const Vec3& x,
   }
   if (b != Boundary::Wall && small_angle_ && pose.moving) {
     // The small-angle planes are carried by Omega_a = w (z - n_a/|n_a|)
-    // (n_a' = Omega_a x n_a), so V.n_a is the plane's own normal velocity.
-    const Vec3 omega_a = omega_ * (Vec3::UnitZ() - smallAngleNormal(pose).normalized());
+    // (n_a' = Omega_a x n_a), so V.n_a is the plane's own normal velocity;
+    // n_a/|n_a| is the inward normal of the bottom, minus that of the lid.
+    const Vec3 unit_na = b == Boundary::Bottom ? inward_normal : Vec3(-inward_normal);
+    const Vec3 omega_a = omega_ * (Vec3::UnitZ() - unit_na);
     return pose.centre_velocity + omega_a.cross(x - pose.centre);
   }
   return material;

@@ -660,4 +660,16 @@ inline ValidRun runValidated(const SimConfig& c, double fill, std::uint64_t seed
   return out;
 }
 
+// runValidated(c, 0.35, seed, t_end, frame_dt) stays valid with more than
+// min_collisions collisions (and `frames` frames, unless -1).
+inline void expectValidRun(const SimConfig& c, std::uint64_t seed, double t_end, double frame_dt,
+                           std::uint64_t min_collisions, long frames = -1) {
+  const ValidRun run = runValidated(c, 0.35, seed, t_end, frame_dt);
+  EXPECT_TRUE(run.ok) << run.error;
+  if (frames >= 0) {
+    EXPECT_EQ(run.frames, frames);
+  }
+  EXPECT_GT(run.collisions, min_collisions);
+}
+
 }  // namespace panflow::sim::testing

@@ -51,10 +51,7 @@ TEST(SlowValidation, DefaultDrivenBedStaysValidForASecond) {
   SimConfig c;
   c.pan.drive_start = 0.05;
   c.engine.validate = true;
-  const ValidRun run = runValidated(c, 0.35, 1, 1.0, 0.01);
-  EXPECT_TRUE(run.ok) << run.error;
-  EXPECT_EQ(run.frames, 100);
-  EXPECT_GT(run.collisions, 500000u);
+  expectValidRun(c, 1, 1.0, 0.01, 500000u, 100);
 }
 
 // The same at f = 55 Hz, alpha = 30 deg (vigorous driving).
@@ -64,9 +61,7 @@ TEST(SlowValidation, HighFrequencyBedStaysValid) {
   c.pan.phase_shift = degToRad(30);
   c.pan.drive_start = 0.05;
   c.engine.validate = true;
-  const ValidRun run = runValidated(c, 0.35, 2, 0.5, 0.01);
-  EXPECT_TRUE(run.ok) << run.error;
-  EXPECT_GT(run.collisions, 100000u);
+  expectValidRun(c, 2, 0.5, 0.01, 100000u);
 }
 
 }  // namespace

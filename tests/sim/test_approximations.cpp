@@ -17,16 +17,15 @@ namespace panflow::sim {
 namespace {
 
 using testing::drivenPan;
+using testing::expectValidRun;
 using testing::hashFrame;
 using testing::makeSetup;
 using testing::PanSetup;
 using testing::randomInBall;
 using testing::randomUnit;
-using testing::runValidated;
 using testing::scenarios;
 using testing::smallPan;
 using testing::stressRoots;
-using testing::ValidRun;
 
 MaterialParams smoothSpheres() {
   MaterialParams m;
@@ -324,10 +323,7 @@ TEST_P(ApproximateEngine, ShortDrivenRunStaysValid) {
   c.material = tc.material;
   c.engine.validate = true;
   c.pan.drive_start = 0.02;
-  const ValidRun run = runValidated(c, 0.35, 1, 0.2, 0.01);
-  EXPECT_TRUE(run.ok) << run.error;
-  EXPECT_EQ(run.frames, 20);
-  EXPECT_GT(run.collisions, 10000u);
+  expectValidRun(c, 1, 0.2, 0.01, 10000u, 20);
 
   // Against the exact model from the same bed: a different trajectory; smooth
   // spheres keep zero spins.

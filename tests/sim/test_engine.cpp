@@ -351,10 +351,7 @@ TEST(Validation, ShortDrivenRunStaysValid) {
   SimConfig c = smallPan(600, 8);
   c.engine.validate = true;
   c.pan.drive_start = 0.03;
-  const ValidRun run = runValidated(c, 0.35, 1, 0.25, 0.005);
-  EXPECT_TRUE(run.ok) << run.error;
-  EXPECT_EQ(run.frames, 50);
-  EXPECT_GT(run.collisions, 20000u);
+  expectValidRun(c, 1, 0.25, 0.005, 20000u, 50);
 }
 
 // The brief's default scene: SimConfig defaults (N = 2175), makeRandomBed
@@ -363,10 +360,7 @@ TEST(Validation, DefaultDrivenBedStaysValid) {
   SimConfig c;
   c.pan.drive_start = 0.05;
   c.engine.validate = true;
-  const ValidRun run = runValidated(c, 0.35, 1, 0.15, 0.005);
-  EXPECT_TRUE(run.ok) << run.error;
-  EXPECT_EQ(run.frames, 30);
-  EXPECT_GT(run.collisions, 100000u);
+  expectValidRun(c, 1, 0.15, 0.005, 100000u, 30);
 }
 
 // Stressed drives at engine level: f = 55 Hz with tilt 10 deg and orbit 2 sigma;
@@ -377,16 +371,12 @@ TEST(Validation, StressedDrivesStayValid) {
   c.pan.frequency = 55;
   c.pan.tilt = degToRad(10);
   c.pan.orbit_radius = 2 * c.material.sigma;
-  ValidRun run = runValidated(c, 0.35, 2, 0.3, 0.01);
-  EXPECT_TRUE(run.ok) << run.error;
-  EXPECT_GT(run.collisions, 10000u);
+  expectValidRun(c, 2, 0.3, 0.01, 10000u);
   c = smallPan(300, 8);
   c.engine.validate = true;
   c.pan.frequency = 55;
   c.pan.has_lid = false;
-  run = runValidated(c, 0.35, 3, 0.3, 0.01);
-  EXPECT_TRUE(run.ok) << run.error;
-  EXPECT_GT(run.collisions, 5000u);
+  expectValidRun(c, 3, 0.3, 0.01, 5000u);
 }
 
 // ----------------------------------------------------- failure detection

@@ -15,6 +15,7 @@
 
 #include "panflow/core/types.hpp"
 #include "panflow/dem/contact.hpp"
+#include "panflow/sim/engine.hpp"
 #include "panflow/sim/frame.hpp"
 #include "panflow/sim/kinematics.hpp"
 #include "panflow/sim/params.hpp"
@@ -87,6 +88,7 @@ class DemEngine {
   DemParams params_;
   ContactLaws laws_;
   sim::PanKinematics kin_;
+  sim::CellGrid grid_;  // the event-driven engine's grid, cells >= sigma (1 + skin)
   double sigma_, half_sigma_, mass_, inertia_;
   double now_;
   std::uint64_t steps_ = 0;
@@ -103,6 +105,14 @@ class DemEngine {
   std::vector<std::uint8_t> nbr_touch_;
   std::vector<double> nbr_impact_;  // approach speed when the contact began
   std::vector<Vec3> r_at_build_;
+  // Rebuild scratch, kept between rebuilds (no allocation once grown): cell
+  // of each particle, cell starts and fill pointers, particles by cell, and
+  // the next list (swapped with the nbr_ arrays).
+  std::vector<std::uint32_t> cell_of_, cell_begin_, cell_fill_, sorted_;
+  std::vector<std::uint32_t> scratch_begin_, scratch_j_;
+  std::vector<Vec3> scratch_spring_;
+  std::vector<std::uint8_t> scratch_touch_;
+  std::vector<double> scratch_impact_;
   // Boundary contacts: tangential springs of side wall and lid, flags.
   std::vector<Vec3> wall_spring_, lid_spring_;
   std::vector<std::uint8_t> boundary_touch_;  // bit 0 bottom, 1 wall, 2 lid

@@ -107,7 +107,8 @@ class Boundaries {
   // Velocity of boundary b at the contact point x (M2.2, M2.3): the pan's
   // material velocity V(x, t) of M1, except where an approximation changes the
   // boundary's motion (MaterialParams::vertical_wall, small_angle_bottom); its
-  // normal part always matches the gap's rate.
+  // normal part always matches the gap's rate. inward_normal is
+  // inwardNormal(b, pose, r).
   Vec3 surfaceVelocity(Boundary b, const PanPose& pose, const Vec3& x,
                        const Vec3& inward_normal) const;
 
@@ -133,7 +134,7 @@ class Boundaries {
   bool vertical_wall_, small_angle_;
   double small_angle_scale_;  // k
   double small_angle_tilt_;   // gamma, |n_a'| / omega
-  // Small-angle normal n_a (unnormalised) and its rate.
+  // Small-angle normal n_a (unnormalised); its rate is k pose.normal_rate.
   Vec3 smallAngleNormal(const PanPose& pose) const;
 };
 

@@ -63,6 +63,9 @@ struct CollisionRules {
   // TC model: elastic, smooth (normal reversal, no tangential impulse).
   bool elasticPair(const Vec3& n, PairState& s) const;
   bool elasticWall(const Vec3& n_wall, const Vec3& wall_velocity, Vec3& v) const;
+  // Normal restitution e only, no tangential impulse: wall() of smooth spheres
+  // (spin false) and, with e = 1, elasticWall().
+  static bool smoothWall(const Vec3& n_wall, const Vec3& wall_velocity, Vec3& v, double e);
 };
 
 }  // namespace panflow::sim
