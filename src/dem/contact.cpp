@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "panflow/core/error.hpp"
 #include "panflow/core/types.hpp"
@@ -90,6 +91,15 @@ ContactLaws deriveContactLaws(const sim::MaterialParams& m, const DemParams& p) 
   require(p.steps_per_contact >= 1, "steps_per_contact must be >= 1");
   require(p.tangential_ratio > 0, "tangential_ratio must be > 0");
   require(p.skin > 0 && p.skin <= 1, "skin must be in (0, 1] sigma");
+  // The approximations of the event-driven engine are not modelled here: a
+  // DEM run must not silently ignore them.
+  for (const auto& [on, key] :
+       {std::pair{m.vertical_wall, "physics.vertical_wall = true"},
+        std::pair{m.small_angle_bottom, "physics.small_angle_bottom = true"},
+        std::pair{!m.spin, "physics.spin = false"}})
+    require(!on, std::string(key) +
+                     " is an approximation of the event-driven engine that the DEM does not "
+                     "implement; use engine.method = \"event-driven\" or leave it at its default");
   require(p.max_overlap > 0 && p.max_overlap < 0.5, "max_overlap must be in (0, 0.5) sigma");
   require(p.speed_limit_factor > 1, "speed_limit_factor must be > 1");
   require(p.hit_interval >= 0, "hit_interval must be >= 0 s");

@@ -261,21 +261,28 @@ SimConfig vibratingPan(long n, double radius_sigma) {
   return c;
 }
 
+// Running `engine` to t fails with a PhysicsError of `kind` for a particle,
+// and the diagnosis asks for a smaller step; `run` names the run.
+void expectTooLargeStep(DemEngine& engine, double t, const std::string& kind,
+                        const std::string& run) {
+  try {
+    engine.advanceTo(t);
+    FAIL() << run << " ran for " << t << " s without a failure";
+  } catch (const PhysicsError& e) {
+    EXPECT_EQ(e.kind(), kind) << e.what();
+    EXPECT_GE(e.particle(), 0);
+    EXPECT_NE(std::string(e.what()).find("use dt <="), std::string::npos) << e.what();
+    std::cout << "[dem] " << e.what() << "\n";
+  }
+}
+
 TEST(DemFailure, TooLargeStepIsAnOverlap) {
   const SimConfig c = vibratingPan(300, 6);
   const ContactLaws laws = deriveContactLaws(c.material, DemParams{});
   DemParams p;
   p.time_step = laws.shortest_contact_time;  // dt = t_c
   DemEngine engine(c, sim::makeRandomBed(c, 0.35, 11), 0, p);
-  try {
-    engine.advanceTo(0.5);
-    FAIL() << "dt = t_c ran for 0.5 s without a failure";
-  } catch (const PhysicsError& e) {
-    EXPECT_EQ(e.kind(), "overlap") << e.what();
-    EXPECT_GE(e.particle(), 0);
-    EXPECT_NE(std::string(e.what()).find("use dt <="), std::string::npos) << e.what();
-    std::cout << "[dem] " << e.what() << "\n";
-  }
+  expectTooLargeStep(engine, 0.5, "overlap", "dt = t_c");
 }
 
 // Spheres released at rest from the densest lattice (falls of ~0.02 sigma): a
@@ -332,15 +339,7 @@ TEST(DemFailure, UnstableStepWithALaxOverlapLimitIsAnEnergyBlowUp) {
   p.steps_per_contact = 1.2;
   p.max_overlap = 0.49;
   DemEngine engine(c, sim::makeRandomBed(c, 0.5, 3), 0, p);
-  try {
-    engine.advanceTo(0.5);
-    FAIL() << "dt = t_c/1.2 ran for 0.5 s without a failure";
-  } catch (const PhysicsError& e) {
-    EXPECT_EQ(e.kind(), "energy") << e.what();
-    EXPECT_GE(e.particle(), 0);
-    EXPECT_NE(std::string(e.what()).find("use dt <="), std::string::npos) << e.what();
-    std::cout << "[dem] " << e.what() << "\n";
-  }
+  expectTooLargeStep(engine, 0.5, "energy", "dt = t_c/1.2");
 }
 
 // A fast wall impact: the diagnosis names the impact speed (the approach rate
@@ -474,6 +473,22 @@ TEST(DemBenchmark, DISABLED_DefaultScene2175) {
             << wall / (t1 - t0) << " wall s per simulated s; deepest overlap "
             << engine.maxOverlap() << " sigma, neighbour rebuilds "
             << engine.counts().by_kind[static_cast<int>(sim::EventKind::Cell)] << "\n";
+}
+
+TEST(DemParamsCheck, RefusesTheEventDrivenApproximations) {
+  for (int which = 0; which < 3; ++which) {
+    sim::MaterialParams m;
+    if (which == 0) m.vertical_wall = true;
+    if (which == 1) m.small_angle_bottom = true;
+    if (which == 2) m.spin = false;
+    try {
+      deriveContactLaws(m, DemParams{});
+      ADD_FAILURE() << "accepted approximation " << which;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("does not implement"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(deriveContactLaws(sim::MaterialParams{}, DemParams{}));
 }
 
 }  // namespace
