@@ -1,7 +1,8 @@
 // panflow_bench: throughput of the event-driven engine on three fixed scenes.
 // Prints Markdown tables (docs/benchmarks.md).
 //
-//   panflow_bench [--quick] [--case a|b|c]...
+//   panflow_bench [--quick] [--case a|b|c|d]... [--shell X] [--capacity K]
+//                 [--compare OLD_BINARY [--repeat R]]
 //
 // (a) elastic smooth spheres in a static closed pan, N = 2000 at volume
 //     fraction 0.5 (no gravity, no drive): collisions per second.
@@ -10,6 +11,12 @@
 //     then 0.2 s measured.
 // (c) N = 15000, R = 33 sigma: 0.05 s measured after a settle of 0.1 s, and
 //     the peak resident memory.
+// (d) the heap: the default scene at f = 8 Hz, alpha = 144 deg (enduring
+//     contacts), 0.2 s measured after a driven transient of 0.3 s.
+//
+// --compare OLD_BINARY runs another panflow_bench (an older engine) on the
+// same cases, alternating with this one R times, and prints the ratio of
+// CPU time per collision, old / new, pair by pair.
 //
 // Every window is fixed in simulated time, so the hash of the final frame of
 // each case is a fingerprint of the trajectory: it must not change when the
@@ -181,6 +188,15 @@ Window measure(const std::string& name, Engine& e, double t_end) {
   return w;
 }
 
+// Engine options under test (--shell, --capacity), applied to every case.
+EngineOptions g_engine_options;
+
+SimConfig withOptions(SimConfig c) {
+  c.engine.neighbour_shell = g_engine_options.neighbour_shell;
+  c.engine.neighbour_capacity = g_engine_options.neighbour_capacity;
+  return c;
+}
+
 // ------------------------------------------------------------------ case (a)
 
 constexpr double kSigma = 0.0115;
@@ -254,7 +270,7 @@ ParticleState jitteredFcc(const SimConfig& c, std::uint64_t seed, double v_std) 
 
 Window caseA(bool quick) {
   const long n = 2000;
-  const SimConfig cfg = elasticConfig(n, 0.5);
+  const SimConfig cfg = withOptions(elasticConfig(n, 0.5));
   const double v_std = 1.0;            // m/s per component
   const double tau = kSigma / v_std;   // time unit
   Engine e(cfg, jitteredFcc(cfg, 7, v_std), 0.0);
@@ -265,7 +281,7 @@ Window caseA(bool quick) {
 // ------------------------------------------------------------- cases (b), (c)
 
 Window caseB(bool quick) {
-  SimConfig cfg;  // defaults: N = 2175, f = 25.5 Hz, alpha = 144 deg
+  SimConfig cfg = withOptions(SimConfig{});  // defaults: N = 2175, f = 25.5 Hz, alpha = 144 deg
   cfg.pan.drive_start = 0.1;
   Engine e(cfg, makeRandomBed(cfg, 0.35, 1), 0.0);
   const double t0 = cfg.pan.drive_start + (quick ? 0.1 : 0.3);
@@ -278,7 +294,7 @@ Window caseC(bool quick) {
   const bool reset = resetPeakRss();
   const long rss0 = statusKb("VmRSS");
   {
-    SimConfig cfg;
+    SimConfig cfg = withOptions(SimConfig{});
     cfg.particles = 15000;
     cfg.pan.radius = 33 * cfg.material.sigma;
     cfg.pan.drive_start = 0.1;
@@ -290,6 +306,16 @@ Window caseC(bool quick) {
   w.peak_kb = statusKb("VmHWM");
   w.rss_before_kb = reset ? rss0 : -1;
   return w;
+}
+
+Window caseD(bool quick) {
+  SimConfig cfg = withOptions(SimConfig{});
+  cfg.pan.frequency = 8;
+  cfg.pan.drive_start = 0.1;
+  Engine e(cfg, makeRandomBed(cfg, 0.35, 1), 0.0);
+  const double t0 = cfg.pan.drive_start + (quick ? 0.1 : 0.3);
+  e.advanceTo(t0);
+  return measure("(d) heap, f=8 Hz, alpha=144 deg", e, t0 + (quick ? 0.05 : 0.2));
 }
 
 // ------------------------------------------------------------------- output
@@ -344,21 +370,65 @@ void printTables(const std::vector<Window>& ws) {
     }
 }
 
+// One throughput row of another panflow_bench's output: CPU seconds per
+// collision of each case, keyed by the case letter.
+struct OldRow {
+  double cpu = 0, collisions = 0;
+};
+
+std::vector<std::pair<char, OldRow>> runOld(const std::string& binary, const std::string& args) {
+  std::vector<std::pair<char, OldRow>> rows;
+  const std::string cmd = "'" + binary + "' " + args + " 2>/dev/null";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) throw Error("bench: cannot run " + binary);
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, pipe)) {
+    const std::string line = buf;
+    if (line.rfind("| (", 0) != 0) continue;
+    std::vector<std::string> col;
+    std::istringstream ss(line.substr(1));
+    for (std::string c; std::getline(ss, c, '|');) col.push_back(trim(c));
+    if (col.size() < 12) continue;  // the by-kind table has another shape
+    OldRow r;
+    const double wall = std::stod(col[3]);
+    r.cpu = std::stod(col[4]);
+    r.collisions = std::stod(col[5]) * 1e6 * wall;  // "x.yz M" per wall second
+    rows.emplace_back(col[0][1], r);
+  }
+  const int status = pclose(pipe);
+  if (status != 0 || rows.empty()) throw Error("bench: " + binary + " failed or printed no table");
+  return rows;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   bool quick = false;
-  std::string cases;
+  std::string cases, compare;
+  int repeat = 3;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--quick") {
       quick = true;
     } else if (a == "--case" && k + 1 < argc) {
       cases += argv[++k];
+    } else if (a == "--shell" && k + 1 < argc) {
+      g_engine_options.neighbour_shell = std::stod(argv[++k]);
+    } else if (a == "--capacity" && k + 1 < argc) {
+      g_engine_options.neighbour_capacity = std::stol(argv[++k]);
+    } else if (a == "--compare" && k + 1 < argc) {
+      compare = argv[++k];
+    } else if (a == "--repeat" && k + 1 < argc) {
+      repeat = std::max(1, std::stoi(argv[++k]));
     } else {
-      std::cerr << "usage: panflow_bench [--quick] [--case a|b|c]...\n"
-                   "  --quick   shorter measurement windows\n"
-                   "  --case X  run only case X (a, b or c; repeatable; default all)\n";
+      std::cerr << "usage: panflow_bench [--quick] [--case a|b|c|d]... [--shell X] [--capacity K]\n"
+                   "                     [--compare OLD_BINARY [--repeat R]]\n"
+                   "  --quick       shorter measurement windows\n"
+                   "  --case X      run only case X (a, b, c or d; repeatable; default a, b, c)\n"
+                   "  --shell X     neighbour distance / sigma (engine.neighbour_shell)\n"
+                   "  --capacity K  neighbours stored per particle (engine.neighbour_capacity)\n"
+                   "  --compare B   alternate with the panflow_bench B, R times (default 3), and\n"
+                   "                print CPU time per collision, B / this, pair by pair\n";
       return a == "--help" || a == "-h" ? 0 : 2;
     }
   }
@@ -376,14 +446,40 @@ int main(int argc, char** argv) {
                "apart)\n"
             << std::flush;
 
+  auto runCase = [&](char c) {
+    std::cerr << "running case (" << c << ") ..." << std::endl;
+    if (c == 'a') return caseA(quick);
+    if (c == 'b') return caseB(quick);
+    if (c == 'c') return caseC(quick);
+    if (c == 'd') return caseD(quick);
+    throw Error(std::string("unknown case ") + c);
+  };
   std::vector<Window> ws;
   try {
-    for (char c : cases) {
-      std::cerr << "running case (" << c << ") ..." << std::endl;
-      if (c == 'a') ws.push_back(caseA(quick));
-      else if (c == 'b') ws.push_back(caseB(quick));
-      else if (c == 'c') ws.push_back(caseC(quick));
-      else throw Error(std::string("unknown case ") + c);
+    if (!compare.empty()) {
+      // Alternate old and new, case by case, and pair the runs.
+      std::cout << "- compared with: " << compare << ", " << repeat << " alternating pairs per case\n\n"
+                << "| case | pair | old CPU s / M collisions | new CPU s / M collisions | old / new |\n"
+                << "|---|---:|---:|---:|---:|\n";
+      for (char c : cases) {
+        std::vector<double> ratios;
+        for (int r = 0; r < repeat; ++r) {
+          const auto old = runOld(compare, std::string(quick ? "--quick " : "") + "--case " + c);
+          const Window w = runCase(c);
+          const double old_cost = old.front().second.cpu / old.front().second.collisions * 1e6;
+          const double new_cost = w.cpu / static_cast<double>(w.collisions()) * 1e6;
+          ratios.push_back(old_cost / new_cost);
+          std::cout << "| " << w.name << " | " << r + 1 << " | " << num(old_cost) << " | "
+                    << num(new_cost) << " | " << num(old_cost / new_cost) << " |\n"
+                    << std::flush;
+          ws.push_back(w);
+        }
+        std::sort(ratios.begin(), ratios.end());
+        std::cout << "| " << c << ": median ratio | | | | **" << num(ratios[ratios.size() / 2])
+                  << "** |\n";
+      }
+    } else {
+      for (char c : cases) ws.push_back(runCase(c));
     }
   } catch (const std::exception& ex) {
     std::cerr << "panflow_bench: " << ex.what() << '\n';

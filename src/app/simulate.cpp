@@ -184,7 +184,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
         (out / "measures.csv").string(),
         std::vector<std::string>{"time", "drive_time", "pan_phase", "omega_t", "omega_r",
                                  "ke_trans", "ke_rot", "com_height", "max_height", "events_pair",
-                                 "events_bottom", "events_wall", "events_lid", "events_cell",
+                                 "events_bottom", "events_wall", "events_lid", "events_rebuild",
                                  "events_recheck"});
     period_csv = std::make_unique<io::CsvWriter>(
         (out / "period_measures.csv").string(),

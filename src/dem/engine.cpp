@@ -380,7 +380,7 @@ void DemEngine::buildNeighbours() {
   nbr_touch_.swap(touch);
   nbr_impact_.swap(impacts);
   r_at_build_ = r_;
-  ++counts_.by_kind[kindIndex(sim::EventKind::Cell)];
+  ++counts_.by_kind[kindIndex(sim::EventKind::Rebuild)];
 }
 
 void DemEngine::checkOverlap(double overlap, std::uint32_t i, long partner, double approach,

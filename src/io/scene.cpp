@@ -88,7 +88,9 @@ storm_window = 1e-3                    # [s] event-storm detection window
 storm_events = 20000                   # events of one particle within the window that stop the run
 horizon_fraction = 0.125               # root search horizon, fraction of the pan period
 root_tolerance = 1e-12                 # root refinement tolerance on the gap, fraction of sigma
-cell_factor = 1.0                      # cell edge / sigma
+neighbour_shell = 1.5                  # neighbour distance / sigma (shell: (neighbour_shell - 1) sigma / 2)
+neighbour_capacity = 24                # neighbours stored per particle (more: the grid is searched)
+cell_factor = 1.0                      # grid cell edge / sigma (at least neighbour_shell)
 reference_queue = false                # slow std::set event queue, for testing the heap
 record_bottom_hits = false             # hand bottom collisions to analysis (contact-zone pressure)
 
@@ -274,6 +276,8 @@ const KeyDesc kKeys[] = {
     {"engine", "horizon_fraction", Kind::Real,
      PF_FIELD(sim.engine.horizon_fraction), openClosed(0, 1), ""},
     {"engine", "root_tolerance", Kind::Real, PF_FIELD(sim.engine.root_tolerance), above(0), ""},
+    {"engine", "neighbour_shell", Kind::Real, PF_FIELD(sim.engine.neighbour_shell), openClosed(1, 4), ""},
+    {"engine", "neighbour_capacity", Kind::Int, PF_FIELD(sim.engine.neighbour_capacity), closed(1, 254), ""},
     {"engine", "cell_factor", Kind::Real, PF_FIELD(sim.engine.cell_factor), atLeast(1), ""},
     {"engine", "reference_queue", Kind::Bool, PF_FIELD(sim.engine.reference_queue), anyValue(), ""},
     {"engine", "record_bottom_hits", Kind::Bool, PF_FIELD(sim.engine.record_bottom_hits), anyValue(), ""},

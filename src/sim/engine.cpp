@@ -64,11 +64,19 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
       kin_(config.pan),
       bounds_(kin_, config.material, config.engine.root_tolerance * config.material.sigma),
       rules_(CollisionRules::fromParams(config.material)),
-      grid_(CellGrid::forPan(config.pan, config.material, config.engine.cell_factor)),
+      grid_(CellGrid::forPan(config.pan, config.material,
+                             std::max(config.engine.cell_factor, config.engine.neighbour_shell))),
       now_(start_time),
-      drive_on_(false) {
+      drive_on_(false),
+      shell_radius_(0.5 * (config.engine.neighbour_shell - 1) * config.material.sigma),
+      neighbour_distance2_(std::pow(config.engine.neighbour_shell * config.material.sigma, 2)),
+      capacity_(static_cast<std::uint32_t>(
+          std::clamp<long>(config.engine.neighbour_capacity, 1, kOverflow - 1))) {
   const std::size_t n = initial.position.size();
   if (n == 0) throw Error("engine: no particles");
+  if (!(config.engine.neighbour_shell > 1))
+    throw Error("engine: neighbour_shell = " + fmt(config.engine.neighbour_shell) +
+                " must be greater than 1 (neighbour distance / sigma)");
   if (initial.velocity.size() != n || initial.spin.size() != n)
     throw Error("engine: initial state arrays differ in length");
   horizon_ = std::isfinite(kin_.period()) ? config.engine.horizon_fraction * kin_.period() : 1.0;
@@ -101,21 +109,85 @@ void Engine::buildCells() {
   next_.assign(n, -1);
   prev_.assign(n, -1);
   cell_.assign(n, -1);
-  cell_xyz_.assign(3 * n, 0);
+  shell_centre_.assign(n, Vec3::Zero());
+  near_.assign(n, 0);
+  neighbours_.assign(n * capacity_, 0);
+  neighbour_count_.assign(n, 0);
   for (std::uint32_t i = 0; i < n; ++i) {
-    int c[3];
     if (!finite(state_[i].r) || !finite(state_[i].v) || !finite(state_[i].w))
       throw PhysicsError("nan", i, now_,
                          "particle " + std::to_string(i) + " has a non-finite initial position, "
                          "velocity or spin");
-    if (!grid_.locate(state_[i].r, c))
-      throw PhysicsError("escape", i, now_,
-                         "particle " + std::to_string(i) + " at (" + fmt(state_[i].r.x()) + ", " +
-                             fmt(state_[i].r.y()) + ", " + fmt(state_[i].r.z()) +
-                             ") m is outside the pan's reach");
-    for (int a = 0; a < 3; ++a) cell_xyz_[3 * i + a] = static_cast<std::int16_t>(c[a]);
-    cellInsert(i, grid_.index(c[0], c[1], c[2]));
+    cellInsert(i, cellOf(i, state_[i].r));
+    setShell(i);
   }
+  for (std::uint32_t i = 0; i < n; ++i)
+    forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
+      if (j > i && mayTouch(shell_centre_[i], shell_centre_[j])) {
+        addNeighbour(i, j);
+        addNeighbour(j, i);
+      }
+    });
+}
+
+int Engine::cellOf(std::uint32_t i, const Vec3& r) const {
+  int c[3];
+  if (!grid_.locate(r, c))
+    throw PhysicsError("escape", i, now_,
+                       "particle " + std::to_string(i) + " escaped the pan by t = " + fmt(now_) +
+                           " s: it is at (" + fmt(r.x()) + ", " + fmt(r.y()) + ", " + fmt(r.z()) +
+                           ") m, which no particle inside the pan can reach");
+  return grid_.index(c[0], c[1], c[2]);
+}
+
+template <class Visit>
+void Engine::forEachInNeighbourCells(int cell, Visit&& visit) const {
+  const int cx = cell % grid_.dims[0];
+  const int cy = (cell / grid_.dims[0]) % grid_.dims[1];
+  const int cz = cell / (grid_.dims[0] * grid_.dims[1]);
+  const int z0 = std::max(cz - 1, 0), z1 = std::min(cz + 1, grid_.dims[2] - 1);
+  const int y0 = std::max(cy - 1, 0), y1 = std::min(cy + 1, grid_.dims[1] - 1);
+  const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, grid_.dims[0] - 1);
+  for (int z = z0; z <= z1; ++z)
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        for (std::int32_t j = head_[grid_.index(x, y, z)]; j >= 0; j = next_[j])
+          visit(static_cast<std::uint32_t>(j));
+}
+
+bool Engine::mayTouch(const Vec3& a, const Vec3& b) const {
+  // Two centres, each within delta of its shell centre, come within sigma only
+  // if the shell centres are closer than sigma + 2 delta.
+  return (a - b).squaredNorm() < neighbour_distance2_;
+}
+
+void Engine::setShell(std::uint32_t i) {
+  shell_centre_[i] = state_[i].r;
+  std::uint8_t mask = 0;
+  for (int b = 0; b < 3; ++b)
+    if (bounds_.mayReach(static_cast<Boundary>(b), state_[i].r, shell_radius_)) mask |= 1u << b;
+  near_[i] = mask;
+}
+
+void Engine::addNeighbour(std::uint32_t i, std::uint32_t j) {
+  std::uint8_t& k = neighbour_count_[i];
+  if (k == kOverflow) return;
+  if (k == capacity_) {
+    k = kOverflow;  // incomplete from now on: predictions search the cells
+    return;
+  }
+  neighbours_[std::size_t(i) * capacity_ + k++] = j;
+}
+
+void Engine::removeNeighbour(std::uint32_t i, std::uint32_t j) {
+  std::uint8_t& k = neighbour_count_[i];
+  if (k == kOverflow) return;
+  std::uint32_t* list = &neighbours_[std::size_t(i) * capacity_];
+  for (std::uint32_t a = 0; a < k; ++a)
+    if (list[a] == j) {
+      list[a] = list[--k];
+      return;
+    }
 }
 
 void Engine::cellInsert(std::uint32_t i, int cell) {
@@ -154,7 +226,7 @@ void Engine::advanceParticle(std::uint32_t i, double t) {
   p.t = t;
 }
 
-double Engine::pairTime(std::uint32_t i, std::uint32_t j) const {
+double Engine::pairTime(std::uint32_t i, std::uint32_t j, double before) const {
   // Gravity cancels in the relative motion (M3): a quadratic in time.
   const Particle& pi = state_[i];  // already at now_
   const Particle& pj = state_[j];
@@ -169,91 +241,86 @@ double Engine::pairTime(std::uint32_t i, std::uint32_t j) const {
   const double sigma = config_.material.sigma;
   const double c = dr.squaredNorm() - sigma * sigma;
   if (c <= 0) return now_;  // touching or overlapping by round-off, approaching
+  // The root c / (-b + sqrt(b^2 - a c)) is at least c / (-2 b): a pair that
+  // cannot meet before `before` needs no square root.
+  if (c >= -2 * b * (before - now_)) return kInf;
   const double a = dv.squaredNorm();
   const double disc = b * b - a * c;
   if (disc <= 0) return kInf;
   return now_ + c / (-b + std::sqrt(disc));
 }
 
+double Engine::shellExitTime(std::uint32_t i) const {
+  // The flight leaves the ball |r - c| <= delta no earlier than the straight
+  // line d(s) = r + v s leaves the ball of radius delta - e, provided gravity
+  // moves it by less than e (g s^2 / 2 <= e): |r(s) - c| <= |d(s) - c| + g s^2 / 2.
+  const Particle& p = state_[i];  // already at now_
+  const Vec3 d = p.r - shell_centre_[i];
+  const double d2 = d.squaredNorm(), b = d.dot(p.v), v2 = p.v.squaredNorm();
+  const double g = config_.material.gravity;
+  // Time at which |d + v s| = radius (d inside it): the positive root.
+  auto lineExit = [&](double radius) {
+    const double c = d2 - radius * radius;  // < 0
+    if (v2 == 0) return kInf;
+    const double disc = b * b - v2 * c;
+    return b > 0 ? -c / (b + std::sqrt(disc)) : (std::sqrt(disc) - b) / v2;
+  };
+  const double room = shell_radius_ - std::sqrt(d2);
+  if (room <= 0) return now_;
+  if (g == 0) return now_ + lineExit(shell_radius_);
+  // Leave gravity a share e of the room: what it takes over the gravity-free
+  // exit time, at most half the room.
+  const double s0 = lineExit(shell_radius_);
+  const double e = std::min(0.5 * g * s0 * s0, 0.5 * room);
+  return now_ + std::min(lineExit(shell_radius_ - e), std::sqrt(2 * e / g));
+}
+
 void Engine::predict(std::uint32_t i) {
   advanceParticle(i, now_);
   const Particle& p = state_[i];
-  // Root searches never cross the drive start (the gap functions change there).
-  double limit = now_ + horizon_;
+  const std::uint8_t near = near_[i];
+  // Boundary searches end at the horizon (a recheck); a particle whose shell
+  // reaches no boundary needs none. Root searches never cross the drive start
+  // (the gap functions change there).
+  double limit = near ? now_ + horizon_ : kInf;
   if (!drive_on_) limit = std::min(limit, std::max(config_.pan.drive_start, now_));
   Event best{limit, -1, 0, EventKind::Recheck};
+  const double exit = shellExitTime(i);
+  if (exit < best.time) best = {exit, -1, 0, EventKind::Rebuild};
 
-  // Cell crossing (engine notes: vertical faces under gravity).
-  {
-    const std::int16_t* c = &cell_xyz_[3 * i];
-    for (int a = 0; a < 2; ++a) {
-      const double va = p.v[a];
-      if (va == 0) continue;
-      const double lo = grid_.origin[a] + c[a] * grid_.size[a];
-      const double face = va > 0 ? lo + grid_.size[a] : lo;
-      const double t = now_ + std::max((face - p.r[a]) / va, 0.0);
-      if (t < best.time) best = {t, 2 * a + (va > 0 ? 1 : 0), 0, EventKind::Cell};
-    }
-    const double g = config_.material.gravity;
-    const double lo = grid_.origin.z() + c[2] * grid_.size.z();
-    const bool top_open = grid_.open_top && c[2] == grid_.dims[2] - 1;
-    const double hi = top_open ? kInf : lo + grid_.size.z();
-    const double vz = p.v.z(), z = p.r.z();
-    double t = kInf;
-    int dir = 4;
-    if (g == 0) {
-      if (vz > 0 && !top_open) t = (hi - z) / vz, dir = 5;
-      if (vz < 0) t = (lo - z) / vz, dir = 4;
-    } else {
-      const double disc_up = vz * vz - 2 * g * (hi - z);
-      if (vz > 0 && !top_open && disc_up >= 0) {
-        t = 2 * (hi - z) / (vz + std::sqrt(disc_up));  // earliest root
-        dir = 5;
-      } else {
-        const double disc = std::max(vz * vz + 2 * g * (z - lo), 0.0);
-        t = (vz + std::sqrt(disc)) / g;  // later root: always reached
-        dir = 4;
-      }
-    }
-    t = now_ + std::max(t, 0.0);
-    if (t < best.time) best = {t, dir, 0, EventKind::Cell};
-  }
-
-  // Pairs: the 27 neighbouring cells, or everybody when testing the grid.
+  // Pairs: the neighbour list; the cells around an overflowing list; or
+  // everybody when testing the lists.
+  auto consider = [&](std::uint32_t j) {
+    const double t = pairTime(i, j, best.time);
+    if (t < best.time) best = {t, static_cast<std::int32_t>(j), count_[j], EventKind::Pair};
+  };
   if (config_.engine.all_pairs) {
-    for (std::uint32_t j = 0; j < state_.size(); ++j) {
-      if (j == i) continue;
-      const double t = pairTime(i, j);
-      if (t < best.time) best = {t, static_cast<std::int32_t>(j), count_[j], EventKind::Pair};
-    }
+    for (std::uint32_t j = 0; j < state_.size(); ++j)
+      if (j != i) consider(j);
+  } else if (neighbour_count_[i] == kOverflow) {
+    forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
+      if (j != i) consider(j);
+    });
   } else {
-    const std::int16_t* c = &cell_xyz_[3 * i];
-    const int z0 = std::max(c[2] - 1, 0), z1 = std::min(c[2] + 1, grid_.dims[2] - 1);
-    const int y0 = std::max(c[1] - 1, 0), y1 = std::min(c[1] + 1, grid_.dims[1] - 1);
-    const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, grid_.dims[0] - 1);
-    for (int z = z0; z <= z1; ++z)
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x)
-          for (std::int32_t j = head_[grid_.index(x, y, z)]; j >= 0; j = next_[j]) {
-            if (static_cast<std::uint32_t>(j) == i) continue;
-            const double t = pairTime(i, j);
-            if (t < best.time) best = {t, j, count_[j], EventKind::Pair};
-          }
+    const std::uint32_t* list = &neighbours_[std::size_t(i) * capacity_];
+    for (std::uint32_t k = 0, n = neighbour_count_[i]; k < n; ++k) consider(list[k]);
   }
 
-  // Moving boundaries, searched only up to the best event so far (M3).
-  const Ballistic flight{p.r, p.v, now_, config_.material.gravity};
-  const FlightStart start = bounds_.start(flight, poseNow());
-  static constexpr Boundary kBoundaries[] = {Boundary::Bottom, Boundary::Wall, Boundary::Lid};
-  static constexpr EventKind kKinds[] = {EventKind::Bottom, EventKind::Wall, EventKind::Lid};
-  for (int k = 0; k < 3; ++k) {
-    if (kBoundaries[k] == Boundary::Lid && !bounds_.hasLid()) continue;
-    const RootResult r = bounds_.firstContact(kBoundaries[k], flight, best.time, start);
-    root_iterations_ += r.iterations;
-    if (r.contact)
-      best = {r.time, -1, 0, kKinds[k]};
-    else if (r.time < best.time)
-      best = {r.time, -1, 0, EventKind::Recheck};  // search gave up: look again there
+  // Moving boundaries the shell can reach, searched only up to the best event so far (M3).
+  if (near) {
+    const Ballistic flight{p.r, p.v, now_, config_.material.gravity};
+    const FlightStart start = bounds_.start(flight, poseNow());
+    static constexpr Boundary kBoundaries[] = {Boundary::Bottom, Boundary::Wall, Boundary::Lid};
+    static constexpr EventKind kKinds[] = {EventKind::Bottom, EventKind::Wall, EventKind::Lid};
+    for (int k = 0; k < 3; ++k) {
+      if (!(near & (1u << k))) continue;
+      const RootResult r = bounds_.firstContact(kBoundaries[k], flight, best.time, start);
+      root_iterations_ += r.iterations;
+      if (r.contact)
+        best = {r.time, -1, 0, kKinds[k]};
+      else if (r.time < best.time)
+        best = {r.time, -1, 0, EventKind::Recheck};  // search gave up: look again there
+    }
   }
 
   events_[i] = best;
@@ -321,8 +388,8 @@ void Engine::processEvent(std::uint32_t i) {
     case EventKind::Lid:
       collideBoundary(i, Boundary::Lid);
       return;
-    case EventKind::Cell:
-      crossCell(i, ev.partner);
+    case EventKind::Rebuild:
+      rebuildShell(i);
       return;
     case EventKind::Recheck:
     default:
@@ -391,25 +458,33 @@ void Engine::collideBoundary(std::uint32_t i, Boundary b) {
   predict(i);
 }
 
-void Engine::crossCell(std::uint32_t i, int direction) {
+void Engine::rebuildShell(std::uint32_t i) {
   advanceParticle(i, now_);
-  const int axis = direction / 2;
-  const int step = direction % 2 ? 1 : -1;
-  std::int16_t* c = &cell_xyz_[3 * i];
-  const int k = c[axis] + step;
-  if (k < 0 || k >= grid_.dims[axis]) {
-    static const char* axes = "xyz";
-    const Vec3& r = state_[i].r;
-    throw PhysicsError("escape", i, now_,
-                       "particle " + std::to_string(i) + " escaped the pan at t = " + fmt(now_) +
-                           " s: it left the cell grid along " + (step > 0 ? "+" : "-") +
-                           axes[axis] + " at (" + fmt(r.x()) + ", " + fmt(r.y()) + ", " +
-                           fmt(r.z()) + ") m, which no particle inside the pan can reach");
+  // Leave the old neighbours' lists (all of them are within reach of the old
+  // cell when this list overflowed).
+  if (neighbour_count_[i] == kOverflow) {
+    forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
+      if (j != i) removeNeighbour(j, i);
+    });
+  } else {
+    const std::uint32_t* list = &neighbours_[std::size_t(i) * capacity_];
+    for (std::uint32_t k = 0, n = neighbour_count_[i]; k < n; ++k) removeNeighbour(list[k], i);
   }
-  cellRemove(i);
-  c[axis] = static_cast<std::int16_t>(k);
-  cellInsert(i, grid_.index(c[0], c[1], c[2]));
-  ++counts_.by_kind[static_cast<int>(EventKind::Cell)];
+  neighbour_count_[i] = 0;
+  const int cell = cellOf(i, state_[i].r);
+  if (cell != cell_[i]) {
+    cellRemove(i);
+    cellInsert(i, cell);
+  }
+  setShell(i);
+  const Vec3& c = shell_centre_[i];
+  forEachInNeighbourCells(cell, [&](std::uint32_t j) {
+    if (j != i && mayTouch(c, shell_centre_[j])) {
+      addNeighbour(i, j);
+      addNeighbour(j, i);
+    }
+  });
+  ++counts_.by_kind[static_cast<int>(EventKind::Rebuild)];
   predict(i);
 }
 
@@ -491,32 +566,41 @@ void Engine::validateAll() const {
                                names[b]);
     }
   }
-  // Overlaps, through the grid (itself checked: a particle outside its cell
-  // by more than round-off would hide pairs).
+  // Shells: every particle within its shell, filed in the cell of its shell
+  // centre; overlaps and the neighbour lists' completeness through the grid.
+  const double slack = 1e-9 * sigma;
   for (std::uint32_t i = 0; i < state_.size(); ++i) {
-    if (cell_.empty()) break;
-    const std::int16_t* c = &cell_xyz_[3 * i];
-    for (int a = 0; a < 3; ++a) {
-      const double lo = grid_.origin[a] + c[a] * grid_.size[a];
-      const double hi = (a == 2 && grid_.open_top && c[a] == grid_.dims[2] - 1) ? kInf : lo + grid_.size[a];
-      const double slack = 1e-9 * sigma;
-      if (r[i][a] < lo - slack || r[i][a] > hi + slack)
+    if ((r[i] - shell_centre_[i]).norm() > shell_radius_ + slack)
+      throw PhysicsError("grid", i, now_,
+                         "particle " + std::to_string(i) + " is outside its neighbour shell at t = " +
+                             fmt(now_) + " s (engine bug: a missed shell exit)");
+    int c[3];
+    if (!grid_.locate(shell_centre_[i], c) || grid_.index(c[0], c[1], c[2]) != cell_[i])
+      throw PhysicsError("grid", i, now_,
+                         "particle " + std::to_string(i) + " is filed in the wrong grid cell at t = " +
+                             fmt(now_) + " s (engine bug)");
+  }
+  auto listed = [&](std::uint32_t i, std::uint32_t j) {
+    if (neighbour_count_[i] == kOverflow) return true;
+    const std::uint32_t* list = &neighbours_[std::size_t(i) * capacity_];
+    return std::find(list, list + neighbour_count_[i], j) != list + neighbour_count_[i];
+  };
+  for (std::uint32_t i = 0; i < state_.size(); ++i) {
+    forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
+      if (j <= i) return;
+      const double d = (r[i] - r[j]).norm();
+      if (d < sigma - allowed)
+        throw PhysicsError("overlap", i, now_,
+                           "particles " + std::to_string(i) + " and " + std::to_string(j) +
+                               " overlap by " + fmt((sigma - d) / sigma) + " sigma at t = " +
+                               fmt(now_) + " s");
+      if (mayTouch(shell_centre_[i], shell_centre_[j]) &&
+          !(listed(i, j) && listed(j, i)))
         throw PhysicsError("grid", i, now_,
-                           "particle " + std::to_string(i) + " is outside its cell at t = " +
-                               fmt(now_) + " s (engine bug: a missed cell crossing)");
-    }
-    for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, grid_.dims[2] - 1); ++z)
-      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, grid_.dims[1] - 1); ++y)
-        for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, grid_.dims[0] - 1); ++x)
-          for (std::int32_t j = head_[grid_.index(x, y, z)]; j >= 0; j = next_[j]) {
-            if (static_cast<std::uint32_t>(j) <= i) continue;
-            const double d = (r[i] - r[j]).norm();
-            if (d < sigma - allowed)
-              throw PhysicsError("overlap", i, now_,
-                                 "particles " + std::to_string(i) + " and " + std::to_string(j) +
-                                     " overlap by " + fmt((sigma - d) / sigma) + " sigma at t = " +
-                                     fmt(now_) + " s");
-          }
+                           "particles " + std::to_string(i) + " and " + std::to_string(j) +
+                               " are neighbours missing from a neighbour list at t = " + fmt(now_) +
+                               " s (engine bug)");
+    });
   }
 }
 

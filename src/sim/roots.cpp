@@ -167,6 +167,29 @@ RootResult Boundaries::firstContact(Boundary b, const Ballistic& flight, double 
   return sim::firstContact(g, t0, t1, m, tol_);
 }
 
+bool Boundaries::mayReach(Boundary b, const Vec3& c, double radius) const {
+  if (b == Boundary::Lid && !has_lid_) return false;
+  // A contact needs a gap within the root tolerance; keep a margin above it
+  // against the round-off of these bounds.
+  const double margin = 2 * tol_ + 1e-9 * half_sigma_;
+  const double ch = std::hypot(c.x(), c.y());
+  if (b != Boundary::Wall) {
+    // n.r over all poses and all r in the ball: n_z c_z -/+ |n_h| |c_h| -/+ |n| radius.
+    const double nz = small_angle_ ? 1.0 : cos_tilt_;
+    const double nh = small_angle_ ? small_angle_tilt_ : sin_tilt_;
+    const double nn = small_angle_ ? std::sqrt(1 + nh * nh) : 1.0;
+    if (b == Boundary::Bottom) return nz * c.z() - nh * ch - nn * radius - bottom_offset_ <= margin;
+    return lid_offset_ - (nz * c.z() + nh * ch + nn * radius) <= margin;
+  }
+  // Distance rho from the axis through C (|C| = A_c, C_z = 0) along n: with
+  // p = r - C, rho = |P_n p| <= |p_h| + sin(gamma) |p| (|P_n - P_z| = sin gamma);
+  // for the vertical wall rho = |p_h|.
+  const double ph = ch + radius + orbit_;
+  const double rho = vertical_wall_ ? ph : ph + sin_tilt_ * (c.norm() + radius + orbit_);
+  if (rho >= wall_radius_) return true;
+  return (wall_radius_ * wall_radius_ - rho * rho) / (2 * wall_radius_) <= margin;
+}
+
 Vec3 Boundaries::inwardNormal(Boundary b, const PanPose& pose, const Vec3& r) const {
   switch (b) {
     case Boundary::Bottom:

@@ -472,7 +472,7 @@ TEST(DemBenchmark, DISABLED_DefaultScene2175) {
             << " steps in " << wall << " s wall: " << steps / wall << " steps/s, "
             << wall / (t1 - t0) << " wall s per simulated s; deepest overlap "
             << engine.maxOverlap() << " sigma, neighbour rebuilds "
-            << engine.counts().by_kind[static_cast<int>(sim::EventKind::Cell)] << "\n";
+            << engine.counts().by_kind[static_cast<int>(sim::EventKind::Rebuild)] << "\n";
 }
 
 TEST(DemParamsCheck, RefusesTheEventDrivenApproximations) {

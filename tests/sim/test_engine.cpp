@@ -1,5 +1,5 @@
 // The event-driven engine (model.md M3; src/sim/engine.cpp): event queues,
-// cell grid, exact limits, determinism, validation and failure detection.
+// neighbour lists, cell grid, exact limits, determinism, validation and failure detection.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -89,8 +89,13 @@ TEST(EventQueue, EngineWithReferenceQueueGivesBitIdenticalFrames) {
 
 // ------------------------------------------------------------- cell grid
 
-TEST(CellGrid, GridMatchesAllPairs) {
+// Neighbour lists against the all-pairs oracle, with the lists' own
+// capacity and with a capacity so small that most lists overflow (those
+// particles search the grid cells instead).
+void expectListsMatchAllPairs(long capacity, bool validate) {
   SimConfig c = smallPan(200, 6);
+  c.engine.neighbour_capacity = capacity;
+  c.engine.validate = validate;  // also checks every list is complete after each frame
   const ParticleState init = makeRandomBed(c, 0.35, 4);
   SimConfig all = c;
   all.engine.all_pairs = true;
@@ -99,19 +104,29 @@ TEST(CellGrid, GridMatchesAllPairs) {
     a.advanceTo(t);
     b.advanceTo(t);
     const Frame fa = a.takeFrame(), fb = b.takeFrame();
-    // Collisions and cell crossings agree one for one. Rechecks (and stale
+    // Collisions and shell exits agree one for one. Rechecks (and stale
     // pops) may not: a far pair prediction that goes stale re-predicts the
-    // particle at another time than the grid's horizon recheck would.
-    for (EventKind k : {EventKind::Pair, EventKind::Bottom, EventKind::Wall, EventKind::Lid, EventKind::Cell})
+    // particle at another time than the lists' horizon recheck would.
+    for (EventKind k : {EventKind::Pair, EventKind::Bottom, EventKind::Wall, EventKind::Lid, EventKind::Rebuild})
       EXPECT_EQ(fa.counts.by_kind[static_cast<int>(k)], fb.counts.by_kind[static_cast<int>(k)])
-          << eventKindName(k) << " at t = " << t;
+          << eventKindName(k) << " at t = " << t << ", capacity " << capacity;
     double worst = 0;
     for (std::size_t i = 0; i < fa.position.size(); ++i)
       worst = std::max(worst, (fa.position[i] - fb.position[i]).norm());
-    EXPECT_LE(worst, 1e-9 * c.material.sigma) << "t = " << t;
+    EXPECT_LE(worst, 1e-9 * c.material.sigma) << "t = " << t << ", capacity " << capacity;
   }
   EXPECT_GT(a.counts().by_kind[static_cast<int>(EventKind::Pair)], 1000u);
-  EXPECT_GT(a.counts().by_kind[static_cast<int>(EventKind::Cell)], 300u);
+  EXPECT_GT(a.counts().by_kind[static_cast<int>(EventKind::Rebuild)], 300u);
+}
+
+TEST(NeighbourLists, MatchAllPairs) { expectListsMatchAllPairs(24, false); }
+
+TEST(NeighbourLists, OverflowingListsMatchAllPairs) { expectListsMatchAllPairs(3, true); }
+
+TEST(NeighbourLists, ShellFactorMustExceedOne) {
+  SimConfig c = smallPan(50, 6);
+  c.engine.neighbour_shell = 1.0;
+  EXPECT_THROW(Engine(c, makeRandomBed(c, 0.35, 1)), Error);
 }
 
 TEST(CellGrid, CoversThePanAndLocates) {

@@ -23,6 +23,7 @@ using testing::drivenPan;
 using testing::makeSetup;
 using testing::scenarios;
 using testing::stressRoots;
+using testing::Scenario;
 
 const std::vector<PanParams>& kinematicCases() {
   static const std::vector<PanParams> cases = {
@@ -285,6 +286,51 @@ TEST(RootFinder, StaticPanBounceSequenceIsExactParabola) {
     EXPECT_NEAR(res.time, expected, 1e-12 * expected);
     EXPECT_LE(res.time, expected + 1e-15);
   }
+}
+
+// ------------------------------------ which shells can reach a boundary
+
+// mayReach(b, c, delta) = false promises that no point within delta of c
+// touches boundary b at any time: sample points of such balls at random
+// times (drive on, before the drive, every approximation) and check the gap.
+TEST(MayReach, FalseOnlyWhenNoPointOfTheBallCanTouch) {
+  Rng rng(91);
+  const double sigma = MaterialParams{}.sigma;
+  int refused = 0, allowed = 0, near_misses = 0;
+  for (const Scenario& sc : scenarios())
+    for (int variant = 0; variant < 3; ++variant) {
+      MaterialParams m;
+      m.vertical_wall = variant == 1;
+      m.small_angle_bottom = variant == 2;
+      std::unique_ptr<PanSetup> s(makeSetup(sc.pan, m));
+      const double rw = sc.pan.radius, top = sc.pan.lid_height;
+      for (int k = 0; k < 4000; ++k) {
+        const double delta = rng.uniform(0, 0.6) * sigma;
+        const double rho = rw * std::sqrt(rng.uniform(0, 1.1)), th = rng.uniform(0, 2 * kPi);
+        const Vec3 c(rho * std::cos(th), rho * std::sin(th), rng.uniform(-sigma, top + sigma));
+        for (Boundary b : {Boundary::Bottom, Boundary::Wall, Boundary::Lid}) {
+          if (s->bounds.mayReach(b, c, delta)) {
+            ++allowed;
+            continue;
+          }
+          ++refused;
+          double closest = std::numeric_limits<double>::infinity();
+          for (int q = 0; q < 40; ++q) {
+            const Vec3 x = c + delta * std::cbrt(rng.uniform()) * randomUnit(rng);
+            const PanPose pose = s->kin.pose(rng.uniform(-0.1, 1.0));
+            closest = std::min(closest, s->bounds.gap(b, pose, x, Vec3::Zero()).f);
+          }
+          ASSERT_GT(closest, s->tol) << sc.name << " variant " << variant << " boundary "
+                                     << testing::boundaryName(b) << " centre "
+                                     << c.transpose() << " delta " << delta;
+          near_misses += closest < 0.05 * sigma;
+        }
+      }
+    }
+  // Both answers occur, and the bound is not so loose that nothing comes close.
+  EXPECT_GT(refused, 10000);
+  EXPECT_GT(allowed, 10000);
+  EXPECT_GT(near_misses, 20);
 }
 
 // ---------------------------------------- root finder vs brute force

@@ -102,6 +102,11 @@ class Boundaries {
   // bit-identical results, fewer evaluations (no pose while the pan rests).
   RootResult firstContact(Boundary b, const Ballistic& flight, double t1,
                           const FlightStart& start) const;
+  // False only if no centre within `radius` of `centre` can touch boundary b
+  // at any time, in any pose of the pan (bounds over the whole drive: the
+  // bottom's normal keeps its tilt, the axis passes within A_c of the z-axis).
+  // A particle whose shell cannot reach a boundary skips its search.
+  bool mayReach(Boundary b, const Vec3& centre, double radius) const;
   // Inward unit normal of boundary b at particle position r (M2.2, M2.3).
   Vec3 inwardNormal(Boundary b, const PanPose& pose, const Vec3& r) const;
   // Velocity of boundary b at the contact point x (M2.2, M2.3): the pan's

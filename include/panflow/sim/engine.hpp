@@ -1,7 +1,8 @@
 // The event-driven engine (model.md M3): Lubachevsky's algorithm with one
-// pending event per particle, lazily advanced particles, a fixed lab-frame
-// cell grid, and the moving pan's boundaries. It hands out frames (plain
-// arrays) and knows nothing of files or pictures.
+// pending event per particle, lazily advanced particles, neighbour lists with
+// a shell (built from a fixed lab-frame grid of shell centres), and the moving
+// pan's boundaries, searched only by the particles whose shell can reach them.
+// It hands out frames (plain arrays) and knows nothing of files or pictures.
 #pragma once
 
 #include <cstdint>
@@ -18,7 +19,8 @@
 namespace panflow::sim {
 
 // Fixed lab-frame grid covering the pan's whole reach; cells no smaller than
-// sigma, so that only neighbouring cells can hold colliding pairs.
+// the neighbour distance (sigma times the shell factor), so that only
+// neighbouring cells can hold neighbours.
 struct CellGrid {
   Vec3 origin;
   Vec3 size;  // cell edge per axis
@@ -50,8 +52,9 @@ class Engine {
   const EventCounts& counts() const { return counts_; }
   const PanKinematics& kinematics() const { return kin_; }
   const CellGrid& grid() const { return grid_; }
-  // Full invariant check (overlaps, containment, NaN, cell membership); throws
-  // PhysicsError with a diagnosis. Run after every frame in validation mode.
+  // Full invariant check (overlaps, containment, NaN, shells and neighbour
+  // lists); throws PhysicsError with a diagnosis. Run after every frame in
+  // validation mode.
   void validateAll() const;
   // Number of boundary-root iterations so far (cost diagnostics).
   std::uint64_t rootIterations() const { return root_iterations_; }
@@ -63,7 +66,7 @@ class Engine {
   };
   struct Event {
     double time;
-    std::int32_t partner;     // pair: other particle; cell: direction 0..5
+    std::int32_t partner;  // pair: the other particle
     std::uint32_t partner_count;
     EventKind kind;
   };
@@ -72,17 +75,26 @@ class Engine {
   void advanceParticle(std::uint32_t i, double t);
   void predict(std::uint32_t i);
   void predictAll();
-  double pairTime(std::uint32_t i, std::uint32_t j) const;
+  // Contact time of the pair, or infinity if none comes before `before`.
+  double pairTime(std::uint32_t i, std::uint32_t j, double before) const;
+  double shellExitTime(std::uint32_t i) const;
   void processEvent(std::uint32_t i);
   void collidePair(std::uint32_t i, std::uint32_t j);
   void collideBoundary(std::uint32_t i, Boundary b);
-  void crossCell(std::uint32_t i, int direction);
+  void rebuildShell(std::uint32_t i);
+  void addNeighbour(std::uint32_t i, std::uint32_t j);
+  void removeNeighbour(std::uint32_t i, std::uint32_t j);
+  void setShell(std::uint32_t i);
+  bool mayTouch(const Vec3& centre_a, const Vec3& centre_b) const;
   void noteCollision(std::uint32_t i, EventKind kind);
   void checkParticle(std::uint32_t i, const char* after) const;
   void startDrive();
   const PanPose& poseNow();
+  int cellOf(std::uint32_t i, const Vec3& r) const;
   void cellInsert(std::uint32_t i, int cell);
   void cellRemove(std::uint32_t i);
+  template <class Visit>
+  void forEachInNeighbourCells(int cell, Visit&& visit) const;
 
   SimConfig config_;
   PanKinematics kin_;
@@ -92,12 +104,23 @@ class Engine {
   double now_;
   double horizon_;
   bool drive_on_;
+  double shell_radius_;         // delta: how far a particle may move from its shell centre
+  double neighbour_distance2_;  // (sigma + 2 delta)^2 between shell centres
+  std::uint32_t capacity_;      // neighbours stored per particle
 
   std::vector<Particle> state_;
   std::vector<Event> events_;
   std::vector<std::uint32_t> count_;  // collisions of each particle (stale detection)
+  // Shells: centre, the boundaries the shell can reach (bit b for Boundary b),
+  // and the symmetric neighbour lists (capacity_ slots per particle; a count
+  // of kOverflow means the list is incomplete and the grid cells are searched).
+  std::vector<Vec3> shell_centre_;
+  std::vector<std::uint8_t> near_;
+  std::vector<std::uint32_t> neighbours_;
+  std::vector<std::uint8_t> neighbour_count_;
+  static constexpr std::uint8_t kOverflow = 255;
+  // Grid of shell centres (doubly linked lists per cell), changed only at rebuilds.
   std::vector<std::int32_t> cell_, next_, prev_, head_;
-  std::vector<std::int16_t> cell_xyz_;  // 3 per particle
   std::unique_ptr<EventQueue> queue_;
 
   // Event-storm detection (always on).

@@ -10,10 +10,12 @@
 
 namespace panflow::sim {
 
-enum class EventKind : std::uint8_t { Pair, Bottom, Wall, Lid, Cell, Recheck, Count };
+// Rebuild: a particle left its neighbour-list shell (event-driven engine) or
+// the neighbour lists were rebuilt (DEM).
+enum class EventKind : std::uint8_t { Pair, Bottom, Wall, Lid, Rebuild, Recheck, Count };
 inline constexpr int kEventKinds = static_cast<int>(EventKind::Count);
 inline const char* eventKindName(EventKind k) {
-  static const char* names[] = {"pair", "bottom", "wall", "lid", "cell", "recheck"};
+  static const char* names[] = {"pair", "bottom", "wall", "lid", "rebuild", "recheck"};
   return names[static_cast<int>(k)];
 }
 

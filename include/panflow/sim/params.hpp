@@ -81,7 +81,14 @@ struct EngineOptions {
   double horizon_fraction = 0.125;
   // Root refinement tolerance on the gap, fraction of sigma.
   double root_tolerance = 1e-12;
-  // Cell edge as a multiple of sigma (>= 1).
+  // Neighbour lists: two particles are neighbours while their shell centres
+  // are closer than neighbour_shell * sigma; each particle may move
+  // (neighbour_shell - 1) sigma / 2 from its centre before its list is rebuilt.
+  double neighbour_shell = 1.5;
+  // Neighbours stored per particle; a particle with more searches the grid
+  // cells around it instead (slower, same result).
+  long neighbour_capacity = 24;
+  // Grid cell edge as a multiple of sigma (at least neighbour_shell).
   double cell_factor = 1.0;
   // Use the slow reference event queue (std::set) instead of the heap; for
   // testing the fast queue against it.
