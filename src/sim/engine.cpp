@@ -94,7 +94,7 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
   if (config.engine.reference_queue)
     queue_ = std::make_unique<ReferenceQueue>();
   else
-    queue_ = std::make_unique<HeapQueue>();
+    queue_ = std::make_unique<CalendarQueue>();
   buildCells();
   drive_on_ = now_ >= config_.pan.drive_start;
   validateAll();  // the initial state must be valid whatever the mode
@@ -226,29 +226,32 @@ void Engine::advanceParticle(std::uint32_t i, double t) {
   p.t = t;
 }
 
-double Engine::pairTime(std::uint32_t i, std::uint32_t j, double before) const {
-  // Gravity cancels in the relative motion (M3): a quadratic in time.
-  const Particle& pi = state_[i];  // already at now_
-  const Particle& pj = state_[j];
-  const double g = config_.material.gravity;
-  const double dtj = now_ - pj.t;
-  Vec3 dr = pi.r - pj.r - pj.v * dtj;
-  dr.z() += 0.5 * g * dtj * dtj;
-  Vec3 dv = pi.v - pj.v;
-  dv.z() += g * dtj;
-  const double b = dr.dot(dv);
-  if (b >= 0) return kInf;
-  const double sigma = config_.material.sigma;
-  const double c = dr.squaredNorm() - sigma * sigma;
-  if (c <= 0) return now_;  // touching or overlapping by round-off, approaching
-  // The root c / (-b + sqrt(b^2 - a c)) is at least c / (-2 b): a pair that
-  // cannot meet before `before` needs no square root.
-  if (c >= -2 * b * (before - now_)) return kInf;
-  const double a = dv.squaredNorm();
-  const double disc = b * b - a * c;
-  if (disc <= 0) return kInf;
-  return now_ + c / (-b + std::sqrt(disc));
-}
+// Contact time of a pair, or infinity if none comes before `before`
+// (inlined into the prediction's loop over candidates).
+struct PairClock {
+  Vec3 ri, vi;  // the predicted particle, at now
+  double now, g, sigma2;
+  template <class P>
+  double contactTime(const P& pj, double before) const {
+    // Gravity cancels in the relative motion (M3): a quadratic in time.
+    const double dtj = now - pj.t;
+    Vec3 dr = ri - pj.r - pj.v * dtj;
+    dr.z() += 0.5 * g * dtj * dtj;
+    Vec3 dv = vi - pj.v;
+    dv.z() += g * dtj;
+    const double b = dr.dot(dv);
+    if (b >= 0) return kInf;
+    const double c = dr.squaredNorm() - sigma2;
+    if (c <= 0) return now;  // touching or overlapping by round-off, approaching
+    // The root c / (-b + sqrt(b^2 - a c)) is at least c / (-2 b): a pair that
+    // cannot meet before `before` needs no square root.
+    if (c >= -2 * b * (before - now)) return kInf;
+    const double a = dv.squaredNorm();
+    const double disc = b * b - a * c;
+    if (disc <= 0) return kInf;
+    return now + c / (-b + std::sqrt(disc));
+  }
+};
 
 double Engine::shellExitTime(std::uint32_t i) const {
   // The flight leaves the ball |r - c| <= delta no earlier than the straight
@@ -290,8 +293,10 @@ void Engine::predict(std::uint32_t i) {
 
   // Pairs: the neighbour list; the cells around an overflowing list; or
   // everybody when testing the lists.
+  const double sigma = config_.material.sigma;
+  const PairClock clock{p.r, p.v, now_, config_.material.gravity, sigma * sigma};
   auto consider = [&](std::uint32_t j) {
-    const double t = pairTime(i, j, best.time);
+    const double t = clock.contactTime(state_[j], best.time);
     if (t < best.time) best = {t, static_cast<std::int32_t>(j), count_[j], EventKind::Pair};
   };
   if (config_.engine.all_pairs) {

@@ -172,7 +172,7 @@ bool Boundaries::mayReach(Boundary b, const Vec3& c, double radius) const {
   // A contact needs a gap within the root tolerance; keep a margin above it
   // against the round-off of these bounds.
   const double margin = 2 * tol_ + 1e-9 * half_sigma_;
-  const double ch = std::hypot(c.x(), c.y());
+  const double ch = std::sqrt(c.x() * c.x() + c.y() * c.y());
   if (b != Boundary::Wall) {
     // n.r over all poses and all r in the ball: n_z c_z -/+ |n_h| |c_h| -/+ |n| radius.
     const double nz = small_angle_ ? 1.0 : cos_tilt_;

@@ -21,13 +21,14 @@ using namespace panflow::sim::testing;
 
 // ------------------------------------------------------------ event queues
 
-TEST(EventQueue, HeapMatchesReferenceUnderRandomUpdates) {
+template <class Queue>
+void expectQueueMatchesReference() {
   constexpr std::uint32_t n = 1000;
   const double inf = std::numeric_limits<double>::infinity();
   Rng rng(41);
   std::vector<double> times(n);
   for (auto& t : times) t = rng.uniform() < 0.1 ? inf : rng.uniform(0, 1);
-  HeapQueue heap;
+  Queue heap;
   ReferenceQueue ref;
   heap.reset(times);
   ref.reset(times);
@@ -64,6 +65,42 @@ TEST(EventQueue, HeapMatchesReferenceUnderRandomUpdates) {
       heap.reset(times);
       ref.reset(times);
       ASSERT_EQ(heap.top(), ref.top());
+    }
+  }
+}
+
+TEST(EventQueue, HeapMatchesReferenceUnderRandomUpdates) { expectQueueMatchesReference<HeapQueue>(); }
+
+TEST(EventQueue, CalendarMatchesReferenceUnderRandomUpdates) {
+  expectQueueMatchesReference<CalendarQueue>();
+}
+
+// The calendar's bucket width adapts to the spread of the times: times that
+// jump by many orders of magnitude (a settled bed, then a far recheck) keep
+// the order exact.
+TEST(EventQueue, CalendarKeepsOrderAcrossScales) {
+  constexpr std::uint32_t n = 300;
+  Rng rng(17);
+  std::vector<double> times(n);
+  for (auto& t : times) t = rng.uniform(0, 1e-6);
+  CalendarQueue cal;
+  ReferenceQueue ref;
+  cal.reset(times);
+  ref.reset(times);
+  for (int k = 0; k < 60000; ++k) {
+    const std::uint32_t i = cal.top();
+    ASSERT_EQ(i, ref.top()) << "pop " << k;
+    const double now = cal.topTime();
+    const double scale = std::pow(10.0, rng.uniform(-9, 3));  // 1 ns .. 1000 s ahead
+    const double t = rng.uniform() < 0.05 ? std::numeric_limits<double>::infinity()
+                                          : now + scale * rng.uniform();
+    cal.update(i, t);
+    ref.update(i, t);
+    if (k % 50 == 0) {  // and an unrelated particle moves earlier or later
+      const auto j = static_cast<std::uint32_t>(rng.next() % n);
+      const double tj = now + 1e-7 * rng.uniform();
+      cal.update(j, tj);
+      ref.update(j, tj);
     }
   }
 }

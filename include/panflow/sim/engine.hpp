@@ -75,8 +75,6 @@ class Engine {
   void advanceParticle(std::uint32_t i, double t);
   void predict(std::uint32_t i);
   void predictAll();
-  // Contact time of the pair, or infinity if none comes before `before`.
-  double pairTime(std::uint32_t i, std::uint32_t j, double before) const;
   double shellExitTime(std::uint32_t i) const;
   void processEvent(std::uint32_t i);
   void collidePair(std::uint32_t i, std::uint32_t j);

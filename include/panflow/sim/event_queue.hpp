@@ -1,9 +1,12 @@
 // Event queues over particles (Lubachevsky: one pending event per particle).
-// The fast queue is an indexed binary heap; the reference queue is a
+// The fast queue is an indexed 4-ary heap; the reference queue is a
 // std::set, slow and obviously right, and the fast one is tested against it.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <set>
 #include <utility>
 #include <vector>
@@ -20,69 +23,224 @@ class EventQueue {
   virtual double topTime() const = 0;
 };
 
-// Indexed binary min-heap; ties broken by particle index so that both queues
-// pop in the same order (determinism).
+// Indexed d-ary min-heap (d = 4: half the depth of a binary heap, and the
+// four children of a node share a cache line) with the times stored in the
+// heap's own entries; ties broken by particle index so that both queues pop
+// in the same order (determinism).
 class HeapQueue final : public EventQueue {
  public:
   void reset(const std::vector<double>& times) override {
     const auto n = static_cast<std::uint32_t>(times.size());
-    time_ = times;
     heap_.resize(n);
     slot_.resize(n);
-    for (std::uint32_t i = 0; i < n; ++i) heap_[i] = slot_[i] = i;
-    for (std::uint32_t k = n / 2; k-- > 0;) siftDown(k);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      heap_[i] = {times[i], i};
+      slot_[i] = i;
+    }
+    for (std::uint32_t k = n / kArity + 1; k-- > 0;)
+      if (k < n) siftDown(k);
   }
   void update(std::uint32_t i, double time) override {
-    const double old = time_[i];
-    time_[i] = time;
-    if (less(time, i, old, i))
-      siftUp(slot_[i]);
+    const std::uint32_t k = slot_[i];
+    const Entry e{time, i};
+    if (before(e, heap_[k]))
+      siftUp(k, e);
     else
-      siftDown(slot_[i]);
+      siftDown(k, e);
   }
-  std::uint32_t top() const override { return heap_[0]; }
-  double topTime() const override { return time_[heap_[0]]; }
+  std::uint32_t top() const override { return heap_[0].id; }
+  double topTime() const override { return heap_[0].time; }
 
  private:
-  static bool less(double ta, std::uint32_t a, double tb, std::uint32_t b) {
-    return ta < tb || (ta == tb && a < b);
+  static constexpr std::uint32_t kArity = 2;
+  struct Entry {
+    double time;
+    std::uint32_t id;
+  };
+  static bool before(const Entry& a, const Entry& b) {
+    return a.time < b.time || (a.time == b.time && a.id < b.id);
   }
-  bool before(std::uint32_t ka, std::uint32_t kb) const {
-    return less(time_[heap_[ka]], heap_[ka], time_[heap_[kb]], heap_[kb]);
+  void place(std::uint32_t k, const Entry& e) {
+    heap_[k] = e;
+    slot_[e.id] = k;
   }
-  void place(std::uint32_t k, std::uint32_t id) {
-    heap_[k] = id;
-    slot_[id] = k;
-  }
-  void siftUp(std::uint32_t k) {
-    const std::uint32_t id = heap_[k];
-    const double t = time_[id];
+  void siftUp(std::uint32_t k, const Entry& e) {
     while (k > 0) {
-      const std::uint32_t parent = (k - 1) / 2;
-      const std::uint32_t pid = heap_[parent];
-      if (!less(t, id, time_[pid], pid)) break;
-      place(k, pid);
+      const std::uint32_t parent = (k - 1) / kArity;
+      if (!before(e, heap_[parent])) break;
+      place(k, heap_[parent]);
       k = parent;
     }
-    place(k, id);
+    place(k, e);
   }
   void siftDown(std::uint32_t k) {
-    const auto n = static_cast<std::uint32_t>(heap_.size());
-    const std::uint32_t id = heap_[k];
-    const double t = time_[id];
-    for (;;) {
-      std::uint32_t child = 2 * k + 1;
-      if (child >= n) break;
-      if (child + 1 < n && before(child + 1, child)) ++child;
-      const std::uint32_t cid = heap_[child];
-      if (!less(time_[cid], cid, t, id)) break;
-      place(k, cid);
-      k = child;
-    }
-    place(k, id);
+    const Entry e = heap_[k];  // a copy: the sift overwrites heap_[k]
+    siftDown(k, e);
   }
+  void siftDown(std::uint32_t k, const Entry& e) {
+    const auto n = static_cast<std::uint32_t>(heap_.size());
+    for (;;) {
+      const std::uint32_t first = kArity * k + 1;
+      if (first >= n) break;
+      std::uint32_t best = first;
+      const std::uint32_t last = std::min(first + kArity, n);
+      for (std::uint32_t c = first + 1; c < last; ++c)
+        if (before(heap_[c], heap_[best])) best = c;
+      if (!before(heap_[best], e)) break;
+      place(k, heap_[best]);
+      k = best;
+    }
+    place(k, e);
+  }
+  std::vector<Entry> heap_;
+  std::vector<std::uint32_t> slot_;
+};
+
+// Calendar queue (Brown 1988, as event-driven hard-sphere codes use it): the
+// time axis cut into buckets of width w, bucket k holding the particles whose
+// event falls in [k w, (k + 1) w) in an unsorted intrusive list, the buckets
+// kept in a ring. An update is O(1); the top is found by scanning the bucket
+// of the earliest event, which holds a few entries when w is about a few
+// times the mean gap between events (w is re-tuned when the scans grow long
+// or the buckets run empty). The order is exactly (time, index), as in the
+// other queues: the bucket width changes the speed only, never the result.
+class CalendarQueue final : public EventQueue {
+ public:
+  void reset(const std::vector<double>& times) override {
+    const auto n = static_cast<std::uint32_t>(times.size());
+    time_ = times;
+    slot_.assign(n, kNever);
+    next_.assign(n, kNone);
+    prev_.assign(n, kNone);
+    retune();
+  }
+  void update(std::uint32_t i, double time) override {
+    if (retune_due_) retune();
+    unlink(i);
+    time_[i] = time;
+    link(i);
+    if (i == top_) {
+      top_valid_ = false;  // it may no longer be the earliest
+    } else if (top_valid_ && earlier(i, top_)) {
+      top_ = i;
+    }
+  }
+  std::uint32_t top() const override {
+    if (!top_valid_) findTop();
+    return top_;
+  }
+  double topTime() const override { return time_[top()]; }
+
+ private:
+  static constexpr std::int64_t kNever = INT64_MAX;  // infinite time: in no bucket
+  static constexpr std::uint32_t kNone = UINT32_MAX;
+
+  bool earlier(std::uint32_t a, std::uint32_t b) const {
+    return time_[a] < time_[b] || (time_[a] == time_[b] && a < b);
+  }
+  std::int64_t slotOf(double t) const {
+    if (!(t < std::numeric_limits<double>::infinity())) return kNever;
+    const double k = std::floor((t - origin_) / width_);
+    // Far beyond the ring's reach (or before the origin): clamp; the scans
+    // compare times, so a clamped slot costs time, never order.
+    return static_cast<std::int64_t>(std::clamp(k, 0.0, 1e15));
+  }
+  void link(std::uint32_t i) {
+    const std::int64_t s = slotOf(time_[i]);
+    slot_[i] = s;
+    if (s == kNever) return;
+    const std::size_t b = static_cast<std::size_t>(s % static_cast<std::int64_t>(head_.size()));
+    prev_[i] = kNone;
+    next_[i] = head_[b];
+    if (head_[b] != kNone) prev_[head_[b]] = i;
+    head_[b] = i;
+    ++finite_;
+    if (s < current_) current_ = s;  // an event before the current bucket
+  }
+  void unlink(std::uint32_t i) {
+    const std::int64_t s = slot_[i];
+    if (s == kNever) return;
+    const std::size_t b = static_cast<std::size_t>(s % static_cast<std::int64_t>(head_.size()));
+    if (prev_[i] != kNone)
+      next_[prev_[i]] = next_[i];
+    else
+      head_[b] = next_[i];
+    if (next_[i] != kNone) prev_[next_[i]] = prev_[i];
+    slot_[i] = kNever;
+    --finite_;
+  }
+  // The earliest entry: scan buckets from the current one, taking in each
+  // only the entries of that slot (the ring holds later years too).
+  void findTop() const {
+    top_valid_ = true;
+    top_ = 0;
+    if (finite_ == 0) {  // every time infinite: the smallest index
+      return;
+    }
+    const auto nb = static_cast<std::int64_t>(head_.size());
+    std::uint64_t scanned = 0;
+    for (std::int64_t s = current_, end = current_ + nb; s < end; ++s) {
+      std::uint32_t best = kNone;
+      for (std::uint32_t j = head_[static_cast<std::size_t>(s % nb)]; j != kNone; j = next_[j]) {
+        ++scanned;
+        if (slot_[j] == s && (best == kNone || earlier(j, best))) best = j;
+      }
+      if (best != kNone) {
+        noteScan(scanned + static_cast<std::uint64_t>(s - current_));
+        current_ = s;
+        top_ = best;
+        return;
+      }
+    }
+    // A whole year without an entry: jump to the earliest slot held.
+    std::int64_t first = kNever;
+    for (std::size_t j = 0; j < slot_.size(); ++j) first = std::min(first, slot_[j]);
+    current_ = first;
+    bad_ += 64;  // a sign that the width is far too small
+    findTop();
+  }
+  void noteScan(std::uint64_t scanned) const {
+    // Re-tune when scans average more than ~16 entries or empty buckets.
+    work_ += scanned;
+    if (++pops_ < 4 * slot_.size() + 64) return;
+    if (work_ > 16 * pops_ || bad_ > 0) retune_due_ = true;
+    work_ = pops_ = 0;
+    bad_ = 0;
+  }
+  void retune() {
+    retune_due_ = false;
+    // Width: twice the mean gap between the finite event times, from their
+    // spread above the earliest (each particle holds one event).
+    double lo = std::numeric_limits<double>::infinity(), sum = 0;
+    std::size_t count = 0;
+    for (double t : time_)
+      if (t < std::numeric_limits<double>::infinity()) lo = std::min(lo, t), ++count;
+    for (double t : time_)
+      if (t < std::numeric_limits<double>::infinity()) sum += t - lo;
+    const double mean = count ? sum / static_cast<double>(count) : 0;
+    width_ = count && mean > 0 ? 2 * mean / static_cast<double>(count) : 1.0;
+    origin_ = count ? lo : 0.0;
+    head_.assign(std::max<std::size_t>(16, 2 * time_.size()), kNone);
+    finite_ = 0;
+    current_ = kNever;  // link() lowers it to the earliest slot
+    for (std::uint32_t i = 0; i < time_.size(); ++i) {
+      slot_[i] = kNever;
+      link(i);
+    }
+    if (current_ == kNever) current_ = 0;
+    top_valid_ = false;
+  }
+
   std::vector<double> time_;
-  std::vector<std::uint32_t> heap_, slot_;
+  std::vector<std::int64_t> slot_;
+  std::vector<std::uint32_t> next_, prev_, head_;
+  double origin_ = 0, width_ = 1;
+  std::size_t finite_ = 0;
+  mutable std::int64_t current_ = 0;  // no entry is in an earlier slot
+  mutable std::uint32_t top_ = 0;
+  mutable bool top_valid_ = false;
+  mutable bool retune_due_ = false;
+  mutable std::uint64_t work_ = 0, pops_ = 0, bad_ = 0;
 };
 
 class ReferenceQueue final : public EventQueue {
