@@ -6,6 +6,7 @@ combined standard errors (docs/benchmarks.md, "Exactness").
 
     bench/compare_engines.py OLD_PANFLOW NEW_PANFLOW [--seeds 1,2] [--jobs 2]
         [--points 25.5/144,27/0,10/144] [--duration 4] [--out DIR]
+        [--new-set KEY=VALUE]...   (an approximation on the new runs only)
 """
 import argparse
 import concurrent.futures
@@ -16,7 +17,7 @@ import sys
 import tomllib
 
 
-def run(binary, f, alpha, seed, duration, out):
+def run(binary, f, alpha, seed, duration, out, extra=()):
     summary = os.path.join(out, "summary.toml")
     if os.path.exists(summary):  # done before (same folder = same binary and point)
         with open(summary, "rb") as fh:
@@ -27,6 +28,8 @@ def run(binary, f, alpha, seed, duration, out):
     cmd = [binary, "simulate", "-q", "--duration", str(duration), "--out", out,
            "--set", f"drive.frequency={f}", "--set", f"drive.phase_shift_deg={alpha}",
            "--set", f"run.seed={seed}", "--set", "output.snapshots=false"]
+    for kv in extra:
+        cmd += ["--set", kv]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with open(os.path.join(out, "summary.toml"), "rb") as fh:
         return tomllib.load(fh)
@@ -54,6 +57,8 @@ def main():
     ap.add_argument("--duration", type=float, default=4)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="/tmp/panflow-compare")
+    ap.add_argument("--new-set", action="append", default=[],
+                    help="KEY=VALUE applied to the new runs only (e.g. an approximation)")
     ap.add_argument("--old-tag", default="old", help="folder prefix of the old runs (reused if complete)")
     ap.add_argument("--new-tag", default="new", help="folder prefix of the new runs (reused if complete)")
     a = ap.parse_args()
@@ -70,7 +75,8 @@ def main():
                         jobs[(f, alpha, seed, tag)] = started[out]
                         continue
                     started[out] = jobs[(f, alpha, seed, tag)] = (
-                        pool.submit(run, binary, f, alpha, seed, a.duration, out), out)
+                        pool.submit(run, binary, f, alpha, seed, a.duration, out,
+                                    a.new_set if tag == "new" else ()), out)
     keys = [("omega_t_period", "omega_t [rad/s]"), ("omega_r_period", "omega_r [rad/s]"),
             ("com_height", "bed height [m]")]
     print("| f [Hz] / alpha [deg] | seed | quantity | old | new | difference / combined SE |")

@@ -71,6 +71,13 @@ std::vector<ChartSetting> chartSettings(const io::Scene& base, double reference_
         {"small-angle bottom", "small_angle", ed, {"physics.small_angle_bottom=true"}, 1, false});
   }
   s.push_back({"smooth spheres (no spin)", "smooth", ed, {"physics.spin=false"}, 1, false});
+  // A longer TC time (physics.tc_time, the resting-contact treatment): more
+  // collisions of particles in enduring contact are elastic, so a heap costs
+  // fewer events (docs/benchmarks.md).
+  if (!quick) {
+    s.push_back({"TC time 2e-5 s", "tc_2e-5", ed, {"physics.tc_time=2e-5"}, 1, false});
+    s.push_back({"TC time 1e-4 s", "tc_1e-4", ed, {"physics.tc_time=1e-4"}, 1, false});
+  }
   if (!quick) {
     // Same bed depth with 0.7 R: N scales with the area.
     const long n = std::lround(base.sim.particles * 0.49);

@@ -528,7 +528,11 @@ void Engine::noteCollision(std::uint32_t i, EventKind kind) {
 void Engine::checkParticle(std::uint32_t i, const char* after) const {
   // Cheap checks, every run: NaN and escape through a boundary.
   const Particle& p = state_[i];
-  if (!finite(p.v) || !finite(p.r) || !finite(p.w))
+  // One test for the common case: x * 0 is 0 for every finite x, NaN for
+  // infinities and NaN (the sum only overflows for absurd finite values,
+  // which the exact test below then clears).
+  const double any = (p.r.sum() + p.v.sum() + p.w.sum()) * 0.0;
+  if (any != 0.0 && (!finite(p.v) || !finite(p.r) || !finite(p.w)))
     throw PhysicsError("nan", i, now_,
                        "particle " + std::to_string(i) + " has a non-finite position, velocity or "
                        "spin after a " + after + " at t = " + fmt(now_) + " s");
