@@ -46,7 +46,7 @@ class SoftSphere final : public SimulationMethod {
     const dem::ContactLaws& laws = engine_.laws();
     std::ostringstream s;
     s.precision(6);
-    s << "method = \"dem\"  # soft spheres; events_by_kind count contacts begun, cell = "
+    s << "method = \"dem\"  # soft spheres; events_by_kind count contacts begun, rebuild = "
          "neighbour-list rebuilds\n";
     s << "dem_time_step = " << engine_.timeStep() << "  # s\n";
     s << "dem_contact_time = " << laws.shortest_contact_time
