@@ -84,11 +84,17 @@ std::string cpuModel() {
 // The commit, read from .git without running git: HEAD, then the loose ref or
 // packed-refs.
 std::string gitCommit() {
-  const std::string git = std::string(PANFLOW_SOURCE_DIR) + "/.git";
+  std::string git = std::string(PANFLOW_SOURCE_DIR) + "/.git";
+  // A linked worktree's .git is a file naming its git directory.
+  const std::string link = readFirstLine(git);
+  if (link.rfind("gitdir: ", 0) == 0) git = link.substr(8);
   const std::string head = readFirstLine(git + "/HEAD");
   if (head.empty()) return "unknown";
   if (head.rfind("ref: ", 0) != 0) return head.substr(0, 12);
   const std::string ref = head.substr(5);
+  // Branches of a linked worktree live in the main repository's directory.
+  const std::string common = readFirstLine(git + "/commondir");
+  if (!common.empty()) git = common[0] == '/' ? common : git + "/" + common;
   std::string id = readFirstLine(git + "/" + ref);
   if (id.empty()) {
     std::ifstream packed(git + "/packed-refs");
