@@ -18,7 +18,7 @@ function(panflow_test name label)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${label})
 endfunction()
 
-foreach(module sim dem analysis render io app)
+foreach(module core sim dem analysis render io app)
   file(GLOB all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   file(GLOB slow CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/slow_*.cpp)
   set(fast ${all})

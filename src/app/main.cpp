@@ -99,17 +99,20 @@ int main(int argc, char** argv) {
 
   SceneArgs run_args;
   std::string run_out;
-  bool run_quiet = false, run_snapshots = false;
+  bool run_quiet = false, run_snapshots = false, run_serial = false;
   CLI::App* run = app.add_subcommand(
       "run",
-      "Simulate a scene and render it in one pass (frames go straight from the engine to the "
-      "encoder): writes under output/<scene>/ (or --out) movie.mp4 (H.264, settings in "
+      "Simulate a scene and render it in one pass (frames go from the engine to a render thread "
+      "and on to an encoder thread, which keep pace with it): writes under output/<scene>/ (or --out) movie.mp4 (H.264, settings in "
       "[render]), poster.png (the last movie frame), measures.csv, period_measures.csv, "
       "summary.toml and scene.resolved.toml. Without SCENE: the built-in default scene.");
   addSceneArgs(run, run_args);
   run->add_option("--out", run_out, "output folder (default output/<scene name>)");
   run->add_flag("--snapshots", run_snapshots, "also write snapshots.pfs");
   run->add_flag("--quiet,-q", run_quiet, "no progress bar");
+  run->add_flag("--serial", run_serial,
+                "draw and encode each movie frame in turn with the engine, on one thread "
+                "(slower; the same files)");
 
   panflow::app::RenderOptions render_options;
   bool render_quiet = false;
@@ -261,9 +264,11 @@ int main(int argc, char** argv) {
       panflow::app::SimulateOptions options;
       options.out_dir = run_out;
       options.progress = !run_quiet;
-      options.extra_sink = [&scene](const panflow::sim::SimConfig& config, const std::string& out,
-                                    double t0, double t_end) {
-        return panflow::app::makeMovieSink(scene, config, out, t0, t_end);
+      const auto threading = run_serial ? panflow::app::MovieThreading::Serial
+                                        : panflow::app::MovieThreading::Pipelined;
+      options.extra_sink = [&scene, threading](const panflow::sim::SimConfig& config,
+                                               const std::string& out, double t0, double t_end) {
+        return panflow::app::makeMovieSink(scene, config, out, t0, t_end, threading);
       };
       return panflow::app::simulate(scene, options);
     }

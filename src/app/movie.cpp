@@ -1,12 +1,15 @@
 #include "movie.hpp"
 
-#include <cmath>
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
+#include "panflow/core/pipeline.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/video.hpp"
 #include "panflow/render/colour.hpp"
@@ -15,6 +18,7 @@
 #include "panflow/render/renderer.hpp"
 #include "panflow/render/text.hpp"
 #include "panflow/render/timemap.hpp"
+#include "panflow/sim/initial.hpp"
 
 namespace panflow::app {
 
@@ -28,18 +32,18 @@ render::TimeMap makeTimeMap(const render::RenderConfig& rc, double drive_start, 
   return render::TimeMap(rc, start, end, drive_start, period);
 }
 
-class MovieSink final : public FrameSink {
+// Draws the movie's frames in order: the 3D view, overlays, colour bar and
+// text. Lives on one thread (it owns the GL context).
+class MovieFrames {
  public:
-  MovieSink(const io::Scene& scene, const sim::SimConfig& config, const std::string& out_dir,
-            double t0, double t_end)
+  MovieFrames(const io::Scene& scene, const sim::SimConfig& config, double t0, double t_end)
       : scene_(scene),
         config_(config),
         kin_(config.pan),
         geometry_(analysis::MeasureGeometry::fromConfig(config)),
         renderer_(scene.render, config),
         colours_(scene.render, kin_),
-        map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)),
-        out_dir_(out_dir) {
+        map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)) {
     while (std::isfinite(map_.time(frame_count_))) ++frame_count_;
     if (!(scene.render.colour_min < scene.render.colour_max)) setPhysicalRange();
     // Field overlays average a trailing window of the movie's own frames
@@ -55,13 +59,7 @@ class MovieSink final : public FrameSink {
       o.window = window;
       section_field_.emplace(kin_, o);
     }
-    if (scene.render.movie && frame_count_ > 0)
-      encoder_ = std::make_unique<io::VideoEncoder>(
-          (std::filesystem::path(out_dir) / "movie.mp4").string(), scene.render.width,
-          scene.render.height, scene.render.fps, scene.render.crf);
   }
-
-  double nextTime() const override { return map_.time(k_); }
 
   // Without a configured range, scale colours by the drive rather than by the
   // first frame (which may be a bed at rest): speeds by the pan's orbital
@@ -71,16 +69,39 @@ class MovieSink final : public FrameSink {
     if (!(orbit_speed > 0)) return;  // static pan: leave it to the first frame
     using render::ColourMode;
     switch (scene_.render.colour) {
-      case ColourMode::Speed: colours_.setRange(0, 1.5 * orbit_speed); break;
+      case ColourMode::Speed:
+        colours_.setRange(0, 1.5 * orbit_speed);
+        break;
       case ColourMode::Tangential:
-      case ColourMode::Radial: colours_.setRange(-orbit_speed, orbit_speed); break;
-      case ColourMode::Height: colours_.setRange(0, 2 * geometry_.bed_depth); break;
-      case ColourMode::Spin: colours_.setRange(0, 2 * orbit_speed / config_.material.sigma); break;
-      default: break;
+      case ColourMode::Radial:
+        colours_.setRange(-orbit_speed, orbit_speed);
+        break;
+      case ColourMode::Height:
+        colours_.setRange(0, 2 * geometry_.bed_depth);
+        break;
+      case ColourMode::Spin:
+        colours_.setRange(0, 2 * orbit_speed / config_.material.sigma);
+        break;
+      default:
+        break;
     }
   }
 
-  void consume(const sim::Frame& frame) override {
+  // Renders a bed of the scene's size twice (the first compiles the
+  // shaders); the second's wall time in seconds estimates a frame's cost
+  // before the first real frame. Leaves no state behind: every frame
+  // uploads all it draws.
+  double warmUp() {
+    sim::Frame bed;
+    bed.position = sim::makeRandomBed(config_, 0.35, 1).position;
+    bed.time = config_.pan.drive_start;
+    renderer_.render(bed, {});
+    const auto start = std::chrono::steady_clock::now();
+    renderer_.render(bed, {});
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
+  Image draw(const sim::Frame& frame) {
     const render::RenderConfig& rc = scene_.render;
     Image image = renderer_.render(frame, colours_.colours(frame));
     if (bottom_field_) drawBottomArrows(image, frame);
@@ -94,8 +115,9 @@ class MovieSink final : public FrameSink {
     }
     if (rc.show_text) {
       render::FrameTextInfo info;
-      info.title = rc.title.empty() ? (scene_.description.empty() ? scene_.name : scene_.description)
-                                    : rc.title;
+      info.title = rc.title.empty()
+                       ? (scene_.description.empty() ? scene_.name : scene_.description)
+                       : rc.title;
       info.time = frame.drive_time;
       info.frequency = config_.pan.frequency;
       info.alpha_deg = radToDeg(config_.pan.phase_shift);
@@ -115,9 +137,8 @@ class MovieSink final : public FrameSink {
       }
       render::drawFrameText(image, font_, render::frameTextLines(info));
     }
-    if (encoder_) encoder_->add(image);
-    last_ = std::move(image);
     ++k_;
+    return image;
   }
 
   // Bottom-layer arrows in the 3D view: from each cell centre on the bottom
@@ -139,7 +160,8 @@ class MovieSink final : public FrameSink {
       const Vec3 a(x, y, z);
       const Vec3 v(field.u[c], field.v[c], 0);
       const Vec3 b = a + v * (2 * field.grid.dx / speed_scale);
-      const Eigen::Vector2d pa = renderer_.project(a, frame.time), pb = renderer_.project(b, frame.time);
+      const Eigen::Vector2d pa = renderer_.project(a, frame.time),
+                            pb = renderer_.project(b, frame.time);
       const double len = (pb - pa).norm();
       if (len < 1) continue;
       const double head = std::min(0.4 * len, 9.0);
@@ -167,12 +189,6 @@ class MovieSink final : public FrameSink {
         if (image.contains(x0 + x, y0 + y)) image.set(x0 + x, y0 + y, inset.at(x, y));
   }
 
-  void commit() override {
-    if (encoder_) encoder_->finish();
-    if (scene_.render.poster && last_.width > 0)
-      io::writePng((std::filesystem::path(out_dir_) / "poster.png").string(), last_);
-  }
-
  private:
   const io::Scene& scene_;
   sim::SimConfig config_;
@@ -185,17 +201,146 @@ class MovieSink final : public FrameSink {
   analysis::PeriodAverager strobe_{geometry_};
   std::optional<analysis::BottomVelocityField> bottom_field_;
   std::optional<analysis::SlabVelocityField> section_field_;
-  std::string out_dir_;
-  std::unique_ptr<io::VideoEncoder> encoder_;
-  Image last_;
   long k_ = 0, frame_count_ = 0;
+};
+
+long movieFrameCount(const render::TimeMap& map) {
+  long n = 0;
+  while (std::isfinite(map.time(n))) ++n;
+  return n;
+}
+
+// Bytes of a frame held in the queue to the renderer.
+std::size_t frameBytes(const sim::Frame& f) {
+  return sizeof(sim::Frame) +
+         sizeof(Vec3) * (f.position.size() + f.velocity.size() + f.spin.size()) +
+         sizeof(sim::BottomHit) * f.bottom_hits.size();
+}
+
+// Frames waiting for the renderer: up to 16 MiB (100 frames of the default
+// scene, 15 at N = 15000). The engine runs ahead by that much and then waits;
+// a longer queue would not end the run sooner, since the movie's frames come
+// in a burst (the movie window) that the renderer is still drawing when the
+// engine has finished. Images waiting for the encoder: 3.
+constexpr std::size_t kFrameQueueBytes = std::size_t(16) << 20;
+constexpr std::size_t kImageQueueLength = 3;
+
+// The movie sink of a run. Pipelined: consume() copies the frame into a
+// bounded queue and returns; a render thread draws the frames in order and
+// hands the images to an encoder thread. Serial: consume() draws and
+// encodes the frame before it returns (the engine waits meanwhile).
+class MovieSink final : public FrameSink {
+ public:
+  MovieSink(const io::Scene& scene, const sim::SimConfig& config, const std::string& out_dir,
+            double t0, double t_end, MovieThreading threading)
+      : scene_(scene),
+        map_(makeTimeMap(scene.render, config.pan.drive_start,
+                         sim::PanKinematics(config.pan).period(), t0, t_end)),
+        frame_count_(movieFrameCount(map_)),
+        out_dir_(out_dir) {
+    if (scene.render.movie && frame_count_ > 0)
+      encoder_ = std::make_unique<io::VideoEncoder>(
+          (std::filesystem::path(out_dir) / "movie.mp4").string(), scene.render.width,
+          scene.render.height, scene.render.fps, scene.render.crf);
+    if (threading == MovieThreading::Serial || frame_count_ == 0) {
+      frames_ = std::make_unique<MovieFrames>(scene, config, t0, t_end);
+      return;
+    }
+    auto make_render_stage = [this, &scene, config, t0, t_end]() {
+      auto frames = std::make_shared<MovieFrames>(scene, config, t0, t_end);
+      seconds_per_frame_prior_ = frames->warmUp();
+      return Pipeline::FirstStage([this, frames](sim::Frame& frame) {
+        const auto start = Clock::now();
+        Image image = frames->draw(frame);
+        addBusy(render_busy_ns_, start);
+        return image;
+      });
+    };
+    pipeline_ = std::make_unique<Pipeline>(
+        make_render_stage, [this](Image& image) { encode(image); }, kFrameQueueBytes,
+        kImageQueueLength);
+  }
+
+  ~MovieSink() override {
+    // Before the members the stages use go away.
+    pipeline_.reset();
+  }
+
+  double nextTime() const override { return map_.time(k_); }
+
+  void consume(const sim::Frame& frame) override {
+    ++k_;
+    if (pipeline_) {
+      pipeline_->push(frame, frameBytes(frame));
+      return;
+    }
+    const auto start = Clock::now();
+    Image image = frames_->draw(frame);
+    addBusy(render_busy_ns_, start);
+    encode(image);
+  }
+
+  Backlog backlog() const override {
+    Backlog b;
+    b.total = frame_count_;
+    b.done = encoded_;
+    // The slower of the two stages sets the pace of the movie.
+    const double per_frame =
+        b.done > 0
+            ? 1e-9 * double(std::max(render_busy_ns_.load(), encode_busy_ns_.load())) / b.done
+            : seconds_per_frame_prior_.load();
+    b.seconds_per_item = per_frame;
+    return b;
+  }
+
+  bool waitDone(double seconds) override {
+    if (!pipeline_) return true;
+    return pipeline_->waitDone(std::chrono::milliseconds(std::lround(1000 * seconds)));
+  }
+
+  void commit() override {
+    if (pipeline_) pipeline_->finish();
+    if (encoder_) encoder_->finish();
+    if (scene_.render.poster && last_.width > 0)
+      io::writePng((std::filesystem::path(out_dir_) / "poster.png").string(), last_);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  using Pipeline = TwoStagePipeline<sim::Frame, Image>;
+
+  static void addBusy(std::atomic<long long>& total, Clock::time_point start) {
+    total += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
+  }
+
+  void encode(Image& image) {
+    const auto start = Clock::now();
+    if (encoder_) encoder_->add(image);
+    last_ = std::move(image);
+    addBusy(encode_busy_ns_, start);
+    ++encoded_;
+  }
+
+  const io::Scene& scene_;
+  render::TimeMap map_;
+  long frame_count_;
+  std::string out_dir_;
+  std::unique_ptr<io::VideoEncoder> encoder_;  // used by the encoding stage only
+  std::unique_ptr<MovieFrames> frames_;        // serial only
+  Image last_;                                 // the poster
+  long k_ = 0;                                 // frames handed over
+  std::atomic<long> encoded_{0};
+  std::atomic<long long> render_busy_ns_{0}, encode_busy_ns_{0};
+  std::atomic<double> seconds_per_frame_prior_{0};
+  std::unique_ptr<Pipeline> pipeline_;  // last: its threads use the members above
 };
 
 }  // namespace
 
 std::unique_ptr<FrameSink> makeMovieSink(const io::Scene& scene, const sim::SimConfig& config,
-                                         const std::string& out_dir, double t0, double t_end) {
-  return std::make_unique<MovieSink>(scene, config, out_dir, t0, t_end);
+                                         const std::string& out_dir, double t0, double t_end,
+                                         MovieThreading threading) {
+  return std::make_unique<MovieSink>(scene, config, out_dir, t0, t_end, threading);
 }
 
 }  // namespace panflow::app

@@ -2,6 +2,11 @@
 // the renderer with text and colour bar, encoded to movie.mp4; the last one
 // is also poster.png. Used by `panflow run` (frames from the engine) and
 // `panflow render` (frames from a snapshot file).
+//
+// Pipelined (the default), the frames are drawn on a render thread and
+// encoded on an encoder thread while the caller goes on (see
+// panflow/core/pipeline.hpp); the frames, their order and the files are the
+// same as drawing and encoding each frame in turn (Serial).
 #pragma once
 
 #include <memory>
@@ -12,9 +17,12 @@
 
 namespace panflow::app {
 
+enum class MovieThreading { Pipelined, Serial };
+
 // Frames span lab times [t0, t_end]; the movie window is render.start /
-// render.length in drive time, clipped to it.
+// render.length in drive time, clipped to it. `scene` must outlive the sink.
 std::unique_ptr<FrameSink> makeMovieSink(const io::Scene& scene, const sim::SimConfig& config,
-                                         const std::string& out_dir, double t0, double t_end);
+                                         const std::string& out_dir, double t0, double t_end,
+                                         MovieThreading threading = MovieThreading::Pipelined);
 
 }  // namespace panflow::app

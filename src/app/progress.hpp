@@ -1,42 +1,74 @@
-// A progress line on stderr: simulated time, events/s and ETA. Redrawn in
-// place on a terminal, a plain line every 10% otherwise (CI logs).
+// A progress line on stderr: simulated time, events/s, the movie's frames
+// and the ETA. Redrawn in place on a terminal, a plain line every 10%
+// otherwise (CI logs).
+//
+// The movie is drawn and encoded behind the engine (movie.hpp), so the run
+// ends when the later of the two does: the ETA is the larger of the engine's
+// (its elapsed time scaled by the simulated time still to go) and the
+// movie's (frames still to draw times the seconds per frame of the slower
+// stage), and the bar shows elapsed / (elapsed + ETA).
 #pragma once
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
+
+#include "sinks.hpp"
 
 namespace panflow::app {
 
 class Progress {
  public:
   Progress(std::string label, double total, bool enabled)
-      : label_(std::move(label)), total_(total), enabled_(enabled), tty_(isatty(2)),
-        start_(Clock::now()), last_draw_(start_) {}
+      : label_(std::move(label)),
+        total_(total),
+        enabled_(enabled),
+        tty_(isatty(2)),
+        start_(Clock::now()),
+        last_draw_(start_) {}
 
-  void update(double done, unsigned long long events) {
+  // done: simulated seconds so far of total; movie: the movie's frames.
+  void update(double done, unsigned long long events, const FrameSink::Backlog& movie = {}) {
     if (!enabled_) return;
     const auto now = Clock::now();
-    const double fraction = total_ > 0 ? done / total_ : 1;
+    const double wall = std::chrono::duration<double>(now - start_).count();
+    const double engine_fraction = total_ > 0 ? std::min(1.0, done / total_) : 1;
+    const double engine_eta =
+        engine_fraction > 0 ? wall * (1 - engine_fraction) / engine_fraction : 0;
+    const double movie_eta =
+        movie.total > 0 ? double(movie.total - movie.done) * movie.seconds_per_item : 0;
+    const double eta = std::max(engine_eta, movie_eta);
+    const bool finished = engine_fraction >= 1 && movie.done >= movie.total;
+    const double fraction = finished ? 1 : wall + eta > 0 ? wall / (wall + eta) : engine_fraction;
     if (tty_) {
-      if (now - last_draw_ < std::chrono::milliseconds(200) && fraction < 1) return;
+      if (now - last_draw_ < std::chrono::milliseconds(200) && !finished) return;
     } else {
-      if (fraction < next_report_) return;
-      next_report_ += 0.1;
+      if (fraction < next_report_ && !(finished && !reported_end_)) return;
+      while (next_report_ <= fraction) next_report_ += 0.1;
+      reported_end_ = finished;
     }
     last_draw_ = now;
-    const double wall = std::chrono::duration<double>(now - start_).count();
     const double rate = wall > 0 ? events / wall : 0;
-    const double eta = fraction > 0 ? wall * (1 - fraction) / fraction : 0;
     const int width = 24;
     const int filled = static_cast<int>(fraction * width + 0.5);
     std::string bar(filled, '#');
     bar.resize(width, '.');
-    std::fprintf(stderr, "%s%s [%s] %5.1f%%  t = %.3f / %.3f s  %.2f M events/s  ETA %s%s",
+    std::string frames;
+    if (movie.total > 0) {
+      char buf[96];
+      if (movie.done > 0 && movie.seconds_per_item > 0)
+        std::snprintf(buf, sizeof buf, "  movie %ld/%ld frames %.1f frames/s", movie.done,
+                      movie.total, 1 / movie.seconds_per_item);
+      else
+        std::snprintf(buf, sizeof buf, "  movie %ld/%ld frames", movie.done, movie.total);
+      frames = buf;
+    }
+    std::fprintf(stderr, "%s%s [%s] %5.1f%%  t = %.3f / %.3f s  %.2f M events/s%s  ETA %s%s",
                  tty_ ? "\r" : "", label_.c_str(), bar.c_str(), 100 * fraction, done, total_,
-                 rate / 1e6, clock(eta).c_str(), tty_ ? "  " : "\n");
+                 rate / 1e6, frames.c_str(), clock(eta).c_str(), tty_ ? "  " : "\n");
     std::fflush(stderr);
   }
   void finish() {
@@ -56,6 +88,7 @@ class Progress {
   bool enabled_, tty_;
   Clock::time_point start_, last_draw_;
   double next_report_ = 0.1;
+  bool reported_end_ = false;
 };
 
 }  // namespace panflow::app

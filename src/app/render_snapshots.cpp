@@ -9,6 +9,7 @@
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
 #include "progress.hpp"
+#include "simulate.hpp"
 
 namespace panflow::app {
 
@@ -44,6 +45,7 @@ int renderSnapshots(const RenderOptions& options) {
   long previous = -1;
   double worst_offset = 0;  // stored frame time - requested time
   for (;;) {
+    if (stopRequested()) return 130;
     const double t = movie->nextTime();
     if (!std::isfinite(t)) break;
     // Nearest stored frame (frames are evenly spaced in a snapshot file).
@@ -54,8 +56,13 @@ int renderSnapshots(const RenderOptions& options) {
     const sim::Frame frame = reader.read(static_cast<std::size_t>(clamped));
     worst_offset = std::max(worst_offset, std::abs(frame.time - t));
     movie->consume(frame);
-    progress.update(t - t0, 0);
+    progress.update(t - t0, 0, movie->backlog());
   }
+  while (!movie->waitDone(0.2)) {
+    if (stopRequested()) return 130;
+    progress.update(t_end - t0, 0, movie->backlog());
+  }
+  progress.update(t_end - t0, 0, movie->backlog());
   movie->commit();
   progress.finish();
   if (repeated > 0)

@@ -134,6 +134,15 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config, const Period
 
 }  // namespace
 
+namespace {
+// The frames still to draw of the run's movie, if it has one.
+FrameSink::Backlog backlog(const std::vector<FrameSink*>& sinks) {
+  for (const FrameSink* sink : sinks)
+    if (const FrameSink::Backlog b = sink->backlog(); b.total > 0) return b;
+  return {};
+}
+}  // namespace
+
 double transientTime(const io::Scene& scene) { return std::min(2.0, 0.5 * scene.run.duration); }
 
 int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
@@ -234,8 +243,14 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
           if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
         t_reached = frame.time;
         counts = frame.counts;
-        progress.update(t_reached - t0, counts.total());
+        progress.update(t_reached - t0, counts.total(), backlog(sinks));
       }
+      // The movie may still be drawing and encoding its queued frames.
+      for (FrameSink* sink : sinks)
+        while (status == "completed" && !sink->waitDone(0.2)) {
+          if (g_stop) status = "interrupted";
+          progress.update(t_reached - t0, counts.total(), backlog(sinks));
+        }
       if (status == "completed")
         for (FrameSink* sink : sinks) sink->commit();
     } catch (const PhysicsError& e) {

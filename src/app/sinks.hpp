@@ -28,6 +28,19 @@ class FrameSink {
   // True for sinks that must see every frame the run makes (bottom hits are
   // handed out once, with whichever frame comes next).
   virtual bool everyFrame() const { return false; }
+
+  // Work a sink does behind the run loop (the movie's frames, drawn and
+  // encoded on threads of their own), for the progress line: items done of
+  // the total, and the seconds one item takes (measured, or estimated
+  // before the first).
+  struct Backlog {
+    long done = 0, total = 0;
+    double seconds_per_item = 0;
+  };
+  virtual Backlog backlog() const { return {}; }
+  // After the last consume(): waits up to `seconds` for that work to finish;
+  // true once it has. Rethrows its failure.
+  virtual bool waitDone(double /*seconds*/) { return true; }
 };
 
 // Running mean (NaN without samples).

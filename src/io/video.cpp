@@ -11,11 +11,13 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <mutex>
 #include <string_view>
+#include <thread>
 
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
@@ -183,6 +185,13 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
   if (m->fmt->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   if ((r = av_opt_set(c->priv_data, "preset", preset.c_str(), 0)) < 0) m->fail("cannot set preset " + preset, r);
   if ((r = av_opt_set(c->priv_data, "crf", std::to_string(crf).c_str(), 0)) < 0) m->fail("cannot set crf", r);
+  // x264's own threads: the cores beyond the two that the engine and the
+  // renderer of a run keep busy (the encoder already has a thread of its
+  // own). On two cores that is one: extra frame threads would only take
+  // turns with the engine, and each holds frames in flight (about 20 MB at
+  // 1280x720).
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  c->thread_count = cores > 3 ? int(cores - 2) : 1;
   if ((r = avcodec_open2(c, codec, nullptr)) < 0) m->fail("cannot open the libx264 encoder", r);
 
   if ((r = avcodec_parameters_from_context(m->stream->codecpar, c)) < 0) m->fail("cannot set stream parameters", r);

@@ -1,0 +1,104 @@
+// The movie of `panflow run` drawn and encoded on threads of their own gives
+// the same files as drawing and encoding each frame in turn (--serial), and
+// an interrupted run leaves no movie behind.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "cli_helpers.hpp"
+#include "panflow/io/video.hpp"
+
+using namespace cli_test;
+
+namespace {
+
+// 300 particles, 0.15 s of drive filmed from its start: 46 frames of 320x240
+// at the default 10x slow motion and 30 frames/s.
+const std::string kSmallMovie =
+    " -q --set physics.particles=300 --set 'physics.pan_radius=\"6 sigma\"' --duration 0.15"
+    " --set run.settle_time=0.05 --set render.start=0 --set render.length=0.15"
+    " --set render.width=320 --set render.height=240 --set output.measures=false";
+
+std::vector<panflow::Image> decodeAll(const fs::path& movie) {
+  panflow::io::VideoDecoder decoder(movie.string());
+  std::vector<panflow::Image> frames;
+  panflow::Image frame;
+  while (decoder.read(frame)) frames.push_back(frame);
+  return frames;
+}
+
+TEST(MoviePipeline, SameFramesAndPosterAsTheSerialRun) {
+  const fs::path serial = freshDir("movie_serial"), pipelined = freshDir("movie_pipelined");
+  const Result a = run(std::string(PANFLOW_BINARY) + " run" + kSmallMovie + " --serial --out " +
+                       serial.string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  const Result b =
+      run(std::string(PANFLOW_BINARY) + " run" + kSmallMovie + " --out " + pipelined.string());
+  ASSERT_EQ(b.status, 0) << b.output;
+
+  const std::vector<panflow::Image> fa = decodeAll(serial / "movie.mp4");
+  const std::vector<panflow::Image> fb = decodeAll(pipelined / "movie.mp4");
+  // 0.15 s at 10x slow motion and 30 frames/s, both ends included.
+  EXPECT_EQ(fa.size(), 46u);
+  ASSERT_EQ(fa.size(), fb.size());
+  for (std::size_t k = 0; k < fa.size(); ++k) {
+    ASSERT_EQ(fa[k].width, 320);
+    ASSERT_EQ(fa[k].height, 240);
+    ASSERT_TRUE(fa[k].pixels == fb[k].pixels) << "decoded frame " << k << " differs";
+  }
+  // Consecutive frames differ (the bed moves), so equal movies mean the same
+  // frames in the same order.
+  EXPECT_FALSE(fa.front().pixels == fa.back().pixels);
+  const std::string poster_a = slurp(serial / "poster.png"),
+                    poster_b = slurp(pipelined / "poster.png");
+  EXPECT_FALSE(poster_a.empty());
+  EXPECT_EQ(poster_a, poster_b);
+  fs::remove_all(serial);
+  fs::remove_all(pipelined);
+}
+
+TEST(MoviePipeline, InterruptedRunLeavesNoMovie) {
+  const fs::path out = freshDir("movie_interrupted");
+  fs::create_directories(out);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    // Frames from the start of the drive for 5 s: far longer than the wait below.
+    execl("/bin/sh", "sh", "-c",
+          (std::string("exec ") + PANFLOW_BINARY +
+           " run -q --set physics.particles=300 --set 'physics.pan_radius=\"6 sigma\"'"
+           " --duration 5 --set run.settle_time=0.02 --set render.start=0 --set render.length=5"
+           " --set render.width=320 --set render.height=240 --out " +
+           out.string() + " > /dev/null 2>&1")
+              .c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until the movie is under way (its temp file exists), then Ctrl-C.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool started = false;
+  while (!started && std::chrono::steady_clock::now() < deadline) {
+    for (const auto& e : fs::directory_iterator(out))
+      started = started || e.path().filename().string().rfind("movie.mp4.tmp", 0) == 0;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(started) << "the run never opened its movie";
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_FALSE(fs::exists(out / "movie.mp4"));
+  EXPECT_FALSE(fs::exists(out / "poster.png"));
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos)
+        << "left behind: " << e.path();
+  fs::remove_all(out);
+}
+
+}  // namespace
