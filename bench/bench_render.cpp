@@ -124,7 +124,7 @@ Throughput throughputCase(long n, double radius_sigma, int w, int h, int frames,
     io::VideoEncoder encoder(dir + "/pipelined.mp4", w, h, 30, 20);
     using Pipeline = TwoStagePipeline<int, Image>;
     Pipeline pipeline(
-        [&] {
+        [&](Pipeline::WarmUp&) {
           auto renderer = std::make_shared<render::Renderer>(rc, config);
           auto colours = std::make_shared<render::ParticleColours>(rc, renderer->kinematics());
           auto font = std::make_shared<render::Font>();

@@ -217,13 +217,14 @@ std::size_t frameBytes(const sim::Frame& f) {
          sizeof(sim::BottomHit) * f.bottom_hits.size();
 }
 
-// Frames waiting for the renderer: up to 16 MiB (100 frames of the default
-// scene, 15 at N = 15000). The engine runs ahead by that much and then waits;
-// a longer queue would not end the run sooner, since the movie's frames come
-// in a burst (the movie window) that the renderer is still drawing when the
-// engine has finished. Images waiting for the encoder: 3.
-constexpr std::size_t kFrameQueueBytes = std::size_t(16) << 20;
-constexpr std::size_t kImageQueueLength = 3;
+// Frames waiting for the renderer: up to 8 MiB (50 frames of the default
+// scene, 7 at N = 15000); images waiting for the encoder: 2. The engine runs
+// ahead by that much and then waits. Longer queues would not end the run
+// sooner: the movie's frames come in a burst (the movie window), so the run
+// ends when the renderer has drawn the burst, however far ahead the engine
+// got; they would only hold more memory.
+constexpr std::size_t kFrameQueueBytes = std::size_t(8) << 20;
+constexpr std::size_t kImageQueueLength = 2;
 
 // The movie sink of a run. Pipelined: consume() copies the frame into a
 // bounded queue and returns; a render thread draws the frames in order and
@@ -246,9 +247,9 @@ class MovieSink final : public FrameSink {
       frames_ = std::make_unique<MovieFrames>(scene, config, t0, t_end);
       return;
     }
-    auto make_render_stage = [this, &scene, config, t0, t_end]() {
+    auto make_render_stage = [this, &scene, config, t0, t_end](Pipeline::WarmUp& warm_up) {
       auto frames = std::make_shared<MovieFrames>(scene, config, t0, t_end);
-      seconds_per_frame_prior_ = frames->warmUp();
+      warm_up = [this, frames] { seconds_per_frame_prior_ = frames->warmUp(); };
       return Pipeline::FirstStage([this, frames](sim::Frame& frame) {
         const auto start = Clock::now();
         Image image = frames->draw(frame);

@@ -49,9 +49,10 @@ TEST(BoundedQueue, CancelWakesABlockedProducer) {
 
 TEST(TwoStagePipeline, KeepsTheOrderThroughBothStages) {
   std::vector<std::string> out;
-  std::thread::id first_id, second_id, stage_made_on;
+  std::thread::id first_id, second_id, stage_made_on, warmed_up_on;
   IntPipeline p(
-      [&] {
+      [&](IntPipeline::WarmUp& warm_up) {
+        warm_up = [&] { warmed_up_on = std::this_thread::get_id(); };
         stage_made_on = std::this_thread::get_id();
         return IntPipeline::FirstStage([&](int& k) {
           first_id = std::this_thread::get_id();
@@ -68,21 +69,23 @@ TEST(TwoStagePipeline, KeepsTheOrderThroughBothStages) {
   ASSERT_EQ(out.size(), 500u);
   for (int k = 0; k < 500; ++k) ASSERT_EQ(out[k], std::to_string(k * k)) << "item " << k;
   EXPECT_EQ(stage_made_on, first_id) << "the first stage is made on its own thread";
+  EXPECT_EQ(warmed_up_on, first_id) << "and warmed up there";
   EXPECT_NE(first_id, std::this_thread::get_id());
   EXPECT_NE(second_id, std::this_thread::get_id());
   EXPECT_NE(first_id, second_id);
 }
 
 TEST(TwoStagePipeline, AFailureWhileMakingTheFirstStageReachesTheConstructor) {
-  EXPECT_THROW(IntPipeline([]() -> IntPipeline::FirstStage { throw std::runtime_error("no GL"); },
-                           [](std::string&) {}, 4, 4),
-               std::runtime_error);
+  EXPECT_THROW(
+      IntPipeline([](auto&) -> IntPipeline::FirstStage { throw std::runtime_error("no GL"); },
+                  [](std::string&) {}, 4, 4),
+      std::runtime_error);
 }
 
 TEST(TwoStagePipeline, AFailureInTheFirstStageStopsTheProducerAndTheSecondStage) {
   std::atomic<int> second_seen{0};
   IntPipeline p(
-      [] {
+      [](auto&) {
         return IntPipeline::FirstStage([](int& k) -> std::string {
           if (k == 7) throw std::runtime_error("render failed at 7");
           return std::to_string(k);
@@ -105,11 +108,12 @@ TEST(TwoStagePipeline, AFailureInTheFirstStageStopsTheProducerAndTheSecondStage)
 }
 
 TEST(TwoStagePipeline, AFailureInTheSecondStageReachesFinish) {
-  IntPipeline p([] { return IntPipeline::FirstStage([](int& k) { return std::to_string(k); }); },
-                [](std::string& s) {
-                  if (s == "3") throw std::runtime_error("encoder failed");
-                },
-                100, 100);
+  IntPipeline p(
+      [](auto&) { return IntPipeline::FirstStage([](int& k) { return std::to_string(k); }); },
+      [](std::string& s) {
+        if (s == "3") throw std::runtime_error("encoder failed");
+      },
+      100, 100);
   for (int k = 0; k < 5; ++k) p.push(k, 1);
   EXPECT_THROW(p.finish(), std::runtime_error);
 }
@@ -118,7 +122,7 @@ TEST(TwoStagePipeline, DestroyedWithoutFinishDropsTheQueueAndReturns) {
   std::atomic<int> first_seen{0};
   {
     IntPipeline p(
-        [&] {
+        [&](auto&) {
           return IntPipeline::FirstStage([&](int& k) {
             ++first_seen;
             std::this_thread::sleep_for(5ms);

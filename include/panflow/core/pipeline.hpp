@@ -92,11 +92,15 @@ class TwoStagePipeline {
   using FirstStage = std::function<Product(Item&)>;
   using SecondStage = std::function<void(Product&)>;
 
+  // Work the first stage's thread does before its first item, once the
+  // constructor has returned (while the producer starts).
+  using WarmUp = std::function<void()>;
+
   // make_first runs on the first stage's thread and returns that stage, so
   // that state bound to a thread (a GL context) is made, used and destroyed
-  // there; an exception from it is rethrown here. `second` runs on the
-  // second stage's thread.
-  TwoStagePipeline(std::function<FirstStage()> make_first, SecondStage second,
+  // there; an exception from it is rethrown here. It may set a warm-up.
+  // `second` runs on the second stage's thread.
+  TwoStagePipeline(std::function<FirstStage(WarmUp&)> make_first, SecondStage second,
                    std::size_t item_budget, std::size_t product_budget)
       : items_(item_budget), products_(product_budget), second_(std::move(second)) {
     std::promise<void> ready;
@@ -179,16 +183,19 @@ class TwoStagePipeline {
     if (e) std::rethrow_exception(e);
   }
 
-  void runFirst(std::function<FirstStage()> make, std::promise<void>& ready) {
+  void runFirst(std::function<FirstStage(WarmUp&)> make, std::promise<void>& ready) {
     FirstStage stage;
+    WarmUp warm_up;
     try {
-      stage = make();
+      stage = make(warm_up);
     } catch (...) {
       ready.set_exception(std::current_exception());
       return;
     }
     ready.set_value();
     try {
+      if (warm_up) warm_up();
+      warm_up = nullptr;
       while (std::optional<Item> item = items_.pop()) {
         if (!products_.push(stage(*item), 1)) break;
       }
