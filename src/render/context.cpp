@@ -6,7 +6,6 @@
 // clang-format off
 #include <GL/osmesa.h>
 // clang-format on
-#include <malloc.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -58,9 +57,10 @@ void prepareProcess() {
       const unsigned n = std::max(1u, std::thread::hardware_concurrency());
       setenv("LP_NUM_THREADS", std::to_string(n).c_str(), 0);
     }
-    // Keep llvmpipe's large per-frame allocations mapped (1.3-2.3x faster frames).
-    mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
-    mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+    // glibc's own malloc thresholds stay: raising M_MMAP_THRESHOLD to keep
+    // llvmpipe's per-frame buffers mapped saved about 240 page faults per
+    // 720p frame (under 1% of a frame's CPU time) and cost 11-15 MB of peak
+    // memory in a run (docs/benchmarks.md).
   });
 }
 
