@@ -22,15 +22,20 @@ namespace panflow::app {
 
 class Progress {
  public:
-  Progress(std::string label, double total, bool enabled)
+  // Simulated seconds (`simulate`, `run`) or frames read (`render`).
+  enum class Unit { Seconds, FramesRead };
+
+  Progress(std::string label, double total, bool enabled, Unit unit = Unit::Seconds)
       : label_(std::move(label)),
         total_(total),
         enabled_(enabled),
+        unit_(unit),
         tty_(isatty(2)),
         start_(Clock::now()),
         last_draw_(start_) {}
 
-  // done: simulated seconds so far of total; movie: the movie's frames.
+  // done: simulated seconds (or frames read) so far of total; movie: the
+  // movie's frames.
   void update(double done, unsigned long long events, const FrameSink::Backlog& movie = {}) {
     if (!enabled_) return;
     const auto now = Clock::now();
@@ -42,7 +47,13 @@ class Progress {
         movie.total > 0 ? double(movie.total - movie.done) * movie.seconds_per_item : 0;
     const double eta = std::max(engine_eta, movie_eta);
     const bool finished = engine_fraction >= 1 && movie.done >= movie.total;
-    const double fraction = finished ? 1 : wall + eta > 0 ? wall / (wall + eta) : engine_fraction;
+    // Before the movie's cost is known, the share of its frames done.
+    const bool movie_unknown = movie.total > 0 && !(movie.seconds_per_item > 0);
+    const double fraction =
+        finished         ? 1
+        : movie_unknown  ? std::min(engine_fraction, double(movie.done) / double(movie.total))
+        : wall + eta > 0 ? wall / (wall + eta)
+                         : engine_fraction;
     if (tty_) {
       if (now - last_draw_ < std::chrono::milliseconds(200) && !finished) return;
     } else {
@@ -66,9 +77,15 @@ class Progress {
         std::snprintf(buf, sizeof buf, "  movie %ld/%ld frames", movie.done, movie.total);
       frames = buf;
     }
-    std::fprintf(stderr, "%s%s [%s] %5.1f%%  t = %.3f / %.3f s  %.2f M events/s%s  ETA %s%s",
-                 tty_ ? "\r" : "", label_.c_str(), bar.c_str(), 100 * fraction, done, total_,
-                 rate / 1e6, frames.c_str(), clock(eta).c_str(), tty_ ? "  " : "\n");
+    char work[96];
+    if (unit_ == Unit::Seconds)
+      std::snprintf(work, sizeof work, "t = %.3f / %.3f s  %.2f M events/s", done, total_,
+                    rate / 1e6);
+    else
+      std::snprintf(work, sizeof work, "read %.0f / %.0f frames", done, total_);
+    std::fprintf(stderr, "%s%s [%s] %5.1f%%  %s%s  ETA %s%s", tty_ ? "\r" : "", label_.c_str(),
+                 bar.c_str(), 100 * fraction, work, frames.c_str(), clock(eta).c_str(),
+                 tty_ ? "  " : "\n");
     std::fflush(stderr);
   }
   void finish() {
@@ -85,7 +102,9 @@ class Progress {
   }
   std::string label_;
   double total_;
-  bool enabled_, tty_;
+  bool enabled_;
+  Unit unit_;
+  bool tty_;
   Clock::time_point start_, last_draw_;
   double next_report_ = 0.1;
   bool reported_end_ = false;

@@ -40,7 +40,10 @@ int renderSnapshots(const RenderOptions& options) {
                                                : fs::path(options.out_dir);
   fs::create_directories(out.empty() ? fs::path(".") : out);
   std::unique_ptr<FrameSink> movie = makeMovieSink(scene, config, out.string(), t0, t_end);
-  Progress progress(scene.name + " render", t_end - t0, options.progress);
+  const long frames = movie->backlog().total;
+  Progress progress(scene.name + " render", double(frames), options.progress,
+                    Progress::Unit::FramesRead);
+  long read = 0;
   long repeated = 0;
   long previous = -1;
   double worst_offset = 0;  // stored frame time - requested time
@@ -56,13 +59,13 @@ int renderSnapshots(const RenderOptions& options) {
     const sim::Frame frame = reader.read(static_cast<std::size_t>(clamped));
     worst_offset = std::max(worst_offset, std::abs(frame.time - t));
     movie->consume(frame);
-    progress.update(t - t0, 0, movie->backlog());
+    progress.update(double(++read), 0, movie->backlog());
   }
   while (!movie->waitDone(0.2)) {
     if (stopRequested()) return 130;
-    progress.update(t_end - t0, 0, movie->backlog());
+    progress.update(double(read), 0, movie->backlog());
   }
-  progress.update(t_end - t0, 0, movie->backlog());
+  progress.update(double(read), 0, movie->backlog());
   movie->commit();
   progress.finish();
   if (repeated > 0)
