@@ -224,6 +224,7 @@ int makeFigure(const FigureOptions& o) {
         o.scene.empty() ? io::parseScene(reader.header().scene_text, o.from + " (embedded scene)", sets)
                         : io::loadScene(o.scene, sets);
     if (reader.frameCount() == 0) throw InputError("snapshot file " + o.from + ": no frames");
+    io::checkSnapshotMatchesScene(reader.header(), o.from, scene.sim, scene.source);
     sim::SimConfig config = scene.sim;
     const sim::Frame first = reader.read(0);
     config.pan.drive_start = first.time - first.drive_time;

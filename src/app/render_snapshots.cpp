@@ -23,10 +23,7 @@ int renderSnapshots(const RenderOptions& options) {
                         ? io::parseScene(reader.header().scene_text,
                                          options.snapshots + " (embedded scene)", options.sets)
                         : io::loadScene(options.scene, options.sets);
-  if (static_cast<std::uint64_t>(scene.sim.particles) != reader.header().particle_count)
-    throw InputError("scene " + scene.source + ": physics.particles = " +
-                     std::to_string(scene.sim.particles) + " but " + options.snapshots + " holds " +
-                     std::to_string(reader.header().particle_count) + " particles");
+  io::checkSnapshotMatchesScene(reader.header(), options.snapshots, scene.sim, scene.source);
   const sim::Frame first = reader.read(0);
   const std::size_t count = reader.frameCount();
   const double t0 = first.time;

@@ -46,6 +46,8 @@ Start initialState(const io::Scene& scene) {
                      "; set physics.particles to match the snapshot");
   if (reader.frameCount() == 0)
     throw InputError(scene.source + ": run.initial = \"" + scene.run.initial + "\" has no frames");
+  io::checkSnapshotMatchesScene(reader.header(), scene.run.initial, scene.sim, scene.source,
+                                io::SnapshotMatch::bed);
   const long last = static_cast<long>(reader.frameCount()) - 1;
   const long index = scene.run.initial_frame < 0 ? last : scene.run.initial_frame;
   if (index > last)

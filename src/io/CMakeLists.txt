@@ -8,7 +8,8 @@ add_library(panflow_io
   sweep_io.cpp
 )
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
 target_link_libraries(panflow_io PUBLIC panflow_sim panflow_analysis panflow_dem
-  PRIVATE tomlplusplus::tomlplusplus PNG::PNG PkgConfig::FFMPEG)
+  PRIVATE tomlplusplus::tomlplusplus PNG::PNG ZLIB::ZLIB PkgConfig::FFMPEG)

@@ -1,6 +1,8 @@
 // Snapshot (.pfs) files: bit-exact round trip, random access, and clear
 // errors for every way a file can be broken.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <bit>
@@ -50,10 +52,11 @@ SnapshotHeader makeHeader(std::uint64_t n) {
   return h;
 }
 
-sim::Frame randomFrame(std::size_t n, std::mt19937_64& rng) {
+// Frame `index` of a file: times increase with the index, as in every run.
+sim::Frame randomFrame(std::size_t n, std::mt19937_64& rng, int index = 0) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   sim::Frame f;
-  f.time = u(rng) * 10;
+  f.time = 0.25 * index + 0.1 * std::abs(u(rng));
   f.drive_time = u(rng);
   f.pan_phase = std::abs(u(rng)) * 2 * kPi;
   for (auto& c : f.counts.by_kind) c = rng() % 100000;
@@ -63,8 +66,8 @@ sim::Frame randomFrame(std::size_t n, std::mt19937_64& rng) {
   }
   // Values whose bits are easy to lose in a careless conversion.
   f.position[0] = Vec3(-0.0, std::numeric_limits<double>::denorm_min(), std::nextafter(1.0, 2.0));
-  f.velocity[0] = Vec3(std::numeric_limits<double>::max(), -std::numeric_limits<double>::infinity(),
-                       std::bit_cast<double>(0x7ff8000000001234ULL));  // NaN with payload
+  f.velocity[0] = Vec3(std::numeric_limits<double>::max(), -std::numeric_limits<double>::denorm_min(),
+                       std::numeric_limits<double>::lowest());
   return f;
 }
 
@@ -92,7 +95,7 @@ std::vector<sim::Frame> writeFile(const std::string& path, std::size_t n, int fr
   std::vector<sim::Frame> out;
   SnapshotWriter w(path, makeHeader(n));
   for (int i = 0; i < frames; ++i) {
-    out.push_back(randomFrame(n, rng));
+    out.push_back(randomFrame(n, rng, i));
     w.write(out.back());
   }
   EXPECT_EQ(w.frameCount(), static_cast<std::size_t>(frames));
@@ -105,6 +108,43 @@ void patchBytes(const std::string& path, std::streamoff offset, const void* data
   f.seekp(offset);
   f.write(static_cast<const char*>(data), static_cast<std::streamsize>(n));
   ASSERT_TRUE(f.good());
+}
+
+std::uint32_t getU32At(const std::vector<unsigned char>& b, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(b[at + i]) << (8 * i);
+  return v;
+}
+void putU32At(std::vector<unsigned char>& b, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[at + i] = static_cast<unsigned char>(v >> (8 * i));
+}
+void putF64At(std::vector<unsigned char>& b, std::size_t at, double x) {
+  const auto v = std::bit_cast<std::uint64_t>(x);
+  for (int i = 0; i < 8; ++i) b[at + i] = static_cast<unsigned char>(v >> (8 * i));
+}
+
+std::vector<unsigned char> slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+void spit(const std::string& path, const std::vector<unsigned char>& b) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+// Recomputes the version-2 header and frame checksums from the documented
+// layout (header CRC after the text; frame CRC after 36 + 72 N bytes), so a
+// test can plant damage that only the value checks can see.
+void refreshChecksums(const std::string& path) {
+  auto b = slurp(path);
+  const std::size_t text = getU32At(b, 84), header = 92 + text;
+  std::uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= static_cast<std::uint64_t>(b[16 + i]) << (8 * i);
+  putU32At(b, 88 + text, io::snapshotChecksum(b.data(), 88 + text));
+  const std::size_t frame = 40 + 72 * n;
+  for (std::size_t at = header; at + frame <= b.size(); at += frame)
+    putU32At(b, at + frame - 4, io::snapshotChecksum(b.data() + at, frame - 4));
+  spit(path, b);
 }
 
 // Runs the reader and returns the InputError message ("" if it did not throw).
@@ -124,12 +164,14 @@ TEST_F(SnapshotTest, RoundTripIsBitIdenticalWithRandomAccess) {
   auto frames = writeFile(file("a.pfs"), n, 4);
   SnapshotHeader h = makeHeader(n);
 
-  // Size is exactly header + k frames (no hidden padding or trailer).
-  EXPECT_EQ(fs::file_size(file("a.pfs")),
-            io::snapshotHeaderBytes(h.scene_text.size()) + 4 * io::snapshotFrameBytes(n));
+  // Size is exactly header + k frames (no hidden padding or trailer): the
+  // version-2 sizes of docs/snapshot-format.md.
+  EXPECT_EQ(io::snapshotHeaderBytes(h.scene_text.size()), 92 + h.scene_text.size());
+  EXPECT_EQ(io::snapshotFrameBytes(n), 40 + 72 * n);
+  EXPECT_EQ(fs::file_size(file("a.pfs")), 92 + h.scene_text.size() + 4 * (40 + 72 * n));
 
   SnapshotReader r(file("a.pfs"));
-  EXPECT_EQ(r.header().version, 1u);
+  EXPECT_EQ(r.header().version, 2u);
   EXPECT_EQ(r.header().particle_count, n);
   EXPECT_EQ(r.header().sigma, h.sigma);
   EXPECT_EQ(r.header().mass, h.mass);
@@ -155,7 +197,7 @@ TEST_F(SnapshotTest, HeaderIsLittleEndianAsDocumented) {
   unsigned char b[24];
   in.read(reinterpret_cast<char*>(b), sizeof b);
   EXPECT_EQ(std::memcmp(b, "PANFLOW1", 8), 0);
-  EXPECT_EQ(b[8], 1);  // version 1, low byte first
+  EXPECT_EQ(b[8], 2);  // version 2, low byte first
   EXPECT_EQ(b[9] | b[10] | b[11], 0);
   EXPECT_EQ(b[16], 3);  // particle count 3
   // First frame marker right after the header.
@@ -216,47 +258,280 @@ TEST_F(SnapshotTest, MissingFileIsInputError) {
 
 TEST_F(SnapshotTest, UnsupportedVersionIsDetected) {
   writeFile(file("a.pfs"), 4, 2);
-  unsigned char v2[4] = {2, 0, 0, 0};
-  patchBytes(file("a.pfs"), 8, v2, 4);
+  unsigned char v9[4] = {9, 0, 0, 0};
+  patchBytes(file("a.pfs"), 8, v9, 4);
   std::string msg = openError(file("a.pfs"));
-  EXPECT_NE(msg.find("unsupported snapshot format version 2"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("supported: version 1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("unsupported snapshot format version 9"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("supported: versions 1 and 2"), std::string::npos) << msg;
 }
 
 TEST_F(SnapshotTest, HeaderParticleCountMismatchIsDetected) {
-  // 2 frames of 4 particles; header claims 5. 2 * (36 + 72*4) = 648 bytes of
-  // frames is not a multiple of 36 + 72*5 = 396.
+  // 2 frames of 4 particles; header claims 5 (checksums made valid again, so
+  // only the size check can see it). 2 * (40 + 72*4) = 656 bytes of frames is
+  // not a multiple of 40 + 72*5 = 400.
   writeFile(file("a.pfs"), 4, 2);
   unsigned char n5[8] = {5, 0, 0, 0, 0, 0, 0, 0};
   patchBytes(file("a.pfs"), 16, n5, 8);
+  refreshChecksums(file("a.pfs"));
   std::string msg = openError(file("a.pfs"));
   EXPECT_NE(msg.find("particle count 5"), std::string::npos) << msg;
 
-  // 3 frames of 1 particle (3 * 108 = 324) read as 2 particles (180 per
-  // frame) fails the size check; 5 frames of 1 (540 = 3 * 180) passes it but
-  // the frame markers are off the grid.
-  writeFile(file("b.pfs"), 1, 5);
+  // 23 frames of 1 particle (23 * 112 = 2576) read as 2 particles (14 * 184 =
+  // 2576) passes the size check, but the frame markers are off the grid.
+  writeFile(file("b.pfs"), 1, 23);
   unsigned char n2[8] = {2, 0, 0, 0, 0, 0, 0, 0};
   patchBytes(file("b.pfs"), 16, n2, 8);
+  refreshChecksums(file("b.pfs"));
   msg = openError(file("b.pfs"));
   EXPECT_NE(msg.find("bad frame marker"), std::string::npos) << msg;
   EXPECT_NE(msg.find("particle count 2"), std::string::npos) << msg;
 }
 
-TEST_F(SnapshotTest, CorruptFrameMarkerIsDetectedOnRead) {
+TEST_F(SnapshotTest, CorruptFrameMarkerIsDetectedWhenOpened) {
   const std::size_t n = 3;
   writeFile(file("a.pfs"), n, 3);
   auto off = io::snapshotHeaderBytes(makeHeader(n).scene_text.size()) + io::snapshotFrameBytes(n);
   patchBytes(file("a.pfs"), static_cast<std::streamoff>(off), "XXXX", 4);
-  SnapshotReader r(file("a.pfs"));  // only the first and last frames are checked up front
-  EXPECT_NO_THROW(r.read(0));
+  std::string msg = openError(file("a.pfs"));  // every marker is checked up front
+  EXPECT_NE(msg.find("frame 1: bad frame marker"), std::string::npos) << msg;
+}
+
+TEST_F(SnapshotTest, ChecksumIsZlibCrc32) {
+  // The documented check value of CRC-32/ISO-HDLC, the one Python's zlib.crc32 gives.
+  EXPECT_EQ(io::snapshotChecksum("123456789", 9), 0xCBF43926u);
+  EXPECT_EQ(io::snapshotChecksum("", 0), 0u);
+}
+
+TEST_F(SnapshotTest, BitFlipInAFrameIsCaughtByItsChecksum) {
+  const std::size_t n = 5;
+  writeFile(file("a.pfs"), n, 4);
+  const auto hb = io::snapshotHeaderBytes(makeHeader(n).scene_text.size());
+  const auto fb = io::snapshotFrameBytes(n);
+  // One bit of particle 3's velocity in frame 2.
+  auto b = slurp(file("a.pfs"));
+  b[hb + 2 * fb + 36 + 24 * n + 3 * 24 + 5] ^= 0x10;
+  spit(file("a.pfs"), b);
+  SnapshotReader r(file("a.pfs"));  // times and markers are intact
+  EXPECT_NO_THROW(r.read(1));
   try {
-    r.read(1);
-    FAIL() << "no error for a corrupt frame marker";
+    r.read(2);
+    FAIL() << "no error for a flipped bit";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("frame 1: bad frame marker"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frame 2: checksum mismatch"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(file("a.pfs")), std::string::npos) << e.what();
   }
-  EXPECT_NO_THROW(r.read(2));  // the stream is usable after an error
+  EXPECT_NO_THROW(r.read(3));  // the stream is usable after an error
+}
+
+TEST_F(SnapshotTest, BitFlipInTheHeaderIsCaughtByItsChecksum) {
+  writeFile(file("a.pfs"), 3, 2);
+  for (std::size_t at : {30u, 60u, 95u}) {  // sigma, orbit radius, scene text
+    auto b = slurp(file("a.pfs"));
+    b[at] ^= 0x01;
+    spit(file("b.pfs"), b);
+    std::string msg = openError(file("b.pfs"));
+    EXPECT_NE(msg.find("header checksum mismatch"), std::string::npos) << at << ": " << msg;
+  }
+}
+
+TEST_F(SnapshotTest, NonFiniteOrNonIncreasingTimesAreRefusedWhenOpened) {
+  const std::size_t n = 2;
+  const auto hb = io::snapshotHeaderBytes(makeHeader(n).scene_text.size());
+  const auto fb = io::snapshotFrameBytes(n);
+  struct Case {
+    std::size_t frame, field;  // field offset in the frame: 4 time, 12 drive_time, 20 pan_phase
+    double value;
+    const char* expected;
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const Case& c : {Case{1, 4, nan, "frame 1: time is nan"}, Case{3, 4, -inf, "frame 3: time is -inf"},
+                        Case{0, 12, nan, "frame 0: drive_time is nan"},
+                        Case{2, 20, inf, "frame 2: pan_phase is inf"},
+                        Case{2, 4, 0.1, "frame 2: time 0.1 s is not after frame 1"}}) {
+    writeFile(file("a.pfs"), n, 4);
+    auto b = slurp(file("a.pfs"));
+    putF64At(b, hb + c.frame * fb + c.field, c.value);
+    spit(file("a.pfs"), b);
+    refreshChecksums(file("a.pfs"));  // only the value checks can see it
+    std::string msg = openError(file("a.pfs"));
+    EXPECT_NE(msg.find(c.expected), std::string::npos) << c.expected << ": " << msg;
+  }
+}
+
+TEST_F(SnapshotTest, NonFiniteStateIsRefusedWhenRead) {
+  const std::size_t n = 4;
+  writeFile(file("a.pfs"), n, 2);
+  const auto hb = io::snapshotHeaderBytes(makeHeader(n).scene_text.size());
+  const auto fb = io::snapshotFrameBytes(n);
+  auto b = slurp(file("a.pfs"));
+  putF64At(b, hb + fb + 36 + 2 * 24 + 8, std::numeric_limits<double>::quiet_NaN());  // particle 2, y
+  putF64At(b, hb + 36 + 48 * n + 3 * 24, std::numeric_limits<double>::infinity());   // spin, particle 3
+  spit(file("a.pfs"), b);
+  refreshChecksums(file("a.pfs"));
+  SnapshotReader r(file("a.pfs"));
+  for (auto [index, expected] : {std::pair<std::size_t, const char*>{1, "frame 1: position of particle 2 is not finite"},
+                                 {0, "frame 0: spin of particle 3 is not finite"}}) {
+    try {
+      r.read(index);
+      ADD_FAILURE() << "no error for " << expected;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST_F(SnapshotTest, ImplausibleHeaderPhysicsIsRefused) {
+  struct Case {
+    std::size_t offset;
+    double value;
+    const char* expected;
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const Case& c : {Case{24, -1.0, "sigma = -1 must be finite and > 0"},
+                        Case{32, nan, "mass = nan must be finite and > 0"},
+                        Case{40, -25.0, "frequency = -25 must be finite and >= 0"},
+                        Case{56, std::numeric_limits<double>::infinity(), "tilt = inf must be finite"},
+                        Case{72, 0.0, "pan_radius = 0 must be finite and > 0"}}) {
+    writeFile(file("a.pfs"), 3, 1);
+    auto b = slurp(file("a.pfs"));
+    putF64At(b, c.offset, c.value);
+    spit(file("a.pfs"), b);
+    refreshChecksums(file("a.pfs"));
+    std::string msg = openError(file("a.pfs"));
+    EXPECT_NE(msg.find(std::string("corrupt header: ") + c.expected), std::string::npos) << msg;
+  }
+  writeFile(file("a.pfs"), 3, 0);
+  unsigned char zero[8] = {};
+  patchBytes(file("a.pfs"), 16, zero, 8);
+  refreshChecksums(file("a.pfs"));
+  EXPECT_NE(openError(file("a.pfs")).find("particle count 0"), std::string::npos);
+}
+
+TEST_F(SnapshotTest, NotARegularFileIsRefused) {
+  fs::create_directories(dir_ / "d.pfs");
+  EXPECT_NE(openError(file("d.pfs")).find("not a regular file"), std::string::npos);
+  EXPECT_NE(openError("/dev/zero").find("not a regular file"), std::string::npos);
+}
+
+// A header-only file claiming 4e7 particles (2.9 GB a frame) opens with no
+// frames, and one with a few stray bytes is truncated; neither allocates a
+// frame. Checked in a child under a 1 GB address-space limit.
+TEST_F(SnapshotTest, HugeParticleCountsAreRefusedBeforeAllocating) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "address-space limits do not apply under AddressSanitizer";
+#else
+  writeFile(file("a.pfs"), 1, 0);
+  const std::uint64_t huge = 40'000'000;
+  patchBytes(file("a.pfs"), 16, &huge, 8);  // little-endian host
+  refreshChecksums(file("a.pfs"));
+  auto b = slurp(file("a.pfs"));
+  b.resize(b.size() + 1000, 0);
+  spit(file("b.pfs"), b);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const rlimit limit{1ul << 30, 1ul << 30};
+    ::setrlimit(RLIMIT_AS, &limit);
+    int code = 0;
+    try {
+      if (SnapshotReader(file("a.pfs")).frameCount() != 0) code = 3;
+    } catch (...) {
+      code = 4;
+    }
+    const std::string msg = openError(file("b.pfs"));
+    if (msg.find("truncated: last frame is incomplete") == std::string::npos) code = 5;
+    ::_exit(code);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "child killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "3: frames found, 4: open threw, 5: size not refused";
+#endif
+}
+
+TEST_F(SnapshotTest, Version1FilesAreStillRead) {
+  // A version-1 file made by hand from the version-1 layout: 88-byte header,
+  // no checksums, frames of 36 + 72 N bytes.
+  const std::string text = "[physics]\nparticles = 2\n";
+  const std::size_t n = 2, frames = 2;
+  std::vector<unsigned char> b(88 + text.size() + frames * (36 + 72 * n), 0);
+  std::memcpy(b.data(), "PANFLOW1", 8);
+  putU32At(b, 8, 1);
+  putU32At(b, 12, static_cast<std::uint32_t>(88 + text.size()));
+  b[16] = static_cast<unsigned char>(n);
+  const double physics[7] = {0.0115, 0.9e-3, 25.5, 2.5, 0.026, 0.00575, 0.14375};
+  for (int i = 0; i < 7; ++i) putF64At(b, 24 + 8 * i, physics[i]);
+  putU32At(b, 84, static_cast<std::uint32_t>(text.size()));
+  std::memcpy(b.data() + 88, text.data(), text.size());
+  for (std::size_t k = 0; k < frames; ++k) {
+    const std::size_t at = 88 + text.size() + k * (36 + 72 * n);
+    std::memcpy(b.data() + at, "FRAM", 4);
+    putF64At(b, at + 4, 1.0 + k);
+    putF64At(b, at + 12, 0.5 + k);
+    putF64At(b, at + 20, 0.25);
+    b[at + 28] = static_cast<unsigned char>(10 + k);
+    for (std::size_t v = 0; v < 9 * n; ++v) putF64At(b, at + 36 + 8 * v, 0.001 * static_cast<double>(v) - k);
+  }
+  spit(file("v1.pfs"), b);
+  SnapshotReader r(file("v1.pfs"));
+  EXPECT_EQ(r.header().version, 1u);
+  EXPECT_EQ(r.header().scene_text, text);
+  EXPECT_EQ(r.header().pan_radius, 0.14375);
+  ASSERT_EQ(r.frameCount(), frames);
+  const sim::Frame f = r.read(1);
+  EXPECT_EQ(f.time, 2.0);
+  EXPECT_EQ(f.drive_time, 1.5);
+  EXPECT_EQ(r.totalEvents(1), 11u);
+  EXPECT_EQ(f.position[1].z(), 0.005 - 1);
+  EXPECT_EQ(f.velocity[0].x(), 0.006 - 1);
+  EXPECT_EQ(f.spin[1].z(), 0.017 - 1);
+}
+
+TEST_F(SnapshotTest, WriterRefusesWhatTheReaderWouldRefuse) {
+  SnapshotWriter w(file("a.pfs"), makeHeader(3));
+  std::mt19937_64 rng(1);
+  sim::Frame f = randomFrame(3, rng, 1);
+  w.write(f);
+  sim::Frame earlier = randomFrame(3, rng, 0);
+  EXPECT_THROW(w.write(earlier), Error);  // time must increase
+  sim::Frame bad = randomFrame(3, rng, 2);
+  bad.spin[2].y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(w.write(bad), Error);
+  EXPECT_EQ(w.frameCount(), 1u);
+}
+
+TEST_F(SnapshotTest, SceneMustMatchTheHeader) {
+  SnapshotHeader h = makeHeader(10);
+  sim::SimConfig c;
+  c.particles = 10;
+  c.material.sigma = h.sigma;
+  c.material.mass = h.mass;
+  c.pan.frequency = h.frequency;
+  c.pan.phase_shift = h.phase_shift;
+  c.pan.tilt = h.tilt;
+  c.pan.orbit_radius = h.orbit_radius;
+  c.pan.radius = h.pan_radius * (1 + 1e-12);  // ten printed digits round like this
+  EXPECT_NO_THROW(io::checkSnapshotMatchesScene(h, "s.pfs", c, "x.toml"));
+  auto message = [&](const sim::SimConfig& changed, io::SnapshotMatch m) -> std::string {
+    try {
+      io::checkSnapshotMatchesScene(h, "s.pfs", changed, "x.toml", m);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  sim::SimConfig more = c;
+  more.particles = 11;
+  EXPECT_NE(message(more, io::SnapshotMatch::bed).find("physics.particles = 11 but snapshot file s.pfs holds 10"),
+            std::string::npos);
+  sim::SimConfig faster = c;
+  faster.pan.frequency = 30;
+  EXPECT_NE(message(faster, io::SnapshotMatch::all).find("drive.frequency = 30"), std::string::npos);
+  EXPECT_EQ(message(faster, io::SnapshotMatch::bed), "");  // a saved bed under another drive
+  sim::SimConfig wider = c;
+  wider.pan.radius *= 2;
+  EXPECT_NE(message(wider, io::SnapshotMatch::bed).find("physics.pan_radius"), std::string::npos);
 }
 
 TEST_F(SnapshotTest, IndexOutOfRangeIsInputError) {
@@ -287,8 +562,8 @@ TEST_F(SnapshotTest, UncommittedWriterLeavesNothing) {
   {
     std::mt19937_64 rng(3);
     SnapshotWriter w(path, makeHeader(6));
-    w.write(randomFrame(6, rng));
-    w.write(randomFrame(6, rng));
+    w.write(randomFrame(6, rng, 0));
+    w.write(randomFrame(6, rng, 1));
     EXPECT_TRUE(fs::exists(temp));
     EXPECT_FALSE(fs::exists(path));
   }
@@ -306,5 +581,5 @@ TEST_F(SnapshotTest, FileAppearsOnlyAtCommit) {
   w.commit();
   EXPECT_TRUE(fs::exists(path));
   EXPECT_EQ(SnapshotReader(path).frameCount(), 1u);
-  EXPECT_THROW(w.write(randomFrame(6, rng)), Error);  // no writes after commit
+  EXPECT_THROW(w.write(randomFrame(6, rng, 1)), Error);  // no writes after commit
 }

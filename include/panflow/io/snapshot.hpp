@@ -12,13 +12,15 @@
 
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/sim/frame.hpp"
+#include "panflow/sim/params.hpp"
 
 namespace panflow::io {
 
-inline constexpr std::uint32_t kSnapshotVersion = 1;  // the only version written and read
+// The version written; the reader also accepts version 1 (no checksums).
+inline constexpr std::uint32_t kSnapshotVersion = 2;
 
 struct SnapshotHeader {
-  std::uint32_t version = kSnapshotVersion;  // set by the reader; the writer always writes 1
+  std::uint32_t version = kSnapshotVersion;  // set by the reader; the writer always writes 2
   std::uint64_t particle_count = 0;
   double sigma = 0;         // particle diameter [m]
   double mass = 0;          // particle mass [kg]
@@ -27,14 +29,30 @@ struct SnapshotHeader {
   double tilt = 0;          // gamma [rad]
   double orbit_radius = 0;  // A_c [m]
   double pan_radius = 0;    // R [m]
-  std::uint32_t flags = 0;  // must be 0 in version 1 (all values float64)
+  std::uint32_t flags = 0;  // must be 0 (no version defines flags)
   std::string scene_text;   // free-form UTF-8, the resolved scene TOML
 };
 
 // Bytes of one frame for n particles, and of a header with a text block of
-// text_bytes bytes.
-std::uint64_t snapshotFrameBytes(std::uint64_t particles);
-std::uint64_t snapshotHeaderBytes(std::uint64_t text_bytes);
+// text_bytes bytes, in format `version`.
+std::uint64_t snapshotFrameBytes(std::uint64_t particles, std::uint32_t version = kSnapshotVersion);
+std::uint64_t snapshotHeaderBytes(std::uint64_t text_bytes, std::uint32_t version = kSnapshotVersion);
+
+// CRC-32 (ISO-HDLC, as zlib.crc32) used for the version-2 header and frame checksums.
+std::uint32_t snapshotChecksum(const void* data, std::size_t bytes);
+
+// What must agree between a snapshot and a scene: everything (re-rendering or
+// averaging the frames), or only the bed (particle count, sigma, R: a saved
+// state continued under another drive).
+enum class SnapshotMatch { all, bed };
+
+// Throws InputError naming `snapshot_path`, `scene_source` and the field when
+// the scene's particle count or physics (sigma, R; with `all` also mass, f,
+// alpha, gamma, A_c) differ from the snapshot header (1e-9 relative: the
+// embedded scene text prints ten significant digits).
+void checkSnapshotMatchesScene(const SnapshotHeader& header, const std::string& snapshot_path,
+                               const sim::SimConfig& scene, const std::string& scene_source,
+                               SnapshotMatch match = SnapshotMatch::all);
 
 // Writes the header at construction and one frame per write(); the .pfs file
 // appears at `path` only after commit() (AtomicFile), so a crashed run leaves
@@ -44,8 +62,10 @@ class SnapshotWriter {
   SnapshotWriter(const std::string& path, const SnapshotHeader& header);
 
   // Stores time, drive_time, pan_phase, counts.total(), positions, velocities
-  // and spins (not the per-kind counts, not bottom_hits). Throws panflow::Error
-  // if any of the three arrays does not have header.particle_count entries.
+  // and spins (not the per-kind counts, not bottom_hits) and the frame's
+  // checksum. Throws panflow::Error if any of the three arrays does not have
+  // header.particle_count entries, if a value is not finite, or if the time
+  // does not increase (the reader would refuse the file).
   void write(const sim::Frame& frame);
   void commit();
 
@@ -56,12 +76,17 @@ class SnapshotWriter {
   AtomicFile file_;
   std::uint64_t particles_;
   std::size_t frames_ = 0;
+  double last_time_ = 0;
   std::vector<unsigned char> buf_;  // reused frame encoding buffer
 };
 
 // Random access to the frames of a snapshot file. All problems with the file
-// (missing, bad magic, unsupported version, truncated, inconsistent sizes,
-// index out of range) are InputErrors naming the file and what is wrong.
+// (missing, not a regular file, bad magic, unsupported version, truncated,
+// inconsistent sizes, implausible header physics, checksum mismatch,
+// non-finite or non-increasing times, non-finite values, index out of range)
+// are InputErrors naming the file, the frame and the field. Nothing
+// proportional to the particle count is allocated before the file size shows
+// that a whole frame is there (docs/snapshot-format.md, "What the reader checks").
 class SnapshotReader {
  public:
   explicit SnapshotReader(const std::string& path);
@@ -72,7 +97,8 @@ class SnapshotReader {
   // Frame `index` (0-based). The returned frame has position, velocity, spin,
   // time, drive_time and pan_phase exactly as written; the stored event total
   // is not spread over counts.by_kind (which stay zero) but is available as
-  // totalEvents(index). bottom_hits is empty.
+  // totalEvents(index). bottom_hits is empty. Checks the frame's checksum
+  // (version 2) and that every value is finite.
   sim::Frame read(std::size_t index);
   std::uint64_t totalEvents(std::size_t index);
 
@@ -80,6 +106,7 @@ class SnapshotReader {
 
  private:
   void seekFrame(std::size_t index);  // positions the stream after the frame marker
+  void scanFrameTimes();              // markers and finite, increasing times of all frames
 
   std::string path_;
   std::ifstream in_;
