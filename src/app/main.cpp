@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "panflow: event-driven hard-sphere simulation of a granular bed in a vibrating, tilted "
       "cylindrical pan (Baran et al., PRE 2006), with measures of the tangential and radial "
-      "circulation.\nPhysics: the model specification (shared/spec/model.md, sections M1-M5) and docs/model-choices.md; scene format: docs/scenes.md."};
+      "circulation.\nPhysics: the model (docs/model.md, sections M1-M5) and docs/model-choices.md; scene format: docs/scenes.md."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "panflow 0.1.0");
 
@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
   bool figure_quiet = false;
   CLI::App* figure = app.add_subcommand(
       "figure",
-      "Draw one of the paper's field figures of a state point (model.md M5) and write "
+      "Draw one of the paper's field figures of a state point (docs/model.md M5) and write "
       "<kind>.png and the field as <kind>.csv (cell centres, values, sample counts) under "
       "output/<scene>/ (or --out). Simulates SCENE (default: built-in) unless --from gives a "
       "snapshot file. Kinds: velocity-bottom (mean velocity of the layer nearest the bottom, seen "

@@ -277,10 +277,10 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   s << "\n[events_by_kind]\n";
   for (int kind = 0; kind < sim::kEventKinds; ++kind)
     s << sim::eventKindName(static_cast<sim::EventKind>(kind)) << " = " << counts.by_kind[kind] << "\n";
-  s << "\n[measures]  # means after " << num(transient) << " s of drive (M4 protocol)\n";
+  s << "\n[measures]  # means after " << num(transient) << " s of drive (docs/model.md M4 protocol)\n";
   s << "# means and standard errors from " << kBlocks
     << " block averages (errors that allow for correlation between samples)\n";
-  s << "# period-averaged: displacement over one pan period / period (M5; classify with these)\n";
+  s << "# period-averaged: displacement over one pan period / period (docs/model.md M5; classify with these)\n";
   s << "omega_t_period = " << num(point.omega_t) << "  # rad/s, +- " << num(point.omega_t_se) << " ("
     << point.periods << " periods)\n";
   s << "omega_r_period = " << num(point.omega_r) << "  # rad/s, +- " << num(point.omega_r_se) << "\n";
@@ -298,7 +298,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     s << "contact_azimuth = " << num(point.contact_azimuth_deg)
       << "  # deg, contact-zone direction (first harmonic of the bottom impulses) relative to omega t, +- "
       << num(point.contact_azimuth_se_deg) << "\n";
-  s << "\n[classification]  # model.md M5 regimes; criterion in docs/sweep.md\n";
+  s << "\n[classification]  # docs/model.md M5 regimes; criterion in docs/sweep.md\n";
   s << "regime = " << quoted(point.regime) << "\n";
   s << "tangential = " << quoted(point.tangential) << "  # with / against the pan's rotation\n";
   s << "radial = " << quoted(point.radial) << "  # outward / inward along the top surface\n";

@@ -37,12 +37,12 @@ namespace {
 namespace fs = std::filesystem;
 
 // Identical to scenes/default.toml (a test checks they resolve the same).
-constexpr std::string_view kDefaultSceneText = R"toml(# The built-in default scene: the paper's simulation parameters (model.md M4)
+constexpr std::string_view kDefaultSceneText = R"toml(# The built-in default scene: the paper's simulation parameters (docs/model.md M4)
 # at f = 25.5 Hz, alpha = 144 deg. Every key is written out with its default.
 # Other scenes inherit it with `base = "default.toml"` and change a few keys.
 # Lengths: a number is metres, or a string with a unit ("12.5 sigma", "11.5 mm",
 # "1.2 cm", "0.14 m"); sigma units follow the final sigma. See docs/scenes.md.
-description = "Paper parameters (model.md M4): N = 2175, f = 25.5 Hz, alpha = 144 deg"
+description = "Paper parameters (docs/model.md M4): N = 2175, f = 25.5 Hz, alpha = 144 deg"
 
 [physics]
 sigma = "11.5 mm"                      # particle diameter (nylon balls)
