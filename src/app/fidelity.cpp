@@ -1,6 +1,7 @@
 #include "fidelity.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -98,11 +99,25 @@ bool meets(const ChartRow& r, const std::string& fidelity, double target, std::s
 
 }  // namespace
 
+namespace {
+constexpr std::uintmax_t kMaxChartBytes = 64u << 20;
+}  // namespace
+
 io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
   choice = {};
   if (scene.run.fidelity.empty() && !(scene.run.error_target > 0)) return scene;
   std::string text = kBuiltInChartCsv, source = "the built-in chart (scenes/default.chart.csv)";
   if (!scene.run.chart.empty()) {
+    // A regular file of sane size only: a FIFO would block, /dev/zero never ends.
+    std::error_code ec;
+    const auto status = std::filesystem::status(scene.run.chart, ec);
+    if (!ec && std::filesystem::exists(status) &&
+        (!std::filesystem::is_regular_file(status) ||
+         std::filesystem::file_size(scene.run.chart, ec) > kMaxChartBytes))
+      throw InputError(
+          scene.source + ": run.chart = \"" + scene.run.chart +
+          "\" is not a regular file of at most 64 MB; give a chart.csv written by panflow "
+          "chart, or \"\" for the built-in one");
     std::ifstream in(scene.run.chart);
     if (!in)
       throw InputError(scene.source + ": run.chart = \"" + scene.run.chart +

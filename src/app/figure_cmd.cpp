@@ -10,6 +10,7 @@
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/core/error.hpp"
+#include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/scene.hpp"
@@ -35,7 +36,9 @@ std::string stateText(const sim::SimConfig& c) {
 class FieldCollector {
  public:
   FieldCollector(const FigureOptions& o, const sim::SimConfig& config)
-      : options_(o), config_(config), kin_(config.pan),
+      : options_(o),
+        config_(config),
+        kin_(config.pan),
         geometry_(analysis::MeasureGeometry::fromConfig(config)) {
     if (o.kind == "velocity-bottom") {
       bottom_.emplace(kin_, analysis::BottomFieldOptions::forGeometry(geometry_, config.pan));
@@ -59,7 +62,10 @@ class FieldCollector {
     pressure_.emplace(kin_, opts, start_time);
   }
   long frames() const {
-    return bottom_ ? bottom_->frames() : slab_ ? slab_->frames() : pressure_ ? pressure_->windows() : 0;
+    return bottom_     ? bottom_->frames()
+           : slab_     ? slab_->frames()
+           : pressure_ ? pressure_->windows()
+                       : 0;
   }
 
   // Draws the figure and writes <kind>.png and <kind>.csv into out.
@@ -120,7 +126,8 @@ class FieldCollector {
     if (options_.follow_normal)
       s << "slab one \u03c3 thick through the pan centre, along the pan normal's azimuth";
     else
-      s << "slab one \u03c3 thick through the pan centre at azimuth " << options_.azimuth_deg << "\u00b0";
+      s << "slab one \u03c3 thick through the pan centre at azimuth " << options_.azimuth_deg
+        << "\u00b0";
     return s.str();
   }
 
@@ -209,10 +216,11 @@ int makeFigure(const FigureOptions& o) {
   namespace fs = std::filesystem;
   const auto& kinds = figureKinds();
   if (std::find(kinds.begin(), kinds.end(), o.kind) == kinds.end())
-    throw InputError("--kind " + o.kind +
-                     ": not a figure kind; valid: velocity-bottom, velocity-section, pressure, slice");
+    throw InputError(
+        "--kind " + o.kind +
+        ": not a figure kind; valid: velocity-bottom, velocity-section, pressure, slice");
   std::vector<std::string> sets = o.sets;
-  if (o.duration > 0) sets.push_back("run.duration=" + std::to_string(o.duration));
+  if (o.duration > 0) sets.push_back("run.duration=" + overrideNumber(o.duration));
 
   if (!o.from.empty()) {
     if (o.kind == "pressure")
@@ -220,9 +228,9 @@ int makeFigure(const FigureOptions& o) {
                        ": snapshot files do not store bottom collisions; run the figure from the "
                        "scene (without --from)");
     io::SnapshotReader reader(o.from);
-    const io::Scene scene =
-        o.scene.empty() ? io::parseScene(reader.header().scene_text, o.from + " (embedded scene)", sets)
-                        : io::loadScene(o.scene, sets);
+    const io::Scene scene = o.scene.empty() ? io::parseScene(reader.header().scene_text,
+                                                             o.from + " (embedded scene)", sets)
+                                            : io::loadScene(o.scene, sets);
     if (reader.frameCount() == 0) throw InputError("snapshot file " + o.from + ": no frames");
     io::checkSnapshotMatchesScene(reader.header(), o.from, scene.sim, scene.source);
     sim::SimConfig config = scene.sim;
@@ -231,9 +239,12 @@ int makeFigure(const FigureOptions& o) {
     FieldCollector collector(o, config);
     const long n = static_cast<long>(reader.frameCount());
     const long from = std::max(0L, n - o.snapshots);
-    for (long i = from; i < n; ++i) collector.add(reader.read(static_cast<std::size_t>(i)));
+    for (long i = from; i < n; ++i) {
+      if (stopRequested()) return 130;
+      collector.add(reader.read(static_cast<std::size_t>(i)));
+    }
     const fs::path out = o.out_dir.empty() ? fs::path(o.from).parent_path() : fs::path(o.out_dir);
-    fs::create_directories(out.empty() ? fs::path(".") : out);
+    io::claimOutputFolder(out.empty() ? "." : out.string(), {o.kind + ".png", o.kind + ".csv"});
     collector.write(out.string(), " (from " + fs::path(o.from).filename().string() + ")");
     std::fprintf(stderr, "panflow figure: %s.png and %s.csv in %s (%ld frames)\n", o.kind.c_str(),
                  o.kind.c_str(), out.string().c_str(), collector.frames());
@@ -246,7 +257,7 @@ int makeFigure(const FigureOptions& o) {
     const io::Scene probe = o.scene.empty() ? io::defaultScene(sets) : io::loadScene(o.scene, sets);
     if (!(probe.sim.pan.frequency > 0))
       throw InputError("--revolutions needs a moving pan (drive.frequency > 0)");
-    sets.push_back("run.duration=" + std::to_string(2.0 + o.revolutions / probe.sim.pan.frequency));
+    sets.push_back("run.duration=" + overrideNumber(2.0 + o.revolutions / probe.sim.pan.frequency));
   }
   sets.push_back("output.snapshots=false");
   const io::Scene scene = o.scene.empty() ? io::defaultScene(sets) : io::loadScene(o.scene, sets);
@@ -265,7 +276,8 @@ int makeFigure(const FigureOptions& o) {
     const double pressure_start =
         config.pan.drive_start +
         (o.revolutions > 0 ? 2.0 : std::min(2.0, 0.5 * (t_end - config.pan.drive_start)));
-    return std::make_unique<FigureSink>(*collector, o.kind == "pressure", first, dt, pressure_start);
+    return std::make_unique<FigureSink>(*collector, o.kind == "pressure", first, dt,
+                                        pressure_start);
   };
   const int status = simulate(scene, so);
   if (status != 0) return status;

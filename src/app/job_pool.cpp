@@ -73,6 +73,10 @@ void report(const std::string& what, const Tally& t, std::size_t running, int jo
   std::fflush(stderr);
 }
 
+// Seconds a worker gets after SIGTERM before SIGKILL (its own watchdog ends
+// it after about one second; this covers a worker that cannot run at all).
+constexpr double kWorkerGraceSeconds = 3.0;
+
 // Worker process for one point: `panflow sweep-point` with the point's
 // overrides, its output in the point's log file. It dies with the parent.
 pid_t spawnWorker(const std::string& self, const PoolOptions& o, const PointJob& p) {
@@ -86,10 +90,20 @@ pid_t spawnWorker(const std::string& self, const PoolOptions& o, const PointJob&
   const pid_t pid = fork();
   if (pid < 0) throw Error(std::string("sweep: fork failed: ") + std::strerror(errno));
   if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    // SIGKILL, not SIGTERM: a worker deep in a computation that cannot see
+    // the stop flag must not outlive a killed sweep.
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(130);  // the parent died before prctl
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) dup2(fd, 1), dup2(fd, 2), close(fd);
+    // A fresh log, never through a link planted in a shared --out: the old
+    // name is removed (the link, not its target), then created exclusively.
+    unlink(log.c_str());
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0) {
+      std::fprintf(stderr, "sweep: cannot create the worker log %s: %s\n", log.c_str(),
+                   std::strerror(errno));
+      _exit(1);
+    }
+    dup2(fd, 1), dup2(fd, 2), close(fd);
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -115,11 +129,20 @@ bool runLocal(const PoolOptions& o, const std::vector<const PointJob*>& pending,
   std::map<pid_t, const PointJob*> running;
   std::map<pid_t, Clock::time_point> started;
   std::size_t next = 0;
-  bool stopping = false;
+  bool stopping = false, killed = false;
+  Clock::time_point stop_time;
   while (next < pending.size() || !running.empty()) {
     if (stopRequested() && !stopping) {
       stopping = true;
+      stop_time = Clock::now();
       for (const auto& [pid, point] : running) kill(pid, SIGTERM);
+    }
+    // A worker that has not stopped within the grace period is killed (as
+    // `timeout -k` and batch schedulers do), so one Ctrl-C always ends the sweep.
+    if (stopping && !killed &&
+        Clock::now() - stop_time > std::chrono::duration<double>(kWorkerGraceSeconds)) {
+      killed = true;
+      for (const auto& [pid, point] : running) kill(pid, SIGKILL);
     }
     while (!stopping && running.size() < static_cast<std::size_t>(jobs) && next < pending.size()) {
       const PointJob* p = pending[next++];

@@ -2,35 +2,43 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "chart.hpp"
+#include "figure_cmd.hpp"
+#include "interrupt.hpp"
+#include "movie.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/scene.hpp"
-#include "figure_cmd.hpp"
-#include "movie.hpp"
 #include "render_snapshots.hpp"
 #include "simulate.hpp"
-#include "sweep.hpp"
-#include "chart.hpp"
 #include "stability.hpp"
-
-#include <filesystem>
+#include "sweep.hpp"
 
 namespace {
 
-void onSignal(int) {
-  static volatile std::sig_atomic_t seen = 0;
-  if (seen) {  // second Ctrl-C: leave at once, without half-written files
-    panflow::io::removeAllTempFiles();
-    _exit(130);
-  }
-  seen = 1;
-  panflow::app::requestStop();
-}
+// Durations, counts and other positive values: finite, > 0 and not subnormal (CLI11's
+// PositiveNumber lets NaN through, and a subnormal time is a typo).
+const CLI::Validator kPositiveTime(
+    [](std::string& text) -> std::string {
+      char* end = nullptr;
+      const double x = std::strtod(text.c_str(), &end);
+      if (text.empty() || end == text.c_str() || *end != '\0')
+        return "'" + text + "' is not a number";
+      if (!std::isfinite(x) || !(x > 0) || !std::isnormal(x))
+        return "'" + text + "' must be a finite number > 0 (and not below 2.2e-308)";
+      return "";
+    },
+    "POSITIVE", "positive finite number");
 
 struct SceneArgs {
   std::string scene;
@@ -48,14 +56,14 @@ void addSceneArgs(CLI::App* cmd, SceneArgs& a) {
                   "'physics.pan_radius=\"33 sigma\"' (repeatable, applied in order)")
       ->type_name("SECTION.KEY=VALUE");
   cmd->add_option("--duration", a.duration, "driven time to simulate [s] (overrides run.duration)")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositiveTime);
   cmd->add_flag("--validate", a.validate,
                 "validation mode: check overlaps, containment and cells after every event");
 }
 
 panflow::io::Scene loadScene(const SceneArgs& a) {
   std::vector<std::string> sets = a.sets;
-  if (a.duration > 0) sets.push_back("run.duration=" + std::to_string(a.duration));
+  if (a.duration > 0) sets.push_back("run.duration=" + panflow::app::overrideNumber(a.duration));
   if (a.validate) sets.push_back("engine.validate=true");
   return a.scene.empty() ? panflow::io::defaultScene(sets) : panflow::io::loadScene(a.scene, sets);
 }
@@ -71,7 +79,9 @@ void addJobArgs(CLI::App* cmd, std::vector<std::string>& sets, int& jobs, std::s
   cmd->add_flag("--quiet,-q", quiet, "no progress lines");
 }
 
-std::string selfPath() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
+std::string selfPath() {
+  return std::filesystem::read_symlink("/proc/self/exe").string();
+}
 
 }  // namespace
 
@@ -79,7 +89,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "panflow: event-driven hard-sphere simulation of a granular bed in a vibrating, tilted "
       "cylindrical pan (Baran et al., PRE 2006), with measures of the tangential and radial "
-      "circulation.\nPhysics: the model (docs/model.md, sections M1-M5) and docs/model-choices.md; scene format: docs/scenes.md."};
+      "circulation.\nPhysics: the model (docs/model.md, sections M1-M5) and docs/model-choices.md; "
+      "scene format: docs/scenes.md."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "panflow 0.1.0");
 
@@ -120,10 +131,12 @@ int main(int argc, char** argv) {
       "snapshot file is used unless --scene is given; --set changes it (e.g. --set "
       "render.camera.preset=top --set render.colour=height).");
   render->add_option("SNAPSHOTS", render_options.snapshots, "snapshot file (.pfs)")->required();
-  render->add_option("--scene", render_options.scene, "scene file to use instead of the embedded one");
+  render->add_option("--scene", render_options.scene,
+                     "scene file to use instead of the embedded one");
   render->add_option("--set", render_options.sets, "override a scene value (repeatable)")
       ->type_name("SECTION.KEY=VALUE");
-  render->add_option("--out", render_options.out_dir, "output folder (default: the snapshot file's)");
+  render->add_option("--out", render_options.out_dir,
+                     "output folder (default: the snapshot file's)");
   render->add_flag("--quiet,-q", render_quiet, "no progress bar");
 
   panflow::app::FigureOptions figure_options;
@@ -137,25 +150,32 @@ int main(int argc, char** argv) {
       "from above), velocity-section (in-plane velocity of a vertical slab one sigma thick through "
       "the centre, direction only), pressure (contact-zone pressure in the frame turning with "
       "omega t, with the azimuth of its maximum), slice (the slab's particles with its velocity).");
-  figure->add_option("SCENE", figure_options.scene, "scene file (default: the built-in default scene)");
-  figure->add_option("--kind", figure_options.kind, "velocity-bottom | velocity-section | pressure | slice")
+  figure->add_option("SCENE", figure_options.scene,
+                     "scene file (default: the built-in default scene)");
+  figure
+      ->add_option("--kind", figure_options.kind,
+                   "velocity-bottom | velocity-section | pressure | slice")
       ->required()
       ->check(CLI::IsMember(panflow::app::figureKinds()));
-  figure->add_option("--from", figure_options.from, "average saved snapshots (.pfs) instead of simulating");
-  figure->add_option("--snapshots", figure_options.snapshots,
-                     "frames averaged for velocity fields (default 400 = the paper's 0.4 s at 1 ms)")
-      ->check(CLI::PositiveNumber);
-  figure->add_option("--azimuth", figure_options.azimuth_deg, "section azimuth in degrees (lab frame)");
+  figure->add_option("--from", figure_options.from,
+                     "average saved snapshots (.pfs) instead of simulating");
+  figure
+      ->add_option("--snapshots", figure_options.snapshots,
+                   "frames averaged for velocity fields (default 400 = the paper's 0.4 s at 1 ms)")
+      ->check(kPositiveTime);
+  figure->add_option("--azimuth", figure_options.azimuth_deg,
+                     "section azimuth in degrees (lab frame)");
   figure->add_flag("--follow-normal", figure_options.follow_normal,
                    "section turns with the azimuth of the pan normal");
   figure->add_option("--set", figure_options.sets, "override a scene value (repeatable)")
       ->type_name("SECTION.KEY=VALUE");
   figure->add_option("--duration", figure_options.duration, "driven time to simulate [s]")
-      ->check(CLI::PositiveNumber);
-  figure->add_option("--revolutions", figure_options.revolutions,
-                     "pressure: pan revolutions averaged after the 2 s transient (the paper: 300; "
-                     "sets run.duration); default: all the run gives")
-      ->check(CLI::PositiveNumber);
+      ->check(kPositiveTime);
+  figure
+      ->add_option("--revolutions", figure_options.revolutions,
+                   "pressure: pan revolutions averaged after the 2 s transient (the paper: 300; "
+                   "sets run.duration); default: all the run gives")
+      ->check(kPositiveTime);
   figure->add_option("--out", figure_options.out_dir, "output folder");
   figure->add_flag("--quiet,-q", figure_quiet, "no progress bar");
 
@@ -166,22 +186,29 @@ int main(int argc, char** argv) {
       "sweep",
       "Run a grid of state points over the forcing plane (f, alpha) and write under "
       "output/<scene>/sweep/ (or --out): points/<f..._a...>.toml per point (measures with block "
-      "standard errors, regime, reason; written atomically), points/<...>/ (summary, resolved scene, "
+      "standard errors, regime, reason; written atomically), points/<...>/ (summary, resolved "
+      "scene, "
       "thumbnail), sweep.csv (all points), timings.csv, circulation.png (omega_t, omega_r against "
       "alpha per f), phase_diagram.png (regimes over (f, alpha)) and atlas.png (the thumbnails at "
       "their (f, alpha)). A sweep started again skips the points already done. Under mpirun (when "
       "built with MPI) the ranks share the points. See docs/sweep.md.");
-  sweep->add_option("SCENE", sweep_options.scene, "scene file (default: the built-in default scene)");
-  sweep->add_option("--f", sweep_options.f_axis,
-                    "frequencies [Hz]: start:stop:count (both ends included) or a list a,b,c")
+  sweep->add_option("SCENE", sweep_options.scene,
+                    "scene file (default: the built-in default scene)");
+  sweep
+      ->add_option("--f", sweep_options.f_axis,
+                   "frequencies [Hz]: start:stop:count (both ends included) or a list a,b,c")
       ->capture_default_str();
-  sweep->add_option("--alpha", sweep_options.alpha_axis,
-                    "phase shifts [deg]: start:stop:count (a whole turn leaves out the end, which "
-                    "is the start again) or a list")
+  sweep
+      ->add_option("--alpha", sweep_options.alpha_axis,
+                   "phase shifts [deg]: start:stop:count (a whole turn leaves out the end, which "
+                   "is the start again) or a list")
       ->capture_default_str();
-  sweep->add_option("--duration", sweep_duration, "driven time per point [s] (overrides run.duration)")
-      ->check(CLI::PositiveNumber);
-  sweep->add_flag("--retry-failed", sweep_options.retry_failed, "run again the points recorded as failed");
+  sweep
+      ->add_option("--duration", sweep_duration,
+                   "driven time per point [s] (overrides run.duration)")
+      ->check(kPositiveTime);
+  sweep->add_flag("--retry-failed", sweep_options.retry_failed,
+                  "run again the points recorded as failed");
   sweep->add_flag("--no-thumbnails", sweep_no_thumbnails, "no thumbnails (and no atlas)");
   addJobArgs(sweep, sweep_options.sets, sweep_options.jobs, sweep_options.out_dir, sweep_quiet,
              "sweep folder (default output/<scene>/sweep)");
@@ -191,18 +218,24 @@ int main(int argc, char** argv) {
   CLI::App* chart = app.add_subcommand(
       "chart",
       "Speed against accuracy: run each method and level of modelling (event-driven exact, looser "
-      "root tolerance, vertical wall, small-angle bottom, smooth spheres, smaller pan, shorter run; "
+      "root tolerance, vertical wall, small-angle bottom, smooth spheres, smaller pan, shorter "
+      "run; "
       "soft-sphere DEM at several steps and stiffnesses) at representative state points (heap, "
       "toroidal inward and outward, gas; or one per SCENE) and compare each with a longer exact "
       "reference: chart.png, chart.csv and chart.md (the table of docs/accuracy.md) under "
       "output/chart/ (or --out). Runs are kept: a chart started again reuses them.");
-  chart->add_option("SCENE", chart_options.scenes, "scenes, one state point each (default: the built-in points)");
-  chart->add_option("--duration", chart_options.duration, "driven time per run [s] (default: the scene's)")
-      ->check(CLI::PositiveNumber);
-  chart->add_option("--reference-factor", chart_options.reference_factor,
-                    "the reference runs this many times longer (default 3)")
+  chart->add_option("SCENE", chart_options.scenes,
+                    "scenes, one state point each (default: the built-in points)");
+  chart
+      ->add_option("--duration", chart_options.duration,
+                   "driven time per run [s] (default: the scene's)")
+      ->check(kPositiveTime);
+  chart
+      ->add_option("--reference-factor", chart_options.reference_factor,
+                   "the reference runs this many times longer (default 3)")
       ->check(CLI::Range(1.0, 100.0));
-  chart->add_flag("--quick", chart_options.quick, "tiny configuration (300 particles, 2 points, 6 settings)");
+  chart->add_flag("--quick", chart_options.quick,
+                  "tiny configuration (300 particles, 2 points, 6 settings)");
   addJobArgs(chart, chart_options.sets, chart_options.jobs, chart_options.out_dir, chart_quiet,
              "output folder (default output/chart, or output/<scene>/chart for one SCENE)");
 
@@ -216,19 +249,23 @@ int main(int argc, char** argv) {
       "and map which runs stay valid, which get slow (event rates exploding) and which stop with "
       "a diagnosis: stability.png and stability.csv (with each diagnosis) under "
       "output/<scene>/stability/ (or --out). See docs/stability.md.");
-  stability->add_option("SCENE", stability_options.scene, "scene file (default: the built-in default)");
-  stability->add_option("--f", stability_options.f_axis, "frequencies [Hz]: list or start:stop:count")
+  stability->add_option("SCENE", stability_options.scene,
+                        "scene file (default: the built-in default)");
+  stability
+      ->add_option("--f", stability_options.f_axis, "frequencies [Hz]: list or start:stop:count")
       ->capture_default_str();
   stability->add_option("--duration", stability_options.duration, "driven time per run [s]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  stability->add_option("--slow-events", stability_options.slow_events,
-                        "events per particle per simulated second above which a run is 'slow'")
+      ->check(kPositiveTime);
+  stability
+      ->add_option("--slow-events", stability_options.slow_events,
+                   "events per particle per simulated second above which a run is 'slow'")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(kPositiveTime);
   stability->add_flag("--quick", stability_options.quick, "tiny bed (300 particles, R = 6 sigma)");
-  stability->add_flag("--validate", stability_options.validate,
-                      "validation mode in every run (overlaps and containment after every event; slow)");
+  stability->add_flag(
+      "--validate", stability_options.validate,
+      "validation mode in every run (overlaps and containment after every event; slow)");
   addJobArgs(stability, stability_options.sets, stability_options.jobs, stability_options.out_dir,
              stability_quiet, "output folder (default output/<scene>/stability)");
 
@@ -242,10 +279,15 @@ int main(int argc, char** argv) {
   sweep_point->add_option("--out", point_options.out_dir, "the point's folder")->required();
   sweep_point->add_flag("--no-thumbnail", point_no_thumbnail, "no thumbnail");
 
-  CLI11_PARSE(app, argc, argv);
+  // Command-line errors are bad input: exit 1 as documented (CLI11 would
+  // use its own codes, 105-109); --help and --version exit 0.
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 1;
+  }
 
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
+  panflow::app::installStopHandlers();
 
   try {
     if (*simulate) {
@@ -274,7 +316,9 @@ int main(int argc, char** argv) {
     if (*sweep) {
       sweep_options.progress = !sweep_quiet;
       sweep_options.thumbnails = !sweep_no_thumbnails;
-      if (sweep_duration > 0) sweep_options.sets.push_back("run.duration=" + std::to_string(sweep_duration));
+      if (sweep_duration > 0)
+        sweep_options.sets.push_back("run.duration=" +
+                                     panflow::app::overrideNumber(sweep_duration));
       sweep_options.self = selfPath();
       return panflow::app::sweep(sweep_options);
     }
@@ -301,6 +345,19 @@ int main(int argc, char** argv) {
     return 1;
   } catch (const panflow::Error& e) {
     std::fprintf(stderr, "panflow: error: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr,
+                 "panflow: error: out of memory: a setting asks for more memory than there is "
+                 "(check the sizes: physics.particles, physics.pan_radius, physics.lid_height, "
+                 "physics.orbit_radius, engine.cell_factor, render.width and render.height)\n");
+    return 1;
+  } catch (const std::length_error& e) {
+    std::fprintf(stderr,
+                 "panflow: error: a setting asks for an impossibly large array (%s); check the "
+                 "sizes: physics.particles, physics.pan_radius, physics.lid_height, "
+                 "physics.orbit_radius, engine.cell_factor\n",
+                 e.what());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "panflow: error: %s\n", e.what());

@@ -1,12 +1,15 @@
 #include "movie.hpp"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 
+#include "interrupt.hpp"
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
+#include "panflow/core/error.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/video.hpp"
 #include "panflow/render/colour.hpp"
@@ -19,6 +22,15 @@
 namespace panflow::app {
 
 namespace {
+
+// A movie longer than this is a mistake in the settings (9 h at 30 fps).
+constexpr long kMaxMovieFrames = 1000000;
+
+std::string shortNumber(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
 
 render::TimeMap makeTimeMap(const render::RenderConfig& rc, double drive_start, double period,
                             double t0, double t_end) {
@@ -40,7 +52,22 @@ class MovieSink final : public FrameSink {
         colours_(scene.render, kin_),
         map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)),
         out_dir_(out_dir) {
-    while (std::isfinite(map_.time(frame_count_))) ++frame_count_;
+    // Bounded: a time mapping asking for absurdly many frames (slow_motion =
+    // 1e12), or frames closer than the clock can tell apart, is refused.
+    for (double previous = -INFINITY; std::isfinite(map_.time(frame_count_)); ++frame_count_) {
+      const double t = map_.time(frame_count_);
+      if (frame_count_ >= kMaxMovieFrames || !(t > previous))
+        throw InputError(scene.source +
+                         ": the movie settings (render.time_mapping, render.slow_motion = " +
+                         shortNumber(scene.render.slow_motion) +
+                         ", render.fps = " + shortNumber(scene.render.fps) +
+                         ", render.length = " + shortNumber(scene.render.length) + " s) ask for " +
+                         (t > previous ? "more than " + std::to_string(kMaxMovieFrames) + " frames"
+                                       : "frames closer together than the clock resolves at t = " +
+                                             shortNumber(t) + " s"));
+      previous = t;
+      if (stopRequested()) break;
+    }
     if (!(scene.render.colour_min < scene.render.colour_max)) setPhysicalRange();
     // Field overlays average a trailing window of the movie's own frames
     // (about 0.1 s of simulated time, at least 5 frames).
@@ -71,12 +98,21 @@ class MovieSink final : public FrameSink {
     if (!(orbit_speed > 0)) return;  // static pan: leave it to the first frame
     using render::ColourMode;
     switch (scene_.render.colour) {
-      case ColourMode::Speed: colours_.setRange(0, 1.5 * orbit_speed); break;
+      case ColourMode::Speed:
+        colours_.setRange(0, 1.5 * orbit_speed);
+        break;
       case ColourMode::Tangential:
-      case ColourMode::Radial: colours_.setRange(-orbit_speed, orbit_speed); break;
-      case ColourMode::Height: colours_.setRange(0, 2 * geometry_.bed_depth); break;
-      case ColourMode::Spin: colours_.setRange(0, 2 * orbit_speed / config_.material.sigma); break;
-      default: break;
+      case ColourMode::Radial:
+        colours_.setRange(-orbit_speed, orbit_speed);
+        break;
+      case ColourMode::Height:
+        colours_.setRange(0, 2 * geometry_.bed_depth);
+        break;
+      case ColourMode::Spin:
+        colours_.setRange(0, 2 * orbit_speed / config_.material.sigma);
+        break;
+      default:
+        break;
     }
   }
 
@@ -94,8 +130,9 @@ class MovieSink final : public FrameSink {
     }
     if (rc.show_text) {
       render::FrameTextInfo info;
-      info.title = rc.title.empty() ? (scene_.description.empty() ? scene_.name : scene_.description)
-                                    : rc.title;
+      info.title = rc.title.empty()
+                       ? (scene_.description.empty() ? scene_.name : scene_.description)
+                       : rc.title;
       info.time = frame.drive_time;
       info.frequency = config_.pan.frequency;
       info.alpha_deg = radToDeg(config_.pan.phase_shift);
@@ -139,7 +176,8 @@ class MovieSink final : public FrameSink {
       const Vec3 a(x, y, z);
       const Vec3 v(field.u[c], field.v[c], 0);
       const Vec3 b = a + v * (2 * field.grid.dx / speed_scale);
-      const Eigen::Vector2d pa = renderer_.project(a, frame.time), pb = renderer_.project(b, frame.time);
+      const Eigen::Vector2d pa = renderer_.project(a, frame.time),
+                            pb = renderer_.project(b, frame.time);
       const double len = (pb - pa).norm();
       if (len < 1) continue;
       const double head = std::min(0.4 * len, 9.0);

@@ -4,8 +4,10 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "interrupt.hpp"
 #include "movie.hpp"
 #include "panflow/core/error.hpp"
+#include "panflow/io/atomic_file.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
 #include "progress.hpp"
@@ -34,15 +36,21 @@ int renderSnapshots(const RenderOptions& options) {
 
   const fs::path out = options.out_dir.empty() ? fs::path(options.snapshots).parent_path()
                                                : fs::path(options.out_dir);
-  fs::create_directories(out.empty() ? fs::path(".") : out);
+  io::claimOutputFolder(out.empty() ? "." : out.string(), {"movie.mp4", "poster.png"});
   std::unique_ptr<FrameSink> movie = makeMovieSink(scene, config, out.string(), t0, t_end);
   Progress progress(scene.name + " render", t_end - t0, options.progress);
   long repeated = 0;
   long previous = -1;
   double worst_offset = 0;  // stored frame time - requested time
+  long drawn = 0;
   for (;;) {
+    if (stopRequested()) {
+      std::fprintf(stderr, "panflow render: interrupted; no movie written\n");
+      return 130;  // the movie's temp files go with the sink
+    }
     const double t = movie->nextTime();
     if (!std::isfinite(t)) break;
+    ++drawn;
     // Nearest stored frame (frames are evenly spaced in a snapshot file).
     const long index = spacing > 0 ? std::lround((t - t0) / spacing) : 0;
     const long clamped = std::clamp(index, 0L, static_cast<long>(count) - 1);
@@ -53,12 +61,17 @@ int renderSnapshots(const RenderOptions& options) {
     movie->consume(frame);
     progress.update(t - t0, 0);
   }
+  if (drawn == 0)
+    throw InputError("snapshot file " + options.snapshots +
+                     ": the movie settings select no frame of it "
+                     "(render.start and render.length against the stored times " +
+                     std::to_string(t0) + " to " + std::to_string(t_end) + " s)");
   movie->commit();
   progress.finish();
   if (repeated > 0)
     std::fprintf(stderr,
                  "panflow render: %ld movie frames repeat a stored frame: the snapshots are %.4g s "
-                 "apart, closer than the movie's frame spacing needs (write snapshots more often, "
+                 "apart, farther apart than the movie's frame spacing (write snapshots more often, "
                  "or use render.time_mapping = \"time-lapse\" or \"stroboscopic\")\n",
                  repeated, spacing);
   if (worst_offset > 1e-9)

@@ -6,22 +6,22 @@
 #include <filesystem>
 #include <sstream>
 
+#include "fidelity.hpp"
+#include "method.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/analysis/regime.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/snapshot.hpp"
-#include "fidelity.hpp"
-#include "method.hpp"
 #include "panflow/sim/initial.hpp"
 #include "progress.hpp"
+#include "run_budget.hpp"
 #include "sinks.hpp"
 
 namespace panflow::app {
 
 namespace {
-std::atomic<bool> g_stop{false};
 
 struct Start {
   sim::ParticleState state;
@@ -67,12 +67,11 @@ std::string num(double x) {
   return o.str();
 }
 
-std::string quoted(const std::string& s) { return io::tomlQuote(s); }
+std::string quoted(const std::string& s) {
+  return io::tomlQuote(s);
+}
 
 }  // namespace
-
-void requestStop() { g_stop = true; }
-bool stopRequested() { return g_stop; }
 
 namespace {
 
@@ -136,28 +135,60 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config, const Period
 
 }  // namespace
 
-double transientTime(const io::Scene& scene) { return std::min(2.0, 0.5 * scene.run.duration); }
+namespace {
+constexpr std::size_t kSummaryReserveBytes = 64 << 10;  // a summary is about 2 kB
+}  // namespace
+
+std::string overrideNumber(double x) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", x);
+  return b;
+}
+
+double transientTime(const io::Scene& scene) {
+  return std::min(2.0, 0.5 * scene.run.duration);
+}
 
 int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   FidelityChoice fidelity;
   const io::Scene scene = applyFidelity(input_scene, fidelity);
+  checkRunBudget(scene);
   namespace fs = std::filesystem;
   using Clock = std::chrono::steady_clock;
-  const fs::path out = options.out_dir.empty() ? fs::path("output") / scene.name : fs::path(options.out_dir);
-  fs::create_directories(out);
-  // Outputs of an earlier run in this folder would look like this run's.
-  for (const char* name : {"measures.csv", "period_measures.csv", "snapshots.pfs", "summary.toml",
-                           "movie.mp4", "poster.png"})
-    fs::remove(out / name);
+  const fs::path out =
+      options.out_dir.empty() ? fs::path("output") / scene.name : fs::path(options.out_dir);
+  // Earlier outputs stay until each new file is complete (never deleted up
+  // front: a killed rerun must not destroy a complete earlier run); the
+  // summary lists which files this run wrote.
+  io::claimOutputFolder(out.string(), {"scene.resolved.toml", "measures.csv", "period_measures.csv",
+                                       "snapshots.pfs", "summary.toml", "movie.mp4", "poster.png"});
 
   const std::string resolved = io::resolvedSceneToml(scene);
   io::writeFileAtomic((out / "scene.resolved.toml").string(), resolved);
+  // Files older than this one were written by an earlier run (file times come
+  // from the kernel's coarse clock, so compare file times with file times).
+  const auto run_started = fs::last_write_time(out / "scene.resolved.toml");
+  // The summary's room is reserved now, so a disk that fills up during the
+  // run still gets a summary saying why; and if the run has to be stopped
+  // from outside (interrupt.hpp) a short one says so.
+  const std::string summary_path = (out / "summary.toml").string();
+  io::AtomicFile summary_file(summary_path);
+  summary_file.reserve(kSummaryReserveBytes);
+  setForcedStopSummary(summary_path,
+                       "# panflow run summary (" + scene.name + ")\nstatus = \"interrupted\"\n" +
+                           "failure = \"stopped by SIGINT/SIGTERM inside a computation that "
+                           "could not stop at a frame\"\nscene = " +
+                           quoted(scene.source) + "\n");
+  struct ClearForced {
+    ~ClearForced() { clearForcedStopSummary(); }
+  } clear_forced;
 
   Start start = initialState(scene);
   sim::SimConfig config = scene.sim;
   config.pan.drive_start = start.drive_start;
   const double t0 = start.time;
-  const double t_end = (scene.run.initial == "random" ? config.pan.drive_start : t0) + scene.run.duration;
+  const double t_end =
+      (scene.run.initial == "random" ? config.pan.drive_start : t0) + scene.run.duration;
   const double dt = scene.run.snapshot_interval;
 
   const analysis::MeasureGeometry geometry = analysis::MeasureGeometry::fromConfig(config);
@@ -196,7 +227,8 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   SnapshotSink snapshots(t0, dt, geometry, kin, transient, std::move(measures_csv),
                          std::move(snapshot_file), scene.output.snapshot_stride);
   snapshots.stats_stride = std::max(1L, std::lround(0.01 / dt));
-  PeriodSink periods(t0, config.pan.drive_start, period, geometry, transient, std::move(period_csv));
+  PeriodSink periods(t0, config.pan.drive_start, period, geometry, transient,
+                     std::move(period_csv));
   std::vector<FrameSink*> sinks{&snapshots, &periods};
   std::unique_ptr<ContactZoneSink> contact_zone;
   if (config.engine.record_bottom_hits && std::isfinite(period)) {
@@ -211,6 +243,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   }
 
   std::string status = "completed", failure;
+  bool output_failed = false;
   const auto wall_start = Clock::now();
   sim::EventCounts counts;
   double t_reached = t0;
@@ -223,7 +256,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
       SimulationMethod& engine = *method;
       const double eps = 1e-12 * std::max(1.0, std::abs(t_end));
       for (;;) {
-        if (g_stop) {
+        if (stopRequested()) {
           status = "interrupted";
           break;
         }
@@ -243,6 +276,17 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     } catch (const PhysicsError& e) {
       status = "failed";
       failure = "[" + e.kind() + "] " + e.what();
+      if (e.kind() == "storm" && config.material.tc_time == 0)
+        failure +=
+            " Note: physics.tc_time = 0 turns the TC model off; without it inelastic collapse "
+            "(ever more frequent collisions in a resting cluster) can stop the run: set "
+            "physics.tc_time (default 2e-6 s).";
+    } catch (const InputError&) {
+      throw;
+    } catch (const Error& e) {  // an output could not be written (disk full, ...)
+      status = "failed";
+      failure = std::string("[output] ") + e.what();
+      output_failed = true;
     }
     progress.finish();
     wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
@@ -268,45 +312,80 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   s << "simulated_time = " << num(simulated) << "  # s, from t = " << num(t0) << "\n";
   s << "drive_start = " << num(config.pan.drive_start) << "  # s\n";
   s << "wall_time = " << num(wall_seconds) << "  # s\n";
-  s << "wall_seconds_per_simulated_second = " << num(simulated > 0 ? wall_seconds / simulated : 0) << "\n";
+  s << "wall_seconds_per_simulated_second = " << num(simulated > 0 ? wall_seconds / simulated : 0)
+    << "\n";
   s << "events = " << counts.total() << "\n";
-  s << "events_per_wall_second = " << num(wall_seconds > 0 ? counts.total() / wall_seconds : 0) << "\n";
+  s << "events_per_wall_second = " << num(wall_seconds > 0 ? counts.total() / wall_seconds : 0)
+    << "\n";
   s << "stale_predictions = " << counts.stale << "\n";
-  s << "tc_elastic_collisions = " << counts.tc_elastic << "  # made elastic by the TC model (physics.tc_time)\n";
+  s << "tc_elastic_collisions = " << counts.tc_elastic
+    << "  # made elastic by the TC model (physics.tc_time)\n";
   if (method) s << method->summary();
   if (fidelity.applied)
-    s << "fidelity_choice = " << quoted(fidelity.setting) << "\nfidelity_reason = " << quoted(fidelity.reason) << "\n";
+    s << "fidelity_choice = " << quoted(fidelity.setting)
+      << "\nfidelity_reason = " << quoted(fidelity.reason) << "\n";
   s << "\n[events_by_kind]\n";
   for (int kind = 0; kind < sim::kEventKinds; ++kind)
-    s << sim::eventKindName(static_cast<sim::EventKind>(kind)) << " = " << counts.by_kind[kind] << "\n";
-  s << "\n[measures]  # means after " << num(transient) << " s of drive (docs/model.md M4 protocol)\n";
+    s << sim::eventKindName(static_cast<sim::EventKind>(kind)) << " = " << counts.by_kind[kind]
+      << "\n";
+  s << "\n[measures]  # means after " << num(transient)
+    << " s of drive (docs/model.md M4 protocol)\n";
   s << "# means and standard errors from " << kBlocks
     << " block averages (errors that allow for correlation between samples)\n";
-  s << "# period-averaged: displacement over one pan period / period (docs/model.md M5; classify with these)\n";
-  s << "omega_t_period = " << num(point.omega_t) << "  # rad/s, +- " << num(point.omega_t_se) << " ("
-    << point.periods << " periods)\n";
-  s << "omega_r_period = " << num(point.omega_r) << "  # rad/s, +- " << num(point.omega_r_se) << "\n";
+  s << "# period-averaged: displacement over one pan period / period (docs/model.md M5; classify "
+       "with these)\n";
+  s << "omega_t_period = " << num(point.omega_t) << "  # rad/s, +- " << num(point.omega_t_se)
+    << " (" << point.periods << " periods)\n";
+  s << "omega_r_period = " << num(point.omega_r) << "  # rad/s, +- " << num(point.omega_r_se)
+    << "\n";
   s << "# instantaneous lab-frame velocities (include the orbit with the pan: spurious omega_r)\n";
   s << "omega_t_instant = " << num(point.omega_t_instant) << "  # rad/s\n";
   s << "omega_r_instant = " << num(point.omega_r_instant) << "  # rad/s\n";
   s << "com_height = " << num(point.com_height) << "  # m above the bottom plane, +- "
     << num(point.com_height_se) << "\n";
-  s << "height_spread = " << num(point.height_spread) << "  # m, standard deviation of centre heights\n";
+  s << "height_spread = " << num(point.height_spread)
+    << "  # m, standard deviation of centre heights\n";
   s << "far_fraction = " << num(point.far_fraction) << "  # +- " << num(point.far_fraction_se)
     << ", particles more than 2 H above the bottom\n";
   s << "granular_temperature = " << num(point.granular_temperature) << "  # m^2/s^2, +- "
     << num(point.granular_temperature_se) << "\n";
   if (contact_zone)
     s << "contact_azimuth = " << num(point.contact_azimuth_deg)
-      << "  # deg, contact-zone direction (first harmonic of the bottom impulses) relative to omega t, +- "
+      << "  # deg, contact-zone direction (first harmonic of the bottom impulses) relative to "
+         "omega t, +- "
       << num(point.contact_azimuth_se_deg) << "\n";
+  // Which files in the folder are this run's: earlier outputs are kept until
+  // replaced, so a failed rerun says which ones are left from before.
+  {
+    std::string written, earlier;
+    for (const char* name : {"scene.resolved.toml", "measures.csv", "period_measures.csv",
+                             "snapshots.pfs", "movie.mp4", "poster.png"}) {
+      std::error_code ec;
+      const auto when = fs::last_write_time(out / name, ec);
+      if (ec) continue;
+      std::string& list = when >= run_started ? written : earlier;
+      list += (list.empty() ? "" : ", ") + quoted(name);
+    }
+    s << "outputs_written = [" << written << "]  # by this run, besides this summary\n";
+    if (!earlier.empty())
+      s << "outputs_from_an_earlier_run = [" << earlier << "]  # not replaced by this run\n";
+  }
   s << "\n[classification]  # docs/model.md M5 regimes; criterion in docs/sweep.md\n";
   s << "regime = " << quoted(point.regime) << "\n";
   s << "tangential = " << quoted(point.tangential) << "  # with / against the pan's rotation\n";
   s << "radial = " << quoted(point.radial) << "  # outward / inward along the top surface\n";
-  s << "confidence = " << num(point.confidence) << "  # standard errors past the deciding threshold\n";
+  s << "confidence = " << num(point.confidence)
+    << "  # standard errors past the deciding threshold\n";
   s << "reason = " << quoted(point.reason) << "\n";
-  io::writeFileAtomic((out / "summary.toml").string(), s.str());
+  clearForcedStopSummary();
+  try {
+    summary_file.write(s.str());
+    summary_file.commit();
+  } catch (const Error& e) {
+    std::fprintf(stderr, "panflow: cannot write %s (%s); the summary follows:\n%s",
+                 summary_path.c_str(), e.what(), s.str().c_str());
+    output_failed = true;
+  }
 
   if (options.result) {
     SimulateResult& r = *options.result;
@@ -316,11 +395,13 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     r.last_mark = std::move(periods.last_mark);
   }
   if (options.summary_line)
-    std::fprintf(stderr, "%s: %s after %.4g s simulated, %.4g s wall (%.3g M %s/s); outputs in %s\n",
+    std::fprintf(stderr,
+                 "%s: %s after %.4g s simulated, %.4g s wall (%.3g M %s/s); outputs in %s\n",
                  scene.name.c_str(), status.c_str(), simulated, wall_seconds,
                  wall_seconds > 0 ? point.events / wall_seconds / 1e6 : 0.0,
                  scene.method == "dem" ? "time steps" : "events", out.string().c_str());
   if (!failure.empty()) std::fprintf(stderr, "%s\n", failure.c_str());
+  if (output_failed) return 1;
   if (status == "failed") return 2;
   if (status == "interrupted") return 130;
   return 0;

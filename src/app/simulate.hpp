@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "interrupt.hpp"  // requestStop(), stopRequested(): the job stops at the next frame
 #include "panflow/analysis/sweep.hpp"
 #include "panflow/io/scene.hpp"
 #include "sinks.hpp"
@@ -42,8 +43,8 @@ struct SimulateOptions {
 // (0 ok, 2 physics failure, 130 interrupted). Throws InputError on bad input.
 int simulate(const io::Scene& scene, const SimulateOptions& options);
 
-// Set by the SIGINT handler; the job stops at the next frame.
-void requestStop();
-bool stopRequested();
+// A number for a "section.key=value" override that reads back as exactly the
+// same double (%.17g; std::to_string would round 1e-7 to 0.000000).
+std::string overrideNumber(double x);
 
 }  // namespace panflow::app

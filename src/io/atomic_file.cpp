@@ -1,13 +1,20 @@
 #include "panflow/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/random.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
+#include <random>
 #include <set>
 #include <streambuf>
 #include <system_error>
@@ -51,7 +58,23 @@ void unregisterTemp(int slot) noexcept {
 std::mutex g_live_mutex;
 std::set<std::string> g_live_paths;
 
-std::string errText(int err) { return std::error_code(err, std::system_category()).message(); }
+std::string errText(int err) {
+  return std::error_code(err, std::system_category()).message();
+}
+
+// Eight hex digits from the kernel's random source (a clock-seeded generator
+// if that fails): the part of a temp name nobody can predict.
+std::string randomSuffix() {
+  std::uint32_t r = 0;
+  if (::getrandom(&r, sizeof r, GRND_NONBLOCK) != static_cast<ssize_t>(sizeof r)) {
+    static std::mt19937 fallback(static_cast<std::uint32_t>(
+        std::chrono::steady_clock::now().time_since_epoch().count() ^ ::getpid()));
+    r = fallback();
+  }
+  char b[16];
+  std::snprintf(b, sizeof b, "%08x", r);
+  return b;
+}
 
 bool writeAll(int fd, const char* p, std::size_t n, int& err) {
   while (n > 0) {
@@ -72,7 +95,9 @@ bool writeAll(int fd, const char* p, std::size_t n, int& err) {
 // Buffered streambuf over a POSIX fd: std::ofstream cannot be fsync'ed.
 class AtomicFile::Buf : public std::streambuf {
  public:
-  explicit Buf(int file) : fd(file), data_(kSize) { setp(data_.data(), data_.data() + data_.size()); }
+  explicit Buf(int file) : fd(file), data_(kSize) {
+    setp(data_.data(), data_.data() + data_.size());
+  }
 
   bool flushBuffer() {
     if (err != 0) return false;
@@ -120,19 +145,36 @@ class AtomicFile::Buf : public std::streambuf {
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   if (path_.empty()) throw Error("cannot create output file: empty path");
-  temp_path_ = path_ + ".tmp." + std::to_string(::getpid());
   {
     std::lock_guard lock(g_live_mutex);
     if (!g_live_paths.insert(path_).second)
       throw Error("cannot create " + path_ + ": another output to the same file is already open");
   }
-  int fd = ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  auto release = [this] {
+    std::lock_guard lock(g_live_mutex);
+    g_live_paths.erase(path_);
+  };
+  // The final name must not be a symbolic link: rename would replace the link
+  // (harmless), but a link there means someone else arranged this folder.
+  struct stat st {};
+  if (::lstat(path_.c_str(), &st) == 0 && S_ISLNK(st.st_mode)) {
+    release();
+    throw Error("cannot write " + path_ +
+                ": it is a symbolic link; panflow does not write through "
+                "links (remove it, or choose another output folder)");
+  }
+  // A fresh name with a random part, created exclusively and never through a
+  // symlink, so a link planted for a predictable name cannot redirect it.
+  int fd = -1;
+  int e = 0;
+  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+    temp_path_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + randomSuffix();
+    fd = ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    e = errno;
+    if (fd < 0 && e != EEXIST) break;
+  }
   if (fd < 0) {
-    int e = errno;
-    {
-      std::lock_guard lock(g_live_mutex);
-      g_live_paths.erase(path_);
-    }
+    release();
     throw Error("cannot create " + temp_path_ + " (temporary file for " + path_ +
                 "): " + errText(e));
   }
@@ -167,7 +209,14 @@ void AtomicFile::write(const void* data, std::size_t size) {
   if (!buf_->put(static_cast<const char*>(data), size)) fail("cannot write", buf_->err);
 }
 
-std::ostream& AtomicFile::stream() { return *os_; }
+std::ostream& AtomicFile::stream() {
+  return *os_;
+}
+
+void AtomicFile::reserve(std::size_t bytes) {
+  if (buf_ && buf_->fd >= 0 && bytes > 0)
+    (void)::fallocate(buf_->fd, FALLOC_FL_KEEP_SIZE, 0, static_cast<off_t>(bytes));
+}
 
 void AtomicFile::commit() {
   if (committed_) throw Error("commit() of " + path_ + " called twice");
@@ -202,6 +251,35 @@ void writeFileAtomic(const std::string& path, const std::string& contents) {
   AtomicFile f(path);
   f.write(contents);
   f.commit();
+}
+
+void claimOutputFolder(const std::string& dir, const std::vector<std::string>& outputs) {
+  namespace fs = std::filesystem;
+  const fs::path folder = dir.empty() ? fs::path(".") : fs::path(dir);
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) throw Error("cannot create output folder " + folder.string() + ": " + ec.message());
+  if (!fs::is_directory(folder))
+    throw InputError("output folder " + folder.string() + " is not a folder");
+  const fs::path marker = folder / kOutputMarker;
+  if (fs::is_regular_file(fs::symlink_status(marker))) return;
+  std::string taken;
+  for (const std::string& name : outputs)
+    if (fs::exists(fs::symlink_status(folder / name))) taken += (taken.empty() ? "" : ", ") + name;
+  if (!taken.empty()) {
+    // An output folder of an earlier panflow version: its summary says so.
+    std::ifstream summary(folder / "summary.toml");
+    std::string first;
+    std::getline(summary, first);
+    if (first.rfind("# panflow run summary", 0) != 0)
+      throw InputError("output folder " + folder.string() + " holds " + taken +
+                       ", which panflow did not write (the folder has no " + kOutputMarker +
+                       " marker); panflow never replaces other files: choose a new or empty folder "
+                       "with --out, or move them away");
+  }
+  writeFileAtomic(marker.string(),
+                  "This folder holds panflow outputs; a new run replaces them one by one as each "
+                  "new file is complete.\n");
 }
 
 void removeAllTempFiles() noexcept {

@@ -7,6 +7,8 @@
 // overrides. Only then are values resolved: sigma first, then lengths given in
 // sigma units and the remaining range checks, so "12.5 sigma" follows the
 // final sigma (model.md M4 gives most lengths as multiples of sigma).
+#include "panflow/io/scene.hpp"
+
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -28,7 +30,6 @@
 #include <variant>
 
 #include "panflow/core/error.hpp"
-#include "panflow/io/scene.hpp"
 
 namespace panflow::io {
 
@@ -37,7 +38,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // Identical to scenes/default.toml (a test checks they resolve the same).
-constexpr std::string_view kDefaultSceneText = R"toml(# The built-in default scene: the paper's simulation parameters (docs/model.md M4)
+constexpr std::string_view kDefaultSceneText =
+    R"toml(# The built-in default scene: the paper's simulation parameters (docs/model.md M4)
 # at f = 25.5 Hz, alpha = 144 deg. Every key is written out with its default.
 # Other scenes inherit it with `base = "default.toml"` and change a few keys.
 # Lengths: a number is metres, or a string with a unit ("12.5 sigma", "11.5 mm",
@@ -205,7 +207,8 @@ constexpr std::string_view kFidelities[] = {"", "preview", "figure", "measuremen
 constexpr std::string_view kMethods[] = {"event-driven", "dem"};
 constexpr std::string_view kDemModels[] = {"linear", "hertz"};
 constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
-constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging", "coolwarm"};  // render::colourMapNames()
+constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging",
+                                            "coolwarm"};  // render::colourMapNames()
 static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
 static_assert(std::size(kColourModes) == std::size_t(render::ColourMode::TracerHeight) + 1);
 static_assert(std::size(kTimeMappings) == std::size_t(render::TimeMapping::Stroboscopic) + 1);
@@ -333,8 +336,8 @@ const KeyDesc kKeys[] = {
 #undef PF_ENUM
 
 // Every section of kKeys; "a.b" is the sub-table [a.b].
-constexpr std::string_view kSections[] = {"physics", "drive",  "run",          "engine", "dem",
-                                          "output",  "render", "render.camera"};
+constexpr std::string_view kSections[] = {"physics", "drive",  "run",    "engine",
+                                          "dem",     "output", "render", "render.camera"};
 constexpr std::size_t kKeyCount = std::size(kKeys);
 
 std::size_t indexOf(std::string_view section, std::string_view name) {
@@ -999,12 +1002,23 @@ Scene resolve(const Layer& layer, std::string name, std::string source) {
   return scene;
 }
 
+// The scene name becomes a folder name (output/<name>/): no separators, no
+// control characters, not "." or ".." (a file "...toml" would otherwise
+// write into output/ itself or its parent).
+std::string folderSafeName(const std::string& stem) {
+  std::string name;
+  for (unsigned char c : stem)
+    name += (c < 0x20 || c == 0x7f || c == '/' || c == '\\') ? '_' : static_cast<char>(c);
+  if (name.find_first_not_of('.') == std::string::npos) name = "scene" + name;
+  return name;
+}
+
 Scene parseTop(const std::string& text, const std::string& source,
                const std::vector<std::string>& overrides) {
   std::vector<ChainEntry> chain{{canonicalOf(source), source}};
   Layer layer = loadLayer(text, source, chain);
   for (const std::string& o : overrides) applyOverride(layer, o);
-  return resolve(layer, fs::path(source).stem().string(), source);
+  return resolve(layer, folderSafeName(fs::path(source).stem().string()), source);
 }
 
 }  // namespace
@@ -1076,6 +1090,8 @@ std::string resolvedSceneToml(const Scene& scene) {
   return out.str();
 }
 
-std::string tomlQuote(std::string_view s) { return quote(s); }
+std::string tomlQuote(std::string_view s) {
+  return quote(s);
+}
 
 }  // namespace panflow::io

@@ -22,7 +22,7 @@ constexpr unsigned char kFrameMagic[4] = {'F', 'R', 'A', 'M'};  // u32 0x4D41524
 constexpr std::uint64_t kFixedHeaderBytes = 8 + 4 + 4 + 8 + 7 * 8 + 4 + 4;  // = 88
 constexpr std::uint64_t kFixedFrameBytes = 4 + 3 * 8 + 8;                   // = 36
 constexpr std::uint64_t kBytesPerParticle = 3 * 3 * 8;                      // = 72
-constexpr std::uint64_t kChecksumBytes = 4;                                   // v2 CRC-32 trailers
+constexpr std::uint64_t kChecksumBytes = 4;                                 // v2 CRC-32 trailers
 
 // Explicit little-endian encoding by shifts, so the format does not depend on
 // the host byte order (and no unaligned loads).
@@ -32,7 +32,9 @@ void putU32(unsigned char*& p, std::uint32_t v) {
 void putU64(unsigned char*& p, std::uint64_t v) {
   for (int i = 0; i < 8; ++i) *p++ = static_cast<unsigned char>(v >> (8 * i));
 }
-void putF64(unsigned char*& p, double v) { putU64(p, std::bit_cast<std::uint64_t>(v)); }
+void putF64(unsigned char*& p, double v) {
+  putU64(p, std::bit_cast<std::uint64_t>(v));
+}
 
 std::uint32_t getU32(const unsigned char*& p) {
   std::uint32_t v = 0;
@@ -44,12 +46,17 @@ std::uint64_t getU64(const unsigned char*& p) {
   for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(*p++) << (8 * i);
   return v;
 }
-double getF64(const unsigned char*& p) { return std::bit_cast<double>(getU64(p)); }
+double getF64(const unsigned char*& p) {
+  return std::bit_cast<double>(getU64(p));
+}
 
 constexpr std::uint64_t kMaxParticles =
-    (std::numeric_limits<std::uint64_t>::max() - kFixedFrameBytes - kChecksumBytes) / kBytesPerParticle;
+    (std::numeric_limits<std::uint64_t>::max() - kFixedFrameBytes - kChecksumBytes) /
+    kBytesPerParticle;
 
-std::uint64_t trailerBytes(std::uint32_t version) { return version >= 2 ? kChecksumBytes : 0; }
+std::uint64_t trailerBytes(std::uint32_t version) {
+  return version >= 2 ? kChecksumBytes : 0;
+}
 
 // Shortest text that reads back as the same double.
 std::string num(double x) {
@@ -93,22 +100,23 @@ void checkSnapshotMatchesScene(const SnapshotHeader& h, const std::string& snaps
                                const sim::SimConfig& c, const std::string& scene_source,
                                SnapshotMatch match) {
   if (static_cast<std::uint64_t>(c.particles) != h.particle_count)
-    throw InputError("scene " + scene_source + ": physics.particles = " + std::to_string(c.particles) +
-                     " but snapshot file " + snapshot_path + " holds " +
-                     std::to_string(h.particle_count) + " particles");
+    throw InputError("scene " + scene_source + ": physics.particles = " +
+                     std::to_string(c.particles) + " but snapshot file " + snapshot_path +
+                     " holds " + std::to_string(h.particle_count) + " particles");
   struct Field {
     const char* key;
     double scene, file;
     bool bed;
     double shown = 1;  // factor to the key's unit (degrees for the angles)
   };
-  const Field fields[] = {{"physics.sigma", c.material.sigma, h.sigma, true},
-                          {"physics.pan_radius", c.pan.radius, h.pan_radius, true},
-                          {"physics.mass", c.material.mass, h.mass, false},
-                          {"drive.frequency", c.pan.frequency, h.frequency, false},
-                          {"drive.phase_shift_deg", c.pan.phase_shift, h.phase_shift, false, 180 / kPi},
-                          {"physics.tilt_deg", c.pan.tilt, h.tilt, false, 180 / kPi},
-                          {"physics.orbit_radius", c.pan.orbit_radius, h.orbit_radius, false}};
+  const Field fields[] = {
+      {"physics.sigma", c.material.sigma, h.sigma, true},
+      {"physics.pan_radius", c.pan.radius, h.pan_radius, true},
+      {"physics.mass", c.material.mass, h.mass, false},
+      {"drive.frequency", c.pan.frequency, h.frequency, false},
+      {"drive.phase_shift_deg", c.pan.phase_shift, h.phase_shift, false, 180 / kPi},
+      {"physics.tilt_deg", c.pan.tilt, h.tilt, false, 180 / kPi},
+      {"physics.orbit_radius", c.pan.orbit_radius, h.orbit_radius, false}};
   for (const Field& f : fields) {
     if (match == SnapshotMatch::bed && !f.bed) continue;
     const double scale = std::max({std::abs(f.scene), std::abs(f.file), 1e-300});
@@ -136,7 +144,8 @@ SnapshotWriter::SnapshotWriter(const std::string& path, const SnapshotHeader& h)
   putU32(p, kSnapshotVersion);
   putU32(p, static_cast<std::uint32_t>(b.size()));
   putU64(p, h.particle_count);
-  for (double v : {h.sigma, h.mass, h.frequency, h.phase_shift, h.tilt, h.orbit_radius, h.pan_radius})
+  for (double v :
+       {h.sigma, h.mass, h.frequency, h.phase_shift, h.tilt, h.orbit_radius, h.pan_radius})
     putF64(p, v);
   putU32(p, 0);  // flags
   putU32(p, static_cast<std::uint32_t>(h.scene_text.size()));
@@ -150,8 +159,8 @@ SnapshotWriter::SnapshotWriter(const std::string& path, const SnapshotHeader& h)
 void SnapshotWriter::write(const sim::Frame& f) {
   auto check = [&](const std::vector<Vec3>& v, const char* what) {
     if (v.size() != particles_)
-      throw Error("cannot write frame to " + path() + ": frame has " + std::to_string(v.size()) + " " +
-                  what + ", header says " + std::to_string(particles_) + " particles");
+      throw Error("cannot write frame to " + path() + ": frame has " + std::to_string(v.size()) +
+                  " " + what + ", header says " + std::to_string(particles_) + " particles");
   };
   check(f.position, "positions");
   check(f.velocity, "velocities");
@@ -185,7 +194,9 @@ void SnapshotWriter::write(const sim::Frame& f) {
   last_time_ = f.time;
 }
 
-void SnapshotWriter::commit() { file_.commit(); }
+void SnapshotWriter::commit() {
+  file_.commit();
+}
 
 // ---- reader -------------------------------------------------------------------
 
@@ -251,11 +262,12 @@ SnapshotReader::SnapshotReader(const std::string& path) : path_(path) {
     whole.insert(whole.end(), header_.scene_text.begin(), header_.scene_text.end());
     const std::uint32_t computed = snapshotChecksum(whole.data(), whole.size());
     if (stored != computed)
-      bad(path, "header checksum mismatch (stored " + hex32(stored) + ", computed " + hex32(computed) +
-                    "): the header is damaged");
+      bad(path, "header checksum mismatch (stored " + hex32(stored) + ", computed " +
+                    hex32(computed) + "): the header is damaged");
   }
   if (header_.flags != 0)
-    bad(path, "unsupported header flags " + std::to_string(header_.flags) + " (no version defines any)");
+    bad(path,
+        "unsupported header flags " + std::to_string(header_.flags) + " (no version defines any)");
   if (header_.particle_count == 0) bad(path, "corrupt header: particle count 0");
   if (header_.particle_count > kMaxParticles)
     bad(path, "corrupt header: particle count " + std::to_string(header_.particle_count));
@@ -264,17 +276,20 @@ SnapshotReader::SnapshotReader(const std::string& path) : path_(path) {
     double value;
     bool zero_ok;
   };
-  for (const Physics& f : {Physics{"sigma", header_.sigma, false}, Physics{"mass", header_.mass, false},
-                           Physics{"pan_radius", header_.pan_radius, false},
-                           Physics{"frequency", header_.frequency, true},
-                           Physics{"orbit_radius", header_.orbit_radius, true}}) {
+  for (const Physics& f :
+       {Physics{"sigma", header_.sigma, false}, Physics{"mass", header_.mass, false},
+        Physics{"pan_radius", header_.pan_radius, false},
+        Physics{"frequency", header_.frequency, true},
+        Physics{"orbit_radius", header_.orbit_radius, true}}) {
     if (!std::isfinite(f.value) || f.value < 0 || (!f.zero_ok && f.value == 0))
-      bad(path, std::string("corrupt header: ") + f.name + " = " + num(f.value) + " must be finite and " +
-                    (f.zero_ok ? ">= 0" : "> 0"));
+      bad(path, std::string("corrupt header: ") + f.name + " = " + num(f.value) +
+                    " must be finite and " + (f.zero_ok ? ">= 0" : "> 0"));
   }
-  for (const Physics& f : {Physics{"phase_shift", header_.phase_shift, true}, Physics{"tilt", header_.tilt, true}})
+  for (const Physics& f :
+       {Physics{"phase_shift", header_.phase_shift, true}, Physics{"tilt", header_.tilt, true}})
     if (!std::isfinite(f.value))
-      bad(path, std::string("corrupt header: ") + f.name + " = " + num(f.value) + " must be finite");
+      bad(path,
+          std::string("corrupt header: ") + f.name + " = " + num(f.value) + " must be finite");
 
   header_bytes_ = header_size;
   frame_bytes_ = snapshotFrameBytes(header_.particle_count, version);
@@ -285,7 +300,8 @@ SnapshotReader::SnapshotReader(const std::string& path) : path_(path) {
     bad(path, "truncated: last frame is incomplete (" + std::to_string(rest) + " of " +
                   std::to_string(frame_bytes_) + " bytes after " + std::to_string(frames) +
                   " complete frames); if the file is not truncated, its frames do not match the "
-                  "header particle count " + std::to_string(header_.particle_count));
+                  "header particle count " +
+                  std::to_string(header_.particle_count));
   if (frames > std::numeric_limits<std::size_t>::max()) bad(path, "too many frames");
   frames_ = static_cast<std::size_t>(frames);
   // The frame buffer is sized only in read(): by now a whole frame of N
@@ -307,8 +323,8 @@ void SnapshotReader::scanFrameTimes() {
     if (!std::isfinite(drive_time)) bad(path_, at + "drive_time is " + num(drive_time));
     if (!std::isfinite(pan_phase)) bad(path_, at + "pan_phase is " + num(pan_phase));
     if (i > 0 && !(time > previous))
-      bad(path_, at + "time " + num(time) + " s is not after frame " + std::to_string(i - 1) + " (" +
-                     num(previous) + " s): frames out of order or damaged");
+      bad(path_, at + "time " + num(time) + " s is not after frame " + std::to_string(i - 1) +
+                     " (" + num(previous) + " s): frames out of order or damaged");
     previous = time;
   }
 }
@@ -320,18 +336,21 @@ void SnapshotReader::seekFrame(std::size_t index) {
   in_.clear();
   in_.seekg(static_cast<std::streamoff>(header_bytes_ + index * frame_bytes_));
   unsigned char m[4];
-  if (!in_.read(reinterpret_cast<char*>(m), 4)) bad(path_, "read error at frame " + std::to_string(index));
+  if (!in_.read(reinterpret_cast<char*>(m), 4))
+    bad(path_, "read error at frame " + std::to_string(index));
   if (std::memcmp(m, kFrameMagic, 4) != 0)
-    bad(path_, "frame " + std::to_string(index) +
-                   ": bad frame marker (file corrupt, or frames do not match the header particle count " +
-                   std::to_string(header_.particle_count) + ")");
+    bad(path_,
+        "frame " + std::to_string(index) +
+            ": bad frame marker (file corrupt, or frames do not match the header particle count " +
+            std::to_string(header_.particle_count) + ")");
 }
 
 sim::Frame SnapshotReader::read(std::size_t index) {
   seekFrame(index);
   buf_.resize(frame_bytes_);
   std::memcpy(buf_.data(), kFrameMagic, 4);
-  if (!in_.read(reinterpret_cast<char*>(buf_.data() + 4), static_cast<std::streamsize>(buf_.size() - 4)))
+  if (!in_.read(reinterpret_cast<char*>(buf_.data() + 4),
+                static_cast<std::streamsize>(buf_.size() - 4)))
     bad(path_, "read error at frame " + std::to_string(index) + " (file truncated while reading?)");
   const std::string at = "frame " + std::to_string(index) + ": ";
   if (header_.version >= 2) {
@@ -339,8 +358,8 @@ sim::Frame SnapshotReader::read(std::size_t index) {
     const std::uint32_t stored = getU32(c);
     const std::uint32_t computed = snapshotChecksum(buf_.data(), buf_.size() - kChecksumBytes);
     if (stored != computed)
-      bad(path_, at + "checksum mismatch (stored " + hex32(stored) + ", computed " + hex32(computed) +
-                     "): the frame is damaged");
+      bad(path_, at + "checksum mismatch (stored " + hex32(stored) + ", computed " +
+                     hex32(computed) + "): the frame is damaged");
   }
   const unsigned char* p = buf_.data() + 4;
   sim::Frame f;
@@ -357,8 +376,8 @@ sim::Frame SnapshotReader::read(std::size_t index) {
       double x = getF64(p), y = getF64(p), z = getF64(p);
       (*arr)[i] = Vec3(x, y, z);
       if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
-        bad(path_, at + names[which] + " of particle " + std::to_string(i) + " is not finite (" + num(x) +
-                       ", " + num(y) + ", " + num(z) + ")");
+        bad(path_, at + names[which] + " of particle " + std::to_string(i) + " is not finite (" +
+                       num(x) + ", " + num(y) + ", " + num(z) + ")");
     }
     ++which;
   }
@@ -369,7 +388,8 @@ std::uint64_t SnapshotReader::totalEvents(std::size_t index) {
   seekFrame(index);
   in_.seekg(3 * 8, std::ios::cur);
   unsigned char b[8];
-  if (!in_.read(reinterpret_cast<char*>(b), 8)) bad(path_, "read error at frame " + std::to_string(index));
+  if (!in_.read(reinterpret_cast<char*>(b), 8))
+    bad(path_, "read error at frame " + std::to_string(index));
   const unsigned char* p = b;
   return getU64(p);
 }

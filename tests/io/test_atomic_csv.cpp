@@ -2,9 +2,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <bit>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -32,7 +32,16 @@ class AtomicCsvTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  static std::string tempOf(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+  // The live temp file of `path` ("<path>.tmp.<pid>.<random>"), or a name
+  // that does not exist when there is none.
+  static std::string tempOf(const std::string& path) {
+    const std::string prefix =
+        fs::path(path).filename().string() + ".tmp." + std::to_string(::getpid()) + ".";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::path(path).parent_path(), ec))
+      if (e.path().filename().string().rfind(prefix, 0) == 0) return e.path().string();
+    return path + ".tmp.none";
+  }
   fs::path dir_;
 };
 
@@ -167,7 +176,8 @@ TEST_F(AtomicCsvTest, SigintHandlerCleansUp) {
 TEST_F(AtomicCsvTest, RegistryReleasesSlotsOnCommit) {
   const int before = io::registeredTempFileCount();
   // More files than registry slots, one after another: slots must be reused.
-  for (int i = 0; i < io::kMaxTempFiles + 2; ++i) io::writeFileAtomic(file("f.txt"), std::to_string(i));
+  for (int i = 0; i < io::kMaxTempFiles + 2; ++i)
+    io::writeFileAtomic(file("f.txt"), std::to_string(i));
   EXPECT_EQ(io::registeredTempFileCount(), before);
   EXPECT_EQ(slurp(file("f.txt")), std::to_string(io::kMaxTempFiles + 1));
 }
@@ -191,7 +201,8 @@ TEST_F(AtomicCsvTest, CsvRoundTripIsExact) {
   }
   // Shortest forms, one NaN spelling.
   std::string text = slurp(file("m.csv"));
-  EXPECT_EQ(text.substr(0, text.find('\n', text.find('\n') + 1) + 1), "time,energy,flux\n0.1,1e-300,nan\n");
+  EXPECT_EQ(text.substr(0, text.find('\n', text.find('\n') + 1) + 1),
+            "time,energy,flux\n0.1,1e-300,nan\n");
 
   io::CsvTable t = io::readCsv(file("m.csv"));
   EXPECT_EQ(t.columns, (std::vector<std::string>{"time", "energy", "flux"}));
@@ -201,7 +212,8 @@ TEST_F(AtomicCsvTest, CsvRoundTripIsExact) {
       if (std::isnan(rows[i][k]))
         EXPECT_TRUE(std::isnan(t.rows[i][k])) << i << "," << k;
       else
-        EXPECT_EQ(std::bit_cast<std::uint64_t>(t.rows[i][k]), std::bit_cast<std::uint64_t>(rows[i][k]))
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(t.rows[i][k]),
+                  std::bit_cast<std::uint64_t>(rows[i][k]))
             << i << "," << k << ": " << t.rows[i][k];
     }
 }
@@ -245,4 +257,51 @@ TEST_F(AtomicCsvTest, ReadCsvRejectsMalformed) {
     }
   }
   EXPECT_THROW(io::readCsv(file("missing.csv")), InputError);
+}
+
+// Links planted for every temp name the old scheme would use
+// ("<path>.tmp.<pid>" and a range of pids after it) redirect nothing: the
+// temp name has a random part and is created exclusively without following
+// links; the victim keeps its contents.
+TEST_F(AtomicCsvTest, PlantedTempLinksDoNotRedirectTheWrite) {
+  const std::string victim = file("victim.txt");
+  io::writeFileAtomic(victim, "precious");
+  const std::string path = file("summary.toml");
+  for (int pid = ::getpid() - 5; pid < ::getpid() + 50; ++pid)
+    fs::create_symlink(victim, path + ".tmp." + std::to_string(pid));
+  io::writeFileAtomic(path, "summary");
+  EXPECT_EQ(slurp(victim), "precious");
+  EXPECT_EQ(slurp(path), "summary");
+  EXPECT_FALSE(fs::is_symlink(path));
+}
+
+TEST_F(AtomicCsvTest, SymlinkedOutputFileIsRefused) {
+  const std::string victim = file("victim.txt");
+  io::writeFileAtomic(victim, "precious");
+  const std::string path = file("measures.csv");
+  fs::create_symlink(victim, path);
+  try {
+    io::writeFileAtomic(path, "rows");
+    ADD_FAILURE() << "wrote to a symlinked output";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("symbolic link"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(slurp(victim), "precious");
+  EXPECT_TRUE(fs::is_symlink(path));
+}
+
+TEST_F(AtomicCsvTest, TempNamesAreFreshEachTime) {
+  const std::string path = file("a.txt");
+  std::string first, second;
+  {
+    AtomicFile f(path);
+    first = f.tempPath();
+  }
+  {
+    AtomicFile f(path);
+    second = f.tempPath();
+  }
+  EXPECT_EQ(first.rfind(path + ".tmp." + std::to_string(::getpid()) + ".", 0), 0u) << first;
+  EXPECT_NE(first, second);
 }

@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -39,11 +39,21 @@ class PngVideoTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  static std::string tempOf(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+  // The live temp file of `path` ("<path>.tmp.<pid>.<random>"), or a name
+  // that does not exist when there is none.
+  static std::string tempOf(const std::string& path) {
+    const std::string prefix =
+        fs::path(path).filename().string() + ".tmp." + std::to_string(::getpid()) + ".";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::path(path).parent_path(), ec))
+      if (e.path().filename().string().rfind(prefix, 0) == 0) return e.path().string();
+    return path + ".tmp.none";
+  }
   // Everything in the test directory (to check that nothing is left behind).
   std::vector<std::string> listing() const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(dir_))
+      names.push_back(e.path().filename().string());
     return names;
   }
   fs::path dir_;
@@ -117,18 +127,24 @@ std::string handMadePng(int w, int h, int depth, int colour, const std::string& 
   std::uint32_t a = 1, b = 0;
   for (unsigned char ch : raw) a = (a + ch) % 65521, b = (b + a) % 65521;
   be32(z, (b << 16) | a);
-  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) + extra_chunks + chunk("IDAT", z) +
-         chunk("IEND", "");
+  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) + extra_chunks +
+         chunk("IDAT", z) + chunk("IEND", "");
 }
 
 // PNG colour type byte (IHDR offset 25).
-int pngColourType(const std::string& bytes) { return bytes.size() > 25 ? static_cast<unsigned char>(bytes[25]) : -1; }
+int pngColourType(const std::string& bytes) {
+  return bytes.size() > 25 ? static_cast<unsigned char>(bytes[25]) : -1;
+}
 
 // ---- video test pattern ------------------------------------------------------
 
 constexpr int kSquare = 32;
-int squareX(int i) { return 10 + 5 * i; }
-int squareY(int i) { return 40 + 3 * i; }
+int squareX(int i) {
+  return 10 + 5 * i;
+}
+int squareY(int i) {
+  return 40 + 3 * i;
+}
 
 // Smooth gradient (blue low, drifting slowly) with a blue square moving right
 // and down.
@@ -136,8 +152,9 @@ Image patternFrame(int w, int h, int i) {
   Image im(w, h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      im.set(x, y, {std::uint8_t(40 + 160 * x / (w - 1)), std::uint8_t(30 + 170 * y / (h - 1)),
-                    std::uint8_t(50 + 40 * (x + y + 2 * i) / (w + h + 90)), 255});
+      im.set(x, y,
+             {std::uint8_t(40 + 160 * x / (w - 1)), std::uint8_t(30 + 170 * y / (h - 1)),
+              std::uint8_t(50 + 40 * (x + y + 2 * i) / (w + h + 90)), 255});
   for (int y = squareY(i); y < squareY(i) + kSquare; ++y)
     for (int x = squareX(i); x < squareX(i) + kSquare; ++x)
       if (im.contains(x, y)) im.set(x, y, {20, 20, 235, 255});
@@ -200,8 +217,8 @@ TEST_F(PngVideoTest, PngRoundTripRgbaExactWithTranslucentAlpha) {
 
 TEST_F(PngVideoTest, PngRowZeroIsTheTopRow) {
   Image im(4, 3, {0, 0, 0, 255});
-  im.set(1, 0, {255, 0, 0, 255});   // top row
-  im.set(2, 2, {0, 255, 0, 255});   // bottom row
+  im.set(1, 0, {255, 0, 0, 255});  // top row
+  im.set(2, 2, {0, 255, 0, 255});  // bottom row
   const std::string path = file("orient.png");
   writePng(path, im);
   const Image back = readPng(path);
@@ -248,7 +265,8 @@ TEST_F(PngVideoTest, PngReadConvertsOtherFormatsToRgba) {
   // 8-bit grey, 2x2.
   {
     const std::string path = file("grey.png");
-    spit(path, handMadePng(2, 2, 8, 0, std::string("\0\x10\x80", 3) + std::string("\0\xff\x00", 3)));
+    spit(path,
+         handMadePng(2, 2, 8, 0, std::string("\0\x10\x80", 3) + std::string("\0\xff\x00", 3)));
     const Image im = readPng(path);
     ASSERT_EQ(im.width, 2);
     ASSERT_EQ(im.height, 2);
@@ -263,7 +281,8 @@ TEST_F(PngVideoTest, PngReadConvertsOtherFormatsToRgba) {
     const std::string plte("\xff\x00\x00\x00\xff\x00\x00\x00\xff", 9);
     const std::string trns("\xff\x80", 2);
     // indices 0,1,2 in 2-bit: 00 01 10 xx -> 0b00011000
-    spit(path, handMadePng(3, 1, 2, 3, std::string("\0\x18", 2), chunk("PLTE", plte) + chunk("tRNS", trns)));
+    spit(path, handMadePng(3, 1, 2, 3, std::string("\0\x18", 2),
+                           chunk("PLTE", plte) + chunk("tRNS", trns)));
     const Image im = readPng(path);
     ASSERT_EQ(im.width, 3);
     EXPECT_EQ(im.at(0, 0), (Rgba{255, 0, 0, 255}));
@@ -390,15 +409,16 @@ TEST_F(PngVideoTest, VideoRoundTrip) {
   EXPECT_EQ(i, N);
   EXPECT_EQ(dec.framesRead(), N);
   EXPECT_LT(worst, 4.0);
-  std::printf("[ info ] video round trip: worst per-channel mean abs error %.2f, file %zu bytes\n", worst,
-              bytes.size());
+  std::printf("[ info ] video round trip: worst per-channel mean abs error %.2f, file %zu bytes\n",
+              worst, bytes.size());
 }
 
 TEST_F(PngVideoTest, VideoUsesTheBt709Matrix) {
   // Solid primaries: limited-range luma differs clearly between BT.709
   // (red 63, green 173, blue 32) and BT.601 (81, 145, 41).
   const std::string path = file("bars.mp4");
-  const std::array<Rgba, 3> colours = {Rgba{255, 0, 0, 255}, Rgba{0, 255, 0, 255}, Rgba{0, 0, 255, 255}};
+  const std::array<Rgba, 3> colours = {Rgba{255, 0, 0, 255}, Rgba{0, 255, 0, 255},
+                                       Rgba{0, 0, 255, 255}};
   const std::array<double, 3> y709 = {16 + 219 * 0.2126, 16 + 219 * 0.7152, 16 + 219 * 0.0722};
   {
     VideoEncoder enc(path, 64, 64, 25.0, 10, "ultrafast");
@@ -488,7 +508,8 @@ TEST_F(PngVideoTest, VideoRemoveAllTempFilesCoversTheEncoder) {
 
 TEST_F(PngVideoTest, VideoOddDimensionsAreRejected) {
   const std::string path = file("odd.mp4");
-  for (auto [w, h] : {std::pair{321, 240}, std::pair{320, 241}, std::pair{0, 240}, std::pair{-2, 2}}) {
+  for (auto [w, h] :
+       {std::pair{321, 240}, std::pair{320, 241}, std::pair{0, 240}, std::pair{-2, 2}}) {
     try {
       VideoEncoder enc(path, w, h, 30.0, 20);
       FAIL() << w << "x" << h;
@@ -560,18 +581,23 @@ TEST_F(PngVideoTest, Timing) {
     Image im(W, H);
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x)
-        im.set(x, y, {std::uint8_t(30 + y * 40 / H), std::uint8_t(35 + y * 40 / H), std::uint8_t(50 + y * 60 / H), 255});
+        im.set(x, y,
+               {std::uint8_t(30 + y * 40 / H), std::uint8_t(35 + y * 40 / H),
+                std::uint8_t(50 + y * 60 / H), 255});
     std::mt19937 rng(1);
     for (int k = 0; k < 1500; ++k) {
       const double cx = rng() % W + f * 1.5, cy = rng() % H, r = 8 + rng() % 10;
-      const double base[3] = {double(rng() % 200 + 55), double(rng() % 200 + 55), double(rng() % 200 + 55)};
+      const double base[3] = {double(rng() % 200 + 55), double(rng() % 200 + 55),
+                              double(rng() % 200 + 55)};
       for (int y = int(cy - r); y <= int(cy + r); ++y)
         for (int x = int(cx - r); x <= int(cx + r); ++x) {
           const double dx = (x - cx) / r, dy = (y - cy) / r, d2 = dx * dx + dy * dy;
           if (!im.contains(x, y) || d2 > 1) continue;
           const double sh = 0.35 + 0.65 * std::sqrt(1 - d2) * (0.7 + 0.3 * (-dx - dy) / 1.4);
-          im.set(x, y, {std::uint8_t(std::min(255.0, base[0] * sh)), std::uint8_t(std::min(255.0, base[1] * sh)),
-                        std::uint8_t(std::min(255.0, base[2] * sh)), 255});
+          im.set(x, y,
+                 {std::uint8_t(std::min(255.0, base[0] * sh)),
+                  std::uint8_t(std::min(255.0, base[1] * sh)),
+                  std::uint8_t(std::min(255.0, base[2] * sh)), 255});
         }
     }
     return im;
@@ -587,9 +613,10 @@ TEST_F(PngVideoTest, Timing) {
     for (int i = 0; i < N; ++i) enc.add(frames[i % frames.size()]);
     enc.finish();
     const double ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
-    std::printf("[ info ] H.264 1280x720 veryfast crf 20: %.2f ms/frame wall, %.2f ms/frame CPU "
-                "(RGBA->YUV + encode + mux, %d frames), %ju bytes\n",
-                ms / N, (cpuMs() - c0) / N, N, std::uintmax_t(fs::file_size(path)));
+    std::printf(
+        "[ info ] H.264 1280x720 veryfast crf 20: %.2f ms/frame wall, %.2f ms/frame CPU "
+        "(RGBA->YUV + encode + mux, %d frames), %ju bytes\n",
+        ms / N, (cpuMs() - c0) / N, N, std::uintmax_t(fs::file_size(path)));
   }
   for (int level : {1, 6}) {
     std::vector<double> wall, cpu;
@@ -602,7 +629,8 @@ TEST_F(PngVideoTest, Timing) {
     }
     std::sort(wall.begin(), wall.end());
     std::sort(cpu.begin(), cpu.end());
-    std::printf("[ info ] PNG 1280x720 RGB level %d: median %.1f ms wall, %.1f ms CPU, %ju bytes\n", level,
-                wall[wall.size() / 2], cpu[cpu.size() / 2], std::uintmax_t(fs::file_size(file("bench.png"))));
+    std::printf("[ info ] PNG 1280x720 RGB level %d: median %.1f ms wall, %.1f ms CPU, %ju bytes\n",
+                level, wall[wall.size() / 2], cpu[cpu.size() / 2],
+                std::uintmax_t(fs::file_size(file("bench.png"))));
   }
 }

@@ -66,8 +66,9 @@ sim::Frame randomFrame(std::size_t n, std::mt19937_64& rng, int index = 0) {
   }
   // Values whose bits are easy to lose in a careless conversion.
   f.position[0] = Vec3(-0.0, std::numeric_limits<double>::denorm_min(), std::nextafter(1.0, 2.0));
-  f.velocity[0] = Vec3(std::numeric_limits<double>::max(), -std::numeric_limits<double>::denorm_min(),
-                       std::numeric_limits<double>::lowest());
+  f.velocity[0] =
+      Vec3(std::numeric_limits<double>::max(), -std::numeric_limits<double>::denorm_min(),
+           std::numeric_limits<double>::lowest());
   return f;
 }
 
@@ -317,7 +318,8 @@ TEST_F(SnapshotTest, BitFlipInAFrameIsCaughtByItsChecksum) {
     r.read(2);
     FAIL() << "no error for a flipped bit";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("frame 2: checksum mismatch"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frame 2: checksum mismatch"), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find(file("a.pfs")), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(r.read(3));  // the stream is usable after an error
@@ -345,10 +347,11 @@ TEST_F(SnapshotTest, NonFiniteOrNonIncreasingTimesAreRefusedWhenOpened) {
   };
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  for (const Case& c : {Case{1, 4, nan, "frame 1: time is nan"}, Case{3, 4, -inf, "frame 3: time is -inf"},
-                        Case{0, 12, nan, "frame 0: drive_time is nan"},
-                        Case{2, 20, inf, "frame 2: pan_phase is inf"},
-                        Case{2, 4, 0.1, "frame 2: time 0.1 s is not after frame 1"}}) {
+  for (const Case& c :
+       {Case{1, 4, nan, "frame 1: time is nan"}, Case{3, 4, -inf, "frame 3: time is -inf"},
+        Case{0, 12, nan, "frame 0: drive_time is nan"},
+        Case{2, 20, inf, "frame 2: pan_phase is inf"},
+        Case{2, 4, 0.1, "frame 2: time 0.1 s is not after frame 1"}}) {
     writeFile(file("a.pfs"), n, 4);
     auto b = slurp(file("a.pfs"));
     putF64At(b, hb + c.frame * fb + c.field, c.value);
@@ -365,13 +368,16 @@ TEST_F(SnapshotTest, NonFiniteStateIsRefusedWhenRead) {
   const auto hb = io::snapshotHeaderBytes(makeHeader(n).scene_text.size());
   const auto fb = io::snapshotFrameBytes(n);
   auto b = slurp(file("a.pfs"));
-  putF64At(b, hb + fb + 36 + 2 * 24 + 8, std::numeric_limits<double>::quiet_NaN());  // particle 2, y
-  putF64At(b, hb + 36 + 48 * n + 3 * 24, std::numeric_limits<double>::infinity());   // spin, particle 3
+  putF64At(b, hb + fb + 36 + 2 * 24 + 8,
+           std::numeric_limits<double>::quiet_NaN());  // particle 2, y
+  putF64At(b, hb + 36 + 48 * n + 3 * 24,
+           std::numeric_limits<double>::infinity());  // spin, particle 3
   spit(file("a.pfs"), b);
   refreshChecksums(file("a.pfs"));
   SnapshotReader r(file("a.pfs"));
-  for (auto [index, expected] : {std::pair<std::size_t, const char*>{1, "frame 1: position of particle 2 is not finite"},
-                                 {0, "frame 0: spin of particle 3 is not finite"}}) {
+  for (auto [index, expected] :
+       {std::pair<std::size_t, const char*>{1, "frame 1: position of particle 2 is not finite"},
+        {0, "frame 0: spin of particle 3 is not finite"}}) {
     try {
       r.read(index);
       ADD_FAILURE() << "no error for " << expected;
@@ -388,11 +394,12 @@ TEST_F(SnapshotTest, ImplausibleHeaderPhysicsIsRefused) {
     const char* expected;
   };
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (const Case& c : {Case{24, -1.0, "sigma = -1 must be finite and > 0"},
-                        Case{32, nan, "mass = nan must be finite and > 0"},
-                        Case{40, -25.0, "frequency = -25 must be finite and >= 0"},
-                        Case{56, std::numeric_limits<double>::infinity(), "tilt = inf must be finite"},
-                        Case{72, 0.0, "pan_radius = 0 must be finite and > 0"}}) {
+  for (const Case& c :
+       {Case{24, -1.0, "sigma = -1 must be finite and > 0"},
+        Case{32, nan, "mass = nan must be finite and > 0"},
+        Case{40, -25.0, "frequency = -25 must be finite and >= 0"},
+        Case{56, std::numeric_limits<double>::infinity(), "tilt = inf must be finite"},
+        Case{72, 0.0, "pan_radius = 0 must be finite and > 0"}}) {
     writeFile(file("a.pfs"), 3, 1);
     auto b = slurp(file("a.pfs"));
     putF64At(b, c.offset, c.value);
@@ -471,7 +478,8 @@ TEST_F(SnapshotTest, Version1FilesAreStillRead) {
     putF64At(b, at + 12, 0.5 + k);
     putF64At(b, at + 20, 0.25);
     b[at + 28] = static_cast<unsigned char>(10 + k);
-    for (std::size_t v = 0; v < 9 * n; ++v) putF64At(b, at + 36 + 8 * v, 0.001 * static_cast<double>(v) - k);
+    for (std::size_t v = 0; v < 9 * n; ++v)
+      putF64At(b, at + 36 + 8 * v, 0.001 * static_cast<double>(v) - k);
   }
   spit(file("v1.pfs"), b);
   SnapshotReader r(file("v1.pfs"));
@@ -523,11 +531,13 @@ TEST_F(SnapshotTest, SceneMustMatchTheHeader) {
   };
   sim::SimConfig more = c;
   more.particles = 11;
-  EXPECT_NE(message(more, io::SnapshotMatch::bed).find("physics.particles = 11 but snapshot file s.pfs holds 10"),
+  EXPECT_NE(message(more, io::SnapshotMatch::bed)
+                .find("physics.particles = 11 but snapshot file s.pfs holds 10"),
             std::string::npos);
   sim::SimConfig faster = c;
   faster.pan.frequency = 30;
-  EXPECT_NE(message(faster, io::SnapshotMatch::all).find("drive.frequency = 30"), std::string::npos);
+  EXPECT_NE(message(faster, io::SnapshotMatch::all).find("drive.frequency = 30"),
+            std::string::npos);
   EXPECT_EQ(message(faster, io::SnapshotMatch::bed), "");  // a saved bed under another drive
   sim::SimConfig wider = c;
   wider.pan.radius *= 2;
@@ -541,7 +551,8 @@ TEST_F(SnapshotTest, IndexOutOfRangeIsInputError) {
     r.read(2);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("out of range (file has 2 frames)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("out of range (file has 2 frames)"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -558,17 +569,21 @@ TEST_F(SnapshotTest, WriterRejectsWrongParticleCount) {
 
 TEST_F(SnapshotTest, UncommittedWriterLeavesNothing) {
   const std::string path = file("a.pfs");
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  auto tempOf = [&] {
+    for (const auto& e : fs::directory_iterator(dir_))
+      if (e.path().filename().string().rfind("a.pfs.tmp.", 0) == 0) return e.path().string();
+    return path + ".tmp.none";
+  };
   {
     std::mt19937_64 rng(3);
     SnapshotWriter w(path, makeHeader(6));
     w.write(randomFrame(6, rng, 0));
     w.write(randomFrame(6, rng, 1));
-    EXPECT_TRUE(fs::exists(temp));
+    EXPECT_TRUE(fs::exists(tempOf()));
     EXPECT_FALSE(fs::exists(path));
   }
   EXPECT_FALSE(fs::exists(path));
-  EXPECT_FALSE(fs::exists(temp));
+  EXPECT_FALSE(fs::exists(tempOf()));
   EXPECT_TRUE(fs::is_empty(dir_));
 }
 

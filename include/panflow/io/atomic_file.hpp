@@ -1,7 +1,9 @@
 // Atomic output files. Standard: a failed or interrupted run never leaves a
-// file that looks complete. Everything is written to "<path>.tmp.<pid>" and
-// renamed onto <path> only by commit(), after flush + fsync; an AtomicFile
-// destroyed without commit() (exception, early return) removes its temp file.
+// file that looks complete. Everything is written to a fresh temp file
+// "<path>.tmp.<pid>.<random>" (created with O_CREAT | O_EXCL | O_NOFOLLOW, so
+// a link planted in a shared folder cannot redirect it) and renamed onto
+// <path> only by commit(), after flush + fsync; an AtomicFile destroyed
+// without commit() (exception, early return) removes its temp file.
 // POSIX only (rename is atomic within one file system, and the temp file sits
 // next to the final one, so it is on the same file system).
 #pragma once
@@ -11,14 +13,16 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace panflow::io {
 
 class AtomicFile {
  public:
-  // Creates (truncates) "<path>.tmp.<pid>". Throws panflow::Error naming the
-  // path and the system error if it cannot be created, or if this process
-  // already has a live AtomicFile for the same path.
+  // Creates "<path>.tmp.<pid>.<random>" exclusively. Throws panflow::Error
+  // naming the path and the system error if it cannot be created, if <path>
+  // is a symbolic link, or if this process already has a live AtomicFile for
+  // the same path.
   explicit AtomicFile(std::string path);
   ~AtomicFile();  // without commit(): closes and removes the temp file
   AtomicFile(const AtomicFile&) = delete;
@@ -29,6 +33,11 @@ class AtomicFile {
   // instead of failing only at commit().
   void write(const void* data, std::size_t size);
   void write(std::string_view text) { write(text.data(), text.size()); }
+
+  // Reserves disk space for the first `bytes` bytes (fallocate, keeping the
+  // size), so that a later write of up to that size does not fail on a full
+  // disk. Best effort: file systems without fallocate reserve nothing.
+  void reserve(std::size_t bytes);
 
   // Formatted output into the same buffer. Stream errors cannot throw through
   // iostreams; they are remembered and reported by commit().
@@ -58,6 +67,17 @@ class AtomicFile {
 
 // Writes `contents` to `path` via an AtomicFile (all or nothing).
 void writeFileAtomic(const std::string& path, const std::string& contents);
+
+// Output folders. panflow never deletes a file it did not write and replaces
+// a file only in a folder it marked as its own: claimOutputFolder() creates
+// `dir` if needed and writes the marker file kOutputMarker into it. A folder
+// without the marker that already holds one of `outputs` (files of these
+// names would be replaced) is refused with an InputError naming the folder
+// and the files; a folder of an earlier panflow version (a summary.toml
+// written by panflow) counts as marked. Earlier outputs are never removed up
+// front: each is replaced when the new one is complete (rename).
+inline constexpr const char* kOutputMarker = ".panflow-output";
+void claimOutputFolder(const std::string& dir, const std::vector<std::string>& outputs);
 
 // Temp-file registry for Ctrl-C cleanup. Every live AtomicFile registers its
 // (absolute) temp path in a fixed table of kMaxTempFiles slots of

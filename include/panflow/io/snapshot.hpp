@@ -36,7 +36,8 @@ struct SnapshotHeader {
 // Bytes of one frame for n particles, and of a header with a text block of
 // text_bytes bytes, in format `version`.
 std::uint64_t snapshotFrameBytes(std::uint64_t particles, std::uint32_t version = kSnapshotVersion);
-std::uint64_t snapshotHeaderBytes(std::uint64_t text_bytes, std::uint32_t version = kSnapshotVersion);
+std::uint64_t snapshotHeaderBytes(std::uint64_t text_bytes,
+                                  std::uint32_t version = kSnapshotVersion);
 
 // CRC-32 (ISO-HDLC, as zlib.crc32) used for the version-2 header and frame checksums.
 std::uint32_t snapshotChecksum(const void* data, std::size_t bytes);

@@ -1,0 +1,21 @@
+// The run budget: before anything runs, a lower bound on the work a scene
+// asks for (events, DEM steps, frames, grid sites). A scene inside the
+// documented ranges but far outside what can finish (f = 1e9 Hz, g = 1e300,
+// a 1e6 m pan, dt = 1e-300 s) is refused with the estimate instead of
+// running for ever.
+#pragma once
+
+#include "panflow/io/scene.hpp"
+
+namespace panflow::app {
+
+inline constexpr double kMaxEvents = 1e11;        // about a day at 1-2 M events/s
+inline constexpr double kMaxDemSteps = 1e9;       // time steps
+inline constexpr double kMaxFrames = 1e8;         // frames handed to the outputs
+inline constexpr double kMaxPanSizeSigma = 2000;  // R, A_c, lid height in sigma
+inline constexpr long kMaxParticles = 2'000'000;  // the engine keeps about 1 kB per particle
+
+// Throws InputError naming the key, its value and the estimate.
+void checkRunBudget(const io::Scene& scene);
+
+}  // namespace panflow::app

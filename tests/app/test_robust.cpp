@@ -1,0 +1,239 @@
+// What users and clusters do to panflow: absurd but valid scenes, command-line
+// slips, signals while the engine is deep in a computation, links planted in
+// shared folders, foreign files in --out, scene names that are paths.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <thread>
+
+#include "cli_helpers.hpp"
+
+using namespace cli_test;
+extern char** environ;
+
+namespace {
+
+Result panflow(const std::string& args) {
+  return run(std::string(PANFLOW_BINARY) + " " + args);
+}
+
+// A small bed whose engine spends seconds between frames (1 s frames, a pan
+// at 0.5 Hz and a strong gravity): the stop flag cannot be seen at a frame.
+const std::string kDeafRun =
+    "--set physics.particles=200 --set 'physics.pan_radius=\"6 sigma\"' --set drive.frequency=0.5 "
+    "--set physics.gravity=9.81e5 --set run.snapshot_interval=2 --duration 4";
+
+pid_t spawnShell(const std::string& command) {
+  pid_t pid = -1;
+  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+  posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ);
+  return pid;
+}
+
+// Waits for `pid`, at most `limit` (a guard against a hang, not a speed
+// requirement); returns the exit status, or -1 after killing it.
+int waitBounded(pid_t pid, std::chrono::seconds limit) {
+  const auto until = std::chrono::steady_clock::now() + limit;
+  int status = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+bool anyTempFile(const fs::path& dir) {
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) return true;
+  return false;
+}
+
+// Processes whose command line mentions `text` (other than this test).
+int processesMentioning(const std::string& text) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmd = slurp(e.path() / "cmdline");
+    for (char& c : cmd)
+      if (c == '\0') c = ' ';
+    if (cmd.find("sweep-point") != std::string::npos && cmd.find(text) != std::string::npos) ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST(Robust, AbsurdButValidScenesAreRefusedUpFrontWithTheEstimate) {
+  const fs::path out = freshDir("budget");
+  struct Case {
+    const char* set;
+    const char* named;
+  };
+  for (const Case& c :
+       {Case{"drive.frequency=1e9", "drive.frequency = 1e+09 Hz needs at least"},
+        Case{"physics.gravity=1e300", "physics.gravity = 1e+300"},
+        Case{"physics.pan_radius=1e6", "physics.pan_radius = 1e+06 m"},
+        Case{"physics.orbit_radius=1e6", "physics.orbit_radius = 1e+06 m"},
+        Case{"run.snapshot_interval=1e-300", "run.snapshot_interval = 1e-300 s asks for"}}) {
+    const Result r = panflow("simulate -q --duration 0.05 --set " + std::string(c.set) + " --out " +
+                             out.string());
+    EXPECT_EQ(r.status, 1) << c.set << ": " << r.output;
+    EXPECT_NE(r.output.find(c.named), std::string::npos) << r.output;
+  }
+  const Result dem = panflow(
+      "simulate -q --duration 0.05 --set engine.method=dem --set dem.time_step=1e-300 --out " +
+      out.string());
+  EXPECT_EQ(dem.status, 1);
+  EXPECT_NE(dem.output.find("dem.time_step = 1e-300 s needs"), std::string::npos) << dem.output;
+  fs::remove_all(out);
+}
+
+TEST(Robust, CommandLineErrorsExitWithTheBadInputCode) {
+  for (const char* args : {"simulate --bogus", "simulate a.toml b.toml", "simulate --duration nan",
+                           "simulate --duration 0", "simulate --duration abc",
+                           "simulate --duration 1e-310", "sweep --jobs -3", "frobnicate"}) {
+    const Result r = panflow(args);
+    EXPECT_EQ(r.status, 1) << args << ": " << r.output;
+  }
+  const Result nan = panflow("simulate --duration nan");
+  EXPECT_NE(nan.output.find("'nan' must be a finite number > 0"), std::string::npos) << nan.output;
+  EXPECT_EQ(panflow("--help").status, 0);
+  EXPECT_EQ(panflow("simulate --help").status, 0);
+}
+
+TEST(Robust, DurationReachesTheSceneExactly) {
+  const fs::path out = freshDir("duration");
+  const Result r = panflow(
+      "simulate -q --duration 1.2345678901234567e-3 --set run.settle_time=0.001 --set "
+      "physics.particles=20 "
+      "--set 'physics.pan_radius=\"4 sigma\"' --set output.snapshots=false --out " +
+      out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  // Six decimals (std::to_string) would have made it 0.001235.
+  EXPECT_NE(slurp(out / "scene.resolved.toml").find("0.001234567890"), std::string::npos)
+      << slurp(out / "scene.resolved.toml");
+  fs::remove_all(out);
+}
+
+// The first SIGINT ends a run whose engine cannot reach a frame soon: the
+// watchdog removes the temp files and leaves a summary saying "interrupted".
+TEST(Robust, FirstSignalEndsARunDeepInTheEngine) {
+  const fs::path out = freshDir("deaf");
+  const pid_t pid = spawnShell("exec " + std::string(PANFLOW_BINARY) + " simulate -q " + kDeafRun +
+                               " --out " + out.string() + " > /dev/null 2>&1");
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(pid, SIGINT);
+  EXPECT_EQ(waitBounded(pid, std::chrono::seconds(30)), 130);
+  const std::string summary = slurp(out / "summary.toml");
+  EXPECT_NE(summary.find("status = \"interrupted\""), std::string::npos) << summary;
+  EXPECT_FALSE(fs::exists(out / "measures.csv"));
+  EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
+  EXPECT_FALSE(anyTempFile(out));
+  fs::remove_all(out);
+}
+
+// A sweep killed with SIGKILL takes its workers with it, even a worker deep in
+// the engine; one SIGINT stops a sweep whose worker is deep in the engine.
+TEST(Robust, SweepWorkersDieWithTheSweep) {
+  const fs::path out = freshDir("orphans");
+  const std::string sweep = "exec " + std::string(PANFLOW_BINARY) +
+                            " sweep -q --jobs 1 --f 0.5 --alpha 0 " + kDeafRun +
+                            " --no-thumbnails --out " + out.string() + " > /dev/null 2>&1";
+  pid_t pid = spawnShell(sweep);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  EXPECT_EQ(processesMentioning(out.string()), 1);  // the worker runs
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  for (int i = 0; i < 100 && processesMentioning(out.string()) > 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(processesMentioning(out.string()), 0) << "an orphan worker outlived the sweep";
+
+  pid = spawnShell(sweep);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  kill(pid, SIGINT);
+  EXPECT_EQ(waitBounded(pid, std::chrono::seconds(30)), 130);
+  EXPECT_EQ(processesMentioning(out.string()), 0);
+  EXPECT_FALSE(fs::exists(out / "sweep.csv"));
+  fs::remove_all(out);
+}
+
+TEST(Robust, PlantedLinksInASharedSweepFolderAreNotFollowed) {
+  const fs::path out = freshDir("planted"), victim = freshDir("victim");
+  fs::create_directories(out / "points" / "f20_a0");
+  { std::ofstream(victim) << "precious"; }
+  fs::create_symlink(victim, out / "points" / "f20_a0" / "log.txt");
+  const Result r = panflow(
+      "sweep -q --jobs 1 --f 20 --alpha 0 --duration 0.05 --no-thumbnails --set "
+      "physics.particles=50 "
+      "--set 'physics.pan_radius=\"4 sigma\"' --out " +
+      out.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(slurp(victim), "precious");
+  EXPECT_FALSE(fs::is_symlink(out / "points" / "f20_a0" / "log.txt"));
+  fs::remove_all(out), fs::remove(victim);
+}
+
+TEST(Robust, ForeignFilesInTheOutputFolderAreNeverReplaced) {
+  const fs::path out = freshDir("foreign");
+  fs::create_directories(out);
+  { std::ofstream(out / "poster.png") << "my own picture"; }
+  const std::string small =
+      "simulate -q --duration 0.05 --set physics.particles=50 --set "
+      "'physics.pan_radius=\"4 sigma\"' --out " +
+      out.string();
+  const Result r = panflow(small);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("poster.png, which panflow did not write"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(slurp(out / "poster.png"), "my own picture");
+  EXPECT_FALSE(fs::exists(out / "summary.toml"));
+  fs::remove_all(out);
+}
+
+// A rerun that fails keeps the earlier complete outputs (never deleted up
+// front) and its summary says which files are from before.
+TEST(Robust, AFailedRerunKeepsTheEarlierRunAndSaysSo) {
+  const fs::path out = freshDir("rerun");
+  const std::string base =
+      "simulate -q --set physics.particles=50 --set 'physics.pan_radius=\"4 sigma\"' --out " +
+      out.string();
+  ASSERT_EQ(panflow(base + " --duration 0.05").status, 0);
+  const std::string earlier = slurp(out / "measures.csv");
+  ASSERT_FALSE(earlier.empty());
+  const Result failed =
+      panflow(base +
+              " --duration 0.5 --set run.settle_time=0.05 --set physics.bottom_restitution=0.3 "
+              "--set physics.tc_time=0 --set engine.storm_events=3000");
+  ASSERT_EQ(failed.status, 2) << failed.output;
+  EXPECT_NE(failed.output.find("physics.tc_time = 0 turns the TC model off"), std::string::npos)
+      << failed.output;
+  EXPECT_EQ(slurp(out / "measures.csv"), earlier);
+  const std::string summary = slurp(out / "summary.toml");
+  EXPECT_NE(summary.find("status = \"failed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("outputs_from_an_earlier_run = [\"measures.csv\""), std::string::npos)
+      << summary;
+  EXPECT_NE(summary.find("outputs_written = [\"scene.resolved.toml\"]"), std::string::npos)
+      << summary;
+  fs::remove_all(out);
+}
+
+TEST(Robust, SceneNamesThatArePathsStayInsideOutput) {
+  const fs::path dir = freshDir("dots");
+  fs::create_directories(dir);
+  fs::copy_file(fs::path(PANFLOW_SOURCE_DIR) / "scenes" / "default.toml", dir / "...toml");
+  const Result r = run("cd " + dir.string() + " && " + std::string(PANFLOW_BINARY) +
+                       " simulate -q ...toml --duration 0.05 --set physics.particles=50 --set "
+                       "'physics.pan_radius=\"4 sigma\"' --set output.snapshots=false");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "output" / "scene.." / "summary.toml"));
+  EXPECT_FALSE(fs::exists(dir / "summary.toml"));
+  EXPECT_FALSE(fs::exists(dir / "output" / "summary.toml"));
+  fs::remove_all(dir);
+}
