@@ -86,6 +86,8 @@ std::string selfPath() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // First of all, so that a signal during start-up is already handled.
+  panflow::app::installStopHandlers();
   CLI::App app{
       "panflow: event-driven hard-sphere simulation of a granular bed in a vibrating, tilted "
       "cylindrical pan (Baran et al., PRE 2006), with measures of the tangential and radial "
@@ -286,8 +288,6 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 1;
   }
-
-  panflow::app::installStopHandlers();
 
   try {
     if (*simulate) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "fidelity.hpp"
@@ -34,11 +35,22 @@ struct Start {
 Start initialState(const io::Scene& scene) {
   Start s;
   if (scene.run.initial == "random") {
-    s.state = sim::makeRandomBed(scene.sim, scene.run.fill_fraction, scene.run.seed);
+    try {
+      s.state = sim::makeRandomBed(scene.sim, scene.run.fill_fraction, scene.run.seed);
+    } catch (const InputError& e) {
+      throw InputError(scene.source + ": " + e.what());  // the placement does not know the file
+    }
     s.drive_start = scene.sim.pan.drive_start;
     return s;
   }
-  io::SnapshotReader reader(scene.run.initial);
+  std::optional<io::SnapshotReader> opened;
+  try {
+    opened.emplace(scene.run.initial);
+  } catch (const InputError& e) {
+    throw InputError(scene.source + ": run.initial = " + io::tomlQuote(scene.run.initial) + ": " +
+                     e.what());
+  }
+  io::SnapshotReader& reader = *opened;
   if (reader.header().particle_count != static_cast<std::uint64_t>(scene.sim.particles))
     throw InputError(scene.source + ": run.initial = \"" + scene.run.initial + "\" holds " +
                      std::to_string(reader.header().particle_count) +
@@ -270,6 +282,18 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
         t_reached = frame.time;
         counts = frame.counts;
         progress.update(t_reached - t0, counts.total());
+        // The budget holds during the run too: the up-front estimate is a
+        // lower bound, and a dense bed can need far more than it.
+        const double work_budget = scene.method == "dem" ? kMaxDemSteps : kMaxEvents;
+        if (static_cast<double>(engine.work()) > work_budget) {
+          status = "failed";
+          failure =
+              "[budget] the run used more than " + num(work_budget) +
+              (scene.method == "dem" ? " time steps" : " events") + " by t = " + num(t_reached) +
+              " s, " + num((t_reached - t0) / (t_end - t0) * 100) +
+              "% of the way (the run budget); shorten run.duration or reduce physics.particles";
+          break;
+        }
       }
       if (status == "completed")
         for (FrameSink* sink : sinks) sink->commit();
