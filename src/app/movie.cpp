@@ -4,11 +4,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 
+#include "interrupt.hpp"
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
+#include "panflow/core/error.hpp"
 #include "panflow/core/pipeline.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/video.hpp"
@@ -24,12 +27,43 @@ namespace panflow::app {
 
 namespace {
 
+// A movie longer than this is a mistake in the settings (9 h at 30 fps).
+constexpr long kMaxMovieFrames = 1000000;
+
+std::string shortNumber(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+
 render::TimeMap makeTimeMap(const render::RenderConfig& rc, double drive_start, double period,
                             double t0, double t_end) {
   double start = std::max(t0, drive_start + rc.start);
   if (start > t_end) start = rc.length > 0 ? std::max(t0, t_end - rc.length) : t0;
   const double end = rc.length > 0 ? std::min(t_end, start + rc.length) : t_end;
   return render::TimeMap(rc, start, end, drive_start, period);
+}
+
+// Frames in the movie. Bounded: a time mapping asking for absurdly many
+// frames (slow_motion = 1e12), or frames closer than the clock can tell
+// apart, is refused.
+long movieFrameCount(const io::Scene& scene, const render::TimeMap& map) {
+  long n = 0;
+  for (double previous = -INFINITY; std::isfinite(map.time(n)); ++n) {
+    const double t = map.time(n);
+    if (n >= kMaxMovieFrames || !(t > previous))
+      throw InputError(
+          scene.source + ": the movie settings (render.time_mapping, render.slow_motion = " +
+          shortNumber(scene.render.slow_motion) +
+          ", render.fps = " + shortNumber(scene.render.fps) +
+          ", render.length = " + shortNumber(scene.render.length) + " s) ask for " +
+          (t > previous
+               ? "more than " + std::to_string(kMaxMovieFrames) + " frames"
+               : "frames closer together than the clock resolves at t = " + shortNumber(t) + " s"));
+    previous = t;
+    if (stopRequested()) break;
+  }
+  return n;
 }
 
 // Draws the movie's frames in order: the 3D view, overlays, colour bar and
@@ -43,8 +77,8 @@ class MovieFrames {
         geometry_(analysis::MeasureGeometry::fromConfig(config)),
         renderer_(scene.render, config),
         colours_(scene.render, kin_),
-        map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)) {
-    while (std::isfinite(map_.time(frame_count_))) ++frame_count_;
+        map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)),
+        frame_count_(movieFrameCount(scene, map_)) {
     if (!(scene.render.colour_min < scene.render.colour_max)) setPhysicalRange();
     // Field overlays average a trailing window of the movie's own frames
     // (about 0.1 s of simulated time, at least 5 frames).
@@ -204,12 +238,6 @@ class MovieFrames {
   long k_ = 0, frame_count_ = 0;
 };
 
-long movieFrameCount(const render::TimeMap& map) {
-  long n = 0;
-  while (std::isfinite(map.time(n))) ++n;
-  return n;
-}
-
 // Bytes of a frame held in the queue to the renderer.
 std::size_t frameBytes(const sim::Frame& f) {
   return sizeof(sim::Frame) +
@@ -237,7 +265,7 @@ class MovieSink final : public FrameSink {
       : scene_(scene),
         map_(makeTimeMap(scene.render, config.pan.drive_start,
                          sim::PanKinematics(config.pan).period(), t0, t_end)),
-        frame_count_(movieFrameCount(map_)),
+        frame_count_(movieFrameCount(scene, map_)),
         out_dir_(out_dir) {
     if (scene.render.movie && frame_count_ > 0)
       encoder_ = std::make_unique<io::VideoEncoder>(
