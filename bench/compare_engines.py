@@ -22,7 +22,7 @@ def run(binary, f, alpha, seed, duration, out, extra=()):
     if os.path.exists(summary):  # done before (same folder = same binary and point)
         with open(summary, "rb") as fh:
             done = tomllib.load(fh)
-        if done.get("status") == "completed":
+        if done.get("status") in ("completed", "failed"):
             return done
     os.makedirs(out, exist_ok=True)
     cmd = [binary, "simulate", "-q", "--duration", str(duration), "--out", out,
@@ -30,8 +30,8 @@ def run(binary, f, alpha, seed, duration, out, extra=()):
            "--set", f"run.seed={seed}", "--set", "output.snapshots=false"]
     for kv in extra:
         cmd += ["--set", kv]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    with open(os.path.join(out, "summary.toml"), "rb") as fh:
+    subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with open(summary, "rb") as fh:  # a failed run still writes its summary
         return tomllib.load(fh)
 
 
@@ -88,6 +88,12 @@ def main():
             for tag in ("old", "new"):
                 fut, out = jobs[(f, alpha, seed, tag)]
                 res[tag] = (fut.result(), errors_of(os.path.join(out, "summary.toml")))
+            failed = [t for t in ("old", "new") if res[t][0].get("status") != "completed"]
+            if failed:
+                for t in failed:
+                    print(f"| {f:g} / {alpha:g} | {seed} | {t} run failed | "
+                          f"{res[t][0].get('failure', '')[:120]} | | |")
+                continue
             for key, label in keys:
                 vals = [res[t][0]["measures"][key] for t in ("old", "new")]
                 ses = [res[t][1].get(key, float("nan")) for t in ("old", "new")]
@@ -113,13 +119,21 @@ def main():
             for key, label in keys:
                 stats = []
                 for tag in ("old", "new"):
-                    xs = [jobs[(f, alpha, s, tag)][0].result()["measures"][key] for s in seeds]
+                    runs = [jobs[(f, alpha, s, tag)][0].result() for s in seeds]
+                    xs = [r["measures"][key] for r in runs if r.get("status") == "completed"]
+                    if len(xs) < 2:
+                        stats.append((float("nan"), float("nan")))
+                        continue
                     m = sum(xs) / len(xs)
                     sd = math.sqrt(sum((x - m) ** 2 for x in xs) / (len(xs) - 1))
                     stats.append((m, sd / math.sqrt(len(xs))))
                 z = abs(stats[0][0] - stats[1][0]) / math.hypot(stats[0][1], stats[1][1])
                 print(f"| {f:g} / {alpha:g} | {label} | {stats[0][0]:.4g} ± {stats[0][1]:.2g} | "
                       f"{stats[1][0]:.4g} ± {stats[1][1]:.2g} | {z:.2f} |")
+            n_ok = [sum(jobs[(f, alpha, s, t)][0].result().get("status") == "completed"
+                        for s in seeds) for t in ("old", "new")]
+            print(f"| {f:g} / {alpha:g} | completed runs | {n_ok[0]} of {len(seeds)} | "
+                  f"{n_ok[1]} of {len(seeds)} | |")
 
 
 if __name__ == "__main__":
