@@ -1,6 +1,6 @@
 // PNG files (libpng).
 //
-// writePng is all or nothing: the image goes to "<path>.tmp.<pid>" through an
+// writePng is all or nothing: the image goes to "<path>.tmp.<pid>.<random>" through an
 // AtomicFile and is renamed onto <path> only when complete, so a failure (or
 // Ctrl-C, via the AtomicFile temp registry) never leaves a partial PNG.
 #pragma once

@@ -12,7 +12,7 @@
 // frames that were added); checkVideoSize() lets a caller validate a
 // configuration before any work is done.
 //
-// Atomic output: the MP4 is written to "<path>.tmp.<pid>", which is held by
+// Atomic output: the MP4 is written to "<path>.tmp.<pid>.<random>", which is held by
 // an io::AtomicFile (so it is in the Ctrl-C temp-file registry and
 // io::removeAllTempFiles() deletes it), and renamed onto <path> by finish().
 // An encoder destroyed without a successful finish() removes the temp file,
@@ -105,8 +105,8 @@ class VideoDecoder {
 
   int width() const;
   int height() const;
-  double fps() const;        // the stream's avg_frame_rate (r_frame_rate if unset)
-  double duration() const;   // seconds: stream duration, else container duration, else 0
+  double fps() const;               // the stream's avg_frame_rate (r_frame_rate if unset)
+  double duration() const;          // seconds: stream duration, else container duration, else 0
   std::string codec() const;        // e.g. "h264"
   std::string pixelFormat() const;  // e.g. "yuv420p"
   VideoColour colour() const;       // from the stream parameters
