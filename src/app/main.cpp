@@ -4,21 +4,23 @@
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
-#include "panflow/core/error.hpp"
-#include "panflow/io/atomic_file.hpp"
-#include "panflow/io/scene.hpp"
+#include "chart.hpp"
+#include "export_cmd.hpp"
 #include "figure_cmd.hpp"
 #include "movie.hpp"
+#include "panflow/core/error.hpp"
+#include "panflow/core/version.hpp"
+#include "panflow/io/atomic_file.hpp"
+#include "panflow/io/provenance.hpp"
+#include "panflow/io/scene.hpp"
 #include "render_snapshots.hpp"
 #include "simulate.hpp"
-#include "sweep.hpp"
-#include "chart.hpp"
 #include "stability.hpp"
-
-#include <filesystem>
+#include "sweep.hpp"
 
 namespace {
 
@@ -81,7 +83,7 @@ int main(int argc, char** argv) {
       "cylindrical pan (Baran et al., PRE 2006), with measures of the tangential and radial "
       "circulation.\nPhysics: the model (docs/model.md, sections M1-M5) and docs/model-choices.md; scene format: docs/scenes.md."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "panflow 0.1.0");
+  app.set_version_flag("--version", std::string("panflow ") + panflow::version());
 
   SceneArgs sim_args;
   std::string out_dir;
@@ -125,6 +127,26 @@ int main(int argc, char** argv) {
       ->type_name("SECTION.KEY=VALUE");
   render->add_option("--out", render_options.out_dir, "output folder (default: the snapshot file's)");
   render->add_flag("--quiet,-q", render_quiet, "no progress bar");
+
+  panflow::app::ExportOptions export_options;
+  bool export_quiet = false;
+  CLI::App* export_cmd = app.add_subcommand(
+      "export",
+      "Write saved snapshots (a .pfs file) in a format other tools open: extxyz (extended XYZ: "
+      "OVITO, ASE), lammps (LAMMPS dump: read_dump, OVITO) or vtk (one VTK PolyData .vtp per "
+      "frame for the particles and one for the pan, with a .pvd time series: ParaView). Files: "
+      "<stem>.extxyz, <stem>.lammpstrj or <stem>.pvd + <stem>/ in the snapshot file's folder "
+      "(or --out); layouts in docs/export.md.");
+  export_cmd->add_option("SNAPSHOTS", export_options.snapshots, "snapshot file (.pfs)")->required();
+  export_cmd->add_option("--format", export_options.format, "extxyz, lammps or vtk")->required();
+  export_cmd
+      ->add_option("--frames", export_options.frames,
+                   "frames to export, START:STOP:STEP as in Python (STOP excluded, each part "
+                   "optional, negative counts from the end), e.g. ::10 or 100:; default all")
+      ->type_name("START:STOP:STEP");
+  export_cmd->add_option("--out", export_options.out_dir,
+                         "output folder (default: the snapshot file's)");
+  export_cmd->add_flag("--quiet,-q", export_quiet, "no progress bar");
 
   panflow::app::FigureOptions figure_options;
   bool figure_quiet = false;
@@ -243,6 +265,7 @@ int main(int argc, char** argv) {
   sweep_point->add_flag("--no-thumbnail", point_no_thumbnail, "no thumbnail");
 
   CLI11_PARSE(app, argc, argv);
+  panflow::io::setCommandLine(argc, argv);
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
@@ -291,6 +314,11 @@ int main(int argc, char** argv) {
     if (*sweep_point) {
       point_options.thumbnail = !point_no_thumbnail;
       return panflow::app::sweepPoint(point_options);
+    }
+    if (*export_cmd) {
+      export_options.progress = !export_quiet;
+      export_options.command_line = panflow::io::provenanceLine();
+      return panflow::app::exportSnapshots(export_options);
     }
     if (*render) {
       render_options.progress = !render_quiet;

@@ -6,14 +6,16 @@
 #include <filesystem>
 #include <sstream>
 
+#include "export_cmd.hpp"
+#include "fidelity.hpp"
+#include "method.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/analysis/regime.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
+#include "panflow/io/provenance.hpp"
 #include "panflow/io/snapshot.hpp"
-#include "fidelity.hpp"
-#include "method.hpp"
 #include "panflow/sim/initial.hpp"
 #include "progress.hpp"
 #include "sinks.hpp"
@@ -144,9 +146,11 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   const fs::path out = options.out_dir.empty() ? fs::path("output") / scene.name : fs::path(options.out_dir);
   fs::create_directories(out);
   // Outputs of an earlier run in this folder would look like this run's.
-  for (const char* name : {"measures.csv", "period_measures.csv", "snapshots.pfs", "summary.toml",
-                           "movie.mp4", "poster.png"})
+  for (const char* name :
+       {"measures.csv", "period_measures.csv", "snapshots.pfs", "summary.toml", "movie.mp4",
+        "poster.png", "trajectory.extxyz", "trajectory.lammpstrj", "trajectory.pvd"})
     fs::remove(out / name);
+  fs::remove_all(out / "trajectory");
 
   const std::string resolved = io::resolvedSceneToml(scene);
   io::writeFileAtomic((out / "scene.resolved.toml").string(), resolved);
@@ -196,6 +200,15 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   snapshots.stats_stride = std::max(1L, std::lround(0.01 / dt));
   PeriodSink periods(t0, config.pan.drive_start, period, geometry, transient, std::move(period_csv));
   std::vector<FrameSink*> sinks{&snapshots, &periods};
+  std::unique_ptr<TrajectorySink> trajectory;
+  if (const auto format = io::trajectoryFormatFromName(scene.output.trajectory)) {
+    trajectory = std::make_unique<TrajectorySink>(
+        t0, dt, scene.output.snapshot_stride,
+        io::makeTrajectoryWriter(
+            *format, out, "trajectory",
+            trajectoryInfo(scene, io::provenanceLine(io::sceneHash(resolved)))));
+    sinks.push_back(trajectory.get());
+  }
   std::unique_ptr<ContactZoneSink> contact_zone;
   if (config.engine.record_bottom_hits && std::isfinite(period)) {
     contact_zone = std::make_unique<ContactZoneSink>(config.pan.drive_start, kin.omega(),

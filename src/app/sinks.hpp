@@ -14,6 +14,7 @@
 #include "panflow/analysis/measures.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/snapshot.hpp"
+#include "panflow/io/trajectory.hpp"
 #include "panflow/sim/frame.hpp"
 
 namespace panflow::app {
@@ -67,6 +68,26 @@ class SnapshotSink final : public FrameSink {
   long stride_;
   long stats_count_ = 0;
   sim::EventCounts previous_;
+};
+
+// The snapshot file's frames (t0 + k stride dt) as a trajectory other tools
+// open (output.trajectory); frame k of the .pfs is frame k of the trajectory.
+class TrajectorySink final : public FrameSink {
+ public:
+  TrajectorySink(double t0, double dt, long stride, std::unique_ptr<io::TrajectoryWriter> writer)
+      : t0_(t0), dt_(dt), stride_(stride), writer_(std::move(writer)) {}
+  // The same arithmetic as SnapshotSink, so both ask for the same instants.
+  double nextTime() const override { return t0_ + static_cast<double>(k_ * stride_) * dt_; }
+  void consume(const sim::Frame& frame) override {
+    writer_->write(frame, static_cast<std::size_t>(k_++));
+  }
+  void commit() override { writer_->commit(); }
+
+ private:
+  double t0_, dt_;
+  long stride_;
+  long k_ = 0;
+  std::unique_ptr<io::TrajectoryWriter> writer_;
 };
 
 // Period marks drive_start + m T: period-averaged circulation (M5).

@@ -37,7 +37,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // Identical to scenes/default.toml (a test checks they resolve the same).
-constexpr std::string_view kDefaultSceneText = R"toml(# The built-in default scene: the paper's simulation parameters (docs/model.md M4)
+constexpr std::string_view kDefaultSceneText =
+    R"toml(# The built-in default scene: the paper's simulation parameters (docs/model.md M4)
 # at f = 25.5 Hz, alpha = 144 deg. Every key is written out with its default.
 # Other scenes inherit it with `base = "default.toml"` and change a few keys.
 # Lengths: a number is metres, or a string with a unit ("12.5 sigma", "11.5 mm",
@@ -96,6 +97,7 @@ record_bottom_hits = false             # hand bottom collisions to analysis (con
 snapshots = true                       # write snapshots.pfs
 snapshot_stride = 10                   # write every k-th frame to the snapshot file
 measures = true                        # write measures.csv
+trajectory = "none"                    # also write the snapshot frames as "extxyz", "lammps" or "vtk" (docs/export.md)
 
 [render]
 width = 1280                           # [px] video and poster width: even (yuv420p), 16 to 7680
@@ -205,6 +207,8 @@ constexpr std::string_view kFidelities[] = {"", "preview", "figure", "measuremen
 constexpr std::string_view kMethods[] = {"event-driven", "dem"};
 constexpr std::string_view kDemModels[] = {"linear", "hertz"};
 constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
+constexpr std::string_view kTrajectories[] = {"none", "extxyz", "lammps",
+                                              "vtk"};  // io/trajectory.hpp
 constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging", "coolwarm"};  // render::colourMapNames()
 static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
 static_assert(std::size(kColourModes) == std::size_t(render::ColourMode::TracerHeight) + 1);
@@ -290,6 +294,7 @@ const KeyDesc kKeys[] = {
     {"output", "snapshots", Kind::Bool, PF_FIELD(output.snapshots), anyValue(), ""},
     {"output", "snapshot_stride", Kind::Int, PF_FIELD(output.snapshot_stride), atLeast(1), ""},
     {"output", "measures", Kind::Bool, PF_FIELD(output.measures), anyValue(), ""},
+    {"output", "trajectory", Kind::Enum, PF_FIELD(output.trajectory), anyValue(), "", 0, kTrajectories},
     // [render]
     {"render", "width", Kind::Int, PF_FIELD(render.width), evenIn(16, 7680), "px"},
     {"render", "height", Kind::Int, PF_FIELD(render.height), evenIn(16, 7680), "px"},

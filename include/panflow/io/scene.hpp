@@ -37,6 +37,9 @@ struct OutputConfig {
   bool snapshots = true;     // write snapshots.pfs
   long snapshot_stride = 10; // write every k-th frame to the snapshot file
   bool measures = true;      // write measures.csv
+  // Also write the snapshot frames as a trajectory other tools open: "none",
+  // "extxyz", "lammps" or "vtk" (io/trajectory.hpp).
+  std::string trajectory = "none";
 };
 
 struct Scene {
