@@ -1,0 +1,106 @@
+"""The Python reader (python/panflow) against files panflow wrote."""
+
+import shutil
+import struct
+import tomllib
+import zlib
+
+import numpy as np
+import pytest
+
+import panflow
+
+
+def test_header_matches_the_resolved_scene(run_dir, pfs):
+    s = panflow.read_snapshots(pfs)
+    resolved = (run_dir / "scene.resolved.toml").read_text()
+    assert s.header.scene_text == resolved
+    scene = tomllib.loads(resolved)
+    assert s.header.particle_count == scene["physics"]["particles"] == 150
+    assert s.header.frequency == scene["drive"]["frequency"]
+    assert s.header.tilt == pytest.approx(np.radians(scene["physics"]["tilt_deg"]), rel=1e-12)
+    assert s.header.sigma == pytest.approx(0.0115, rel=1e-12)
+
+
+def test_frames_match_measures_csv(run_dir, pfs):
+    # measures.csv has a row per snapshot; with stride 1 every snapshot is a frame.
+    s = panflow.read_snapshots(pfs)
+    measures = panflow.read_measures(run_dir / "measures.csv")
+    assert len(s) == len(measures) > 50
+    np.testing.assert_array_equal(s.time, measures["time"].to_numpy())
+    np.testing.assert_array_equal(s.drive_time, measures["drive_time"].to_numpy())
+    np.testing.assert_allclose(s.pan_phase, measures["pan_phase"].to_numpy(), rtol=0, atol=0)
+
+
+def test_particles_stay_in_the_pan(pfs):
+    # M1: every centre is sigma/2 inside the side wall (R around the tilted
+    # axis through C); the axis is within A_c + H sin(gamma) of the z axis.
+    s = panflow.read_snapshots(pfs)
+    h = s.header
+    rho = np.hypot(s.position[..., 0], s.position[..., 1])
+    lid = tomllib.loads(h.scene_text)["physics"]["lid_height"]
+    reach = h.pan_radius - h.sigma / 2 + h.orbit_radius + lid * np.sin(h.tilt)
+    assert rho.max() < reach
+    assert np.isfinite(s.velocity).all() and np.abs(s.spin).max() > 0
+
+
+def _as_version_2(src, dst):
+    """Rewrites a version-1 file as version 2 (docs/snapshot-format.md: a
+    CRC-32 after the header text and after every frame)."""
+    data = src.read_bytes()
+    header_size = struct.unpack_from("<I", data, 12)[0]
+    n = struct.unpack_from("<Q", data, 16)[0]
+    header = bytearray(data[:header_size])
+    struct.pack_into("<II", header, 8, 2, header_size + 4)
+    out = bytearray(header)
+    out += struct.pack("<I", zlib.crc32(header))
+    frame_size = 36 + 72 * n
+    for k in range((len(data) - header_size) // frame_size):
+        frame = data[header_size + k * frame_size: header_size + (k + 1) * frame_size]
+        out += frame + struct.pack("<I", zlib.crc32(frame))
+    dst.write_bytes(bytes(out))
+
+
+def test_version_2_reads_the_same_and_catches_a_damaged_frame(pfs, tmp_path):
+    v1 = panflow.read_snapshots(pfs)
+    if v1.header.version != 1:
+        pytest.skip("panflow already writes version 2")
+    v2_path = tmp_path / "v2.pfs"
+    _as_version_2(pfs, v2_path)
+    v2 = panflow.read_snapshots(v2_path)
+    assert v2.header.version == 2 and len(v2) == len(v1)
+    v2.verify()
+    for name in ("time", "position", "velocity", "spin"):
+        np.testing.assert_array_equal(getattr(v2, name), getattr(v1, name))
+    # One flipped bit inside frame 3's positions.
+    damaged = bytearray(v2_path.read_bytes())
+    offset = v2.header.header_size + 3 * v2.header.frame_size + 36 + 8
+    damaged[offset] ^= 0x01
+    (tmp_path / "bad.pfs").write_bytes(bytes(damaged))
+    bad = panflow.read_snapshots(tmp_path / "bad.pfs")
+    bad.frame(2)  # its neighbours are intact
+    with pytest.raises(panflow.SnapshotError, match=r"bad\.pfs: frame 3: checksum mismatch"):
+        bad.frame(3)
+
+
+def test_refuses_a_truncated_file(pfs, tmp_path):
+    data = pfs.read_bytes()
+    cut = tmp_path / "cut.pfs"
+    cut.write_bytes(data[:-100])
+    with pytest.raises(panflow.SnapshotError, match=r"cut\.pfs: truncated: last frame is incomplete"):
+        panflow.read_snapshots(cut)
+    cut.write_bytes(data[:60])
+    with pytest.raises(panflow.SnapshotError, match=r"truncated header \(60 bytes\)"):
+        panflow.read_snapshots(cut)
+    cut.write_bytes(b"PANFLOX1" + data[8:])
+    with pytest.raises(panflow.SnapshotError, match="not a panflow snapshot file"):
+        panflow.read_snapshots(cut)
+
+
+def test_summary_and_tables(run_dir):
+    summary = panflow.read_summary(run_dir / "summary.toml")
+    assert summary["status"] == "completed"
+    periods = panflow.read_period_measures(run_dir / "period_measures.csv")
+    assert list(periods.columns[:3]) == ["period", "time", "drive_time"]
+    # One row per whole pan period of the 0.06 s drive at 25.5 Hz.
+    assert len(periods) == int(0.06 * 25.5)
