@@ -39,3 +39,13 @@ endif()
 if(PANFLOW_BENCH)
   add_subdirectory(bench)
 endif()
+
+# `cmake --install build/release [--prefix P]`: panflow in P/bin, the scenes
+# and the Python package in P/share/panflow, the docs in P/share/doc/panflow.
+include(GNUInstallDirs)
+install(TARGETS panflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/panflow/scenes)
+install(DIRECTORY python/ DESTINATION ${CMAKE_INSTALL_DATADIR}/panflow/python
+        PATTERN "__pycache__" EXCLUDE PATTERN "*.egg-info" EXCLUDE PATTERN "build" EXCLUDE)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

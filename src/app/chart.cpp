@@ -12,6 +12,7 @@
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
+#include "panflow/io/provenance.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/render/chart_figures.hpp"
 
@@ -55,11 +56,29 @@ ChartEntry compare(const ChartPoint& point, const ChartSetting& setting,
 }
 
 void writeChartCsv(const fs::path& path, const std::vector<ChartEntry>& entries) {
+  const std::vector<std::string> columns{"point",
+                                         "frequency",
+                                         "alpha_deg",
+                                         "setting",
+                                         "method",
+                                         "is_reference",
+                                         "status",
+                                         "failure_kind",
+                                         "same_regime",
+                                         "wall_seconds_per_simulated_second",
+                                         "work_per_wall_second",
+                                         "error_omega_t",
+                                         "error_omega_r",
+                                         "error_com_height",
+                                         "error_azimuth_deg",
+                                         "reference_se_omega_t",
+                                         "reference_se_omega_r",
+                                         "reference_se_com_height",
+                                         "reference_se_azimuth_deg"};
   std::ostringstream s;
-  s << "point,frequency,alpha_deg,setting,method,is_reference,status,failure_kind,same_regime,"
-       "wall_seconds_per_simulated_second,work_per_wall_second,error_omega_t,error_omega_r,"
-       "error_com_height,error_azimuth_deg,reference_se_omega_t,reference_se_omega_r,"
-       "reference_se_com_height,reference_se_azimuth_deg\n";
+  s << io::csvPreamble(columns, io::provenanceLine());
+  for (std::size_t i = 0; i < columns.size(); ++i) s << (i > 0 ? "," : "") << columns[i];
+  s << "\n";
   for (const ChartEntry& e : entries) {
     s << io::csvLabel(e.point) << "," << io::formatCsvNumber(e.frequency) << ","
       << io::formatCsvNumber(e.alpha_deg) << "," << io::csvLabel(e.setting) << "," << e.method

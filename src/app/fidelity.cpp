@@ -27,7 +27,9 @@ struct ChartRow {
 std::vector<ChartRow> readChart(const std::string& text, const std::string& source) {
   std::istringstream in(text);
   std::string line;
-  std::getline(in, line);
+  int line_number = 1;
+  // Leading comment lines (provenance, units) come before the header.
+  while (std::getline(in, line) && line.starts_with('#')) ++line_number;
   std::vector<std::string> header;
   {
     std::stringstream ss(line);
@@ -42,7 +44,6 @@ std::vector<ChartRow> readChart(const std::string& text, const std::string& sour
     if (!col.count(need))
       throw InputError(source + ": not a chart.csv of panflow chart (no column '" + need + "')");
   std::vector<ChartRow> rows;
-  int line_number = 1;
   while (std::getline(in, line)) {
     ++line_number;
     if (line.empty()) continue;

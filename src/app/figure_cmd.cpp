@@ -12,6 +12,7 @@
 #include "panflow/core/error.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
+#include "panflow/io/provenance.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
 #include "panflow/render/figure.hpp"
@@ -224,6 +225,8 @@ int makeFigure(const FigureOptions& o) {
         o.scene.empty() ? io::parseScene(reader.header().scene_text, o.from + " (embedded scene)", sets)
                         : io::loadScene(o.scene, sets);
     if (reader.frameCount() == 0) throw InputError("snapshot file " + o.from + ": no frames");
+    io::setSceneHash(
+        io::sceneHash(io::resolvedSceneToml(scene)));  // the figure's PNG and CSV carry it
     sim::SimConfig config = scene.sim;
     const sim::Frame first = reader.read(0);
     config.pan.drive_start = first.time - first.drive_time;

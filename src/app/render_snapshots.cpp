@@ -6,6 +6,7 @@
 
 #include "movie.hpp"
 #include "panflow/core/error.hpp"
+#include "panflow/io/provenance.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
 #include "progress.hpp"
@@ -27,6 +28,7 @@ int renderSnapshots(const RenderOptions& options) {
     throw InputError("scene " + scene.source + ": physics.particles = " +
                      std::to_string(scene.sim.particles) + " but " + options.snapshots + " holds " +
                      std::to_string(reader.header().particle_count) + " particles");
+  io::setSceneHash(io::sceneHash(io::resolvedSceneToml(scene)));  // the movie and poster carry it
   const sim::Frame first = reader.read(0);
   const std::size_t count = reader.frameCount();
   const double t0 = first.time;

@@ -12,6 +12,7 @@
 #include "panflow/analysis/measures.hpp"
 #include "panflow/analysis/regime.hpp"
 #include "panflow/core/error.hpp"
+#include "panflow/core/version.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/provenance.hpp"
@@ -183,17 +184,22 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     snapshot_file = std::make_unique<io::SnapshotWriter>((out / "snapshots.pfs").string(), h);
   }
   std::unique_ptr<io::CsvWriter> measures_csv, period_csv;
+  const std::string scene_hash = io::sceneHash(resolved),
+                    provenance = io::provenanceLine(scene_hash);
+  io::setSceneHash(scene_hash);  // the movie and poster of `run` carry it too
   if (scene.output.measures) {
     measures_csv = std::make_unique<io::CsvWriter>(
         (out / "measures.csv").string(),
         std::vector<std::string>{"time", "drive_time", "pan_phase", "omega_t", "omega_r",
                                  "ke_trans", "ke_rot", "com_height", "max_height", "events_pair",
                                  "events_bottom", "events_wall", "events_lid", "events_cell",
-                                 "events_recheck"});
+                                 "events_recheck"},
+        provenance);
     period_csv = std::make_unique<io::CsvWriter>(
         (out / "period_measures.csv").string(),
         std::vector<std::string>{"period", "time", "drive_time", "omega_t_period",
-                                 "omega_r_period"});
+                                 "omega_r_period"},
+        provenance);
   }
   SnapshotSink snapshots(t0, dt, geometry, kin, transient, std::move(measures_csv),
                          std::move(snapshot_file), scene.output.snapshot_stride);
@@ -204,9 +210,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   if (const auto format = io::trajectoryFormatFromName(scene.output.trajectory)) {
     trajectory = std::make_unique<TrajectorySink>(
         t0, dt, scene.output.snapshot_stride,
-        io::makeTrajectoryWriter(
-            *format, out, "trajectory",
-            trajectoryInfo(scene, io::provenanceLine(io::sceneHash(resolved)))));
+        io::makeTrajectoryWriter(*format, out, "trajectory", trajectoryInfo(scene, provenance)));
     sinks.push_back(trajectory.get());
   }
   std::unique_ptr<ContactZoneSink> contact_zone;
@@ -317,6 +321,10 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   s << "radial = " << quoted(point.radial) << "  # outward / inward along the top surface\n";
   s << "confidence = " << num(point.confidence) << "  # standard errors past the deciding threshold\n";
   s << "reason = " << quoted(point.reason) << "\n";
+  s << "\n[provenance]  # what made these outputs (docs/outputs.md)\n";
+  s << "version = " << quoted(version()) << "\n";
+  s << "command = " << quoted(io::commandLine()) << "\n";
+  s << "scene_hash = " << quoted(scene_hash) << "  # FNV-1a 64 of scene.resolved.toml\n";
   io::writeFileAtomic((out / "summary.toml").string(), s.str());
 
   if (options.result) {

@@ -9,6 +9,7 @@
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
+#include "panflow/io/provenance.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/sweep_io.hpp"
 #include "panflow/render/chart_figures.hpp"
@@ -91,8 +92,17 @@ int stability(const StabilityOptions& o) {
   const auto results = jobResults(jobs);
   std::vector<StabilityCell> cells;
   std::ostringstream csv;
-  csv << "method,setting,frequency,status,failure_kind,events_per_particle_per_second,"
-         "wall_seconds_per_simulated_second,note\n";
+  const std::vector<std::string> columns{"method",
+                                         "setting",
+                                         "frequency",
+                                         "status",
+                                         "failure_kind",
+                                         "events_per_particle_per_second",
+                                         "wall_seconds_per_simulated_second",
+                                         "note"};
+  csv << io::csvPreamble(columns, io::provenanceLine());
+  for (std::size_t i = 0; i < columns.size(); ++i) csv << (i > 0 ? "," : "") << columns[i];
+  csv << "\n";
   for (std::size_t ri = 0; ri < rows.size(); ++ri)
     for (std::size_t fi = 0; fi < frequencies.size(); ++fi) {
       const auto& r = results[ri * frequencies.size() + fi];

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "panflow/core/error.hpp"
+#include "panflow/io/provenance.hpp"
 
 namespace panflow::io {
 
@@ -23,16 +24,112 @@ void appendNumber(std::string& out, double v) {
 
 }  // namespace
 
+std::string columnUnit(const std::string& column) {
+  // Every column of every CSV panflow writes; docs/outputs.md says what each is.
+  static const std::pair<const char*, const char*> kUnits[] = {
+      // measures.csv, period_measures.csv
+      {"time", "s"},
+      {"drive_time", "s"},
+      {"pan_phase", "rad"},
+      {"omega_t", "rad/s"},
+      {"omega_r", "rad/s"},
+      {"ke_trans", "J"},
+      {"ke_rot", "J"},
+      {"com_height", "m"},
+      {"max_height", "m"},
+      {"events_pair", ""},
+      {"events_bottom", ""},
+      {"events_wall", ""},
+      {"events_lid", ""},
+      {"events_cell", ""},
+      {"events_recheck", ""},
+      {"period", ""},
+      {"omega_t_period", "rad/s"},
+      {"omega_r_period", "rad/s"},
+      // figure fields: cell centres, mean velocities, pressure, samples
+      {"x", "m"},
+      {"y", "m"},
+      {"s", "m"},
+      {"z", "m"},
+      {"vx", "m/s"},
+      {"vy", "m/s"},
+      {"vs", "m/s"},
+      {"vz", "m/s"},
+      {"pressure", "Pa"},
+      {"count", ""},
+      // sweep.csv, timings.csv
+      {"frequency", "Hz"},
+      {"alpha_deg", "deg"},
+      {"status", ""},
+      {"regime", ""},
+      {"tangential", ""},
+      {"radial", ""},
+      {"periods", ""},
+      {"confidence", ""},
+      {"omega_t_se", "rad/s"},
+      {"omega_r_se", "rad/s"},
+      {"omega_t_instant", "rad/s"},
+      {"omega_r_instant", "rad/s"},
+      {"com_height_se", "m"},
+      {"height_spread", "m"},
+      {"far_fraction", ""},
+      {"far_fraction_se", ""},
+      {"granular_temperature", "m^2/s^2"},
+      {"granular_temperature_se", "m^2/s^2"},
+      {"contact_azimuth_deg", "deg"},
+      {"contact_azimuth_se_deg", "deg"},
+      {"simulated_time", "s"},
+      {"events", ""},
+      {"wall_seconds", "s"},
+      {"wall_seconds_per_simulated_second", "s/s"},
+      // chart.csv, stability.csv
+      {"point", ""},
+      {"setting", ""},
+      {"method", ""},
+      {"is_reference", ""},
+      {"failure_kind", ""},
+      {"same_regime", ""},
+      {"work_per_wall_second", "1/s"},
+      {"error_omega_t", "rad/s"},
+      {"error_omega_r", "rad/s"},
+      {"error_com_height", "m"},
+      {"error_azimuth_deg", "deg"},
+      {"reference_se_omega_t", "rad/s"},
+      {"reference_se_omega_r", "rad/s"},
+      {"reference_se_com_height", "m"},
+      {"reference_se_azimuth_deg", "deg"},
+      {"events_per_particle_per_second", "1/s"},
+      {"note", ""},
+  };
+  for (const auto& [name, unit] : kUnits)
+    if (column == name) return unit;
+  return "?";  // not a column of panflow's own files
+}
+
+std::string csvPreamble(const std::vector<std::string>& columns, const std::string& provenance) {
+  std::string s;
+  if (!provenance.empty()) s += "# " + provenance + "\n";
+  s += "# units:";
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    s += i > 0 ? ", " : " ";
+    s += columns[i];
+    s += '=';
+    s += columnUnit(columns[i]);
+  }
+  return s + "\n";
+}
+
 std::string formatCsvNumber(double v) {
   std::string s;
   appendNumber(s, v);
   return s;
 }
 
-CsvWriter::CsvWriter(const std::string& path, std::vector<std::string> columns)
+CsvWriter::CsvWriter(const std::string& path, std::vector<std::string> columns,
+                     const std::string& provenance)
     : file_(path), columns_(std::move(columns)) {
   if (columns_.empty()) throw Error("CSV " + path + ": no columns");
-  std::string head;
+  std::string head = csvPreamble(columns_, provenance.empty() ? provenanceLine() : provenance);
   for (std::size_t i = 0; i < columns_.size(); ++i) {
     const std::string& c = columns_[i];
     if (c.empty() || c.find_first_of(",\"\r\n") != std::string::npos)
@@ -82,7 +179,8 @@ CsvTable readCsv(const std::string& path) {
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (lineno == 1) {
+    if (t.columns.empty()) {
+      if (line.starts_with('#')) continue;  // provenance and units
       t.columns = split(line);
       continue;
     }
@@ -102,7 +200,7 @@ CsvTable readCsv(const std::string& path) {
     }
     t.rows.push_back(std::move(row));
   }
-  if (lineno == 0) throw InputError("CSV file " + path + " is empty (no header line)");
+  if (t.columns.empty()) throw InputError("CSV file " + path + " is empty (no header line)");
   return t;
 }
 

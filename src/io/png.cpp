@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "panflow/core/error.hpp"
+#include "panflow/core/version.hpp"
 #include "panflow/io/atomic_file.hpp"
+#include "panflow/io/provenance.hpp"
 
 // libpng reports errors by longjmp to the setjmp in the calling function.
 // To keep that well defined in C++, the functions that call setjmp
@@ -53,6 +55,7 @@ struct WriteCtx {
   std::vector<std::uint8_t> row;  // RGB conversion buffer, sized before writeBody
   png_structp png = nullptr;
   png_infop info = nullptr;
+  std::string software, comment;  // tEXt chunks "Software" and "Comment" (provenance)
 };
 
 void pngWriteFn(png_structp png, png_bytep data, png_size_t size) {
@@ -84,6 +87,14 @@ bool writeBody(WriteCtx& c) {
     png_set_filter(c.png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
   else if (c.level <= 2)
     png_set_filter(c.png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  // Provenance as tEXt chunks (Latin-1 keywords of the PNG specification).
+  png_text text[2] = {};
+  text[0].compression = text[1].compression = PNG_TEXT_COMPRESSION_NONE;
+  text[0].key = const_cast<char*>("Software");
+  text[0].text = const_cast<char*>(c.software.c_str());
+  text[1].key = const_cast<char*>("Comment");
+  text[1].text = const_cast<char*>(c.comment.c_str());
+  png_set_text(c.png, c.info, text, 2);
   png_write_info(c.png, c.info);
   const std::size_t stride = std::size_t(im.width) * 4;
   for (int y = 0; y < im.height; ++y) {
@@ -145,7 +156,8 @@ bool readBody(ReadCtx& c) {
 
 }  // namespace
 
-void writePng(const std::string& path, const Image& image, int compression_level) {
+void writePng(const std::string& path, const Image& image, int compression_level,
+              const std::string& provenance) {
   if (image.width <= 0 || image.height <= 0)
     throw Error("cannot write PNG " + path + ": empty image (" + std::to_string(image.width) + "x" +
                 std::to_string(image.height) + ")");
@@ -170,6 +182,8 @@ void writePng(const std::string& path, const Image& image, int compression_level
   c.image = &image;
   c.rgb = opaque;
   c.level = compression_level;
+  c.software = std::string("panflow ") + version();
+  c.comment = provenance.empty() ? provenanceLine() : provenance;
   if (opaque) c.row.resize(std::size_t(image.width) * 3);
   c.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &c.err, pngErrorFn, pngWarningFn);
   if (c.png) c.info = png_create_info_struct(c.png);

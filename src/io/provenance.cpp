@@ -14,6 +14,11 @@ std::string& storedCommandLine() {
   return line;
 }
 
+std::string& storedSceneHash() {
+  static std::string hash;
+  return hash;
+}
+
 // A word as a POSIX shell reads it back: bare if it is safe, else in single quotes.
 std::string shellWord(std::string_view word) {
   const bool safe = !word.empty() && word.find_first_not_of(
@@ -52,9 +57,14 @@ std::string sceneHash(std::string_view text) {
   return buf;
 }
 
+void setSceneHash(std::string scene_hash) {
+  storedSceneHash() = std::move(scene_hash);
+}
+
 std::string provenanceLine(const std::string& scene_hash) {
   std::string line = std::string("panflow ") + version() + "; command: " + commandLine();
-  if (!scene_hash.empty()) line += "; scene: " + scene_hash;
+  const std::string& hash = scene_hash.empty() ? storedSceneHash() : scene_hash;
+  if (!hash.empty()) line += "; scene: " + hash;
   return line;
 }
 

@@ -10,6 +10,7 @@
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
+#include "panflow/io/provenance.hpp"
 #include "panflow/io/scene.hpp"
 
 namespace panflow::io {
@@ -197,12 +198,15 @@ std::optional<StoredResult> readStatePointResult(const std::string& path) {
 }
 
 void writeSweepCsv(const std::string& path, const std::vector<StatePointResult>& points) {
-  std::ostringstream s;
-  s << "frequency,alpha_deg,status,regime,tangential,radial,periods";
+  std::vector<std::string> columns{"frequency",  "alpha_deg", "status", "regime",
+                                   "tangential", "radial",    "periods"};
   for (const NumberField& f : kNumbers)
     if (f.in_csv && f.member != &StatePointResult::frequency &&
         f.member != &StatePointResult::alpha_deg)
-      s << "," << f.name;
+      columns.push_back(f.name);
+  std::ostringstream s;
+  s << csvPreamble(columns, provenanceLine());
+  for (std::size_t i = 0; i < columns.size(); ++i) s << (i > 0 ? "," : "") << columns[i];
   s << "\n";
   for (const StatePointResult& p : points) {
     s << formatCsvNumber(p.frequency) << "," << formatCsvNumber(p.alpha_deg) << ","

@@ -19,6 +19,7 @@ extern "C" {
 
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
+#include "panflow/io/provenance.hpp"
 
 namespace panflow::io {
 
@@ -192,6 +193,8 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
 
   if ((r = avio_open(&m->fmt->pb, url.c_str(), AVIO_FLAG_WRITE)) < 0)
     m->fail("cannot open " + m->file->tempPath(), r);
+  // Provenance in the container's metadata (MP4 "comment" atom; ffprobe shows it).
+  av_dict_set(&m->fmt->metadata, "comment", provenanceLine().c_str(), 0);
   AVDictionary* opts = nullptr;
   av_dict_set(&opts, "movflags", "+faststart", 0);
   r = avformat_write_header(m->fmt, &opts);

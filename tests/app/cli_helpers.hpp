@@ -38,6 +38,15 @@ inline std::string slurp(const fs::path& p) {
   return s.str();
 }
 
+// A CSV panflow wrote without its leading comment lines (provenance, units):
+// the table itself, equal between runs that computed the same thing.
+inline std::string csvTable(const fs::path& p) {
+  const std::string text = slurp(p);
+  std::size_t start = 0;
+  while (start < text.size() && text[start] == '#') start = text.find('\n', start) + 1;
+  return text.substr(start);
+}
+
 inline fs::path freshDir(const std::string& name) {
   const fs::path d =
       fs::temp_directory_path() / ("panflow_test_" + name + "_" + std::to_string(getpid()));

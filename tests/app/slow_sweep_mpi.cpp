@@ -21,7 +21,7 @@ TEST(SweepMpi, TwoRanksGiveTheSameCsvAsWorkerProcesses) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("on 2 MPI ranks"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("[rank 1/2]"), std::string::npos) << r.output;
-  EXPECT_EQ(slurp(mpi / "sweep.csv"), slurp(local / "sweep.csv"));
+  EXPECT_EQ(csvTable(mpi / "sweep.csv"), csvTable(local / "sweep.csv"));
   fs::remove_all(local);
   fs::remove_all(mpi);
 #endif

@@ -15,7 +15,7 @@ namespace {
 
 // Rows of a CSV without quoting, as maps from column name to cell.
 std::vector<std::map<std::string, std::string>> table(const fs::path& path) {
-  std::istringstream in(slurp(path));
+  std::istringstream in(csvTable(path));
   std::vector<std::string> header;
   std::vector<std::map<std::string, std::string>> rows;
   auto split = [](const std::string& line) {

@@ -41,7 +41,7 @@ TEST(Sweep, TinyGridWritesEveryPointCsvAndFigures) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(resultFiles(out / "points"), 4u);
   // One CSV row per point, sorted by f then alpha, matching its result file.
-  const auto rows = lines(slurp(out / "sweep.csv"));
+  const auto rows = lines(csvTable(out / "sweep.csv"));
   ASSERT_EQ(rows.size(), 5u);
   const double expected[4][2] = {{10, 0}, {10, 144}, {25, 0}, {25, 144}};
   const std::set<std::string> regimes{"heap", "toroidal", "gas"};
@@ -105,7 +105,7 @@ TEST(Sweep, KilledAndRestartedGivesTheSameCsv) {
                            " -j 1 --out " + cut.string());
   ASSERT_EQ(again.status, 0) << again.output;
   EXPECT_EQ(resultFiles(cut / "points"), 4u);
-  EXPECT_EQ(slurp(cut / "sweep.csv"), slurp(whole / "sweep.csv"));
+  EXPECT_EQ(csvTable(cut / "sweep.csv"), csvTable(whole / "sweep.csv"));
   fs::remove_all(whole);
   fs::remove_all(cut);
 }

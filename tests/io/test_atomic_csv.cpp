@@ -191,7 +191,13 @@ TEST_F(AtomicCsvTest, CsvRoundTripIsExact) {
   }
   // Shortest forms, one NaN spelling.
   std::string text = slurp(file("m.csv"));
-  EXPECT_EQ(text.substr(0, text.find('\n', text.find('\n') + 1) + 1), "time,energy,flux\n0.1,1e-300,nan\n");
+  // The comment lines first: provenance, then the units (energy and flux are
+  // not columns of panflow's files, so their unit is unknown).
+  const std::size_t table = text.find("\ntime,") + 1;
+  EXPECT_EQ(text.rfind("# panflow ", 0), 0u) << text;
+  EXPECT_NE(text.find("\n# units: time=s, energy=?, flux=?\n"), std::string::npos) << text;
+  EXPECT_EQ(text.substr(table, text.find('\n', text.find('\n', table) + 1) + 1 - table),
+            "time,energy,flux\n0.1,1e-300,nan\n");
 
   io::CsvTable t = io::readCsv(file("m.csv"));
   EXPECT_EQ(t.columns, (std::vector<std::string>{"time", "energy", "flux"}));

@@ -119,7 +119,11 @@ TEST(SweepCsv, HasNoWallTimeAndOneRowPerPoint) {
   const std::string text = slurp(path);
   EXPECT_EQ(text.find("wall"), std::string::npos);
   std::istringstream lines(text);
-  std::string header, row1, row2, extra;
+  std::string provenance, units, header, row1, row2, extra;
+  std::getline(lines, provenance), std::getline(lines, units);
+  EXPECT_EQ(provenance.rfind("# panflow ", 0), 0u) << provenance;
+  EXPECT_EQ(units.rfind("# units: frequency=Hz, alpha_deg=deg, status=, ", 0), 0u) << units;
+  EXPECT_EQ(units.find('?'), std::string::npos) << units;  // every column has its unit
   std::getline(lines, header), std::getline(lines, row1), std::getline(lines, row2);
   EXPECT_FALSE(std::getline(lines, extra));
   EXPECT_EQ(row1.rfind("8,0,completed,heap,", 0), 0u) << row1;

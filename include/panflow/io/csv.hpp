@@ -13,11 +13,26 @@
 
 namespace panflow::io {
 
+// The unit of a column panflow writes ("s", "rad/s", "m", ...; "" for
+// counts, ratios, flags and labels), from one table of every column name
+// (docs/outputs.md lists them); "?" for a name the table does not know (the
+// tests check that every file panflow writes has none).
+std::string columnUnit(const std::string& column);
+
+// The comment lines every CSV panflow writes starts with (pandas skips them
+// with comment="#"; readCsv and the Python reader skip them too):
+//   # <provenance>                          (io/provenance.hpp, if not empty)
+//   # units: time=s, omega_t=rad/s, events_pair=, ...
+std::string csvPreamble(const std::vector<std::string>& columns, const std::string& provenance);
+
 class CsvWriter {
  public:
   // Throws panflow::Error if there are no columns or a name is empty or
   // contains a comma, quote or line break (names are written unquoted).
-  CsvWriter(const std::string& path, std::vector<std::string> columns);
+  // `provenance` "" = provenanceLine()
+  // (version and command line, no scene hash).
+  CsvWriter(const std::string& path, std::vector<std::string> columns,
+            const std::string& provenance = "");
 
   // One row; throws panflow::Error if the value count differs from the
   // column count.
@@ -51,8 +66,8 @@ struct CsvTable {
 };
 
 // Reads a file written by CsvWriter (numeric cells only, no quoting; "nan",
-// "inf", "-inf" accepted). Throws InputError naming file and line on a
-// malformed cell or a row with the wrong number of cells.
+// "inf", "-inf" accepted; leading "#" comment lines skipped). Throws InputError naming file and
+// line on a malformed cell or a row with the wrong number of cells.
 CsvTable readCsv(const std::string& path);
 
 }  // namespace panflow::io

@@ -20,7 +20,11 @@ namespace panflow::io {
 // the image is empty or inconsistent (pixels.size() != width * height * 4),
 // the level is out of range, or the file cannot be created, written or
 // renamed; the final path is then untouched.
-void writePng(const std::string& path, const Image& image, int compression_level = 1);
+// The file carries its provenance in two tEXt chunks: "Software" (panflow and
+// its version) and "Comment" (`provenance`, or io::provenanceLine() if empty:
+// version, command line and, where the caller gives it, the scene hash).
+void writePng(const std::string& path, const Image& image, int compression_level = 1,
+              const std::string& provenance = "");
 
 // Reads any PNG libpng reads (grey, grey+alpha, palette, RGB, RGBA; 1..16
 // bits; interlaced or not) and converts it to RGBA8: palettes and low bit

@@ -18,7 +18,13 @@ const std::string& commandLine();
 // Two runs with the same hash ran the same scene.
 std::string sceneHash(std::string_view resolved_scene_text);
 
-// One line: "panflow <version>; command: <command line>[; scene: <hash>]".
+// The hash of the scene this process runs, once it is resolved (simulate,
+// render, figure: one scene per process; sweeps run each point in a process
+// of its own). Outputs written afterwards carry it.
+void setSceneHash(std::string scene_hash);
+
+// One line: "panflow <version>; command: <command line>[; scene: <hash>]",
+// with `scene_hash`, or else the one set by setSceneHash, if any.
 std::string provenanceLine(const std::string& scene_hash = "");
 
 }  // namespace panflow::io
