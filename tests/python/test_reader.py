@@ -44,34 +44,39 @@ def test_particles_stay_in_the_pan(pfs):
     assert np.isfinite(s.velocity).all() and np.abs(s.spin).max() > 0
 
 
-def _as_version_2(src, dst):
-    """Rewrites a version-1 file as version 2 (docs/snapshot-format.md: a
-    CRC-32 after the header text and after every frame)."""
+def _convert(src, dst, to_version):
+    """Rewrites a snapshot file in the other format version
+    (docs/snapshot-format.md: version 2 = version 1 plus a CRC-32 after the
+    header text and after every frame)."""
     data = src.read_bytes()
-    header_size = struct.unpack_from("<I", data, 12)[0]
+    version, header_size = struct.unpack_from("<II", data, 8)
     n = struct.unpack_from("<Q", data, 16)[0]
-    header = bytearray(data[:header_size])
-    struct.pack_into("<II", header, 8, 2, header_size + 4)
+    text_end = 88 + struct.unpack_from("<I", data, 84)[0]
+    frame_v1 = 36 + 72 * n
+    frame_size = frame_v1 + (4 if version == 2 else 0)
+    header = bytearray(data[:text_end])
+    struct.pack_into("<II", header, 8, to_version, text_end + (4 if to_version == 2 else 0))
     out = bytearray(header)
-    out += struct.pack("<I", zlib.crc32(header))
-    frame_size = 36 + 72 * n
+    if to_version == 2:
+        out += struct.pack("<I", zlib.crc32(header))
     for k in range((len(data) - header_size) // frame_size):
-        frame = data[header_size + k * frame_size: header_size + (k + 1) * frame_size]
-        out += frame + struct.pack("<I", zlib.crc32(frame))
+        frame = data[header_size + k * frame_size: header_size + k * frame_size + frame_v1]
+        out += frame + (struct.pack("<I", zlib.crc32(frame)) if to_version == 2 else b"")
     dst.write_bytes(bytes(out))
 
 
-def test_version_2_reads_the_same_and_catches_a_damaged_frame(pfs, tmp_path):
-    v1 = panflow.read_snapshots(pfs)
-    if v1.header.version != 1:
-        pytest.skip("panflow already writes version 2")
-    v2_path = tmp_path / "v2.pfs"
-    _as_version_2(pfs, v2_path)
+def test_both_versions_read_the_same_and_a_damaged_frame_is_caught(pfs, tmp_path):
+    written = panflow.read_snapshots(pfs)
+    other = 1 if written.header.version == 2 else 2
+    _convert(pfs, tmp_path / "other.pfs", other)
+    converted = panflow.read_snapshots(tmp_path / "other.pfs")
+    assert converted.header.version == other and len(converted) == len(written)
+    assert converted.header.scene_text == written.header.scene_text
+    for name in ("time", "drive_time", "pan_phase", "position", "velocity", "spin"):
+        np.testing.assert_array_equal(getattr(converted, name), getattr(written, name))
+    v2_path = pfs if written.header.version == 2 else tmp_path / "other.pfs"
     v2 = panflow.read_snapshots(v2_path)
-    assert v2.header.version == 2 and len(v2) == len(v1)
-    v2.verify()
-    for name in ("time", "position", "velocity", "spin"):
-        np.testing.assert_array_equal(getattr(v2, name), getattr(v1, name))
+    v2.verify()  # every stored checksum matches zlib's CRC-32 of its bytes
     # One flipped bit inside frame 3's positions.
     damaged = bytearray(v2_path.read_bytes())
     offset = v2.header.header_size + 3 * v2.header.frame_size + 36 + 8
@@ -81,6 +86,12 @@ def test_version_2_reads_the_same_and_catches_a_damaged_frame(pfs, tmp_path):
     bad.frame(2)  # its neighbours are intact
     with pytest.raises(panflow.SnapshotError, match=r"bad\.pfs: frame 3: checksum mismatch"):
         bad.frame(3)
+    # A damaged header is caught when the file is opened.
+    damaged = bytearray(v2_path.read_bytes())
+    damaged[30] ^= 0x01  # inside sigma
+    (tmp_path / "bad_header.pfs").write_bytes(bytes(damaged))
+    with pytest.raises(panflow.SnapshotError, match="header checksum mismatch"):
+        panflow.read_snapshots(tmp_path / "bad_header.pfs")
 
 
 def test_refuses_a_truncated_file(pfs, tmp_path):
