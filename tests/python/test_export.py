@@ -140,6 +140,16 @@ def test_export_refuses_bad_input(pfs, tmp_path):
     r = panflow("export", cut, "--format", "extxyz", "--out", tmp_path, check=False)
     assert r.returncode == 1 and f"snapshot file {cut}: truncated" in r.stderr
     assert not list(tmp_path.glob("cut.extxyz*")) and not (tmp_path / "snapshots.pvd").exists()
+    header = pf.read_snapshots(pfs).header
+    if header.version >= 2:  # a damaged frame: the export stops there, leaving nothing
+        damaged = bytearray(pfs.read_bytes())
+        damaged[header.header_size + 3 * header.frame_size + 100] ^= 0x10
+        bad = tmp_path / "bad.pfs"
+        bad.write_bytes(bytes(damaged))
+        r = panflow("export", bad, "--format", "vtk", "--out", tmp_path, check=False)
+        assert r.returncode == 1 and f"snapshot file {bad}: frame 3: checksum mismatch" in r.stderr
+        assert not (tmp_path / "bad.pvd").exists() and not (tmp_path / "bad").exists()
+        assert not list(tmp_path.glob("bad.tmp.*"))
 
 
 def test_run_writes_the_trajectory_itself(tmp_path, pfs):
