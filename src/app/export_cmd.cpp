@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "panflow/core/error.hpp"
+#include "panflow/io/atomic_file.hpp"
 
 namespace panflow::app {
 
@@ -90,8 +91,10 @@ int exportSnapshots(const ExportOptions& options) {
           : io::parseFrameRange(options.frames, reader.frameCount(), "export --frames");
   const fs::path out = options.out_dir.empty() ? fs::path(options.snapshots).parent_path()
                                                : fs::path(options.out_dir);
-  fs::create_directories(out.empty() ? fs::path(".") : out);
   const std::string stem = fs::path(options.snapshots).stem().string();
+  // Never replace files panflow did not write (io::claimOutputFolder).
+  io::claimOutputFolder(out.empty() ? "." : out.string(),
+                        {stem + ".extxyz", stem + ".lammpstrj", stem + ".pvd", stem});
   auto writer = io::makeTrajectoryWriter(*format, out.empty() ? fs::path(".") : out, stem, info);
   FrameProgress progress("export " + options.format, range.size(), options.progress);
   std::size_t done = 0;

@@ -7,6 +7,8 @@
 // overrides. Only then are values resolved: sigma first, then lengths given in
 // sigma units and the remaining range checks, so "12.5 sigma" follows the
 // final sigma (model.md M4 gives most lengths as multiples of sigma).
+#include "panflow/io/scene.hpp"
+
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -28,7 +30,6 @@
 #include <variant>
 
 #include "panflow/core/error.hpp"
-#include "panflow/io/scene.hpp"
 
 namespace panflow::io {
 
@@ -209,7 +210,8 @@ constexpr std::string_view kDemModels[] = {"linear", "hertz"};
 constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
 constexpr std::string_view kTrajectories[] = {"none", "extxyz", "lammps",
                                               "vtk"};  // io/trajectory.hpp
-constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging", "coolwarm"};  // render::colourMapNames()
+constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging",
+                                            "coolwarm"};  // render::colourMapNames()
 static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
 static_assert(std::size(kColourModes) == std::size_t(render::ColourMode::TracerHeight) + 1);
 static_assert(std::size(kTimeMappings) == std::size_t(render::TimeMapping::Stroboscopic) + 1);
@@ -338,8 +340,8 @@ const KeyDesc kKeys[] = {
 #undef PF_ENUM
 
 // Every section of kKeys; "a.b" is the sub-table [a.b].
-constexpr std::string_view kSections[] = {"physics", "drive",  "run",          "engine", "dem",
-                                          "output",  "render", "render.camera"};
+constexpr std::string_view kSections[] = {"physics", "drive",  "run",    "engine",
+                                          "dem",     "output", "render", "render.camera"};
 constexpr std::size_t kKeyCount = std::size(kKeys);
 
 std::size_t indexOf(std::string_view section, std::string_view name) {
@@ -1004,12 +1006,23 @@ Scene resolve(const Layer& layer, std::string name, std::string source) {
   return scene;
 }
 
+// The scene name becomes a folder name (output/<name>/): no separators, no
+// control characters, not "." or ".." (a file "...toml" would otherwise
+// write into output/ itself or its parent).
+std::string folderSafeName(const std::string& stem) {
+  std::string name;
+  for (unsigned char c : stem)
+    name += (c < 0x20 || c == 0x7f || c == '/' || c == '\\') ? '_' : static_cast<char>(c);
+  if (name.find_first_not_of('.') == std::string::npos) name = "scene" + name;
+  return name;
+}
+
 Scene parseTop(const std::string& text, const std::string& source,
                const std::vector<std::string>& overrides) {
   std::vector<ChainEntry> chain{{canonicalOf(source), source}};
   Layer layer = loadLayer(text, source, chain);
   for (const std::string& o : overrides) applyOverride(layer, o);
-  return resolve(layer, fs::path(source).stem().string(), source);
+  return resolve(layer, folderSafeName(fs::path(source).stem().string()), source);
 }
 
 }  // namespace
@@ -1081,6 +1094,8 @@ std::string resolvedSceneToml(const Scene& scene) {
   return out.str();
 }
 
-std::string tomlQuote(std::string_view s) { return quote(s); }
+std::string tomlQuote(std::string_view s) {
+  return quote(s);
+}
 
 }  // namespace panflow::io
