@@ -12,6 +12,7 @@
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
 #include "progress.hpp"
+#include "simulate.hpp"
 
 namespace panflow::app {
 
@@ -40,7 +41,10 @@ int renderSnapshots(const RenderOptions& options) {
                                                : fs::path(options.out_dir);
   io::claimOutputFolder(out.empty() ? "." : out.string(), {"movie.mp4", "poster.png"});
   std::unique_ptr<FrameSink> movie = makeMovieSink(scene, config, out.string(), t0, t_end);
-  Progress progress(scene.name + " render", t_end - t0, options.progress);
+  const long frames = movie->backlog().total;
+  Progress progress(scene.name + " render", double(frames), options.progress,
+                    Progress::Unit::FramesRead);
+  long read = 0;
   long repeated = 0;
   long previous = -1;
   double worst_offset = 0;  // stored frame time - requested time
@@ -61,13 +65,21 @@ int renderSnapshots(const RenderOptions& options) {
     const sim::Frame frame = reader.read(static_cast<std::size_t>(clamped));
     worst_offset = std::max(worst_offset, std::abs(frame.time - t));
     movie->consume(frame);
-    progress.update(t - t0, 0);
+    progress.update(double(++read), 0, movie->backlog());
   }
   if (drawn == 0)
     throw InputError("snapshot file " + options.snapshots +
                      ": the movie settings select no frame of it "
                      "(render.start and render.length against the stored times " +
                      std::to_string(t0) + " to " + std::to_string(t_end) + " s)");
+  while (!movie->waitDone(0.2)) {
+    if (stopRequested()) {
+      std::fprintf(stderr, "panflow render: interrupted; no movie written\n");
+      return 130;
+    }
+    progress.update(double(read), 0, movie->backlog());
+  }
+  progress.update(double(read), 0, movie->backlog());
   movie->commit();
   progress.finish();
   if (repeated > 0)

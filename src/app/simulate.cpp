@@ -151,6 +151,13 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config, const Period
 }  // namespace
 
 namespace {
+// The frames still to draw of the run's movie, if it has one.
+FrameSink::Backlog backlog(const std::vector<FrameSink*>& sinks) {
+  for (const FrameSink* sink : sinks)
+    if (const FrameSink::Backlog b = sink->backlog(); b.total > 0) return b;
+  return {};
+}
+
 constexpr std::size_t kSummaryReserveBytes = 64 << 10;  // a summary is about 2 kB
 }  // namespace
 
@@ -298,7 +305,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
           if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
         t_reached = frame.time;
         counts = frame.counts;
-        progress.update(t_reached - t0, counts.total());
+        progress.update(t_reached - t0, counts.total(), backlog(sinks));
         // The budget holds during the run too: the up-front estimate is a
         // lower bound, and a dense bed can need far more than it.
         const double work_budget = scene.method == "dem" ? kMaxDemSteps : kMaxEvents;
@@ -312,6 +319,12 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
           break;
         }
       }
+      // The movie may still be drawing and encoding its queued frames.
+      for (FrameSink* sink : sinks)
+        while (status == "completed" && !sink->waitDone(0.2)) {
+          if (stopRequested()) status = "interrupted";
+          progress.update(t_reached - t0, counts.total(), backlog(sinks));
+        }
       if (status == "completed")
         for (FrameSink* sink : sinks) sink->commit();
     } catch (const PhysicsError& e) {
