@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cli_helpers.hpp"
+#include "panflow/io/png.hpp"
 #include "panflow/io/video.hpp"
 
 using namespace cli_test;
@@ -53,10 +54,13 @@ TEST(MoviePipeline, SameFramesAndPosterAsTheSerialRun) {
   // Consecutive frames differ (the bed moves), so equal movies mean the same
   // frames in the same order.
   EXPECT_FALSE(fa.front().pixels == fa.back().pixels);
-  const std::string poster_a = slurp(serial / "poster.png"),
-                    poster_b = slurp(pipelined / "poster.png");
-  EXPECT_FALSE(poster_a.empty());
-  EXPECT_EQ(poster_a, poster_b);
+  // The posters' pixels (their bytes differ only in the provenance text
+  // chunk, which names each run's command line).
+  const panflow::Image poster_a = panflow::io::readPng((serial / "poster.png").string()),
+                       poster_b = panflow::io::readPng((pipelined / "poster.png").string());
+  EXPECT_EQ(poster_a.width, 320);
+  EXPECT_EQ(poster_a.height, poster_b.height);
+  EXPECT_TRUE(poster_a.pixels == poster_b.pixels);
   fs::remove_all(serial);
   fs::remove_all(pipelined);
 }
