@@ -13,11 +13,14 @@
 #include <vector>
 
 #include "chart.hpp"
+#include "export_cmd.hpp"
 #include "figure_cmd.hpp"
 #include "interrupt.hpp"
 #include "movie.hpp"
 #include "panflow/core/error.hpp"
+#include "panflow/core/version.hpp"
 #include "panflow/io/atomic_file.hpp"
+#include "panflow/io/provenance.hpp"
 #include "panflow/io/scene.hpp"
 #include "render_snapshots.hpp"
 #include "simulate.hpp"
@@ -94,7 +97,7 @@ int main(int argc, char** argv) {
       "circulation.\nPhysics: the model (docs/model.md, sections M1-M5) and docs/model-choices.md; "
       "scene format: docs/scenes.md."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "panflow 0.1.0");
+  app.set_version_flag("--version", std::string("panflow ") + panflow::version());
 
   SceneArgs sim_args;
   std::string out_dir;
@@ -112,17 +115,20 @@ int main(int argc, char** argv) {
 
   SceneArgs run_args;
   std::string run_out;
-  bool run_quiet = false, run_snapshots = false;
+  bool run_quiet = false, run_snapshots = false, run_serial = false;
   CLI::App* run = app.add_subcommand(
       "run",
-      "Simulate a scene and render it in one pass (frames go straight from the engine to the "
-      "encoder): writes under output/<scene>/ (or --out) movie.mp4 (H.264, settings in "
+      "Simulate a scene and render it in one pass (frames go from the engine to a render thread "
+      "and on to an encoder thread, which keep pace with it): writes under output/<scene>/ (or --out) movie.mp4 (H.264, settings in "
       "[render]), poster.png (the last movie frame), measures.csv, period_measures.csv, "
       "summary.toml and scene.resolved.toml. Without SCENE: the built-in default scene.");
   addSceneArgs(run, run_args);
   run->add_option("--out", run_out, "output folder (default output/<scene name>)");
   run->add_flag("--snapshots", run_snapshots, "also write snapshots.pfs");
   run->add_flag("--quiet,-q", run_quiet, "no progress bar");
+  run->add_flag("--serial", run_serial,
+                "draw and encode each movie frame in turn with the engine, on one thread "
+                "(slower; the same files)");
 
   panflow::app::RenderOptions render_options;
   bool render_quiet = false;
@@ -140,6 +146,26 @@ int main(int argc, char** argv) {
   render->add_option("--out", render_options.out_dir,
                      "output folder (default: the snapshot file's)");
   render->add_flag("--quiet,-q", render_quiet, "no progress bar");
+
+  panflow::app::ExportOptions export_options;
+  bool export_quiet = false;
+  CLI::App* export_cmd = app.add_subcommand(
+      "export",
+      "Write saved snapshots (a .pfs file) in a format other tools open: extxyz (extended XYZ: "
+      "OVITO, ASE), lammps (LAMMPS dump: read_dump, OVITO) or vtk (one VTK PolyData .vtp per "
+      "frame for the particles and one for the pan, with a .pvd time series: ParaView). Files: "
+      "<stem>.extxyz, <stem>.lammpstrj or <stem>.pvd + <stem>/ in the snapshot file's folder "
+      "(or --out); layouts in docs/export.md.");
+  export_cmd->add_option("SNAPSHOTS", export_options.snapshots, "snapshot file (.pfs)")->required();
+  export_cmd->add_option("--format", export_options.format, "extxyz, lammps or vtk")->required();
+  export_cmd
+      ->add_option("--frames", export_options.frames,
+                   "frames to export, START:STOP:STEP as in Python (STOP excluded, each part "
+                   "optional, negative counts from the end), e.g. ::10 or 100:; default all")
+      ->type_name("START:STOP:STEP");
+  export_cmd->add_option("--out", export_options.out_dir,
+                         "output folder (default: the snapshot file's)");
+  export_cmd->add_flag("--quiet,-q", export_quiet, "no progress bar");
 
   panflow::app::FigureOptions figure_options;
   bool figure_quiet = false;
@@ -288,6 +314,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 1;
   }
+  panflow::io::setCommandLine(argc, argv);
 
   try {
     if (*simulate) {
@@ -303,9 +330,11 @@ int main(int argc, char** argv) {
       panflow::app::SimulateOptions options;
       options.out_dir = run_out;
       options.progress = !run_quiet;
-      options.extra_sink = [&scene](const panflow::sim::SimConfig& config, const std::string& out,
-                                    double t0, double t_end) {
-        return panflow::app::makeMovieSink(scene, config, out, t0, t_end);
+      const auto threading = run_serial ? panflow::app::MovieThreading::Serial
+                                        : panflow::app::MovieThreading::Pipelined;
+      options.extra_sink = [&scene, threading](const panflow::sim::SimConfig& config,
+                                               const std::string& out, double t0, double t_end) {
+        return panflow::app::makeMovieSink(scene, config, out, t0, t_end, threading);
       };
       return panflow::app::simulate(scene, options);
     }
@@ -335,6 +364,11 @@ int main(int argc, char** argv) {
     if (*sweep_point) {
       point_options.thumbnail = !point_no_thumbnail;
       return panflow::app::sweepPoint(point_options);
+    }
+    if (*export_cmd) {
+      export_options.progress = !export_quiet;
+      export_options.command_line = panflow::io::provenanceLine();
+      return panflow::app::exportSnapshots(export_options);
     }
     if (*render) {
       render_options.progress = !render_quiet;

@@ -7,13 +7,16 @@
 #include <optional>
 #include <sstream>
 
+#include "export_cmd.hpp"
 #include "fidelity.hpp"
 #include "method.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/analysis/regime.hpp"
 #include "panflow/core/error.hpp"
+#include "panflow/core/version.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
+#include "panflow/io/provenance.hpp"
 #include "panflow/io/snapshot.hpp"
 #include "panflow/sim/initial.hpp"
 #include "progress.hpp"
@@ -148,6 +151,13 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config, const Period
 }  // namespace
 
 namespace {
+// The frames still to draw of the run's movie, if it has one.
+FrameSink::Backlog backlog(const std::vector<FrameSink*>& sinks) {
+  for (const FrameSink* sink : sinks)
+    if (const FrameSink::Backlog b = sink->backlog(); b.total > 0) return b;
+  return {};
+}
+
 constexpr std::size_t kSummaryReserveBytes = 64 << 10;  // a summary is about 2 kB
 }  // namespace
 
@@ -173,7 +183,9 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   // front: a killed rerun must not destroy a complete earlier run); the
   // summary lists which files this run wrote.
   io::claimOutputFolder(out.string(), {"scene.resolved.toml", "measures.csv", "period_measures.csv",
-                                       "snapshots.pfs", "summary.toml", "movie.mp4", "poster.png"});
+                                       "snapshots.pfs", "summary.toml", "movie.mp4", "poster.png",
+                                       "trajectory.extxyz", "trajectory.lammpstrj", "trajectory.pvd",
+                                       "trajectory"});
 
   const std::string resolved = io::resolvedSceneToml(scene);
   io::writeFileAtomic((out / "scene.resolved.toml").string(), resolved);
@@ -224,17 +236,22 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     snapshot_file = std::make_unique<io::SnapshotWriter>((out / "snapshots.pfs").string(), h);
   }
   std::unique_ptr<io::CsvWriter> measures_csv, period_csv;
+  const std::string scene_hash = io::sceneHash(resolved),
+                    provenance = io::provenanceLine(scene_hash);
+  io::setSceneHash(scene_hash);  // the movie and poster of `run` carry it too
   if (scene.output.measures) {
     measures_csv = std::make_unique<io::CsvWriter>(
         (out / "measures.csv").string(),
         std::vector<std::string>{"time", "drive_time", "pan_phase", "omega_t", "omega_r",
                                  "ke_trans", "ke_rot", "com_height", "max_height", "events_pair",
                                  "events_bottom", "events_wall", "events_lid", "events_cell",
-                                 "events_recheck"});
+                                 "events_recheck"},
+        provenance);
     period_csv = std::make_unique<io::CsvWriter>(
         (out / "period_measures.csv").string(),
         std::vector<std::string>{"period", "time", "drive_time", "omega_t_period",
-                                 "omega_r_period"});
+                                 "omega_r_period"},
+        provenance);
   }
   SnapshotSink snapshots(t0, dt, geometry, kin, transient, std::move(measures_csv),
                          std::move(snapshot_file), scene.output.snapshot_stride);
@@ -242,6 +259,13 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   PeriodSink periods(t0, config.pan.drive_start, period, geometry, transient,
                      std::move(period_csv));
   std::vector<FrameSink*> sinks{&snapshots, &periods};
+  std::unique_ptr<TrajectorySink> trajectory;
+  if (const auto format = io::trajectoryFormatFromName(scene.output.trajectory)) {
+    trajectory = std::make_unique<TrajectorySink>(
+        t0, dt, scene.output.snapshot_stride,
+        io::makeTrajectoryWriter(*format, out, "trajectory", trajectoryInfo(scene, provenance)));
+    sinks.push_back(trajectory.get());
+  }
   std::unique_ptr<ContactZoneSink> contact_zone;
   if (config.engine.record_bottom_hits && std::isfinite(period)) {
     contact_zone = std::make_unique<ContactZoneSink>(config.pan.drive_start, kin.omega(),
@@ -281,7 +305,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
           if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
         t_reached = frame.time;
         counts = frame.counts;
-        progress.update(t_reached - t0, counts.total());
+        progress.update(t_reached - t0, counts.total(), backlog(sinks));
         // The budget holds during the run too: the up-front estimate is a
         // lower bound, and a dense bed can need far more than it.
         const double work_budget = scene.method == "dem" ? kMaxDemSteps : kMaxEvents;
@@ -295,6 +319,12 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
           break;
         }
       }
+      // The movie may still be drawing and encoding its queued frames.
+      for (FrameSink* sink : sinks)
+        while (status == "completed" && !sink->waitDone(0.2)) {
+          if (stopRequested()) status = "interrupted";
+          progress.update(t_reached - t0, counts.total(), backlog(sinks));
+        }
       if (status == "completed")
         for (FrameSink* sink : sinks) sink->commit();
     } catch (const PhysicsError& e) {
@@ -383,7 +413,8 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   {
     std::string written, earlier;
     for (const char* name : {"scene.resolved.toml", "measures.csv", "period_measures.csv",
-                             "snapshots.pfs", "movie.mp4", "poster.png"}) {
+                             "snapshots.pfs", "movie.mp4", "poster.png", "trajectory.extxyz",
+                             "trajectory.lammpstrj", "trajectory.pvd"}) {
       std::error_code ec;
       const auto when = fs::last_write_time(out / name, ec);
       if (ec) continue;
@@ -401,6 +432,10 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   s << "confidence = " << num(point.confidence)
     << "  # standard errors past the deciding threshold\n";
   s << "reason = " << quoted(point.reason) << "\n";
+  s << "\n[provenance]  # what made these outputs (docs/outputs.md)\n";
+  s << "version = " << quoted(version()) << "\n";
+  s << "command = " << quoted(io::commandLine()) << "\n";
+  s << "scene_hash = " << quoted(scene_hash) << "  # FNV-1a 64 of scene.resolved.toml\n";
   clearForcedStopSummary();
   try {
     summary_file.write(s.str());

@@ -14,6 +14,7 @@
 #include "panflow/analysis/measures.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/snapshot.hpp"
+#include "panflow/io/trajectory.hpp"
 #include "panflow/sim/frame.hpp"
 
 namespace panflow::app {
@@ -28,6 +29,19 @@ class FrameSink {
   // True for sinks that must see every frame the run makes (bottom hits are
   // handed out once, with whichever frame comes next).
   virtual bool everyFrame() const { return false; }
+
+  // Work a sink does behind the run loop (the movie's frames, drawn and
+  // encoded on threads of their own), for the progress line: items done of
+  // the total, and the seconds one item takes (measured, or estimated
+  // before the first).
+  struct Backlog {
+    long done = 0, total = 0;
+    double seconds_per_item = 0;
+  };
+  virtual Backlog backlog() const { return {}; }
+  // After the last consume(): waits up to `seconds` for that work to finish;
+  // true once it has. Rethrows its failure.
+  virtual bool waitDone(double /*seconds*/) { return true; }
 };
 
 // Running mean (NaN without samples).
@@ -67,6 +81,26 @@ class SnapshotSink final : public FrameSink {
   long stride_;
   long stats_count_ = 0;
   sim::EventCounts previous_;
+};
+
+// The snapshot file's frames (t0 + k stride dt) as a trajectory other tools
+// open (output.trajectory); frame k of the .pfs is frame k of the trajectory.
+class TrajectorySink final : public FrameSink {
+ public:
+  TrajectorySink(double t0, double dt, long stride, std::unique_ptr<io::TrajectoryWriter> writer)
+      : t0_(t0), dt_(dt), stride_(stride), writer_(std::move(writer)) {}
+  // The same arithmetic as SnapshotSink, so both ask for the same instants.
+  double nextTime() const override { return t0_ + static_cast<double>(k_ * stride_) * dt_; }
+  void consume(const sim::Frame& frame) override {
+    writer_->write(frame, static_cast<std::size_t>(k_++));
+  }
+  void commit() override { writer_->commit(); }
+
+ private:
+  double t0_, dt_;
+  long stride_;
+  long k_ = 0;
+  std::unique_ptr<io::TrajectoryWriter> writer_;
 };
 
 // Period marks drive_start + m T: period-averaged circulation (M5).
