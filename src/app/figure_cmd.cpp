@@ -13,6 +13,7 @@
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
+#include "panflow/io/provenance.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
 #include "panflow/render/figure.hpp"
@@ -233,6 +234,7 @@ int makeFigure(const FigureOptions& o) {
                                             : io::loadScene(o.scene, sets);
     if (reader.frameCount() == 0) throw InputError("snapshot file " + o.from + ": no frames");
     io::checkSnapshotMatchesScene(reader.header(), o.from, scene.sim, scene.source);
+    io::setSceneHash(io::sceneHash(io::resolvedSceneToml(scene)));  // the figure's PNG and CSV carry it
     sim::SimConfig config = scene.sim;
     const sim::Frame first = reader.read(0);
     config.pan.drive_start = first.time - first.drive_time;

@@ -8,6 +8,7 @@
 #include "movie.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
+#include "panflow/io/provenance.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
 #include "progress.hpp"
@@ -27,6 +28,7 @@ int renderSnapshots(const RenderOptions& options) {
                                          options.snapshots + " (embedded scene)", options.sets)
                         : io::loadScene(options.scene, options.sets);
   io::checkSnapshotMatchesScene(reader.header(), options.snapshots, scene.sim, scene.source);
+  io::setSceneHash(io::sceneHash(io::resolvedSceneToml(scene)));  // the movie and poster carry it
   const sim::Frame first = reader.read(0);
   const std::size_t count = reader.frameCount();
   const double t0 = first.time;

@@ -100,6 +100,7 @@ record_bottom_hits = false             # hand bottom collisions to analysis (con
 snapshots = true                       # write snapshots.pfs
 snapshot_stride = 10                   # write every k-th frame to the snapshot file
 measures = true                        # write measures.csv
+trajectory = "none"                    # also write the snapshot frames as "extxyz", "lammps" or "vtk" (docs/export.md)
 
 [render]
 width = 1280                           # [px] video and poster width: even (yuv420p), 16 to 7680
@@ -209,6 +210,8 @@ constexpr std::string_view kFidelities[] = {"", "preview", "figure", "measuremen
 constexpr std::string_view kMethods[] = {"event-driven", "dem"};
 constexpr std::string_view kDemModels[] = {"linear", "hertz"};
 constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
+constexpr std::string_view kTrajectories[] = {"none", "extxyz", "lammps",
+                                              "vtk"};  // io/trajectory.hpp
 constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging",
                                             "coolwarm"};  // render::colourMapNames()
 static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
@@ -297,6 +300,7 @@ const KeyDesc kKeys[] = {
     {"output", "snapshots", Kind::Bool, PF_FIELD(output.snapshots), anyValue(), ""},
     {"output", "snapshot_stride", Kind::Int, PF_FIELD(output.snapshot_stride), atLeast(1), ""},
     {"output", "measures", Kind::Bool, PF_FIELD(output.measures), anyValue(), ""},
+    {"output", "trajectory", Kind::Enum, PF_FIELD(output.trajectory), anyValue(), "", 0, kTrajectories},
     // [render]
     {"render", "width", Kind::Int, PF_FIELD(render.width), evenIn(16, 7680), "px"},
     {"render", "height", Kind::Int, PF_FIELD(render.height), evenIn(16, 7680), "px"},
