@@ -114,8 +114,16 @@ TEST(TwoStagePipeline, AFailureInTheSecondStageReachesFinish) {
         if (s == "3") throw std::runtime_error("encoder failed");
       },
       100, 100);
-  for (int k = 0; k < 5; ++k) p.push(k, 1);
-  EXPECT_THROW(p.finish(), std::runtime_error);
+  // The failure reaches the producer: at finish(), or already at a later
+  // push() when the second stage got to "3" first (a race, either is right).
+  bool thrown = false;
+  try {
+    for (int k = 0; k < 5; ++k) p.push(k, 1);
+    p.finish();
+  } catch (const std::runtime_error& e) {
+    thrown = std::string(e.what()) == "encoder failed";
+  }
+  EXPECT_TRUE(thrown);
 }
 
 TEST(TwoStagePipeline, DestroyedWithoutFinishDropsTheQueueAndReturns) {
