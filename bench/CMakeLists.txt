@@ -7,4 +7,4 @@ target_compile_definitions(panflow_bench PRIVATE PANFLOW_SOURCE_DIR="${PROJECT_S
 
 # Rendering and encoding: panflow_bench_render [--frames K]
 add_executable(panflow_bench_render bench_render.cpp)
-target_link_libraries(panflow_bench_render PRIVATE panflow_render panflow_io)
+target_link_libraries(panflow_bench_render PRIVATE panflow_figures panflow_render panflow_io)

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "panflow/figures/overlay2d.hpp"
+#include "panflow/figures/text.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/video.hpp"
 #include "panflow/render/colour.hpp"
-#include "panflow/render/overlay2d.hpp"
 #include "panflow/render/renderer.hpp"
-#include "panflow/render/text.hpp"
 #include "panflow/sim/initial.hpp"
 
 using namespace panflow;
@@ -52,19 +52,20 @@ Row renderCase(long n, double radius_sigma, int w, int h, int frames) {
   rc.height = h;
   render::Renderer renderer(rc, config);
   render::ParticleColours colours(rc, renderer.kinematics());
-  render::Font font;
+  figures::Font font;
   std::vector<double> plain, overlay;
   for (int k = 0; k < frames + 3; ++k) {
     const auto t0 = Clock::now();
-    Image image = renderer.render(frame, colours.colours(frame));
+    figures::Canvas canvas(renderer.render(frame, colours.colours(frame)));
     const auto t1 = Clock::now();
-    render::drawColourBar(image, font, {w - 120, h / 4, 16, h / 2}, colours.mapName(),
-                          colours.rangeMin(), colours.rangeMax(), colours.label());
-    render::FrameTextInfo info;
+    figures::drawColourBar(canvas, font, {w - 120, h / 4, 16, h / 2}, colours.mapName(),
+                           colours.rangeMin(), colours.rangeMax(), colours.label());
+    figures::FrameTextInfo info;
     info.title = "benchmark";
     info.time = 1.0, info.frequency = 25.5, info.alpha_deg = 144, info.frame = k;
     info.omega_t = 0.1, info.omega_r = -0.1;
-    render::drawFrameText(image, font, render::frameTextLines(info));
+    figures::drawFrameText(canvas, font, figures::frameTextLines(info));
+    const Image composed = canvas.image();
     const auto t2 = Clock::now();
     if (k >= 3) plain.push_back(ms(t0, t1)), overlay.push_back(ms(t1, t2));
   }
@@ -82,7 +83,8 @@ int main(int argc, char** argv) {
   std::printf("LP_NUM_THREADS=%s, median of %d frames after 3 warm-up frames\n\n",
               std::getenv("LP_NUM_THREADS") ? std::getenv("LP_NUM_THREADS") : "(unset: cores)",
               frames);
-  std::printf("| scene | spheres + pan [ms/frame] | text + colour bar [ms/frame] |\n|---|---:|---:|\n");
+  std::printf(
+      "| scene | spheres + pan [ms/frame] | text + colour bar [ms/frame] |\n|---|---:|---:|\n");
   Image last;
   for (auto [n, r] : {std::pair<long, double>{2175, 12.5}, {15000, 33.0}})
     for (auto [w, h] : {std::pair<int, int>{1280, 720}, {1920, 1080}}) {

@@ -7,7 +7,7 @@ include(GoogleTest)
 # go into test_<module>_slow, labelled "slow" (skipped by the sanitizer run).
 function(panflow_test name label)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE tomlplusplus::tomlplusplus panflow_sim panflow_dem panflow_analysis panflow_io panflow_render GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE tomlplusplus::tomlplusplus panflow_sim panflow_dem panflow_analysis panflow_io panflow_figures panflow_render GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PANFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     PANFLOW_BINARY="$<TARGET_FILE:panflow>")
@@ -18,7 +18,7 @@ function(panflow_test name label)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${label})
 endfunction()
 
-foreach(module sim dem analysis render io app)
+foreach(module sim dem analysis figures render io app)
   file(GLOB all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   file(GLOB slow CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/slow_*.cpp)
   set(fast ${all})

@@ -3,5 +3,6 @@ add_library(panflow_analysis
   fields.cpp
   contours.cpp
   regime.cpp
+  colour_maps.cpp
 )
 target_link_libraries(panflow_analysis PUBLIC panflow_sim)

@@ -1,12 +1,12 @@
 add_executable(panflow main.cpp simulate.cpp sinks.cpp movie.cpp render_snapshots.cpp figure_cmd.cpp
-  sweep.cpp sweep_outputs.cpp thumbnail.cpp method.cpp job_pool.cpp chart.cpp chart_settings.cpp stability.cpp fidelity.cpp
+  figure_files.cpp sweep.cpp sweep_outputs.cpp thumbnail.cpp method.cpp job_pool.cpp chart.cpp chart_settings.cpp stability.cpp fidelity.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/chart_data.cpp)
 # The built-in chart (run.fidelity): scenes/default.chart.csv, embedded.
 set(chart_csv ${PROJECT_SOURCE_DIR}/scenes/default.chart.csv)
 file(READ ${chart_csv} PANFLOW_CHART_CSV)
 configure_file(chart_data.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/chart_data.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${chart_csv})
-target_link_libraries(panflow PRIVATE panflow_sim panflow_dem panflow_analysis panflow_io panflow_render CLI11::CLI11)
+target_link_libraries(panflow PRIVATE panflow_sim panflow_dem panflow_analysis panflow_io panflow_figures panflow_render CLI11::CLI11)
 # MPI sweeps (`mpirun -n K panflow sweep ...`) when OpenMPI (or another MPI)
 # is installed; without it panflow sweeps on local worker processes only.
 if(PANFLOW_MPI)

@@ -6,14 +6,15 @@
 #include <sstream>
 
 #include "chart_settings.hpp"
+#include "figure_files.hpp"
 #include "job_pool.hpp"
 #include "panflow/analysis/chart.hpp"
 #include "panflow/core/error.hpp"
+#include "panflow/figures/chart_figures.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/scene.hpp"
-#include "panflow/render/chart_figures.hpp"
 
 namespace panflow::app {
 
@@ -117,6 +118,7 @@ void writeChartTable(const fs::path& path, const std::vector<ChartEntry>& entrie
 }  // namespace
 
 int chart(const ChartOptions& o) {
+  const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
   const std::vector<ChartPoint> points = chartPoints(o.scenes, o.sets, o.quick);
   const io::Scene base = points.front().load();
   const double duration = o.duration > 0 ? o.duration : (o.quick ? 1.0 : base.run.duration);
@@ -174,15 +176,15 @@ int chart(const ChartOptions& o) {
   for (const std::string& s : o.scenes) command += " " + s;
   if (o.quick) command += " --quick";
   writeChartTable(out / "chart.md", entries, base.sim.material.sigma, command);
-  render::ChartFigureInfo info;
+  figures::ChartFigureInfo info;
   info.title = "Speed against accuracy: errors against a " +
                io::formatCsvNumber(o.reference_factor) + "x longer exact run";
   info.subtitle = base.name + ": N = " + std::to_string(base.sim.particles) + ", " +
                   io::formatCsvNumber(duration) +
                   " s of drive per run; band: the reference's own ±2 SE";
   info.sigma = base.sim.material.sigma;
-  io::writePng((out / "chart.png").string(), render::chartFigure(entries, info));
-  std::fprintf(stderr, "chart: %zu runs compared; chart.png, chart.csv and chart.md in %s\n",
+  writeFigure(figures::chartFigure(entries, info), out / "chart", formats);
+  std::fprintf(stderr, "chart: %zu runs compared; the chart figure, chart.csv and chart.md in %s\n",
                entries.size(), out.string().c_str());
   return mpi.broadcast(code);
 }

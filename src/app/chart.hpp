@@ -17,7 +17,8 @@ struct ChartOptions {
   double reference_factor = 3;    // the reference runs this many times longer
   bool quick = false;  // tiny configuration (tests): 300 particles, R = 6 sigma, 2 points
   int jobs = 0;
-  std::string out_dir;  // default output/chart (or output/<scene>/chart for one scene)
+  std::string out_dir;               // default output/chart (or output/<scene>/chart for one scene)
+  std::vector<std::string> formats;  // --format: png, svg, pdf (empty: png)
   bool progress = true;
   std::string self;
 };

@@ -7,14 +7,14 @@
 #include <optional>
 #include <sstream>
 
+#include "figure_files.hpp"
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/core/error.hpp"
+#include "panflow/figures/figure.hpp"
 #include "panflow/io/csv.hpp"
-#include "panflow/io/png.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
-#include "panflow/render/figure.hpp"
 #include "simulate.hpp"
 
 namespace panflow::app {
@@ -35,7 +35,9 @@ std::string stateText(const sim::SimConfig& c) {
 class FieldCollector {
  public:
   FieldCollector(const FigureOptions& o, const sim::SimConfig& config)
-      : options_(o), config_(config), kin_(config.pan),
+      : options_(o),
+        config_(config),
+        kin_(config.pan),
         geometry_(analysis::MeasureGeometry::fromConfig(config)) {
     if (o.kind == "velocity-bottom") {
       bottom_.emplace(kin_, analysis::BottomFieldOptions::forGeometry(geometry_, config.pan));
@@ -59,55 +61,58 @@ class FieldCollector {
     pressure_.emplace(kin_, opts, start_time);
   }
   long frames() const {
-    return bottom_ ? bottom_->frames() : slab_ ? slab_->frames() : pressure_ ? pressure_->windows() : 0;
+    return bottom_     ? bottom_->frames()
+           : slab_     ? slab_->frames()
+           : pressure_ ? pressure_->windows()
+                       : 0;
   }
 
-  // Draws the figure and writes <kind>.png and <kind>.csv into out.
+  // Draws the figure and writes <kind>.<format> and <kind>.csv into out.
   void write(const std::string& out, const std::string& source_note) const {
     namespace fs = std::filesystem;
-    render::FigureInfo info;
+    figures::FigureInfo info;
     info.sigma = config_.material.sigma;
     info.pan_radius = config_.pan.radius;
     const std::string state = stateText(config_);
     analysis::FieldTable table;
-    Image image;
+    std::optional<figures::Canvas> canvas;
     if (bottom_) {
       const auto field = bottom_->field();
       info.title = state + " \u2014 velocity of the bottom layer";
       info.subtitle = "mean lab velocity over " + std::to_string(bottom_->frames()) +
                       " snapshots, seen from above" + source_note;
-      image = render::velocityFigure(field, info);
+      canvas = figures::velocityFigure(field, info);
       table = analysis::toTable(field);
     } else if (slab_ && options_.kind == "velocity-section") {
       const auto field = slab_->field();
       info.title = state + " \u2014 velocity in the vertical section";
       info.subtitle = sectionText() + ", " + std::to_string(slab_->frames()) +
                       " snapshots; arrows show direction only" + source_note;
-      info.arrows.length = render::ArrowLength::Fixed;
-      image = render::velocityFigure(field, info);
+      info.arrows.length = figures::ArrowLength::Fixed;
+      canvas = figures::velocityFigure(field, info);
       table = analysis::toTable(field);
     } else if (slab_) {
-      image = sliceFigure(info, state, source_note);
+      canvas = sliceFigure(info, state, source_note);
       table = analysis::toTable(slab_->field());
     } else if (pressure_) {
       const auto map = pressure_->map();
       const auto peak = pressure_->peak();
-      const auto angles = render::contactZoneAngles(config_.pan.phase_shift);
+      const auto angles = figures::contactZoneAngles(config_.pan.phase_shift);
       info.title = state + " \u2014 contact-zone pressure (co-rotating with \u03c9t)";
       std::ostringstream sub;
       sub.precision(3);
       sub << pressure_->revolutions() << " revolutions, " << pressure_->acceptedHits()
-          << " bottom hits; " << render::pressurePeakText(peak, config_.material.sigma);
+          << " bottom hits; " << figures::pressurePeakText(peak, config_.material.sigma);
       info.subtitle = sub.str();
       info.normal_azimuth = angles.normal_azimuth;
       info.rising_from = angles.rising_from;
       info.rising_to = angles.rising_to;
       info.pressure_fill = true;  // labelled contours over a filled map
-      image = render::pressureFigure(map, peak, info);
+      canvas = figures::pressureFigure(map, peak, info);
       table = analysis::toTable(map);
     }
     const fs::path dir(out);
-    io::writePng((dir / (options_.kind + ".png")).string(), image);
+    writeFigure(*canvas, dir / options_.kind, figureFormats(options_.formats));
     io::CsvWriter csv((dir / (options_.kind + ".csv")).string(), table.columns);
     for (const auto& row : table.rows) csv.row(row);
     csv.commit();
@@ -120,17 +125,18 @@ class FieldCollector {
     if (options_.follow_normal)
       s << "slab one \u03c3 thick through the pan centre, along the pan normal's azimuth";
     else
-      s << "slab one \u03c3 thick through the pan centre at azimuth " << options_.azimuth_deg << "\u00b0";
+      s << "slab one \u03c3 thick through the pan centre at azimuth " << options_.azimuth_deg
+        << "\u00b0";
     return s.str();
   }
 
   // The particles of the slab in the last frame, drawn as discs in (s, z),
   // with the slab's mean in-plane velocity (direction only) over them.
-  Image sliceFigure(render::FigureInfo& info, const std::string& state,
-                    const std::string& source_note) const {
+  figures::Canvas sliceFigure(figures::FigureInfo& info, const std::string& state,
+                              const std::string& source_note) const {
     const auto field = slab_->field();
     const double sigma = config_.material.sigma;
-    render::AxesLayoutOptions lo;
+    figures::AxesLayoutOptions lo;
     lo.title = state + " \u2014 cross-section slice";
     lo.subtitle = sectionText() + "; particles of the last snapshot, mean velocity of " +
                   std::to_string(slab_->frames()) + source_note;
@@ -140,11 +146,11 @@ class FieldCollector {
     const double x0 = g.x0 / sigma, x1 = (g.x0 + g.nx * g.dx) / sigma;
     const double y0 = g.y0 / sigma, y1 = (g.y0 + g.ny * g.dy) / sigma;
     const int width = info.width;
-    const int height = render::Axes::fittedHeight(width, x0, x1, y0, y1, lo);
-    Image image(width, height);
-    render::clearFigure(image, lo.style);
-    const render::Axes axes =
-        render::Axes::layout({0, 0, width, height}, x0, x1, y0, y1, sigma, lo);
+    const int height = figures::Axes::fittedHeight(width, x0, x1, y0, y1, lo);
+    figures::Canvas canvas(width, height);
+    figures::clearFigure(canvas, lo.style);
+    const figures::Axes axes =
+        figures::Axes::layout({0, 0, width, height}, x0, x1, y0, y1, sigma, lo);
     // Discs: particles whose centre lies within half a sigma of the mid-plane.
     const double psi = slab_->azimuthAt(last_.time);
     const Vec3 s_hat(std::cos(psi), std::sin(psi), 0);
@@ -156,14 +162,14 @@ class FieldCollector {
       const double s = d.dot(s_hat) / sigma, z = r.z() / sigma;
       // Cut at the mid-plane: the disc shows the sphere's section there.
       const double radius = std::sqrt(std::max(0.25 - (off / sigma) * (off / sigma), 0.0));
-      render::fillSector(image, axes, s, z, 0, radius, 0, 2 * kPi, {200, 200, 205, 255});
-      render::strokeCircle(image, axes, s, z, radius, 1.0, {120, 120, 130, 255});
+      figures::fillSector(canvas, axes, s, z, 0, radius, 0, 2 * kPi, {200, 200, 205, 255});
+      figures::strokeCircle(canvas, axes, s, z, radius, 1.0, {120, 120, 130, 255});
     }
-    render::drawAxes(image, axes);
-    render::ArrowStyle arrows;
-    arrows.length = render::ArrowLength::Fixed;
-    render::drawArrowField(image, axes, field, arrows);
-    return image;
+    figures::drawAxes(canvas, axes);
+    figures::ArrowStyle arrows;
+    arrows.length = figures::ArrowLength::Fixed;
+    figures::drawArrowField(canvas, axes, field, arrows);
+    return canvas;
   }
 
   const FigureOptions& options_;
@@ -209,8 +215,10 @@ int makeFigure(const FigureOptions& o) {
   namespace fs = std::filesystem;
   const auto& kinds = figureKinds();
   if (std::find(kinds.begin(), kinds.end(), o.kind) == kinds.end())
-    throw InputError("--kind " + o.kind +
-                     ": not a figure kind; valid: velocity-bottom, velocity-section, pressure, slice");
+    throw InputError(
+        "--kind " + o.kind +
+        ": not a figure kind; valid: velocity-bottom, velocity-section, pressure, slice");
+  const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
   std::vector<std::string> sets = o.sets;
   if (o.duration > 0) sets.push_back("run.duration=" + std::to_string(o.duration));
 
@@ -220,9 +228,9 @@ int makeFigure(const FigureOptions& o) {
                        ": snapshot files do not store bottom collisions; run the figure from the "
                        "scene (without --from)");
     io::SnapshotReader reader(o.from);
-    const io::Scene scene =
-        o.scene.empty() ? io::parseScene(reader.header().scene_text, o.from + " (embedded scene)", sets)
-                        : io::loadScene(o.scene, sets);
+    const io::Scene scene = o.scene.empty() ? io::parseScene(reader.header().scene_text,
+                                                             o.from + " (embedded scene)", sets)
+                                            : io::loadScene(o.scene, sets);
     if (reader.frameCount() == 0) throw InputError("snapshot file " + o.from + ": no frames");
     sim::SimConfig config = scene.sim;
     const sim::Frame first = reader.read(0);
@@ -234,8 +242,9 @@ int makeFigure(const FigureOptions& o) {
     const fs::path out = o.out_dir.empty() ? fs::path(o.from).parent_path() : fs::path(o.out_dir);
     fs::create_directories(out.empty() ? fs::path(".") : out);
     collector.write(out.string(), " (from " + fs::path(o.from).filename().string() + ")");
-    std::fprintf(stderr, "panflow figure: %s.png and %s.csv in %s (%ld frames)\n", o.kind.c_str(),
-                 o.kind.c_str(), out.string().c_str(), collector.frames());
+    std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s (%ld frames)\n", o.kind.c_str(),
+                 formatList(formats).c_str(), o.kind.c_str(), out.string().c_str(),
+                 collector.frames());
     return 0;
   }
 
@@ -264,13 +273,14 @@ int makeFigure(const FigureOptions& o) {
     const double pressure_start =
         config.pan.drive_start +
         (o.revolutions > 0 ? 2.0 : std::min(2.0, 0.5 * (t_end - config.pan.drive_start)));
-    return std::make_unique<FigureSink>(*collector, o.kind == "pressure", first, dt, pressure_start);
+    return std::make_unique<FigureSink>(*collector, o.kind == "pressure", first, dt,
+                                        pressure_start);
   };
   const int status = simulate(scene, so);
   if (status != 0) return status;
   collector->write(out_dir, "");
-  std::fprintf(stderr, "panflow figure: %s.png and %s.csv in %s\n", o.kind.c_str(), o.kind.c_str(),
-               out_dir.c_str());
+  std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s\n", o.kind.c_str(),
+               formatList(formats).c_str(), o.kind.c_str(), out_dir.c_str());
   return 0;
 }
 

@@ -16,7 +16,8 @@ struct FigureOptions {
   double azimuth_deg = 0;         // section / slice azimuth (lab frame)
   bool follow_normal = false;     // section turns with the pan normal instead
   double duration = -1;           // overrides run.duration
-  double revolutions = 0;         // pressure: revolutions to average after the transient (paper 300)
+  double revolutions = 0;  // pressure: revolutions to average after the transient (paper 300)
+  std::vector<std::string> formats;  // --format: png, svg, pdf (empty: png)
   bool progress = true;
 };
 

@@ -71,6 +71,14 @@ void addJobArgs(CLI::App* cmd, std::vector<std::string>& sets, int& jobs, std::s
   cmd->add_flag("--quiet,-q", quiet, "no progress lines");
 }
 
+// --format png|svg|pdf for the commands that write figures.
+void addFormatArg(CLI::App* cmd, std::vector<std::string>& formats) {
+  cmd->add_option("--format", formats,
+                  "figure formats: png, svg, pdf (repeatable or comma-separated; default png)")
+      ->delimiter(',')
+      ->type_name("png|svg|pdf");
+}
+
 std::string selfPath() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
 
 }  // namespace
@@ -157,6 +165,7 @@ int main(int argc, char** argv) {
                      "sets run.duration); default: all the run gives")
       ->check(CLI::PositiveNumber);
   figure->add_option("--out", figure_options.out_dir, "output folder");
+  addFormatArg(figure, figure_options.formats);
   figure->add_flag("--quiet,-q", figure_quiet, "no progress bar");
 
   panflow::app::SweepOptions sweep_options;
@@ -183,6 +192,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   sweep->add_flag("--retry-failed", sweep_options.retry_failed, "run again the points recorded as failed");
   sweep->add_flag("--no-thumbnails", sweep_no_thumbnails, "no thumbnails (and no atlas)");
+  addFormatArg(sweep, sweep_options.formats);
   addJobArgs(sweep, sweep_options.sets, sweep_options.jobs, sweep_options.out_dir, sweep_quiet,
              "sweep folder (default output/<scene>/sweep)");
 
@@ -203,6 +213,7 @@ int main(int argc, char** argv) {
                     "the reference runs this many times longer (default 3)")
       ->check(CLI::Range(1.0, 100.0));
   chart->add_flag("--quick", chart_options.quick, "tiny configuration (300 particles, 2 points, 6 settings)");
+  addFormatArg(chart, chart_options.formats);
   addJobArgs(chart, chart_options.sets, chart_options.jobs, chart_options.out_dir, chart_quiet,
              "output folder (default output/chart, or output/<scene>/chart for one SCENE)");
 
@@ -229,6 +240,7 @@ int main(int argc, char** argv) {
   stability->add_flag("--quick", stability_options.quick, "tiny bed (300 particles, R = 6 sigma)");
   stability->add_flag("--validate", stability_options.validate,
                       "validation mode in every run (overlaps and containment after every event; slow)");
+  addFormatArg(stability, stability_options.formats);
   addJobArgs(stability, stability_options.sets, stability_options.jobs, stability_options.out_dir,
              stability_quiet, "output folder (default output/<scene>/stability)");
 

@@ -1,19 +1,19 @@
 #include "movie.hpp"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
+#include "panflow/figures/figure.hpp"
+#include "panflow/figures/overlay2d.hpp"
+#include "panflow/figures/text.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/video.hpp"
 #include "panflow/render/colour.hpp"
-#include "panflow/render/figure.hpp"
-#include "panflow/render/overlay2d.hpp"
 #include "panflow/render/renderer.hpp"
-#include "panflow/render/text.hpp"
 #include "panflow/render/timemap.hpp"
 
 namespace panflow::app {
@@ -82,18 +82,18 @@ class MovieSink final : public FrameSink {
 
   void consume(const sim::Frame& frame) override {
     const render::RenderConfig& rc = scene_.render;
-    Image image = renderer_.render(frame, colours_.colours(frame));
-    if (bottom_field_) drawBottomArrows(image, frame);
-    if (section_field_) drawSectionInset(image, frame);
+    figures::Canvas canvas(renderer_.render(frame, colours_.colours(frame)));
+    if (bottom_field_) drawBottomArrows(canvas, frame);
+    if (section_field_) drawSectionInset(canvas, frame);
     if (rc.show_colour_bar && colours_.hasColourBar()) {
-      const int bar_h = image.height / 2, bar_w = std::max(12, image.width / 80);
-      const render::Rect bar{image.width - bar_w - image.width / 12, (image.height - bar_h) / 2,
-                             bar_w, bar_h};
-      render::drawColourBar(image, font_, bar, colours_.mapName(), colours_.rangeMin(),
-                            colours_.rangeMax(), colours_.label());
+      const int bar_h = canvas.height() / 2, bar_w = std::max(12, canvas.width() / 80);
+      const figures::Rect bar{canvas.width() - bar_w - canvas.width() / 12,
+                              (canvas.height() - bar_h) / 2, bar_w, bar_h};
+      figures::drawColourBar(canvas, font_, bar, colours_.mapName(), colours_.rangeMin(),
+                             colours_.rangeMax(), colours_.label());
     }
     if (rc.show_text) {
-      render::FrameTextInfo info;
+      figures::FrameTextInfo info;
       info.title = rc.title.empty() ? (scene_.description.empty() ? scene_.name : scene_.description)
                                     : rc.title;
       info.time = frame.drive_time;
@@ -113,8 +113,9 @@ class MovieSink final : public FrameSink {
         info.omega_t = m.omega_t, info.omega_r = m.omega_r;
         info.extra.push_back("ω instantaneous (lab frame)");
       }
-      render::drawFrameText(image, font_, render::frameTextLines(info));
+      figures::drawFrameText(canvas, font_, figures::frameTextLines(info));
     }
+    Image image = canvas.image();
     if (encoder_) encoder_->add(image);
     last_ = std::move(image);
     ++k_;
@@ -123,7 +124,7 @@ class MovieSink final : public FrameSink {
   // Bottom-layer arrows in the 3D view: from each cell centre on the bottom
   // plane, along the mean velocity; two cells long at the pan's orbital speed,
   // white over a dark outline so they read over any colour map.
-  void drawBottomArrows(Image& image, const sim::Frame& frame) {
+  void drawBottomArrows(figures::Canvas& canvas, const sim::Frame& frame) {
     bottom_field_->add(frame);
     const analysis::VectorField field = bottom_field_->field();
     const sim::PanPose pose = kin_.pose(frame.time);
@@ -143,28 +144,25 @@ class MovieSink final : public FrameSink {
       const double len = (pb - pa).norm();
       if (len < 1) continue;
       const double head = std::min(0.4 * len, 9.0);
-      render::drawArrow(image, pa.x(), pa.y(), pb.x(), pb.y(), 3.4, head + 1.5, 0.8 * head + 2,
-                        {20, 20, 20, 200});
-      render::drawArrow(image, pa.x(), pa.y(), pb.x(), pb.y(), 1.6, head, 0.8 * head,
-                        {255, 255, 255, 255});
+      figures::drawArrow(canvas, pa.x(), pa.y(), pb.x(), pb.y(), 3.4, head + 1.5, 0.8 * head + 2,
+                         {20, 20, 20, 200});
+      figures::drawArrow(canvas, pa.x(), pa.y(), pb.x(), pb.y(), 1.6, head, 0.8 * head,
+                         {255, 255, 255, 255});
     }
   }
 
   // The vertical section's velocity field as an inset in the lower left
   // (the text panel is top left, the colour bar right).
-  void drawSectionInset(Image& image, const sim::Frame& frame) {
+  void drawSectionInset(figures::Canvas& canvas, const sim::Frame& frame) {
     section_field_->add(frame);
-    render::FigureInfo info;
+    figures::FigureInfo info;
     info.sigma = config_.material.sigma;
     info.pan_radius = config_.pan.radius;
-    info.width = std::max(320, image.width * 2 / 5);
+    info.width = std::max(320, canvas.width() * 2 / 5);
     info.title = "vertical section, velocity direction";
-    info.arrows.length = render::ArrowLength::Fixed;
-    const Image inset = render::velocityFigure(section_field_->field(), info);
-    const int x0 = 8, y0 = image.height - inset.height - 8;
-    for (int y = 0; y < inset.height; ++y)
-      for (int x = 0; x < inset.width; ++x)
-        if (image.contains(x0 + x, y0 + y)) image.set(x0 + x, y0 + y, inset.at(x, y));
+    info.arrows.length = figures::ArrowLength::Fixed;
+    const figures::Canvas inset = figures::velocityFigure(section_field_->field(), info);
+    figures::drawCanvas(canvas, inset, 8, canvas.height() - inset.height() - 8);
   }
 
   void commit() override {
@@ -180,7 +178,7 @@ class MovieSink final : public FrameSink {
   analysis::MeasureGeometry geometry_;
   render::Renderer renderer_;
   render::ParticleColours colours_;
-  render::Font font_;
+  figures::Font font_;
   render::TimeMap map_;
   analysis::PeriodAverager strobe_{geometry_};
   std::optional<analysis::BottomVelocityField> bottom_field_;

@@ -4,14 +4,15 @@
 #include <filesystem>
 #include <sstream>
 
+#include "figure_files.hpp"
 #include "job_pool.hpp"
 #include "panflow/analysis/chart.hpp"
+#include "panflow/figures/chart_figures.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/sweep_io.hpp"
-#include "panflow/render/chart_figures.hpp"
 
 namespace panflow::app {
 
@@ -51,6 +52,7 @@ std::vector<StabilityRowSetting> rowSettings() {
 }  // namespace
 
 int stability(const StabilityOptions& o) {
+  const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
   std::vector<std::string> base_sets = o.sets;
   if (o.validate) base_sets.push_back("engine.validate=true");
   if (o.quick)
@@ -127,13 +129,13 @@ int stability(const StabilityOptions& o) {
       cells.push_back(c);
     }
   io::writeFileAtomic((out / "stability.csv").string(), csv.str());
-  render::StabilityMapInfo info;
+  figures::StabilityMapInfo info;
   info.title = "Where methods fail";
   info.subtitle = base.name + ": N = " + std::to_string(base.sim.particles) + ", " +
                   io::formatCsvNumber(o.duration) + " s of drive per run; slow: more than " +
                   io::formatCsvNumber(o.slow_events) + " events per particle per simulated second";
-  io::writePng((out / "stability.png").string(), render::stabilityMap(cells, info));
-  std::fprintf(stderr, "stability: %zu cells; stability.png and stability.csv in %s\n",
+  writeFigure(figures::stabilityMap(cells, info), out / "stability", formats);
+  std::fprintf(stderr, "stability: %zu cells; the stability map and stability.csv in %s\n",
                cells.size(), out.string().c_str());
   return mpi.broadcast(0);
 }

@@ -20,7 +20,8 @@ struct StabilityOptions {
   bool quick = false;     // tiny bed (300 particles, R = 6 sigma)
   bool validate = false;  // engine.validate for every run (overlaps after every event)
   int jobs = 0;
-  std::string out_dir;  // default output/<scene>/stability
+  std::string out_dir;               // default output/<scene>/stability
+  std::vector<std::string> formats;  // --format: png, svg, pdf (empty: png)
   bool progress = true;
   std::string self;
 };

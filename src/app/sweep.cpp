@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "figure_files.hpp"
 #include "job_pool.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/csv.hpp"
@@ -31,6 +32,7 @@ int sweep(const SweepOptions& o) {
   // Everything that can be wrong with the input is found before any point
   // runs (and before MPI starts: an error on one rank would leave the others
   // waiting).
+  const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
   const io::Scene base =
       o.scene.empty() ? io::defaultScene(o.sets) : io::loadScene(o.scene, o.sets);
   const std::vector<double> fs_values = io::parseSweepAxis(o.f_axis, "--f", false);
@@ -75,7 +77,7 @@ int sweep(const SweepOptions& o) {
                    outcome.completed ? "stopped" : "interrupted", results.size(), jobs.size());
       code = outcome.completed ? 2 : 130;
     } else {
-      writeSweepOutputs(out, base, results);
+      writeSweepOutputs(out, base, results, formats);
       std::fprintf(stderr, "sweep: %zu points (%zu failed); outputs in %s\n", results.size(),
                    failed, out.string().c_str());
       code = failed ? 2 : 0;

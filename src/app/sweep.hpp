@@ -21,8 +21,9 @@ struct SweepOptions {
   std::string out_dir;                  // default output/<scene>/sweep
   bool progress = true;
   bool thumbnails = true;
-  bool retry_failed = false;  // re-run points whose result says "failed"
-  std::string self;           // path of the panflow executable (workers)
+  bool retry_failed = false;         // re-run points whose result says "failed"
+  std::vector<std::string> formats;  // --format: png, svg, pdf (empty: png)
+  std::string self;                  // path of the panflow executable (workers)
 };
 
 // Returns the exit code: 0 all points completed, 2 some failed, 130

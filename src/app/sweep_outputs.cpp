@@ -2,17 +2,18 @@
 
 #include <cstdio>
 
+#include "figure_files.hpp"
+#include "panflow/figures/sweep_figures.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/sweep_io.hpp"
-#include "panflow/render/sweep_figures.hpp"
 
 namespace panflow::app {
 
 namespace fs = std::filesystem;
 
 namespace {
-const char* const kOutputs[] = {"sweep.csv", "timings.csv", "circulation.png", "phase_diagram.png",
-                                "atlas.png"};
+const char* const kTables[] = {"sweep.csv", "timings.csv"};
+const char* const kFigures[] = {"circulation", "phase_diagram", "atlas"};
 
 // "N = 2175, R = 12.5 σ, lid 20 σ": what the points share.
 std::string sharedParameters(const io::Scene& s) {
@@ -28,16 +29,17 @@ std::string sharedParameters(const io::Scene& s) {
 }  // namespace
 
 void writeSweepOutputs(const fs::path& dir, const io::Scene& base,
-                       const std::vector<analysis::StatePointResult>& points) {
+                       const std::vector<analysis::StatePointResult>& points,
+                       const std::vector<figures::FigureFormat>& formats) {
   io::writeSweepCsv((dir / "sweep.csv").string(), points);
   io::writeSweepTimingsCsv((dir / "timings.csv").string(), points);
 
-  render::SweepFigureInfo info;
+  figures::SweepFigureInfo info;
   info.subtitle = sharedParameters(base);
   info.title = "Circulation against the phase shift (period-averaged, \u00b1 1 SE)";
-  io::writePng((dir / "circulation.png").string(), render::circulationFigure(points, info));
+  writeFigure(figures::circulationFigure(points, info), dir / "circulation", formats);
   info.title = "Regimes over the forcing plane";
-  io::writePng((dir / "phase_diagram.png").string(), render::phaseDiagram(points, info));
+  writeFigure(figures::phaseDiagram(points, info), dir / "phase_diagram", formats);
 
   std::vector<Image> thumbnails;
   bool any = false;
@@ -49,14 +51,15 @@ void writeSweepOutputs(const fs::path& dir, const io::Scene& base,
   }
   if (any) {
     info.title = "Stroboscopic thumbnails (top view | section), bands by initial radius";
-    io::writePng((dir / "atlas.png").string(), render::thumbnailAtlas(points, thumbnails, info));
+    writeFigure(figures::thumbnailAtlas(points, thumbnails, info), dir / "atlas", formats);
   } else {
-    fs::remove(dir / "atlas.png");
+    removeFigure(dir / "atlas");
   }
 }
 
 void removeSweepOutputs(const fs::path& dir) {
-  for (const char* name : kOutputs) fs::remove(dir / name);
+  for (const char* name : kTables) fs::remove(dir / name);
+  for (const char* name : kFigures) removeFigure(dir / name);
 }
 
 }  // namespace panflow::app

@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "panflow/analysis/measures.hpp"
+#include "panflow/figures/overlay2d.hpp"
 #include "panflow/render/colour.hpp"
-#include "panflow/render/overlay2d.hpp"
 #include "panflow/render/renderer.hpp"
 
 namespace panflow::app {
@@ -26,22 +26,22 @@ Image crossSection(const io::Scene& scene, const sim::Frame& frame,
       c.pan.has_lid ? c.pan.lid_height : 6 * analysis::MeasureGeometry::fromConfig(c).bed_depth,
       2 * half);
   const int height = static_cast<int>(std::ceil(top * scale));
-  Image image(width, height, {236, 236, 240, 255});
+  figures::Canvas canvas(Image(width, height, {236, 236, 240, 255}));
   const sim::PanPose pose = kin.pose(frame.time);
   for (std::size_t i = 0; i < frame.position.size(); ++i) {
     const Vec3 d = frame.position[i] - pose.centre;
     if (std::abs(d.y()) > 0.5 * sigma) continue;
     const double h = pose.normal.dot(frame.position[i]) - kin.bottomOffset();
     const double r = std::sqrt(std::max(0.25 * sigma * sigma - d.y() * d.y(), 0.0));
-    render::fillDisc(image, (d.x() + half) * scale, height - h * scale, r * scale, colours[i]);
+    figures::fillDisc(canvas, (d.x() + half) * scale, height - h * scale, r * scale, colours[i]);
   }
   // The bottom and the side wall where the section cuts them.
-  render::fillRect(image, {0, height - 2, width, 2}, {60, 60, 70, 255});
+  figures::fillRect(canvas, {0, height - 2, width, 2}, {60, 60, 70, 255});
   for (double side : {-1.0, 1.0}) {
     const int x = static_cast<int>(std::lround((side * c.pan.radius + half) * scale));
-    render::fillRect(image, {x - 1, 0, 2, height}, {60, 60, 70, 255});
+    figures::fillRect(canvas, {x - 1, 0, 2, height}, {60, 60, 70, 255});
   }
-  return image;
+  return canvas.image();
 }
 
 }  // namespace

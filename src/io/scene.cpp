@@ -205,7 +205,7 @@ constexpr std::string_view kFidelities[] = {"", "preview", "figure", "measuremen
 constexpr std::string_view kMethods[] = {"event-driven", "dem"};
 constexpr std::string_view kDemModels[] = {"linear", "hertz"};
 constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
-constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging", "coolwarm"};  // render::colourMapNames()
+constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging", "coolwarm"};  // analysis::colourMapNames()
 static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
 static_assert(std::size(kColourModes) == std::size_t(render::ColourMode::TracerHeight) + 1);
 static_assert(std::size(kTimeMappings) == std::size_t(render::TimeMapping::Stroboscopic) + 1);

@@ -2,7 +2,6 @@
 # (M1), never the engine. GLSL sources in shaders/ are embedded at build time.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-find_package(Freetype REQUIRED)
 
 # shaders/*.glsl -> a generated C++ source with one string per file.
 file(GLOB shader_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.glsl)
@@ -18,14 +17,6 @@ add_library(panflow_render
   context.cpp
   renderer.cpp
   colour.cpp
-  text.cpp
-  overlay2d.cpp
-  figure.cpp
-  plot.cpp
-  sweep_figures.cpp
-  chart_figures.cpp
   ${shader_cpp}
 )
-target_link_libraries(panflow_render PUBLIC panflow_sim panflow_analysis PRIVATE PkgConfig::OSMESA Freetype::Freetype)
-target_compile_definitions(panflow_render PRIVATE
-  PANFLOW_FONT_PATH="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
+target_link_libraries(panflow_render PUBLIC panflow_sim panflow_analysis PRIVATE PkgConfig::OSMESA)

@@ -223,5 +223,17 @@ TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
   const Result p = run("figure --kind pressure --from " + snaps);
   EXPECT_EQ(p.status, 1);
   EXPECT_NE(p.output.find("bottom collisions"), std::string::npos) << p.output;
+  // Vector formats beside the PNG from the same drawing.
+  const Result v = run("figure --kind slice --from " + snaps + " --snapshots 30 --format svg,pdf");
+  ASSERT_EQ(v.status, 0) << v.output;
+  EXPECT_FALSE(fs::exists(out / "slice.png"));
+  EXPECT_EQ(slurp(out / "slice.svg").rfind("<?xml", 0), 0u);
+  EXPECT_EQ(slurp(out / "slice.pdf").rfind("%PDF-", 0), 0u);
+  EXPECT_TRUE(fs::exists(out / "slice.csv"));
+  // An unknown format: exit 1 naming the option and the valid ones, before any work.
+  const Result bad = run("figure --kind slice --from " + snaps + " --format eps");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.output.find("--format"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("png, svg, pdf"), std::string::npos) << bad.output;
   fs::remove_all(out);
 }

@@ -29,10 +29,11 @@
 
 #include "panflow/analysis/chart.hpp"
 #include "panflow/core/image.hpp"
-#include "panflow/render/figure.hpp"
-#include "panflow/render/plot.hpp"
+#include "panflow/figures/canvas.hpp"
+#include "panflow/figures/figure.hpp"
+#include "panflow/figures/plot.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 
 // ---------------------------------------------------------------- chart
 
@@ -97,7 +98,7 @@ struct ChartFigureLayout {
 // leaves no room for the plots.
 ChartFigureLayout chartLayout(const std::vector<analysis::ChartEntry>& entries,
                               const ChartFigureInfo& info);
-Image chartFigure(const std::vector<analysis::ChartEntry>& entries, const ChartFigureInfo& info);
+Canvas chartFigure(const std::vector<analysis::ChartEntry>& entries, const ChartFigureInfo& info);
 // A row's title: "toroidal inward (f = 25.5 Hz, α = 144°)".
 std::string chartRowTitle(const analysis::ChartEntry& entry);
 
@@ -157,6 +158,7 @@ struct StabilityMapLayout {
 // below 300 or the height leaves no room for the rows.
 StabilityMapLayout stabilityLayout(const std::vector<analysis::StabilityCell>& cells,
                                    const StabilityMapInfo& info);
-Image stabilityMap(const std::vector<analysis::StabilityCell>& cells, const StabilityMapInfo& info);
+Canvas stabilityMap(const std::vector<analysis::StabilityCell>& cells,
+                    const StabilityMapInfo& info);
 
-}  // namespace panflow::render
+}  // namespace panflow::figures

@@ -1,6 +1,6 @@
 // Plots with independent x and y scales (see plot.hpp), laid out and framed
 // with the same pieces as figure.cpp's Axes.
-#include "panflow/render/plot.hpp"
+#include "panflow/figures/plot.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "figure_internal.hpp"
 #include "panflow/core/error.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 
 using namespace detail;
 
@@ -154,14 +154,14 @@ std::vector<std::string> PlotAxes::yTickLabels() const {
   return labelsOf(yTicks(), y_tick_values, y_tick_labels, yTickStep());
 }
 
-void drawPlotAxes(Image& image, const PlotAxes& a) {
+void drawPlotAxes(Canvas& canvas, const PlotAxes& a) {
   std::vector<AxisTick> xt, yt;
   const std::vector<double> xv = a.xTicks(), yv = a.yTicks();
   const std::vector<std::string> xl = a.xTickLabels(), yl = a.yTickLabels();
   for (std::size_t i = 0; i < xv.size(); ++i)
     xt.push_back({a.pixelX(xv[i]), a.show_x_tick_labels ? xl[i] : std::string()});
   for (std::size_t i = 0; i < yv.size(); ++i) yt.push_back({a.pixelY(yv[i]), yl[i]});
-  drawFrameTicksAndLabels(image, a.textFont(), a.style, a.plot, xt, yt, a.x_label, a.y_label,
+  drawFrameTicksAndLabels(canvas, a.textFont(), a.style, a.plot, xt, yt, a.x_label, a.y_label,
                           a.title, a.subtitle);
 }
 
@@ -179,4 +179,4 @@ std::pair<double, double> niceRange(double lo, double hi, int target, double pad
   return {std::floor(lo / step + 1e-9) * step, std::ceil(hi / step - 1e-9) * step};
 }
 
-}  // namespace panflow::render
+}  // namespace panflow::figures

@@ -12,10 +12,11 @@
 
 #include "panflow/analysis/chart.hpp"
 #include "panflow/core/error.hpp"
+#include "panflow/figures/chart_figures.hpp"
 #include "panflow/io/png.hpp"
-#include "panflow/render/chart_figures.hpp"
+#include "vector_check.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 namespace {
 
 using analysis::ChartEntry;
@@ -28,6 +29,9 @@ constexpr double kSigma = 0.0115;
 void maybeWrite(const std::string& name, const Image& image) {
   if (const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES"))
     io::writePng(std::string(dir) + "/" + name, image);
+}
+void maybeWrite(const std::string& name, const Canvas& canvas) {
+  maybeWrite(name, canvas.image());
 }
 
 int colourDistance(Rgba a, Rgba b) {
@@ -151,7 +155,7 @@ TEST(ChartFigure, MarkerAtItsCostAndErrorInTheRightPanelWithItsColour) {
   const std::vector<ChartEntry> entries = twoPoints();
   const ChartFigureInfo info = chartInfo();
   const ChartFigureLayout l = chartLayout(entries, info);
-  const Image image = chartFigure(entries, info);
+  const Image image = chartFigure(entries, info).image();
   const Rgba dem = chartSettingColour(1), ed = chartSettingColour(0);
   EXPECT_NE(dem, ed);
 
@@ -180,7 +184,8 @@ TEST(ChartFigure, MarkerAtItsCostAndErrorInTheRightPanelWithItsColour) {
 TEST(ChartFigure, ReferenceBandSpansZeroToTwoStandardErrors) {
   const std::vector<ChartEntry> entries = twoPoints();
   const ChartFigureLayout l = chartLayout(entries, chartInfo());
-  const Image image = chartFigure(entries, chartInfo());
+  const Image image = chartFigure(entries, chartInfo()).image();
+  testing::expectVectorFormatsMatchPng(chartFigure(entries, chartInfo()), "chart");
   // Left edge of the plot: no marker or line reaches there.
   for (const auto& [measure, two_se] :
        std::vector<std::pair<ChartMeasure, double>>{{ChartMeasure::OmegaT, 0.02},
@@ -205,7 +210,7 @@ TEST(ChartFigure, FailedEntriesDrawNoMarkerButAreListed) {
   entries.push_back(failedEntry("toroidal", "dem dt = tc/5", "dem", 0.2, "overlap"));
   entries.push_back(failedEntry("heap", "ed tol 1e-6", "event-driven", 6, "storm"));
   const ChartFigureLayout l = chartLayout(entries, chartInfo());
-  const Image image = chartFigure(entries, chartInfo());
+  const Image image = chartFigure(entries, chartInfo()).image();
   ASSERT_EQ(l.settings.size(), 3u);
   EXPECT_EQ(l.settings[2], "dem dt = tc/5");
   // No pixel of the failed-only setting's colour in any panel.
@@ -223,7 +228,7 @@ TEST(ChartFigure, RegimeDiffersGetsARedOutline) {
   std::vector<ChartEntry> entries = twoPoints();
   entries[2].same_regime = false;  // dem at the toroidal point
   const ChartFigureLayout l = chartLayout(entries, chartInfo());
-  const Image image = chartFigure(entries, chartInfo());
+  const Image image = chartFigure(entries, chartInfo()).image();
   for (int c = 0; c < kChartMeasures; ++c) {
     const ChartMeasure m = static_cast<ChartMeasure>(c);
     const PlotAxes& a = l.panel(0, m);
@@ -249,7 +254,7 @@ TEST(ChartFigure, ParetoFrontJoinsTheNonDominatedPointsOnly) {
       entry("toroidal", "B", "dem", 4, 0.1, 0.01, 0, 0),
   };
   const ChartFigureLayout l = chartLayout(entries, chartInfo());
-  const Image image = chartFigure(entries, chartInfo());
+  const Image image = chartFigure(entries, chartInfo()).image();
   const PlotAxes& a = l.panel(0, ChartMeasure::OmegaT);
   auto at = [&](double cost, double err) {
     return std::pair<double, double>{a.pixelX(std::log10(cost)), a.pixelY(err)};
@@ -294,7 +299,7 @@ TEST(ChartFigure, RejectsWhatItCannotDraw) {
   EXPECT_THROW(chartLayout(twoPoints(), narrow), Error);
   ChartFigureInfo fixed = chartInfo();
   fixed.height = 900;
-  const Image image = chartFigure(twoPoints(), fixed);
+  const Image image = chartFigure(twoPoints(), fixed).image();
   EXPECT_EQ(image.height, 900);
   EXPECT_EQ(image.width, fixed.width);
 }
@@ -357,7 +362,8 @@ TEST(StabilityMap, CellsFilledByStatus) {
   info.title = "where methods fail";
   info.subtitle = "synthetic";
   const StabilityMapLayout l = stabilityLayout(smallMap(), info);
-  const Image image = stabilityMap(smallMap(), info);
+  const Image image = stabilityMap(smallMap(), info).image();
+  testing::expectVectorFormatsMatchPng(stabilityMap(smallMap(), info), "stability");
   // A corner of the cell, clear of the code text in its middle.
   auto corner = [&](int r, int c) {
     const Rect k = l.cell(r, c);
@@ -479,4 +485,4 @@ TEST(ChartSamples, WritesSampleFigures) {
 }
 
 }  // namespace
-}  // namespace panflow::render
+}  // namespace panflow::figures

@@ -10,15 +10,16 @@
 #include <string>
 #include <vector>
 
+#include "panflow/analysis/colour_maps.hpp"
 #include "panflow/analysis/contours.hpp"
 #include "panflow/analysis/fields.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/core/types.hpp"
+#include "panflow/figures/figure.hpp"
 #include "panflow/io/png.hpp"
-#include "panflow/render/colour.hpp"
-#include "panflow/render/figure.hpp"
+#include "vector_check.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 namespace {
 
 constexpr double kSigma = 0.0115;
@@ -27,14 +28,20 @@ constexpr double kTwoPiTest = 2 * kPi;
 const Rgba kWhite{255, 255, 255, 255};
 
 void maybeWrite(const std::string& name, const Image& image) {
-  if (const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES")) io::writePng(std::string(dir) + "/" + name, image);
+  if (const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES"))
+    io::writePng(std::string(dir) + "/" + name, image);
+}
+void maybeWrite(const std::string& name, const Canvas& canvas) {
+  maybeWrite(name, canvas.image());
 }
 
 int colourDistance(Rgba a, Rgba b) {
   return std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
 }
 
-bool isInk(Rgba c, int threshold = 40) { return colourDistance(c, kWhite) > threshold; }
+bool isInk(Rgba c, int threshold = 40) {
+  return colourDistance(c, kWhite) > threshold;
+}
 
 // A field on an nx x ny grid of sigma cells with lower-left corner (x0, y0) [m].
 analysis::VectorField vectorField(int nx, int ny, double x0, double y0) {
@@ -69,7 +76,7 @@ analysis::VectorField bottomField() {
       if (r > kR - 0.5 * kSigma) continue;
       const std::size_t k = i + f.grid.nx * j;
       const double rho = r / kR;
-      const double wt = 0.9 * (1 - 0.6 * rho);      // rad/s
+      const double wt = 0.9 * (1 - 0.6 * rho);        // rad/s
       const double vr = -0.08 * std::sin(kPi * rho);  // inward along the bottom
       const double c = r > 0 ? x / r : 1, s = r > 0 ? y / r : 0;
       f.u[k] = -wt * y + vr * c + noise(rng);
@@ -114,7 +121,8 @@ analysis::ScalarField pressureField(double peak_azimuth) {
   f.value_name = "pressure";
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0, 2.0);
-  const double px = 8.5 * kSigma * std::cos(peak_azimuth), py = 8.5 * kSigma * std::sin(peak_azimuth);
+  const double px = 8.5 * kSigma * std::cos(peak_azimuth),
+               py = 8.5 * kSigma * std::sin(peak_azimuth);
   for (int j = 0; j < f.grid.ny; ++j)
     for (int i = 0; i < f.grid.nx; ++i) {
       const double x = f.grid.centreX(i), y = f.grid.centreY(j);
@@ -153,7 +161,7 @@ TEST(FigureAxes, TicksAtTheirDataPositions) {
   const std::vector<double> want = {-10, -5, 0, 5, 10};
   ASSERT_EQ(a.xTicks(), want);
   ASSERT_EQ(a.yTicks(), want);
-  Image img(1000, 1000);
+  Canvas img(Image(1000, 1000));
   clearFigure(img);
   drawAxes(img, a);
   maybeWrite("figure_axes.png", img);
@@ -161,23 +169,23 @@ TEST(FigureAxes, TicksAtTheirDataPositions) {
   for (double v : want) {
     const int c = static_cast<int>(std::lround(a.pixelX(v)));
     const int below = a.plot.bottom() + f + a.style.tick_length / 2;
-    EXPECT_EQ(img.at(c, below), a.style.frame) << "x tick " << v;
-    EXPECT_EQ(img.at(c + 6, below), kWhite) << "no tick beside " << v;
+    EXPECT_EQ(img.pixel(c, below), a.style.frame) << "x tick " << v;
+    EXPECT_EQ(img.pixel(c + 6, below), kWhite) << "no tick beside " << v;
     const int r = static_cast<int>(std::lround(a.pixelY(v)));
     const int left = a.plot.x - f - 1 - a.style.tick_length / 2;
-    EXPECT_EQ(img.at(left, r), a.style.frame) << "y tick " << v;
-    EXPECT_EQ(img.at(left, r + 6), kWhite) << "no tick beside " << v;
+    EXPECT_EQ(img.pixel(left, r), a.style.frame) << "y tick " << v;
+    EXPECT_EQ(img.pixel(left, r + 6), kWhite) << "no tick beside " << v;
     // The tick label just below: ink within half a label width of the tick.
     bool label = false;
     for (int y = below + a.style.tick_length; y < below + a.style.tick_length + 30; ++y)
-      for (int x = c - 12; x <= c + 12; ++x) label = label || isInk(img.at(x, y));
+      for (int x = c - 12; x <= c + 12; ++x) label = label || isInk(img.pixel(x, y));
     EXPECT_TRUE(label) << "label of x tick " << v;
   }
   // The frame surrounds the plot without covering it.
-  EXPECT_EQ(img.at(a.plot.x - 1, a.plot.y + 50), a.style.frame);
-  EXPECT_EQ(img.at(a.plot.x, a.plot.y + 50), kWhite);
-  EXPECT_EQ(img.at(a.plot.right(), a.plot.y + 50), a.style.frame);
-  EXPECT_EQ(img.at(a.plot.right() - 1, a.plot.y + 50), kWhite);
+  EXPECT_EQ(img.pixel(a.plot.x - 1, a.plot.y + 50), a.style.frame);
+  EXPECT_EQ(img.pixel(a.plot.x, a.plot.y + 50), kWhite);
+  EXPECT_EQ(img.pixel(a.plot.right(), a.plot.y + 50), a.style.frame);
+  EXPECT_EQ(img.pixel(a.plot.right() - 1, a.plot.y + 50), kWhite);
 }
 
 TEST(FigureAxes, TitleAndLabelsInsideTheImage) {
@@ -189,7 +197,7 @@ TEST(FigureAxes, TitleAndLabelsInsideTheImage) {
   const int w = 1200, h = Axes::fittedHeight(w, -13, 13, -13, 13, o);
   const Axes a = Axes::layout({0, 0, w, h}, -13, 13, -13, 13, kSigma, o);
   EXPECT_LE(std::abs(a.plot.w - a.plot.h), 2);
-  Image img(w, h);
+  Canvas img(Image(w, h));
   clearFigure(img);
   drawAxes(img, a);
   drawFigureColourBar(img, a, "viridis", 0, 0.3, o.colour_label);
@@ -198,7 +206,8 @@ TEST(FigureAxes, TitleAndLabelsInsideTheImage) {
   // (The colour bar's top tick label reaches above the plot: stop short of it.)
   for (int y = 0; y < a.plot.y - 14; ++y)
     for (int x = 0; x < w; ++x)
-      if (isInk(img.at(x, y))) x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+      if (isInk(img.pixel(x, y)))
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
   ASSERT_GE(x1, 0) << "no title ink";
   EXPECT_GE(y0, 4);
   EXPECT_GE(x0, 4);
@@ -210,13 +219,14 @@ TEST(FigureAxes, TitleAndLabelsInsideTheImage) {
   ASSERT_FALSE(a.colour_bar.empty());
   EXPECT_GT(a.colour_bar.x, a.plot.right());
   EXPECT_LT(a.colour_bar.right(), w);
-  EXPECT_EQ(img.at(a.colour_bar.x + 5, a.colour_bar.bottom() - 1), colourMap("viridis", 0));
+  EXPECT_EQ(img.pixel(a.colour_bar.x + 5, a.colour_bar.bottom() - 1),
+            analysis::colourMap("viridis", 0));
   // Ink in every margin: x label below, y label left, nothing outside the image.
   bool left = false, below = false;
   for (int y = a.plot.y; y < a.plot.bottom(); ++y)
-    for (int x = 0; x < 30; ++x) left = left || isInk(img.at(x, y));
+    for (int x = 0; x < 30; ++x) left = left || isInk(img.pixel(x, y));
   for (int y = h - 45; y < h; ++y)
-    for (int x = a.plot.x; x < a.plot.right(); ++x) below = below || isInk(img.at(x, y));
+    for (int x = a.plot.x; x < a.plot.right(); ++x) below = below || isInk(img.pixel(x, y));
   EXPECT_TRUE(left) << "y label";
   EXPECT_TRUE(below) << "x label";
   maybeWrite("figure_title.png", img);
@@ -236,7 +246,7 @@ TEST(FigureArrows, ArrowsWhereTheFieldHasSamplesOnly) {
     }
   f.u[1 + 8 * 0] = 0.05, f.v[1 + 8 * 0] = 0, f.count[1 + 8 * 0] = 1;  // (1, 0): too few samples
   const Axes a = plainAxes(800, 800, -4, 4, -4, 4);
-  Image img(800, 800);
+  Canvas img(Image(800, 800));
   clearFigure(img);
   ArrowStyle st;
   st.length = ArrowLength::Fixed;
@@ -249,12 +259,12 @@ TEST(FigureArrows, ArrowsWhereTheFieldHasSamplesOnly) {
     for (int i = 0; i < 8; ++i) {
       const double cx = a.fieldPixelX(f.grid.centreX(i)), cy = a.fieldPixelY(f.grid.centreY(j));
       const std::size_t k = i + 8 * j;
-      const Rgba want = colourMap("viridis", std::hypot(f.u[k], f.v[k]) / res.colour_max);
+      const Rgba want = analysis::colourMap("viridis", std::hypot(f.u[k], f.v[k]) / res.colour_max);
       int ink = 0, near_colour = 0;
       for (int y = static_cast<int>(cy - cell / 2 + 1); y <= cy + cell / 2 - 1; ++y)
         for (int x = static_cast<int>(cx - cell / 2 + 1); x <= cx + cell / 2 - 1; ++x) {
-          if (img.at(x, y) != kWhite) ++ink;
-          if ((i + j) % 2 == 0 && colourDistance(img.at(x, y), want) <= 3) ++near_colour;
+          if (img.pixel(x, y) != kWhite) ++ink;
+          if ((i + j) % 2 == 0 && colourDistance(img.pixel(x, y), want) <= 3) ++near_colour;
         }
       if ((i + j) % 2 == 0) {
         EXPECT_GT(near_colour, 20) << "arrow in cell " << i << "," << j;
@@ -269,7 +279,7 @@ TEST(FigureArrows, RightwardFieldHasHeadsRightOfCentre) {
   for (std::size_t k = 0; k < f.grid.size(); ++k) f.u[k] = 0.1, f.v[k] = 0, f.count[k] = 5;
   const Axes a = plainAxes(900, 700, -3, 3, -2, 2);
   for (ArrowLength mode : {ArrowLength::Fixed, ArrowLength::Magnitude}) {
-    Image img(900, 700);
+    Canvas img(Image(900, 700));
     clearFigure(img);
     ArrowStyle st;
     st.length = mode;
@@ -284,11 +294,12 @@ TEST(FigureArrows, RightwardFieldHasHeadsRightOfCentre) {
         auto extent = [&](double x) {
           int n = 0;
           for (int y = static_cast<int>(cy - cell / 2); y <= cy + cell / 2; ++y)
-            if (isInk(img.at(static_cast<int>(std::lround(x)), y), 100)) ++n;
+            if (isInk(img.pixel(static_cast<int>(std::lround(x)), y), 100)) ++n;
           return n;
         };
         const int right = extent(cx + 0.32 * len), left = extent(cx - 0.32 * len);
-        EXPECT_GE(right, left + 4) << "cell " << i << "," << j << " right " << right << " left " << left;
+        EXPECT_GE(right, left + 4)
+            << "cell " << i << "," << j << " right " << right << " left " << left;
         // Ink at the centre (the shaft) and nothing beyond the tip.
         EXPECT_GT(extent(cx), 0);
         const double cap = std::max(1.3, cell / 18) / 2 + 2;  // the shaft's round cap
@@ -304,7 +315,7 @@ TEST(FigureArrows, UpwardFieldPointsUpAndDiagonalsFollowTheComponents) {
   for (std::size_t k = 0; k < f.grid.size(); ++k) f.u[k] = 0, f.v[k] = 0.1, f.count[k] = 5;
   f.u[0] = 0.1, f.v[0] = -0.1;  // cell (0, 0): towards the lower right
   const Axes a = plainAxes(600, 600, -1.5, 1.5, -1.5, 1.5);
-  Image img(600, 600);
+  Canvas img(Image(600, 600));
   clearFigure(img);
   ArrowStyle st;
   st.length = ArrowLength::Fixed;
@@ -315,8 +326,9 @@ TEST(FigureArrows, UpwardFieldPointsUpAndDiagonalsFollowTheComponents) {
   auto width = [&](double x, double y, bool horizontal) {
     int n = 0;
     for (int d = static_cast<int>(-cell / 2); d <= cell / 2; ++d) {
-      const int px = static_cast<int>(std::lround(horizontal ? x + d : x)), py = static_cast<int>(std::lround(horizontal ? y : y + d));
-      if (isInk(img.at(px, py), 100)) ++n;
+      const int px = static_cast<int>(std::lround(horizontal ? x + d : x)),
+                py = static_cast<int>(std::lround(horizontal ? y : y + d));
+      if (isInk(img.pixel(px, py), 100)) ++n;
     }
     return n;
   };
@@ -325,21 +337,26 @@ TEST(FigureArrows, UpwardFieldPointsUpAndDiagonalsFollowTheComponents) {
       if (i == 0 && j == 0) continue;
       const double cx = a.fieldPixelX(f.grid.centreX(i)), cy = a.fieldPixelY(f.grid.centreY(j));
       // Rows above the centre (smaller y) carry the head.
-      EXPECT_GE(width(cx, cy - 0.32 * len, true), width(cx, cy + 0.32 * len, true) + 4) << i << "," << j;
+      EXPECT_GE(width(cx, cy - 0.32 * len, true), width(cx, cy + 0.32 * len, true) + 4)
+          << i << "," << j;
     }
   // The diagonal arrow: ink towards the lower right of its centre, not the upper right.
   const double cx = a.fieldPixelX(f.grid.centreX(0)), cy = a.fieldPixelY(f.grid.centreY(0));
   const double o = 0.3 * len / std::sqrt(2.0);
-  EXPECT_TRUE(isInk(img.at(static_cast<int>(std::lround(cx + o)), static_cast<int>(std::lround(cy + o))), 100));
-  EXPECT_FALSE(isInk(img.at(static_cast<int>(std::lround(cx + o)), static_cast<int>(std::lround(cy - o)))));
+  EXPECT_TRUE(
+      isInk(img.pixel(static_cast<int>(std::lround(cx + o)), static_cast<int>(std::lround(cy + o))),
+            100));
+  EXPECT_FALSE(isInk(
+      img.pixel(static_cast<int>(std::lround(cx + o)), static_cast<int>(std::lround(cy - o)))));
 }
 
 TEST(FigureArrows, SparselySampledCellsAreLeftOut) {
   analysis::VectorField f = vectorField(4, 1, -2 * kSigma, -0.5 * kSigma);
-  const std::int64_t counts[4] = {400, 300, 19, 5};  // median (of 4: the upper middle) 300 -> threshold 15
+  const std::int64_t counts[4] = {400, 300, 19,
+                                  5};  // median (of 4: the upper middle) 300 -> threshold 15
   for (int i = 0; i < 4; ++i) f.u[i] = 0.1, f.v[i] = 0, f.count[i] = counts[i];
   const Axes a = plainAxes(800, 300, -2, 2, -0.5, 0.5);
-  Image img(800, 300);
+  Canvas img(Image(800, 300));
   clearFigure(img);
   const ArrowFieldResult res = drawArrowField(img, a, f);
   EXPECT_EQ(res.min_count, 15);
@@ -351,14 +368,15 @@ TEST(FigureArrows, SparselySampledCellsAreLeftOut) {
 
 TEST(FigureArrows, MagnitudeScaleLegendAndClipping) {
   analysis::VectorField f = vectorField(5, 5, -2.5 * kSigma, -2.5 * kSigma);
-  for (std::size_t k = 0; k < f.grid.size(); ++k) f.u[k] = 0.04 * (1 + k % 3), f.v[k] = 0, f.count[k] = 5;
+  for (std::size_t k = 0; k < f.grid.size(); ++k)
+    f.u[k] = 0.04 * (1 + k % 3), f.v[k] = 0, f.count[k] = 5;
   f.u[4 + 5 * 2] = 3.0;  // one huge arrow at the right edge: must be clipped to the plot
   AxesLayoutOptions o;
   o.legend = true;
   o.colour_bar = true;
   o.colour_min = 0, o.colour_max = 3;
   const Axes a = plainAxes(800, 700, -2.5, 2.5, -2.5, 2.5, o);
-  Image img(800, 700);
+  Canvas img(Image(800, 700));
   clearFigure(img);
   ArrowStyle st;
   const ArrowFieldResult res = drawArrowField(img, a, f, st);
@@ -373,7 +391,7 @@ TEST(FigureArrows, MagnitudeScaleLegendAndClipping) {
   // Nothing of the arrows outside the plot, except the colour bar and legend.
   for (int y = a.plot.y; y < a.plot.bottom(); ++y)
     for (int x = a.plot.right(); x < a.colour_bar.x - 2; ++x)
-      ASSERT_EQ(img.at(x, y), kWhite) << x << "," << y;
+      ASSERT_EQ(img.pixel(x, y), kWhite) << x << "," << y;
 }
 
 // ---------------------------------------------------------------- scalars
@@ -388,7 +406,7 @@ TEST(FigureScalar, CellColourIsTheColourMapOfItsValue) {
   f.count[0] = 0;
   const Axes a = plainAxes(700, 600, -3.5, 3.5, -2.5, 2.5);
   for (const std::string map : {"viridis", "magma", "diverging"}) {
-    Image img(700, 600);
+    Canvas img(Image(700, 600));
     clearFigure(img);
     ScalarMapOptions opt;
     opt.min_count = 1;
@@ -399,19 +417,22 @@ TEST(FigureScalar, CellColourIsTheColourMapOfItsValue) {
         const int x = static_cast<int>(std::lround(a.fieldPixelX(f.grid.centreX(i))));
         const int y = static_cast<int>(std::lround(a.fieldPixelY(f.grid.centreY(j))));
         if (k == 0 || !std::isfinite(f.value[k])) {
-          EXPECT_EQ(img.at(x, y), kWhite) << map << " cell " << k;
+          EXPECT_EQ(img.pixel(x, y), kWhite) << map << " cell " << k;
           continue;
         }
-        const Rgba want = colourMap(map, (f.value[k] - 10) / 190.0);
-        EXPECT_EQ(img.at(x, y), want) << map << " cell " << k;
-        // The whole cell, edges included (cells tile the plot seamlessly).
-        const int x0 = static_cast<int>(std::ceil(a.fieldPixelX(f.grid.x0 + i * kSigma)));
-        const int y0 = static_cast<int>(std::ceil(a.fieldPixelY(f.grid.y0 + (j + 1) * kSigma)));
-        EXPECT_EQ(img.at(x0, y0), want) << map << " corner of cell " << k;
+        const Rgba want = analysis::colourMap(map, (f.value[k] - 10) / 190.0);
+        EXPECT_EQ(img.pixel(x, y), want) << map << " cell " << k;
+        // The whole cell, edges included (cells tile the plot seamlessly; the
+        // plot's edge clips the outer cells).
+        const int x0 =
+            std::max(a.plot.x, static_cast<int>(std::ceil(a.fieldPixelX(f.grid.x0 + i * kSigma))));
+        const int y0 = std::max(
+            a.plot.y, static_cast<int>(std::ceil(a.fieldPixelY(f.grid.y0 + (j + 1) * kSigma))));
+        EXPECT_EQ(img.pixel(x0, y0), want) << map << " corner of cell " << k;
       }
     if (map == "viridis") maybeWrite("figure_scalar_cells.png", img);
   }
-  Image img(700, 600);
+  Canvas img(Image(700, 600));
   EXPECT_THROW(drawScalarMap(img, a, f, "jet", 0, 1), InputError);
   EXPECT_THROW(drawScalarMap(img, a, f, "viridis", 1, 1), Error);
 }
@@ -423,9 +444,10 @@ TEST(FigureScalar, ContourOfRadialFieldFollowsTheCircle) {
   f.count.assign(f.grid.size(), 1);
   for (int j = 0; j < f.grid.ny; ++j)
     for (int i = 0; i < f.grid.nx; ++i)
-      f.value[i + f.grid.nx * j] = std::hypot(f.grid.centreX(i), f.grid.centreY(j)) / kSigma;  // r / sigma
+      f.value[i + f.grid.nx * j] =
+          std::hypot(f.grid.centreX(i), f.grid.centreY(j)) / kSigma;  // r / sigma
   const Axes a = plainAxes(800, 800, -10, 10, -10, 10);
-  Image img(800, 800);
+  Canvas img(Image(800, 800));
   clearFigure(img);
   ContourStyle st;
   st.labels = false;
@@ -440,15 +462,15 @@ TEST(FigureScalar, ContourOfRadialFieldFollowsTheCircle) {
       int best = 255;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-          best = std::min(best, colourDistance(img.at(static_cast<int>(std::lround(px)) + dx,
-                                                      static_cast<int>(std::lround(py)) + dy),
+          best = std::min(best, colourDistance(img.pixel(static_cast<int>(std::lround(px)) + dx,
+                                                         static_cast<int>(std::lround(py)) + dy),
                                                st.colour));
       EXPECT_LE(best, 60) << "r " << radius << " angle " << k * 5;
     }
   // Off the circles: background.
-  EXPECT_EQ(img.at(static_cast<int>(a.pixelX(0)), static_cast<int>(a.pixelY(0))), kWhite);
-  EXPECT_EQ(img.at(static_cast<int>(a.pixelX(4.7)), static_cast<int>(a.pixelY(0))), kWhite);
-  EXPECT_EQ(img.at(static_cast<int>(a.pixelX(0)), static_cast<int>(a.pixelY(8.5))), kWhite);
+  EXPECT_EQ(img.pixel(static_cast<int>(a.pixelX(0)), static_cast<int>(a.pixelY(0))), kWhite);
+  EXPECT_EQ(img.pixel(static_cast<int>(a.pixelX(4.7)), static_cast<int>(a.pixelY(0))), kWhite);
+  EXPECT_EQ(img.pixel(static_cast<int>(a.pixelX(0)), static_cast<int>(a.pixelY(8.5))), kWhite);
   maybeWrite("figure_contour_circle.png", img);
 }
 
@@ -456,7 +478,7 @@ TEST(FigureScalar, EveryContourLevelGetsOneLabel) {
   const analysis::ScalarField f = pressureField(degToRad(40));
   AxesLayoutOptions o;
   const Axes a = plainAxes(900, 900, -13, 13, -13, 13, o);
-  Image img(900, 900);
+  Canvas img(Image(900, 900));
   clearFigure(img);
   const std::vector<double> levels = {100, 150};
   ContourStyle st;
@@ -464,15 +486,19 @@ TEST(FigureScalar, EveryContourLevelGetsOneLabel) {
   ASSERT_EQ(res.labelled.size(), 2u);
   for (std::size_t i = 0; i < res.label_boxes.size(); ++i) {
     const Rect& b = res.label_boxes[i];
-    EXPECT_TRUE(b.x >= a.plot.x && b.right() <= a.plot.right() && b.y >= a.plot.y && b.bottom() <= a.plot.bottom());
+    EXPECT_TRUE(b.x >= a.plot.x && b.right() <= a.plot.right() && b.y >= a.plot.y &&
+                b.bottom() <= a.plot.bottom());
     // The halo makes white pixels around dark text inside the box.
     int dark = 0;
     for (int y = b.y; y < b.bottom(); ++y)
-      for (int x = b.x; x < b.right(); ++x) dark += colourDistance(img.at(x, y), st.label_text) < 60;
+      for (int x = b.x; x < b.right(); ++x)
+        dark += colourDistance(img.pixel(x, y), st.label_text) < 60;
     EXPECT_GT(dark, 5) << "label " << res.labelled[i];
   }
-  EXPECT_FALSE(res.label_boxes[0].x < res.label_boxes[1].right() && res.label_boxes[1].x < res.label_boxes[0].right() &&
-               res.label_boxes[0].y < res.label_boxes[1].bottom() && res.label_boxes[1].y < res.label_boxes[0].bottom());
+  EXPECT_FALSE(res.label_boxes[0].x < res.label_boxes[1].right() &&
+               res.label_boxes[1].x < res.label_boxes[0].right() &&
+               res.label_boxes[0].y < res.label_boxes[1].bottom() &&
+               res.label_boxes[1].y < res.label_boxes[0].bottom());
 }
 
 // ---------------------------------------------------------------- markers
@@ -498,7 +524,7 @@ TEST(FigureMarkers, ContactZoneAnglesFollowM1) {
 
 TEST(FigureMarkers, RimNormalsAndRisingHalf) {
   const Axes a = plainAxes(800, 800, -14, 14, -14, 14);
-  Image img(800, 800);
+  Canvas img(Image(800, 800));
   clearFigure(img);
   ContactZoneMarkers m;
   m.pan_radius = 12.5;
@@ -511,24 +537,29 @@ TEST(FigureMarkers, RimNormalsAndRisingHalf) {
     const double t = kTwoPiTest * k / 36 + 0.05;
     const int x = static_cast<int>(std::lround(a.pixelX(12.5 * std::cos(t))));
     const int y = static_cast<int>(std::lround(a.pixelY(12.5 * std::sin(t))));
-    EXPECT_LT(colourDistance(img.at(x, y), m.rim_colour), 100) << "rim at " << k * 10;
+    EXPECT_LT(colourDistance(img.pixel(x, y), m.rim_colour), 100) << "rim at " << k * 10;
   }
   // Shaded above, not below.
-  const Rgba up = img.at(static_cast<int>(a.pixelX(-6)), static_cast<int>(a.pixelY(6)));
-  const Rgba down = img.at(static_cast<int>(a.pixelX(-6)), static_cast<int>(a.pixelY(-6)));
+  const Rgba up = img.pixel(static_cast<int>(a.pixelX(-6)), static_cast<int>(a.pixelY(6)));
+  const Rgba down = img.pixel(static_cast<int>(a.pixelX(-6)), static_cast<int>(a.pixelY(-6)));
   EXPECT_NE(up, kWhite);
   EXPECT_GT(up.b, up.r);
   EXPECT_EQ(down, kWhite);
   // The n arrow along +x, -n along -x: ink on the axis at +-0.3 R.
-  EXPECT_TRUE(isInk(img.at(static_cast<int>(std::lround(a.pixelX(3.7))), static_cast<int>(std::lround(a.pixelY(0)))), 100));
-  EXPECT_TRUE(isInk(img.at(static_cast<int>(std::lround(a.pixelX(-3.7))), static_cast<int>(std::lround(a.pixelY(0)))), 100));
-  EXPECT_FALSE(isInk(img.at(static_cast<int>(std::lround(a.pixelX(0))), static_cast<int>(std::lround(a.pixelY(-3.7))))));
+  EXPECT_TRUE(isInk(img.pixel(static_cast<int>(std::lround(a.pixelX(3.7))),
+                              static_cast<int>(std::lround(a.pixelY(0)))),
+                    100));
+  EXPECT_TRUE(isInk(img.pixel(static_cast<int>(std::lround(a.pixelX(-3.7))),
+                              static_cast<int>(std::lround(a.pixelY(0)))),
+                    100));
+  EXPECT_FALSE(isInk(img.pixel(static_cast<int>(std::lround(a.pixelX(0))),
+                               static_cast<int>(std::lround(a.pixelY(-3.7))))));
 }
 
 TEST(FigureMarkers, AzimuthMarkerSitsOutsideTheRimAtItsAngle) {
   const Axes a = plainAxes(800, 800, -15, 15, -15, 15);
   for (double deg : {40.0, 130.0, -100.0}) {
-    Image img(800, 800);
+    Canvas img(Image(800, 800));
     clearFigure(img);
     const Rgba red{200, 30, 30, 255};
     const double az = degToRad(deg);
@@ -537,16 +568,22 @@ TEST(FigureMarkers, AzimuthMarkerSitsOutsideTheRimAtItsAngle) {
     const double r = 12.5 * a.scale + 4 + 9;
     const int x = static_cast<int>(std::lround(a.pixelX(0) + r * std::cos(az)));
     const int y = static_cast<int>(std::lround(a.pixelY(0) - r * std::sin(az)));
-    EXPECT_LE(colourDistance(img.at(x, y), red), 10) << deg;
+    EXPECT_LE(colourDistance(img.pixel(x, y), red), 10) << deg;
     // Ring around (8, az): on the ring, not at its centre.
     const double rr = std::max(7.0, 0.55 * a.scale);
     const double px = a.pixelX(8 * std::cos(az)), py = a.pixelY(8 * std::sin(az));
-    EXPECT_EQ(img.at(static_cast<int>(std::lround(px)), static_cast<int>(std::lround(py))), kWhite) << deg;
-    EXPECT_LE(colourDistance(img.at(static_cast<int>(std::lround(px + rr)), static_cast<int>(std::lround(py))), red), 60) << deg;
+    EXPECT_EQ(img.pixel(static_cast<int>(std::lround(px)), static_cast<int>(std::lround(py))),
+              kWhite)
+        << deg;
+    EXPECT_LE(colourDistance(img.pixel(static_cast<int>(std::lround(px + rr)),
+                                       static_cast<int>(std::lround(py))),
+                             red),
+              60)
+        << deg;
     // Nothing on the opposite side.
     const int ox = static_cast<int>(std::lround(a.pixelX(0) - r * std::cos(az)));
     const int oy = static_cast<int>(std::lround(a.pixelY(0) + r * std::sin(az)));
-    EXPECT_EQ(img.at(ox, oy), kWhite) << deg;
+    EXPECT_EQ(img.pixel(ox, oy), kWhite) << deg;
   }
 }
 
@@ -557,7 +594,7 @@ TEST(FigureWhole, VelocityFigures) {
   info.title = "f = 25.5 Hz, \u03b1 = 144\u00b0 \u2014 bottom-layer velocity";
   info.subtitle = "mean over 400 snapshots 1 ms apart, lab frame";
   const analysis::VectorField bottom = bottomField();
-  const Image plan = velocityFigure(bottom, info);
+  const Image plan = velocityFigure(bottom, info).image();
   EXPECT_EQ(plan.width, 1200);
   EXPECT_GT(plan.height, 900);
   EXPECT_LT(plan.height, 1300);
@@ -567,13 +604,13 @@ TEST(FigureWhole, VelocityFigures) {
   slab.title = "f = 25.5 Hz, \u03b1 = 144\u00b0 \u2014 vertical cross-section";
   slab.subtitle = "slab one \u03c3 thick through the pan centre; arrows show direction only";
   slab.arrows.length = ArrowLength::Fixed;
-  const Image cross = velocityFigure(slabField(), slab);
+  const Image cross = velocityFigure(slabField(), slab).image();
   EXPECT_LT(cross.height, plan.height);
   maybeWrite("figure_velocity_slab.png", cross);
 
   FigureInfo fixed_h = info;
   fixed_h.height = 1000;
-  EXPECT_EQ(velocityFigure(bottom, fixed_h).height, 1000);
+  EXPECT_EQ(velocityFigure(bottom, fixed_h).height(), 1000);
   FigureInfo bad = info;
   bad.sigma = 0;
   EXPECT_THROW(velocityFigure(bottom, bad), Error);
@@ -601,14 +638,31 @@ TEST(FigureWhole, PressureFigure) {
   const ContactZoneAngles c = contactZoneAngles(degToRad(144));
   info.normal_azimuth = c.normal_azimuth;
   info.rising_from = c.rising_from, info.rising_to = c.rising_to;
-  const Image lines = pressureFigure(f, peak, info);  // default: the paper's contour lines
+  const Image lines = pressureFigure(f, peak, info).image();  // default: the paper's contour lines
   maybeWrite("figure_pressure_lines.png", lines);
   info.pressure_fill = true;
-  const Image filled = pressureFigure(f, peak, info);
+  const Image filled = pressureFigure(f, peak, info).image();
   maybeWrite("figure_pressure_filled.png", filled);
   EXPECT_EQ(filled.width, 1200);
   EXPECT_EQ(lines.height, filled.height);
 }
 
+TEST(FigureFormats, SvgAndPdfMatchThePng) {
+  FigureInfo info;
+  info.title = "f = 25.5 Hz, α = 144° — bottom-layer velocity";
+  info.subtitle = "mean over 400 snapshots 1 ms apart, lab frame";
+  testing::expectVectorFormatsMatchPng(velocityFigure(bottomField(), info), "velocity_bottom");
+  info.arrows.length = ArrowLength::Fixed;
+  testing::expectVectorFormatsMatchPng(velocityFigure(slabField(), info), "velocity_section");
+  const analysis::ScalarField f = pressureField(degToRad(40));
+  analysis::PressurePeak peak;
+  peak.azimuth = degToRad(40), peak.radius = 8.5 * kSigma, peak.value = 200;
+  const ContactZoneAngles c = contactZoneAngles(degToRad(144));
+  info.normal_azimuth = c.normal_azimuth;
+  info.rising_from = c.rising_from, info.rising_to = c.rising_to;
+  info.pressure_fill = true;
+  testing::expectVectorFormatsMatchPng(pressureFigure(f, peak, info), "pressure");
+}
+
 }  // namespace
-}  // namespace panflow::render
+}  // namespace panflow::figures

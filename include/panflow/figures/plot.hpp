@@ -13,11 +13,12 @@
 #include <vector>
 
 #include "panflow/core/image.hpp"
-#include "panflow/render/figure.hpp"
-#include "panflow/render/overlay2d.hpp"
-#include "panflow/render/text.hpp"
+#include "panflow/figures/canvas.hpp"
+#include "panflow/figures/figure.hpp"
+#include "panflow/figures/overlay2d.hpp"
+#include "panflow/figures/text.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 
 struct PlotLayoutOptions {
   std::string title, subtitle;
@@ -89,11 +90,11 @@ struct PlotAxes {
 // lround(pixelX(v)) below the frame, row lround(pixelY(v)) left of it), tick
 // labels, axis labels (y reading upwards), title and subtitle centred over
 // the plot. Draw it after the data.
-void drawPlotAxes(Image& image, const PlotAxes& axes);
+void drawPlotAxes(Canvas& canvas, const PlotAxes& axes);
 
 // [lo, hi] widened by `pad` of its width on each side and then outward to
 // multiples of niceStep(lo', hi', target). lo == hi: a unit range about it.
 // Non-finite bounds: [0, 1].
 std::pair<double, double> niceRange(double lo, double hi, int target = 5, double pad = 0.04);
 
-}  // namespace panflow::render
+}  // namespace panflow::figures

@@ -1,7 +1,7 @@
 // The speed-against-accuracy chart and the stability map (see
 // chart_figures.hpp), laid out with PlotAxes and the legend and grid helpers
 // the sweep figures use.
-#include "panflow/render/chart_figures.hpp"
+#include "panflow/figures/chart_figures.hpp"
 
 #include <algorithm>
 #include <array>
@@ -11,10 +11,10 @@
 #include <utility>
 
 #include "figure_internal.hpp"
+#include "panflow/analysis/colour_maps.hpp"
 #include "panflow/core/error.hpp"
-#include "panflow/render/colour.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 
 using namespace detail;
 using analysis::ChartEntry;
@@ -26,39 +26,28 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const Rgba kGreyed{150, 150, 150, 255};
 const Rgba kReferenceInk{20, 20, 20, 255};
 
-// Filled polygon, antialiased by 4 x 4 samples per pixel (even-odd rule).
-void fillPolygon(Image& image, const std::vector<std::pair<double, double>>& v, Rgba colour) {
+// Filled polygon (even-odd rule).
+void fillPolygon(Canvas& canvas, const std::vector<std::pair<double, double>>& v, Rgba colour) {
   if (v.size() < 3) return;
-  double x0 = v[0].first, x1 = x0, y0 = v[0].second, y1 = y0;
-  for (const auto& [x, y] : v)
-    x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-  auto inside = [&](double px, double py) {
-    bool in = false;
-    for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) {
-      const auto [xi, yi] = v[i];
-      const auto [xj, yj] = v[j];
-      if ((yi > py) != (yj > py) && px < xj + (py - yj) * (xi - xj) / (yi - yj)) in = !in;
-    }
-    return in;
-  };
-  constexpr int kSub = 4;
-  for (int y = static_cast<int>(std::floor(y0)); y <= static_cast<int>(std::ceil(y1)); ++y)
-    for (int x = static_cast<int>(std::floor(x0)); x <= static_cast<int>(std::ceil(x1)); ++x) {
-      int hits = 0;
-      for (int j = 0; j < kSub; ++j)
-        for (int i = 0; i < kSub; ++i)
-          hits += inside(x - 0.5 + (i + 0.5) / kSub, y - 0.5 + (j + 0.5) / kSub);
-      if (hits) blendPixel(image, x, y, colour, hits / double(kSub * kSub));
-    }
+  cairo_t* cr = canvas.cairo();
+  cairo_save(cr);
+  cairo_new_path(cr);
+  cairo_move_to(cr, v[0].first, v[0].second);
+  for (std::size_t i = 1; i < v.size(); ++i) cairo_line_to(cr, v[i].first, v[i].second);
+  cairo_close_path(cr);
+  cairo_set_fill_rule(cr, CAIRO_FILL_RULE_EVEN_ODD);
+  setColour(cr, colour);
+  cairo_fill(cr);
+  cairo_restore(cr);
 }
 
 // A marker of "radius" r about (cx, cy): the shapes are sized to look about
 // equally heavy.
-void fillMarker(Image& image, MarkerShape shape, double cx, double cy, double r, Rgba colour) {
+void fillMarker(Canvas& canvas, MarkerShape shape, double cx, double cy, double r, Rgba colour) {
   std::vector<std::pair<double, double>> v;
   switch (shape) {
     case MarkerShape::Disc:
-      fillDisc(image, cx, cy, r, colour);
+      fillDisc(canvas, cx, cy, r, colour);
       return;
     case MarkerShape::Square: {
       const double h = 0.89 * r;
@@ -80,27 +69,27 @@ void fillMarker(Image& image, MarkerShape shape, double cx, double cy, double r,
       break;
     }
   }
-  fillPolygon(image, v, colour);
+  fillPolygon(canvas, v, colour);
 }
 
 constexpr double kMarkerR = 6.0;
 
 // A data marker: a halo in the background colour keeps overlapping markers
 // apart; a regime that differs gets a red outline outside the halo.
-void drawChartMarker(Image& image, MarkerShape shape, double cx, double cy, Rgba colour,
+void drawChartMarker(Canvas& canvas, MarkerShape shape, double cx, double cy, Rgba colour,
                      bool regime_differs, Rgba background) {
   if (regime_differs) {
-    fillMarker(image, shape, cx, cy, kMarkerR + 4.6, kRegimeDiffersColour);
-    fillMarker(image, shape, cx, cy, kMarkerR + 2.2, background);
+    fillMarker(canvas, shape, cx, cy, kMarkerR + 4.6, kRegimeDiffersColour);
+    fillMarker(canvas, shape, cx, cy, kMarkerR + 2.2, background);
   } else {
-    fillMarker(image, shape, cx, cy, kMarkerR + 1.6, background);
+    fillMarker(canvas, shape, cx, cy, kMarkerR + 1.6, background);
   }
-  fillMarker(image, shape, cx, cy, kMarkerR, colour);
+  fillMarker(canvas, shape, cx, cy, kMarkerR, colour);
 }
 
-void drawReferenceStar(Image& image, double cx, double cy, Rgba background) {
-  fillMarker(image, MarkerShape::Star, cx, cy, kMarkerR + 1.4, background);
-  fillMarker(image, MarkerShape::Star, cx, cy, kMarkerR, kReferenceInk);
+void drawReferenceStar(Canvas& canvas, double cx, double cy, Rgba background) {
+  fillMarker(canvas, MarkerShape::Star, cx, cy, kMarkerR + 1.4, background);
+  fillMarker(canvas, MarkerShape::Star, cx, cy, kMarkerR, kReferenceInk);
 }
 
 bool completed(const ChartEntry& e) {
@@ -324,12 +313,12 @@ int legendTextLimit(const ChartFigureInfo& info) {
 }
 
 // Title and subtitle centred over [x0, x1) from the top margin down.
-void drawHeader(Image& image, const Font& font, const FigureStyle& st, const std::string& title,
+void drawHeader(Canvas& canvas, const Font& font, const FigureStyle& st, const std::string& title,
                 const std::string& subtitle, int x0, int x1) {
   int y = st.margin;
   auto centred = [&](const std::string& s, int px, Rgba colour) {
     const std::string t = elideText(font, s, px, x1 - x0);
-    font.draw(image, x0 + (x1 - x0 - font.width(t, px)) / 2, y + font.ascent(px), t, px, colour);
+    font.draw(canvas, x0 + (x1 - x0 - font.width(t, px)) / 2, y + font.ascent(px), t, px, colour);
     y += font.ascent(px) + font.descent(px) + kLineGap;
   };
   if (!title.empty()) centred(title, st.title_px, st.text);
@@ -561,55 +550,55 @@ ChartFigureLayout chartLayout(const std::vector<ChartEntry>& entries, const Char
   return out;
 }
 
-Image chartFigure(const std::vector<ChartEntry>& entries, const ChartFigureInfo& info) {
+Canvas chartFigure(const std::vector<ChartEntry>& entries, const ChartFigureInfo& info) {
   const ChartFigureLayout layout = chartLayout(entries, info);
   const FigureStyle& st = info.style;
   const Font& font = figureFont();
   const ChartIndex ix = chartIndex(entries);
-  Image image(layout.width, layout.height);
-  clearFigure(image, st);
+  Canvas canvas(layout.width, layout.height);
+  clearFigure(canvas, st);
 
   const int rows = static_cast<int>(layout.points.size());
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < kChartMeasures; ++c) {
       const ChartMeasure m = static_cast<ChartMeasure>(c);
       const PlotAxes& ax = layout.panel(r, m);
-      ClipTo clip(image, ax.plot);
+      ClipTo clip(canvas, ax.plot);
       // The reference's own uncertainty: errors inside are as good as exact.
       const double se = rowReferenceSe(entries, ix, r, m, info.sigma);
       if (std::isfinite(se) && se > 0) {
         const int top = static_cast<int>(std::ceil(ax.pixelY(2 * se)));
         const int bottom = static_cast<int>(std::ceil(ax.pixelY(0)));
-        fillRect(image, {ax.plot.x, top, ax.plot.w, bottom - top}, kReferenceBandColour);
+        fillRect(canvas, {ax.plot.x, top, ax.plot.w, bottom - top}, kReferenceBandColour);
       }
       const std::vector<PanelPoint> pts = panelPoints(entries, ix, r, m, info.sigma);
       const std::vector<PanelPoint> front = paretoOf(pts);
       for (std::size_t k = 1; k < front.size(); ++k)
-        drawLine(image, ax.pixelX(front[k - 1].x), ax.pixelY(front[k - 1].error),
+        drawLine(canvas, ax.pixelX(front[k - 1].x), ax.pixelY(front[k - 1].error),
                  ax.pixelX(front[k].x), ax.pixelY(front[k].error), 1.6, kParetoColour);
       // Settings first, the reference star on top.
       for (const PanelPoint& p : pts) {
         const ChartEntry& e = entries[p.entry];
         if (e.is_reference) continue;
-        drawChartMarker(image, methodMarker(e.method), ax.pixelX(p.x), ax.pixelY(p.error),
+        drawChartMarker(canvas, methodMarker(e.method), ax.pixelX(p.x), ax.pixelY(p.error),
                         chartSettingColour(ix.setting[p.entry]), !e.same_regime, st.background);
       }
       for (const PanelPoint& p : pts)
         if (entries[p.entry].is_reference)
-          drawReferenceStar(image, ax.pixelX(p.x), ax.pixelY(p.error), st.background);
+          drawReferenceStar(canvas, ax.pixelX(p.x), ax.pixelY(p.error), st.background);
     }
-    for (int c = 0; c < kChartMeasures; ++c) drawPlotAxes(image, layout.panel(r, ChartMeasure(c)));
+    for (int c = 0; c < kChartMeasures; ++c) drawPlotAxes(canvas, layout.panel(r, ChartMeasure(c)));
     // The row title: which state point, left-aligned with the figure margin.
     const auto first = std::find_if(entries.begin(), entries.end(), [&](const ChartEntry& e) {
       return e.point == layout.points[r];
     });
     const std::string title = elideText(font, chartRowTitle(*first), st.label_px,
                                         layout.panels.back().plot.right() - st.margin);
-    font.draw(image, st.margin, layout.row_title_baselines[r], title, st.label_px, st.text);
+    font.draw(canvas, st.margin, layout.row_title_baselines[r], title, st.label_px, st.text);
   }
   const int grid_x0 = layout.panels.front().plot.x, grid_x1 = layout.panels.back().plot.right();
-  drawHeader(image, font, st, info.title, info.subtitle, grid_x0, grid_x1);
-  font.draw(image, (grid_x0 + grid_x1 - font.width(kCostLabel, st.label_px)) / 2,
+  drawHeader(canvas, font, st, info.title, info.subtitle, grid_x0, grid_x1);
+  font.draw(canvas, (grid_x0 + grid_x1 - font.width(kCostLabel, st.label_px)) / 2,
             layout.x_label_baseline, kCostLabel, st.label_px, st.text);
 
   const std::vector<ChartLegendRow> legend = chartLegend(
@@ -619,31 +608,31 @@ Image chartFigure(const std::vector<ChartEntry>& entries, const ChartFigureInfo&
     const double cx = lc.symbolX(), cy = lc.centreY();
     switch (row.kind) {
       case ChartLegendRow::Reference:
-        fillMarker(image, MarkerShape::Star, cx, cy, kMarkerR,
+        fillMarker(canvas, MarkerShape::Star, cx, cy, kMarkerR,
                    row.greyed ? kGreyed : kReferenceInk);
         break;
       case ChartLegendRow::Setting:
-        drawChartMarker(image, row.shape, cx, cy,
+        drawChartMarker(canvas, row.shape, cx, cy,
                         row.greyed ? kGreyed : chartSettingColour(row.setting), false,
                         st.background);
         break;
       case ChartLegendRow::Failed:
-        drawX(image, cx - 4, cy - 4, cx + 4, cy + 4, kGreyed, 1.6);
+        drawX(canvas, cx - 4, cy - 4, cx + 4, cy + 4, kGreyed, 1.6);
         break;
       case ChartLegendRow::Band:
-        fillRect(image, lc.swatch(28, 17), kReferenceBandColour);
+        fillRect(canvas, lc.swatch(28, 17), kReferenceBandColour);
         break;
       case ChartLegendRow::Differs:
-        drawChartMarker(image, MarkerShape::Disc, cx, cy, st.background, true, st.background);
+        drawChartMarker(canvas, MarkerShape::Disc, cx, cy, st.background, true, st.background);
         break;
       case ChartLegendRow::Pareto:
-        lc.line(image, 15, 1.6, kParetoColour);
+        lc.line(canvas, 15, 1.6, kParetoColour);
         break;
     }
     const bool grey = row.greyed || row.kind == ChartLegendRow::Failed;
-    lc.text(image, row.text, grey ? kGreyed : st.text);
+    lc.text(canvas, row.text, grey ? kGreyed : st.text);
   }
-  return image;
+  return canvas;
 }
 
 // ---------------------------------------------------------------- stability map
@@ -848,13 +837,13 @@ StabilityMapLayout stabilityLayout(const std::vector<StabilityCell>& cells,
   return out;
 }
 
-Image stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapInfo& info) {
+Canvas stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapInfo& info) {
   const StabilityMapLayout layout = stabilityLayout(cells, info);
   const FigureStyle& st = info.style;
   const Font& font = figureFont();
   const PlotAxes& ax = layout.axes;
-  Image image(layout.width, layout.height);
-  clearFigure(image, st);
+  Canvas canvas(layout.width, layout.height);
+  clearFigure(canvas, st);
   const int nr = static_cast<int>(layout.rows.size());
   const int nc = static_cast<int>(layout.frequencies.size());
   const int px = cellTextPx(st, ax.plot.h / std::max(1, nr));
@@ -864,10 +853,10 @@ Image stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapIn
     if (row.header()) {
       // The method's group starts here.
       const Rect band = layout.cell(r, 0);
-      fillRect(image, {band.x, band.y + 1, band.w, band.h - 2}, kHeaderBand);
+      fillRect(canvas, {band.x, band.y + 1, band.w, band.h - 2}, kHeaderBand);
       const std::string t = elideText(font, methodTitle(row.method), st.tick_px, band.w - 12);
-      font.draw(image, band.x + 8, centredBaseline(font, band.y, band.h, st.tick_px), t, st.tick_px,
-                st.text);
+      font.draw(canvas, band.x + 8, centredBaseline(font, band.y, band.h, st.tick_px), t,
+                st.tick_px, st.text);
       continue;
     }
     for (int c = 0; c < nc; ++c) {
@@ -876,36 +865,36 @@ Image stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapIn
       const Rect inner{cell.x + 1, cell.y + 1, cell.w - 2, cell.h - 2};
       const int k = layout.cellIndex(r, c);
       if (k < 0) {
-        strokeRect(image, inner, 1, kMissingOutline);
+        strokeRect(canvas, inner, 1, kMissingOutline);
         continue;
       }
       const StabilityStatus status = stabilityStatus(cells[k]);
       const Rgba fill = stabilityColour(status, cells[k].failure_kind);
-      fillRect(image, inner, fill);
+      fillRect(canvas, inner, fill);
       if (status != StabilityStatus::Failed) continue;
       const std::string code = failureCode(font, cells[k].failure_kind, px, inner.w - 6);
       if (code.empty()) continue;
-      font.draw(image, inner.x + (inner.w - font.width(code, px)) / 2,
+      font.draw(canvas, inner.x + (inner.w - font.width(code, px)) / 2,
                 centredBaseline(font, inner.y, inner.h, px), code, px, textOn(fill));
     }
   }
-  drawPlotAxes(image, ax);
+  drawPlotAxes(canvas, ax);
 
   LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
   for (const StabilityLegendRow& l : stabilityLegend(cells, anyMissing(layout))) {
     const Rect sw = lc.swatch(40, 19);
     const Rgba fill = stabilityColour(l.status, l.kind);
-    fillRect(image, sw, fill);
-    if (l.status == StabilityStatus::Missing) strokeRect(image, sw, 1, kMissingOutline);
+    fillRect(canvas, sw, fill);
+    if (l.status == StabilityStatus::Missing) strokeRect(canvas, sw, 1, kMissingOutline);
     if (l.status == StabilityStatus::Failed) {
       const int lpx = std::max(9, st.tick_px - 5);
       const std::string code = failureCode(font, l.kind, lpx, sw.w - 4);
-      font.draw(image, sw.x + (sw.w - font.width(code, lpx)) / 2,
+      font.draw(canvas, sw.x + (sw.w - font.width(code, lpx)) / 2,
                 centredBaseline(font, sw.y, sw.h, lpx), code, lpx, textOn(fill));
     }
-    lc.text(image, l.text);
+    lc.text(canvas, l.text);
   }
-  return image;
+  return canvas;
 }
 
-}  // namespace panflow::render
+}  // namespace panflow::figures

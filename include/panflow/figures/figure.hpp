@@ -26,10 +26,11 @@
 #include "panflow/analysis/contours.hpp"
 #include "panflow/analysis/fields.hpp"
 #include "panflow/core/image.hpp"
-#include "panflow/render/overlay2d.hpp"
-#include "panflow/render/text.hpp"
+#include "panflow/figures/canvas.hpp"
+#include "panflow/figures/overlay2d.hpp"
+#include "panflow/figures/text.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 
 // The font figures use unless an Axes names another: DejaVu Sans
 // (defaultFontPath()), loaded once. panflow::Error if it is missing.
@@ -37,16 +38,16 @@ const Font& figureFont();
 
 struct FigureStyle {
   Rgba background = {255, 255, 255, 255};
-  Rgba text = {20, 20, 20, 255};           // title, labels, tick labels
+  Rgba text = {20, 20, 20, 255};  // title, labels, tick labels
   Rgba subtitle_text = {70, 70, 70, 255};
-  Rgba frame = {20, 20, 20, 255};          // plot frame, ticks, colour-bar outline
+  Rgba frame = {20, 20, 20, 255};  // plot frame, ticks, colour-bar outline
   int title_px = 26;
   int subtitle_px = 18;
-  int label_px = 21;  // axis labels, colour-bar label
-  int tick_px = 17;   // tick labels
-  int frame_px = 2;   // frame width, drawn just outside the plot rect
-  int tick_length = 7;  // outward
-  int margin = 18;    // image edge to the outermost text
+  int label_px = 21;          // axis labels, colour-bar label
+  int tick_px = 17;           // tick labels
+  int frame_px = 2;           // frame width, drawn just outside the plot rect
+  int tick_length = 7;        // outward
+  int margin = 18;            // canvas edge to the outermost text
   int tick_spacing_px = 130;  // about one major tick per this many pixels
 };
 
@@ -70,24 +71,24 @@ struct AxesLayoutOptions {
 // scale for both directions (equal aspect ratio).
 struct Axes {
   double x_min = 0, x_max = 1, y_min = 0, y_max = 1;  // data range [axis units]
-  double unit = 1;       // metres per axis unit (sigma): field coordinates are divided by it
-  Rect plot;             // pixels of the data range
-  double scale = 1;      // pixels per axis unit
+  double unit = 1;   // metres per axis unit (sigma): field coordinates are divided by it
+  Rect plot;         // pixels of the data range
+  double scale = 1;  // pixels per axis unit
   std::string title, subtitle, x_label, y_label;
-  Rect colour_bar;       // the gradient rect of the reserved colour bar (empty: none)
+  Rect colour_bar;  // the gradient rect of the reserved colour bar (empty: none)
   double colour_min = 0, colour_max = 1;  // the range the layout reserved it for
   std::string colour_label;
   int legend_baseline = -1;  // baseline of the legend row (-1: none)
   FigureStyle style;
   const Font* font = nullptr;  // nullptr: figureFont()
 
-  // Axes filling `area` of an image: the largest plot of equal aspect ratio
+  // Axes filling `area` of a canvas: the largest plot of equal aspect ratio
   // that leaves room for the title block, ticks, labels, colour bar and
   // legend, centred in what remains. panflow::Error unless x_min < x_max,
   // y_min < y_max, unit > 0 and the plot gets at least 16 px each way.
   static Axes layout(const Rect& area, double x_min, double x_max, double y_min, double y_max,
                      double unit, const AxesLayoutOptions& options = {});
-  // The image height for `width` at which layout() fills the width exactly
+  // The canvas height for `width` at which layout() fills the width exactly
   // (no bands left over above and below the plot).
   static int fittedHeight(int width, double x_min, double x_max, double y_min, double y_max,
                           const AxesLayoutOptions& options = {});
@@ -112,18 +113,18 @@ struct Axes {
   double yTickStep() const;
 };
 
-// Background fill of the whole image.
-void clearFigure(Image& image, const FigureStyle& style = {});
+// Background fill of the whole canvas.
+void clearFigure(Canvas& canvas, const FigureStyle& style = {});
 // Frame (just outside axes.plot), outward ticks at xTicks()/yTicks() (tick
 // mark of value v: column lround(pixelX(v)) below the frame, row
 // lround(pixelY(v)) left of it), tick labels, axis labels (the y label reads
 // upwards) and the title and subtitle centred over the plot (too long:
 // cut with an ellipsis). Draw it after the data.
-void drawAxes(Image& image, const Axes& axes);
+void drawAxes(Canvas& canvas, const Axes& axes);
 
 // A vertical colour bar in axes.colour_bar (figure style: dark outline and
 // text, no panel). Nothing if the layout reserved none. Returns its footprint.
-Rect drawFigureColourBar(Image& image, const Axes& axes, const std::string& map, double min,
+Rect drawFigureColourBar(Canvas& canvas, const Axes& axes, const std::string& map, double min,
                          double max, const std::string& label);
 
 // ---------------------------------------------------------------- arrows
@@ -155,10 +156,10 @@ struct ArrowStyle {
   // covers only now and then: a handful of samples with a biased mean.)
   std::int64_t min_count = 1;
   double min_count_fraction = 0.05;
-  double shaft_px = 0;   // 0: scaled with the cell size (about cell / 18, at least 1.3)
+  double shaft_px = 0;        // 0: scaled with the cell size (about cell / 18, at least 1.3)
   double head_length = 0.38;  // fraction of the arrow length, capped by max_head_cells
   double max_head_cells = 0.32;
-  double head_width = 0.8;    // head base width / head length
+  double head_width = 0.8;  // head base width / head length
   // Colour bar in the reserved place (if any) with this label.
   bool colour_bar = true;
   std::string colour_label = "speed |v| [m/s]";
@@ -175,22 +176,22 @@ struct ArrowFieldResult {
   std::int64_t min_count = 1;   // the sample threshold used
   double pixels_per_value = 0;  // magnitude mode: the scale used
   double colour_min = 0, colour_max = 0;
-  double legend_value = 0;      // 0 if no legend was drawn
-  Rect colour_bar, legend;      // what was drawn there (empty if nothing)
+  double legend_value = 0;  // 0 if no legend was drawn
+  Rect colour_bar, legend;  // what was drawn there (empty if nothing)
 };
 
 // Arrow glyphs centred on the cell centres (shaft and filled head, pointing
 // along (u, v) with y up), then the colour bar and (magnitude mode) the scale
 // arrow in the places the layout reserved. InputError for an unknown map.
-ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::VectorField& field,
-                                const ArrowStyle& style = {});
+ArrowFieldResult drawArrowField(Canvas& canvas, const Axes& axes,
+                                const analysis::VectorField& field, const ArrowStyle& style = {});
 // The colour range and the magnitude scale drawArrowField would use.
 ArrowFieldResult arrowFieldScale(const Axes& axes, const analysis::VectorField& field,
                                  const ArrowStyle& style = {});
 
 // One arrow from (x0, y0) to (x1, y1) in pixels: shaft of width `shaft_px`,
 // filled antialiased head of the given length and base width.
-void drawArrow(Image& image, double x0, double y0, double x1, double y1, double shaft_px,
+void drawArrow(Canvas& canvas, double x0, double y0, double x1, double y1, double shaft_px,
                double head_length_px, double head_width_px, Rgba colour);
 
 // ---------------------------------------------------------------- scalars
@@ -204,15 +205,15 @@ struct ScalarMapOptions {
   double clip_radius = 0, clip_cx = 0, clip_cy = 0;
 };
 
-// Fills each cell with colourMap(map, (value - min) / (max - min)) (clamped);
+// Fills each cell with analysis::colourMap(map, (value - min) / (max - min)) (clamped);
 // NaN cells are left as they are. InputError for an unknown map,
 // panflow::Error unless min < max.
-void drawScalarMap(Image& image, const Axes& axes, const analysis::ScalarField& field,
+void drawScalarMap(Canvas& canvas, const Axes& axes, const analysis::ScalarField& field,
                    const std::string& map, double min, double max,
                    const ScalarMapOptions& options = {});
 
 struct ContourStyle {
-  // Line colour: uniform `colour`, or (map non-empty) colourMap(map, t) of the
+  // Line colour: uniform `colour`, or (map non-empty) analysis::colourMap(map, t) of the
   // level on [colour_min, colour_max].
   Rgba colour = {25, 25, 25, 255};
   std::string map;
@@ -242,32 +243,32 @@ struct ContourResult {
 // connected lines long enough to carry it: inside the plot, overlapping no
 // earlier label and no `avoid` rect, preferring places far from those, on
 // straight stretches near the middle of long lines.
-ContourResult drawContours(Image& image, const Axes& axes, const analysis::ScalarField& field,
+ContourResult drawContours(Canvas& canvas, const Axes& axes, const analysis::ScalarField& field,
                            const std::vector<double>& levels, const ContourStyle& style = {});
 
 // ---------------------------------------------------------------- markers
 
 // Circle of the given radius [axis units] about (cx, cy), antialiased, width in pixels.
-void strokeCircle(Image& image, const Axes& axes, double cx, double cy, double radius,
+void strokeCircle(Canvas& canvas, const Axes& axes, double cx, double cy, double radius,
                   double width_px, Rgba colour);
 // Annular sector r_inner <= r <= r_outer [axis units] about (cx, cy) from
 // angle a0 counter-clockwise to a1 (radians): the sweep is a1 - a0 reduced to
 // [0, 2 pi), or a full turn if |a1 - a0| >= 2 pi. Blended with colour (its
 // alpha scales the coverage), antialiased edges, clipped to the plot.
-void fillSector(Image& image, const Axes& axes, double cx, double cy, double r_inner,
+void fillSector(Canvas& canvas, const Axes& axes, double cx, double cy, double r_inner,
                 double r_outer, double a0, double a1, Rgba colour);
 // Text with a halo (the text's ink dilated by halo_px) drawn first.
-void drawHaloText(Image& image, const Font& font, int x, int baseline, const std::string& text,
+void drawHaloText(Canvas& canvas, const Font& font, int x, int baseline, const std::string& text,
                   int px, Rgba colour, Rgba halo, int halo_px);
 
 struct ContactZoneMarkers {
-  double pan_radius = 12.5;        // [axis units] (R / sigma); 0: no rim
+  double pan_radius = 12.5;  // [axis units] (R / sigma); 0: no rim
   // Azimuth of the projection of the pan normal n in the map's frame. In the
   // co-rotating frame of analysis::PressureAccumulator (theta = omega t on
   // +x) model.md M1 puts it at phi - omega t = -alpha: see contactZoneAngles.
   double normal_azimuth = 0;
-  double normal_length = 0.55;     // arrow length, fraction of pan_radius
-  bool normal_arrows = true;       // "n" and "−n"
+  double normal_length = 0.55;  // arrow length, fraction of pan_radius
+  bool normal_arrows = true;    // "n" and "−n"
   // The rising half of the bottom, shaded: from rising_from counter-clockwise
   // to rising_to (radians). NaN: none.
   double rising_from = std::numeric_limits<double>::quiet_NaN();
@@ -287,13 +288,13 @@ struct ContactZoneMarkers {
 };
 
 // The rising-half shading (if any). Call before the data when inside the rim.
-void drawRisingHalf(Image& image, const Axes& axes, const ContactZoneMarkers& markers);
+void drawRisingHalf(Canvas& canvas, const Axes& axes, const ContactZoneMarkers& markers);
 // Rim circle, the rising half's label, n and −n arrows with their labels.
-void drawContactZoneMarkers(Image& image, const Axes& axes, const ContactZoneMarkers& markers);
+void drawContactZoneMarkers(Canvas& canvas, const Axes& axes, const ContactZoneMarkers& markers);
 // A marker at azimuth `azimuth` [rad]: a filled triangle just outside the
 // circle of radius `rim_radius` pointing at the centre, labelled `label`, and
 // (radius > 0) a ring around the point (radius, azimuth).
-void drawAzimuthMarker(Image& image, const Axes& axes, double azimuth, double rim_radius,
+void drawAzimuthMarker(Canvas& canvas, const Axes& axes, double azimuth, double rim_radius,
                        double radius, const std::string& label, Rgba colour);
 
 // The angles of model.md M1 in the co-rotating frame (theta = omega t along
@@ -309,13 +310,13 @@ ContactZoneAngles contactZoneAngles(double alpha_rad);
 // ---------------------------------------------------------------- whole figures
 
 struct FigureInfo {
-  std::string title;     // e.g. "f = 25.5 Hz, α = 144° — bottom-layer velocity"
-  std::string subtitle;  // optional second line
-  double sigma = 0.0115;       // [m]: the length unit of the axes
+  std::string title;                 // e.g. "f = 25.5 Hz, α = 144° — bottom-layer velocity"
+  std::string subtitle;              // optional second line
+  double sigma = 0.0115;             // [m]: the length unit of the axes
   std::string unit_name = "\u03c3";  // axis labels "<x_name> / <unit_name>"
-  double pan_radius = 0.14375; // R [m]; 0: no rim drawn
+  double pan_radius = 0.14375;       // R [m]; 0: no rim drawn
   int width = 1200;
-  int height = 0;        // 0: fitted to the data's aspect ratio (Axes::fittedHeight)
+  int height = 0;  // 0: fitted to the data's aspect ratio (Axes::fittedHeight)
   FigureStyle style;
   // Velocity figures.
   ArrowStyle arrows;
@@ -341,22 +342,22 @@ struct FigureInfo {
   double normal_azimuth = 0;  // see ContactZoneMarkers (contactZoneAngles gives M1's)
   double rising_from = std::numeric_limits<double>::quiet_NaN();
   double rising_to = std::numeric_limits<double>::quiet_NaN();
-  bool peak_marker = true;   // marker at the maximum's azimuth, spread in the subtitle
+  bool peak_marker = true;  // marker at the maximum's azimuth, spread in the subtitle
 };
 
 // The velocity field (bottom layer: x, y; slab: s, z — axis labels from the
 // field's x_name / y_name) as arrows with colour bar and (magnitude mode)
 // scale arrow; the pan rim on plan views.
-Image velocityFigure(const analysis::VectorField& field, const FigureInfo& info);
+Canvas velocityFigure(const analysis::VectorField& field, const FigureInfo& info);
 
 // The contact-zone pressure: labelled contours, optionally over a filled map
 // (pressure_fill; squares without hits are measured zeros and drawn), colour
-// bar, rim, n and −n, rising half, and the maximum's marker; the subtitle gets "max at θ − ωt = 38° (r = 9.5σ),
-// block maxima 41° ± 15° (n = 300)".
-Image pressureFigure(const analysis::ScalarField& field, const analysis::PressurePeak& peak,
-                     const FigureInfo& info);
+// bar, rim, n and −n, rising half, and the maximum's marker; the subtitle gets "max at θ − ωt = 38°
+// (r = 9.5σ), block maxima 41° ± 15° (n = 300)".
+Canvas pressureFigure(const analysis::ScalarField& field, const analysis::PressurePeak& peak,
+                      const FigureInfo& info);
 // The subtitle text pressureFigure appends for `peak`.
 std::string pressurePeakText(const analysis::PressurePeak& peak, double sigma,
                              const std::string& unit_name = "\u03c3");
 
-}  // namespace panflow::render
+}  // namespace panflow::figures

@@ -1,103 +1,103 @@
-// 2D overlays on Images (see overlay2d.hpp).
-#include "panflow/render/overlay2d.hpp"
+// 2D drawing primitives, colour bars and text panels on canvases (see overlay2d.hpp).
+#include "panflow/figures/overlay2d.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "panflow/render/colour.hpp"
+#include "panflow/analysis/colour_maps.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 
-Rect unite(const Rect& a, const Rect& b) {
-  if (a.empty()) return b;
-  if (b.empty()) return a;
-  const int x = std::min(a.x, b.x), y = std::min(a.y, b.y);
-  return {x, y, std::max(a.right(), b.right()) - x, std::max(a.bottom(), b.bottom()) - y};
+void fillDisc(Canvas& canvas, double cx, double cy, double r, Rgba colour) {
+  if (!(r > 0) || !std::isfinite(cx) || !std::isfinite(cy) || !std::isfinite(r)) return;
+  cairo_t* cr = canvas.cairo();
+  cairo_new_path(cr);
+  cairo_arc(cr, cx, cy, r, 0, 2 * 3.14159265358979323846);
+  setColour(cr, colour);
+  cairo_fill(cr);
 }
 
-void blendPixel(Image& image, int x, int y, Rgba c, double coverage) {
-  if (!image.contains(x, y) || !(coverage > 0)) return;
-  const double a = std::min(coverage, 1.0) * c.a / 255.0;
-  const unsigned cov = static_cast<unsigned>(std::lround(a * 255.0));
-  if (cov == 0) return;
-  std::uint8_t* p = &image.pixels[(std::size_t(y) * image.width + x) * 4];
-  const unsigned inv = 255 - cov;
-  p[0] = static_cast<std::uint8_t>((c.r * cov + p[0] * inv + 127) / 255);
-  p[1] = static_cast<std::uint8_t>((c.g * cov + p[1] * inv + 127) / 255);
-  p[2] = static_cast<std::uint8_t>((c.b * cov + p[2] * inv + 127) / 255);
-  p[3] = static_cast<std::uint8_t>((255 * cov + p[3] * inv + 127) / 255);
+void fillRect(Canvas& canvas, const Rect& r, Rgba c) {
+  if (r.empty()) return;
+  cairo_t* cr = canvas.cairo();
+  // Clamp huge rects to the canvas (Cairo's fixed point has a limited range).
+  const double x0 = std::max(-2.0, double(r.x) - 0.5), y0 = std::max(-2.0, double(r.y) - 0.5);
+  const double x1 = std::min(canvas.width() + 2.0, double(r.x) + r.w - 0.5);
+  const double y1 = std::min(canvas.height() + 2.0, double(r.y) + r.h - 0.5);
+  if (!(x1 > x0) || !(y1 > y0)) return;
+  cairo_new_path(cr);
+  cairo_rectangle(cr, x0, y0, x1 - x0, y1 - y0);
+  setColour(cr, c);
+  cairo_fill(cr);
 }
 
-void fillDisc(Image& image, double cx, double cy, double r, Rgba colour) {
-  const int x0 = std::max(0, static_cast<int>(std::floor(cx - r - 1)));
-  const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(cx + r + 1)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(cy - r - 1)));
-  const int y1 = std::min(image.height - 1, static_cast<int>(std::ceil(cy + r + 1)));
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      const double coverage = std::clamp(r + 0.5 - std::hypot(x - cx, y - cy), 0.0, 1.0);
-      if (coverage > 0) blendPixel(image, x, y, colour, coverage);
-    }
-}
-
-void fillRect(Image& image, const Rect& r, Rgba c) {
-  // Clip in 64-bit so huge rects cannot overflow.
-  const long long x0 = std::max<long long>(0, r.x), y0 = std::max<long long>(0, r.y);
-  const long long x1 = std::min<long long>(image.width, static_cast<long long>(r.x) + r.w);
-  const long long y1 = std::min<long long>(image.height, static_cast<long long>(r.y) + r.h);
-  for (long long y = y0; y < y1; ++y)
-    for (long long x = x0; x < x1; ++x) {
-      if (c.a == 255)
-        image.set(static_cast<int>(x), static_cast<int>(y), c);
-      else
-        blendPixel(image, static_cast<int>(x), static_cast<int>(y), c);
-    }
-}
-
-void strokeRect(Image& image, const Rect& r, int width, Rgba c) {
+void strokeRect(Canvas& canvas, const Rect& r, int width, Rgba c) {
   if (r.empty() || width <= 0) return;
   width = std::min({width, (r.w + 1) / 2, (r.h + 1) / 2});
-  fillRect(image, {r.x, r.y, r.w, width}, c);                          // top
-  fillRect(image, {r.x, r.bottom() - width, r.w, width}, c);           // bottom
-  fillRect(image, {r.x, r.y + width, width, r.h - 2 * width}, c);      // left
-  fillRect(image, {r.right() - width, r.y + width, width, r.h - 2 * width}, c);  // right
+  cairo_t* cr = canvas.cairo();
+  cairo_new_path(cr);
+  // A frame as one even-odd shape: no double ink at the corners.
+  cairo_rectangle(cr, r.x - 0.5, r.y - 0.5, r.w, r.h);
+  cairo_rectangle(cr, r.x - 0.5 + width, r.y - 0.5 + width, r.w - 2.0 * width, r.h - 2.0 * width);
+  cairo_save(cr);
+  cairo_set_fill_rule(cr, CAIRO_FILL_RULE_EVEN_ODD);
+  setColour(cr, c);
+  cairo_fill(cr);
+  cairo_restore(cr);
 }
 
-void drawLine(Image& image, double x0, double y0, double x1, double y1, double width, Rgba c) {
+void drawLine(Canvas& canvas, double x0, double y0, double x1, double y1, double width, Rgba c) {
   if (!(width > 0) || !std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) ||
-      !std::isfinite(y1) || !std::isfinite(width) || image.width <= 0 || image.height <= 0)
+      !std::isfinite(y1) || !std::isfinite(width))
     return;
-  // Lines thinner than a pixel are drawn one pixel wide with less ink.
-  const double hw = std::max(width, 1.0) / 2, ink = std::min(width, 1.0);
-  const double reach = hw + 0.5;  // coverage is zero from here on
-  const double dx = x1 - x0, dy = y1 - y0, len2 = dx * dx + dy * dy, len = std::sqrt(len2);
-  const double bx0 = std::max(std::min(x0, x1) - reach, 0.0);
-  const double bx1 = std::min(std::max(x0, x1) + reach, image.width - 1.0);
-  const double by0 = std::max(std::min(y0, y1) - reach, 0.0);
-  const double by1 = std::min(std::max(y0, y1) + reach, image.height - 1.0);
-  if (bx0 > bx1 || by0 > by1) return;
-  const int ymin = static_cast<int>(std::ceil(by0)), ymax = static_cast<int>(std::floor(by1));
-  for (int y = ymin; y <= ymax; ++y) {
-    double xa = bx0, xb = bx1;
-    if (len > 0 && std::abs(dy) > 1e-9 * len) {
-      // Points within `reach` of the infinite line on this row.
-      const double nx = dy / len, ny = -dx / len;
-      const double base = x0 - ny * (y - y0) / nx, spread = reach / std::abs(nx);
-      xa = std::max(xa, base - spread), xb = std::min(xb, base + spread);
+  // Keep the coordinates within Cairo's fixed-point range: clip the segment
+  // to a box around the canvas first.
+  const double lo_x = -width - 4, hi_x = canvas.width() + width + 4;
+  const double lo_y = -width - 4, hi_y = canvas.height() + width + 4;
+  double t0 = 0, t1 = 1;
+  const double dx = x1 - x0, dy = y1 - y0;
+  auto clipEdge = [&](double p, double q) {
+    if (p == 0) return q >= 0;
+    const double t = q / p;
+    if (p < 0) {
+      if (t > t1) return false;
+      t0 = std::max(t0, t);
+    } else {
+      if (t < t0) return false;
+      t1 = std::min(t1, t);
     }
-    const int xmin = static_cast<int>(std::ceil(xa)), xmax = static_cast<int>(std::floor(xb));
-    for (int x = xmin; x <= xmax; ++x) {
-      double px = x - x0, py = y - y0;
-      if (len2 > 0) {
-        const double s = std::clamp((px * dx + py * dy) / len2, 0.0, 1.0);
-        px -= s * dx, py -= s * dy;
-      }
-      const double d = std::sqrt(px * px + py * py);
-      const double cov = std::clamp(reach - d, 0.0, 1.0) * ink;
-      if (cov > 0) blendPixel(image, x, y, c, cov);
-    }
-  }
+    return true;
+  };
+  if (!clipEdge(-dx, x0 - lo_x) || !clipEdge(dx, hi_x - x0) || !clipEdge(-dy, y0 - lo_y) ||
+      !clipEdge(dy, hi_y - y0))
+    return;
+  cairo_t* cr = canvas.cairo();
+  cairo_save(cr);
+  cairo_new_path(cr);
+  cairo_move_to(cr, x0 + t0 * dx, y0 + t0 * dy);
+  cairo_line_to(cr, x0 + t1 * dx, y0 + t1 * dy);
+  cairo_set_line_width(cr, width);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  setColour(cr, c);
+  cairo_stroke(cr);
+  cairo_restore(cr);
+}
+
+void drawImage(Canvas& canvas, const Image& source, const Rect& dest) {
+  if (source.width < 1 || source.height < 1 || dest.empty()) return;
+  const Canvas picture(source);
+  cairo_surface_t* surface = cairo_get_target(picture.cairo());
+  cairo_t* cr = canvas.cairo();
+  cairo_save(cr);
+  cairo_translate(cr, dest.x - 0.5, dest.y - 0.5);
+  cairo_scale(cr, double(dest.w) / source.width, double(dest.h) / source.height);
+  cairo_set_source_surface(cr, surface, 0, 0);
+  cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_GOOD);
+  cairo_pattern_set_extend(cairo_get_source(cr), CAIRO_EXTEND_PAD);
+  cairo_rectangle(cr, 0, 0, source.width, source.height);
+  cairo_fill(cr);
+  cairo_restore(cr);
 }
 
 double niceStep(double min, double max, int target) {
@@ -117,7 +117,8 @@ std::vector<double> niceTicks(double min, double max, int target) {
   const double eps = 1e-9;
   const long long k0 = static_cast<long long>(std::ceil(min / step - eps));
   const long long k1 = static_cast<long long>(std::floor(max / step + eps));
-  for (long long k = k0; k <= k1 && ticks.size() < 1000; ++k) ticks.push_back(k == 0 ? 0.0 : k * step);
+  for (long long k = k0; k <= k1 && ticks.size() < 1000; ++k)
+    ticks.push_back(k == 0 ? 0.0 : k * step);
   return ticks;
 }
 
@@ -128,8 +129,10 @@ std::string trueMinus(std::string s) {
   std::string out;
   for (std::size_t i = 0; i < s.size(); ++i) {
     const bool sign = s[i] == '-' && (i == 0 || s[i - 1] == 'e' || s[i - 1] == ' ');
-    if (sign) out += "\u2212";
-    else out += s[i];
+    if (sign)
+      out += "\u2212";
+    else
+      out += s[i];
   }
   return out;
 }
@@ -139,7 +142,6 @@ std::string format(const char* fmt, double v) {
   std::snprintf(buf, sizeof buf, fmt, v);
   return buf;
 }
-
 
 }  // namespace
 
@@ -164,7 +166,7 @@ struct TickMark {
 
 // Lays out (and with image != nullptr draws) the colour bar; returns the
 // footprint without the panel.
-Rect colourBarLayout(Image* image, const Font& font, const Rect& bar, const std::string& map,
+Rect colourBarLayout(Canvas* canvas, const Font& font, const Rect& bar, const std::string& map,
                      double min, double max, const std::string& label, int ticks,
                      const ColourBarStyle& st) {
   if (bar.empty()) return {};
@@ -173,16 +175,23 @@ Rect colourBarLayout(Image* image, const Font& font, const Rect& bar, const std:
   const int length = vertical ? bar.h : bar.w;
   Rect foot{bar.x - 1, bar.y - 1, bar.w + 2, bar.h + 2};  // with the outline
 
-  if (image) {
+  if (canvas) {
+    // One stripe per pixel, each reaching a little under the next one (which
+    // covers it): no seams between stripes in SVG or PDF viewers.
+    cairo_t* cr = canvas->cairo();
     for (int k = 0; k < length; ++k) {
-      const Rgba c = colourMap(map, length > 1 ? double(k) / (length - 1) : 0.0);
+      const Rgba c = analysis::colourMap(map, length > 1 ? double(k) / (length - 1) : 0.0);
+      const double over = k + 1 < length ? 0.6 : 0.0;
+      cairo_new_path(cr);
       if (vertical)
-        fillRect(*image, {bar.x, bar.bottom() - 1 - k, bar.w, 1}, c);
+        cairo_rectangle(cr, bar.x - 0.5, bar.bottom() - 1.5 - k - over, bar.w, 1 + over);
       else
-        fillRect(*image, {bar.x + k, bar.y, 1, bar.h}, c);
+        cairo_rectangle(cr, bar.x + k - 0.5, bar.y - 0.5, 1 + over, bar.h);
+      setColour(cr, c);
+      cairo_fill(cr);
     }
     // Outline just outside the gradient, so the gradient's pixels stay exact.
-    strokeRect(*image, {bar.x - 1, bar.y - 1, bar.w + 2, bar.h + 2}, 1, st.outline);
+    strokeRect(*canvas, {bar.x - 1, bar.y - 1, bar.w + 2, bar.h + 2}, 1, st.outline);
   }
 
   // Ticks.
@@ -214,9 +223,9 @@ Rect colourBarLayout(Image* image, const Font& font, const Rect& bar, const std:
     foot = unite(foot, tick);
     if (!tb.empty())
       foot = unite(foot, {tx + tb.left, baseline + tb.top, tb.right - tb.left, tb.bottom - tb.top});
-    if (image) {
-      fillRect(*image, tick, st.outline);
-      font.draw(*image, tx, baseline, m.text, px, st.text);
+    if (canvas) {
+      fillRect(*canvas, tick, st.outline);
+      font.draw(*canvas, tx, baseline, m.text, px, st.text);
     }
   }
 
@@ -230,16 +239,10 @@ Rect colourBarLayout(Image* image, const Font& font, const Rect& bar, const std:
       const int x0 = foot.right() + 6 + (font.ascent(px) + lb.top);
       const int y0 = bar.y + (bar.h - tw) / 2;
       foot = unite(foot, {x0, y0, th, tw});
-      if (image) {
-        Image glyphs(tw, th, Rgba{0, 0, 0, 255});
-        font.draw(glyphs, -lb.left, -lb.top, label, px, Rgba{255, 255, 255, 255});
-        // Rotate 90 degrees counter-clockwise: glyph pixel (u, v) goes to
-        // (x0 + v, y0 + tw - 1 - u).
-        for (int v = 0; v < th; ++v)
-          for (int u = 0; u < tw; ++u) {
-            const int cov = glyphs.at(u, v).r;
-            if (cov) blendPixel(*image, x0 + v, y0 + tw - 1 - u, st.text, cov / 255.0);
-          }
+      if (canvas) {
+        // Reading upwards: the pen starts at the bottom of the run, the
+        // ink's left edge at y0 + tw.
+        font.drawUp(*canvas, x0 - lb.top, y0 + tw + lb.left, label, px, st.text);
       }
     }
     return foot;
@@ -250,13 +253,16 @@ Rect colourBarLayout(Image* image, const Font& font, const Rect& bar, const std:
     const TextBounds lb = font.bounds(label, px);
     const int baseline = bar.y - 1 - 6 - font.descent(px) / 2;
     if (!lb.empty())
-      foot = unite(foot, {bar.x + lb.left, baseline + lb.top, lb.right - lb.left, lb.bottom - lb.top});
-    if (image) font.draw(*image, bar.x, baseline, label, px, st.text);
+      foot =
+          unite(foot, {bar.x + lb.left, baseline + lb.top, lb.right - lb.left, lb.bottom - lb.top});
+    if (canvas) font.draw(*canvas, bar.x, baseline, label, px, st.text);
   }
   return foot;
 }
 
-Rect padded(const Rect& r, int p) { return {r.x - p, r.y - p, r.w + 2 * p, r.h + 2 * p}; }
+Rect padded(const Rect& r, int p) {
+  return {r.x - p, r.y - p, r.w + 2 * p, r.h + 2 * p};
+}
 
 }  // namespace
 
@@ -266,23 +272,23 @@ Rect colourBarFootprint(const Font& font, const Rect& bar, double min, double ma
   return style.draw_panel && !foot.empty() ? padded(foot, style.padding) : foot;
 }
 
-Rect drawColourBar(Image& image, const Font& font, const Rect& bar, const std::string& map,
+Rect drawColourBar(Canvas& canvas, const Font& font, const Rect& bar, const std::string& map,
                    double min, double max, const std::string& label, int ticks,
                    const ColourBarStyle& style) {
-  colourMap(map, 0);  // InputError for an unknown map, before drawing anything
+  analysis::colourMap(map, 0);  // InputError for an unknown map, before drawing anything
   Rect foot = colourBarLayout(nullptr, font, bar, map, min, max, label, ticks, style);
   if (style.draw_panel && !foot.empty()) {
     foot = padded(foot, style.padding);
-    fillRect(image, foot, style.panel);
+    fillRect(canvas, foot, style.panel);
   }
-  colourBarLayout(&image, font, bar, map, min, max, label, ticks, style);
+  colourBarLayout(&canvas, font, bar, map, min, max, label, ticks, style);
   return foot;
 }
 
-Rect drawFrameText(Image& image, const Font& font, const std::vector<std::string>& lines,
+Rect drawFrameText(Canvas& canvas, const Font& font, const std::vector<std::string>& lines,
                    Corner corner, const TextPanelStyle& st) {
   if (lines.empty()) return {};
-  const int max_text_w = std::max(1, image.width - 2 * st.margin - 2 * st.padding);
+  const int max_text_w = std::max(1, canvas.width() - 2 * st.margin - 2 * st.padding);
   std::vector<std::string> text;
   int w = 0, h = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
@@ -294,13 +300,13 @@ Rect drawFrameText(Image& image, const Font& font, const std::vector<std::string
   Rect panel{0, 0, w + 2 * st.padding, h + 2 * st.padding};
   const bool left = corner == Corner::TopLeft || corner == Corner::BottomLeft;
   const bool top = corner == Corner::TopLeft || corner == Corner::TopRight;
-  panel.x = left ? st.margin : image.width - st.margin - panel.w;
-  panel.y = top ? st.margin : image.height - st.margin - panel.h;
-  fillRect(image, panel, st.panel);
+  panel.x = left ? st.margin : canvas.width() - st.margin - panel.w;
+  panel.y = top ? st.margin : canvas.height() - st.margin - panel.h;
+  fillRect(canvas, panel, st.panel);
   int cursor = panel.y + st.padding;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const int px = i == 0 ? st.title_px : st.body_px;
-    font.draw(image, panel.x + st.padding, cursor + font.ascent(px), text[i], px, st.text);
+    font.draw(canvas, panel.x + st.padding, cursor + font.ascent(px), text[i], px, st.text);
     cursor += font.ascent(px) + font.descent(px) + st.line_gap;
   }
   return panel;
@@ -323,10 +329,11 @@ std::vector<std::string> frameTextLines(const FrameTextInfo& info) {
   std::string omega;
   if (info.omega_t) omega = trueMinus(format("\u03c9\u209c = %.3g rad/s", *info.omega_t));
   if (info.omega_r)
-    omega += (omega.empty() ? "" : "   ") + trueMinus(format("\u03c9\u1d63 = %.3g rad/s", *info.omega_r));
+    omega += (omega.empty() ? "" : "   ") +
+             trueMinus(format("\u03c9\u1d63 = %.3g rad/s", *info.omega_r));
   if (!omega.empty()) lines.push_back(omega);
   for (const auto& e : info.extra) lines.push_back(e);
   return lines;
 }
 
-}  // namespace panflow::render
+}  // namespace panflow::figures

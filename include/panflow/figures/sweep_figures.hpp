@@ -35,10 +35,11 @@
 
 #include "panflow/analysis/sweep.hpp"
 #include "panflow/core/image.hpp"
-#include "panflow/render/figure.hpp"
-#include "panflow/render/plot.hpp"
+#include "panflow/figures/canvas.hpp"
+#include "panflow/figures/figure.hpp"
+#include "panflow/figures/plot.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 
 enum class RegimeClass { Heap, ToroidalInward, ToroidalOutward, ToroidalUnclear, Gas, Failed };
 
@@ -123,8 +124,8 @@ Rgba seriesColour(double frequency, int fi, int n, double f_min, double f_max,
 // the plots. Failed points and non-finite values are left out. The y range
 // of each panel: a nice range covering every mean +- se and 0.
 // panflow::Error if there is no completed point or the width is too small.
-Image circulationFigure(const std::vector<analysis::StatePointResult>& points,
-                        const SweepFigureInfo& info);
+Canvas circulationFigure(const std::vector<analysis::StatePointResult>& points,
+                         const SweepFigureInfo& info);
 
 // The (alpha, f) plane: x = alpha [deg], y = f [Hz]. Each point's cell filled
 // with its class colour (failed: grey with an X); the omega_t = 0 contour of
@@ -133,8 +134,8 @@ Image circulationFigure(const std::vector<analysis::StatePointResult>& points,
 // point: filled disc for tangential "with" the pan's rotation, open circle
 // for "against", small dot for "none"; legend of the classes, line and
 // markers present, right of the plot. panflow::Error if points is empty.
-Image phaseDiagram(const std::vector<analysis::StatePointResult>& points,
-                   const SweepFigureInfo& info);
+Canvas phaseDiagram(const std::vector<analysis::StatePointResult>& points,
+                    const SweepFigureInfo& info);
 
 // thumbnails[i] belongs to points[i] (empty Image or index past the end:
 // none). Cells in a grid, column by alpha, row by f (highest at the top),
@@ -142,12 +143,7 @@ Image phaseDiagram(const std::vector<analysis::StatePointResult>& points,
 // down, bilinear up), framed in the regime's ink colour with its short label;
 // alpha values along the bottom, f along the left; legend of the labels.
 // panflow::Error if points is empty.
-Image thumbnailAtlas(const std::vector<analysis::StatePointResult>& points,
-                     const std::vector<Image>& thumbnails, const SweepFigureInfo& info);
+Canvas thumbnailAtlas(const std::vector<analysis::StatePointResult>& points,
+                      const std::vector<Image>& thumbnails, const SweepFigureInfo& info);
 
-// `source` resampled to width x height: the average of the source pixels
-// each target pixel covers when shrinking, bilinear when enlarging (per
-// axis), alpha-weighted. Empty source or size < 1: an empty Image.
-Image resampleImage(const Image& source, int width, int height);
-
-}  // namespace panflow::render
+}  // namespace panflow::figures

@@ -13,12 +13,13 @@
 #include <vector>
 
 #include "panflow/core/image.hpp"
-#include "panflow/render/figure.hpp"
-#include "panflow/render/overlay2d.hpp"
-#include "panflow/render/plot.hpp"
-#include "panflow/render/text.hpp"
+#include "panflow/figures/canvas.hpp"
+#include "panflow/figures/figure.hpp"
+#include "panflow/figures/overlay2d.hpp"
+#include "panflow/figures/plot.hpp"
+#include "panflow/figures/text.hpp"
 
-namespace panflow::render::detail {
+namespace panflow::figures::detail {
 
 inline constexpr int kBarWidth = 26;
 inline constexpr int kBarGap = 26;       // frame to colour bar
@@ -67,42 +68,17 @@ inline std::vector<double> distinctValues(std::vector<double> v, double tol) {
   return out;
 }
 
-// Restores every pixel outside `keep` on destruction: what is drawn while it
-// lives is clipped to `keep`. (It copies the image: use it per layer, not per
-// primitive.)
-class ClipTo {
- public:
-  ClipTo(Image& image, const Rect& keep) : image_(image), saved_(image), keep_(keep) {}
-  ~ClipTo() {
-    for (int y = 0; y < image_.height; ++y) {
-      const bool row_in = y >= keep_.y && y < keep_.bottom();
-      for (int x = 0; x < image_.width; ++x) {
-        if (row_in && x >= keep_.x && x < keep_.right()) continue;
-        const std::size_t k = (std::size_t(y) * image_.width + x) * 4;
-        std::copy_n(&saved_.pixels[k], 4, &image_.pixels[k]);
-      }
-    }
-  }
-  ClipTo(const ClipTo&) = delete;
-  ClipTo& operator=(const ClipTo&) = delete;
-
- private:
-  Image& image_;
-  Image saved_;
-  Rect keep_;
-};
-
 // Text rotated 90 degrees counter-clockwise (reading upwards): its ink box
 // has its left edge at x and is centred vertically on y_centre. Returns the
-// rect covered (image nullptr: only measures).
-Rect drawTextUp(Image* image, const Font& font, int x, int y_centre, const std::string& text,
+// rect covered (canvas nullptr: only measures).
+Rect drawTextUp(Canvas* canvas, const Font& font, int x, int y_centre, const std::string& text,
                 int px, Rgba colour);
 // Filled triangle, antialiased by the distance of each pixel centre to the
 // nearest edge.
-void fillTriangle(Image& image, double ax, double ay, double bx, double by, double cx, double cy,
+void fillTriangle(Canvas& canvas, double ax, double ay, double bx, double by, double cx, double cy,
                   Rgba colour);
 // Antialiased ring of radius r [px] about (cx, cy), width_px wide.
-void strokeRing(Image& image, double cx, double cy, double r, double width_px, Rgba colour);
+void strokeRing(Canvas& canvas, double cx, double cy, double r, double width_px, Rgba colour);
 
 // ---------------------------------------------------------------- layout pieces
 
@@ -151,7 +127,7 @@ struct AxisTick {
 // centred over the plot (cut with an ellipsis when too long). The layout
 // these assume is the one of titleBlockHeight, xAxisBlockHeight and
 // yAxisBlockWidth.
-void drawFrameTicksAndLabels(Image& image, const Font& font, const FigureStyle& style,
+void drawFrameTicksAndLabels(Canvas& canvas, const Font& font, const FigureStyle& style,
                              const Rect& plot, const std::vector<AxisTick>& x_ticks,
                              const std::vector<AxisTick>& y_ticks, const std::string& x_label,
                              const std::string& y_label, const std::string& title,
@@ -207,11 +183,11 @@ struct LegendCursor {
   int x, y;
   int row = 0;
   double centreY() const { return y + (row + 0.5) * legendRowHeight(font, st); }
-  void text(Image& image, const std::string& s) { text(image, s, st.text); }
-  void text(Image& image, const std::string& s, Rgba colour) {
+  void text(Canvas& canvas, const std::string& s) { text(canvas, s, st.text); }
+  void text(Canvas& canvas, const std::string& s, Rgba colour) {
     const int baseline = static_cast<int>(
         std::lround(centreY() + 0.5 * (font.ascent(st.tick_px) - font.descent(st.tick_px))));
-    font.draw(image, x + kLegendSymbolW + kLegendTextGap, baseline, s, st.tick_px, colour);
+    font.draw(canvas, x + kLegendSymbolW + kLegendTextGap, baseline, s, st.tick_px, colour);
     ++row;
   }
   double symbolX() const { return x + 0.5 * kLegendSymbolW; }
@@ -220,17 +196,17 @@ struct LegendCursor {
     return {static_cast<int>(symbolX()) - w / 2, static_cast<int>(centreY()) - h / 2, w, h};
   }
   // A horizontal line symbol 2 x half_length long.
-  void line(Image& image, double half_length, double width, Rgba colour) const {
+  void line(Canvas& canvas, double half_length, double width, Rgba colour) const {
     const double cx = symbolX(), cy = centreY();
-    drawLine(image, cx - half_length, cy, cx + half_length, cy, width, colour);
+    drawLine(canvas, cx - half_length, cy, cx + half_length, cy, width, colour);
   }
 };
 
 // A cross from (x0, y0) to (x1, y1) and from (x0, y1) to (x1, y0).
-inline void drawX(Image& image, double x0, double y0, double x1, double y1, Rgba colour,
+inline void drawX(Canvas& canvas, double x0, double y0, double x1, double y1, Rgba colour,
                   double width) {
-  drawLine(image, x0, y0, x1, y1, width, colour);
-  drawLine(image, x0, y1, x1, y0, width, colour);
+  drawLine(canvas, x0, y0, x1, y1, width, colour);
+  drawLine(canvas, x0, y1, x1, y0, width, colour);
 }
 
-}  // namespace panflow::render::detail
+}  // namespace panflow::figures::detail

@@ -1,6 +1,6 @@
 // Figures of a sweep over the forcing plane (see sweep_figures.hpp; model.md
 // M5: omega_t and omega_r against alpha, the phase diagram of regimes).
-#include "panflow/render/sweep_figures.hpp"
+#include "panflow/figures/sweep_figures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,11 +8,11 @@
 #include <set>
 
 #include "figure_internal.hpp"
+#include "panflow/analysis/colour_maps.hpp"
 #include "panflow/analysis/contours.hpp"
 #include "panflow/core/error.hpp"
-#include "panflow/render/colour.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 
 using namespace detail;
 using analysis::StatePointResult;
@@ -210,12 +210,12 @@ Rgba seriesColour(double frequency, int fi, int n, double f_min, double f_max,
   if (n <= 6) {
     // Okabe & Ito without the yellow, which is too faint on white.
     static constexpr int order[] = {4, 5, 2, 6, 0, 1};
-    return bandColour(order[std::clamp(fi, 0, 5)]);
+    return analysis::bandColour(order[std::clamp(fi, 0, 5)]);
   }
   const double t = f_max > f_min ? (frequency - f_min) / (f_max - f_min) : 0;
   // Above the legend limit the colour bar shows the whole map; below it the
   // pale top end is left out.
-  return colourMap("viridis", n > std::max(1, info.max_legend_series) ? t : 0.9 * t);
+  return analysis::colourMap("viridis", n > std::max(1, info.max_legend_series) ? t : 0.9 * t);
 }
 
 SweepFigureLayout circulationLayout(const std::vector<StatePointResult>& points,
@@ -291,12 +291,12 @@ SweepFigureLayout circulationLayout(const std::vector<StatePointResult>& points,
   return out;
 }
 
-Image circulationFigure(const std::vector<StatePointResult>& points, const SweepFigureInfo& info) {
+Canvas circulationFigure(const std::vector<StatePointResult>& points, const SweepFigureInfo& info) {
   const SweepFigureLayout layout = circulationLayout(points, info);
   const FigureStyle& st = info.style;
   const Font& font = figureFont();
-  Image image(layout.width, layout.height);
-  clearFigure(image, st);
+  Canvas canvas(layout.width, layout.height);
+  clearFigure(canvas, st);
   const std::vector<Series> series = circulationSeries(points, layout.grid, info);
 
   const double line_px = 2.2, bar_px = 1.6, cap_half = 4.5, marker_r = 5.0;
@@ -308,11 +308,11 @@ Image circulationFigure(const std::vector<StatePointResult>& points, const Sweep
       const double s = tangential ? p->omega_t_se : p->omega_r_se;
       return std::isfinite(s) ? std::abs(s) : 0.0;
     };
-    ClipTo clip(image, ax.plot);
+    ClipTo clip(canvas, ax.plot);
     // Dashed zero line under the data.
     const double y0 = ax.pixelY(0);
     for (double x = ax.plot.x; x < ax.plot.right(); x += 14)
-      drawLine(image, x, y0, std::min<double>(x + 7, ax.plot.right()), y0, 1.2,
+      drawLine(canvas, x, y0, std::min<double>(x + 7, ax.plot.right()), y0, 1.2,
                Rgba{150, 150, 150, 255});
     for (const Series& s : series) {
       const StatePointResult* prev = nullptr;
@@ -322,7 +322,7 @@ Image circulationFigure(const std::vector<StatePointResult>& points, const Sweep
           continue;
         }
         if (prev)
-          drawLine(image, ax.pixelX(prev->alpha_deg), ax.pixelY(mean(prev)),
+          drawLine(canvas, ax.pixelX(prev->alpha_deg), ax.pixelY(mean(prev)),
                    ax.pixelX(p->alpha_deg), ax.pixelY(mean(p)), line_px, s.colour);
         prev = p;
       }
@@ -330,36 +330,37 @@ Image circulationFigure(const std::vector<StatePointResult>& points, const Sweep
     for (const Series& s : series)
       for (const StatePointResult* p : s.points) {
         if (!std::isfinite(mean(p)) || !(se(p) > 0)) continue;
-        const double x = ax.pixelX(p->alpha_deg);
+        // On a pixel centre: a crisp bar.
+        const double x = std::round(ax.pixelX(p->alpha_deg));
         const double lo = ax.pixelY(mean(p) - se(p)), hi = ax.pixelY(mean(p) + se(p));
-        drawLine(image, x, lo, x, hi, bar_px, s.colour);
-        drawLine(image, x - cap_half, lo, x + cap_half, lo, bar_px, s.colour);
-        drawLine(image, x - cap_half, hi, x + cap_half, hi, bar_px, s.colour);
+        drawLine(canvas, x, lo, x, hi, bar_px, s.colour);
+        drawLine(canvas, x - cap_half, lo, x + cap_half, lo, bar_px, s.colour);
+        drawLine(canvas, x - cap_half, hi, x + cap_half, hi, bar_px, s.colour);
       }
     for (const Series& s : series)
       for (const StatePointResult* p : s.points) {
         if (!std::isfinite(mean(p))) continue;
         const double x = ax.pixelX(p->alpha_deg), y = ax.pixelY(mean(p));
         // A white ring keeps overlapping markers apart.
-        strokeRing(image, x, y, marker_r + 0.9, 1.8, st.background);
-        fillDisc(image, x, y, marker_r, s.colour);
+        strokeRing(canvas, x, y, marker_r + 0.9, 1.8, st.background);
+        fillDisc(canvas, x, y, marker_r, s.colour);
       }
   }
-  for (const PlotAxes& ax : layout.panels) drawPlotAxes(image, ax);
+  for (const PlotAxes& ax : layout.panels) drawPlotAxes(canvas, ax);
 
   if (circulationColourBar(layout.grid, info)) {
     const std::vector<double>& fs = layout.grid.frequencies;
-    drawColourBar(image, font, layout.legend, "viridis", fs.front(), fs.back(), kColourBarLabel, 6,
+    drawColourBar(canvas, font, layout.legend, "viridis", fs.front(), fs.back(), kColourBarLabel, 6,
                   barStyle(st));
   } else {
     LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
     for (const Series& s : series) {
-      lc.line(image, 14, line_px, s.colour);
-      fillDisc(image, lc.symbolX(), lc.centreY(), marker_r, s.colour);
-      lc.text(image, frequencyText(s.frequency));
+      lc.line(canvas, 14, line_px, s.colour);
+      fillDisc(canvas, lc.symbolX(), lc.centreY(), marker_r, s.colour);
+      lc.text(canvas, frequencyText(s.frequency));
     }
   }
-  return image;
+  return canvas;
 }
 
 // ---------------------------------------------------------------- phase diagram
@@ -379,19 +380,19 @@ const Rgba kZeroLine{20, 20, 20, 255};
 const Rgba kFailedX{125, 125, 125, 255};
 constexpr double kZeroLinePx = 3.6;
 
-void drawTangentialMarker(Image& image, double x, double y, Tangential t, Rgba background) {
+void drawTangentialMarker(Canvas& canvas, double x, double y, Tangential t, Rgba background) {
   switch (t) {
     case Tangential::With:
-      fillDisc(image, x, y, 7.5, background);
-      fillDisc(image, x, y, 5.8, kMarkerInk);
+      fillDisc(canvas, x, y, 7.5, background);
+      fillDisc(canvas, x, y, 5.8, kMarkerInk);
       break;
     case Tangential::Against:
-      fillDisc(image, x, y, 7.5, background);
-      strokeRing(image, x, y, 5.0, 2.2, kMarkerInk);
+      fillDisc(canvas, x, y, 7.5, background);
+      strokeRing(canvas, x, y, 5.0, 2.2, kMarkerInk);
       break;
     case Tangential::None:
-      fillDisc(image, x, y, 3.8, background);
-      fillDisc(image, x, y, 2.4, kMarkerInk);
+      fillDisc(canvas, x, y, 3.8, background);
+      fillDisc(canvas, x, y, 2.4, kMarkerInk);
       break;
   }
 }
@@ -512,18 +513,18 @@ SweepFigureLayout phaseDiagramLayout(const std::vector<StatePointResult>& points
   return out;
 }
 
-Image phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigureInfo& info) {
+Canvas phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigureInfo& info) {
   const SweepFigureLayout layout = phaseDiagramLayout(points, info);
   const PlotAxes& ax = layout.panels[0];
   const SweepGrid& g = layout.grid;
   const FigureStyle& st = info.style;
   const Font& font = figureFont();
-  Image image(layout.width, layout.height);
-  clearFigure(image, st);
+  Canvas canvas(layout.width, layout.height);
+  clearFigure(canvas, st);
 
   const std::vector<analysis::Segment> zero_line = zeroTangentialLine(points, layout);
   {
-    ClipTo clip(image, ax.plot);
+    ClipTo clip(canvas, ax.plot);
     for (std::size_t fi = 0; fi < g.frequencies.size(); ++fi)
       for (std::size_t ai = 0; ai < g.alphas.size(); ++ai) {
         const int k = g.pointAt(static_cast<int>(fi), static_cast<int>(ai));
@@ -531,112 +532,46 @@ Image phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigur
         const RegimeClass c = regimeClass(points[k]);
         const Rect r = cellPixels(ax, layout.x_edges[ai], layout.x_edges[ai + 1],
                                   layout.y_edges[fi], layout.y_edges[fi + 1]);
-        fillRect(image, r, regimeFill(c));
+        fillRect(canvas, r, regimeFill(c));
         if (c == RegimeClass::Failed) {
           // An X over the middle of the cell, not reaching its neighbours.
           const double cx = r.x + 0.5 * (r.w - 1), cy = r.y + 0.5 * (r.h - 1);
           const double hx = 0.3 * r.w, hy = 0.3 * r.h;
-          drawX(image, cx - hx, cy - hy, cx + hx, cy + hy, kFailedX, 1.6);
+          drawX(canvas, cx - hx, cy - hy, cx + hx, cy + hy, kFailedX, 1.6);
         }
       }
     for (const analysis::Segment& s : zero_line)
-      drawLine(image, ax.pixelX(s.a.x), ax.pixelY(s.a.y), ax.pixelX(s.b.x), ax.pixelY(s.b.y),
+      drawLine(canvas, ax.pixelX(s.a.x), ax.pixelY(s.a.y), ax.pixelX(s.b.x), ax.pixelY(s.b.y),
                kZeroLinePx, kZeroLine);
     for (const StatePointResult& p : points)
       if (completed(p))
-        drawTangentialMarker(image, ax.pixelX(p.alpha_deg), ax.pixelY(p.frequency), tangentialOf(p),
-                             st.background);
+        drawTangentialMarker(canvas, ax.pixelX(p.alpha_deg), ax.pixelY(p.frequency),
+                             tangentialOf(p), st.background);
   }
-  drawPlotAxes(image, ax);
+  drawPlotAxes(canvas, ax);
 
   const PhaseLegend legend = phaseLegend(points, zero_line);
   LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
   for (RegimeClass c : legend.classes) {
     const Rect sw = lc.swatch(28, 17);
-    fillRect(image, sw, regimeFill(c));
-    strokeRect(image, sw, 1, regimeInk(c));
+    fillRect(canvas, sw, regimeFill(c));
+    strokeRect(canvas, sw, 1, regimeInk(c));
     if (c == RegimeClass::Failed)
-      drawX(image, sw.x + 5, sw.y + 3, sw.right() - 6, sw.bottom() - 4, kFailedX, 1.4);
-    lc.text(image, regimeLegendName(c));
+      drawX(canvas, sw.x + 5, sw.y + 3, sw.right() - 6, sw.bottom() - 4, kFailedX, 1.4);
+    lc.text(canvas, regimeLegendName(c));
   }
   if (legend.zero_line) {
-    lc.line(image, 15, kZeroLinePx, kZeroLine);
-    lc.text(image, "\u03c9\u209c = 0");
+    lc.line(canvas, 15, kZeroLinePx, kZeroLine);
+    lc.text(canvas, "\u03c9\u209c = 0");
   }
   for (Tangential t : legend.markers) {
-    drawTangentialMarker(image, lc.symbolX(), lc.centreY(), t, st.background);
-    lc.text(image, tangentialLegend(t));
+    drawTangentialMarker(canvas, lc.symbolX(), lc.centreY(), t, st.background);
+    lc.text(canvas, tangentialLegend(t));
   }
-  return image;
+  return canvas;
 }
 
 // ---------------------------------------------------------------- atlas
-
-Image resampleImage(const Image& src, int width, int height) {
-  if (src.width < 1 || src.height < 1 || width < 1 || height < 1) return {};
-  // Separable weights per target index: a box over the covered source
-  // pixels when shrinking, a tent (bilinear) when enlarging.
-  struct Tap {
-    int index;
-    double weight;
-  };
-  auto taps = [](int n_src, int n_dst) {
-    std::vector<std::vector<Tap>> out(n_dst);
-    const double s = double(n_src) / n_dst;  // source pixels per target pixel
-    for (int t = 0; t < n_dst; ++t) {
-      if (s > 1) {
-        const double a = t * s, b = (t + 1) * s;
-        for (int i = static_cast<int>(std::floor(a)); i < std::min(n_src, int(std::ceil(b))); ++i) {
-          const double w = std::min<double>(b, i + 1) - std::max<double>(a, i);
-          if (w > 0) out[t].push_back({i, w});
-        }
-      } else {
-        const double c = (t + 0.5) * s - 0.5;
-        const int i0 = static_cast<int>(std::floor(c));
-        const double f = c - i0;
-        out[t].push_back({std::clamp(i0, 0, n_src - 1), 1 - f});
-        out[t].push_back({std::clamp(i0 + 1, 0, n_src - 1), f});
-      }
-    }
-    return out;
-  };
-  const auto tx = taps(src.width, width), ty = taps(src.height, height);
-  // Premultiplied, horizontal pass first.
-  std::vector<double> mid(static_cast<std::size_t>(width) * src.height * 4, 0.0);
-  for (int y = 0; y < src.height; ++y)
-    for (int x = 0; x < width; ++x) {
-      double acc[4] = {0, 0, 0, 0}, wsum = 0;
-      for (const Tap& t : tx[x]) {
-        const Rgba c = src.at(t.index, y);
-        const double a = c.a / 255.0;
-        acc[0] += t.weight * c.r * a, acc[1] += t.weight * c.g * a, acc[2] += t.weight * c.b * a;
-        acc[3] += t.weight * a;
-        wsum += t.weight;
-      }
-      double* m = &mid[(static_cast<std::size_t>(y) * width + x) * 4];
-      for (int k = 0; k < 4; ++k) m[k] = wsum > 0 ? acc[k] / wsum : 0;
-    }
-  Image out(width, height);
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) {
-      double acc[4] = {0, 0, 0, 0}, wsum = 0;
-      for (const Tap& t : ty[y]) {
-        const double* m = &mid[(static_cast<std::size_t>(t.index) * width + x) * 4];
-        for (int k = 0; k < 4; ++k) acc[k] += t.weight * m[k];
-        wsum += t.weight;
-      }
-      for (double& v : acc) v = wsum > 0 ? v / wsum : 0;
-      const double a = acc[3];
-      auto channel = [&](double premultiplied) {
-        return static_cast<std::uint8_t>(
-            std::clamp(std::lround(a > 0 ? premultiplied / a : 0), 0L, 255L));
-      };
-      out.set(x, y,
-              {channel(acc[0]), channel(acc[1]), channel(acc[2]),
-               static_cast<std::uint8_t>(std::clamp(std::lround(255 * a), 0L, 255L))});
-    }
-  return out;
-}
 
 namespace {
 
@@ -664,10 +599,10 @@ Rect tagBox(const Font& font, int x, int y, const std::string& text, int px) {
 }
 
 // White text on a `fill` box, top-left corner at (x, y).
-void drawTag(Image& image, const Font& font, int x, int y, const std::string& text, int px,
+void drawTag(Canvas& canvas, const Font& font, int x, int y, const std::string& text, int px,
              Rgba fill) {
-  fillRect(image, tagBox(font, x, y, text, px), fill);
-  font.draw(image, x + kTagPad - font.bounds(text, px).left, y + font.ascent(px) - 1 + kTagPad / 2,
+  fillRect(canvas, tagBox(font, x, y, text, px), fill);
+  font.draw(canvas, x + kTagPad - font.bounds(text, px).left, y + font.ascent(px) - 1 + kTagPad / 2,
             text, px, Rgba{255, 255, 255, 255});
 }
 
@@ -727,15 +662,15 @@ SweepFigureLayout atlasLayout(const std::vector<StatePointResult>& points,
   return out;
 }
 
-Image thumbnailAtlas(const std::vector<StatePointResult>& points,
-                     const std::vector<Image>& thumbnails, const SweepFigureInfo& info) {
+Canvas thumbnailAtlas(const std::vector<StatePointResult>& points,
+                      const std::vector<Image>& thumbnails, const SweepFigureInfo& info) {
   const SweepFigureLayout layout = atlasLayout(points, thumbnails, info);
   const PlotAxes& ax = layout.panels[0];
   const SweepGrid& g = layout.grid;
   const FigureStyle& st = info.style;
   const Font& font = figureFont();
-  Image image(layout.width, layout.height);
-  clearFigure(image, st);
+  Canvas canvas(layout.width, layout.height);
+  clearFigure(canvas, st);
   const int px = tagPx(st);
 
   for (std::size_t fi = 0; fi < g.frequencies.size(); ++fi)
@@ -755,35 +690,32 @@ Image thumbnailAtlas(const std::vector<StatePointResult>& points,
         content.h = std::clamp(static_cast<int>(std::lround(t->height * s)), 1, room.h);
         content.x = room.x + (room.w - content.w) / 2,
         content.y = room.y + (room.h - content.h) / 2;
-        const Image scaled = resampleImage(*t, content.w, content.h);
-        for (int y = 0; y < content.h; ++y)
-          for (int x = 0; x < content.w; ++x)
-            blendPixel(image, content.x + x, content.y + y, scaled.at(x, y));
+        drawImage(canvas, *t, content);
       } else {
-        fillRect(image, content, Rgba{244, 244, 244, 255});
+        fillRect(canvas, content, Rgba{244, 244, 244, 255});
         const std::string none = "no image";
         const int w = font.width(none, px);
-        font.draw(image, content.x + (content.w - w) / 2,
+        font.draw(canvas, content.x + (content.w - w) / 2,
                   content.y + content.h / 2 + font.ascent(px) / 2, none, px,
                   Rgba{140, 140, 140, 255});
       }
-      strokeRect(image,
+      strokeRect(canvas,
                  {content.x - kCellFrame, content.y - kCellFrame, content.w + 2 * kCellFrame,
                   content.h + 2 * kCellFrame},
                  kCellFrame, regimeInk(c));
-      drawTag(image, font, content.x, content.y, regimeShortLabel(c), px, regimeInk(c));
+      drawTag(canvas, font, content.x, content.y, regimeShortLabel(c), px, regimeInk(c));
     }
-  drawPlotAxes(image, ax);
+  drawPlotAxes(canvas, ax);
 
   LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
   for (RegimeClass c : classesPresent(points)) {
     const std::string tag = regimeShortLabel(c);
     const Rect size = tagBox(font, 0, 0, tag, px);
     const Rect at = lc.swatch(size.w, size.h);
-    drawTag(image, font, at.x, at.y, tag, px, regimeInk(c));
-    lc.text(image, regimeLegendName(c));
+    drawTag(canvas, font, at.x, at.y, tag, px, regimeInk(c));
+    lc.text(canvas, regimeLegendName(c));
   }
-  return image;
+  return canvas;
 }
 
-}  // namespace panflow::render
+}  // namespace panflow::figures

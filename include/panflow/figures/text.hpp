@@ -1,15 +1,16 @@
-// Text on images with FreeType: antialiased glyphs alpha-blended onto an
-// Image, UTF-8 input (Greek letters, degree, plus-minus, ... anything the font
-// has; a missing glyph draws the font's .notdef box), clipped at the image
-// edges (nothing is ever written outside the image).
+// Text on canvases: a TrueType face loaded with FreeType and drawn and
+// measured by Cairo (glyph outlines, so SVG and PDF get real text), UTF-8
+// input (Greek letters, degree, plus-minus, ... anything the font has; a
+// missing glyph draws the font's .notdef box).
 #pragma once
 
 #include <memory>
 #include <string>
 
 #include "panflow/core/image.hpp"
+#include "panflow/figures/canvas.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 
 // The font the project uses: DejaVu Sans from the Debian package
 // fonts-dejavu-core (/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf).
@@ -26,9 +27,9 @@ struct TextBounds {
   bool empty() const { return right <= left || bottom <= top; }
 };
 
-// A TrueType/OpenType face with a glyph cache per pixel size. Not copyable;
-// movable. Drawing and measuring are const and thread-safe (the cache is
-// guarded by a mutex).
+// A TrueType/OpenType face. Not copyable; movable. Drawing and measuring are
+// const and thread-safe (the per-size cache is guarded by a mutex). Metrics
+// are unhinted, so a layout is the same on every surface.
 class Font {
  public:
   // panflow::Error naming the path (and the package fonts-dejavu-core) if the
@@ -44,11 +45,18 @@ class Font {
   // y_baseline (row 0 at the top), glyphs pixel_size pixels high (the em),
   // blended with colour (its alpha scales the coverage). Newlines and other
   // control characters are skipped. pixel_size < 1 draws nothing.
-  void draw(Image& image, int x, int y_baseline, const std::string& utf8, int pixel_size,
+  void draw(Canvas& canvas, double x, double y_baseline, const std::string& utf8, int pixel_size,
             Rgba colour) const;
+  // The same, reading upwards (rotated 90 degrees counter-clockwise about the
+  // pen origin).
+  void drawUp(Canvas& canvas, double x, double y_baseline, const std::string& utf8, int pixel_size,
+              Rgba colour) const;
+  // Appends the text's outline to the current Cairo path (for halos).
+  void path(Canvas& canvas, double x, double y_baseline, const std::string& utf8,
+            int pixel_size) const;
   // Advance width in pixels: where the pen ends (the layout width).
   int width(const std::string& utf8, int pixel_size) const;
-  // The pixels draw() can change, relative to (x, y_baseline).
+  // The ink box, relative to (x, y_baseline), in whole pixels.
   TextBounds bounds(const std::string& utf8, int pixel_size) const;
 
   // Font metrics at pixel_size, in whole pixels: ascender above the baseline,
@@ -58,7 +66,7 @@ class Font {
   int lineHeight(int pixel_size) const;
   // Whether the face has a glyph for code point c.
   bool hasGlyph(char32_t c) const;
-  const std::string& path() const;
+  const std::string& fontPath() const;
 
  private:
   struct Impl;
@@ -69,4 +77,4 @@ class Font {
 // max_width pixels at pixel size px (unchanged if it fits).
 std::string elideText(const Font& font, const std::string& s, int px, int max_width);
 
-}  // namespace panflow::render
+}  // namespace panflow::figures

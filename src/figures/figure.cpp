@@ -1,5 +1,5 @@
 // Paper figures of the M5 fields on the CPU (see figure.hpp).
-#include "panflow/render/figure.hpp"
+#include "panflow/figures/figure.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,11 +9,11 @@
 #include <utility>
 
 #include "figure_internal.hpp"
+#include "panflow/analysis/colour_maps.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/core/types.hpp"
-#include "panflow/render/colour.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 
 const Font& figureFont() {
   static const Font font(defaultFontPath());
@@ -43,69 +43,41 @@ std::string trueMinus(const std::string& s) {
   return out;
 }
 
-Rect drawTextUp(Image* image, const Font& font, int x, int y_centre, const std::string& text,
+Rect drawTextUp(Canvas* canvas, const Font& font, int x, int y_centre, const std::string& text,
                 int px, Rgba colour) {
   const TextBounds lb = font.bounds(text, px);
   if (lb.empty()) return {};
   const int tw = lb.right - lb.left, th = lb.bottom - lb.top;
   const int y0 = y_centre - tw / 2;
-  if (image) {
-    Image glyphs(tw, th, Rgba{0, 0, 0, 255});
-    font.draw(glyphs, -lb.left, -lb.top, text, px, Rgba{255, 255, 255, 255});
-    // Glyph pixel (u, v) goes to (x + v, y0 + tw - 1 - u).
-    for (int v = 0; v < th; ++v)
-      for (int u = 0; u < tw; ++u) {
-        const int cov = glyphs.at(u, v).r;
-        if (cov) blendPixel(*image, x + v, y0 + tw - 1 - u, colour, cov / 255.0);
-      }
-  }
+  // Ink box {x, y0, th, tw}: the baseline -lb.top right of x, the pen at the
+  // bottom of the run.
+  if (canvas) font.drawUp(*canvas, x - lb.top, y0 + tw + lb.left, text, px, colour);
   return {x, y0, th, tw};
 }
 
-// Coverage = 0.5 + signed distance to the nearest edge, clamped.
-void fillTriangle(Image& image, double ax, double ay, double bx, double by, double cx, double cy,
+void fillTriangle(Canvas& canvas, double ax, double ay, double bx, double by, double cx, double cy,
                   Rgba colour) {
-  const double area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
-  if (!(std::abs(area) > 1e-9)) return;
-  if (area < 0) std::swap(bx, cx), std::swap(by, cy);  // counter-clockwise in (x, y) pixel axes
-  const double px[3] = {ax, bx, cx}, py[3] = {ay, by, cy};
-  double nx[3], ny[3], off[3];
-  for (int k = 0; k < 3; ++k) {
-    const int m = (k + 1) % 3;
-    const double ex = px[m] - px[k], ey = py[m] - py[k], len = std::hypot(ex, ey);
-    // Inward normal for this orientation: (-ey, ex) / len.
-    nx[k] = -ey / len, ny[k] = ex / len;
-    off[k] = -(nx[k] * px[k] + ny[k] * py[k]);
-  }
-  const int x0 = std::max(0, static_cast<int>(std::floor(std::min({ax, bx, cx}) - 1)));
-  const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(std::max({ax, bx, cx}) + 1)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(std::min({ay, by, cy}) - 1)));
-  const int y1 =
-      std::min(image.height - 1, static_cast<int>(std::ceil(std::max({ay, by, cy}) + 1)));
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      double d = 1e300;
-      for (int k = 0; k < 3; ++k) d = std::min(d, nx[k] * x + ny[k] * y + off[k]);
-      const double cov = clamp01(d + 0.5);
-      if (cov > 0) blendPixel(image, x, y, colour, cov);
-    }
+  if (!std::isfinite(ax + ay + bx + by + cx + cy)) return;
+  cairo_t* cr = canvas.cairo();
+  cairo_new_path(cr);
+  cairo_move_to(cr, ax, ay);
+  cairo_line_to(cr, bx, by);
+  cairo_line_to(cr, cx, cy);
+  cairo_close_path(cr);
+  setColour(cr, colour);
+  cairo_fill(cr);
 }
 
-void strokeRing(Image& image, double cx, double cy, double r, double width_px, Rgba colour) {
+void strokeRing(Canvas& canvas, double cx, double cy, double r, double width_px, Rgba colour) {
   if (!(r > 0) || !(width_px > 0)) return;
-  // Thinner than a pixel: one pixel wide with proportionally less ink.
-  const double hw = std::max(width_px, 1.0) / 2, ink = std::min(width_px, 1.0);
-  const double reach = r + hw + 1;
-  const int x0 = std::max(0, static_cast<int>(std::floor(cx - reach)));
-  const int x1 = std::min(image.width - 1, static_cast<int>(std::ceil(cx + reach)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(cy - reach)));
-  const int y1 = std::min(image.height - 1, static_cast<int>(std::ceil(cy + reach)));
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      const double d = std::abs(std::hypot(x - cx, y - cy) - r);
-      const double cov = clamp01(hw + 0.5 - d) * ink;
-      if (cov > 0) blendPixel(image, x, y, colour, cov);
-    }
+  cairo_t* cr = canvas.cairo();
+  cairo_save(cr);
+  cairo_new_path(cr);
+  cairo_arc(cr, cx, cy, r, 0, 2 * kPi);
+  cairo_set_line_width(cr, width_px);
+  setColour(cr, colour);
+  cairo_stroke(cr);
+  cairo_restore(cr);
 }
 
 ColourBarStyle barStyle(const FigureStyle& st) {
@@ -186,13 +158,13 @@ int yAxisBlockWidth(const Font& font, const FigureStyle& st, int widest_tick_lab
   return w;
 }
 
-void drawFrameTicksAndLabels(Image& image, const Font& font, const FigureStyle& st, const Rect& p,
+void drawFrameTicksAndLabels(Canvas& canvas, const Font& font, const FigureStyle& st, const Rect& p,
                              const std::vector<AxisTick>& x_ticks,
                              const std::vector<AxisTick>& y_ticks, const std::string& x_label,
                              const std::string& y_label, const std::string& title,
                              const std::string& subtitle) {
   const int f = st.frame_px;
-  strokeRect(image, {p.x - f, p.y - f, p.w + 2 * f, p.h + 2 * f}, f, st.frame);
+  strokeRect(canvas, {p.x - f, p.y - f, p.w + 2 * f, p.h + 2 * f}, f, st.frame);
 
   const TextBounds digits = font.bounds("0123456789", st.tick_px);
   const int digit_h = digits.empty() ? st.tick_px * 3 / 4 : -digits.top;
@@ -202,18 +174,18 @@ void drawFrameTicksAndLabels(Image& image, const Font& font, const FigureStyle& 
       p.bottom() + f + st.tick_length + kTickLabelGap + font.ascent(st.tick_px);
   for (const AxisTick& t : x_ticks) {
     const int c = static_cast<int>(std::lround(t.pixel));
-    fillRect(image, {c - tw / 2, p.bottom() + f, tw, st.tick_length}, st.frame);
-    font.draw(image, c - font.width(t.label, st.tick_px) / 2, x_label_baseline, t.label, st.tick_px,
-              st.text);
+    fillRect(canvas, {c - tw / 2, p.bottom() + f, tw, st.tick_length}, st.frame);
+    font.draw(canvas, c - font.width(t.label, st.tick_px) / 2, x_label_baseline, t.label,
+              st.tick_px, st.text);
   }
   // y ticks.
   int widest = 0;
   for (const AxisTick& t : y_ticks) {
     const int r = static_cast<int>(std::lround(t.pixel));
-    fillRect(image, {p.x - f - st.tick_length, r - tw / 2, st.tick_length, tw}, st.frame);
+    fillRect(canvas, {p.x - f - st.tick_length, r - tw / 2, st.tick_length, tw}, st.frame);
     const int w = font.width(t.label, st.tick_px);
     widest = std::max(widest, w);
-    font.draw(image, p.x - f - st.tick_length - kTickLabelGap - w, r + (digit_h + 1) / 2, t.label,
+    font.draw(canvas, p.x - f - st.tick_length - kTickLabelGap - w, r + (digit_h + 1) / 2, t.label,
               st.tick_px, st.text);
   }
   // Axis labels.
@@ -221,22 +193,22 @@ void drawFrameTicksAndLabels(Image& image, const Font& font, const FigureStyle& 
     const int baseline =
         x_label_baseline + font.descent(st.tick_px) + kLabelGap + font.ascent(st.label_px);
     const int w = font.width(x_label, st.label_px);
-    font.draw(image, p.x + (p.w - w) / 2, baseline, x_label, st.label_px, st.text);
+    font.draw(canvas, p.x + (p.w - w) / 2, baseline, x_label, st.label_px, st.text);
   }
   if (!y_label.empty()) {
     const TextBounds b = font.bounds(y_label, st.label_px);
     const int th = b.empty() ? 0 : b.bottom - b.top;
     const int x = p.x - f - st.tick_length - kTickLabelGap - widest - kLabelGap - th;
-    drawTextUp(&image, font, x, p.y + p.h / 2, y_label, st.label_px, st.text);
+    drawTextUp(&canvas, font, x, p.y + p.h / 2, y_label, st.label_px, st.text);
   }
-  // Title block, centred over the plot but kept inside the image.
+  // Title block, centred over the plot but kept inside the canvas.
   int cursor = p.y - f - kTitleGap;
   auto centred = [&](const std::string& text, int px, Rgba colour, int baseline) {
-    const std::string t = elideText(font, text, px, image.width - 2 * st.margin);
+    const std::string t = elideText(font, text, px, canvas.width() - 2 * st.margin);
     const int w = font.width(t, px);
     int x = p.x + (p.w - w) / 2;
-    x = std::clamp(x, st.margin, std::max(st.margin, image.width - st.margin - w));
-    font.draw(image, x, baseline, t, px, colour);
+    x = std::clamp(x, st.margin, std::max(st.margin, canvas.width() - st.margin - w));
+    font.draw(canvas, x, baseline, t, px, colour);
   };
   if (!subtitle.empty()) {
     centred(subtitle, st.subtitle_px, st.subtitle_text, cursor - font.descent(st.subtitle_px));
@@ -375,34 +347,34 @@ std::vector<double> Axes::yTicks() const {
   return ticksWithStep(y_min, y_max, yTickStep());
 }
 
-void clearFigure(Image& image, const FigureStyle& style) {
-  fillRect(image, {0, 0, image.width, image.height}, style.background);
+void clearFigure(Canvas& canvas, const FigureStyle& style) {
+  fillRect(canvas, {0, 0, canvas.width(), canvas.height()}, style.background);
 }
 
-void drawAxes(Image& image, const Axes& a) {
+void drawAxes(Canvas& canvas, const Axes& a) {
   std::vector<AxisTick> xt, yt;
   const double xs = a.xTickStep(), ys = a.yTickStep();
   for (double v : a.xTicks()) xt.push_back({a.pixelX(v), formatTick(v, xs)});
   for (double v : a.yTicks()) yt.push_back({a.pixelY(v), formatTick(v, ys)});
-  drawFrameTicksAndLabels(image, a.textFont(), a.style, a.plot, xt, yt, a.x_label, a.y_label,
+  drawFrameTicksAndLabels(canvas, a.textFont(), a.style, a.plot, xt, yt, a.x_label, a.y_label,
                           a.title, a.subtitle);
 }
 
-Rect drawFigureColourBar(Image& image, const Axes& axes, const std::string& map, double min,
+Rect drawFigureColourBar(Canvas& canvas, const Axes& axes, const std::string& map, double min,
                          double max, const std::string& label) {
   if (axes.colour_bar.empty()) return {};
-  return drawColourBar(image, axes.textFont(), axes.colour_bar, map, min, max, label, 6,
+  return drawColourBar(canvas, axes.textFont(), axes.colour_bar, map, min, max, label, 6,
                        barStyle(axes.style));
 }
 
 // ---------------------------------------------------------------- arrows
 
-void drawArrow(Image& image, double x0, double y0, double x1, double y1, double shaft_px,
+void drawArrow(Canvas& canvas, double x0, double y0, double x1, double y1, double shaft_px,
                double head_length_px, double head_width_px, Rgba colour) {
   const double dx = x1 - x0, dy = y1 - y0, len = std::hypot(dx, dy);
   if (!std::isfinite(len)) return;
   if (len < 1e-9) {
-    fillDisc(image, x1, y1, std::max(shaft_px, 1.0) * 0.75, colour);
+    fillDisc(canvas, x1, y1, std::max(shaft_px, 1.0) * 0.75, colour);
     return;
   }
   const double ux = dx / len, uy = dy / len;
@@ -411,9 +383,9 @@ void drawArrow(Image& image, double x0, double y0, double x1, double y1, double 
   // Shaft up to just inside the head's base (the head covers the join).
   const double shaft_end = len - hl * 0.6;
   if (shaft_end > 0)
-    drawLine(image, x0, y0, x0 + ux * shaft_end, y0 + uy * shaft_end, shaft_px, colour);
+    drawLine(canvas, x0, y0, x0 + ux * shaft_end, y0 + uy * shaft_end, shaft_px, colour);
   const double bx = x1 - ux * hl, by = y1 - uy * hl;
-  fillTriangle(image, x1, y1, bx - uy * hw, by + ux * hw, bx + uy * hw, by - ux * hw, colour);
+  fillTriangle(canvas, x1, y1, bx - uy * hw, by + ux * hw, bx + uy * hw, by - ux * hw, colour);
 }
 
 namespace {
@@ -516,9 +488,9 @@ ArrowFieldResult arrowFieldScale(const Axes& axes, const analysis::VectorField& 
   return r;
 }
 
-ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::VectorField& field,
-                                const ArrowStyle& style) {
-  if (style.by_magnitude) colourMap(style.map, 0);  // InputError before drawing
+ArrowFieldResult drawArrowField(Canvas& canvas, const Axes& axes,
+                                const analysis::VectorField& field, const ArrowStyle& style) {
+  if (style.by_magnitude) analysis::colourMap(style.map, 0);  // InputError before drawing
   ArrowFieldResult r = arrowFieldScale(axes, field, style);
   const std::vector<ArrowCell> cells = arrowCells(axes, field, style);
   const double cell_px = cellPixels(axes, field.grid);
@@ -526,10 +498,10 @@ ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::
   const double max_head = style.max_head_cells * cell_px;
   auto colourOf = [&](double mag) {
     if (!style.by_magnitude) return style.colour;
-    return colourMap(style.map, (mag - r.colour_min) / (r.colour_max - r.colour_min));
+    return analysis::colourMap(style.map, (mag - r.colour_min) / (r.colour_max - r.colour_min));
   };
   {
-    ClipTo clip(image, axes.plot);
+    ClipTo clip(canvas, axes.plot);
     for (const ArrowCell& c : cells) {
       double len;
       if (style.length == ArrowLength::Fixed)
@@ -540,14 +512,14 @@ ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::
       // Pixel direction (y down).
       const double ux = c.mag > 0 ? c.u / c.mag : 0, uy = c.mag > 0 ? -c.v / c.mag : 0;
       const double hl = std::min(style.head_length * len, max_head);
-      drawArrow(image, c.cx - 0.5 * len * ux, c.cy - 0.5 * len * uy, c.cx + 0.5 * len * ux,
+      drawArrow(canvas, c.cx - 0.5 * len * ux, c.cy - 0.5 * len * uy, c.cx + 0.5 * len * ux,
                 c.cy + 0.5 * len * uy, shaft, hl, hl * style.head_width, colourOf(c.mag));
       ++r.arrows;
     }
   }
   if (style.by_magnitude && style.colour_bar && !axes.colour_bar.empty())
-    r.colour_bar =
-        drawFigureColourBar(image, axes, style.map, r.colour_min, r.colour_max, style.colour_label);
+    r.colour_bar = drawFigureColourBar(canvas, axes, style.map, r.colour_min, r.colour_max,
+                                       style.colour_label);
   if (style.length == ArrowLength::Magnitude && style.legend && r.legend_value > 0 &&
       axes.legend_baseline >= 0 && r.pixels_per_value > 0) {
     const Font& font = axes.textFont();
@@ -560,8 +532,8 @@ ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::
     const double y = axes.legend_baseline - font.ascent(px) * 0.36;
     const double x1 = text_x - 10, x0 = x1 - len;
     const double hl = std::min(style.head_length * len, max_head);
-    drawArrow(image, x0, y, x1, y, shaft, hl, hl * style.head_width, axes.style.text);
-    font.draw(image, text_x, axes.legend_baseline, text, px, axes.style.text);
+    drawArrow(canvas, x0, y, x1, y, shaft, hl, hl * style.head_width, axes.style.text);
+    font.draw(canvas, text_x, axes.legend_baseline, text, px, axes.style.text);
     const TextBounds tb = font.bounds(text, px);
     r.legend = unite(Rect{static_cast<int>(std::floor(x0)), static_cast<int>(y - hl),
                           static_cast<int>(len) + 1, static_cast<int>(2 * hl) + 1},
@@ -575,49 +547,47 @@ ArrowFieldResult drawArrowField(Image& image, const Axes& axes, const analysis::
 
 // ---------------------------------------------------------------- scalars
 
-void drawScalarMap(Image& image, const Axes& axes, const analysis::ScalarField& field,
+void drawScalarMap(Canvas& canvas, const Axes& axes, const analysis::ScalarField& field,
                    const std::string& map, double min, double max,
                    const ScalarMapOptions& options) {
-  colourMap(map, 0);
+  analysis::colourMap(map, 0);
   if (!(min < max) || !std::isfinite(min) || !std::isfinite(max))
     throw Error("scalar map: colour range must satisfy min < max, got [" + format("%g", min) +
                 ", " + format("%g", max) + "]");
   const analysis::CellGrid& g = field.grid;
   if (field.value.size() < g.size()) return;
-  const Rect& p = axes.plot;
-  const double clip_r = options.clip_radius;
+  ClipTo clip(canvas, axes.plot);
+  cairo_t* cr = canvas.cairo();
+  if (options.clip_radius > 0) {
+    cairo_new_path(cr);
+    cairo_arc(cr, axes.pixelX(options.clip_cx), axes.pixelY(options.clip_cy),
+              options.clip_radius * axes.scale, 0, kTwoPi);
+    cairo_clip(cr);
+  }
+  // Cells edge to edge without antialiasing, each reaching a little under
+  // the neighbours drawn after it (right, above): no seams between cells in
+  // any format, whatever the viewer's antialiasing.
+  cairo_set_antialias(cr, CAIRO_ANTIALIAS_NONE);
+  auto drawn = [&](int i, int j) {
+    if (i >= g.nx || j >= g.ny) return false;
+    const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j;
+    if (!std::isfinite(field.value[k])) return false;
+    return !(options.min_count > 0 &&
+             (k >= field.count.size() || field.count[k] < options.min_count));
+  };
+  constexpr double kOverlap = 0.6;  // [px]
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
+      if (!drawn(i, j)) continue;
       const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j;
-      const double value = field.value[k];
-      if (!std::isfinite(value)) continue;
-      if (options.min_count > 0 && (k >= field.count.size() || field.count[k] < options.min_count))
-        continue;
-      const Rgba c = colourMap(map, (value - min) / (max - min));
-      // Pixel centres inside [left, right) x (bottom, top] of the cell.
       const double xa = axes.fieldPixelX(g.x0 + i * g.dx),
-                   xb = axes.fieldPixelX(g.x0 + (i + 1) * g.dx);
-      const double ya = axes.fieldPixelY(g.y0 + (j + 1) * g.dy),
+                   xb = axes.fieldPixelX(g.x0 + (i + 1) * g.dx) + (drawn(i + 1, j) ? kOverlap : 0);
+      const double ya = axes.fieldPixelY(g.y0 + (j + 1) * g.dy) - (drawn(i, j + 1) ? kOverlap : 0),
                    yb = axes.fieldPixelY(g.y0 + j * g.dy);
-      const int c0 = std::max(p.x, static_cast<int>(std::ceil(std::min(xa, xb))));
-      const int c1 = std::min(p.right(), static_cast<int>(std::ceil(std::max(xa, xb))));
-      const int r0 = std::max(p.y, static_cast<int>(std::ceil(std::min(ya, yb))));
-      const int r1 = std::min(p.bottom(), static_cast<int>(std::ceil(std::max(ya, yb))));
-      for (int y = r0; y < r1; ++y)
-        for (int x = c0; x < c1; ++x) {
-          if (!image.contains(x, y)) continue;
-          if (clip_r > 0) {
-            const double d =
-                std::hypot(axes.dataX(x) - options.clip_cx, axes.dataY(y) - options.clip_cy);
-            const double cov = clamp01((clip_r - d) * axes.scale + 0.5);
-            if (cov <= 0) continue;
-            if (cov < 1) {
-              blendPixel(image, x, y, c, cov);
-              continue;
-            }
-          }
-          image.set(x, y, c);
-        }
+      cairo_new_path(cr);
+      cairo_rectangle(cr, std::min(xa, xb), std::min(ya, yb), std::abs(xb - xa), std::abs(yb - ya));
+      setColour(cr, analysis::colourMap(map, (field.value[k] - min) / (max - min)));
+      cairo_fill(cr);
     }
 }
 
@@ -671,36 +641,27 @@ bool insideRect(const Rect& inner, const Rect& outer) {
 
 }  // namespace
 
-void drawHaloText(Image& image, const Font& font, int x, int baseline, const std::string& text,
+void drawHaloText(Canvas& canvas, const Font& font, int x, int baseline, const std::string& text,
                   int px, Rgba colour, Rgba halo, int halo_px) {
   const TextBounds b = font.bounds(text, px);
   if (b.empty()) return;
   if (halo_px > 0) {
-    const int pad = halo_px + 1;
-    const int w = b.right - b.left + 2 * pad, h = b.bottom - b.top + 2 * pad;
-    Image glyphs(w, h, Rgba{0, 0, 0, 255});
-    font.draw(glyphs, pad - b.left, pad - b.top, text, px, Rgba{255, 255, 255, 255});
-    // Dilate the coverage by a disc of radius halo_px.
-    for (int y = 0; y < h; ++y)
-      for (int xx = 0; xx < w; ++xx) {
-        int cov = 0;
-        for (int dy = -halo_px; dy <= halo_px && cov < 255; ++dy)
-          for (int dx = -halo_px; dx <= halo_px; ++dx) {
-            if (dx * dx + dy * dy > halo_px * halo_px + halo_px) continue;
-            const int sx = xx + dx, sy = y + dy;
-            if (sx < 0 || sy < 0 || sx >= w || sy >= h) continue;
-            cov = std::max<int>(cov, glyphs.at(sx, sy).r);
-          }
-        if (cov)
-          blendPixel(image, x + b.left - pad + xx, baseline + b.top - pad + y, halo, cov / 255.0);
-      }
+    cairo_t* cr = canvas.cairo();
+    cairo_save(cr);
+    cairo_new_path(cr);
+    font.path(canvas, x, baseline, text, px);
+    cairo_set_line_width(cr, 2.0 * halo_px);
+    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+    setColour(cr, halo);
+    cairo_stroke(cr);
+    cairo_restore(cr);
   }
-  font.draw(image, x, baseline, text, px, colour);
+  font.draw(canvas, x, baseline, text, px, colour);
 }
 
-ContourResult drawContours(Image& image, const Axes& axes, const analysis::ScalarField& field,
+ContourResult drawContours(Canvas& canvas, const Axes& axes, const analysis::ScalarField& field,
                            const std::vector<double>& levels, const ContourStyle& style) {
-  if (!style.map.empty()) colourMap(style.map, 0);
+  if (!style.map.empty()) analysis::colourMap(style.map, 0);
   ContourResult result;
   double step = style.label_step;
   if (!(step > 0)) {
@@ -718,16 +679,16 @@ ContourResult drawContours(Image& image, const Axes& axes, const analysis::Scala
   };
   std::vector<Pending> pending;
   {
-    ClipTo clip(image, axes.plot);
+    ClipTo clip(canvas, axes.plot);
     for (double level : levels) {
       const std::vector<analysis::Segment> segs = analysis::contourSegments(field, level);
       if (segs.empty()) continue;
       Rgba colour = style.colour;
       if (!style.map.empty() && style.colour_min < style.colour_max)
-        colour = colourMap(style.map,
-                           (level - style.colour_min) / (style.colour_max - style.colour_min));
+        colour = analysis::colourMap(
+            style.map, (level - style.colour_min) / (style.colour_max - style.colour_min));
       for (const analysis::Segment& s : segs)
-        drawLine(image, axes.fieldPixelX(s.a.x), axes.fieldPixelY(s.a.y), axes.fieldPixelX(s.b.x),
+        drawLine(canvas, axes.fieldPixelX(s.a.x), axes.fieldPixelY(s.a.y), axes.fieldPixelX(s.b.x),
                  axes.fieldPixelY(s.b.y), style.width_px, colour);
       result.segments += static_cast<int>(segs.size());
       Pending p{level, colour, chain(segs)};
@@ -801,7 +762,7 @@ ContourResult drawContours(Image& image, const Axes& axes, const analysis::Scala
       }
     }
     if (best_score > -1e300) {
-      drawHaloText(image, font, best_x, best_baseline, text, style.label_px, style.label_text,
+      drawHaloText(canvas, font, best_x, best_baseline, text, style.label_px, style.label_text,
                    style.halo, style.halo_px);
       result.label_boxes.push_back(best_box);
       result.labelled.push_back(p.level);
@@ -812,14 +773,14 @@ ContourResult drawContours(Image& image, const Axes& axes, const analysis::Scala
 
 // ---------------------------------------------------------------- markers
 
-void strokeCircle(Image& image, const Axes& axes, double cx, double cy, double radius,
+void strokeCircle(Canvas& canvas, const Axes& axes, double cx, double cy, double radius,
                   double width_px, Rgba colour) {
   if (!(radius > 0) || !(width_px > 0)) return;
-  ClipTo clip(image, axes.plot);
-  strokeRing(image, axes.pixelX(cx), axes.pixelY(cy), radius * axes.scale, width_px, colour);
+  ClipTo clip(canvas, axes.plot);
+  strokeRing(canvas, axes.pixelX(cx), axes.pixelY(cy), radius * axes.scale, width_px, colour);
 }
 
-void fillSector(Image& image, const Axes& axes, double cx, double cy, double r_inner,
+void fillSector(Canvas& canvas, const Axes& axes, double cx, double cy, double r_inner,
                 double r_outer, double a0, double a1, Rgba colour) {
   if (!(r_outer > r_inner) || !std::isfinite(a0) || !std::isfinite(a1)) return;
   const bool full = std::abs(a1 - a0) >= kTwoPi;
@@ -827,33 +788,27 @@ void fillSector(Image& image, const Axes& axes, double cx, double cy, double r_i
   if (sweep < 0) sweep += kTwoPi;
   if (!full && !(sweep > 0)) return;
   const double pcx = axes.pixelX(cx), pcy = axes.pixelY(cy), s = axes.scale;
-  const double reach = r_outer * s + 1;
-  const int x0 = std::max(axes.plot.x, static_cast<int>(std::floor(pcx - reach)));
-  const int x1 = std::min(axes.plot.right() - 1, static_cast<int>(std::ceil(pcx + reach)));
-  const int y0 = std::max(axes.plot.y, static_cast<int>(std::floor(pcy - reach)));
-  const int y1 = std::min(axes.plot.bottom() - 1, static_cast<int>(std::ceil(pcy + reach)));
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      const double dx = x - pcx, dy = pcy - y;  // y up
-      const double r = std::hypot(dx, dy);      // pixels
-      double cov = clamp01(r_outer * s - r + 0.5);
-      if (r_inner > 0) cov *= clamp01(r - r_inner * s + 0.5);
-      if (cov <= 0) continue;
-      if (!full) {
-        double t = std::atan2(dy, dx) - a0;
-        t = std::fmod(t, kTwoPi);
-        if (t < 0) t += kTwoPi;
-        // Pixel distance to the two boundary rays (positive inside).
-        double inside;
-        if (t <= sweep)
-          inside = std::min(t, sweep - t) * r;
-        else
-          inside = -std::min(t - sweep, kTwoPi - t) * r;
-        if (std::abs(inside) > r) inside = inside > 0 ? r : -r;  // wide angles near the centre
-        cov *= clamp01(inside + 0.5);
-      }
-      if (cov > 0) blendPixel(image, x, y, colour, cov);
+  ClipTo clip(canvas, axes.plot);
+  cairo_t* cr = canvas.cairo();
+  cairo_new_path(cr);
+  if (full) {
+    cairo_arc(cr, pcx, pcy, r_outer * s, 0, kTwoPi);
+    if (r_inner > 0) {
+      cairo_new_sub_path(cr);
+      cairo_arc_negative(cr, pcx, pcy, r_inner * s, kTwoPi, 0);
     }
+  } else {
+    // y up in axes, y down in pixels: counter-clockwise in the data is
+    // negative in Cairo's angle.
+    cairo_arc_negative(cr, pcx, pcy, r_outer * s, -a0, -(a0 + sweep));
+    if (r_inner > 0)
+      cairo_arc(cr, pcx, pcy, r_inner * s, -(a0 + sweep), -a0);
+    else
+      cairo_line_to(cr, pcx, pcy);
+    cairo_close_path(cr);
+  }
+  setColour(cr, colour);
+  cairo_fill(cr);
 }
 
 ContactZoneAngles contactZoneAngles(double alpha_rad) {
@@ -866,16 +821,16 @@ ContactZoneAngles contactZoneAngles(double alpha_rad) {
   return {n, wrap(n - kPi), n};
 }
 
-void drawRisingHalf(Image& image, const Axes& axes, const ContactZoneMarkers& m) {
+void drawRisingHalf(Canvas& canvas, const Axes& axes, const ContactZoneMarkers& m) {
   if (!std::isfinite(m.rising_from) || !std::isfinite(m.rising_to) || !(m.pan_radius > 0)) return;
   if (m.rising_outside) {
     const double band = 10.0 / axes.scale;  // 10 px wide, a few px outside the rim
     const double r0 = m.pan_radius + 3.0 / axes.scale;
     Rgba c = m.rising_colour;
     c.a = static_cast<std::uint8_t>(std::min(255, c.a * 4));
-    fillSector(image, axes, 0, 0, r0, r0 + band, m.rising_from, m.rising_to, c);
+    fillSector(canvas, axes, 0, 0, r0, r0 + band, m.rising_from, m.rising_to, c);
   } else {
-    fillSector(image, axes, 0, 0, 0, m.pan_radius, m.rising_from, m.rising_to, m.rising_colour);
+    fillSector(canvas, axes, 0, 0, 0, m.pan_radius, m.rising_from, m.rising_to, m.rising_colour);
   }
 }
 
@@ -888,7 +843,7 @@ double angleBetween(double a, double b) {
 
 // The rising half's label outside the rim, near the middle of its arc but
 // away from label_avoid_azimuth.
-void drawRisingLabel(Image& image, const Axes& axes, const ContactZoneMarkers& m) {
+void drawRisingLabel(Canvas& canvas, const Axes& axes, const ContactZoneMarkers& m) {
   if (m.rising_label.empty() || !std::isfinite(m.rising_from) || !std::isfinite(m.rising_to) ||
       !(m.pan_radius > 0))
     return;
@@ -925,14 +880,14 @@ void drawRisingLabel(Image& image, const Axes& axes, const ContactZoneMarkers& m
   const Rgba c = {static_cast<std::uint8_t>(m.rising_colour.r / 2),
                   static_cast<std::uint8_t>(m.rising_colour.g / 2),
                   static_cast<std::uint8_t>(std::min(255, m.rising_colour.b / 2 + 40)), 255};
-  drawHaloText(image, font, x, baseline, m.rising_label, px, c, axes.style.background, 2);
+  drawHaloText(canvas, font, x, baseline, m.rising_label, px, c, axes.style.background, 2);
 }
 
 }  // namespace
 
-void drawContactZoneMarkers(Image& image, const Axes& axes, const ContactZoneMarkers& m) {
-  if (m.pan_radius > 0) strokeCircle(image, axes, 0, 0, m.pan_radius, m.rim_px, m.rim_colour);
-  drawRisingLabel(image, axes, m);
+void drawContactZoneMarkers(Canvas& canvas, const Axes& axes, const ContactZoneMarkers& m) {
+  if (m.pan_radius > 0) strokeCircle(canvas, axes, 0, 0, m.pan_radius, m.rim_px, m.rim_colour);
+  drawRisingLabel(canvas, axes, m);
   if (!m.normal_arrows || !(m.pan_radius > 0)) return;
   const Font& font = axes.textFont();
   const int px = axes.style.label_px;
@@ -942,8 +897,8 @@ void drawContactZoneMarkers(Image& image, const Axes& axes, const ContactZoneMar
   for (int sign : {1, -1}) {
     const double ux = sign * std::cos(m.normal_azimuth), uy = -sign * std::sin(m.normal_azimuth);
     {
-      ClipTo clip(image, axes.plot);
-      drawArrow(image, cx, cy, cx + ux * len, cy + uy * len, shaft, hl, hw, m.arrow_colour);
+      ClipTo clip(canvas, axes.plot);
+      drawArrow(canvas, cx, cy, cx + ux * len, cy + uy * len, shaft, hl, hw, m.arrow_colour);
     }
     const std::string text = sign > 0 ? "n" : "\u2212n";
     const TextBounds tb = font.bounds(text, px);
@@ -952,15 +907,15 @@ void drawContactZoneMarkers(Image& image, const Axes& axes, const ContactZoneMar
     const double w = tb.right - tb.left, h = tb.bottom - tb.top;
     const double reach = 6 + 0.5 * (std::abs(ux) * w + std::abs(uy) * h);
     const double tx = cx + ux * (len + reach), ty = cy + uy * (len + reach);
-    drawHaloText(image, font, static_cast<int>(std::lround(tx - w / 2 - tb.left)),
+    drawHaloText(canvas, font, static_cast<int>(std::lround(tx - w / 2 - tb.left)),
                  static_cast<int>(std::lround(ty + h / 2 - tb.bottom)), text, px, m.arrow_colour,
                  axes.style.background, 2);
   }
   const double dot = 3.0;
-  fillDisc(image, cx, cy, dot, m.arrow_colour);
+  fillDisc(canvas, cx, cy, dot, m.arrow_colour);
 }
 
-void drawAzimuthMarker(Image& image, const Axes& axes, double azimuth, double rim_radius,
+void drawAzimuthMarker(Canvas& canvas, const Axes& axes, double azimuth, double rim_radius,
                        double radius, const std::string& label, Rgba colour) {
   if (!std::isfinite(azimuth)) return;
   const double ux = std::cos(azimuth), uy = -std::sin(azimuth);  // pixels, y down
@@ -970,8 +925,8 @@ void drawAzimuthMarker(Image& image, const Axes& axes, double azimuth, double ri
   const double bx = cx + ux * (r_tip + size), by = cy + uy * (r_tip + size);
   const double hw = size * 0.5;
   {
-    ClipTo clip(image, axes.plot);
-    fillTriangle(image, tx, ty, bx - uy * hw, by + ux * hw, bx + uy * hw, by - ux * hw, colour);
+    ClipTo clip(canvas, axes.plot);
+    fillTriangle(canvas, tx, ty, bx - uy * hw, by + ux * hw, bx + uy * hw, by - ux * hw, colour);
     if (radius > 0) {
       const double px = cx + ux * radius * axes.scale, py = cy + uy * radius * axes.scale;
       const double rr = std::max(7.0, 0.55 * axes.scale);
@@ -979,7 +934,7 @@ void drawAzimuthMarker(Image& image, const Axes& axes, double azimuth, double ri
       for (int pass = 0; pass < 2; ++pass) {
         const Rgba c = pass == 0 ? axes.style.background : colour;
         const double w = pass == 0 ? 5.0 : 2.4;
-        strokeCircle(image, axes, axes.dataX(px), axes.dataY(py), rr / axes.scale, w, c);
+        strokeCircle(canvas, axes, axes.dataX(px), axes.dataY(py), rr / axes.scale, w, c);
       }
     }
   }
@@ -996,7 +951,7 @@ void drawAzimuthMarker(Image& image, const Axes& axes, double azimuth, double ri
     // Keep it inside the plot.
     x = std::clamp(x, axes.plot.x + 2 - tb.left, axes.plot.right() - 2 - tb.right);
     baseline = std::clamp(baseline, axes.plot.y + 2 - tb.top, axes.plot.bottom() - 2 - tb.bottom);
-    drawHaloText(image, font, x, baseline, label, fpx, colour, axes.style.background, 2);
+    drawHaloText(canvas, font, x, baseline, label, fpx, colour, axes.style.background, 2);
   }
 }
 
@@ -1021,13 +976,13 @@ Range gridRange(const analysis::CellGrid& g, double unit) {
   return {std::min(xa, xb), std::max(xa, xb), std::min(ya, yb), std::max(ya, yb)};
 }
 
-Image makeImage(const FigureInfo& info, const Range& r, const AxesLayoutOptions& o, Axes& axes) {
+Canvas makeCanvas(const FigureInfo& info, const Range& r, const AxesLayoutOptions& o, Axes& axes) {
   const int height =
       info.height > 0 ? info.height : Axes::fittedHeight(info.width, r.x0, r.x1, r.y0, r.y1, o);
-  Image image(info.width, height);
-  clearFigure(image, info.style);
+  Canvas canvas(info.width, height);
+  clearFigure(canvas, info.style);
   axes = Axes::layout({0, 0, info.width, height}, r.x0, r.x1, r.y0, r.y1, info.sigma, o);
-  return image;
+  return canvas;
 }
 
 std::string axisLabel(const std::string& name, const std::string& unit) {
@@ -1073,7 +1028,7 @@ analysis::ScalarField smoothed(const analysis::ScalarField& f, int passes) {
 
 }  // namespace
 
-Image velocityFigure(const analysis::VectorField& field, const FigureInfo& info) {
+Canvas velocityFigure(const analysis::VectorField& field, const FigureInfo& info) {
   checkSigma(info);
   if (field.grid.nx <= 0 || field.grid.ny <= 0)
     throw Error("velocity figure: the field has no cells");
@@ -1096,12 +1051,12 @@ Image velocityFigure(const analysis::VectorField& field, const FigureInfo& info)
     o.colour_min = s.colour_min, o.colour_max = s.colour_max;
   }
   Axes axes;
-  Image image = makeImage(info, r, o, axes);
+  Canvas canvas = makeCanvas(info, r, o, axes);
   if (plan && info.draw_rim && info.pan_radius > 0)
-    strokeCircle(image, axes, 0, 0, info.pan_radius / info.sigma, 1.6, Rgba{150, 150, 150, 255});
-  drawArrowField(image, axes, field, as);
-  drawAxes(image, axes);
-  return image;
+    strokeCircle(canvas, axes, 0, 0, info.pan_radius / info.sigma, 1.6, Rgba{150, 150, 150, 255});
+  drawArrowField(canvas, axes, field, as);
+  drawAxes(canvas, axes);
+  return canvas;
 }
 
 std::string pressurePeakText(const analysis::PressurePeak& peak, double sigma,
@@ -1120,12 +1075,12 @@ std::string pressurePeakText(const analysis::PressurePeak& peak, double sigma,
   return s;
 }
 
-Image pressureFigure(const analysis::ScalarField& field, const analysis::PressurePeak& peak,
-                     const FigureInfo& info) {
+Canvas pressureFigure(const analysis::ScalarField& field, const analysis::PressurePeak& peak,
+                      const FigureInfo& info) {
   checkSigma(info);
   if (field.grid.nx <= 0 || field.grid.ny <= 0)
     throw Error("pressure figure: the field has no cells");
-  colourMap(info.pressure_map, 0);
+  analysis::colourMap(info.pressure_map, 0);
   const double unit = info.sigma;
   const double R = info.pan_radius > 0 ? info.pan_radius / unit : 0;
   Range r = gridRange(field.grid, unit);
@@ -1152,7 +1107,7 @@ Image pressureFigure(const analysis::ScalarField& field, const analysis::Pressur
   o.colour_bar = true;
   o.colour_min = pmin, o.colour_max = pmax, o.colour_label = info.colour_label;
   Axes axes;
-  Image image = makeImage(info, r, o, axes);
+  Canvas canvas = makeCanvas(info, r, o, axes);
 
   ContactZoneMarkers m;
   m.pan_radius = R;
@@ -1161,10 +1116,10 @@ Image pressureFigure(const analysis::ScalarField& field, const analysis::Pressur
   m.rising_outside = info.pressure_fill;
   if (info.peak_marker) m.label_avoid_azimuth = peak.azimuth;
 
-  if (!info.pressure_fill) drawRisingHalf(image, axes, m);
+  if (!info.pressure_fill) drawRisingHalf(canvas, axes, m);
   ScalarMapOptions so;
   so.clip_radius = R;  // squares without hits are measured zeros: drawn
-  if (info.pressure_fill) drawScalarMap(image, axes, field, info.pressure_map, pmin, pmax, so);
+  if (info.pressure_fill) drawScalarMap(canvas, axes, field, info.pressure_map, pmin, pmax, so);
   ContourStyle cs;
   if (info.pressure_fill) {
     cs.colour = {15, 15, 15, 200};
@@ -1212,15 +1167,15 @@ Image pressureFigure(const analysis::ScalarField& field, const analysis::Pressur
     cs.avoid.push_back({static_cast<int>(x - rr), static_cast<int>(y - rr),
                         static_cast<int>(2 * rr) + 1, static_cast<int>(2 * rr) + 1});
   }
-  drawContours(image, axes, contoured, levels, cs);
-  if (info.pressure_fill) drawRisingHalf(image, axes, m);
-  drawContactZoneMarkers(image, axes, m);
+  drawContours(canvas, axes, contoured, levels, cs);
+  if (info.pressure_fill) drawRisingHalf(canvas, axes, m);
+  drawContactZoneMarkers(canvas, axes, m);
   if (info.peak_marker && R > 0 && std::isfinite(peak.azimuth))
-    drawAzimuthMarker(image, axes, peak.azimuth, R, peak.radius / unit, "max",
+    drawAzimuthMarker(canvas, axes, peak.azimuth, R, peak.radius / unit, "max",
                       Rgba{200, 30, 30, 255});
-  drawFigureColourBar(image, axes, info.pressure_map, pmin, pmax, info.colour_label);
-  drawAxes(image, axes);
-  return image;
+  drawFigureColourBar(canvas, axes, info.pressure_map, pmin, pmax, info.colour_label);
+  drawAxes(canvas, axes);
+  return canvas;
 }
 
-}  // namespace panflow::render
+}  // namespace panflow::figures

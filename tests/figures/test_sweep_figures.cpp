@@ -10,15 +10,16 @@
 #include <tuple>
 #include <vector>
 
+#include "panflow/analysis/colour_maps.hpp"
 #include "panflow/analysis/sweep.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/core/types.hpp"
+#include "panflow/figures/plot.hpp"
+#include "panflow/figures/sweep_figures.hpp"
 #include "panflow/io/png.hpp"
-#include "panflow/render/colour.hpp"
-#include "panflow/render/plot.hpp"
-#include "panflow/render/sweep_figures.hpp"
+#include "vector_check.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 namespace {
 
 using analysis::StatePointResult;
@@ -28,6 +29,9 @@ const Rgba kWhite{255, 255, 255, 255};
 void maybeWrite(const std::string& name, const Image& image) {
   if (const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES"))
     io::writePng(std::string(dir) + "/" + name, image);
+}
+void maybeWrite(const std::string& name, const Canvas& canvas) {
+  maybeWrite(name, canvas.image());
 }
 
 int colourDistance(Rgba a, Rgba b) {
@@ -89,13 +93,13 @@ TEST(PlotAxes, IndependentScalesMapDataToPixelsAndBack) {
   EXPECT_EQ(a.xTickLabels()[2], "90");
 
   // Tick marks below the frame at their columns, nothing between ticks.
-  Image image(900, 500, kWhite);
+  Canvas image(Image(900, 500, kWhite));
   drawPlotAxes(image, a);
   const int below = a.plot.bottom() + a.style.frame_px + 2;
-  EXPECT_TRUE(isInk(image.at(px(a.pixelX(90)), below)));
-  EXPECT_FALSE(isInk(image.at(px(a.pixelX(112.5)), below)));
+  EXPECT_TRUE(isInk(image.pixel(px(a.pixelX(90)), below)));
+  EXPECT_FALSE(isInk(image.pixel(px(a.pixelX(112.5)), below)));
   // Inside the plot stays empty.
-  EXPECT_EQ(image.at(a.plot.x + a.plot.w / 2, a.plot.y + a.plot.h / 2), kWhite);
+  EXPECT_EQ(image.pixel(a.plot.x + a.plot.w / 2, a.plot.y + a.plot.h / 2), kWhite);
 }
 
 TEST(PlotAxes, ExplicitTicksAndReservedRoom) {
@@ -183,7 +187,8 @@ TEST(PhaseDiagram, CellsTakeTheirClassColourOnANonUniformGrid) {
   SweepFigureInfo info;
   info.width = 1000;
   const SweepFigureLayout l = phaseDiagramLayout(pts, info);
-  const Image image = phaseDiagram(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
+  testing::expectVectorFormatsMatchPng(phaseDiagram(pts, info), "phase_diagram");
   ASSERT_EQ(image.width, l.width);
   ASSERT_EQ(image.height, l.height);
   maybeWrite("sweep_phase_classes.png", image);
@@ -218,7 +223,7 @@ TEST(PhaseDiagram, MarkersShowTheTangentialDirection) {
   SweepFigureInfo info;
   info.width = 1000;
   const SweepFigureLayout l = phaseDiagramLayout(pts, info);
-  const Image image = phaseDiagram(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
   const PlotAxes& a = l.panels[0];
   auto at = [&](double alpha, double f, double dx = 0) {
     return image.at(px(a.pixelX(alpha) + dx), px(a.pixelY(f)));
@@ -242,7 +247,7 @@ TEST(PhaseDiagram, ZeroTangentialLineRunsBetweenOppositeSigns) {
   SweepFigureInfo info;
   info.width = 1100;
   const SweepFigureLayout l = phaseDiagramLayout(pts, info);
-  const Image image = phaseDiagram(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
   maybeWrite("sweep_phase_zero_line.png", image);
   const PlotAxes& a = l.panels[0];
   // On the boundary between alpha 90 and 180 (between the marker rows).
@@ -278,7 +283,7 @@ TEST(PhaseDiagram, ZeroLineInterpolatesOnUnequalValues) {
   SweepFigureInfo info;
   info.width = 1000;
   const SweepFigureLayout l = phaseDiagramLayout(pts, info);
-  const Image image = phaseDiagram(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
   const PlotAxes& a = l.panels[0];
   const int row = px(a.pixelY(15));
   EXPECT_TRUE(isDark(image.at(px(a.pixelX(112.5)), row)));
@@ -294,7 +299,7 @@ TEST(PhaseDiagram, FailedPointsBreakTheZeroLine) {
   SweepFigureInfo info;
   info.width = 900;
   const SweepFigureLayout l = phaseDiagramLayout(pts, info);
-  const Image image = phaseDiagram(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
   const PlotAxes& a = l.panels[0];
   int dark = 0;
   const int row = px(a.pixelY(15));
@@ -329,7 +334,8 @@ TEST(CirculationFigure, MarkersErrorBarsAndSkippedFailures) {
   info.width = 1200;
   info.title = "circulation";
   const SweepFigureLayout l = circulationLayout(pts, info);
-  const Image image = circulationFigure(pts, info);
+  const Image image = circulationFigure(pts, info).image();
+  testing::expectVectorFormatsMatchPng(circulationFigure(pts, info), "circulation");
   maybeWrite("sweep_circulation_test.png", image);
   ASSERT_EQ(l.panels.size(), 2u);
   const PlotAxes& t = l.panels[0];
@@ -383,13 +389,14 @@ TEST(CirculationFigure, ManyFrequenciesGetAColourBarAndNoCompletedPointThrows) {
   SweepFigureInfo info;
   info.width = 1200;
   const SweepFigureLayout l = circulationLayout(pts, info);
-  const Image image = circulationFigure(pts, info);
+  const Image image = circulationFigure(pts, info).image();
   maybeWrite("sweep_circulation_bar.png", image);
   // The colour bar's gradient spans both panels: viridis at its ends.
   const int x = l.legend.x + l.legend.w / 2;
   EXPECT_GT(l.legend.h, l.panels[0].plot.h);
-  EXPECT_LT(colourDistance(image.at(x, l.legend.bottom() - 1), colourMap("viridis", 0)), 8);
-  EXPECT_LT(colourDistance(image.at(x, l.legend.y), colourMap("viridis", 1)), 8);
+  EXPECT_LT(colourDistance(image.at(x, l.legend.bottom() - 1), analysis::colourMap("viridis", 0)),
+            8);
+  EXPECT_LT(colourDistance(image.at(x, l.legend.y), analysis::colourMap("viridis", 1)), 8);
 
   EXPECT_THROW(circulationFigure({failed(10, 0)}, info), Error);
 }
@@ -409,7 +416,8 @@ TEST(ThumbnailAtlas, CellsShowTheirThumbnailsHighestFrequencyOnTop) {
   info.title = "atlas";
   info.atlas_cell_px = 150;
   const SweepFigureLayout l = atlasLayout(pts, thumbs, info);
-  const Image image = thumbnailAtlas(pts, thumbs, info);
+  const Image image = thumbnailAtlas(pts, thumbs, info).image();
+  testing::expectVectorFormatsMatchPng(thumbnailAtlas(pts, thumbs, info), "atlas");
   maybeWrite("sweep_atlas_test.png", image);
   const PlotAxes& a = l.panels[0];
   EXPECT_NEAR(a.x_scale, 150, 1e-9);
@@ -424,9 +432,10 @@ TEST(ThumbnailAtlas, CellsShowTheirThumbnailsHighestFrequencyOnTop) {
   EXPECT_EQ(centre(2, 0), colours[2]);
   EXPECT_EQ(centre(2, 1), colours[3]);
   EXPECT_LT(a.pixelY(2), a.pixelY(0));
-  EXPECT_EQ(centre(1, 0), kWhite);        // no point at (20 Hz, 0)
-  EXPECT_NE(centre(1, 1), colours[3]);    // no thumbnail: not a neighbour's
-  EXPECT_FALSE(isInk(centre(1, 1), 30));  // light "no image" fill
+  EXPECT_EQ(centre(1, 0), kWhite);      // no point at (20 Hz, 0)
+  EXPECT_NE(centre(1, 1), colours[3]);  // no thumbnail: not a neighbour's
+  // Light "no image" fill (above the words at the centre).
+  EXPECT_FALSE(isInk(image.at(px(a.pixelX(1)), px(a.pixelY(1)) - 25), 30));
 
   // Scanning into a cell from its left edge, the first ink is the frame in
   // the regime's colour.
@@ -442,20 +451,24 @@ TEST(ThumbnailAtlas, CellsShowTheirThumbnailsHighestFrequencyOnTop) {
   EXPECT_EQ(frame(1, 1), regimeInk(RegimeClass::ToroidalInward));
 }
 
-TEST(ThumbnailAtlas, ResampleAveragesWhenShrinkingAndKeepsUniformColours) {
+TEST(ThumbnailAtlas, DrawImageScalesAndKeepsUniformColours) {
+  // A 2 x 2 checker of 2 px squares drawn 10x larger: each quarter keeps its
+  // colour away from the edges between them; a uniform image stays uniform.
   Image checker(4, 4, kWhite);
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 4; ++x)
       if ((x / 2 + y / 2) % 2 == 0) checker.set(x, y, Rgba{0, 0, 0, 255});
-  const Image half = resampleImage(checker, 2, 2);
-  EXPECT_EQ(half.at(0, 0), (Rgba{0, 0, 0, 255}));
-  EXPECT_EQ(half.at(1, 0), kWhite);
-  const Image one = resampleImage(checker, 1, 1);
-  EXPECT_NEAR(one.at(0, 0).r, 127.5, 0.6);
-  const Image up = resampleImage(Image(3, 2, Rgba{10, 20, 30, 255}), 17, 11);
-  for (int y = 0; y < up.height; ++y)
-    for (int x = 0; x < up.width; ++x) ASSERT_EQ(up.at(x, y), (Rgba{10, 20, 30, 255}));
-  EXPECT_EQ(resampleImage(Image(), 4, 4).width, 0);
+  Canvas big(Image(60, 60, Rgba{0, 255, 0, 255}));
+  drawImage(big, checker, {10, 10, 40, 40});
+  EXPECT_EQ(big.pixel(15, 15), (Rgba{0, 0, 0, 255}));
+  EXPECT_EQ(big.pixel(44, 15), kWhite);
+  EXPECT_EQ(big.pixel(44, 44), (Rgba{0, 0, 0, 255}));
+  EXPECT_EQ(big.pixel(5, 30), (Rgba{0, 255, 0, 255}));  // outside dest: untouched
+  EXPECT_EQ(big.pixel(55, 30), (Rgba{0, 255, 0, 255}));
+  Canvas up(Image(30, 20, kWhite));
+  drawImage(up, Image(3, 2, Rgba{10, 20, 30, 255}), {0, 0, 30, 20});
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 30; ++x) ASSERT_EQ(up.pixel(x, y), (Rgba{10, 20, 30, 255}));
 }
 
 // ---------------------------------------------------------------- samples
@@ -504,22 +517,22 @@ TEST(SweepFigureSamples, WriteSamples) {
   SweepFigureInfo info;
   info.title = "N = 2175, R = 12.5 \u03c3, A\u1d04 = 0.5 \u03c3, \u03b3 = 1.5\u00b0";
   info.subtitle = "period-averaged circulation after a 2 s transient, \u00b1 1 standard error";
-  io::writePng(std::string(dir) + "/circulation.png", circulationFigure(pts, info));
+  io::writePng(std::string(dir) + "/circulation.png", circulationFigure(pts, info).image());
   info.subtitle = "regime per state point; \u03c9\u209c = 0 where the tangential flow reverses";
-  io::writePng(std::string(dir) + "/phase_diagram.png", phaseDiagram(pts, info));
+  io::writePng(std::string(dir) + "/phase_diagram.png", phaseDiagram(pts, info).image());
 
   std::vector<double> fine_f;
   for (int k = 0; k < 15; ++k) fine_f.push_back(5 + 3.5 * k);
   const std::vector<StatePointResult> many = sampleSweep(fine_f, as);
   info.subtitle = "15 frequencies";
-  io::writePng(std::string(dir) + "/circulation_many.png", circulationFigure(many, info));
-  io::writePng(std::string(dir) + "/phase_diagram_fine.png", phaseDiagram(many, info));
+  io::writePng(std::string(dir) + "/circulation_many.png", circulationFigure(many, info).image());
+  io::writePng(std::string(dir) + "/phase_diagram_fine.png", phaseDiagram(many, info).image());
 
   // Thumbnails: a disc whose colour follows omega_t on a grey ground.
   std::vector<Image> thumbs;
   for (const StatePointResult& p : pts) {
     Image t(160, 120, Rgba{90, 90, 96, 255});
-    const Rgba c = colourMap("diverging", 0.5 + p.omega_t);
+    const Rgba c = analysis::colourMap("diverging", 0.5 + p.omega_t);
     for (int y = 0; y < t.height; ++y)
       for (int x = 0; x < t.width; ++x)
         if (std::hypot(x - 80, y - 60) < 50 + 8 * std::sin(0.1 * x)) t.set(x, y, c);
@@ -527,8 +540,8 @@ TEST(SweepFigureSamples, WriteSamples) {
   }
   thumbs[5] = Image();
   info.subtitle = "stroboscopic thumbnails";
-  io::writePng(std::string(dir) + "/atlas.png", thumbnailAtlas(pts, thumbs, info));
+  io::writePng(std::string(dir) + "/atlas.png", thumbnailAtlas(pts, thumbs, info).image());
 }
 
 }  // namespace
-}  // namespace panflow::render
+}  // namespace panflow::figures

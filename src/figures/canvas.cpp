@@ -1,0 +1,228 @@
+// Cairo canvases (see canvas.hpp).
+#include "panflow/figures/canvas.hpp"
+
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+
+#include <algorithm>
+#include <cstring>
+#include <utility>
+
+#include "panflow/core/error.hpp"
+
+namespace panflow::figures {
+
+Rect unite(const Rect& a, const Rect& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  const int x = std::min(a.x, b.x), y = std::min(a.y, b.y);
+  return {x, y, std::max(a.right(), b.right()) - x, std::max(a.bottom(), b.bottom()) - y};
+}
+
+std::string formatExtension(FigureFormat format) {
+  switch (format) {
+    case FigureFormat::Png:
+      return "png";
+    case FigureFormat::Svg:
+      return "svg";
+    case FigureFormat::Pdf:
+      return "pdf";
+  }
+  return "png";
+}
+
+FigureFormat parseFigureFormat(const std::string& name, const std::string& what) {
+  if (name == "png") return FigureFormat::Png;
+  if (name == "svg") return FigureFormat::Svg;
+  if (name == "pdf") return FigureFormat::Pdf;
+  throw InputError(what + ": unknown figure format '" + name + "'; valid formats: png, svg, pdf");
+}
+
+void setColour(cairo_t* cr, Rgba c) {
+  cairo_set_source_rgba(cr, c.r / 255.0, c.g / 255.0, c.b / 255.0, c.a / 255.0);
+}
+
+namespace {
+
+// Text measured and drawn the same way on every surface: metrics unhinted
+// (a layout must not depend on the output format), outlines lightly hinted.
+void setTextOptions(cairo_t* cr) {
+  cairo_font_options_t* options = cairo_font_options_create();
+  cairo_font_options_set_hint_metrics(options, CAIRO_HINT_METRICS_OFF);
+  cairo_font_options_set_hint_style(options, CAIRO_HINT_STYLE_NONE);
+  cairo_font_options_set_antialias(options, CAIRO_ANTIALIAS_GRAY);
+  cairo_set_font_options(cr, options);
+  cairo_font_options_destroy(options);
+}
+
+void prepare(cairo_t* cr) {
+  // Pixel centres at integer coordinates.
+  cairo_translate(cr, 0.5, 0.5);
+  setTextOptions(cr);
+}
+
+// Cairo's ARGB32 (premultiplied, native-endian words) to straight RGBA bytes.
+Image imageOf(cairo_surface_t* surface) {
+  cairo_surface_flush(surface);
+  const int w = cairo_image_surface_get_width(surface), h = cairo_image_surface_get_height(surface);
+  const int stride = cairo_image_surface_get_stride(surface);
+  const unsigned char* data = cairo_image_surface_get_data(surface);
+  Image image(w, h, Rgba{0, 0, 0, 0});
+  for (int y = 0; y < h; ++y) {
+    const auto* row = reinterpret_cast<const std::uint32_t*>(data + std::size_t(y) * stride);
+    for (int x = 0; x < w; ++x) {
+      const std::uint32_t p = row[x];
+      const unsigned a = p >> 24;
+      auto un = [a](unsigned v) {
+        return static_cast<std::uint8_t>(a == 0 ? 0 : std::min(255u, (v * 255 + a / 2) / a));
+      };
+      image.set(
+          x, y,
+          {un((p >> 16) & 255), un((p >> 8) & 255), un(p & 255), static_cast<std::uint8_t>(a)});
+    }
+  }
+  return image;
+}
+
+void copyInto(cairo_surface_t* surface, const Image& image) {
+  cairo_surface_flush(surface);
+  const int stride = cairo_image_surface_get_stride(surface);
+  unsigned char* data = cairo_image_surface_get_data(surface);
+  for (int y = 0; y < image.height; ++y) {
+    auto* row = reinterpret_cast<std::uint32_t*>(data + std::size_t(y) * stride);
+    for (int x = 0; x < image.width; ++x) {
+      const Rgba c = image.at(x, y);
+      auto pre = [&c](unsigned v) { return (v * c.a + 127) / 255; };
+      row[x] = (std::uint32_t(c.a) << 24) | (pre(c.r) << 16) | (pre(c.g) << 8) | pre(c.b);
+    }
+  }
+  cairo_surface_mark_dirty(surface);
+}
+
+cairo_status_t appendTo(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+void checkStatus(cairo_status_t status, const char* what) {
+  if (status != CAIRO_STATUS_SUCCESS)
+    throw Error(std::string(what) + ": " + cairo_status_to_string(status));
+}
+
+}  // namespace
+
+Canvas::Canvas(int width, int height) : width_(width), height_(height) {
+  if (width <= 0 || height <= 0)
+    throw InputError("figure size must be positive, not " + std::to_string(width) + " x " +
+                     std::to_string(height) + " pixels");
+  const cairo_rectangle_t extents{0, 0, double(width), double(height)};
+  surface_ = cairo_recording_surface_create(CAIRO_CONTENT_COLOR_ALPHA, &extents);
+  cr_ = cairo_create(surface_);
+  checkStatus(cairo_status(cr_), "figure canvas");
+  prepare(cr_);
+}
+
+Canvas::Canvas(const Image& image) : width_(image.width), height_(image.height), raster_(true) {
+  if (width_ <= 0 || height_ <= 0) throw InputError("cannot draw on an empty image");
+  surface_ = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width_, height_);
+  checkStatus(cairo_surface_status(surface_), "raster canvas");
+  copyInto(surface_, image);
+  cr_ = cairo_create(surface_);
+  prepare(cr_);
+}
+
+void Canvas::release() {
+  if (cr_) cairo_destroy(cr_);
+  if (surface_) cairo_surface_destroy(surface_);
+  cr_ = nullptr, surface_ = nullptr;
+}
+
+Canvas::~Canvas() {
+  release();
+}
+
+Canvas::Canvas(Canvas&& o) noexcept
+    : width_(o.width_), height_(o.height_), raster_(o.raster_), surface_(o.surface_), cr_(o.cr_) {
+  o.surface_ = nullptr, o.cr_ = nullptr;
+}
+
+Canvas& Canvas::operator=(Canvas&& o) noexcept {
+  if (this != &o) {
+    release();
+    width_ = o.width_, height_ = o.height_, raster_ = o.raster_;
+    surface_ = std::exchange(o.surface_, nullptr);
+    cr_ = std::exchange(o.cr_, nullptr);
+  }
+  return *this;
+}
+
+Image Canvas::image() const {
+  if (raster_) return imageOf(surface_);
+  cairo_surface_t* target = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width_, height_);
+  cairo_t* cr = cairo_create(target);
+  cairo_set_source_surface(cr, surface_, 0, 0);
+  cairo_paint(cr);
+  cairo_destroy(cr);
+  Image out = imageOf(target);
+  cairo_surface_destroy(target);
+  return out;
+}
+
+Rgba Canvas::pixel(int x, int y) const {
+  if (!raster_) throw Error("Canvas::pixel: a recording has no pixels; use image()");
+  if (x < 0 || y < 0 || x >= width_ || y >= height_)
+    throw Error("Canvas::pixel: (" + std::to_string(x) + ", " + std::to_string(y) +
+                ") is outside the canvas");
+  cairo_surface_flush(surface_);
+  const unsigned char* data = cairo_image_surface_get_data(surface_);
+  const std::uint32_t p = reinterpret_cast<const std::uint32_t*>(
+      data + std::size_t(y) * cairo_image_surface_get_stride(surface_))[x];
+  const unsigned a = p >> 24;
+  auto un = [a](unsigned v) {
+    return static_cast<std::uint8_t>(a == 0 ? 0 : std::min(255u, (v * 255 + a / 2) / a));
+  };
+  return {un((p >> 16) & 255), un((p >> 8) & 255), un(p & 255), static_cast<std::uint8_t>(a)};
+}
+
+std::string Canvas::encode(FigureFormat format) const {
+  if (format == FigureFormat::Png) throw InputError("Canvas::encode: write PNG from image()");
+  std::string bytes;
+  cairo_surface_t* target =
+      format == FigureFormat::Svg
+          ? cairo_svg_surface_create_for_stream(appendTo, &bytes, width_, height_)
+          : cairo_pdf_surface_create_for_stream(appendTo, &bytes, width_, height_);
+  checkStatus(cairo_surface_status(target), "vector figure");
+  if (format == FigureFormat::Svg) cairo_svg_surface_set_document_unit(target, CAIRO_SVG_UNIT_PT);
+  cairo_t* cr = cairo_create(target);
+  cairo_set_source_surface(cr, surface_, 0, 0);
+  cairo_paint(cr);
+  cairo_show_page(cr);
+  cairo_destroy(cr);
+  cairo_surface_finish(target);
+  const cairo_status_t status = cairo_surface_status(target);
+  cairo_surface_destroy(target);
+  checkStatus(status, "vector figure");
+  return bytes;
+}
+
+void drawCanvas(Canvas& target, const Canvas& source, int x, int y) {
+  cairo_t* cr = target.cairo();
+  cairo_save(cr);
+  cairo_identity_matrix(cr);
+  cairo_set_source_surface(cr, cairo_get_target(source.cairo()), x, y);
+  cairo_rectangle(cr, x, y, source.width(), source.height());
+  cairo_fill(cr);
+  cairo_restore(cr);
+}
+
+ClipTo::ClipTo(Canvas& canvas, const Rect& keep) : cr_(canvas.cairo()) {
+  cairo_save(cr_);
+  cairo_rectangle(cr_, keep.x - 0.5, keep.y - 0.5, std::max(0, keep.w), std::max(0, keep.h));
+  cairo_clip(cr_);
+}
+
+ClipTo::~ClipTo() {
+  cairo_restore(cr_);
+}
+
+}  // namespace panflow::figures
