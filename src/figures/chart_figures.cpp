@@ -160,11 +160,9 @@ struct ChartLegendRow {
   bool greyed = false;  // nothing of it is drawn
 };
 
-// Texts longer than max_text_px are cut with an ellipsis: the legend must
-// not squeeze the panels.
+// Texts are whole: a long one widens the legend (and narrows the panels).
 std::vector<ChartLegendRow> chartLegend(const std::vector<ChartEntry>& entries,
-                                        const ChartIndex& ix, bool pareto_drawn, const Font& font,
-                                        int text_px, int max_text_px) {
+                                        const ChartIndex& ix, bool pareto_drawn) {
   std::vector<ChartLegendRow> rows;
   const bool several_points = ix.points.size() > 1;
   // A legend row's failures, each (kind, point) once.
@@ -207,7 +205,6 @@ std::vector<ChartLegendRow> chartLegend(const std::vector<ChartEntry>& entries,
                   [](const ChartEntry& e) { return onCostAxis(e) && !e.same_regime; }))
     rows.push_back({ChartLegendRow::Differs, "regime differs"});
   if (pareto_drawn) rows.push_back({ChartLegendRow::Pareto, "Pareto front"});
-  for (ChartLegendRow& r : rows) r.text = elideText(font, r.text, text_px, max_text_px);
   return rows;
 }
 
@@ -308,21 +305,25 @@ const char* measureLabel(ChartMeasure m, bool long_form) {
 constexpr int kRowTitleGap = 6;  // row title to the panels below
 const char* kCostLabel = "cost [wall s per simulated s]";
 
-int legendTextLimit(const ChartFigureInfo& info) {
-  return std::max(180, static_cast<int>(0.18 * info.width));
+// The largest size up to px (and at least 9) at which `text` fits in
+// max_width pixels: a long label gets smaller, never cut.
+int fittingPx(const Font& font, const std::string& text, int px, int max_width) {
+  while (px > 9 && font.width(text, px) > max_width) --px;
+  return px;
 }
 
-// Title and subtitle centred over [x0, x1) from the top margin down.
+// Title and subtitle centred over [x0, x1) from the top margin down,
+// wrapped at the canvas width as titleTextHeight reserved them.
 void drawHeader(Canvas& canvas, const Font& font, const FigureStyle& st, const std::string& title,
                 const std::string& subtitle, int x0, int x1) {
   int y = st.margin;
-  auto centred = [&](const std::string& s, int px, Rgba colour) {
-    const std::string t = elideText(font, s, px, x1 - x0);
-    font.draw(canvas, x0 + (x1 - x0 - font.width(t, px)) / 2, y + font.ascent(px), t, px, colour);
-    y += font.ascent(px) + font.descent(px) + kLineGap;
-  };
-  if (!title.empty()) centred(title, st.title_px, st.text);
-  if (!subtitle.empty()) centred(subtitle, st.subtitle_px, st.subtitle_text);
+  for (const TitleLine& l : titleLines(font, st, title, subtitle, canvas.width() - 2 * st.margin)) {
+    const int w = font.width(l.text, l.px);
+    const int x = std::clamp(x0 + (x1 - x0 - w) / 2, st.margin,
+                             std::max(st.margin, canvas.width() - st.margin - w));
+    font.draw(canvas, x, y + font.ascent(l.px), l.text, l.px, l.colour);
+    y += font.ascent(l.px) + font.descent(l.px) + kLineGap;
+  }
 }
 
 }  // namespace
@@ -420,8 +421,8 @@ ChartFigureLayout chartLayout(const std::vector<ChartEntry>& entries, const Char
   const double pad = 0.07 * (hi - lo);
   const double x_min = lo - pad, x_max = hi + pad;
 
-  const std::vector<ChartLegendRow> legend = chartLegend(
-      entries, ix, anyParetoLine(entries, ix, info.sigma), font, st.tick_px, legendTextLimit(info));
+  const std::vector<ChartLegendRow> legend =
+      chartLegend(entries, ix, anyParetoLine(entries, ix, info.sigma));
   const int legend_w = legendTextWidth(font, st, legendTexts(legend));
   const int legend_h = static_cast<int>(legend.size()) * legendRowHeight(font, st);
 
@@ -472,7 +473,9 @@ ChartFigureLayout chartLayout(const std::vector<ChartEntry>& entries, const Char
   }
 
   const int header_h =
-      std::max(titleTextHeight(font, st, info.title, info.subtitle) - panel_style.margin, 0);
+      std::max(titleTextHeight(font, st, info.title, info.subtitle, info.width - 2 * st.margin) -
+                   panel_style.margin,
+               0);
   const int row_title_h = font.ascent(st.label_px) + font.descent(st.label_px) + kRowTitleGap;
   std::vector<int> dec_h(rows);
   int dec_sum = 0;
@@ -592,17 +595,18 @@ Canvas chartFigure(const std::vector<ChartEntry>& entries, const ChartFigureInfo
     const auto first = std::find_if(entries.begin(), entries.end(), [&](const ChartEntry& e) {
       return e.point == layout.points[r];
     });
-    const std::string title = elideText(font, chartRowTitle(*first), st.label_px,
-                                        layout.panels.back().plot.right() - st.margin);
-    font.draw(canvas, st.margin, layout.row_title_baselines[r], title, st.label_px, st.text);
+    const std::string title = chartRowTitle(*first);
+    const int title_px =
+        fittingPx(font, title, st.label_px, layout.panels.back().plot.right() - st.margin);
+    font.draw(canvas, st.margin, layout.row_title_baselines[r], title, title_px, st.text);
   }
   const int grid_x0 = layout.panels.front().plot.x, grid_x1 = layout.panels.back().plot.right();
   drawHeader(canvas, font, st, info.title, info.subtitle, grid_x0, grid_x1);
   font.draw(canvas, (grid_x0 + grid_x1 - font.width(kCostLabel, st.label_px)) / 2,
             layout.x_label_baseline, kCostLabel, st.label_px, st.text);
 
-  const std::vector<ChartLegendRow> legend = chartLegend(
-      entries, ix, anyParetoLine(entries, ix, info.sigma), font, st.tick_px, legendTextLimit(info));
+  const std::vector<ChartLegendRow> legend =
+      chartLegend(entries, ix, anyParetoLine(entries, ix, info.sigma));
   LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
   for (const ChartLegendRow& row : legend) {
     const double cx = lc.symbolX(), cy = lc.centreY();
@@ -854,9 +858,9 @@ Canvas stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapI
       // The method's group starts here.
       const Rect band = layout.cell(r, 0);
       fillRect(canvas, {band.x, band.y + 1, band.w, band.h - 2}, kHeaderBand);
-      const std::string t = elideText(font, methodTitle(row.method), st.tick_px, band.w - 12);
-      font.draw(canvas, band.x + 8, centredBaseline(font, band.y, band.h, st.tick_px), t,
-                st.tick_px, st.text);
+      const std::string t = methodTitle(row.method);
+      const int t_px = fittingPx(font, t, st.tick_px, band.w - 12);
+      font.draw(canvas, band.x + 8, centredBaseline(font, band.y, band.h, t_px), t, t_px, st.text);
       continue;
     }
     for (int c = 0; c < nc; ++c) {

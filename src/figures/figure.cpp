@@ -121,21 +121,30 @@ void checkDataRange(const char* what, double x_min, double x_max, double y_min, 
                 format("%g", y_max) + "]");
 }
 
+std::vector<TitleLine> titleLines(const Font& font, const FigureStyle& st, const std::string& title,
+                                  const std::string& subtitle, int text_width) {
+  std::vector<TitleLine> lines;
+  for (const std::string& l : wrapText(font, title, st.title_px, text_width))
+    lines.push_back({l, st.title_px, st.text});
+  for (const std::string& l : wrapText(font, subtitle, st.subtitle_px, text_width))
+    lines.push_back({l, st.subtitle_px, st.subtitle_text});
+  return lines;
+}
+
 int titleTextHeight(const Font& font, const FigureStyle& st, const std::string& title,
-                    const std::string& subtitle) {
+                    const std::string& subtitle, int text_width) {
   int h = st.margin;
-  if (!title.empty()) h += font.ascent(st.title_px) + font.descent(st.title_px);
-  if (!subtitle.empty())
-    h +=
-        (title.empty() ? 0 : kLineGap) + font.ascent(st.subtitle_px) + font.descent(st.subtitle_px);
-  if (!title.empty() || !subtitle.empty()) h += kTitleGap;
+  const std::vector<TitleLine> lines = titleLines(font, st, title, subtitle, text_width);
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    h += (i > 0 ? kLineGap : 0) + font.ascent(lines[i].px) + font.descent(lines[i].px);
+  if (!lines.empty()) h += kTitleGap;
   return h;
 }
 
 int titleBlockHeight(const Font& font, const FigureStyle& st, const std::string& title,
-                     const std::string& subtitle) {
+                     const std::string& subtitle, int text_width) {
   // No title block: the frame a little below the margin.
-  return titleTextHeight(font, st, title, subtitle) + st.frame_px +
+  return titleTextHeight(font, st, title, subtitle, text_width) + st.frame_px +
          (title.empty() && subtitle.empty() ? 4 : 0);
 }
 
@@ -201,20 +210,18 @@ void drawFrameTicksAndLabels(Canvas& canvas, const Font& font, const FigureStyle
     const int x = p.x - f - st.tick_length - kTickLabelGap - widest - kLabelGap - th;
     drawTextUp(&canvas, font, x, p.y + p.h / 2, y_label, st.label_px, st.text);
   }
-  // Title block, centred over the plot but kept inside the canvas.
+  // Title block, centred over the plot but kept inside the canvas; lines
+  // too long wrap (the layout reserved their height), from the frame up.
   int cursor = p.y - f - kTitleGap;
-  auto centred = [&](const std::string& text, int px, Rgba colour, int baseline) {
-    const std::string t = elideText(font, text, px, canvas.width() - 2 * st.margin);
-    const int w = font.width(t, px);
+  const std::vector<TitleLine> lines =
+      titleLines(font, st, title, subtitle, canvas.width() - 2 * st.margin);
+  for (auto it = lines.rbegin(); it != lines.rend(); ++it) {
+    const int w = font.width(it->text, it->px);
     int x = p.x + (p.w - w) / 2;
     x = std::clamp(x, st.margin, std::max(st.margin, canvas.width() - st.margin - w));
-    font.draw(canvas, x, baseline, t, px, colour);
-  };
-  if (!subtitle.empty()) {
-    centred(subtitle, st.subtitle_px, st.subtitle_text, cursor - font.descent(st.subtitle_px));
-    cursor -= font.ascent(st.subtitle_px) + font.descent(st.subtitle_px) + kLineGap;
+    font.draw(canvas, x, cursor - font.descent(it->px), it->text, it->px, it->colour);
+    cursor -= font.ascent(it->px) + font.descent(it->px) + kLineGap;
   }
-  if (!title.empty()) centred(title, st.title_px, st.text, cursor - font.descent(st.title_px));
 }
 
 }  // namespace detail
@@ -242,11 +249,11 @@ double axisStep(double min, double max, double common, int px, const FigureStyle
 }
 
 Margins margins(const Font& font, const AxesLayoutOptions& o, double x_min, double x_max,
-                double y_min, double y_max, int plot_w, int plot_h) {
+                double y_min, double y_max, int plot_w, int plot_h, int width) {
   const FigureStyle& st = o.style;
   Margins m;
   const int f = st.frame_px;
-  m.top = titleBlockHeight(font, st, o.title, o.subtitle);
+  m.top = titleBlockHeight(font, st, o.title, o.subtitle, width - 2 * st.margin);
   m.bottom = xAxisBlockHeight(font, st, true, !o.x_label.empty(), o.legend) + st.margin;
   const double common = commonStep(x_min, x_max, y_min, y_max, plot_w, plot_h, st);
   const double ystep = axisStep(y_min, y_max, common, plot_h, st);
@@ -285,7 +292,7 @@ Axes Axes::layout(const Rect& area, double x_min, double x_max, double y_min, do
   Margins m;
   double s = 1;
   for (int pass = 0; pass < 2; ++pass) {
-    m = margins(font, o, x_min, x_max, y_min, y_max, pw, ph);
+    m = margins(font, o, x_min, x_max, y_min, y_max, pw, ph, area.w);
     const int aw = area.w - m.left - m.right, ah = area.h - m.top - m.bottom;
     s = std::min(aw / xr, ah / yr);
     pw = static_cast<int>(std::floor(s * xr + 1e-9));
@@ -324,7 +331,7 @@ int Axes::fittedHeight(int width, double x_min, double x_max, double y_min, doub
   int pw = std::max(16, width - 200), ph = std::max(16, static_cast<int>(pw * ratio));
   int height = 0;
   for (int pass = 0; pass < 3; ++pass) {
-    const Margins m = margins(font, o, x_min, x_max, y_min, y_max, pw, ph);
+    const Margins m = margins(font, o, x_min, x_max, y_min, y_max, pw, ph, width);
     pw = std::max(16, width - m.left - m.right);
     ph = static_cast<int>(std::ceil(pw * ratio));
     height = m.top + m.bottom + ph;

@@ -99,13 +99,23 @@ std::vector<double> ticksWithStep(double min, double max, double step);
 // The widest formatTick(v, step) of the ticks.
 int maxLabelWidth(const Font& font, const std::vector<double>& ticks, double step, int px);
 
-// Image top to below the title block: margin, title, subtitle and the gap
-// under them (the margin alone when both are empty).
+// The title's lines, then the subtitle's, wrapped at text_width pixels.
+struct TitleLine {
+  std::string text;
+  int px;
+  Rgba colour;
+};
+std::vector<TitleLine> titleLines(const Font& font, const FigureStyle& style,
+                                  const std::string& title, const std::string& subtitle,
+                                  int text_width);
+// Image top to below the title block: margin, title and subtitle lines
+// (wrapped at text_width) and the gap under them (the margin alone when both
+// are empty).
 int titleTextHeight(const Font& font, const FigureStyle& style, const std::string& title,
-                    const std::string& subtitle);
+                    const std::string& subtitle, int text_width);
 // Image top to the top of the frame: margin, title, subtitle, gap and frame.
 int titleBlockHeight(const Font& font, const FigureStyle& style, const std::string& title,
-                     const std::string& subtitle);
+                     const std::string& subtitle, int text_width);
 // Plot bottom to the bottom of the x label row (or legend row), margin not
 // included: frame, ticks, [tick labels], [x label / legend row].
 int xAxisBlockHeight(const Font& font, const FigureStyle& style, bool tick_labels, bool label_row,

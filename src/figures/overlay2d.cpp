@@ -289,13 +289,19 @@ Rect drawFrameText(Canvas& canvas, const Font& font, const std::vector<std::stri
                    Corner corner, const TextPanelStyle& st) {
   if (lines.empty()) return {};
   const int max_text_w = std::max(1, canvas.width() - 2 * st.margin - 2 * st.padding);
+  // Lines too wide wrap (the title keeps its size on each of its lines).
   std::vector<std::string> text;
-  int w = 0, h = 0;
+  std::vector<int> sizes;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const int px = i == 0 ? st.title_px : st.body_px;
-    text.push_back(elideText(font, lines[i], px, max_text_w));
-    w = std::max(w, font.width(text.back(), px));
-    h += font.ascent(px) + font.descent(px) + (i + 1 < lines.size() ? st.line_gap : 0);
+    for (const std::string& l : wrapText(font, lines[i], px, max_text_w))
+      text.push_back(l), sizes.push_back(px);
+  }
+  if (text.empty()) return {};
+  int w = 0, h = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    w = std::max(w, font.width(text[i], sizes[i]));
+    h += font.ascent(sizes[i]) + font.descent(sizes[i]) + (i + 1 < text.size() ? st.line_gap : 0);
   }
   Rect panel{0, 0, w + 2 * st.padding, h + 2 * st.padding};
   const bool left = corner == Corner::TopLeft || corner == Corner::BottomLeft;
@@ -305,7 +311,7 @@ Rect drawFrameText(Canvas& canvas, const Font& font, const std::vector<std::stri
   fillRect(canvas, panel, st.panel);
   int cursor = panel.y + st.padding;
   for (std::size_t i = 0; i < text.size(); ++i) {
-    const int px = i == 0 ? st.title_px : st.body_px;
+    const int px = sizes[i];
     font.draw(canvas, panel.x + st.padding, cursor + font.ascent(px), text[i], px, st.text);
     cursor += font.ascent(px) + font.descent(px) + st.line_gap;
   }

@@ -49,11 +49,11 @@ std::vector<std::string> labelsOf(const std::vector<double>& ticks,
 }
 
 Margins plotMargins(const Font& font, const PlotLayoutOptions& o, double x_min, double x_max,
-                    double y_min, double y_max, int plot_w, int plot_h) {
+                    double y_min, double y_max, int plot_w, int plot_h, int width) {
   const FigureStyle& st = o.style;
   const int f = st.frame_px;
   Margins m;
-  m.top = titleBlockHeight(font, st, o.title, o.subtitle);
+  m.top = titleBlockHeight(font, st, o.title, o.subtitle, width - 2 * st.margin);
   // An x label sits below the tick-label row even when the labels are off.
   const bool tick_row = o.show_x_tick_labels || !o.x_label.empty();
   m.bottom = xAxisBlockHeight(font, st, tick_row, !o.x_label.empty(), false) + st.margin;
@@ -89,7 +89,7 @@ Margins settledMargins(const Font& font, const Rect& area, double x_min, double 
   int pw = std::max(16, area.w - 200), ph = std::max(16, area.h - 200);
   Margins m;
   for (int pass = 0; pass < 2; ++pass) {
-    m = plotMargins(font, o, x_min, x_max, y_min, y_max, pw, ph);
+    m = plotMargins(font, o, x_min, x_max, y_min, y_max, pw, ph, area.w);
     pw = area.w - m.left - m.right, ph = area.h - m.top - m.bottom;
   }
   return m;

@@ -6,6 +6,7 @@
 #include FT_FREETYPE_H
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -111,6 +112,25 @@ bool offCanvas(const Canvas& canvas, double x, double y, int px) {
 
 }  // namespace
 
+namespace {
+
+std::atomic<long> overflows{0};
+
+// Counts a text whose ink box reaches outside the canvas.
+void noteTextExtent(const Canvas& canvas, double x, double y, const TextBounds& b, bool upwards) {
+  if (b.empty()) return;
+  // Ink box in canvas pixels (reading upwards: rotated about the pen).
+  const double x0 = upwards ? x + b.top : x + b.left, x1 = upwards ? x + b.bottom : x + b.right;
+  const double y0 = upwards ? y - b.right : y + b.top, y1 = upwards ? y - b.left : y + b.bottom;
+  if (x0 < -1 || y0 < -1 || x1 > canvas.width() + 1 || y1 > canvas.height() + 1) ++overflows;
+}
+
+}  // namespace
+
+long textOverflows() {
+  return overflows.load();
+}
+
 struct Font::Impl {
   std::string path;
   FT_Face face = nullptr;
@@ -182,6 +202,7 @@ void Font::draw(Canvas& canvas, double x, double y_baseline, const std::string& 
   cairo_set_font_face(cr, impl_->cairo_face);
   cairo_set_font_size(cr, pixel_size);
   setColour(cr, colour);
+  noteTextExtent(canvas, x, y_baseline, bounds(utf8, pixel_size), false);
   // The pen origin on a pixel corner, as the glyph bitmaps of a text line are.
   cairo_move_to(cr, x - 0.5, y_baseline - 0.5);
   cairo_show_text(cr, printable(utf8).c_str());
@@ -191,6 +212,7 @@ void Font::draw(Canvas& canvas, double x, double y_baseline, const std::string& 
 void Font::drawUp(Canvas& canvas, double x, double y_baseline, const std::string& utf8,
                   int pixel_size, Rgba colour) const {
   if (pixel_size < 1 || offCanvas(canvas, x, y_baseline, pixel_size)) return;
+  noteTextExtent(canvas, x, y_baseline, bounds(utf8, pixel_size), true);
   cairo_t* cr = canvas.cairo();
   cairo_save(cr);
   cairo_translate(cr, x - 0.5, y_baseline - 0.5);
@@ -251,17 +273,29 @@ bool Font::hasGlyph(char32_t c) const {
   return FT_Get_Char_Index(impl_->face, c) != 0;
 }
 
-// Removes trailing code points until it fits, then adds an ellipsis.
-std::string elideText(const Font& font, const std::string& s, int px, int max_width) {
-  if (font.width(s, px) <= max_width) return s;
-  std::string t = s;
-  while (!t.empty()) {
-    std::size_t cut = t.size() - 1;
-    while (cut > 0 && (static_cast<unsigned char>(t[cut]) & 0xC0) == 0x80) --cut;
-    t.resize(cut);
-    if (font.width(t + "\u2026", px) <= max_width) return t + "\u2026";
+std::vector<std::string> wrapText(const Font& font, const std::string& s, int px, int max_width) {
+  std::vector<std::string> lines;
+  std::string line, word;
+  auto flushWord = [&] {
+    if (word.empty()) return;
+    const std::string joined = line.empty() ? word : line + " " + word;
+    if (line.empty() || font.width(joined, px) <= max_width) {
+      line = joined;
+    } else {
+      lines.push_back(line);
+      line = word;
+    }
+    word.clear();
+  };
+  for (char c : s) {
+    if (c == ' ')
+      flushWord();
+    else
+      word += c;
   }
-  return "";
+  flushWord();
+  if (!line.empty()) lines.push_back(line);
+  return lines;
 }
 
 }  // namespace panflow::figures

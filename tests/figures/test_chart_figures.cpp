@@ -329,6 +329,27 @@ std::vector<StabilityCell> smallMap() {
   };
 }
 
+// The longest titles the chart and stability commands write (chart.cpp,
+// stability.cpp): every text whole (wrapped, never cut) and inside.
+TEST(ChartLayout, LongestRealLabelsFitWithoutCutting) {
+  const long before = textOverflows();
+  ChartFigureInfo info = chartInfo();
+  info.title = "Speed against accuracy: errors against a 3x longer exact run";
+  info.subtitle =
+      "large_15000_with_a_long_name: N = 15000, 12.5 s of drive per run; band: the reference's "
+      "own \u00b12 SE";
+  const Canvas chart = chartFigure(twoPoints(), info);
+  StabilityMapInfo map_info;
+  map_info.title = "Where methods fail";
+  map_info.subtitle =
+      "large_15000_with_a_long_name: N = 15000, 1.5 s of drive per run; slow: more than 3000 "
+      "events per particle per simulated second";
+  const Canvas map = stabilityMap(smallMap(), map_info);
+  EXPECT_EQ(textOverflows(), before) << "a text reached outside its figure";
+  EXPECT_GT(chart.height(), 0);
+  EXPECT_GT(map.height(), 0);
+}
+
 TEST(StabilityMap, RowsGroupedByMethodAndColumnsByFrequency) {
   StabilityMapInfo info;
   info.title = "where methods fail";

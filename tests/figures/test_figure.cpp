@@ -647,6 +647,40 @@ TEST(FigureWhole, PressureFigure) {
   EXPECT_EQ(lines.height, filled.height);
 }
 
+// The longest titles and subtitles panflow figure writes (figure_cmd.cpp),
+// with the widest numbers: every text whole (wrapped, never cut: there is no
+// ellipsis any more) and inside the figure.
+TEST(FigureLayout, LongestRealLabelsFitWithoutCutting) {
+  const std::string state = "f = 123.45 Hz, \u03b1 = 337.5\u00b0";
+  const long before = textOverflows();
+  FigureInfo info;
+  info.title = state + " \u2014 velocity of the bottom layer";
+  info.subtitle =
+      "mean lab velocity over 400 snapshots, seen from above (from snapshots_of_a_long_run.pfs)";
+  Canvas bottom = velocityFigure(bottomField(), info);
+  info.title = state + " \u2014 velocity in the vertical section";
+  info.subtitle =
+      "slab one \u03c3 thick through the pan centre, along the pan normal's azimuth, 400 "
+      "snapshots; arrows show direction only (from snapshots_of_a_long_run.pfs)";
+  info.arrows.length = ArrowLength::Fixed;
+  Canvas section = velocityFigure(slabField(), info);
+  info.title = state + " \u2014 contact-zone pressure (co-rotating with \u03c9t)";
+  analysis::PressurePeak peak;
+  peak.azimuth = degToRad(-172.5), peak.radius = 11.25 * kSigma, peak.value = 12345;
+  peak.block_maxima.mean = degToRad(-172.5), peak.block_maxima.spread = degToRad(103);
+  peak.block_maxima.resultant = 0.95, peak.block_maxima.samples = 29999;
+  info.subtitle = "1234.5 revolutions, 123456789 bottom hits; " + pressurePeakText(peak, kSigma);
+  info.pressure_fill = true;
+  Canvas pressure = pressureFigure(pressureField(degToRad(40)), peak, info);
+  EXPECT_EQ(textOverflows(), before) << "a text reached outside its figure";
+  for (const Canvas* c : {&bottom, &section, &pressure}) EXPECT_EQ(c->width(), 1200);
+  // The long subtitle needed more than one line: the plot moved down.
+  FigureInfo plain;
+  plain.title = "short";
+  EXPECT_GT(velocityFigure(bottomField(), info).height(),
+            velocityFigure(bottomField(), plain).height());
+}
+
 TEST(FigureFormats, SvgAndPdfMatchThePng) {
   FigureInfo info;
   info.title = "f = 25.5 Hz, α = 144° — bottom-layer velocity";

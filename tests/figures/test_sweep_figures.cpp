@@ -30,9 +30,6 @@ void maybeWrite(const std::string& name, const Image& image) {
   if (const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES"))
     io::writePng(std::string(dir) + "/" + name, image);
 }
-void maybeWrite(const std::string& name, const Canvas& canvas) {
-  maybeWrite(name, canvas.image());
-}
 
 int colourDistance(Rgba a, Rgba b) {
   return std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
@@ -63,6 +60,32 @@ StatePointResult failed(double f, double alpha) {
   p.frequency = f, p.alpha_deg = alpha;
   p.status = "failed", p.failure = "energy drift";
   return p;
+}
+
+// ---------------------------------------------------------------- layout
+
+// The longest titles and subtitles the sweep writes (sweep_outputs.cpp),
+// with a long scene name: every text whole (wrapped, never cut) and inside.
+TEST(SweepFigureLayout, LongestRealLabelsFitWithoutCutting) {
+  const std::vector<StatePointResult> pts = {
+      point(10, 0, "heap"), point(10, 144, "toroidal", "inward", 0.5, "with"), point(140, 0, "gas"),
+      point(140, 144, "toroidal", "outward", -0.2, "against")};
+  std::vector<Image> thumbs(pts.size(), Image(120, 90, Rgba{200, 30, 30, 255}));
+  SweepFigureInfo info;
+  info.subtitle =
+      "large_15000_with_a_long_name: N = 15000, R = 33 \u03c3, A_c = 0.543 \u03c3, \u03b3 = "
+      "1.5\u00b0, no lid, 12.5 s per point";
+  const long before = textOverflows();
+  info.title = "Circulation against the phase shift (period-averaged, \u00b1 1 SE)";
+  const Canvas circulation = circulationFigure(pts, info);
+  info.title = "Regimes over the forcing plane";
+  const Canvas phase = phaseDiagram(pts, info);
+  info.title = "Stroboscopic thumbnails (top view | section), bands by initial radius";
+  const Canvas atlas = thumbnailAtlas(pts, thumbs, info);
+  EXPECT_EQ(textOverflows(), before) << "a text reached outside its figure";
+  EXPECT_GT(atlas.height(), 0);
+  EXPECT_GT(circulation.height(), 0);
+  EXPECT_GT(phase.height(), 0);
 }
 
 // ---------------------------------------------------------------- PlotAxes

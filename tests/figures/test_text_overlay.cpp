@@ -18,17 +18,6 @@
 namespace panflow::figures {
 namespace {
 
-Rgba hex(unsigned v) {
-  return {std::uint8_t(v >> 16), std::uint8_t(v >> 8), std::uint8_t(v), 255};
-}
-
-void expectNear(Rgba got, Rgba want, int tol, const std::string& what) {
-  EXPECT_LE(std::abs(got.r - want.r), tol) << what << " r " << int(got.r) << " vs " << int(want.r);
-  EXPECT_LE(std::abs(got.g - want.g), tol) << what << " g " << int(got.g) << " vs " << int(want.g);
-  EXPECT_LE(std::abs(got.b - want.b), tol) << what << " b " << int(got.b) << " vs " << int(want.b);
-  EXPECT_EQ(got.a, 255) << what;
-}
-
 // ----------------------------------------------------------------------- text
 
 TEST(Utf8, Decodes) {
@@ -143,6 +132,23 @@ TEST(Font, TextAtTheEdgesIsClipped) {
 
 // --------------------------------------------------------------- 2D overlays
 
+TEST(Text, WrapKeepsEveryWordAndTheWidth) {
+  const std::string s =
+      "mean lab velocity over 400 snapshots, seen from above (from snapshots.pfs)";
+  const auto lines = wrapText(font(), s, 18, 250);
+  ASSERT_GT(lines.size(), 1u);
+  std::string joined;
+  for (const auto& l : lines) {
+    EXPECT_LE(font().width(l, 18), 250) << l;
+    joined += (joined.empty() ? "" : " ") + l;
+  }
+  EXPECT_EQ(joined, s);  // nothing cut, nothing added
+  EXPECT_EQ(wrapText(font(), "short", 18, 250), std::vector<std::string>{"short"});
+  EXPECT_TRUE(wrapText(font(), "", 18, 250).empty());
+  // A word wider than the line stays whole on a line of its own.
+  EXPECT_EQ(wrapText(font(), "a " + std::string(40, 'M') + " b", 18, 100).size(), 3u);
+}
+
 TEST(Overlay, NiceTicks) {
   EXPECT_EQ(niceTicks(0, 1.13, 5),
             (std::vector<double>{0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0}));
@@ -236,7 +242,9 @@ TEST(Overlay, DrawLineCoversTheLineOnly) {
   EXPECT_GT(row.pixel(5, 4).r, 128);  // the round caps cover most of the end pixels
   EXPECT_GT(row.pixel(40, 4).r, 128);
   for (int x = 5; x <= 40; ++x) {
-    if (x > 5 && x < 40) EXPECT_EQ(row.pixel(x, 4).r, 255) << x;
+    if (x > 5 && x < 40) {
+      EXPECT_EQ(row.pixel(x, 4).r, 255) << x;
+    }
     EXPECT_EQ(row.pixel(x, 3).r, 0) << x;
     EXPECT_EQ(row.pixel(x, 5).r, 0) << x;
   }
@@ -306,11 +314,15 @@ TEST(Overlay, FrameTextPanel) {
     EXPECT_EQ(outside, 0);
     EXPECT_LT(img.pixel(r.x + 1, r.y + 1).r, bg.r);  // the panel darkens
   }
-  // A title far too wide for a small image is cut, and stays inside.
-  Canvas small(Image(160, 120, bg));
-  const Rect r = drawFrameText(small, font(), {std::string(80, 'M'), "t = 0"}, Corner::TopRight);
+  // A title far too wide for a small image wraps, whole, and stays inside.
+  Canvas small(Image(220, 200, bg));
+  const long overflows = textOverflows();
+  const Rect r = drawFrameText(
+      small, font(), {"Paper parameters, N = 2175, R = 12.5 sigma", "t = 0"}, Corner::TopRight);
   EXPECT_GE(r.x, 0);
   EXPECT_LE(r.right(), small.width());
+  EXPECT_GT(r.h, 3 * font().lineHeight(16));  // the title took more than one line
+  EXPECT_EQ(textOverflows(), overflows);
   EXPECT_TRUE(drawFrameText(small, font(), {}).empty());
 }
 

@@ -119,7 +119,7 @@ void clearFigure(Canvas& canvas, const FigureStyle& style = {});
 // mark of value v: column lround(pixelX(v)) below the frame, row
 // lround(pixelY(v)) left of it), tick labels, axis labels (the y label reads
 // upwards) and the title and subtitle centred over the plot (too long:
-// cut with an ellipsis). Draw it after the data.
+// wrapped, in the height the layout reserved). Draw it after the data.
 void drawAxes(Canvas& canvas, const Axes& axes);
 
 // A vertical colour bar in axes.colour_bar (figure style: dark outline and

@@ -80,8 +80,8 @@ struct TextPanelStyle {
 };
 
 // A title block: lines[0] in title size, the rest in body size, left-aligned
-// in a translucent panel at `corner`. Lines too wide for the image are cut
-// with an ellipsis. Returns the panel rect (empty if no lines).
+// in a translucent panel at `corner`. Lines too wide for the canvas wrap at
+// spaces. Returns the panel rect (empty if no lines).
 Rect drawFrameText(Canvas& canvas, const Font& font, const std::vector<std::string>& lines,
                    Corner corner = Corner::TopLeft, const TextPanelStyle& style = {});
 

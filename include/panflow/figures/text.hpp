@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "panflow/core/image.hpp"
 #include "panflow/figures/canvas.hpp"
@@ -73,8 +74,13 @@ class Font {
   std::unique_ptr<Impl> impl_;
 };
 
-// `s` cut at a code point and ended with an ellipsis so that it fits in
-// max_width pixels at pixel size px (unchanged if it fits).
-std::string elideText(const Font& font, const std::string& s, int px, int max_width);
+// `s` broken at spaces into lines of at most max_width pixels at pixel size
+// px (a word wider than that keeps a line of its own: text is never cut).
+// Empty text: no lines.
+std::vector<std::string> wrapText(const Font& font, const std::string& s, int px, int max_width);
+
+// Texts drawn so far (by any Font) whose ink reached outside their canvas:
+// a layout that leaves every text whole and inside keeps this unchanged.
+long textOverflows();
 
 }  // namespace panflow::figures
