@@ -136,6 +136,19 @@ std::vector<double> cellEdges(const std::vector<double>& v, double full_min, dou
   return e;
 }
 
+std::vector<double> gridEdges(const std::vector<double>& v, double single_half_width) {
+  if (v.empty()) return {};
+  if (v.size() == 1) return {v[0] - single_half_width, v[0] + single_half_width};
+  std::vector<double> e{v.front()};
+  for (std::size_t i = 1; i < v.size(); ++i) e.push_back(0.5 * (v[i - 1] + v[i]));
+  e.push_back(v.back());
+  return e;
+}
+
+bool isBorderline(const StatePointResult& p) {
+  return p.status == "completed" && std::abs(p.confidence) < 2;
+}
+
 // ---------------------------------------------------------------- shared pieces
 
 namespace {
@@ -379,6 +392,15 @@ const Rgba kMarkerInk{25, 25, 25, 255};
 const Rgba kZeroLine{20, 20, 20, 255};
 const Rgba kFailedX{125, 125, 125, 255};
 constexpr double kZeroLinePx = 3.6;
+const char* const kBorderlineLegend = "borderline call (|confidence| < 2)";
+const Rgba kHatch{40, 40, 40, 110};
+
+// Diagonal hatching over r: the cell's class is a borderline call.
+void drawHatch(Canvas& canvas, const Rect& r) {
+  ClipTo clip(canvas, r);
+  for (int d = -r.h; d < r.w; d += 7)
+    drawLine(canvas, r.x + d, r.bottom(), r.x + d + r.h, r.y, 1.2, kHatch);
+}
 
 void drawTangentialMarker(Canvas& canvas, double x, double y, Tangential t, Rgba background) {
   switch (t) {
@@ -455,8 +477,10 @@ struct PhaseLegend {
   std::vector<RegimeClass> classes;
   std::vector<Tangential> markers;
   bool zero_line = false;
+  bool borderline = false;
   std::vector<std::string> texts() const {
     std::vector<std::string> t = legendNames(classes);
+    if (borderline) t.push_back(kBorderlineLegend);
     if (zero_line) t.push_back("\u03c9\u209c = 0");
     for (Tangential m : markers) t.push_back(tangentialLegend(m));
     return t;
@@ -473,6 +497,7 @@ PhaseLegend phaseLegend(const std::vector<StatePointResult>& points,
   for (Tangential t : {Tangential::With, Tangential::Against, Tangential::None})
     if (markers.count(t)) l.markers.push_back(t);
   l.zero_line = !zero_line.empty();
+  l.borderline = std::any_of(points.begin(), points.end(), isBorderline);
   return l;
 }
 
@@ -485,8 +510,9 @@ SweepFigureLayout phaseDiagramLayout(const std::vector<StatePointResult>& points
   SweepFigureLayout out;
   out.grid = sweepGrid(points);
   const SweepGrid& g = out.grid;
-  out.x_edges = cellEdges(g.alphas, info.alpha_min, info.alpha_max);
-  out.y_edges = cellEdges(g.frequencies, info.frequency_min, info.frequency_max);
+  // Axes bounded by the grid: regions only where points ran.
+  out.x_edges = gridEdges(g.alphas, 15);
+  out.y_edges = gridEdges(g.frequencies, std::max(0.5, 0.1 * std::abs(g.frequencies.front())));
   const Font& font = figureFont();
   const FigureStyle& st = info.style;
   const double x_min = out.x_edges.front(), x_max = out.x_edges.back();
@@ -538,17 +564,20 @@ Canvas phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigu
           const double cx = r.x + 0.5 * (r.w - 1), cy = r.y + 0.5 * (r.h - 1);
           const double hx = 0.3 * r.w, hy = 0.3 * r.h;
           drawX(canvas, cx - hx, cy - hy, cx + hx, cy + hy, kFailedX, 1.6);
+        } else if (isBorderline(points[k])) {
+          drawHatch(canvas, r);
         }
       }
     for (const analysis::Segment& s : zero_line)
       drawLine(canvas, ax.pixelX(s.a.x), ax.pixelY(s.a.y), ax.pixelX(s.b.x), ax.pixelY(s.b.y),
                kZeroLinePx, kZeroLine);
-    for (const StatePointResult& p : points)
-      if (completed(p))
-        drawTangentialMarker(canvas, ax.pixelX(p.alpha_deg), ax.pixelY(p.frequency),
-                             tangentialOf(p), st.background);
   }
   drawPlotAxes(canvas, ax);
+  // Markers whole, also on the grid's edge (the axes end at the outer points).
+  for (const StatePointResult& p : points)
+    if (completed(p))
+      drawTangentialMarker(canvas, ax.pixelX(p.alpha_deg), ax.pixelY(p.frequency), tangentialOf(p),
+                           st.background);
 
   const PhaseLegend legend = phaseLegend(points, zero_line);
   LegendCursor lc{font, st, layout.legend.x, layout.legend.y};
@@ -559,6 +588,13 @@ Canvas phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigu
     if (c == RegimeClass::Failed)
       drawX(canvas, sw.x + 5, sw.y + 3, sw.right() - 6, sw.bottom() - 4, kFailedX, 1.4);
     lc.text(canvas, regimeLegendName(c));
+  }
+  if (legend.borderline) {
+    const Rect sw = lc.swatch(28, 17);
+    fillRect(canvas, sw, st.background);
+    drawHatch(canvas, sw);
+    strokeRect(canvas, sw, 1, kFailedX);
+    lc.text(canvas, kBorderlineLegend);
   }
   if (legend.zero_line) {
     lc.line(canvas, 15, kZeroLinePx, kZeroLine);

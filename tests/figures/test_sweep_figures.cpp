@@ -52,6 +52,7 @@ StatePointResult point(double f, double alpha, const std::string& regime = "heap
   p.frequency = f, p.alpha_deg = alpha;
   p.regime = regime, p.radial = radial;
   p.omega_t = omega_t, p.tangential = tangential;
+  p.confidence = 5;  // a clear call
   return p;
 }
 
@@ -172,6 +173,46 @@ TEST(SweepGrid, GroupsValuesWithinToleranceAndFindsNodes) {
   EXPECT_EQ(sweepGrid(pts).pointAt(0, 1), -1);
 }
 
+TEST(SweepGrid, GridEdgesStayWithinTheGrid) {
+  EXPECT_EQ(gridEdges({0, 10, 40}, 15), (std::vector<double>{0, 5, 25, 40}));
+  EXPECT_EQ(gridEdges({144}, 15), (std::vector<double>{129, 159}));
+  EXPECT_TRUE(gridEdges({}, 1).empty());
+}
+
+// The sweep of the review: 10 and 140 Hz. The frequency axis runs from 10 to
+// 140 Hz (no negative frequencies, no region below the lowest point), each
+// point's region reaches half-way to the other.
+TEST(PhaseDiagram, AxesEndAtTheGridAndBorderlineCallsAreHatched) {
+  std::vector<StatePointResult> pts = {point(10, 144, "heap"), point(140, 144, "gas")};
+  pts[1].confidence = 0.7;  // borderline
+  SweepFigureInfo info;
+  info.width = 900;
+  const SweepFigureLayout l = phaseDiagramLayout(pts, info);
+  const PlotAxes& a = l.panels[0];
+  EXPECT_DOUBLE_EQ(a.y_min, 10);
+  EXPECT_DOUBLE_EQ(a.y_max, 140);
+  EXPECT_EQ(l.y_edges, (std::vector<double>{10, 75, 140}));
+  for (double t : a.yTicks()) EXPECT_GE(t, 10) << "tick below the lowest point";
+  const Image image = phaseDiagram(pts, info).image();
+  // The confident heap cell is plain; the borderline gas cell carries
+  // hatching: along a row, some pixels are darker than the fill.
+  auto darker = [&](double f) {
+    int n = 0;
+    const int row = px(a.pixelY(f));
+    for (int x = a.plot.x + 20; x < a.plot.right() - 20; ++x) {
+      const Rgba c = image.at(x, row);
+      const bool near_marker = std::abs(x - a.pixelX(144)) < 12;
+      if (!near_marker && c.r + c.g + c.b < 3 * 150) ++n;
+    }
+    return n;
+  };
+  EXPECT_EQ(darker(40), 0);
+  EXPECT_GT(darker(110), 10);
+  EXPECT_TRUE(isBorderline(pts[1]));
+  EXPECT_FALSE(isBorderline(pts[0]));
+  EXPECT_FALSE(isBorderline(failed(10, 0)));
+}
+
 TEST(SweepGrid, CellEdgesHalfWayWithNonUniformSpacing) {
   EXPECT_EQ(cellEdges({0, 10, 40}, 0, 360), (std::vector<double>{-5, 5, 25, 55}));
   EXPECT_EQ(cellEdges({144}, 0, 360), (std::vector<double>{0, 360}));
@@ -216,8 +257,13 @@ TEST(PhaseDiagram, CellsTakeTheirClassColourOnANonUniformGrid) {
   ASSERT_EQ(image.height, l.height);
   maybeWrite("sweep_phase_classes.png", image);
 
-  EXPECT_EQ(l.x_edges, (std::vector<double>{-30, 30, 105, 165, 195}));
-  EXPECT_EQ(l.y_edges, (std::vector<double>{5, 15, 30, 50}));
+  // Cells centred on the points, the axes ending at the outer points.
+  EXPECT_EQ(l.x_edges, (std::vector<double>{0, 30, 105, 165, 180}));
+  EXPECT_EQ(l.y_edges, (std::vector<double>{10, 15, 30, 40}));
+  EXPECT_DOUBLE_EQ(l.panels[0].x_min, 0);
+  EXPECT_DOUBLE_EQ(l.panels[0].x_max, 180);
+  EXPECT_DOUBLE_EQ(l.panels[0].y_min, 10);
+  EXPECT_DOUBLE_EQ(l.panels[0].y_max, 40);
   EXPECT_EQ(cellSample(image, l, 0, 0), regimeFill(RegimeClass::Heap));
   EXPECT_EQ(cellSample(image, l, 0, 2), regimeFill(RegimeClass::Heap));
   EXPECT_EQ(cellSample(image, l, 0, 1), regimeFill(RegimeClass::Failed));
@@ -285,8 +331,10 @@ TEST(PhaseDiagram, ZeroTangentialLineRunsBetweenOppositeSigns) {
   // Nothing dark where all omega_t are positive (alpha 0 to 90), away from
   // the markers.
   int dark = 0;
-  for (int y = px(a.pixelY(30)); y <= px(a.pixelY(10)); ++y)
-    for (int x = px(a.pixelX(0)); x <= px(a.pixelX(90)); ++x) {
+  // (Inside the frame: the axes now end at the outer points.)
+  for (int y = std::max(a.plot.y, px(a.pixelY(30)));
+       y <= std::min(a.plot.bottom() - 1, px(a.pixelY(10))); ++y)
+    for (int x = std::max(a.plot.x, px(a.pixelX(0))); x <= px(a.pixelX(90)); ++x) {
       bool near_marker = false;
       for (double f : {10.0, 20.0, 30.0})
         for (double al : {0.0, 90.0})

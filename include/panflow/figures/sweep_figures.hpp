@@ -71,6 +71,14 @@ SweepGrid sweepGrid(const std::vector<analysis::StatePointResult>& points,
 // the outermost half a spacing outside; a single value: {full_min,
 // full_max} widened to contain it. Empty for no values.
 std::vector<double> cellEdges(const std::vector<double>& values, double full_min, double full_max);
+// The n + 1 edges of cells centred on n ascending values that stay within the
+// grid: half-way between neighbours, the outermost on the first and last
+// values (no region past a point that ran); a single value: value +-
+// single_half_width. Empty for no values.
+std::vector<double> gridEdges(const std::vector<double>& values, double single_half_width);
+// A completed point whose classification is borderline (|confidence| < 2,
+// see analysis/regime.hpp).
+bool isBorderline(const analysis::StatePointResult& point);
 
 struct SweepFigureInfo {
   std::string title;     // e.g. "N = 2175, A_c = 0.5 σ, γ = 1.5°"
