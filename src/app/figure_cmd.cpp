@@ -146,6 +146,17 @@ class FieldCollector {
     const double x0 = g.x0 / sigma, x1 = (g.x0 + g.nx * g.dx) / sigma;
     const double y0 = g.y0 / sigma, y1 = (g.y0 + g.ny * g.dy) / sigma;
     const int width = info.width;
+    figures::ArrowStyle arrows;
+    arrows.length = figures::ArrowLength::Fixed;
+    {
+      // The arrows are coloured by speed: reserve their colour bar.
+      const figures::Axes probe =
+          figures::Axes::layout({0, 0, width, width}, x0, x1, y0, y1, sigma, lo);
+      const figures::ArrowFieldResult scale = figures::arrowFieldScale(probe, field, arrows);
+      lo.colour_bar = true;
+      lo.colour_min = scale.colour_min, lo.colour_max = scale.colour_max;
+      lo.colour_label = arrows.colour_label;
+    }
     const int height = figures::Axes::fittedHeight(width, x0, x1, y0, y1, lo);
     figures::Canvas canvas(width, height);
     figures::clearFigure(canvas, lo.style);
@@ -166,8 +177,6 @@ class FieldCollector {
       figures::strokeCircle(canvas, axes, s, z, radius, 1.0, {120, 120, 130, 255});
     }
     figures::drawAxes(canvas, axes);
-    figures::ArrowStyle arrows;
-    arrows.length = figures::ArrowLength::Fixed;
     figures::drawArrowField(canvas, axes, field, arrows);
     return canvas;
   }

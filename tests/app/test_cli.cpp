@@ -230,6 +230,18 @@ TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
   EXPECT_EQ(slurp(out / "slice.svg").rfind("<?xml", 0), 0u);
   EXPECT_EQ(slurp(out / "slice.pdf").rfind("%PDF-", 0), 0u);
   EXPECT_TRUE(fs::exists(out / "slice.csv"));
+  // The slice's arrows are coloured by speed: its colour bar (viridis from
+  // end to end) sits right of the plot.
+  ASSERT_EQ(run("figure --kind slice --from " + snaps + " --snapshots 30").status, 0);
+  const panflow::Image slice = panflow::io::readPng((out / "slice.png").string());
+  bool low = false, high = false;
+  for (int y = 0; y < slice.height; ++y)
+    for (int x = slice.width - 150; x < slice.width; ++x) {
+      const panflow::Rgba c = slice.at(x, y);
+      low = low || (std::abs(c.r - 68) < 8 && std::abs(c.g - 1) < 8 && std::abs(c.b - 84) < 8);
+      high = high || (std::abs(c.r - 253) < 8 && std::abs(c.g - 231) < 8 && std::abs(c.b - 37) < 8);
+    }
+  EXPECT_TRUE(low && high) << "no colour bar right of the slice";
   // An unknown format: exit 1 naming the option and the valid ones, before any work.
   const Result bad = run("figure --kind slice --from " + snaps + " --format eps");
   EXPECT_EQ(bad.status, 1);
