@@ -12,6 +12,7 @@
 #include "panflow/analysis/measures.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/figures/figure.hpp"
+#include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
@@ -229,7 +230,7 @@ int makeFigure(const FigureOptions& o) {
         ": not a figure kind; valid: velocity-bottom, velocity-section, pressure, slice");
   const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
   std::vector<std::string> sets = o.sets;
-  if (o.duration > 0) sets.push_back("run.duration=" + std::to_string(o.duration));
+  if (o.duration > 0) sets.push_back("run.duration=" + overrideNumber(o.duration));
 
   if (!o.from.empty()) {
     if (o.kind == "pressure")
@@ -241,15 +242,22 @@ int makeFigure(const FigureOptions& o) {
                                                              o.from + " (embedded scene)", sets)
                                             : io::loadScene(o.scene, sets);
     if (reader.frameCount() == 0) throw InputError("snapshot file " + o.from + ": no frames");
+    io::checkSnapshotMatchesScene(reader.header(), o.from, scene.sim, scene.source);
     sim::SimConfig config = scene.sim;
     const sim::Frame first = reader.read(0);
     config.pan.drive_start = first.time - first.drive_time;
     FieldCollector collector(o, config);
     const long n = static_cast<long>(reader.frameCount());
     const long from = std::max(0L, n - o.snapshots);
-    for (long i = from; i < n; ++i) collector.add(reader.read(static_cast<std::size_t>(i)));
+    for (long i = from; i < n; ++i) {
+      if (stopRequested()) return 130;
+      collector.add(reader.read(static_cast<std::size_t>(i)));
+    }
     const fs::path out = o.out_dir.empty() ? fs::path(o.from).parent_path() : fs::path(o.out_dir);
-    fs::create_directories(out.empty() ? fs::path(".") : out);
+    std::vector<std::string> outputs{o.kind + ".csv"};
+    for (figures::FigureFormat f : formats)
+      outputs.push_back(o.kind + "." + figures::formatExtension(f));
+    io::claimOutputFolder(out.empty() ? "." : out.string(), outputs);
     collector.write(out.string(), " (from " + fs::path(o.from).filename().string() + ")");
     std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s (%ld frames)\n", o.kind.c_str(),
                  formatList(formats).c_str(), o.kind.c_str(), out.string().c_str(),
@@ -263,7 +271,7 @@ int makeFigure(const FigureOptions& o) {
     const io::Scene probe = o.scene.empty() ? io::defaultScene(sets) : io::loadScene(o.scene, sets);
     if (!(probe.sim.pan.frequency > 0))
       throw InputError("--revolutions needs a moving pan (drive.frequency > 0)");
-    sets.push_back("run.duration=" + std::to_string(2.0 + o.revolutions / probe.sim.pan.frequency));
+    sets.push_back("run.duration=" + overrideNumber(2.0 + o.revolutions / probe.sim.pan.frequency));
   }
   sets.push_back("output.snapshots=false");
   const io::Scene scene = o.scene.empty() ? io::defaultScene(sets) : io::loadScene(o.scene, sets);
