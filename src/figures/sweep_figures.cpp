@@ -690,8 +690,10 @@ SweepFigureLayout atlasLayout(const std::vector<StatePointResult>& points,
                 std::to_string(cell_h) + " px are too small");
   o.x_tick_labels = thinnedLabels(font, g.alphas, cell_w, st.tick_px, false);
   o.y_tick_labels = thinnedLabels(font, g.frequencies, cell_h, st.tick_px, true);
-  const auto [dec_w, dec_h] = PlotAxes::decoration(probe, x0, x1, y0, y1, o);
+  const int dec_w = PlotAxes::decoration(probe, x0, x1, y0, y1, o).first;
   out.width = dec_w + nc * cell_w;
+  // The title block wraps at the atlas's own width: measure its height there.
+  const int dec_h = PlotAxes::decoration({0, 0, out.width, 4000}, x0, x1, y0, y1, o).second;
   out.height = dec_h + nr * cell_h;
   out.panels = {PlotAxes::layout({0, 0, out.width, out.height}, x0, x1, y0, y1, o)};
   out.legend = out.panels[0].reserved;

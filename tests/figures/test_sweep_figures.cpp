@@ -83,6 +83,9 @@ TEST(SweepFigureLayout, LongestRealLabelsFitWithoutCutting) {
   const Canvas phase = phaseDiagram(pts, info);
   info.title = "Stroboscopic thumbnails (top view | section), bands by initial radius";
   const Canvas atlas = thumbnailAtlas(pts, thumbs, info);
+  // One point: an atlas narrower than its title, which wraps onto more lines.
+  const Canvas single = thumbnailAtlas({pts[0]}, {thumbs[0]}, info);
+  EXPECT_LT(single.width(), 600);
   EXPECT_EQ(textOverflows(), before) << "a text reached outside its figure";
   EXPECT_GT(atlas.height(), 0);
   EXPECT_GT(circulation.height(), 0);
