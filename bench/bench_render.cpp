@@ -15,12 +15,12 @@
 #include <vector>
 
 #include "panflow/core/pipeline.hpp"
+#include "panflow/figures/overlay2d.hpp"
+#include "panflow/figures/text.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/video.hpp"
 #include "panflow/render/colour.hpp"
-#include "panflow/render/overlay2d.hpp"
 #include "panflow/render/renderer.hpp"
-#include "panflow/render/text.hpp"
 #include "panflow/sim/initial.hpp"
 
 using namespace panflow;
@@ -57,19 +57,20 @@ Row renderCase(long n, double radius_sigma, int w, int h, int frames) {
   rc.height = h;
   render::Renderer renderer(rc, config);
   render::ParticleColours colours(rc, renderer.kinematics());
-  render::Font font;
+  figures::Font font;
   std::vector<double> plain, overlay;
   for (int k = 0; k < frames + 3; ++k) {
     const auto t0 = Clock::now();
-    Image image = renderer.render(frame, colours.colours(frame));
+    figures::Canvas canvas(renderer.render(frame, colours.colours(frame)));
     const auto t1 = Clock::now();
-    render::drawColourBar(image, font, {w - 120, h / 4, 16, h / 2}, colours.mapName(),
-                          colours.rangeMin(), colours.rangeMax(), colours.label());
-    render::FrameTextInfo info;
+    figures::drawColourBar(canvas, font, {w - 120, h / 4, 16, h / 2}, colours.mapName(),
+                           colours.rangeMin(), colours.rangeMax(), colours.label());
+    figures::FrameTextInfo info;
     info.title = "benchmark";
     info.time = 1.0, info.frequency = 25.5, info.alpha_deg = 144, info.frame = k;
     info.omega_t = 0.1, info.omega_r = -0.1;
-    render::drawFrameText(image, font, render::frameTextLines(info));
+    figures::drawFrameText(canvas, font, figures::frameTextLines(info));
+    const Image composed = canvas.image();
     const auto t2 = Clock::now();
     if (k >= 3) plain.push_back(ms(t0, t1)), overlay.push_back(ms(t1, t2));
   }
@@ -95,24 +96,24 @@ Throughput throughputCase(long n, double radius_sigma, int w, int h, int frames,
   rc.width = w;
   rc.height = h;
   auto drawer = [&, bed](render::Renderer& renderer, render::ParticleColours& colours,
-                         render::Font& font, int k) {
+                         figures::Font& font, int k) {
     sim::Frame frame;
     frame.position = bed.position, frame.velocity = bed.velocity, frame.spin = bed.spin;
     frame.time = config.pan.drive_start + 0.002 * k;  // the pan moves between frames
-    Image image = renderer.render(frame, colours.colours(frame));
-    render::drawColourBar(image, font, {w - 120, h / 4, 16, h / 2}, colours.mapName(),
-                          colours.rangeMin(), colours.rangeMax(), colours.label());
-    render::FrameTextInfo info;
+    figures::Canvas canvas(renderer.render(frame, colours.colours(frame)));
+    figures::drawColourBar(canvas, font, {w - 120, h / 4, 16, h / 2}, colours.mapName(),
+                           colours.rangeMin(), colours.rangeMax(), colours.label());
+    figures::FrameTextInfo info;
     info.title = "benchmark";
     info.time = frame.time, info.frequency = 25.5, info.alpha_deg = 144, info.frame = k;
-    render::drawFrameText(image, font, render::frameTextLines(info));
-    return image;
+    figures::drawFrameText(canvas, font, figures::frameTextLines(info));
+    return canvas.image();
   };
   double serial_fps = 0, pipelined_fps = 0;
   {
     render::Renderer renderer(rc, config);
     render::ParticleColours colours(rc, renderer.kinematics());
-    render::Font font;
+    figures::Font font;
     drawer(renderer, colours, font, 0);  // shader JIT
     io::VideoEncoder encoder(dir + "/serial.mp4", w, h, 30, 20);
     const auto t0 = Clock::now();
@@ -127,7 +128,7 @@ Throughput throughputCase(long n, double radius_sigma, int w, int h, int frames,
         [&](Pipeline::WarmUp&) {
           auto renderer = std::make_shared<render::Renderer>(rc, config);
           auto colours = std::make_shared<render::ParticleColours>(rc, renderer->kinematics());
-          auto font = std::make_shared<render::Font>();
+          auto font = std::make_shared<figures::Font>();
           drawer(*renderer, *colours, *font, 0);  // shader JIT
           return Pipeline::FirstStage(
               [=](int& k) { return drawer(*renderer, *colours, *font, k); });

@@ -213,7 +213,7 @@ constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
 constexpr std::string_view kTrajectories[] = {"none", "extxyz", "lammps",
                                               "vtk"};  // io/trajectory.hpp
 constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging",
-                                            "coolwarm"};  // render::colourMapNames()
+                                            "coolwarm"};  // analysis::colourMapNames()
 static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
 static_assert(std::size(kColourModes) == std::size_t(render::ColourMode::TracerHeight) + 1);
 static_assert(std::size(kTimeMappings) == std::size_t(render::TimeMapping::Stroboscopic) + 1);

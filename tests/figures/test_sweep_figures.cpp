@@ -10,15 +10,16 @@
 #include <tuple>
 #include <vector>
 
+#include "panflow/analysis/colour_maps.hpp"
 #include "panflow/analysis/sweep.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/core/types.hpp"
+#include "panflow/figures/plot.hpp"
+#include "panflow/figures/sweep_figures.hpp"
 #include "panflow/io/png.hpp"
-#include "panflow/render/colour.hpp"
-#include "panflow/render/plot.hpp"
-#include "panflow/render/sweep_figures.hpp"
+#include "vector_check.hpp"
 
-namespace panflow::render {
+namespace panflow::figures {
 namespace {
 
 using analysis::StatePointResult;
@@ -51,6 +52,7 @@ StatePointResult point(double f, double alpha, const std::string& regime = "heap
   p.frequency = f, p.alpha_deg = alpha;
   p.regime = regime, p.radial = radial;
   p.omega_t = omega_t, p.tangential = tangential;
+  p.confidence = 5;  // a clear call
   return p;
 }
 
@@ -59,6 +61,35 @@ StatePointResult failed(double f, double alpha) {
   p.frequency = f, p.alpha_deg = alpha;
   p.status = "failed", p.failure = "energy drift";
   return p;
+}
+
+// ---------------------------------------------------------------- layout
+
+// The longest titles and subtitles the sweep writes (sweep_outputs.cpp),
+// with a long scene name: every text whole (wrapped, never cut) and inside.
+TEST(SweepFigureLayout, LongestRealLabelsFitWithoutCutting) {
+  const std::vector<StatePointResult> pts = {
+      point(10, 0, "heap"), point(10, 144, "toroidal", "inward", 0.5, "with"), point(140, 0, "gas"),
+      point(140, 144, "toroidal", "outward", -0.2, "against")};
+  std::vector<Image> thumbs(pts.size(), Image(120, 90, Rgba{200, 30, 30, 255}));
+  SweepFigureInfo info;
+  info.subtitle =
+      "large_15000_with_a_long_name: N = 15000, R = 33 \u03c3, A_c = 0.543 \u03c3, \u03b3 = "
+      "1.5\u00b0, no lid, 12.5 s per point";
+  const long before = textOverflows();
+  info.title = "Circulation against the phase shift (period-averaged, \u00b1 1 SE)";
+  const Canvas circulation = circulationFigure(pts, info);
+  info.title = "Regimes over the forcing plane";
+  const Canvas phase = phaseDiagram(pts, info);
+  info.title = "Stroboscopic thumbnails (top view | section), bands by initial radius";
+  const Canvas atlas = thumbnailAtlas(pts, thumbs, info);
+  // One point: an atlas narrower than its title, which wraps onto more lines.
+  const Canvas single = thumbnailAtlas({pts[0]}, {thumbs[0]}, info);
+  EXPECT_LT(single.width(), 600);
+  EXPECT_EQ(textOverflows(), before) << "a text reached outside its figure";
+  EXPECT_GT(atlas.height(), 0);
+  EXPECT_GT(circulation.height(), 0);
+  EXPECT_GT(phase.height(), 0);
 }
 
 // ---------------------------------------------------------------- PlotAxes
@@ -89,13 +120,13 @@ TEST(PlotAxes, IndependentScalesMapDataToPixelsAndBack) {
   EXPECT_EQ(a.xTickLabels()[2], "90");
 
   // Tick marks below the frame at their columns, nothing between ticks.
-  Image image(900, 500, kWhite);
+  Canvas image(Image(900, 500, kWhite));
   drawPlotAxes(image, a);
   const int below = a.plot.bottom() + a.style.frame_px + 2;
-  EXPECT_TRUE(isInk(image.at(px(a.pixelX(90)), below)));
-  EXPECT_FALSE(isInk(image.at(px(a.pixelX(112.5)), below)));
+  EXPECT_TRUE(isInk(image.pixel(px(a.pixelX(90)), below)));
+  EXPECT_FALSE(isInk(image.pixel(px(a.pixelX(112.5)), below)));
   // Inside the plot stays empty.
-  EXPECT_EQ(image.at(a.plot.x + a.plot.w / 2, a.plot.y + a.plot.h / 2), kWhite);
+  EXPECT_EQ(image.pixel(a.plot.x + a.plot.w / 2, a.plot.y + a.plot.h / 2), kWhite);
 }
 
 TEST(PlotAxes, ExplicitTicksAndReservedRoom) {
@@ -145,6 +176,46 @@ TEST(SweepGrid, GroupsValuesWithinToleranceAndFindsNodes) {
   EXPECT_EQ(sweepGrid(pts).pointAt(0, 1), -1);
 }
 
+TEST(SweepGrid, GridEdgesStayWithinTheGrid) {
+  EXPECT_EQ(gridEdges({0, 10, 40}, 15), (std::vector<double>{0, 5, 25, 40}));
+  EXPECT_EQ(gridEdges({144}, 15), (std::vector<double>{129, 159}));
+  EXPECT_TRUE(gridEdges({}, 1).empty());
+}
+
+// The sweep of the review: 10 and 140 Hz. The frequency axis runs from 10 to
+// 140 Hz (no negative frequencies, no region below the lowest point), each
+// point's region reaches half-way to the other.
+TEST(PhaseDiagram, AxesEndAtTheGridAndBorderlineCallsAreHatched) {
+  std::vector<StatePointResult> pts = {point(10, 144, "heap"), point(140, 144, "gas")};
+  pts[1].confidence = 0.7;  // borderline
+  SweepFigureInfo info;
+  info.width = 900;
+  const SweepFigureLayout l = phaseDiagramLayout(pts, info);
+  const PlotAxes& a = l.panels[0];
+  EXPECT_DOUBLE_EQ(a.y_min, 10);
+  EXPECT_DOUBLE_EQ(a.y_max, 140);
+  EXPECT_EQ(l.y_edges, (std::vector<double>{10, 75, 140}));
+  for (double t : a.yTicks()) EXPECT_GE(t, 10) << "tick below the lowest point";
+  const Image image = phaseDiagram(pts, info).image();
+  // The confident heap cell is plain; the borderline gas cell carries
+  // hatching: along a row, some pixels are darker than the fill.
+  auto darker = [&](double f) {
+    int n = 0;
+    const int row = px(a.pixelY(f));
+    for (int x = a.plot.x + 20; x < a.plot.right() - 20; ++x) {
+      const Rgba c = image.at(x, row);
+      const bool near_marker = std::abs(x - a.pixelX(144)) < 12;
+      if (!near_marker && c.r + c.g + c.b < 3 * 150) ++n;
+    }
+    return n;
+  };
+  EXPECT_EQ(darker(40), 0);
+  EXPECT_GT(darker(110), 10);
+  EXPECT_TRUE(isBorderline(pts[1]));
+  EXPECT_FALSE(isBorderline(pts[0]));
+  EXPECT_FALSE(isBorderline(failed(10, 0)));
+}
+
 TEST(SweepGrid, CellEdgesHalfWayWithNonUniformSpacing) {
   EXPECT_EQ(cellEdges({0, 10, 40}, 0, 360), (std::vector<double>{-5, 5, 25, 55}));
   EXPECT_EQ(cellEdges({144}, 0, 360), (std::vector<double>{0, 360}));
@@ -183,13 +254,19 @@ TEST(PhaseDiagram, CellsTakeTheirClassColourOnANonUniformGrid) {
   SweepFigureInfo info;
   info.width = 1000;
   const SweepFigureLayout l = phaseDiagramLayout(pts, info);
-  const Image image = phaseDiagram(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
+  testing::expectVectorFormatsMatchPng(phaseDiagram(pts, info), "phase_diagram");
   ASSERT_EQ(image.width, l.width);
   ASSERT_EQ(image.height, l.height);
   maybeWrite("sweep_phase_classes.png", image);
 
-  EXPECT_EQ(l.x_edges, (std::vector<double>{-30, 30, 105, 165, 195}));
-  EXPECT_EQ(l.y_edges, (std::vector<double>{5, 15, 30, 50}));
+  // Cells centred on the points, the axes ending at the outer points.
+  EXPECT_EQ(l.x_edges, (std::vector<double>{0, 30, 105, 165, 180}));
+  EXPECT_EQ(l.y_edges, (std::vector<double>{10, 15, 30, 40}));
+  EXPECT_DOUBLE_EQ(l.panels[0].x_min, 0);
+  EXPECT_DOUBLE_EQ(l.panels[0].x_max, 180);
+  EXPECT_DOUBLE_EQ(l.panels[0].y_min, 10);
+  EXPECT_DOUBLE_EQ(l.panels[0].y_max, 40);
   EXPECT_EQ(cellSample(image, l, 0, 0), regimeFill(RegimeClass::Heap));
   EXPECT_EQ(cellSample(image, l, 0, 2), regimeFill(RegimeClass::Heap));
   EXPECT_EQ(cellSample(image, l, 0, 1), regimeFill(RegimeClass::Failed));
@@ -218,7 +295,7 @@ TEST(PhaseDiagram, MarkersShowTheTangentialDirection) {
   SweepFigureInfo info;
   info.width = 1000;
   const SweepFigureLayout l = phaseDiagramLayout(pts, info);
-  const Image image = phaseDiagram(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
   const PlotAxes& a = l.panels[0];
   auto at = [&](double alpha, double f, double dx = 0) {
     return image.at(px(a.pixelX(alpha) + dx), px(a.pixelY(f)));
@@ -242,7 +319,7 @@ TEST(PhaseDiagram, ZeroTangentialLineRunsBetweenOppositeSigns) {
   SweepFigureInfo info;
   info.width = 1100;
   const SweepFigureLayout l = phaseDiagramLayout(pts, info);
-  const Image image = phaseDiagram(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
   maybeWrite("sweep_phase_zero_line.png", image);
   const PlotAxes& a = l.panels[0];
   // On the boundary between alpha 90 and 180 (between the marker rows).
@@ -257,8 +334,10 @@ TEST(PhaseDiagram, ZeroTangentialLineRunsBetweenOppositeSigns) {
   // Nothing dark where all omega_t are positive (alpha 0 to 90), away from
   // the markers.
   int dark = 0;
-  for (int y = px(a.pixelY(30)); y <= px(a.pixelY(10)); ++y)
-    for (int x = px(a.pixelX(0)); x <= px(a.pixelX(90)); ++x) {
+  // (Inside the frame: the axes now end at the outer points.)
+  for (int y = std::max(a.plot.y, px(a.pixelY(30)));
+       y <= std::min(a.plot.bottom() - 1, px(a.pixelY(10))); ++y)
+    for (int x = std::max(a.plot.x, px(a.pixelX(0))); x <= px(a.pixelX(90)); ++x) {
       bool near_marker = false;
       for (double f : {10.0, 20.0, 30.0})
         for (double al : {0.0, 90.0})
@@ -278,7 +357,7 @@ TEST(PhaseDiagram, ZeroLineInterpolatesOnUnequalValues) {
   SweepFigureInfo info;
   info.width = 1000;
   const SweepFigureLayout l = phaseDiagramLayout(pts, info);
-  const Image image = phaseDiagram(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
   const PlotAxes& a = l.panels[0];
   const int row = px(a.pixelY(15));
   EXPECT_TRUE(isDark(image.at(px(a.pixelX(112.5)), row)));
@@ -294,7 +373,7 @@ TEST(PhaseDiagram, FailedPointsBreakTheZeroLine) {
   SweepFigureInfo info;
   info.width = 900;
   const SweepFigureLayout l = phaseDiagramLayout(pts, info);
-  const Image image = phaseDiagram(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
   const PlotAxes& a = l.panels[0];
   int dark = 0;
   const int row = px(a.pixelY(15));
@@ -329,7 +408,8 @@ TEST(CirculationFigure, MarkersErrorBarsAndSkippedFailures) {
   info.width = 1200;
   info.title = "circulation";
   const SweepFigureLayout l = circulationLayout(pts, info);
-  const Image image = circulationFigure(pts, info);
+  const Image image = circulationFigure(pts, info).image();
+  testing::expectVectorFormatsMatchPng(circulationFigure(pts, info), "circulation");
   maybeWrite("sweep_circulation_test.png", image);
   ASSERT_EQ(l.panels.size(), 2u);
   const PlotAxes& t = l.panels[0];
@@ -383,13 +463,14 @@ TEST(CirculationFigure, ManyFrequenciesGetAColourBarAndNoCompletedPointThrows) {
   SweepFigureInfo info;
   info.width = 1200;
   const SweepFigureLayout l = circulationLayout(pts, info);
-  const Image image = circulationFigure(pts, info);
+  const Image image = circulationFigure(pts, info).image();
   maybeWrite("sweep_circulation_bar.png", image);
   // The colour bar's gradient spans both panels: viridis at its ends.
   const int x = l.legend.x + l.legend.w / 2;
   EXPECT_GT(l.legend.h, l.panels[0].plot.h);
-  EXPECT_LT(colourDistance(image.at(x, l.legend.bottom() - 1), colourMap("viridis", 0)), 8);
-  EXPECT_LT(colourDistance(image.at(x, l.legend.y), colourMap("viridis", 1)), 8);
+  EXPECT_LT(colourDistance(image.at(x, l.legend.bottom() - 1), analysis::colourMap("viridis", 0)),
+            8);
+  EXPECT_LT(colourDistance(image.at(x, l.legend.y), analysis::colourMap("viridis", 1)), 8);
 
   EXPECT_THROW(circulationFigure({failed(10, 0)}, info), Error);
 }
@@ -409,7 +490,8 @@ TEST(ThumbnailAtlas, CellsShowTheirThumbnailsHighestFrequencyOnTop) {
   info.title = "atlas";
   info.atlas_cell_px = 150;
   const SweepFigureLayout l = atlasLayout(pts, thumbs, info);
-  const Image image = thumbnailAtlas(pts, thumbs, info);
+  const Image image = thumbnailAtlas(pts, thumbs, info).image();
+  testing::expectVectorFormatsMatchPng(thumbnailAtlas(pts, thumbs, info), "atlas");
   maybeWrite("sweep_atlas_test.png", image);
   const PlotAxes& a = l.panels[0];
   EXPECT_NEAR(a.x_scale, 150, 1e-9);
@@ -424,9 +506,10 @@ TEST(ThumbnailAtlas, CellsShowTheirThumbnailsHighestFrequencyOnTop) {
   EXPECT_EQ(centre(2, 0), colours[2]);
   EXPECT_EQ(centre(2, 1), colours[3]);
   EXPECT_LT(a.pixelY(2), a.pixelY(0));
-  EXPECT_EQ(centre(1, 0), kWhite);        // no point at (20 Hz, 0)
-  EXPECT_NE(centre(1, 1), colours[3]);    // no thumbnail: not a neighbour's
-  EXPECT_FALSE(isInk(centre(1, 1), 30));  // light "no image" fill
+  EXPECT_EQ(centre(1, 0), kWhite);      // no point at (20 Hz, 0)
+  EXPECT_NE(centre(1, 1), colours[3]);  // no thumbnail: not a neighbour's
+  // Light "no image" fill (above the words at the centre).
+  EXPECT_FALSE(isInk(image.at(px(a.pixelX(1)), px(a.pixelY(1)) - 25), 30));
 
   // Scanning into a cell from its left edge, the first ink is the frame in
   // the regime's colour.
@@ -442,20 +525,24 @@ TEST(ThumbnailAtlas, CellsShowTheirThumbnailsHighestFrequencyOnTop) {
   EXPECT_EQ(frame(1, 1), regimeInk(RegimeClass::ToroidalInward));
 }
 
-TEST(ThumbnailAtlas, ResampleAveragesWhenShrinkingAndKeepsUniformColours) {
+TEST(ThumbnailAtlas, DrawImageScalesAndKeepsUniformColours) {
+  // A 2 x 2 checker of 2 px squares drawn 10x larger: each quarter keeps its
+  // colour away from the edges between them; a uniform image stays uniform.
   Image checker(4, 4, kWhite);
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 4; ++x)
       if ((x / 2 + y / 2) % 2 == 0) checker.set(x, y, Rgba{0, 0, 0, 255});
-  const Image half = resampleImage(checker, 2, 2);
-  EXPECT_EQ(half.at(0, 0), (Rgba{0, 0, 0, 255}));
-  EXPECT_EQ(half.at(1, 0), kWhite);
-  const Image one = resampleImage(checker, 1, 1);
-  EXPECT_NEAR(one.at(0, 0).r, 127.5, 0.6);
-  const Image up = resampleImage(Image(3, 2, Rgba{10, 20, 30, 255}), 17, 11);
-  for (int y = 0; y < up.height; ++y)
-    for (int x = 0; x < up.width; ++x) ASSERT_EQ(up.at(x, y), (Rgba{10, 20, 30, 255}));
-  EXPECT_EQ(resampleImage(Image(), 4, 4).width, 0);
+  Canvas big(Image(60, 60, Rgba{0, 255, 0, 255}));
+  drawImage(big, checker, {10, 10, 40, 40});
+  EXPECT_EQ(big.pixel(15, 15), (Rgba{0, 0, 0, 255}));
+  EXPECT_EQ(big.pixel(44, 15), kWhite);
+  EXPECT_EQ(big.pixel(44, 44), (Rgba{0, 0, 0, 255}));
+  EXPECT_EQ(big.pixel(5, 30), (Rgba{0, 255, 0, 255}));  // outside dest: untouched
+  EXPECT_EQ(big.pixel(55, 30), (Rgba{0, 255, 0, 255}));
+  Canvas up(Image(30, 20, kWhite));
+  drawImage(up, Image(3, 2, Rgba{10, 20, 30, 255}), {0, 0, 30, 20});
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 30; ++x) ASSERT_EQ(up.pixel(x, y), (Rgba{10, 20, 30, 255}));
 }
 
 // ---------------------------------------------------------------- samples
@@ -504,22 +591,22 @@ TEST(SweepFigureSamples, WriteSamples) {
   SweepFigureInfo info;
   info.title = "N = 2175, R = 12.5 \u03c3, A\u1d04 = 0.5 \u03c3, \u03b3 = 1.5\u00b0";
   info.subtitle = "period-averaged circulation after a 2 s transient, \u00b1 1 standard error";
-  io::writePng(std::string(dir) + "/circulation.png", circulationFigure(pts, info));
+  io::writePng(std::string(dir) + "/circulation.png", circulationFigure(pts, info).image());
   info.subtitle = "regime per state point; \u03c9\u209c = 0 where the tangential flow reverses";
-  io::writePng(std::string(dir) + "/phase_diagram.png", phaseDiagram(pts, info));
+  io::writePng(std::string(dir) + "/phase_diagram.png", phaseDiagram(pts, info).image());
 
   std::vector<double> fine_f;
   for (int k = 0; k < 15; ++k) fine_f.push_back(5 + 3.5 * k);
   const std::vector<StatePointResult> many = sampleSweep(fine_f, as);
   info.subtitle = "15 frequencies";
-  io::writePng(std::string(dir) + "/circulation_many.png", circulationFigure(many, info));
-  io::writePng(std::string(dir) + "/phase_diagram_fine.png", phaseDiagram(many, info));
+  io::writePng(std::string(dir) + "/circulation_many.png", circulationFigure(many, info).image());
+  io::writePng(std::string(dir) + "/phase_diagram_fine.png", phaseDiagram(many, info).image());
 
   // Thumbnails: a disc whose colour follows omega_t on a grey ground.
   std::vector<Image> thumbs;
   for (const StatePointResult& p : pts) {
     Image t(160, 120, Rgba{90, 90, 96, 255});
-    const Rgba c = colourMap("diverging", 0.5 + p.omega_t);
+    const Rgba c = analysis::colourMap("diverging", 0.5 + p.omega_t);
     for (int y = 0; y < t.height; ++y)
       for (int x = 0; x < t.width; ++x)
         if (std::hypot(x - 80, y - 60) < 50 + 8 * std::sin(0.1 * x)) t.set(x, y, c);
@@ -527,8 +614,8 @@ TEST(SweepFigureSamples, WriteSamples) {
   }
   thumbs[5] = Image();
   info.subtitle = "stroboscopic thumbnails";
-  io::writePng(std::string(dir) + "/atlas.png", thumbnailAtlas(pts, thumbs, info));
+  io::writePng(std::string(dir) + "/atlas.png", thumbnailAtlas(pts, thumbs, info).image());
 }
 
 }  // namespace
-}  // namespace panflow::render
+}  // namespace panflow::figures
