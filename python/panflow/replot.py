@@ -114,7 +114,8 @@ def circulation(df):
     return fig
 
 
-REGIME_COLOURS = {"heap": "#4477aa", "toroidal": "#ee7733", "gas": "#cc3311"}
+REGIME_COLOURS = {"heap": "#4477aa", "toroidal": "#ee7733", "gas": "#cc3311",
+                  "two-roll": "#009988", "borderline": "#ccbb44"}
 TANGENTIAL_MARKS = {"with": "↺", "against": "↻", "none": ""}
 RADIAL_MARKS = {"outward": "⇥", "inward": "⇤", "none": ""}
 

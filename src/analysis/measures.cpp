@@ -94,8 +94,11 @@ BedStatistics bedStatistics(const sim::Frame& frame, const MeasureGeometry& geo,
   std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& r = frame.position[i];
-    auto cell = [&](double x) { return static_cast<std::uint64_t>(std::floor(x / edge) + (1 << 20)) & 0x1fffff; };
-    keyed[i] = {(cell(r.x()) << 42) | (cell(r.y()) << 21) | cell(r.z()), static_cast<std::uint32_t>(i)};
+    auto cell = [&](double x) {
+      return static_cast<std::uint64_t>(std::floor(x / edge) + (1 << 20)) & 0x1fffff;
+    };
+    keyed[i] = {(cell(r.x()) << 42) | (cell(r.y()) << 21) | cell(r.z()),
+                static_cast<std::uint32_t>(i)};
   }
   std::sort(keyed.begin(), keyed.end());
   double fluctuation = 0;
@@ -103,7 +106,8 @@ BedStatistics bedStatistics(const sim::Frame& frame, const MeasureGeometry& geo,
   for (std::size_t first = 0; first < n;) {
     std::size_t last = first;
     Vec3 sum = Vec3::Zero();
-    while (last < n && keyed[last].first == keyed[first].first) sum += frame.velocity[keyed[last++].second];
+    while (last < n && keyed[last].first == keyed[first].first)
+      sum += frame.velocity[keyed[last++].second];
     const std::size_t count = last - first;
     if (count >= 2) {
       const Vec3 mean = sum / static_cast<double>(count);
@@ -117,6 +121,41 @@ BedStatistics bedStatistics(const sim::Frame& frame, const MeasureGeometry& geo,
   return b;
 }
 
+RadialZones radialZones(const std::vector<Vec3>& position, const std::vector<Vec3>& velocity,
+                        const MeasureGeometry& geo) {
+  RadialZones z;
+  const std::size_t n = position.size();
+  if (n == 0) return z;
+  // Heights above the bottom where it crosses the z axis (the tilt moves the
+  // rim by +-0.3 sigma, small against a third of the bed).
+  const double bottom = geo.ring_height - 0.75 * geo.bed_depth;
+  std::vector<double> height(n);
+  for (std::size_t i = 0; i < n; ++i) height[i] = position[i].z() - bottom;
+  std::vector<double> sorted = height;
+  const auto third = static_cast<std::ptrdiff_t>(n / 3),
+             two_thirds = static_cast<std::ptrdiff_t>(2 * n / 3);
+  std::nth_element(sorted.begin(), sorted.begin() + third, sorted.end());
+  const double cut_low = sorted[third];
+  std::nth_element(sorted.begin(), sorted.begin() + two_thirds, sorted.end());
+  const double cut_high = sorted[two_thirds];
+  const double ring_cut = geo.pan_radius / std::sqrt(2.0);
+  double sum[RadialZones::kLayers][RadialZones::kRings] = {};
+  long count[RadialZones::kLayers][RadialZones::kRings] = {};
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& r = position[i];
+    const double d = std::hypot(r.x(), r.y());
+    if (d < 1e-12) continue;  // on the axis: no radial direction
+    const int layer = height[i] < cut_low ? 0 : (height[i] < cut_high ? 1 : 2);
+    const int ring = d < ring_cut ? 0 : 1;
+    sum[layer][ring] += (velocity[i].x() * r.x() + velocity[i].y() * r.y()) / d;
+    ++count[layer][ring];
+  }
+  for (int l = 0; l < RadialZones::kLayers; ++l)
+    for (int k = 0; k < RadialZones::kRings; ++k)
+      z.v[l][k] = count[l][k] ? sum[l][k] / static_cast<double>(count[l][k]) : 0.0;
+  return z;
+}
+
 std::optional<Circulation> PeriodAverager::add(const sim::Frame& frame) {
   std::optional<Circulation> result;
   const double period = frame.time - previous_time_;
@@ -127,6 +166,7 @@ std::optional<Circulation> PeriodAverager::add(const sim::Frame& frame) {
       mean_velocity[i] = (frame.position[i] - previous_[i]) / period;
     }
     result = circulation(mid, mean_velocity, geometry_);
+    zones_ = radialZones(mid, mean_velocity, geometry_);
   }
   previous_ = frame.position;
   previous_time_ = frame.time;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -99,36 +100,76 @@ BlockStats blockStats(const std::vector<double>& series, int blocks) {
   return analysis::blockAverage(series, blocks);
 }
 
-// Means with block standard errors and the regime (regime.hpp) of the
-// averaging window.
-analysis::StatePointResult statePoint(const sim::SimConfig& config, const PeriodSink& periods,
-                                      const SnapshotSink& snapshots) {
+}  // namespace
+
+RunRecord runRecord(const PeriodSink& periods, const SnapshotSink& snapshots) {
+  RunRecord r;
+  r.series.omega_t = periods.omega_t_series;
+  r.series.omega_r = periods.omega_r_series;
+  r.series.radial_zones = periods.zone_series;
+  for (const analysis::BedStatistics& b : snapshots.bed) {
+    r.com_height.push_back(b.com_height), r.height_spread.push_back(b.height_spread);
+    r.series.far_fraction.push_back(b.far_fraction);
+    r.series.granular_temperature.push_back(b.granular_temperature);
+  }
+  r.omega_t_instant = snapshots.omega_t.mean();
+  r.omega_r_instant = snapshots.omega_r.mean();
+  return r;
+}
+
+namespace {
+// One measure's block statistics per run, combined over the runs
+// (regime.hpp combineReplicas); NaN when a run is too short.
+template <typename Pick>
+BlockStats replicaStats(const std::vector<RunRecord>& runs, Pick pick) {
+  std::vector<BlockStats> per_run;
+  for (const RunRecord& r : runs) {
+    const BlockStats b = blockStats(pick(r), kBlocks);
+    if (b.blocks == 0) return b;
+    per_run.push_back(b);
+  }
+  return analysis::combineReplicas(per_run);
+}
+}  // namespace
+
+// Means with block standard errors (combined over the replicas) and the
+// regime (regime.hpp) of the averaging window.
+analysis::StatePointResult statePoint(const sim::SimConfig& config,
+                                      const std::vector<RunRecord>& runs) {
   analysis::StatePointResult p;
   p.frequency = config.pan.frequency;
   p.alpha_deg = config.pan.phase_shift * 180 / kPi;
-  p.periods = static_cast<int>(periods.omega_t_series.size());
-  p.omega_t_instant = snapshots.omega_t.mean();
-  p.omega_r_instant = snapshots.omega_r.mean();
-  std::vector<double> com, spread, far, temperature;
-  for (const analysis::BedStatistics& b : snapshots.bed) {
-    com.push_back(b.com_height), spread.push_back(b.height_spread);
-    far.push_back(b.far_fraction), temperature.push_back(b.granular_temperature);
+  p.replicas = static_cast<double>(runs.size());
+  int periods = std::numeric_limits<int>::max(), samples = periods;
+  double instant_t = 0, instant_r = 0;
+  for (const RunRecord& r : runs) {
+    periods = std::min(periods, static_cast<int>(r.series.omega_t.size()));
+    samples = std::min(samples, static_cast<int>(r.series.far_fraction.size()));
+    instant_t += r.omega_t_instant / runs.size(), instant_r += r.omega_r_instant / runs.size();
   }
-  const BlockStats c = blockStats(com, kBlocks), T = blockStats(temperature, kBlocks);
+  p.periods = periods;
+  p.omega_t_instant = instant_t;
+  p.omega_r_instant = instant_r;
+  const double g_sigma = config.material.gravity * config.material.sigma;
+  const BlockStats c = replicaStats(runs, [](const RunRecord& r) { return r.com_height; });
+  const BlockStats T =
+      replicaStats(runs, [](const RunRecord& r) { return r.series.granular_temperature; });
   p.com_height = c.mean, p.com_height_se = c.standard_error;
-  p.height_spread = blockStats(spread, kBlocks).mean;
+  p.height_spread = replicaStats(runs, [](const RunRecord& r) { return r.height_spread; }).mean;
   p.granular_temperature = T.mean, p.granular_temperature_se = T.standard_error;
+  p.temperature_g_sigma = T.mean / g_sigma, p.temperature_g_sigma_se = T.standard_error / g_sigma;
   auto take = [&p](const BlockStats& wt, const BlockStats& wr, const BlockStats& f) {
-    p.omega_t = wt.mean, p.omega_t_se = wt.standard_error;
-    p.omega_r = wr.mean, p.omega_r_se = wr.standard_error;
+    p.omega_t = wt.mean, p.omega_t_se = wt.standard_error, p.omega_t_replica_se = wt.replica_se;
+    p.omega_r = wr.mean, p.omega_r_se = wr.standard_error, p.omega_r_replica_se = wr.replica_se;
     p.far_fraction = f.mean, p.far_fraction_se = f.standard_error;
   };
-  const int blocks = std::min({kBlocks, p.periods / 2, static_cast<int>(far.size()) / 2});
+  const int blocks = std::min({kBlocks, periods / 2, samples / 2});
   if (blocks < 2) {
-    take(blockStats(periods.omega_t_series, kBlocks), blockStats(periods.omega_r_series, kBlocks),
-         blockStats(far, kBlocks));
-    p.reason = "not classified: " + std::to_string(p.periods) + " pan periods and " +
-               std::to_string(far.size()) +
+    take(replicaStats(runs, [](const RunRecord& r) { return r.series.omega_t; }),
+         replicaStats(runs, [](const RunRecord& r) { return r.series.omega_r; }),
+         replicaStats(runs, [](const RunRecord& r) { return r.series.far_fraction; }));
+    p.reason = "not classified: " + std::to_string(periods) + " pan periods and " +
+               std::to_string(samples) +
                " bed samples after the transient; need at least 4 of each (run longer)";
     return p;
   }
@@ -137,18 +178,31 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config, const Period
   analysis::ClassifierOptions options;
   options.blocks = blocks;
   options.has_lid = config.pan.has_lid;
-  const analysis::Classification k =
-      analysis::classify(periods.omega_t_series, periods.omega_r_series, far, options);
+  options.temperature_scale = g_sigma;
+  std::vector<analysis::RunSeries> series;
+  for (const RunRecord& r : runs) series.push_back(r.series);
+  const analysis::Classification k = analysis::classify(series, options);
   take(k.omega_t, k.omega_r, k.far_fraction);
   p.regime = analysis::regimeName(k.regime);
   p.tangential = k.tangential;
   p.radial = k.radial;
   p.confidence = k.confidence;
   p.reason = k.reason;
+  p.gas_margin = k.gas_margin, p.fluid_margin = k.fluid_margin;
+  p.radial_margin = k.radial_margin, p.two_roll_margin = k.two_roll_margin;
+  if (k.zones[0][0].blocks > 0) {
+    double* zone[3][2][2] = {{{&p.v_radial_lower_inner, &p.v_radial_lower_inner_se},
+                              {&p.v_radial_lower_outer, &p.v_radial_lower_outer_se}},
+                             {{&p.v_radial_middle_inner, &p.v_radial_middle_inner_se},
+                              {&p.v_radial_middle_outer, &p.v_radial_middle_outer_se}},
+                             {{&p.v_radial_upper_inner, &p.v_radial_upper_inner_se},
+                              {&p.v_radial_upper_outer, &p.v_radial_upper_outer_se}}};
+    for (int l = 0; l < 3; ++l)
+      for (int r = 0; r < 2; ++r)
+        *zone[l][r][0] = k.zones[l][r].mean, *zone[l][r][1] = k.zones[l][r].standard_error;
+  }
   return p;
 }
-
-}  // namespace
 
 namespace {
 // The frames still to draw of the run's movie, if it has one.
@@ -182,10 +236,10 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   // Earlier outputs stay until each new file is complete (never deleted up
   // front: a killed rerun must not destroy a complete earlier run); the
   // summary lists which files this run wrote.
-  io::claimOutputFolder(out.string(), {"scene.resolved.toml", "measures.csv", "period_measures.csv",
-                                       "snapshots.pfs", "summary.toml", "movie.mp4", "poster.png",
-                                       "trajectory.extxyz", "trajectory.lammpstrj", "trajectory.pvd",
-                                       "trajectory"});
+  io::claimOutputFolder(
+      out.string(), {"scene.resolved.toml", "measures.csv", "period_measures.csv", "snapshots.pfs",
+                     "summary.toml", "movie.mp4", "poster.png", "trajectory.extxyz",
+                     "trajectory.lammpstrj", "trajectory.pvd", "trajectory"});
 
   const std::string resolved = io::resolvedSceneToml(scene);
   io::writeFileAtomic((out / "scene.resolved.toml").string(), resolved);
@@ -347,7 +401,8 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   }
 
   const double simulated = t_reached - t0;
-  analysis::StatePointResult point = statePoint(config, periods, snapshots);
+  RunRecord record = runRecord(periods, snapshots);
+  analysis::StatePointResult point = statePoint(config, {record});
   if (contact_zone) {
     point.contact_azimuth_deg = contact_zone->azimuthDeg();
     point.contact_azimuth_se_deg = contact_zone->azimuthSeDeg();
@@ -432,6 +487,12 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   s << "confidence = " << num(point.confidence)
     << "  # standard errors past the deciding threshold\n";
   s << "reason = " << quoted(point.reason) << "\n";
+  s << "# the tests' margins in standard errors (positive: passed; docs/sweep.md)\n";
+  s << "gas_margin = " << num(point.gas_margin) << "\n";
+  s << "fluid_margin = " << num(point.fluid_margin) << "  # granular temperature "
+    << num(point.temperature_g_sigma) << " g sigma\n";
+  s << "radial_margin = " << num(point.radial_margin) << "\n";
+  s << "two_roll_margin = " << num(point.two_roll_margin) << "\n";
   s << "\n[provenance]  # what made these outputs (docs/outputs.md)\n";
   s << "version = " << quoted(version()) << "\n";
   s << "command = " << quoted(io::commandLine()) << "\n";
@@ -452,6 +513,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     r.point = point;
     r.first_mark = std::move(periods.first_mark);
     r.last_mark = std::move(periods.last_mark);
+    r.record = std::move(record);
   }
   if (options.summary_line)
     std::fprintf(stderr,

@@ -4,13 +4,30 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "interrupt.hpp"  // requestStop(), stopRequested(): the job stops at the next frame
+#include "panflow/analysis/regime.hpp"
 #include "panflow/analysis/sweep.hpp"
 #include "panflow/io/scene.hpp"
 #include "sinks.hpp"
 
 namespace panflow::app {
+
+// The series of one run after the transient that the state point's measures
+// and its classification are made from (several runs: replicas).
+struct RunRecord {
+  analysis::RunSeries series;                     // what the classifier reads
+  std::vector<double> com_height, height_spread;  // [m], per bed sample
+  double omega_t_instant = 0, omega_r_instant = 0;
+};
+RunRecord runRecord(const PeriodSink& periods, const SnapshotSink& snapshots);
+
+// The state point's means with standard errors combined over the runs
+// (regime.hpp combineReplicas) and its regime; frequency and alpha from the
+// config. The cost, status and failure fields are left for the caller.
+analysis::StatePointResult statePoint(const sim::SimConfig& config,
+                                      const std::vector<RunRecord>& runs);
 
 // What a finished (or failed) run reports back to an in-process caller.
 struct SimulateResult {
@@ -21,6 +38,7 @@ struct SimulateResult {
   analysis::StatePointResult point;
   // Stroboscopic frames (pan phase 0) at the start and end of the averaging.
   sim::Frame first_mark, last_mark;
+  RunRecord record;  // the series the point was made from
 };
 
 // M4 protocol: the drive time before averaging starts, 2 s (half the run if

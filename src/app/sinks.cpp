@@ -67,6 +67,7 @@ void PeriodSink::consume(const sim::Frame& frame) {
     // The period ending here started after the transient.
     if (frame.drive_time - period_ >= transient_ - 1e-12) {
       omega_t_series.push_back(c->omega_t), omega_r_series.push_back(c->omega_r);
+      zone_series.push_back(averager_.zones());
       last_mark = frame;
     }
   }

@@ -114,7 +114,8 @@ class PeriodSink final : public FrameSink {
   // The after-transient periods' circulation (for block averages), and the
   // stroboscopic frames (pan phase 0) at their start and end.
   std::vector<double> omega_t_series, omega_r_series;
-  sim::Frame first_mark, last_mark;  // empty positions: none yet
+  std::vector<analysis::RadialZones> zone_series;  // the radial field per period
+  sim::Frame first_mark, last_mark;                // empty positions: none yet
 
  private:
   double drive_start_, period_;

@@ -23,6 +23,8 @@ RegimeClass regimeClass(const StatePointResult& p) {
   if (p.status != "completed") return RegimeClass::Failed;
   if (p.regime == "heap") return RegimeClass::Heap;
   if (p.regime == "gas") return RegimeClass::Gas;
+  if (p.regime == "two-roll") return RegimeClass::TwoRoll;
+  if (p.regime == "borderline") return RegimeClass::Borderline;
   if (p.regime == "toroidal") {
     if (p.radial == "inward") return RegimeClass::ToroidalInward;
     if (p.radial == "outward") return RegimeClass::ToroidalOutward;
@@ -46,6 +48,8 @@ constexpr RegimeLook kRegimeLooks[] = {
     {{250, 196, 170, 255}, {196, 72, 32, 255}, "T-out", "toroidal, radial outward"},
     {{221, 204, 236, 255}, {118, 72, 156, 255}, "T", "toroidal, radial unclear"},
     {{200, 232, 196, 255}, {46, 132, 62, 255}, "G", "gas"},
+    {{184, 230, 228, 255}, {16, 120, 128, 255}, "2R", "two counter-rotating rolls"},
+    {{246, 238, 160, 255}, {150, 128, 20, 255}, "?", "borderline (tests undecided)"},
     {{222, 222, 222, 255}, {110, 110, 110, 255}, "fail", "failed"},
 };
 
@@ -79,6 +83,8 @@ constexpr RegimeClass kAllClasses[] = {RegimeClass::Heap,
                                        RegimeClass::ToroidalOutward,
                                        RegimeClass::ToroidalUnclear,
                                        RegimeClass::Gas,
+                                       RegimeClass::TwoRoll,
+                                       RegimeClass::Borderline,
                                        RegimeClass::Failed};
 
 bool completed(const StatePointResult& p) {

@@ -80,6 +80,27 @@ std::string columnUnit(const std::string& column) {
       {"contact_azimuth_se_deg", "deg"},
       {"simulated_time", "s"},
       {"events", ""},
+      {"replicas", ""},
+      {"gas_margin", ""},
+      {"fluid_margin", ""},
+      {"radial_margin", ""},
+      {"two_roll_margin", ""},
+      {"omega_t_replica_se", "rad/s"},
+      {"omega_r_replica_se", "rad/s"},
+      {"temperature_g_sigma", ""},
+      {"temperature_g_sigma_se", ""},
+      {"v_radial_lower_inner", "m/s"},
+      {"v_radial_lower_inner_se", "m/s"},
+      {"v_radial_lower_outer", "m/s"},
+      {"v_radial_lower_outer_se", "m/s"},
+      {"v_radial_middle_inner", "m/s"},
+      {"v_radial_middle_inner_se", "m/s"},
+      {"v_radial_middle_outer", "m/s"},
+      {"v_radial_middle_outer_se", "m/s"},
+      {"v_radial_upper_inner", "m/s"},
+      {"v_radial_upper_inner_se", "m/s"},
+      {"v_radial_upper_outer", "m/s"},
+      {"v_radial_upper_outer_se", "m/s"},
       {"wall_seconds", "s"},
       {"wall_seconds_per_simulated_second", "s/s"},
       // chart.csv, stability.csv
@@ -144,8 +165,8 @@ CsvWriter::CsvWriter(const std::string& path, std::vector<std::string> columns,
 
 void CsvWriter::row(std::span<const double> values) {
   if (values.size() != columns_.size())
-    throw Error("CSV " + path() + ": row has " + std::to_string(values.size()) + " values, expected " +
-                std::to_string(columns_.size()));
+    throw Error("CSV " + path() + ": row has " + std::to_string(values.size()) +
+                " values, expected " + std::to_string(columns_.size()));
   line_.clear();
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (i > 0) line_ += ',';
@@ -156,18 +177,23 @@ void CsvWriter::row(std::span<const double> values) {
   ++rows_;
 }
 
-void CsvWriter::commit() { file_.commit(); }
+void CsvWriter::commit() {
+  file_.commit();
+}
 
 CsvTable readCsv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError("cannot open CSV file " + path);
-  auto where = [&](long line) { return "CSV file " + path + " line " + std::to_string(line) + ": "; };
+  auto where = [&](long line) {
+    return "CSV file " + path + " line " + std::to_string(line) + ": ";
+  };
   auto split = [](const std::string& s) {
     std::vector<std::string> cells;
     std::size_t start = 0;
     while (true) {
       std::size_t comma = s.find(',', start);
-      cells.push_back(s.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      cells.push_back(
+          s.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
       if (comma == std::string::npos) break;
       start = comma + 1;
     }
@@ -194,9 +220,11 @@ CsvTable readCsv(const std::string& path) {
       const std::string& c = cells[i];
       auto r = std::from_chars(c.data(), c.data() + c.size(), row[i]);
       if (r.ec == std::errc::result_out_of_range)  // the value is then left unset
-        throw InputError(where(lineno) + "column " + t.columns[i] + ": out of range: \"" + c + "\"");
+        throw InputError(where(lineno) + "column " + t.columns[i] + ": out of range: \"" + c +
+                         "\"");
       if (c.empty() || r.ec != std::errc() || r.ptr != c.data() + c.size())
-        throw InputError(where(lineno) + "column " + t.columns[i] + ": not a number: \"" + c + "\"");
+        throw InputError(where(lineno) + "column " + t.columns[i] + ": not a number: \"" + c +
+                         "\"");
     }
     t.rows.push_back(std::move(row));
   }

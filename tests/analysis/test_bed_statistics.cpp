@@ -75,3 +75,26 @@ TEST(BedStatistics, OpposedPairsGiveTheirFluctuation) {
   push(f, Vec3(-7 * sigma, -7 * sigma, 9 * sigma), Vec3(10, 10, 10));
   EXPECT_NEAR(bedStatistics(f, s.geo, s.kin).granular_temperature, w.squaredNorm() / 3, 1e-12);
 }
+
+TEST(RadialZones, MeanRadialVelocityPerThirdAndRing) {
+  PanAtRest s;
+  const double R = s.geo.pan_radius, sigma = s.geo.sigma;
+  const double bottom = s.geo.ring_height - 0.75 * s.geo.bed_depth;
+  std::vector<Vec3> position, velocity;
+  // 4 particles per zone: heights 1, 2, 3 sigma (lower, middle, upper third);
+  // inner at 0.3 R, outer at 0.9 R, spread round the axis; radial speed
+  // 0.01 * (1 + layer) * (ring ? -1 : 1) plus a tangential part that must not count.
+  for (int layer = 0; layer < 3; ++layer)
+    for (int ring = 0; ring < 2; ++ring)
+      for (int j = 0; j < 4; ++j) {
+        const double angle = 1.5 * j + 0.3 * layer, d = (ring ? 0.9 : 0.3) * R;
+        const Vec3 radial(std::cos(angle), std::sin(angle), 0), tangent(-radial.y(), radial.x(), 0);
+        position.push_back(d * radial + Vec3(0, 0, bottom + (1 + layer) * sigma));
+        velocity.push_back(0.01 * (1 + layer) * (ring ? -1 : 1) * radial + 0.5 * tangent);
+      }
+  const RadialZones z = radialZones(position, velocity, s.geo);
+  for (int layer = 0; layer < 3; ++layer)
+    for (int ring = 0; ring < 2; ++ring)
+      EXPECT_NEAR(z.v[layer][ring], 0.01 * (1 + layer) * (ring ? -1 : 1), 1e-12)
+          << "layer " << layer << " ring " << ring;
+}

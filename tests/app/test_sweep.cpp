@@ -7,10 +7,10 @@
 #include <set>
 #include <thread>
 
+#include "cli_helpers.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/sweep_io.hpp"
-#include "cli_helpers.hpp"
 
 using namespace cli_test;
 extern char** environ;
@@ -44,7 +44,7 @@ TEST(Sweep, TinyGridWritesEveryPointCsvAndFigures) {
   const auto rows = lines(csvTable(out / "sweep.csv"));
   ASSERT_EQ(rows.size(), 5u);
   const double expected[4][2] = {{10, 0}, {10, 144}, {25, 0}, {25, 144}};
-  const std::set<std::string> regimes{"heap", "toroidal", "gas"};
+  const std::set<std::string> regimes{"heap", "toroidal", "two-roll", "gas", "borderline"};
   for (int i = 0; i < 4; ++i) {
     const auto stored = panflow::io::readStatePointResult(
         (out / "points" / (panflow::io::statePointStem(expected[i][0], expected[i][1]) + ".toml"))

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "panflow/core/error.hpp"
@@ -75,6 +76,10 @@ TEST(SweepResult, RoundTripsEveryValueExactly) {
   r.granular_temperature = std::nan("");
   r.periods = 204;
   r.wall_seconds = 12.5;
+  r.replicas = 3;
+  r.two_roll_margin = -std::numeric_limits<double>::infinity();
+  r.v_radial_upper_outer = -0.0123456789;
+  r.omega_r_replica_se = 0.25;
   const fs::path path =
       fs::temp_directory_path() / ("panflow_result_" + std::to_string(getpid()) + ".toml");
   io::writeStatePointResult(path.string(), r, 0xfedcba9876543210ull);
@@ -88,6 +93,10 @@ TEST(SweepResult, RoundTripsEveryValueExactly) {
   EXPECT_TRUE(std::isnan(back->result.granular_temperature));
   EXPECT_EQ(back->result.periods, 204);
   EXPECT_EQ(back->result.wall_seconds, 12.5);
+  EXPECT_EQ(back->result.replicas, 3);
+  EXPECT_EQ(back->result.two_roll_margin, -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(back->result.v_radial_upper_outer, r.v_radial_upper_outer);
+  EXPECT_EQ(back->result.omega_r_replica_se, 0.25);
   fs::remove(path);
   EXPECT_FALSE(io::readStatePointResult(path.string()));
 }
@@ -132,5 +141,10 @@ TEST(SweepCsv, HasNoWallTimeAndOneRowPerPoint) {
   auto cells = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
   EXPECT_EQ(cells(header), cells(row1));
   EXPECT_EQ(cells(header), cells(row2));
+  // The columns added later come after the older ones (whose places stay).
+  EXPECT_LT(header.find(",events,"), header.find(",replicas,")) << header;
+  EXPECT_EQ(header.substr(header.size() - std::string(",v_radial_upper_outer_se").size()),
+            ",v_radial_upper_outer_se")
+      << header;
   fs::remove(path);
 }

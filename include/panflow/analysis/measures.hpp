@@ -57,6 +57,22 @@ struct BedStatistics {
 BedStatistics bedStatistics(const sim::Frame& frame, const MeasureGeometry& geometry,
                             const sim::PanKinematics& kinematics);
 
+// The period-averaged radial velocity field resolved in space: the mean
+// radial velocity v . r_hat of the particles in six zones of the meridional
+// plane, inner (distance from the z axis below R / sqrt 2: half the bottom's
+// area) and outer, times the lower, middle and upper third of the particles
+// by height above the bottom (thirds by rank, so they follow an expanded
+// bed). One roll of either sense has opposite signs in the lower and upper
+// thirds and one sign across both radii; two counter-rotating rolls change
+// sign along the radius or twice along the height (regime.hpp). A zone
+// without particles reads 0.
+struct RadialZones {
+  static constexpr int kLayers = 3, kRings = 2;
+  double v[kLayers][kRings] = {};  // [lower, middle, upper][inner, outer] [m/s]
+};
+RadialZones radialZones(const std::vector<Vec3>& position, const std::vector<Vec3>& velocity,
+                        const MeasureGeometry& geometry);
+
 // Period-averaged circulation (M5): each particle's velocity replaced by its
 // displacement over one whole pan period divided by the period, evaluated at
 // the mid-point of the displacement. Feed it frames one period apart.
@@ -66,9 +82,12 @@ class PeriodAverager {
   // Returns the circulation over the period ending at this frame, if a frame
   // one period earlier was fed.
   std::optional<Circulation> add(const sim::Frame& frame);
+  // The radial field of the period that the last add() returned.
+  const RadialZones& zones() const { return zones_; }
 
  private:
   MeasureGeometry geometry_;
+  RadialZones zones_;
   std::vector<Vec3> previous_;
   double previous_time_ = 0;
 };

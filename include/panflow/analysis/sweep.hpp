@@ -16,7 +16,8 @@ struct StatePointResult {
   std::string status = "completed";  // "completed" | "failed"
   std::string failure;               // the diagnosis when failed
 
-  // Classification (regime.hpp): "heap" | "toroidal" | "gas" ("" if failed).
+  // Classification (regime.hpp): "heap" | "toroidal" | "two-roll" | "gas" |
+  // "borderline" ("" if failed or not classified).
   std::string regime;
   std::string tangential;  // "with" | "against" | "none"
   std::string radial;      // "outward" | "inward" | "none"
@@ -43,6 +44,25 @@ struct StatePointResult {
   // standard error from the per-period directions; NaN unless the run
   // recorded bottom hits (engine.record_bottom_hits).
   double contact_azimuth_deg = NAN, contact_azimuth_se_deg = NAN;
+
+  // The classifier's tests (regime.hpp), margins in standard errors
+  // (positive: passed), and the runs combined.
+  double replicas = 1;
+  double gas_margin = NAN, fluid_margin = NAN, radial_margin = NAN, two_roll_margin = NAN;
+  // The seed-to-seed parts of the errors of omega_t, omega_r (sd of the
+  // replicas' means / sqrt(replicas); 0 for one run).
+  double omega_t_replica_se = 0, omega_r_replica_se = 0;
+  // Granular temperature in units of g sigma, the classifier's fluidization
+  // measure.
+  double temperature_g_sigma = NAN, temperature_g_sigma_se = NAN;
+  // The period-averaged radial velocity in six zones (measures.hpp
+  // RadialZones) [m/s]: [lower, middle, upper third][inner, outer].
+  double v_radial_lower_inner = NAN, v_radial_lower_inner_se = NAN;
+  double v_radial_lower_outer = NAN, v_radial_lower_outer_se = NAN;
+  double v_radial_middle_inner = NAN, v_radial_middle_inner_se = NAN;
+  double v_radial_middle_outer = NAN, v_radial_middle_outer_se = NAN;
+  double v_radial_upper_inner = NAN, v_radial_upper_inner_se = NAN;
+  double v_radial_upper_outer = NAN, v_radial_upper_outer_se = NAN;
 
   // Cost.
   int periods = 0;  // pan periods averaged

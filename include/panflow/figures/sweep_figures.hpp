@@ -25,6 +25,8 @@
 //   ToroidalOutward  toroidal, radial "outward" (omega_r>0) (250,196,170)  (196,72,32) orange-red
 //   ToroidalUnclear  toroidal, radial "none" (or other)    (221,204,236)  (118,72,156) violet
 //   Gas              gas                                   (200,232,196)  (46,132,62) green
+//   TwoRoll          two-roll                              (184,230,228)  (16,120,128) teal
+//   Borderline       borderline                            (246,238,160)  (150,128,20) yellow
 //   Failed           status != "completed", or an unknown  (222,222,222)  (110,110,110) grey,
 //                    regime string                                        with an X
 // Grid nodes without a point stay white.
@@ -41,12 +43,21 @@
 
 namespace panflow::figures {
 
-enum class RegimeClass { Heap, ToroidalInward, ToroidalOutward, ToroidalUnclear, Gas, Failed };
+enum class RegimeClass {
+  Heap,
+  ToroidalInward,
+  ToroidalOutward,
+  ToroidalUnclear,
+  Gas,
+  TwoRoll,
+  Borderline,
+  Failed
+};
 
 RegimeClass regimeClass(const analysis::StatePointResult& point);
 Rgba regimeFill(RegimeClass regime_class);
 Rgba regimeInk(RegimeClass regime_class);
-// The atlas label: "H", "T-in", "T-out", "T", "G", "fail".
+// The atlas label: "H", "T-in", "T-out", "T", "G", "2R", "?", "fail".
 const char* regimeShortLabel(RegimeClass regime_class);
 // The legend text: "heap", "toroidal, radial inward", ...
 const char* regimeLegendName(RegimeClass regime_class);
