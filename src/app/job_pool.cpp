@@ -25,6 +25,7 @@
 #include "panflow/io/scene.hpp"
 #include "panflow/io/sweep_io.hpp"
 #include "simulate.hpp"
+#include "strobe_clip.hpp"
 #include "thumbnail.hpp"
 
 namespace panflow::app {
@@ -84,6 +85,7 @@ pid_t spawnWorker(const std::string& self, const PoolOptions& o, const PointJob&
   if (!p.scene.empty()) args.push_back(p.scene);
   for (const std::string& s : p.sets) args.insert(args.end(), {"--set", s});
   if (!o.thumbnails) args.push_back("--no-thumbnail");
+  if (o.movies) args.push_back("--movie");
   fs::create_directories(p.dir);
   const std::string log = (p.dir / "log.txt").string();
   const pid_t parent = getpid();
@@ -206,6 +208,14 @@ int sweepPoint(const SweepPointOptions& o) {
   so.progress = false;
   so.summary_line = !o.quiet;
   so.result = &run;
+  if (o.movie) {
+    const std::string clip = (fs::path(o.out_dir) / "clip.mp4").string();
+    const double transient = transientTime(scene);
+    so.extra_sink = [&scene, clip, transient](const sim::SimConfig& config, const std::string&,
+                                              double, double t_end) {
+      return makeStrobeClipSink(scene, config, clip, transient, t_end);
+    };
+  }
   simulate(scene, so);
   if (run.status == "interrupted") return 130;
   StatePointResult r = run.point;
@@ -278,8 +288,12 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
   for (const PointJob& job : jobs) {
     fs::create_directories(job.dir.parent_path());
     const auto stored = io::readStatePointResult(job.result_path.string());
+    // --movies asks for a clip a point done without one lacks.
+    const bool clip_missing = o.movies && stored && stored->result.status == "completed" &&
+                              !fs::exists(job.dir / "clip.mp4");
     const bool reusable = stored && stored->scene_hash == job.scene_hash &&
-                          !(o.retry_failed && stored->result.status != "completed");
+                          !(o.retry_failed && stored->result.status != "completed") &&
+                          !clip_missing;
     if (reusable) {
       ++tally.done_before, ++tally.done;
       if (stored->result.status != "completed") ++tally.failed;
@@ -305,8 +319,9 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
   // Round-robin over the pending jobs; each rank runs its own in-process.
   for (std::size_t i = static_cast<std::size_t>(mpi.rank()); i < pending.size();
        i += static_cast<std::size_t>(mpi.ranks())) {
-    SweepPointOptions po{pending[i]->scene, pending[i]->sets, pending[i]->dir.string(),
-                         o.thumbnails, true};
+    SweepPointOptions po{
+        pending[i]->scene, pending[i]->sets, pending[i]->dir.string(), o.thumbnails, true,
+        o.movies};
     fs::create_directories(po.out_dir);
     if (sweepPoint(po) == 130) {
       completed = false;

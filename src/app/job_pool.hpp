@@ -32,6 +32,7 @@ struct PoolOptions {
   std::string self;  // the panflow executable (workers)
   int jobs = 0;      // local worker processes; 0: the number of cores
   bool thumbnails = true;
+  bool movies = false;  // a stroboscopic clip per job (strobe_clip.hpp)
   bool retry_failed = false;
   bool progress = true;
   std::string what = "sweep";  // prefix of progress lines
@@ -83,6 +84,7 @@ struct SweepPointOptions {
   std::string out_dir;  // the job's folder; the result goes to <out_dir>.toml
   bool thumbnail = true;
   bool quiet = false;  // no result line on stderr (MPI ranks report their own)
+  bool movie = false;  // clip.mp4 (strobe_clip.hpp)
 };
 int sweepPoint(const SweepPointOptions& options);
 

@@ -23,6 +23,7 @@
 #include "panflow/io/provenance.hpp"
 #include "panflow/io/scene.hpp"
 #include "render_snapshots.hpp"
+#include "report.hpp"
 #include "simulate.hpp"
 #include "stability.hpp"
 #include "sweep.hpp"
@@ -127,13 +128,16 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand(
       "run",
       "Simulate a scene and render it in one pass (frames go from the engine to a render thread "
-      "and on to an encoder thread, which keep pace with it): writes under output/<scene>/ (or --out) movie.mp4 (H.264, settings in "
+      "and on to an encoder thread, which keep pace with it): writes under output/<scene>/ (or "
+      "--out) movie.mp4 (H.264, settings in "
       "[render]), poster.png (the last movie frame), measures.csv, period_measures.csv, "
       "summary.toml and scene.resolved.toml. Without SCENE: the built-in default scene.");
   addSceneArgs(run, run_args);
   run->add_option("--out", run_out, "output folder (default output/<scene name>)");
   run->add_flag("--snapshots", run_snapshots, "also write snapshots.pfs");
   run->add_flag("--quiet,-q", run_quiet, "no progress bar");
+  bool run_report = false;
+  run->add_flag("--report", run_report, "also write index.html, the run's report page");
   run->add_flag("--serial", run_serial,
                 "draw and encode each movie frame in turn with the engine, on one thread "
                 "(slower; the same files)");
@@ -247,6 +251,10 @@ int main(int argc, char** argv) {
   sweep->add_flag("--retry-failed", sweep_options.retry_failed,
                   "run again the points recorded as failed");
   sweep->add_flag("--no-thumbnails", sweep_no_thumbnails, "no thumbnails (and no atlas)");
+  sweep->add_flag("--movies", sweep_options.movies,
+                  "also a short stroboscopic clip per point (points/<...>/clip.mp4)");
+  sweep->add_flag("--report", sweep_options.report,
+                  "also write index.html, the sweep's report page");
   addFormatArg(sweep, sweep_options.formats);
   addJobArgs(sweep, sweep_options.sets, sweep_options.jobs, sweep_options.out_dir, sweep_quiet,
              "sweep folder (default output/<scene>/sweep)");
@@ -318,6 +326,20 @@ int main(int argc, char** argv) {
   sweep_point->add_option("--set", point_options.sets, "override a scene value (repeatable)");
   sweep_point->add_option("--out", point_options.out_dir, "the point's folder")->required();
   sweep_point->add_flag("--no-thumbnail", point_no_thumbnail, "no thumbnail");
+  sweep_point->add_flag("--movie", point_options.movie, "a stroboscopic clip (clip.mp4)");
+
+  std::string report_dir;
+  bool report_quiet = false;
+  CLI::App* report = app.add_subcommand(
+      "report",
+      "Write index.html into the folder of a run or a sweep: a static page (no server, no "
+      "network, links only to files in the folder) that opens from file:// in any browser. A "
+      "sweep's page shows the phase diagram (click a cell or use the arrow keys: the point's "
+      "regime, reason, omega_t and omega_r, thumbnail and clip) and the circulation curves; a "
+      "run's shows the movie, poster, field figures, the measures over time, the summary, the "
+      "scene and the provenance. See docs/outputs.md.");
+  report->add_option("DIR", report_dir, "the folder of a run or a sweep")->required();
+  report->add_flag("--quiet,-q", report_quiet, "no line naming the page");
 
   // Command-line errors are bad input: exit 1 as documented (CLI11 would
   // use its own codes, 105-109); --help and --version exit 0.
@@ -348,8 +370,14 @@ int main(int argc, char** argv) {
                                                const std::string& out, double t0, double t_end) {
         return panflow::app::makeMovieSink(scene, config, out, t0, t_end, threading);
       };
-      return panflow::app::simulate(scene, options);
+      const int code = panflow::app::simulate(scene, options);
+      if (run_report && (code == 0 || code == 2))
+        panflow::app::reportCommand(
+            run_out.empty() ? (std::filesystem::path("output") / scene.name).string() : run_out,
+            run_quiet);
+      return code;
     }
+    if (*report) return panflow::app::reportCommand(report_dir, report_quiet);
     if (*figure) {
       figure_options.progress = !figure_quiet;
       return panflow::app::makeFigure(figure_options);

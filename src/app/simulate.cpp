@@ -182,10 +182,10 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   // Earlier outputs stay until each new file is complete (never deleted up
   // front: a killed rerun must not destroy a complete earlier run); the
   // summary lists which files this run wrote.
-  io::claimOutputFolder(out.string(), {"scene.resolved.toml", "measures.csv", "period_measures.csv",
-                                       "snapshots.pfs", "summary.toml", "movie.mp4", "poster.png",
-                                       "trajectory.extxyz", "trajectory.lammpstrj", "trajectory.pvd",
-                                       "trajectory"});
+  io::claimOutputFolder(
+      out.string(), {"scene.resolved.toml", "measures.csv", "period_measures.csv", "snapshots.pfs",
+                     "summary.toml", "movie.mp4", "poster.png", "trajectory.extxyz",
+                     "trajectory.lammpstrj", "trajectory.pvd", "trajectory"});
 
   const std::string resolved = io::resolvedSceneToml(scene);
   io::writeFileAtomic((out / "scene.resolved.toml").string(), resolved);
@@ -413,8 +413,8 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   {
     std::string written, earlier;
     for (const char* name : {"scene.resolved.toml", "measures.csv", "period_measures.csv",
-                             "snapshots.pfs", "movie.mp4", "poster.png", "trajectory.extxyz",
-                             "trajectory.lammpstrj", "trajectory.pvd"}) {
+                             "snapshots.pfs", "movie.mp4", "poster.png", "clip.mp4",
+                             "trajectory.extxyz", "trajectory.lammpstrj", "trajectory.pvd"}) {
       std::error_code ec;
       const auto when = fs::last_write_time(out / name, ec);
       if (ec) continue;

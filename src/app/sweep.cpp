@@ -10,6 +10,7 @@
 #include "panflow/io/csv.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/sweep_io.hpp"
+#include "report.hpp"
 #include "sweep_outputs.hpp"
 
 namespace panflow::app {
@@ -56,6 +57,7 @@ int sweep(const SweepOptions& o) {
   const PoolOutcome outcome = runPointJobs({.self = o.self,
                                             .jobs = o.jobs,
                                             .thumbnails = o.thumbnails,
+                                            .movies = o.movies,
                                             .retry_failed = o.retry_failed,
                                             .progress = o.progress},
                                            jobs, mpi);
@@ -78,6 +80,7 @@ int sweep(const SweepOptions& o) {
       code = outcome.completed ? 2 : 130;
     } else {
       writeSweepOutputs(out, base, results, formats);
+      if (o.report) writeReport(out);
       std::fprintf(stderr, "sweep: %zu points (%zu failed); outputs in %s\n", results.size(),
                    failed, out.string().c_str());
       code = failed ? 2 : 0;

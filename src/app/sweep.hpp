@@ -21,6 +21,8 @@ struct SweepOptions {
   std::string out_dir;                  // default output/<scene>/sweep
   bool progress = true;
   bool thumbnails = true;
+  bool movies = false;               // --movies: a stroboscopic clip per point
+  bool report = false;               // --report: index.html when the grid is complete
   bool retry_failed = false;         // re-run points whose result says "failed"
   std::vector<std::string> formats;  // --format: png, svg, pdf (empty: png)
   std::string self;                  // path of the panflow executable (workers)

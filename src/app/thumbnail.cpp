@@ -46,23 +46,49 @@ Image crossSection(const io::Scene& scene, const sim::Frame& frame,
 
 }  // namespace
 
-Image stateThumbnail(const io::Scene& scene, const sim::Frame& first, const sim::Frame& last) {
-  render::RenderConfig rc = scene.render;
-  rc.width = rc.height = kThumbnailSize;
-  rc.camera = render::CameraConfig{};
-  rc.camera.preset = render::CameraPreset::Top;
-  rc.colour = render::ColourMode::TracerRadius;
-  rc.colour_map = "";
-  rc.show_text = rc.show_colour_bar = rc.show_guides = rc.show_lid = false;
-  rc.overlay = "none";
-  rc.samples = 1;
-  const sim::PanKinematics kin(scene.sim.pan);
-  render::ParticleColours colours(rc, kin);
-  colours.colours(first);  // fixes the bands
-  const std::vector<Rgba> c = colours.colours(last);
-  render::Renderer renderer(rc, scene.sim);
-  const Image top = renderer.render(last, c);
-  const Image section = crossSection(scene, last, c, kThumbnailSize);
+struct ThumbnailPainter::Impl {
+  io::Scene scene;
+  render::RenderConfig rc;
+  sim::PanKinematics kin;
+  render::ParticleColours colours;
+  render::Renderer renderer;
+
+  static render::RenderConfig thumbnailConfig(const io::Scene& scene) {
+    render::RenderConfig rc = scene.render;
+    rc.width = rc.height = kThumbnailSize;
+    rc.camera = render::CameraConfig{};
+    rc.camera.preset = render::CameraPreset::Top;
+    rc.colour = render::ColourMode::TracerRadius;
+    rc.colour_map = "";
+    rc.show_text = rc.show_colour_bar = rc.show_guides = rc.show_lid = false;
+    rc.overlay = "none";
+    rc.samples = 1;
+    return rc;
+  }
+  static io::Scene withConfig(io::Scene scene, const sim::SimConfig& config) {
+    scene.sim = config;
+    return scene;
+  }
+  Impl(const io::Scene& s, const sim::SimConfig& config)
+      : scene(withConfig(s, config)),
+        rc(thumbnailConfig(scene)),
+        kin(scene.sim.pan),
+        colours(rc, kin),
+        renderer(rc, scene.sim) {}
+};
+
+ThumbnailPainter::ThumbnailPainter(const io::Scene& scene, const sim::SimConfig& config)
+    : impl_(std::make_unique<Impl>(scene, config)) {}
+ThumbnailPainter::~ThumbnailPainter() = default;
+
+void ThumbnailPainter::fixBands(const sim::Frame& frame) {
+  impl_->colours.colours(frame);
+}
+
+Image ThumbnailPainter::draw(const sim::Frame& frame) {
+  const std::vector<Rgba> c = impl_->colours.colours(frame);
+  const Image top = impl_->renderer.render(frame, c);
+  const Image section = crossSection(impl_->scene, frame, c, kThumbnailSize);
 
   const int gap = 4;
   Image out(2 * kThumbnailSize + gap, std::max(kThumbnailSize, section.height),
@@ -75,6 +101,12 @@ Image stateThumbnail(const io::Scene& scene, const sim::Frame& first, const sim:
   paste(top, 0, (out.height - top.height) / 2);
   paste(section, kThumbnailSize + gap, (out.height - section.height) / 2);
   return out;
+}
+
+Image stateThumbnail(const io::Scene& scene, const sim::Frame& first, const sim::Frame& last) {
+  ThumbnailPainter painter(scene, scene.sim);
+  painter.fixBands(first);
+  return painter.draw(last);
 }
 
 }  // namespace panflow::app

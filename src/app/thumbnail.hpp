@@ -4,6 +4,8 @@
 // start of the averaging, so circulation shows as mixed bands.
 #pragma once
 
+#include <memory>
+
 #include "panflow/core/image.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/sim/frame.hpp"
@@ -11,6 +13,26 @@
 namespace panflow::app {
 
 inline constexpr int kThumbnailSize = 192;  // px, the top view's side
+
+// Draws thumbnails of one run in turn (the stroboscopic clip: one per pan
+// period) with one renderer. The first frame given, to fixBands() or draw(),
+// fixes the tracer bands.
+class ThumbnailPainter {
+ public:
+  // `config`: the run's (its drive start decides the pan's pose).
+  ThumbnailPainter(const io::Scene& scene, const sim::SimConfig& config);
+  ~ThumbnailPainter();
+  ThumbnailPainter(const ThumbnailPainter&) = delete;
+  ThumbnailPainter& operator=(const ThumbnailPainter&) = delete;
+
+  void fixBands(const sim::Frame& frame);
+  // Top view beside the section; the same size for every frame.
+  Image draw(const sim::Frame& frame);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // `first`: the frame that fixes the tracer bands; `last`: the one drawn.
 Image stateThumbnail(const io::Scene& scene, const sim::Frame& first, const sim::Frame& last);

@@ -12,6 +12,8 @@ add_library(panflow_figures
   plot.cpp
   sweep_figures.cpp
   chart_figures.cpp
+  inline_svg.cpp
+  run_figures.cpp
 )
 target_link_libraries(panflow_figures PUBLIC panflow_analysis PkgConfig::CAIRO PRIVATE Freetype::Freetype)
 target_compile_definitions(panflow_figures PRIVATE

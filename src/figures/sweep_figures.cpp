@@ -539,6 +539,23 @@ SweepFigureLayout phaseDiagramLayout(const std::vector<StatePointResult>& points
   return out;
 }
 
+std::vector<PhaseCell> phaseDiagramCells(const std::vector<StatePointResult>& points,
+                                         const SweepFigureInfo& info) {
+  const SweepFigureLayout layout = phaseDiagramLayout(points, info);
+  const PlotAxes& ax = layout.panels[0];
+  const SweepGrid& g = layout.grid;
+  std::vector<PhaseCell> cells;
+  for (std::size_t fi = 0; fi < g.frequencies.size(); ++fi)
+    for (std::size_t ai = 0; ai < g.alphas.size(); ++ai) {
+      const int k = g.pointAt(static_cast<int>(fi), static_cast<int>(ai));
+      if (k < 0) continue;
+      cells.push_back({k, static_cast<int>(fi), static_cast<int>(ai),
+                       cellPixels(ax, layout.x_edges[ai], layout.x_edges[ai + 1],
+                                  layout.y_edges[fi], layout.y_edges[fi + 1])});
+    }
+  return cells;
+}
+
 Canvas phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigureInfo& info) {
   const SweepFigureLayout layout = phaseDiagramLayout(points, info);
   const PlotAxes& ax = layout.panels[0];

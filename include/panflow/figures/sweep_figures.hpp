@@ -145,6 +145,18 @@ Canvas circulationFigure(const std::vector<analysis::StatePointResult>& points,
 Canvas phaseDiagram(const std::vector<analysis::StatePointResult>& points,
                     const SweepFigureInfo& info);
 
+// The phase diagram's cell of each point (what phaseDiagram fills): the
+// point's index, its grid node and the pixels of its region, in the order
+// of the grid (f ascending, then alpha). A report page lays clickable
+// shapes over exactly these (inline_svg.hpp).
+struct PhaseCell {
+  int point = -1;
+  int frequency_index = 0, alpha_index = 0;
+  Rect pixels;
+};
+std::vector<PhaseCell> phaseDiagramCells(const std::vector<analysis::StatePointResult>& points,
+                                         const SweepFigureInfo& info);
+
 // thumbnails[i] belongs to points[i] (empty Image or index past the end:
 // none). Cells in a grid, column by alpha, row by f (highest at the top),
 // each thumbnail scaled to fit its cell keeping its aspect ratio (box filter
