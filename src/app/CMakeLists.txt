@@ -1,4 +1,7 @@
-add_executable(panflow main.cpp simulate.cpp sinks.cpp movie.cpp render_snapshots.cpp figure_cmd.cpp
+add_executable(panflow main.cpp command.cpp cli_options.cpp
+  cmd_simulate.cpp cmd_run.cpp cmd_render.cpp cmd_export.cpp cmd_figure.cpp cmd_sweep.cpp
+  cmd_chart.cpp cmd_stability.cpp cmd_sweep_point.cpp
+  simulate.cpp sinks.cpp movie.cpp render_snapshots.cpp figure_cmd.cpp
   export_cmd.cpp figure_files.cpp sweep.cpp sweep_outputs.cpp thumbnail.cpp method.cpp job_pool.cpp chart.cpp chart_settings.cpp stability.cpp fidelity.cpp interrupt.cpp run_budget.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/chart_data.cpp)
 # The built-in chart (run.fidelity): scenes/default.chart.csv, embedded.

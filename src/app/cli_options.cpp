@@ -1,0 +1,72 @@
+#include "cli_options.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "simulate.hpp"
+
+namespace panflow::app {
+
+const CLI::Validator& positiveNumber() {
+  static const CLI::Validator validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == text.c_str() || *end != '\0')
+          return "'" + text + "' is not a number";
+        if (!std::isfinite(x) || !(x > 0) || !std::isnormal(x))
+          return "'" + text + "' must be a finite number > 0 (and not below 2.2e-308)";
+        return "";
+      },
+      "POSITIVE", "positive finite number");
+  return validator;
+}
+
+void addSceneArgs(CLI::App& command, SceneArgs& args) {
+  command.add_option("SCENE", args.scene,
+                     "scene file (TOML, see docs/scenes.md); omitted: the built-in default scene "
+                     "(scenes/default.toml)");
+  command
+      .add_option("--set", args.sets,
+                  "override a scene value, e.g. --set drive.frequency=23.4 --set "
+                  "'physics.pan_radius=\"33 sigma\"' (repeatable, applied in order)")
+      ->type_name("SECTION.KEY=VALUE");
+  command
+      .add_option("--duration", args.duration,
+                  "driven time to simulate [s] (overrides run.duration)")
+      ->check(positiveNumber());
+  command.add_flag("--validate", args.validate,
+                   "validation mode: check overlaps, containment and cells after every event");
+}
+
+io::Scene loadScene(const SceneArgs& args) {
+  std::vector<std::string> sets = args.sets;
+  if (args.duration > 0) sets.push_back("run.duration=" + overrideNumber(args.duration));
+  if (args.validate) sets.push_back("engine.validate=true");
+  return args.scene.empty() ? io::defaultScene(sets) : io::loadScene(args.scene, sets);
+}
+
+void addJobArgs(CLI::App& command, std::vector<std::string>& sets, int& jobs, std::string& out_dir,
+                bool& quiet, const std::string& out_help) {
+  command.add_option("--set", sets, "override a scene value for every run (repeatable)")
+      ->type_name("SECTION.KEY=VALUE");
+  command.add_option("--jobs,-j", jobs, "worker processes (default: the number of cores)")
+      ->check(CLI::NonNegativeNumber);
+  command.add_option("--out", out_dir, out_help);
+  command.add_flag("--quiet,-q", quiet, "no progress lines");
+}
+
+void addFormatArg(CLI::App& command, std::vector<std::string>& formats) {
+  command
+      .add_option("--format", formats,
+                  "figure formats: png, svg, pdf (repeatable or comma-separated; default png)")
+      ->delimiter(',')
+      ->type_name("png|svg|pdf");
+}
+
+std::string selfPath() {
+  return std::filesystem::read_symlink("/proc/self/exe").string();
+}
+
+}  // namespace panflow::app

@@ -1,0 +1,34 @@
+// `panflow render`: the command line of renderSnapshots (render_snapshots.hpp).
+#include "command.hpp"
+#include "render_snapshots.hpp"
+
+namespace panflow::app {
+namespace {
+
+RenderOptions options;
+bool quiet = false;
+
+void addOptions(CLI::App& command) {
+  command.add_option("SNAPSHOTS", options.snapshots, "snapshot file (.pfs)")->required();
+  command.add_option("--scene", options.scene, "scene file to use instead of the embedded one");
+  command.add_option("--set", options.sets, "override a scene value (repeatable)")
+      ->type_name("SECTION.KEY=VALUE");
+  command.add_option("--out", options.out_dir, "output folder (default: the snapshot file's)");
+  command.add_flag("--quiet,-q", quiet, "no progress bar");
+}
+
+int run() {
+  options.progress = !quiet;
+  return renderSnapshots(options);
+}
+
+const CommandRegistration registration{Command{
+    "render",
+    "Re-render saved snapshots (a .pfs file written by simulate) with other camera, colour or "
+    "time settings, without simulating: movie.mp4 and poster.png. The scene stored in the "
+    "snapshot file is used unless --scene is given; --set changes it (e.g. --set "
+    "render.camera.preset=top --set render.colour=height).",
+    30, true, addOptions, run}};
+
+}  // namespace
+}  // namespace panflow::app

@@ -1,0 +1,49 @@
+// `panflow run`: simulate and render in one pass (the movie is one more sink).
+#include "cli_options.hpp"
+#include "command.hpp"
+#include "movie.hpp"
+#include "simulate.hpp"
+
+namespace panflow::app {
+namespace {
+
+SceneArgs scene_args;
+std::string out_dir;
+bool quiet = false, snapshots = false, serial = false;
+
+void addOptions(CLI::App& command) {
+  addSceneArgs(command, scene_args);
+  command.add_option("--out", out_dir, "output folder (default output/<scene name>)");
+  command.add_flag("--snapshots", snapshots, "also write snapshots.pfs");
+  command.add_flag("--quiet,-q", quiet, "no progress bar");
+  command.add_flag("--serial", serial,
+                   "draw and encode each movie frame in turn with the engine, on one thread "
+                   "(slower; the same files)");
+}
+
+int run() {
+  SceneArgs args = scene_args;
+  if (!snapshots) args.sets.insert(args.sets.begin(), "output.snapshots=false");
+  const io::Scene scene = loadScene(args);
+  SimulateOptions options;
+  options.out_dir = out_dir;
+  options.progress = !quiet;
+  const auto threading = serial ? MovieThreading::Serial : MovieThreading::Pipelined;
+  options.extra_sink = [&scene, threading](const sim::SimConfig& config, const std::string& out,
+                                           double t0, double t_end) {
+    return makeMovieSink(scene, config, out, t0, t_end, threading);
+  };
+  return simulate(scene, options);
+}
+
+const CommandRegistration registration{Command{
+    "run",
+    "Simulate a scene and render it in one pass (frames go from the engine to a render thread "
+    "and on to an encoder thread, which keep pace with it): writes under output/<scene>/ (or "
+    "--out) movie.mp4 (H.264, settings in [render]), poster.png (the last movie frame), "
+    "measures.csv, period_measures.csv, summary.toml and scene.resolved.toml. Without SCENE: the "
+    "built-in default scene.",
+    20, true, addOptions, run}};
+
+}  // namespace
+}  // namespace panflow::app

@@ -1,0 +1,37 @@
+// `panflow simulate`: a scene -> its snapshots, measures and summary.
+#include "cli_options.hpp"
+#include "command.hpp"
+#include "simulate.hpp"
+
+namespace panflow::app {
+namespace {
+
+SceneArgs scene_args;
+std::string out_dir;
+bool quiet = false;
+
+void addOptions(CLI::App& command) {
+  addSceneArgs(command, scene_args);
+  command.add_option("--out", out_dir, "output folder (default output/<scene name>)");
+  command.add_flag("--quiet,-q", quiet, "no progress bar");
+}
+
+int run() {
+  const io::Scene scene = loadScene(scene_args);
+  SimulateOptions options;
+  options.out_dir = out_dir;
+  options.progress = !quiet;
+  return simulate(scene, options);
+}
+
+const CommandRegistration registration{Command{
+    "simulate",
+    "Simulate a scene and write under output/<scene>/ (or --out): scene.resolved.toml (every "
+    "value used), snapshots.pfs (docs/snapshot-format.md), measures.csv (omega_t, omega_r, "
+    "energies, heights, events by kind per snapshot), period_measures.csv (period-averaged "
+    "omega_t, omega_r) and summary.toml (events, events/s, wall time per simulated second, "
+    "failures). Exit status: 0 ok, 1 bad input, 2 physics failure, 130 interrupted.",
+    10, true, addOptions, run}};
+
+}  // namespace
+}  // namespace panflow::app

@@ -1,0 +1,55 @@
+// `panflow sweep`: the command line of sweep (sweep.hpp).
+#include "cli_options.hpp"
+#include "command.hpp"
+#include "simulate.hpp"
+#include "sweep.hpp"
+
+namespace panflow::app {
+namespace {
+
+SweepOptions options;
+bool quiet = false, no_thumbnails = false;
+double duration = -1;
+
+void addOptions(CLI::App& command) {
+  command.add_option("SCENE", options.scene, "scene file (default: the built-in default scene)");
+  command
+      .add_option("--f", options.f_axis,
+                  "frequencies [Hz]: start:stop:count (both ends included) or a list a,b,c")
+      ->capture_default_str();
+  command
+      .add_option("--alpha", options.alpha_axis,
+                  "phase shifts [deg]: start:stop:count (a whole turn leaves out the end, which "
+                  "is the start again) or a list")
+      ->capture_default_str();
+  command.add_option("--duration", duration, "driven time per point [s] (overrides run.duration)")
+      ->check(positiveNumber());
+  command.add_flag("--retry-failed", options.retry_failed,
+                   "run again the points recorded as failed");
+  command.add_flag("--no-thumbnails", no_thumbnails, "no thumbnails (and no atlas)");
+  addFormatArg(command, options.formats);
+  addJobArgs(command, options.sets, options.jobs, options.out_dir, quiet,
+             "sweep folder (default output/<scene>/sweep)");
+}
+
+int run() {
+  options.progress = !quiet;
+  options.thumbnails = !no_thumbnails;
+  if (duration > 0) options.sets.push_back("run.duration=" + overrideNumber(duration));
+  options.self = selfPath();
+  return sweep(options);
+}
+
+const CommandRegistration registration{Command{
+    "sweep",
+    "Run a grid of state points over the forcing plane (f, alpha) and write under "
+    "output/<scene>/sweep/ (or --out): points/<f..._a...>.toml per point (measures with block "
+    "standard errors, regime, reason; written atomically), points/<...>/ (summary, resolved "
+    "scene, thumbnail), sweep.csv (all points), timings.csv, circulation.png (omega_t, omega_r "
+    "against alpha per f), phase_diagram.png (regimes over (f, alpha)) and atlas.png (the "
+    "thumbnails at their (f, alpha)). A sweep started again skips the points already done. Under "
+    "mpirun (when built with MPI) the ranks share the points. See docs/sweep.md.",
+    60, true, addOptions, run}};
+
+}  // namespace
+}  // namespace panflow::app
