@@ -21,7 +21,4 @@ ReportKind reportKind(const std::filesystem::path& dir);
 // from cannot be read (naming it).
 std::filesystem::path writeReport(const std::filesystem::path& dir);
 
-// `panflow report DIR`: writes the page and prints its path; exit code 0.
-int reportCommand(const std::string& dir, bool quiet);
-
 }  // namespace panflow::app
