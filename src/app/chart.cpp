@@ -149,9 +149,8 @@ int chart(const ChartOptions& o) {
   for (const ChartPoint& p : points)
     for (const ChartSetting& s : settings) {
       std::vector<std::string> sets = p.sets;
-      sets.insert(sets.end(),
-                  {"engine.record_bottom_hits=true",
-                   "run.duration=" + io::formatCsvNumber(duration * s.duration_factor)});
+      sets.insert(sets.end(), {io::setting("engine.record_bottom_hits", true),
+                               io::setting("run.duration", duration * s.duration_factor)});
       sets.insert(sets.end(), s.sets.begin(), s.sets.end());
       jobs.push_back(makePointJob(p.scene, sets, out / "runs" / (p.slug + "__" + s.slug)));
     }

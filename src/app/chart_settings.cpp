@@ -8,7 +8,7 @@
 namespace panflow::app {
 
 io::Scene ChartPoint::load() const {
-  return scene.empty() ? io::defaultScene(sets) : io::loadScene(scene, sets);
+  return io::loadSceneOrDefault(scene, sets);
 }
 
 namespace {
@@ -19,8 +19,8 @@ const std::vector<std::string> kQuickBed = {"physics.particles=300",
 ChartPoint statePoint(const std::string& label, const std::string& slug, double f, double alpha,
                       std::vector<std::string> sets, bool quick) {
   if (quick) sets.insert(sets.begin(), kQuickBed.begin(), kQuickBed.end());
-  sets.push_back("drive.frequency=" + io::formatCsvNumber(f));
-  sets.push_back("drive.phase_shift_deg=" + io::formatCsvNumber(alpha));
+  sets.push_back(io::setting("drive.frequency", f));
+  sets.push_back(io::setting("drive.phase_shift_deg", alpha));
   return {label, slug, "", sets};
 }
 
@@ -57,7 +57,7 @@ std::vector<ChartSetting> chartSettings(const io::Scene& base, double reference_
   s.push_back({"event-driven reference",
                "reference",
                ed,
-               {"run.seed=" + std::to_string(base.run.seed + 1000)},
+               {io::setting("run.seed", base.run.seed + 1000)},
                reference_factor,
                true});
   s.push_back({"event-driven (exact)", "exact", ed, {}, 1, false});
@@ -84,8 +84,8 @@ std::vector<ChartSetting> chartSettings(const io::Scene& base, double reference_
     s.push_back({"smaller pan 0.7 R, same depth",
                  "small_pan",
                  ed,
-                 {"physics.particles=" + std::to_string(n),
-                  "physics.pan_radius=" + io::formatCsvNumber(0.7 * base.sim.pan.radius)},
+                 {io::setting("physics.particles", n),
+                  io::setting("physics.pan_radius", 0.7 * base.sim.pan.radius)},
                  1,
                  false});
     s.push_back({"shorter run (3/4)", "short", ed, {}, 0.75, false});

@@ -4,8 +4,6 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "simulate.hpp"
-
 namespace panflow::app {
 
 const CLI::Validator& positiveNumber() {
@@ -42,9 +40,9 @@ void addSceneArgs(CLI::App& command, SceneArgs& args) {
 
 io::Scene loadScene(const SceneArgs& args) {
   std::vector<std::string> sets = args.sets;
-  if (args.duration > 0) sets.push_back("run.duration=" + overrideNumber(args.duration));
-  if (args.validate) sets.push_back("engine.validate=true");
-  return args.scene.empty() ? io::defaultScene(sets) : io::loadScene(args.scene, sets);
+  if (args.duration > 0) sets.push_back(io::setting("run.duration", args.duration));
+  if (args.validate) sets.push_back(io::setting("engine.validate", true));
+  return io::loadSceneOrDefault(args.scene, sets);
 }
 
 void addJobArgs(CLI::App& command, std::vector<std::string>& sets, int& jobs, std::string& out_dir,

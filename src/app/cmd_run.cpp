@@ -23,7 +23,7 @@ void addOptions(CLI::App& command) {
 
 int run() {
   SceneArgs args = scene_args;
-  if (!snapshots) args.sets.insert(args.sets.begin(), "output.snapshots=false");
+  if (!snapshots) args.sets.insert(args.sets.begin(), io::setting("output.snapshots", false));
   const io::Scene scene = loadScene(args);
   SimulateOptions options;
   options.out_dir = out_dir;

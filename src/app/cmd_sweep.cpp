@@ -1,7 +1,7 @@
 // `panflow sweep`: the command line of sweep (sweep.hpp).
 #include "cli_options.hpp"
 #include "command.hpp"
-#include "simulate.hpp"
+#include "panflow/io/scene.hpp"
 #include "sweep.hpp"
 
 namespace panflow::app {
@@ -35,7 +35,7 @@ void addOptions(CLI::App& command) {
 int run() {
   options.progress = !quiet;
   options.thumbnails = !no_thumbnails;
-  if (duration > 0) options.sets.push_back("run.duration=" + overrideNumber(duration));
+  if (duration > 0) options.sets.push_back(io::setting("run.duration", duration));
   options.self = selfPath();
   return sweep(options);
 }

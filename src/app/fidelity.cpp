@@ -179,7 +179,7 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
     if (io::csvLabel(s.name) != pick->setting) continue;
     std::vector<std::string> sets = s.sets;
     if (s.duration_factor != 1)
-      sets.push_back("run.duration=" + io::formatCsvNumber(scene.run.duration * s.duration_factor));
+      sets.push_back(io::setting("run.duration", scene.run.duration * s.duration_factor));
     // The resolved scene reads back to the same scene; the overrides go on top.
     io::Scene picked = io::parseScene(io::resolvedSceneToml(scene), scene.source, sets);
     picked.name = scene.name;

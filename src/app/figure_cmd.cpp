@@ -232,7 +232,7 @@ int makeFigure(const FigureOptions& o) {
         ": not a figure kind; valid: velocity-bottom, velocity-section, pressure, slice");
   const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
   std::vector<std::string> sets = o.sets;
-  if (o.duration > 0) sets.push_back("run.duration=" + overrideNumber(o.duration));
+  if (o.duration > 0) sets.push_back(io::setting("run.duration", o.duration));
 
   if (!o.from.empty()) {
     if (o.kind == "pressure")
@@ -268,16 +268,16 @@ int makeFigure(const FigureOptions& o) {
     return 0;
   }
 
-  if (o.kind == "pressure") sets.push_back("engine.record_bottom_hits=true");
+  if (o.kind == "pressure") sets.push_back(io::setting("engine.record_bottom_hits", true));
   if (o.kind == "pressure" && o.revolutions > 0) {
     // The 2 s transient (M4), then the requested whole revolutions.
-    const io::Scene probe = o.scene.empty() ? io::defaultScene(sets) : io::loadScene(o.scene, sets);
+    const io::Scene probe = io::loadSceneOrDefault(o.scene, sets);
     if (!(probe.sim.pan.frequency > 0))
       throw InputError("--revolutions needs a moving pan (drive.frequency > 0)");
-    sets.push_back("run.duration=" + overrideNumber(2.0 + o.revolutions / probe.sim.pan.frequency));
+    sets.push_back(io::setting("run.duration", 2.0 + o.revolutions / probe.sim.pan.frequency));
   }
-  sets.push_back("output.snapshots=false");
-  const io::Scene scene = o.scene.empty() ? io::defaultScene(sets) : io::loadScene(o.scene, sets);
+  sets.push_back(io::setting("output.snapshots", false));
+  const io::Scene scene = io::loadSceneOrDefault(o.scene, sets);
   SimulateOptions so;
   so.out_dir = o.out_dir;
   so.progress = o.progress;

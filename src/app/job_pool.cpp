@@ -37,7 +37,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 io::Scene loadAny(const std::string& scene, const std::vector<std::string>& sets) {
-  return scene.empty() ? io::defaultScene(sets) : io::loadScene(scene, sets);
+  return io::loadSceneOrDefault(scene, sets);
 }
 
 std::string clockText(double seconds) {

@@ -161,12 +161,6 @@ FrameSink::Backlog backlog(const std::vector<FrameSink*>& sinks) {
 constexpr std::size_t kSummaryReserveBytes = 64 << 10;  // a summary is about 2 kB
 }  // namespace
 
-std::string overrideNumber(double x) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", x);
-  return b;
-}
-
 double transientTime(const io::Scene& scene) {
   return std::min(2.0, 0.5 * scene.run.duration);
 }

@@ -43,8 +43,4 @@ struct SimulateOptions {
 // (0 ok, 2 physics failure, 130 interrupted). Throws InputError on bad input.
 int simulate(const io::Scene& scene, const SimulateOptions& options);
 
-// A number for a "section.key=value" override that reads back as exactly the
-// same double (%.17g; std::to_string would round 1e-7 to 0.000000).
-std::string overrideNumber(double x);
-
 }  // namespace panflow::app

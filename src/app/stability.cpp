@@ -55,12 +55,11 @@ std::vector<StabilityRowSetting> rowSettings() {
 int stability(const StabilityOptions& o) {
   const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
   std::vector<std::string> base_sets = o.sets;
-  if (o.validate) base_sets.push_back("engine.validate=true");
+  if (o.validate) base_sets.push_back(io::setting("engine.validate", true));
   if (o.quick)
     base_sets.insert(base_sets.begin(),
                      {"physics.particles=300", "physics.pan_radius=\"6 sigma\""});
-  const io::Scene base =
-      o.scene.empty() ? io::defaultScene(base_sets) : io::loadScene(o.scene, base_sets);
+  const io::Scene base = io::loadSceneOrDefault(o.scene, base_sets);
   const std::vector<double> frequencies = io::parseSweepAxis(o.f_axis, "--f", false);
   const fs::path out =
       o.out_dir.empty() ? fs::path("output") / base.name / "stability" : fs::path(o.out_dir);
@@ -69,8 +68,8 @@ int stability(const StabilityOptions& o) {
   for (const StabilityRowSetting& row : rows)
     for (double f : frequencies) {
       std::vector<std::string> sets = base_sets;
-      sets.insert(sets.end(), {"run.duration=" + io::formatCsvNumber(o.duration),
-                               "drive.frequency=" + io::formatCsvNumber(f)});
+      sets.insert(sets.end(),
+                  {io::setting("run.duration", o.duration), io::setting("drive.frequency", f)});
       sets.insert(sets.end(), row.sets.begin(), row.sets.end());
       jobs.push_back(
           makePointJob(o.scene, sets, out / "runs" / (row.slug + "_f" + io::formatCsvNumber(f))));

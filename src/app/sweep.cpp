@@ -21,8 +21,8 @@ namespace {
 
 std::vector<std::string> pointSets(const std::vector<std::string>& sets, double f, double alpha) {
   std::vector<std::string> s = sets;
-  s.push_back("drive.frequency=" + io::formatCsvNumber(f));
-  s.push_back("drive.phase_shift_deg=" + io::formatCsvNumber(alpha));
+  s.push_back(io::setting("drive.frequency", f));
+  s.push_back(io::setting("drive.phase_shift_deg", alpha));
   return s;
 }
 
@@ -33,8 +33,7 @@ int sweep(const SweepOptions& o) {
   // runs (and before MPI starts: an error on one rank would leave the others
   // waiting).
   const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
-  const io::Scene base =
-      o.scene.empty() ? io::defaultScene(o.sets) : io::loadScene(o.scene, o.sets);
+  const io::Scene base = io::loadSceneOrDefault(o.scene, o.sets);
   const std::vector<double> fs_values = io::parseSweepAxis(o.f_axis, "--f", false);
   const std::vector<double> alphas = io::parseSweepAxis(o.alpha_axis, "--alpha", true);
   for (double f : fs_values)

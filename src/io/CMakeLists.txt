@@ -8,7 +8,14 @@ add_library(panflow_io
   sweep_io.cpp
   trajectory.cpp
   provenance.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp
 )
+# The built-in default scene (io::defaultScene): scenes/default.toml, embedded.
+set(default_scene ${PROJECT_SOURCE_DIR}/scenes/default.toml)
+file(READ ${default_scene} PANFLOW_DEFAULT_SCENE)
+configure_file(default_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${default_scene})
+target_include_directories(panflow_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)

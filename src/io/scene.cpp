@@ -29,6 +29,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "default_scene.hpp"
 #include "panflow/core/error.hpp"
 
 namespace panflow::io {
@@ -36,108 +37,6 @@ namespace panflow::io {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Identical to scenes/default.toml (a test checks they resolve the same).
-constexpr std::string_view kDefaultSceneText =
-    R"toml(# The built-in default scene: the paper's simulation parameters (docs/model.md M4)
-# at f = 25.5 Hz, alpha = 144 deg. Every key is written out with its default.
-# Other scenes inherit it with `base = "default.toml"` and change a few keys.
-# Lengths: a number is metres, or a string with a unit ("12.5 sigma", "11.5 mm",
-# "1.2 cm", "0.14 m"); sigma units follow the final sigma. See docs/scenes.md.
-description = "Paper parameters (docs/model.md M4): N = 2175, f = 25.5 Hz, alpha = 144 deg"
-
-[physics]
-sigma = "11.5 mm"                      # particle diameter (nylon balls)
-mass = 0.9e-3                          # [kg] per particle (0.9 g)
-gravity = 9.81                         # [m/s^2], along -z
-particles = 2175                       # N
-pan_radius = "12.5 sigma"              # R, side-wall radius
-orbit_radius = "0.5 sigma"             # A_c, orbit radius of the bottom centre (M1)
-tilt_deg = 1.5                         # gamma, tilt of the bottom normal (M1)
-lid = true                             # lid parallel to the bottom (M1)
-lid_height = "20 sigma"                # H_lid above the bottom
-restitution = 0.6                      # epsilon, particle-particle (M2.1)
-bottom_restitution = 0.8               # epsilon_b, rough bottom (M2.3)
-wall_restitution = 1.0                 # side wall and lid, normal direction (M2.2)
-friction = 0.5                         # mu (M2.1)
-beta0 = 0.35                           # rolling tangential restitution (M2.1)
-velocity_dependent_restitution = true  # e(v) of M2; false only for stability studies
-tc_time = 2e-6                         # s; TC model: collisions within tc_time of the last are elastic (0 = off)
-vertical_wall = false                  # approximation (M1): side wall about the vertical through C, not the tilted axis
-small_angle_bottom = false             # approximation (M1): bottom/lid normal to first order in gamma (sin ~ gamma, cos ~ 1)
-spin = true                            # false: smooth spheres, no tangential impulse in M2.1/M2.2, spins stay zero
-
-[drive]
-frequency = 25.5                       # f [Hz]; 0 = static pan
-phase_shift_deg = 144.0                # alpha [deg], phase lag of the tilt (M1)
-
-[run]
-settle_time = 0.1                      # [s] pan at rest, bed settles; the drive starts after it
-duration = 4.0                         # [s] driven time after the settle (M4: 2 s transient, then average)
-snapshot_interval = 1e-3               # [s] between frames handed to analysis and outputs
-seed = 1                               # random-bed seed
-initial = "random"                     # "random" or a snapshot file (relative to this file)
-initial_frame = -1                     # frame of the snapshot file, -1 = last
-fill_fraction = 0.35                   # random bed: volume fraction of the loose packing
-fidelity = ""                          # "" (run as given) or "preview" / "figure" / "measurement": panflow picks the cheapest method (docs/accuracy.md)
-error_target = 0.0                     # [rad/s] > 0: picks the cheapest method whose omega_t, omega_r errors stay below it
-chart = ""                             # chart.csv for those choices; "" = the built-in one (scenes/default.chart.csv)
-
-[engine]
-validate = false                       # full invariant checks after every event (slow)
-overlap_tolerance = 1e-6               # allowed overlap, fraction of sigma
-storm_window = 1e-3                    # [s] event-storm detection window
-storm_events = 20000                   # events of one particle within the window that stop the run
-horizon_fraction = 0.125               # root search horizon, fraction of the pan period
-root_tolerance = 1e-12                 # root refinement tolerance on the gap, fraction of sigma
-neighbour_shell = 1.5                  # neighbour distance / sigma (shell: (neighbour_shell - 1) sigma / 2)
-neighbour_capacity = 24                # neighbours stored per particle (more: the grid is searched)
-cell_factor = 1.0                      # grid cell edge / sigma (at least neighbour_shell)
-reference_queue = false                # slow std::set event queue, for testing the heap
-record_bottom_hits = false             # hand bottom collisions to analysis (contact-zone pressure)
-
-[output]
-snapshots = true                       # write snapshots.pfs
-snapshot_stride = 10                   # write every k-th frame to the snapshot file
-measures = true                        # write measures.csv
-trajectory = "none"                    # also write the snapshot frames as "extxyz", "lammps" or "vtk" (docs/export.md)
-
-[render]
-width = 1280                           # [px] video and poster width: even (yuv420p), 16 to 7680
-height = 720                           # [px] height: even, 16 to 7680
-colour = "speed"                       # uniform, speed, height, tangential, radial, spin, tracer-radius, tracer-height
-colour_min = 0.0                       # colour-bar range, SI unit of the colour mode;
-colour_max = 0.0                       #   min = max: automatic (from the drive: speeds 0..1.5 A_c omega, heights 0..2H)
-colour_map = ""                        # "viridis", "magma", "diverging" (= "coolwarm"), or "" (viridis for magnitudes, diverging for signed modes)
-show_wall = true                       # translucent, cut-away side wall
-show_lid = false
-show_guides = false                    # projection of the normal and the orbit of the bottom centre
-overlay = "none"                       # none, bottom-arrows (velocity arrows of the bottom layer), section (inset of the vertical section)
-wall_height = 0.0                      # drawn side-wall height (a length); 0 = automatic (lid, or from the bed depth)
-samples = 1                            # MSAA samples: 1, 2, 4 or 8 (spheres and lines are antialiased analytically; 4 costs ~2x)
-show_text = true                       # title, time, f, alpha, frame number, measures
-show_colour_bar = true
-title = ""                             # "" = the scene name and description
-fps = 30.0                             # [frames/s] video frame rate, (0, 240]
-crf = 20                               # H.264 quality: 0 (lossless) to 51
-time_mapping = "slow-motion"           # real-time, slow-motion, time-lapse or stroboscopic
-slow_motion = 10.0                     # slow-motion: simulated time runs this many times slower
-time_lapse = 10.0                      # time-lapse: simulated time runs this many times faster
-strobe_phase_deg = 0.0                 # stroboscopic: pan phase of the frames (one per period)
-start = 2.0                            # [s] drive time of the first movie frame (after the M4 transient);
-                                       #   a shorter run films its last `length` seconds
-length = 1.0                           # [s] simulated time to film; 0 = to the end of the run
-movie = true                           # `panflow run` writes movie.mp4
-poster = true                          # `panflow run` writes poster.png (the last frame)
-
-[render.camera]
-preset = "oblique"                     # oblique, top, side (placed from the pan size) or free
-eye = [0.0, -0.45, 0.30]               # free camera: position (lab frame), 3 lengths as above
-target = [0.0, 0.0, 0.02]              # free camera: the point looked at
-up = [0.0, 0.0, 1.0]                   # free camera: up direction, not along the view
-fov_deg = 35.0                         # vertical field of view [deg], (1, 170)
-follow_pan = false                     # the target follows the pan centre C(t)
-)toml";
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -1038,9 +937,39 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
 }
 
 Scene defaultScene(const std::vector<std::string>& overrides) {
-  Scene scene = parseTop(std::string(kDefaultSceneText), "<built-in default>", overrides);
+  Scene scene = parseTop(std::string(kDefaultSceneToml), "<built-in default>", overrides);
   scene.name = "default";
   return scene;
+}
+
+Scene loadSceneOrDefault(const std::string& path, const std::vector<std::string>& overrides) {
+  return path.empty() ? defaultScene(overrides) : loadScene(path, overrides);
+}
+
+namespace {
+template <class Number>
+std::string numberSetting(std::string_view key, Number value) {
+  char digits[40];
+  const auto end = std::to_chars(digits, digits + sizeof digits, value).ptr;
+  return std::string(key) + "=" + std::string(digits, end);
+}
+}  // namespace
+
+std::string setting(std::string_view key, double value) {
+  if (std::isnan(value)) return std::string(key) + "=nan";  // to_chars may write "-nan"
+  return numberSetting(key, value);
+}
+std::string setting(std::string_view key, long long value) {
+  return numberSetting(key, value);
+}
+std::string setting(std::string_view key, unsigned long long value) {
+  return numberSetting(key, value);
+}
+std::string setting(std::string_view key, bool value) {
+  return std::string(key) + (value ? "=true" : "=false");
+}
+std::string setting(std::string_view key, std::string_view text) {
+  return std::string(key) + "=" + quote(text);
 }
 
 Scene parseScene(const std::string& text, const std::string& source,

@@ -195,6 +195,35 @@ TEST(Scene, DefaultFileMatchesTheBuiltInDefault) {
   EXPECT_EQ(resolvedSceneToml(file), resolvedSceneToml(builtin));
 }
 
+TEST(Scene, SceneOrDefaultLoadsTheFileOrTheBuiltInDefault) {
+  const Scene builtin = loadSceneOrDefault("", {"drive.frequency=7"});
+  EXPECT_EQ(builtin.source, "<built-in default>");
+  EXPECT_EQ(builtin.name, "default");
+  EXPECT_EQ(builtin.sim.pan.frequency, 7.0);
+  const Scene file = loadSceneOrDefault((kScenes / "low_8hz.toml").string());
+  EXPECT_EQ(file.name, "low_8hz");
+  EXPECT_EQ(file.sim.pan.frequency, 8.0);
+}
+
+// Overrides made in code carry the value itself: a double comes back as the
+// same double, a string as the same string (std::to_string would have made
+// 1e-7 "0.000000").
+TEST(Scene, SettingsSetExactlyTheValueGiven) {
+  for (double duration :
+       {1e-7, 0.1 + 0.2, 5 + 50.0 / 14, 1.2345678901234567e-3, 3e-300, 1e300, 4.0 / 3})
+    EXPECT_EQ(defaultScene({setting("run.duration", duration)}).run.duration, duration)
+        << setting("run.duration", duration);
+  const double radius = 0.7 * defaultScene().sim.pan.radius;
+  EXPECT_EQ(defaultScene({setting("physics.pan_radius", radius)}).sim.pan.radius, radius);
+  EXPECT_EQ(defaultScene({setting("run.seed", 1234567890123LL)}).run.seed, 1234567890123u);
+  EXPECT_EQ(defaultScene({setting("physics.particles", 300)}).sim.particles, 300);
+  EXPECT_FALSE(defaultScene({setting("output.snapshots", false)}).output.snapshots);
+  EXPECT_TRUE(defaultScene({setting("engine.validate", true)}).sim.engine.validate);
+  const std::string title = "a \"quoted\" title, a back\\slash and = sign";
+  EXPECT_EQ(defaultScene({setting("render.title", title)}).render.title, title);
+  EXPECT_EQ(defaultScene({setting("engine.method", "dem")}).method, "dem");
+}
+
 // --- values and units -------------------------------------------------------
 
 TEST(Scene, LengthUnits) {
@@ -547,8 +576,9 @@ TEST(SceneErrors, UnknownKeyWithSuggestion) {
 
 TEST(SceneErrors, UnknownSection) {
   const std::string m = errorOf([] { parseScene("[drive]\n\n[graphics]\nwidth = 3\n", "r.toml"); });
-  expectContains(m, {"r.toml:3:", "unknown section '[graphics]'",
-                     "valid sections: physics, drive, run, engine, dem, output, render, render.camera"});
+  expectContains(
+      m, {"r.toml:3:", "unknown section '[graphics]'",
+          "valid sections: physics, drive, run, engine, dem, output, render, render.camera"});
   expectContains(errorOf([] { parseScene("frequency = 3\n", "t.toml"); }),
                  {"t.toml:1:", "unknown key 'frequency'", "did you mean 'drive.frequency'?"});
 }

@@ -17,13 +17,13 @@
 namespace panflow::io {
 
 struct RunConfig {
-  double settle_time = 0.1;          // [s] pan at rest, particles settle under gravity
-  double duration = 4.0;             // [s] driven time after the settle
-  double snapshot_interval = 1e-3;   // [s] frames handed to analysis/outputs
+  double settle_time = 0.1;         // [s] pan at rest, particles settle under gravity
+  double duration = 4.0;            // [s] driven time after the settle
+  double snapshot_interval = 1e-3;  // [s] frames handed to analysis/outputs
   std::uint64_t seed = 1;
-  std::string initial = "random";    // "random" or a snapshot file path
-  long initial_frame = -1;           // frame of the snapshot file, -1 = last
-  double fill_fraction = 0.35;       // random bed: volume fraction of the initial loose packing
+  std::string initial = "random";  // "random" or a snapshot file path
+  long initial_frame = -1;         // frame of the snapshot file, -1 = last
+  double fill_fraction = 0.35;     // random bed: volume fraction of the initial loose packing
   // Purpose instead of a method (app/fidelity.hpp): "" runs the scene as
   // given; "preview" | "figure" | "measurement" or error_target > 0 [rad/s]
   // pick the cheapest chart setting that meets it. chart: a chart.csv of
@@ -34,9 +34,9 @@ struct RunConfig {
 };
 
 struct OutputConfig {
-  bool snapshots = true;     // write snapshots.pfs
-  long snapshot_stride = 10; // write every k-th frame to the snapshot file
-  bool measures = true;      // write measures.csv
+  bool snapshots = true;      // write snapshots.pfs
+  long snapshot_stride = 10;  // write every k-th frame to the snapshot file
+  bool measures = true;       // write measures.csv
   // Also write the snapshot frames as a trajectory other tools open: "none",
   // "extxyz", "lammps" or "vtk" (io/trajectory.hpp).
   std::string trajectory = "none";
@@ -61,8 +61,35 @@ struct Scene {
 // order. Throws InputError.
 Scene loadScene(const std::string& path, const std::vector<std::string>& overrides = {});
 
-// The built-in default scene (same as scenes/default.toml), with overrides.
+// The built-in default scene (scenes/default.toml, embedded at build time),
+// with overrides.
 Scene defaultScene(const std::vector<std::string>& overrides = {});
+
+// The scene file at `path`, or the built-in default scene if `path` is empty.
+Scene loadSceneOrDefault(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// An override "section.key=value" that sets exactly this value: numbers are
+// written shortest round-trip (1e-7 stays 1e-7), strings as TOML strings.
+std::string setting(std::string_view key, double value);
+std::string setting(std::string_view key, long long value);
+std::string setting(std::string_view key, unsigned long long value);
+std::string setting(std::string_view key, bool value);
+std::string setting(std::string_view key, std::string_view text);
+inline std::string setting(std::string_view key, int value) {
+  return setting(key, static_cast<long long>(value));
+}
+inline std::string setting(std::string_view key, long value) {
+  return setting(key, static_cast<long long>(value));
+}
+inline std::string setting(std::string_view key, unsigned long value) {
+  return setting(key, static_cast<unsigned long long>(value));
+}
+inline std::string setting(std::string_view key, const char* text) {
+  return setting(key, std::string_view(text));
+}
+inline std::string setting(std::string_view key, const std::string& text) {
+  return setting(key, std::string_view(text));
+}
 
 // Parses scene text; `source` names it in error messages.
 Scene parseScene(const std::string& text, const std::string& source,
