@@ -215,12 +215,6 @@ FrameSink::Backlog backlog(const std::vector<FrameSink*>& sinks) {
 constexpr std::size_t kSummaryReserveBytes = 64 << 10;  // a summary is about 2 kB
 }  // namespace
 
-std::string overrideNumber(double x) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", x);
-  return b;
-}
-
 double transientTime(const io::Scene& scene) {
   return std::min(2.0, 0.5 * scene.run.duration);
 }
@@ -468,8 +462,8 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   {
     std::string written, earlier;
     for (const char* name : {"scene.resolved.toml", "measures.csv", "period_measures.csv",
-                             "snapshots.pfs", "movie.mp4", "poster.png", "trajectory.extxyz",
-                             "trajectory.lammpstrj", "trajectory.pvd"}) {
+                             "snapshots.pfs", "movie.mp4", "poster.png", "clip.mp4",
+                             "trajectory.extxyz", "trajectory.lammpstrj", "trajectory.pvd"}) {
       std::error_code ec;
       const auto when = fs::last_write_time(out / name, ec);
       if (ec) continue;
