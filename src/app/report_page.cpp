@@ -65,7 +65,8 @@ const char* const kSweepScript = R"js(
 (function () {
   'use strict';
   var points = JSON.parse(document.getElementById('points-data').textContent);
-  var cells = Array.prototype.slice.call(document.querySelectorAll('#phase rect.cell'));
+  var phase = document.getElementById('phase');
+  var cells = Array.prototype.slice.call(phase.querySelectorAll('rect.cell'));
   var cellOf = {};      // point index -> its rect
   var nodePoint = {};   // "fi,ai" -> point index
   var maxFi = 0, maxAi = 0;
@@ -76,7 +77,11 @@ const char* const kSweepScript = R"js(
     nodePoint[fi + ',' + ai] = k;
     if (fi > maxFi) maxFi = fi;
     if (ai > maxAi) maxAi = ai;
-    cell.addEventListener('click', function () { select(k, true); });
+    cell.addEventListener('click', function () {
+      select(k, true);
+      // The arrow keys go on from the clicked cell.
+      phase.focus({ preventScroll: true });
+    });
   });
   var selected = -1;
 
@@ -128,7 +133,10 @@ const char* const kSweepScript = R"js(
     var clip = el('d-clip');
     el('d-clip-box').hidden = !p.clip;
     el('d-no-clip').hidden = !!p.clip;
-    if (p.clip) { if (clip.getAttribute('src') !== p.clip) clip.src = p.clip; }
+    if (p.clip) {
+      if (clip.getAttribute('src') !== p.clip) clip.src = p.clip;
+      if (p.thumbnail) clip.poster = p.thumbnail; else clip.removeAttribute('poster');
+    }
     else { clip.removeAttribute('src'); clip.load(); }
     var list = el('d-links');
     list.textContent = '';
@@ -171,6 +179,10 @@ const char* const kSweepScript = R"js(
   }
   document.addEventListener('keydown', function (e) {
     if (e.altKey || e.ctrlKey || e.metaKey) return;
+    // Arrow keys belong to the grid unless another control (the clip's
+    // player, a link) has the focus.
+    var active = document.activeElement;
+    if (active && active !== document.body && !phase.contains(active)) return;
     var step = { ArrowLeft: [0, -1], ArrowRight: [0, 1], ArrowUp: [1, 0], ArrowDown: [-1, 0] }[e.key];
     if (!step) return;
     e.preventDefault();

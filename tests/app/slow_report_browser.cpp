@@ -299,6 +299,9 @@ void checkClickAndKeys(const fs::path& sweep) {
     note();
     document.dispatchEvent(new KeyboardEvent('keydown', {key: 'ArrowLeft', bubbles: true}));
     note();  // the grid's edge: stays
+    document.querySelector('#d-links a').focus();
+    document.dispatchEvent(new KeyboardEvent('keydown', {key: 'ArrowRight', bubbles: true}));
+    note();  // a link has the focus: the key is not the grid's
     var out = document.createElement('pre');
     out.id = 'test-log';
     out.textContent = log.join('|');
@@ -309,7 +312,9 @@ void checkClickAndKeys(const fs::path& sweep) {
   EXPECT_EQ(b.console, "");
   const std::string log = textOf(b.dom, "test-log");
   // Grid of tinySweepArgs: f 10, 25 (index 0, 1), alpha 0, 144 (index 0, 1).
-  EXPECT_EQ(log, "0,1 #f=10&alpha=144|1,1 #f=25&alpha=144|1,0 #f=25&alpha=0|1,0 #f=25&alpha=0")
+  EXPECT_EQ(log,
+            "0,1 #f=10&alpha=144|1,1 #f=25&alpha=144|1,0 #f=25&alpha=0|1,0 #f=25&alpha=0|"
+            "1,0 #f=25&alpha=0")
       << log;
   // The details follow the last selection (f = 25, alpha = 0).
   const auto rows = readSweepCsv(sweep / "sweep.csv");

@@ -6,6 +6,7 @@
 #include <regex>
 
 #include "cli_helpers.hpp"
+#include "panflow/io/sweep_io.hpp"
 
 using namespace cli_test;
 
@@ -82,4 +83,40 @@ TEST(Report, TextFromTheFolderIsEscapedAndLinksStayInside) {
     EXPECT_TRUE(fs::exists(dir / target)) << target;
   }
   EXPECT_GE(links, 2);  // summary.toml, scene.resolved.toml
+}
+
+TEST(Report, ASweepPageCarriesItsPointsTextOnlyAsEscapedData) {
+  const fs::path dir = freshDir("report_sweep_escape");
+  write(dir / ".panflow-output", "panflow output folder\n");
+  fs::create_directories(dir / "points");
+  std::vector<panflow::analysis::StatePointResult> points;
+  for (double alpha : {0.0, 144.0}) {
+    panflow::analysis::StatePointResult p;
+    p.frequency = 25, p.alpha_deg = alpha;
+    p.regime = "heap", p.tangential = "with", p.radial = "none";
+    p.confidence = 4, p.periods = 12;
+    p.omega_t = 1.5, p.omega_t_se = 0.1, p.omega_r = 0.01, p.omega_r_se = 0.02;
+    p.reason = "</script><script>alert(1)</script> & <b>";
+    points.push_back(p);
+    panflow::io::writeStatePointResult(
+        (dir / "points" / (panflow::io::statePointStem(25, alpha) + ".toml")).string(), p, 1);
+  }
+  panflow::io::writeSweepCsv((dir / "sweep.csv").string(), points);
+  const Result r = run(std::string(PANFLOW_BINARY) + " report -q " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string html = slurp(dir / "index.html");
+  // Two script elements (the points' data and the code), each closed once:
+  // the reason cannot end one and start another.
+  std::size_t closes = 0;
+  for (std::size_t at = 0; (at = html.find("</script>", at)) != std::string::npos; ++at) ++closes;
+  EXPECT_EQ(closes, 2u);
+  EXPECT_EQ(html.find("<script>alert"), std::string::npos);
+  EXPECT_EQ(html.find("<b>"), std::string::npos);
+  // The data holds the reason with its markup characters as \u escapes.
+  EXPECT_NE(html.find("\\u003c/script\\u003e\\u003cscript\\u003ealert(1)"), std::string::npos);
+  // One cell per point in the inline phase diagram.
+  std::size_t cells = 0;
+  for (std::size_t at = 0; (at = html.find("<rect class=\"cell\"", at)) != std::string::npos; ++at)
+    ++cells;
+  EXPECT_EQ(cells, points.size());
 }
