@@ -23,6 +23,7 @@ section { background: #fff; border: 1px solid var(--rule); border-radius: 6px; p
           margin: 0 0 16px; min-width: 0; }
 section.wide { grid-column: 1 / -1; }
 svg.figure { width: 100%; height: auto; display: block; }
+section.wide svg.figure { max-width: 1100px; }
 #phase { outline: none; border-radius: 4px; }
 #phase:focus-visible { box-shadow: 0 0 0 3px #8fb3ea; }
 rect.cell { cursor: pointer; }

@@ -12,7 +12,8 @@ namespace panflow::app {
 namespace fs = std::filesystem;
 
 namespace {
-const char* const kTables[] = {"sweep.csv", "timings.csv"};
+// index.html (the report page) goes with them: it shows the combined files.
+const char* const kTables[] = {"sweep.csv", "timings.csv", "index.html"};
 const char* const kFigures[] = {"circulation", "phase_diagram", "atlas"};
 
 // "N = 2175, R = 12.5 σ, lid 20 σ": what the points share.
