@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "interrupt.hpp"
+#include "memory_owner.hpp"
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/core/error.hpp"
@@ -367,7 +368,13 @@ class MovieSink final : public FrameSink {
 std::unique_ptr<FrameSink> makeMovieSink(const io::Scene& scene, const sim::SimConfig& config,
                                          const std::string& out_dir, double t0, double t_end,
                                          MovieThreading threading) {
-  return std::make_unique<MovieSink>(scene, config, out_dir, t0, t_end, threading);
+  const std::string what = scene.source + ": the movie's frame buffers (render.width = " +
+                           std::to_string(scene.render.width) +
+                           ", render.height = " + std::to_string(scene.render.height) +
+                           ", render.samples = " + std::to_string(scene.render.samples) + ")";
+  return allocatingFor(what, [&]() -> std::unique_ptr<FrameSink> {
+    return std::make_unique<MovieSink>(scene, config, out_dir, t0, t_end, threading);
+  });
 }
 
 }  // namespace panflow::app

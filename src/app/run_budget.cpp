@@ -1,10 +1,12 @@
 #include "run_budget.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "panflow/core/error.hpp"
+#include "panflow/sim/engine.hpp"
 
 namespace panflow::app {
 
@@ -12,7 +14,7 @@ namespace {
 
 std::string g(double x) {
   char b[32];
-  std::snprintf(b, sizeof b, "%.3g", x);
+  std::snprintf(b, sizeof b, "%.4g", x);
   return b;
 }
 
@@ -43,11 +45,57 @@ void checkRunBudget(const io::Scene& scene) {
           " sigma; the cell grid and the bed placement scale with its square (at most " +
           g(kMaxPanSizeSigma) + " sigma)");
 
+  // Both engines keep a lab-frame cell grid over the pan's reach (an int
+  // count of cells, several arrays of that length).
+  const sim::CellGrid grid = sim::CellGrid::forPan(c.pan, c.material, c.engine.cell_factor);
+  const double cells = double(grid.dims[0]) * double(grid.dims[1]) * double(grid.dims[2]);
+  if (cells > kMaxCells)
+    throw InputError(where + "physics.pan_radius = " + g(c.pan.radius / sigma) + " sigma, " +
+                     (c.pan.has_lid
+                          ? "physics.lid_height = " + g(c.pan.lid_height / sigma) + " sigma"
+                          : std::string("no lid")) +
+                     " and engine.cell_factor = " + g(c.engine.cell_factor) +
+                     " make a cell grid of " + g(cells) + " cells (at most " + g(kMaxCells) +
+                     "); raise engine.cell_factor (cells of that many sigma) or shrink the pan");
+
+  // Double precision: the engine squares distances and times, so every length
+  // must stay far inside its range. The pan sizes are bounded in sigma above,
+  // so the range for sigma follows from the largest of them.
+  const double largest =
+      std::max({c.pan.radius, c.pan.orbit_radius, c.pan.has_lid ? c.pan.lid_height : 0.0, sigma});
+  if (sigma < kMinLengthMetres || largest > kMaxLengthMetres) {
+    const double sigma_max = kMaxLengthMetres / (largest / sigma);
+    throw InputError(where + "physics.sigma = " + g(sigma) + " m is outside what double " +
+                     "precision holds for this scene: its lengths must lie between " +
+                     g(kMinLengthMetres) + " m and " + g(kMaxLengthMetres) +
+                     " m (squared distances overflow or vanish beyond), and the pan's largest " +
+                     "length is " + g(largest / sigma) + " sigma; valid here: " +
+                     g(kMinLengthMetres) + " m <= physics.sigma <= " + g(sigma_max) + " m");
+  }
+  if (scene.method != "dem") {
+    // A contact refined no closer than the shell half-width can be found
+    // after the particles have passed beyond what the neighbour lists cover.
+    const double shell_half_width = 0.5 * (c.engine.neighbour_shell - 1);
+    if (c.engine.root_tolerance >= shell_half_width)
+      throw InputError(where + "engine.root_tolerance = " + g(c.engine.root_tolerance) +
+                       " (fraction of sigma) is not below the neighbour shell's half-width " +
+                       "(engine.neighbour_shell - 1) / 2 = " + g(shell_half_width) +
+                       ": contacts would be found after the particles moved beyond their " +
+                       "neighbour lists; valid here: 0 < engine.root_tolerance < " +
+                       g(shell_half_width) + " (default 1e-12; 0.05 is already loose, see " +
+                       "docs/stability.md)");
+  }
+
   const double frames = simulated / scene.run.snapshot_interval;
-  if (frames > kMaxFrames)
+  if (frames > kMaxFrames) {
+    const std::string span = scene.run.initial == "random"
+                                 ? "run.settle_time + run.duration = " + g(scene.run.settle_time) +
+                                       " s + " + g(scene.run.duration) + " s"
+                                 : "run.duration = " + g(simulated) + " s";
     throw InputError(where + "run.snapshot_interval = " + g(scene.run.snapshot_interval) +
-                     " s asks for " + g(frames) + " frames over " + g(simulated) + " s (at most " +
-                     g(kMaxFrames) + ")");
+                     " s over " + span + " asks for " + g(frames) + " frames (at most " +
+                     g(kMaxFrames) + "); raise run.snapshot_interval or shorten the run");
+  }
 
   if (scene.method == "dem") {
     double dt = scene.dem.time_step;
@@ -68,7 +116,8 @@ void checkRunBudget(const io::Scene& scene) {
     const std::string cause = c.pan.frequency >= fall_rate
                                   ? "drive.frequency = " + g(c.pan.frequency) + " Hz"
                                   : "physics.gravity = " + g(c.material.gravity) +
-                                        " m/s^2 (sqrt(g/sigma) = " + g(fall_rate) + " landings/s)";
+                                        " m/s^2 with physics.sigma = " + g(sigma) +
+                                        " m (sqrt(g/sigma) = " + g(fall_rate) + " landings/s)";
     throw InputError(where + cause + " needs at least ~" + g(events) + " events (" +
                      std::to_string(c.particles) + " particles x " + g(simulated) + " s x " +
                      g(rate) + " events/s each); the run budget is " + g(kMaxEvents) +

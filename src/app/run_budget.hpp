@@ -14,6 +14,11 @@ inline constexpr double kMaxDemSteps = 1e9;       // time steps
 inline constexpr double kMaxFrames = 1e8;         // frames handed to the outputs
 inline constexpr double kMaxPanSizeSigma = 2000;  // R, A_c, lid height in sigma
 inline constexpr long kMaxParticles = 2'000'000;  // the engine keeps about 1 kB per particle
+inline constexpr double kMaxCells = 5e8;          // the engines' cell grid: 4 bytes each and more
+// Lengths in metres: squares and products of these stay far inside double
+// precision (1e-308 to 1e308) with the speeds and times they combine with.
+inline constexpr double kMinLengthMetres = 1e-100;
+inline constexpr double kMaxLengthMetres = 1e100;
 
 // Throws InputError naming the key, its value and the estimate.
 void checkRunBudget(const io::Scene& scene);

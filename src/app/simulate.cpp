@@ -9,6 +9,7 @@
 
 #include "export_cmd.hpp"
 #include "fidelity.hpp"
+#include "memory_owner.hpp"
 #include "method.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/analysis/regime.hpp"
@@ -148,6 +149,28 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config, const Period
   return p;
 }
 
+// What the initial bed and the engine allocate in proportion to, for an
+// out-of-memory message (memory_owner.hpp).
+std::string bedDescription(const io::Scene& scene) {
+  return scene.source +
+         ": the initial bed (physics.particles = " + std::to_string(scene.sim.particles) +
+         (scene.run.initial == "random"
+              ? std::string(")")
+              : ", run.initial = " + io::tomlQuote(scene.run.initial) + ")");
+}
+
+std::string engineDescription(const io::Scene& scene) {
+  const sim::SimConfig& c = scene.sim;
+  const double sigma = c.material.sigma;
+  return scene.source + ": the " + (scene.method == "dem" ? "DEM" : "event-driven") +
+         " engine for physics.particles = " + std::to_string(c.particles) +
+         " in a pan of physics.pan_radius = " + num(c.pan.radius / sigma) +
+         " sigma, physics.orbit_radius = " + num(c.pan.orbit_radius / sigma) + " sigma, " +
+         (c.pan.has_lid ? "physics.lid_height = " + num(c.pan.lid_height / sigma) + " sigma"
+                        : std::string("no lid")) +
+         " (its cell grid: engine.cell_factor = " + num(c.engine.cell_factor) + ")";
+}
+
 }  // namespace
 
 namespace {
@@ -182,10 +205,10 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   // Earlier outputs stay until each new file is complete (never deleted up
   // front: a killed rerun must not destroy a complete earlier run); the
   // summary lists which files this run wrote.
-  io::claimOutputFolder(out.string(), {"scene.resolved.toml", "measures.csv", "period_measures.csv",
-                                       "snapshots.pfs", "summary.toml", "movie.mp4", "poster.png",
-                                       "trajectory.extxyz", "trajectory.lammpstrj", "trajectory.pvd",
-                                       "trajectory"});
+  io::claimOutputFolder(
+      out.string(), {"scene.resolved.toml", "measures.csv", "period_measures.csv", "snapshots.pfs",
+                     "summary.toml", "movie.mp4", "poster.png", "trajectory.extxyz",
+                     "trajectory.lammpstrj", "trajectory.pvd", "trajectory"});
 
   const std::string resolved = io::resolvedSceneToml(scene);
   io::writeFileAtomic((out / "scene.resolved.toml").string(), resolved);
@@ -207,7 +230,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     ~ClearForced() { clearForcedStopSummary(); }
   } clear_forced;
 
-  Start start = initialState(scene);
+  Start start = allocatingFor(bedDescription(scene), [&] { return initialState(scene); });
   sim::SimConfig config = scene.sim;
   config.pan.drive_start = start.drive_start;
   const double t0 = start.time;
@@ -288,7 +311,9 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   {
     Progress progress(scene.name, t_end - t0, options.progress);
     try {
-      method = SimulationMethod::make(scene, config, start.state, t0);
+      method = allocatingFor(engineDescription(scene), [&] {
+        return SimulationMethod::make(scene, config, start.state, t0);
+      });
       SimulationMethod& engine = *method;
       const double eps = 1e-12 * std::max(1.0, std::abs(t_end));
       for (;;) {
@@ -330,7 +355,8 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     } catch (const PhysicsError& e) {
       status = "failed";
       failure = "[" + e.kind() + "] " + e.what();
-      if (e.kind() == "storm" && config.material.tc_time == 0)
+      if (e.kind() == "storm" && config.material.tc_time == 0 &&
+          failure.find("physics.tc_time") == std::string::npos)
         failure +=
             " Note: physics.tc_time = 0 turns the TC model off; without it inelastic collapse "
             "(ever more frequent collisions in a resting cluster) can stop the run: set "

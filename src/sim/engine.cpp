@@ -509,12 +509,20 @@ void Engine::noteCollision(std::uint32_t i, EventKind kind) {
   d << "event storm: particle " << i << " took part in " << w.events << " collisions within "
     << fmt(now_ - w.start) << " s up to t = " << fmt(now_) << " s (" << w.by_kind[0] << " pair, "
     << w.by_kind[1] << " bottom, " << w.by_kind[2] << " wall/lid). ";
-  if (w.by_kind[1] >= w.by_kind[0] && w.by_kind[1] >= w.by_kind[2])
+  if (w.by_kind[1] >= w.by_kind[0] && w.by_kind[1] >= w.by_kind[2]) {
     d << "Mostly bottom collisions: round-off at the bottom (model.md M2.3), bottom restitution "
          "epsilon_b = "
-      << m.bottom_restitution << "; values below about 0.8 make the time between bottom "
-                                 "collisions too short. Raise physics.bottom_restitution.";
-  else if (w.by_kind[0] >= w.by_kind[2])
+      << m.bottom_restitution;
+    if (m.bottom_restitution < 0.8)
+      d << "; values below about 0.8 make the time between bottom collisions too short. Raise "
+           "physics.bottom_restitution.";
+    else if (m.tc_time == 0)
+      d << " (not the cause); the TC model is off (physics.tc_time = 0), and it is what ends a "
+           "particle's ever faster bouncing on the moving bottom: set physics.tc_time (default "
+           "2e-6 s).";
+    else
+      d << ".";
+  } else if (w.by_kind[0] >= w.by_kind[2])
     d << "Mostly pair collisions: inelastic collapse (model.md M2), restitution epsilon = "
       << m.restitution << ", velocity-dependent e(v) "
       << (m.velocity_dependent_restitution ? "on" : "off — switch it on") << ".";

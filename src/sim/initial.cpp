@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -42,11 +43,19 @@ ParticleState makeRandomBed(const SimConfig& config, double fill_fraction, std::
   const long n = config.particles;
   for (int layer = 0; static_cast<long>(sites.size()) < n; ++layer) {
     const double z = 0.5 * sigma + jitter + layer * spacing;
-    if (z > top)
+    if (z > top) {
+      char used[96];
+      if (phi != fill_fraction)  // the loosest lattice placed is 0.05
+        std::snprintf(used, sizeof used,
+                      "%g (run.fill_fraction = %g raised to the loosest bed placed)", phi,
+                      fill_fraction);
+      else
+        std::snprintf(used, sizeof used, "%g", phi);
       throw InputError("the random bed does not fit: " + std::to_string(n) +
-                       " particles at fill fraction " + std::to_string(phi) +
+                       " particles at fill fraction " + used +
                        " reach above the lid (run.fill_fraction higher, physics.lid_height "
                        "higher, or fewer particles)");
+    }
     std::vector<Vec3> layer_sites;
     for (int ix = -half; ix <= half; ++ix)
       for (int iy = -half; iy <= half; ++iy) {
@@ -68,10 +77,11 @@ ParticleState makeRandomBed(const SimConfig& config, double fill_fraction, std::
   ParticleState st;
   st.position.reserve(n);
   for (const Vec3& s : sites) {
-    const Vec3 jittered =
-        s + Vec3(rng.uniform(-jitter, jitter), rng.uniform(-jitter, jitter), rng.uniform(-jitter, jitter));
+    const Vec3 jittered = s + Vec3(rng.uniform(-jitter, jitter), rng.uniform(-jitter, jitter),
+                                   rng.uniform(-jitter, jitter));
     st.position.push_back(kin.toLab(pose, jittered));
-    st.velocity.emplace_back(v_scale * rng.normal(), v_scale * rng.normal(), v_scale * rng.normal());
+    st.velocity.emplace_back(v_scale * rng.normal(), v_scale * rng.normal(),
+                             v_scale * rng.normal());
     st.spin.emplace_back(Vec3::Zero());
   }
   return st;

@@ -358,3 +358,24 @@ TEST(Faults, AFullDiskStillLeavesASummary) {
   ::umount(mnt.c_str());
   fs::remove_all(mnt);
 }
+
+// Memory a setting asks for beyond what the process may have (a 600 MB
+// address-space limit; the 1000-sigma pan's cell grid needs more): the error
+// names the keys and values that sized the allocation, not std::bad_alloc.
+TEST(Faults, OutOfMemoryNamesTheSettingsThatAskedForIt) {
+  const fs::path out = freshDir("out_of_memory");
+  const Result r = run(kGuard + "sh -c 'ulimit -v 600000; exec " + kBinary +
+                       " simulate -q --duration 0.01 --set physics.particles=200 --set "
+                       "physics.pan_radius=\\\"1000\\ sigma\\\" --out " +
+                       out.string() + "'");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("out of memory"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("physics.pan_radius = 1000 sigma"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("engine.cell_factor = 1"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("bad_alloc"), std::string::npos) << r.output;
+  // Nothing of the run looks complete: no measures, no snapshots, no temp file.
+  EXPECT_FALSE(fs::exists(out / "measures.csv"));
+  EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
+  EXPECT_FALSE(anyTempFile(out));
+  fs::remove_all(out);
+}

@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <thread>
+#include <vector>
 
 #include "cli_helpers.hpp"
 
@@ -80,12 +81,75 @@ TEST(Robust, AbsurdButValidScenesAreRefusedUpFrontWithTheEstimate) {
         Case{"physics.gravity=1e300", "physics.gravity = 1e+300"},
         Case{"physics.pan_radius=1e6", "physics.pan_radius = 1e+06 m"},
         Case{"physics.orbit_radius=1e6", "physics.orbit_radius = 1e+06 m"},
-        Case{"run.snapshot_interval=1e-300", "run.snapshot_interval = 1e-300 s asks for"}}) {
+        Case{"run.snapshot_interval=1e-300", "run.snapshot_interval = 1e-300 s over"}}) {
     const Result r = panflow("simulate -q --duration 0.05 --set " + std::string(c.set) + " --out " +
                              out.string());
     EXPECT_EQ(r.status, 1) << c.set << ": " << r.output;
     EXPECT_NE(r.output.find(c.named), std::string::npos) << r.output;
   }
+  fs::remove_all(out);
+}
+
+// Values the ranges accept but the engine cannot honour are refused with the
+// range that this scene allows, naming the key the user gave (not a storm
+// blamed on the bottom, a grazing contact or gravity).
+TEST(Robust, ScaleBreakingValuesAreRefusedWithTheRangeThisSceneAllows) {
+  const fs::path out = freshDir("scales");
+  struct Case {
+    const char* set;
+    std::vector<const char*> named;
+  };
+  for (const Case& c :
+       {// The pan is 20 sigma at its largest (the lid): sigma <= 1e100 m / 20.
+        Case{"physics.sigma=1e300", {"physics.sigma = 1e+300 m", "physics.sigma <= 5e+98 m"}},
+        Case{"physics.sigma=1e-300", {"physics.sigma = 1e-300 m", "1e-100 m <= physics.sigma"}},
+        // (neighbour_shell - 1) / 2 with the default shell of 1.5.
+        Case{"engine.root_tolerance=1e300",
+             {"engine.root_tolerance = 1e+300", "0 < engine.root_tolerance < 0.25"}},
+        Case{"physics.sigma=1e-30", {"physics.sigma = 1e-30 m", "landings/s"}},
+        Case{"run.settle_time=1e8", {"run.settle_time + run.duration = 1e+08 s"}},
+        Case{"'physics.lid_height=\"1999 sigma\"' --set 'physics.pan_radius=\"1999 sigma\"'",
+             {"physics.pan_radius = 1999 sigma", "cells (at most 5e+08)", "engine.cell_factor"}},
+        Case{"run.fill_fraction=1e-300",
+             {"fill fraction 0.05 (run.fill_fraction = 1e-300 raised"}}}) {
+    const Result r = panflow("simulate -q --duration 0.05 --set " + std::string(c.set) + " --out " +
+                             out.string());
+    EXPECT_EQ(r.status, 1) << c.set << ": " << r.output;
+    for (const char* text : c.named)
+      EXPECT_NE(r.output.find(text), std::string::npos) << c.set << ": " << r.output;
+    EXPECT_EQ(r.output.find("storm"), std::string::npos) << r.output;
+  }
+  // Inside the ranges they still run: the largest sigma the message allows
+  // (the default pan's lid is 20 sigma), and the loose tolerance of the
+  // stability map.
+  for (const char* set : {"physics.sigma=4e98", "engine.root_tolerance=0.05"}) {
+    const Result r = panflow(
+        "simulate -q --duration 0.02 --set run.settle_time=0.01 --set physics.particles=50 "
+        "--set output.snapshots=false --set " +
+        std::string(set) + " --out " + out.string());
+    EXPECT_EQ(r.status, 0) << set << ": " << r.output;
+  }
+  fs::remove_all(out);
+}
+
+// Without the TC model a storm at the bottom with epsilon_b = 0.8 is not
+// blamed on epsilon_b: the message names the TC model as the remedy.
+TEST(Robust, AStormWithoutTheTcModelNamesIt) {
+  const fs::path out = freshDir("storm_tc");
+  const Result r = panflow(
+      "simulate -q --duration 0.3 --set physics.particles=300 --set 'physics.pan_radius=\"6 "
+      "sigma\"' --set physics.tc_time=0 --set physics.velocity_dependent_restitution=false "
+      "--set output.snapshots=false --out " +
+      out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("event storm"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("set physics.tc_time"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("Raise physics.bottom_restitution"), std::string::npos) << r.output;
+  fs::remove_all(out);
+}
+
+TEST(Robust, TinyDemStepsAreRefusedWithTheStepCount) {
+  const fs::path out = freshDir("dem_budget");
   const Result dem = panflow(
       "simulate -q --duration 0.05 --set engine.method=dem --set dem.time_step=1e-300 --out " +
       out.string());
