@@ -1,6 +1,7 @@
 add_executable(panflow main.cpp simulate.cpp sinks.cpp movie.cpp render_snapshots.cpp figure_cmd.cpp
   export_cmd.cpp figure_files.cpp sweep.cpp sweep_outputs.cpp thumbnail.cpp method.cpp job_pool.cpp chart.cpp chart_settings.cpp stability.cpp fidelity.cpp interrupt.cpp run_budget.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/chart_data.cpp)
+target_sources(panflow PRIVATE wall_watchdog.cpp)
 # The built-in chart (run.fidelity): scenes/default.chart.csv, embedded.
 set(chart_csv ${PROJECT_SOURCE_DIR}/scenes/default.chart.csv)
 file(READ ${chart_csv} PANFLOW_CHART_CSV)

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <thread>
@@ -47,8 +48,16 @@ void say(const char* text) {
   writeAllFd(2, text, std::strlen(text));
 }
 
+std::atomic<double> g_unseen_seconds{kStopUnseenSeconds};
+// A line said after a forced stop (a sweep under MPI: the sweep's own
+// "interrupted" line, which its loop no longer gets to print).
+constexpr std::size_t kNoteBytes = 1024;
+char g_note[kNoteBytes];
+std::atomic<bool> g_note_set{false};
+
 // Async-signal-safe: unlink, open, write, fsync, rename, _exit.
-[[noreturn]] void forcedExit(const char* why) {
+[[noreturn]] void forcedExit(const char* why, const char* prefix = "panflow: interrupted (",
+                             int code = 130) {
   io::removeAllTempFiles();
   if (g_summary_state.load(std::memory_order_acquire) == 2) {
     ::unlink(g_summary_temp);
@@ -61,10 +70,14 @@ void say(const char* text) {
       if (::rename(g_summary_temp, g_summary_path) != 0) ::unlink(g_summary_temp);
     }
   }
-  say("panflow: interrupted (");
+  say(prefix);
   say(why);
   say(")\n");
-  ::_exit(130);
+  if (g_note_set.load()) {
+    say(g_note);
+    say("\n");
+  }
+  ::_exit(code);
 }
 
 void onSignal(int) {
@@ -78,12 +91,13 @@ void watchdog() {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   auto waited = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  while (waited() < kStopUnseenSeconds) {
+  const double unseen = g_unseen_seconds.load();
+  while (waited() < unseen) {
     if (g_seen.load()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  if (!g_seen.load()) forcedExit("no loop could stop within 1 s; forced");
-  while (waited() < kStopUnseenSeconds + kStopCleanupSeconds)
+  if (!g_seen.load()) forcedExit("no loop saw the request in time; forced");
+  while (waited() < unseen + kStopCleanupSeconds)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   forcedExit("clean-up took longer than 10 s; forced");
 }
@@ -127,6 +141,31 @@ void setForcedStopSummary(const std::string& path, const std::string& text) {
   } else {
     g_summary_state.store(0, std::memory_order_release);
   }
+}
+
+void setStopUnseenSeconds(double seconds) {
+  g_unseen_seconds.store(seconds);
+}
+
+void setForcedStopNote(const std::string& line) {
+  g_note_set.store(false);
+  std::snprintf(g_note, kNoteBytes, "%s", line.c_str());
+  g_note_set.store(!line.empty());
+}
+
+void forceFailure(const std::string& summary_text, const std::string& message) {
+  {
+    std::lock_guard lock(g_summary_mutex);
+    if (g_summary_state.load(std::memory_order_acquire) == 2 && summary_text.size() <= kTextBytes) {
+      g_summary_state.store(1, std::memory_order_release);
+      std::memcpy(g_summary_text, summary_text.data(), summary_text.size());
+      g_summary_length = summary_text.size();
+      g_summary_state.store(2, std::memory_order_release);
+    }
+  }
+  static char why[1024];
+  std::snprintf(why, sizeof why, "%s", message.c_str());
+  forcedExit(why, "panflow: failed (", 2);
 }
 
 void clearForcedStopSummary() {

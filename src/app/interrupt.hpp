@@ -23,9 +23,22 @@ bool stopRequested();
 void setForcedStopSummary(const std::string& path, const std::string& text);
 void clearForcedStopSummary();
 
-// Seconds the watchdog waits for a loop to see the request (1), and for the
-// clean-up after it did (10).
+// Under MPI, mpirun follows its SIGTERM with SIGKILL after one second, so a
+// rank's watchdog must act sooner to leave its summary.
+void setStopUnseenSeconds(double seconds);
+// A line printed after "panflow: interrupted (...)" when a stop is forced.
+void setForcedStopNote(const std::string& line);
+
+// Ends the process from a normal thread when the run cannot be stopped at a
+// frame (the wall-time watchdog): removes the temp files, writes
+// `summary_text` to the registered summary path (if one is registered),
+// prints "panflow: failed (<message>)" and exits with 2.
+[[noreturn]] void forceFailure(const std::string& summary_text, const std::string& message);
+
+// Seconds the watchdog waits for a loop to see the request (1 by default;
+// setStopUnseenSeconds), and for the clean-up after it did (10).
 inline constexpr double kStopUnseenSeconds = 1.0;
 inline constexpr double kStopCleanupSeconds = 10.0;
+inline constexpr double kMpiStopUnseenSeconds = 0.3;  // mpirun's SIGKILL follows after 1 s
 
 }  // namespace panflow::app

@@ -250,6 +250,9 @@ MpiSession::MpiSession() {
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks_);
   active_ = true;
+  // mpirun sends SIGTERM and, one second later, SIGKILL: a rank deep in the
+  // engine must leave its summary before that.
+  setStopUnseenSeconds(kMpiStopUnseenSeconds);
 #else
   throw InputError(
       "started under MPI (mpirun) but this panflow was built without MPI; install "
@@ -302,6 +305,10 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
   // Every rank has read the same files before any rank writes one.
   MPI_Barrier(MPI_COMM_WORLD);
   bool completed = true;
+  if (mpi.rank() == 0)
+    setForcedStopNote(o.what +
+                      ": interrupted; run the same command again to continue (done points are "
+                      "kept)");
   // Round-robin over the pending jobs; each rank runs its own in-process.
   for (std::size_t i = static_cast<std::size_t>(mpi.rank()); i < pending.size();
        i += static_cast<std::size_t>(mpi.ranks())) {

@@ -48,6 +48,7 @@ struct SceneArgs {
   std::vector<std::string> sets;
   double duration = -1;
   bool validate = false;
+  double wall_limit = 0;
 };
 
 void addSceneArgs(CLI::App* cmd, SceneArgs& a) {
@@ -62,6 +63,10 @@ void addSceneArgs(CLI::App* cmd, SceneArgs& a) {
       ->check(kPositiveTime);
   cmd->add_flag("--validate", a.validate,
                 "validation mode: check overlaps, containment and cells after every event");
+  cmd->add_option("--wall-limit", a.wall_limit,
+                  "stop the run with a diagnosis after this many wall seconds (default: derived "
+                  "from the scene's estimate, 10 min to 1 day)")
+      ->check(kPositiveTime);
 }
 
 panflow::io::Scene loadScene(const SceneArgs& a) {
@@ -334,6 +339,7 @@ int main(int argc, char** argv) {
       panflow::app::SimulateOptions options;
       options.out_dir = out_dir;
       options.progress = !quiet;
+      options.wall_limit = sim_args.wall_limit;
       return panflow::app::simulate(scene, options);
     }
     if (*run) {
@@ -342,6 +348,7 @@ int main(int argc, char** argv) {
       panflow::app::SimulateOptions options;
       options.out_dir = run_out;
       options.progress = !run_quiet;
+      options.wall_limit = run_args.wall_limit;
       const auto threading = run_serial ? panflow::app::MovieThreading::Serial
                                         : panflow::app::MovieThreading::Pipelined;
       options.extra_sink = [&scene, threading](const panflow::sim::SimConfig& config,

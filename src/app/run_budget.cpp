@@ -6,6 +6,7 @@
 #include <string>
 
 #include "panflow/core/error.hpp"
+#include "panflow/dem/contact.hpp"
 #include "panflow/sim/engine.hpp"
 
 namespace panflow::app {
@@ -123,6 +124,37 @@ void checkRunBudget(const io::Scene& scene) {
                      g(rate) + " events/s each); the run budget is " + g(kMaxEvents) +
                      " events (about a day); lower that value, physics.particles or run.duration");
   }
+}
+
+RunEstimate estimateRun(const io::Scene& scene) {
+  const sim::SimConfig& c = scene.sim;
+  const double simulated =
+      (scene.run.initial == "random" ? scene.run.settle_time : 0) + scene.run.duration;
+  RunEstimate e;
+  double seconds_allowed = 0;
+  if (scene.method == "dem") {
+    double dt = scene.dem.time_step;
+    if (!(dt > 0)) {
+      try {
+        dt = dem::deriveContactLaws(c.material, scene.dem).time_step;
+      } catch (const Error&) {
+        dt = 0;  // the DEM refuses these laws itself, with its own message
+      }
+    }
+    e.work = dt > 0 ? static_cast<double>(c.particles) * simulated / dt : 0;
+    e.unit = "particle steps";
+    seconds_allowed = e.work * kWallSecondsPerParticleStep;
+  } else {
+    const double rate = std::max(c.pan.frequency, std::sqrt(c.material.gravity / c.material.sigma));
+    e.work = static_cast<double>(c.particles) * simulated * rate;
+    e.unit = "events";
+    seconds_allowed = e.work * kWallSecondsPerEstimatedEvent;
+  }
+  e.wall_limit = std::clamp(seconds_allowed, kMinWallLimit, kMaxWallLimit);
+  e.text = "the scene's estimate is at least " + g(e.work) + " " + e.unit + " (" +
+           std::to_string(c.particles) + " particles, " + g(simulated) +
+           " s simulated), which allows " + g(e.wall_limit) + " s of wall time";
+  return e;
 }
 
 }  // namespace panflow::app

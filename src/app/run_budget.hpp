@@ -5,6 +5,8 @@
 // running for ever.
 #pragma once
 
+#include <string>
+
 #include "panflow/io/scene.hpp"
 
 namespace panflow::app {
@@ -22,5 +24,24 @@ inline constexpr double kMaxLengthMetres = 1e100;
 
 // Throws InputError naming the key, its value and the estimate.
 void checkRunBudget(const io::Scene& scene);
+
+// The wall-time limit of a run, derived from the same estimate: the events
+// estimated above are a lower bound (a dense bed needs up to a few hundred
+// times more, at 0.1-1 M events/s on a loaded machine), so a run is allowed
+// 10 ms of wall time per estimated event, between 10 minutes and a day. A
+// run that exceeds it (or is on course to exceed it twice over) is outside
+// anything the estimate foresaw and stops with that diagnosis.
+inline constexpr double kWallSecondsPerEstimatedEvent = 1e-2;
+inline constexpr double kWallSecondsPerParticleStep = 1e-5;  // DEM: a step is nearly fixed work
+inline constexpr double kMinWallLimit = 600;
+inline constexpr double kMaxWallLimit = 86400;
+
+struct RunEstimate {
+  double work = 0;        // events (event-driven) or particle steps (DEM), a lower bound
+  const char* unit = "";  // "events" or "particle steps"
+  double wall_limit = 0;  // [s]
+  std::string text;       // "the scene's estimate is at least ... which allows ... s"
+};
+RunEstimate estimateRun(const io::Scene& scene);
 
 }  // namespace panflow::app

@@ -1,5 +1,6 @@
 #include "simulate.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -23,6 +24,7 @@
 #include "progress.hpp"
 #include "run_budget.hpp"
 #include "sinks.hpp"
+#include "wall_watchdog.hpp"
 
 namespace panflow::app {
 
@@ -81,6 +83,13 @@ std::string num(double x) {
   o.precision(10);
   o << x;
   return o.str();
+}
+
+// Three significant digits, for the numbers of a diagnosis.
+std::string approx(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
 }
 
 std::string quoted(const std::string& s) {
@@ -183,6 +192,21 @@ FrameSink::Backlog backlog(const std::vector<FrameSink*>& sinks) {
 
 constexpr std::size_t kSummaryReserveBytes = 64 << 10;  // a summary is about 2 kB
 }  // namespace
+
+std::string wallTimeExceeded(double wall, double limit, double fraction_done, double t,
+                             double t_end) {
+  const std::string where = " at t = " + approx(t) + " s of " + approx(t_end) + " s";
+  if (wall > limit)
+    return "[budget] wall time: the run took " + approx(wall) + " s, more than its limit of " +
+           approx(limit) + " s," + where;
+  // On course to need twice the limit, seen over a tenth of it (at most a
+  // minute): stop now rather than at the limit.
+  if (wall > std::min(60.0, 0.1 * limit) && fraction_done > 0 && wall / fraction_done > 2 * limit)
+    return "[budget] wall time: at this pace the run needs about " + approx(wall / fraction_done) +
+           " s (" + approx(wall) + " s for the first " + approx(100 * fraction_done) +
+           " %), more than twice its limit of " + approx(limit) + " s," + where;
+  return "";
+}
 
 std::string overrideNumber(double x) {
   char b[40];
@@ -303,6 +327,19 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
 
   std::string status = "completed", failure;
   bool output_failed = false;
+  // The wall-time limit: derived from the scene's estimate unless given.
+  const RunEstimate estimate = estimateRun(scene);
+  const double wall_limit = options.wall_limit > 0 ? options.wall_limit : estimate.wall_limit;
+  // What the diagnosis says about the limit, and what to do.
+  const std::string limit_text =
+      options.wall_limit > 0
+          ? "the limit given by --wall-limit " + approx(wall_limit) + " s; " + estimate.text +
+                "): raise --wall-limit or shorten the run"
+          : estimate.text +
+                "): the scene needs far more work than its estimate; check the values that set "
+                "the event rate (physics.gravity, physics.sigma, drive.frequency, "
+                "physics.particles), or give --wall-limit SECONDS";
+  std::atomic<double> reached_atomic{t0};
   const auto wall_start = Clock::now();
   sim::EventCounts counts;
   double t_reached = t0;
@@ -310,6 +347,23 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   std::unique_ptr<SimulationMethod> method;
   {
     Progress progress(scene.name, t_end - t0, options.progress);
+    // A frame longer than the limit: stopped from outside, after a grace for
+    // the loop's own check to come first.
+    const double grace = std::clamp(0.05 * wall_limit, 5.0, 60.0);
+    const auto forced_failure = [&] {
+      return "[budget] wall time: the engine was still between two frames " + approx(grace) +
+             " s after the wall-time limit of " + approx(wall_limit) +
+             " s, at t = " + approx(reached_atomic.load()) + " s of " + approx(t_end) + " s (" +
+             limit_text;
+    };
+    const WallWatchdog wall_watchdog(
+        wall_limit, grace,
+        [&] {
+          return "# panflow run summary (" + scene.name +
+                 ")\nstatus = \"failed\"\nfailure = " + quoted(forced_failure()) +
+                 "\nscene = " + quoted(scene.source) + "\n";
+        },
+        forced_failure);
     try {
       method = allocatingFor(engineDescription(scene), [&] {
         return SimulationMethod::make(scene, config, start.state, t0);
@@ -329,6 +383,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
         for (FrameSink* sink : sinks)
           if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
         t_reached = frame.time;
+        reached_atomic.store(t_reached);
         counts = frame.counts;
         progress.update(t_reached - t0, counts.total(), backlog(sinks));
         // The budget holds during the run too: the up-front estimate is a
@@ -341,6 +396,14 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
               (scene.method == "dem" ? " time steps" : " events") + " by t = " + num(t_reached) +
               " s, " + num((t_reached - t0) / (t_end - t0) * 100) +
               "% of the way (the run budget); shorten run.duration or reduce physics.particles";
+          break;
+        }
+        if (const std::string over =
+                wallTimeExceeded(std::chrono::duration<double>(Clock::now() - wall_start).count(),
+                                 wall_limit, (t_reached - t0) / (t_end - t0), t_reached, t_end);
+            !over.empty()) {
+          status = "failed";
+          failure = over + " (" + limit_text;
           break;
         }
       }

@@ -37,7 +37,15 @@ struct SimulateOptions {
                                            double t0, double t_end)>
       extra_sink;
   SimulateResult* result = nullptr;  // filled when given
+  // Wall-time limit [s]; 0: derived from the scene's estimate (run_budget.hpp).
+  double wall_limit = 0;
 };
+
+// The wall-time check of a run's loop: a "[budget] ..." diagnosis once the
+// run took longer than `limit` seconds, or is on course to need twice that;
+// "" while it is within bounds.
+std::string wallTimeExceeded(double wall, double limit, double fraction_done, double t,
+                             double t_end);
 
 // Runs the scene and writes its outputs; returns the process exit code
 // (0 ok, 2 physics failure, 130 interrupted). Throws InputError on bad input.

@@ -185,6 +185,42 @@ TEST(Robust, DurationReachesTheSceneExactly) {
   fs::remove_all(out);
 }
 
+// A run past its wall-time limit stops with a diagnosis naming the limit and
+// the scene's estimate: at a frame (the loop's own check), and from outside
+// when the engine cannot reach a frame (the watchdog, after a 5 s grace).
+// The 1 s limit is far below what either run needs (60 s of a 300-particle
+// bed; the deaf run's first frame), so the test does not depend on speed.
+TEST(Robust, ARunPastItsWallLimitStopsWithTheEstimate) {
+  const fs::path out = freshDir("wall_limit");
+  const Result r = panflow(
+      "simulate -q --wall-limit 1 --duration 60 --set physics.particles=300 "
+      "--set 'physics.pan_radius=\"6 sigma\"' --out " +
+      out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("[budget] wall time"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--wall-limit 1 s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the scene's estimate is at least"), std::string::npos) << r.output;
+  std::string summary = slurp(out / "summary.toml");
+  EXPECT_NE(summary.find("status = \"failed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("[budget] wall time"), std::string::npos) << summary;
+  EXPECT_FALSE(fs::exists(out / "measures.csv"));
+  EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
+  EXPECT_FALSE(anyTempFile(out));
+
+  const pid_t pid =
+      spawnShell("exec " + std::string(PANFLOW_BINARY) + " simulate -q --wall-limit 1 " + kDeafRun +
+                 " --out " + out.string() + " > /dev/null 2>&1");
+  ASSERT_GT(pid, 0);
+  EXPECT_EQ(waitBounded(pid, std::chrono::seconds(60)), 2);
+  summary = slurp(out / "summary.toml");
+  EXPECT_NE(summary.find("status = \"failed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("still between two frames"), std::string::npos) << summary;
+  EXPECT_FALSE(fs::exists(out / "measures.csv"));
+  EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
+  EXPECT_FALSE(anyTempFile(out));
+  fs::remove_all(out);
+}
+
 // The first SIGINT ends a run whose engine cannot reach a frame soon: the
 // watchdog removes the temp files and leaves a summary saying "interrupted".
 TEST(Robust, FirstSignalEndsARunDeepInTheEngine) {
