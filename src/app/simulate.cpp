@@ -208,12 +208,6 @@ std::string wallTimeExceeded(double wall, double limit, double fraction_done, do
   return "";
 }
 
-std::string overrideNumber(double x) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", x);
-  return b;
-}
-
 double transientTime(const io::Scene& scene) {
   return std::min(2.0, 0.5 * scene.run.duration);
 }
