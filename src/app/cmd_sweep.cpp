@@ -27,6 +27,11 @@ void addOptions(CLI::App& command) {
   command.add_flag("--retry-failed", options.retry_failed,
                    "run again the points recorded as failed");
   command.add_flag("--no-thumbnails", no_thumbnails, "no thumbnails (and no atlas)");
+  command.add_flag("--movies", options.movies,
+                   "also a short stroboscopic clip per point (points/<...>/clip.mp4, one frame "
+                   "per pan period after the transient)");
+  command.add_flag("--report", options.report,
+                   "also write index.html, the sweep's report page (when the grid is complete)");
   addFormatArg(command, options.formats);
   addJobArgs(command, options.sets, options.jobs, options.out_dir, quiet,
              "sweep folder (default output/<scene>/sweep)");
@@ -47,7 +52,8 @@ const CommandRegistration registration{Command{
     "standard errors, regime, reason; written atomically), points/<...>/ (summary, resolved "
     "scene, thumbnail), sweep.csv (all points), timings.csv, circulation.png (omega_t, omega_r "
     "against alpha per f), phase_diagram.png (regimes over (f, alpha)) and atlas.png (the "
-    "thumbnails at their (f, alpha)). A sweep started again skips the points already done. Under "
+    "thumbnails at their (f, alpha)); with --movies a stroboscopic clip per point, with --report "
+    "index.html (the report page). A sweep started again skips the points already done. Under "
     "mpirun (when built with MPI) the ranks share the points. See docs/sweep.md.",
     60, true, addOptions, run}};
 

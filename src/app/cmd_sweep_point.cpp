@@ -14,6 +14,7 @@ void addOptions(CLI::App& command) {
   command.add_option("--set", options.sets, "override a scene value (repeatable)");
   command.add_option("--out", options.out_dir, "the point's folder")->required();
   command.add_flag("--no-thumbnail", no_thumbnail, "no thumbnail");
+  command.add_flag("--movie", options.movie, "a stroboscopic clip (clip.mp4)");
 }
 
 int run() {
