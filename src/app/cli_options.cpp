@@ -36,6 +36,11 @@ void addSceneArgs(CLI::App& command, SceneArgs& args) {
       ->check(positiveNumber());
   command.add_flag("--validate", args.validate,
                    "validation mode: check overlaps, containment and cells after every event");
+  command
+      .add_option("--wall-limit", args.wall_limit,
+                  "stop the run with a diagnosis after this many wall seconds (default: derived "
+                  "from the scene's estimate, 10 min to 1 day)")
+      ->check(positiveNumber());
 }
 
 io::Scene loadScene(const SceneArgs& args) {
