@@ -14,12 +14,13 @@ namespace panflow::app {
 // (CLI11's PositiveNumber lets NaN through, and a subnormal time is a typo).
 const CLI::Validator& positiveNumber();
 
-// SCENE, --set, --duration and --validate of simulate and run.
+// SCENE, --set, --duration, --validate and --wall-limit of simulate and run.
 struct SceneArgs {
   std::string scene;
   std::vector<std::string> sets;
   double duration = -1;
   bool validate = false;
+  double wall_limit = 0;  // --wall-limit [s]; 0: derived from the scene (run_budget.hpp)
 };
 void addSceneArgs(CLI::App& command, SceneArgs& args);
 // The scene file (or the built-in default) with the arguments applied.

@@ -21,6 +21,7 @@ int run() {
   SimulateOptions options;
   options.out_dir = out_dir;
   options.progress = !quiet;
+  options.wall_limit = scene_args.wall_limit;
   return simulate(scene, options);
 }
 

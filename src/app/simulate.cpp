@@ -1,5 +1,6 @@
 #include "simulate.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -10,6 +11,7 @@
 
 #include "export_cmd.hpp"
 #include "fidelity.hpp"
+#include "memory_owner.hpp"
 #include "method.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/analysis/regime.hpp"
@@ -23,6 +25,7 @@
 #include "progress.hpp"
 #include "run_budget.hpp"
 #include "sinks.hpp"
+#include "wall_watchdog.hpp"
 
 namespace panflow::app {
 
@@ -81,6 +84,13 @@ std::string num(double x) {
   o.precision(10);
   o << x;
   return o.str();
+}
+
+// Three significant digits, for the numbers of a diagnosis.
+std::string approx(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
 }
 
 std::string quoted(const std::string& s) {
@@ -205,6 +215,32 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config,
 }
 
 namespace {
+
+// What the initial bed and the engine allocate in proportion to, for an
+// out-of-memory message (memory_owner.hpp).
+std::string bedDescription(const io::Scene& scene) {
+  return scene.source +
+         ": the initial bed (physics.particles = " + std::to_string(scene.sim.particles) +
+         (scene.run.initial == "random"
+              ? std::string(")")
+              : ", run.initial = " + io::tomlQuote(scene.run.initial) + ")");
+}
+
+std::string engineDescription(const io::Scene& scene) {
+  const sim::SimConfig& c = scene.sim;
+  const double sigma = c.material.sigma;
+  return scene.source + ": the " + (scene.method == "dem" ? "DEM" : "event-driven") +
+         " engine for physics.particles = " + std::to_string(c.particles) +
+         " in a pan of physics.pan_radius = " + num(c.pan.radius / sigma) +
+         " sigma, physics.orbit_radius = " + num(c.pan.orbit_radius / sigma) + " sigma, " +
+         (c.pan.has_lid ? "physics.lid_height = " + num(c.pan.lid_height / sigma) + " sigma"
+                        : std::string("no lid")) +
+         " (its cell grid: engine.cell_factor = " + num(c.engine.cell_factor) + ")";
+}
+
+}  // namespace
+
+namespace {
 // The frames still to draw of the run's movie, if it has one.
 FrameSink::Backlog backlog(const std::vector<FrameSink*>& sinks) {
   for (const FrameSink* sink : sinks)
@@ -214,6 +250,21 @@ FrameSink::Backlog backlog(const std::vector<FrameSink*>& sinks) {
 
 constexpr std::size_t kSummaryReserveBytes = 64 << 10;  // a summary is about 2 kB
 }  // namespace
+
+std::string wallTimeExceeded(double wall, double limit, double fraction_done, double t,
+                             double t_end) {
+  const std::string where = " at t = " + approx(t) + " s of " + approx(t_end) + " s";
+  if (wall > limit)
+    return "[budget] wall time: the run took " + approx(wall) + " s, more than its limit of " +
+           approx(limit) + " s," + where;
+  // On course to need twice the limit, seen over a tenth of it (at most a
+  // minute): stop now rather than at the limit.
+  if (wall > std::min(60.0, 0.1 * limit) && fraction_done > 0 && wall / fraction_done > 2 * limit)
+    return "[budget] wall time: at this pace the run needs about " + approx(wall / fraction_done) +
+           " s (" + approx(wall) + " s for the first " + approx(100 * fraction_done) +
+           " %), more than twice its limit of " + approx(limit) + " s," + where;
+  return "";
+}
 
 double transientTime(const io::Scene& scene) {
   return std::min(2.0, 0.5 * scene.run.duration);
@@ -255,7 +306,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     ~ClearForced() { clearForcedStopSummary(); }
   } clear_forced;
 
-  Start start = initialState(scene);
+  Start start = allocatingFor(bedDescription(scene), [&] { return initialState(scene); });
   sim::SimConfig config = scene.sim;
   config.pan.drive_start = start.drive_start;
   const double t0 = start.time;
@@ -328,6 +379,19 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
 
   std::string status = "completed", failure;
   bool output_failed = false;
+  // The wall-time limit: derived from the scene's estimate unless given.
+  const RunEstimate estimate = estimateRun(scene);
+  const double wall_limit = options.wall_limit > 0 ? options.wall_limit : estimate.wall_limit;
+  // What the diagnosis says about the limit, and what to do.
+  const std::string limit_text =
+      options.wall_limit > 0
+          ? "the limit given by --wall-limit " + approx(wall_limit) + " s; " + estimate.text +
+                "): raise --wall-limit or shorten the run"
+          : estimate.text +
+                "): the scene needs far more work than its estimate; check the values that set "
+                "the event rate (physics.gravity, physics.sigma, drive.frequency, "
+                "physics.particles), or give --wall-limit SECONDS";
+  std::atomic<double> reached_atomic{t0};
   const auto wall_start = Clock::now();
   sim::EventCounts counts;
   double t_reached = t0;
@@ -335,8 +399,27 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   std::unique_ptr<SimulationMethod> method;
   {
     Progress progress(scene.name, t_end - t0, options.progress);
+    // A frame longer than the limit: stopped from outside, after a grace for
+    // the loop's own check to come first.
+    const double grace = std::clamp(0.05 * wall_limit, 5.0, 60.0);
+    const auto forced_failure = [&] {
+      return "[budget] wall time: the engine was still between two frames " + approx(grace) +
+             " s after the wall-time limit of " + approx(wall_limit) +
+             " s, at t = " + approx(reached_atomic.load()) + " s of " + approx(t_end) + " s (" +
+             limit_text;
+    };
+    const WallWatchdog wall_watchdog(
+        wall_limit, grace,
+        [&] {
+          return "# panflow run summary (" + scene.name +
+                 ")\nstatus = \"failed\"\nfailure = " + quoted(forced_failure()) +
+                 "\nscene = " + quoted(scene.source) + "\n";
+        },
+        forced_failure);
     try {
-      method = SimulationMethod::make(scene, config, start.state, t0);
+      method = allocatingFor(engineDescription(scene), [&] {
+        return SimulationMethod::make(scene, config, start.state, t0);
+      });
       SimulationMethod& engine = *method;
       const double eps = 1e-12 * std::max(1.0, std::abs(t_end));
       for (;;) {
@@ -352,6 +435,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
         for (FrameSink* sink : sinks)
           if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
         t_reached = frame.time;
+        reached_atomic.store(t_reached);
         counts = frame.counts;
         progress.update(t_reached - t0, counts.total(), backlog(sinks));
         // The budget holds during the run too: the up-front estimate is a
@@ -366,6 +450,14 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
               "% of the way (the run budget); shorten run.duration or reduce physics.particles";
           break;
         }
+        if (const std::string over =
+                wallTimeExceeded(std::chrono::duration<double>(Clock::now() - wall_start).count(),
+                                 wall_limit, (t_reached - t0) / (t_end - t0), t_reached, t_end);
+            !over.empty()) {
+          status = "failed";
+          failure = over + " (" + limit_text;
+          break;
+        }
       }
       // The movie may still be drawing and encoding its queued frames.
       for (FrameSink* sink : sinks)
@@ -378,7 +470,8 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     } catch (const PhysicsError& e) {
       status = "failed";
       failure = "[" + e.kind() + "] " + e.what();
-      if (e.kind() == "storm" && config.material.tc_time == 0)
+      if (e.kind() == "storm" && config.material.tc_time == 0 &&
+          failure.find("physics.tc_time") == std::string::npos)
         failure +=
             " Note: physics.tc_time = 0 turns the TC model off; without it inelastic collapse "
             "(ever more frequent collisions in a resting cluster) can stop the run: set "
