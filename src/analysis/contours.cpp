@@ -85,7 +85,7 @@ std::vector<Segment> contourSegments(const std::vector<double>& grid, int nx, in
 }
 
 std::vector<Segment> contourSegments(const ScalarField& field, double level) {
-  const CellGrid& g = field.grid;
+  const FieldGrid& g = field.grid;
   return contourSegments(field.value, g.nx, g.ny, g.centreX(0), g.centreY(0), g.dx, g.dy, level);
 }
 

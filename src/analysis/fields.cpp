@@ -51,7 +51,7 @@ void checkFrame(const sim::Frame& frame) {
                 std::to_string(frame.velocity.size()) + " velocities");
 }
 
-VectorField meanField(const CellGrid& grid, const CellSums& sums, std::string x, std::string y,
+VectorField meanField(const FieldGrid& grid, const CellSums& sums, std::string x, std::string y,
                       std::string u, std::string v) {
   VectorField f;
   f.grid = grid;
@@ -77,9 +77,9 @@ VectorField meanField(const CellGrid& grid, const CellSums& sums, std::string x,
 
 }  // namespace
 
-// --- CellGrid --------------------------------------------------------------
+// --- FieldGrid --------------------------------------------------------------
 
-std::ptrdiff_t CellGrid::cellIndex(double x, double y) const {
+std::ptrdiff_t FieldGrid::cellIndex(double x, double y) const {
   const double fx = (x - x0) / dx, fy = (y - y0) / dy;
   if (!(fx >= 0 && fx < nx && fy >= 0 && fy < ny)) return -1;  // also rejects NaN
   const int i = std::min(static_cast<int>(fx), nx - 1);
@@ -87,10 +87,10 @@ std::ptrdiff_t CellGrid::cellIndex(double x, double y) const {
   return static_cast<std::ptrdiff_t>(i) + static_cast<std::ptrdiff_t>(nx) * j;
 }
 
-CellGrid CellGrid::centred(double half_width, double cell) {
+FieldGrid FieldGrid::centred(double half_width, double cell) {
   requirePositive(cell, "field cell size");
   requirePositive(half_width, "field half width");
-  CellGrid g;
+  FieldGrid g;
   g.nx = g.ny = cellsFor(2 * half_width, cell);
   g.dx = g.dy = cell;
   g.x0 = g.y0 = -0.5 * g.nx * cell;
@@ -197,7 +197,7 @@ BottomVelocityField::BottomVelocityField(const sim::PanKinematics& kinematics,
                                          const BottomFieldOptions& options)
     : kin_(kinematics),
       options_(options),
-      grid_(CellGrid::centred(options.half_width, options.cell)),
+      grid_(FieldGrid::centred(options.half_width, options.cell)),
       sums_(grid_.size(), options.window) {
   requirePositive(options.layer_height, "bottom layer height");
 }
@@ -326,7 +326,7 @@ PressureAccumulator::PressureAccumulator(const sim::PanKinematics& kinematics,
   if (options.block_windows < 1)
     throw Error("pressure block_windows must be >= 1, got " + std::to_string(options.block_windows));
   if (!std::isfinite(start_time)) throw Error("pressure start time must be finite");
-  grid_ = CellGrid::centred(options.half_width, options.cell);
+  grid_ = FieldGrid::centred(options.half_width, options.cell);
   window_ = options.window_fraction * period_;
   start_ = covered_ = start_time;
   end_ = options.revolutions > 0 ? start_time + options.revolutions * period_ : kInf;

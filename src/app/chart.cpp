@@ -8,7 +8,7 @@
 #include "chart_settings.hpp"
 #include "figure_files.hpp"
 #include "job_pool.hpp"
-#include "panflow/analysis/chart.hpp"
+#include "panflow/analysis/method_comparison.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/figures/chart_figures.hpp"
 #include "panflow/io/atomic_file.hpp"

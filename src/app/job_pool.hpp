@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "panflow/analysis/sweep.hpp"
+#include "panflow/analysis/state_point.hpp"
 
 namespace panflow::app {
 

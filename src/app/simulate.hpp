@@ -6,7 +6,7 @@
 #include <string>
 
 #include "interrupt.hpp"  // requestStop(), stopRequested(): the job stops at the next frame
-#include "panflow/analysis/sweep.hpp"
+#include "panflow/analysis/state_point.hpp"
 #include "panflow/io/scene.hpp"
 #include "sinks.hpp"
 

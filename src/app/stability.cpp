@@ -6,7 +6,7 @@
 
 #include "figure_files.hpp"
 #include "job_pool.hpp"
-#include "panflow/analysis/chart.hpp"
+#include "panflow/analysis/method_comparison.hpp"
 #include "panflow/figures/chart_figures.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "panflow/analysis/sweep.hpp"
+#include "panflow/analysis/state_point.hpp"
 #include "panflow/figures/canvas.hpp"
 #include "panflow/io/scene.hpp"
 

@@ -318,11 +318,10 @@ void DemEngine::flushSegment(std::uint32_t i) {
 }
 
 void DemEngine::buildNeighbours() {
-  // Cells of the event-driven engine's fixed grid over the pan's reach, edge
+  // Cells of the fixed grid over the pan's reach (sim/cell_grid.hpp), edge
   // >= sigma + skin, so that only neighbouring cells hold pairs in range.
   const std::size_t n = r_.size();
   const double cutoff = sigma_ * (1 + params_.skin);
-  const int* dims = grid_.dims;
   std::fill(cell_begin_.begin(), cell_begin_.end(), 0);
   cell_of_.resize(n);
   sorted_.resize(n);
@@ -351,16 +350,12 @@ void DemEngine::buildNeighbours() {
   for (std::uint32_t i = 0; i < n; ++i) {
     begin[i] = static_cast<std::uint32_t>(js.size());
     const std::uint32_t ci = cell_of_[i];
-    const int cx = ci % dims[0], cy = (ci / dims[0]) % dims[1], cz = ci / (dims[0] * dims[1]);
-    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, dims[2] - 1); ++z)
-      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, dims[1] - 1); ++y)
-        for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, dims[0] - 1); ++x) {
-          const int c = grid_.index(x, y, z);
-          for (std::uint32_t s = cell_begin_[c]; s < cell_begin_[c + 1]; ++s) {
-            const std::uint32_t j = sorted_[s];
-            if (j > i && (r_[i] - r_[j]).squaredNorm() < cut2) js.push_back(j);
-          }
-        }
+    grid_.forEachNeighbourCell(static_cast<int>(ci), [&](int c) {
+      for (std::uint32_t s = cell_begin_[c]; s < cell_begin_[c + 1]; ++s) {
+        const std::uint32_t j = sorted_[s];
+        if (j > i && (r_[i] - r_[j]).squaredNorm() < cut2) js.push_back(j);
+      }
+    });
     std::sort(js.begin() + begin[i], js.end());
     // Carry the tangential springs of pairs that stay in the list over.
     std::uint32_t old = nbr_begin_[i];

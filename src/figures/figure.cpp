@@ -423,7 +423,7 @@ std::int64_t effectiveMinCount(const analysis::VectorField& field, const ArrowSt
 std::vector<ArrowCell> arrowCells(const Axes& axes, const analysis::VectorField& field,
                                   const ArrowStyle& style) {
   std::vector<ArrowCell> cells;
-  const analysis::CellGrid& g = field.grid;
+  const analysis::FieldGrid& g = field.grid;
   if (field.u.size() < g.size() || field.v.size() < g.size()) return cells;
   const std::int64_t min_count = effectiveMinCount(field, style);
   for (int j = 0; j < g.ny; ++j)
@@ -459,7 +459,7 @@ double percentile95(std::vector<double> m) {
   return m[k];
 }
 
-double cellPixels(const Axes& axes, const analysis::CellGrid& g) {
+double cellPixels(const Axes& axes, const analysis::FieldGrid& g) {
   return std::min(std::abs(g.dx), std::abs(g.dy)) / axes.unit * axes.scale;
 }
 
@@ -561,7 +561,7 @@ void drawScalarMap(Canvas& canvas, const Axes& axes, const analysis::ScalarField
   if (!(min < max) || !std::isfinite(min) || !std::isfinite(max))
     throw Error("scalar map: colour range must satisfy min < max, got [" + format("%g", min) +
                 ", " + format("%g", max) + "]");
-  const analysis::CellGrid& g = field.grid;
+  const analysis::FieldGrid& g = field.grid;
   if (field.value.size() < g.size()) return;
   ClipTo clip(canvas, axes.plot);
   cairo_t* cr = canvas.cairo();
@@ -977,7 +977,7 @@ struct Range {
   double x0, x1, y0, y1;
 };
 
-Range gridRange(const analysis::CellGrid& g, double unit) {
+Range gridRange(const analysis::FieldGrid& g, double unit) {
   const double xa = g.x0 / unit, xb = (g.x0 + g.nx * g.dx) / unit;
   const double ya = g.y0 / unit, yb = (g.y0 + g.ny * g.dy) / unit;
   return {std::min(xa, xb), std::max(xa, xb), std::min(ya, yb), std::max(ya, yb)};

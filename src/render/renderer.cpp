@@ -1,7 +1,6 @@
 #include "panflow/render/renderer.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,7 +9,6 @@
 
 #include "gl_api.hpp"
 #include "panflow/core/error.hpp"
-#include "panflow/sim/initial.hpp"
 
 namespace panflow::render {
 
@@ -748,31 +746,6 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   if (err != GL_NO_ERROR)
     throw Error("OpenGL error " + hex(err) + " while rendering the frame at t = " + std::to_string(t));
   return image;
-}
-
-double benchmarkRenderMs(const RenderConfig& config, const sim::SimConfig& sim, int frames, std::uint64_t seed) {
-  Renderer renderer(config, sim);
-  const sim::ParticleState state = sim::makeRandomBed(sim, 0.35, seed);
-  sim::Frame frame;
-  frame.position = state.position;
-  std::vector<Rgba> colours(frame.position.size());
-  sim::Rng rng(seed);
-  for (Rgba& c : colours)
-    c = Rgba{std::uint8_t(60 + rng.next() % 160), std::uint8_t(60 + rng.next() % 160),
-             std::uint8_t(60 + rng.next() % 160), 255};
-  const double period = renderer.kinematics().period();
-  const double dt = std::isfinite(period) ? period / 17 : 0.01;
-  frame.time = sim.pan.drive_start;
-  renderer.render(frame, colours);  // shader JIT
-  std::vector<double> ms;
-  for (int k = 0; k < std::max(1, frames); ++k) {
-    frame.time = sim.pan.drive_start + (k + 1) * dt;
-    const auto t0 = std::chrono::steady_clock::now();
-    renderer.render(frame, colours);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::nth_element(ms.begin(), ms.begin() + std::ptrdiff_t(ms.size() / 2), ms.end());
-  return ms[ms.size() / 2];
 }
 
 }  // namespace panflow::render

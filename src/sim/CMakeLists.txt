@@ -2,7 +2,8 @@
 add_library(panflow_sim
   kinematics.cpp
   collisions.cpp
-  roots.cpp
+  boundary.cpp
+  cell_grid.cpp
   engine.cpp
   initial.cpp
 )

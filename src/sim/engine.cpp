@@ -22,41 +22,6 @@ std::string fmt(double x) {
 bool finite(const Vec3& x) { return std::isfinite(x.x()) && std::isfinite(x.y()) && std::isfinite(x.z()); }
 }  // namespace
 
-// ---------------------------------------------------------------- cell grid
-
-CellGrid CellGrid::forPan(const PanParams& pan, const MaterialParams& m, double cell_factor) {
-  CellGrid g;
-  const double s = m.sigma;
-  const double tilt = std::tan(pan.tilt);
-  const double height = pan.has_lid ? pan.lid_height : 20 * s;
-  // Horizontal reach: the orbit, the radius, and the tilted axis's lean at the top.
-  const double half = pan.radius + pan.orbit_radius + (height + s) * std::sin(pan.tilt) + s;
-  const double z_lo = -(pan.radius + 2 * pan.orbit_radius + s) * tilt - s;
-  const double z_hi = height / std::cos(pan.tilt) + (pan.radius + 2 * pan.orbit_radius + s) * tilt + s;
-  const double edge = s * std::max(cell_factor, 1.0);
-  g.origin = Vec3(-half, -half, z_lo);
-  const double extent[3] = {2 * half, 2 * half, z_hi - z_lo};
-  for (int a = 0; a < 3; ++a) {
-    g.dims[a] = std::max(1, static_cast<int>(std::floor(extent[a] / edge)));
-    g.size[a] = extent[a] / g.dims[a];
-  }
-  g.open_top = !pan.has_lid;
-  return g;
-}
-
-bool CellGrid::locate(const Vec3& r, int out[3]) const {
-  bool inside = true;
-  for (int a = 0; a < 3; ++a) {
-    // Stay in double until the range check: a huge coordinate must not
-    // overflow the cast.
-    double k = std::floor((r[a] - origin[a]) / size[a]);
-    if (a == 2 && open_top && k >= dims[2]) k = dims[2] - 1;
-    if (!(k >= 0 && k < dims[a])) inside = false;
-    out[a] = static_cast<int>(std::clamp(std::isfinite(k) ? k : 0.0, 0.0, double(dims[a] - 1)));
-  }
-  return inside;
-}
-
 // ------------------------------------------------------------------- engine
 
 Engine::Engine(const SimConfig& config, const ParticleState& initial, double start_time)
@@ -142,17 +107,9 @@ int Engine::cellOf(std::uint32_t i, const Vec3& r) const {
 
 template <class Visit>
 void Engine::forEachInNeighbourCells(int cell, Visit&& visit) const {
-  const int cx = cell % grid_.dims[0];
-  const int cy = (cell / grid_.dims[0]) % grid_.dims[1];
-  const int cz = cell / (grid_.dims[0] * grid_.dims[1]);
-  const int z0 = std::max(cz - 1, 0), z1 = std::min(cz + 1, grid_.dims[2] - 1);
-  const int y0 = std::max(cy - 1, 0), y1 = std::min(cy + 1, grid_.dims[1] - 1);
-  const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, grid_.dims[0] - 1);
-  for (int z = z0; z <= z1; ++z)
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x)
-        for (std::int32_t j = head_[grid_.index(x, y, z)]; j >= 0; j = next_[j])
-          visit(static_cast<std::uint32_t>(j));
+  grid_.forEachNeighbourCell(cell, [&](int c) {
+    for (std::int32_t j = head_[c]; j >= 0; j = next_[j]) visit(static_cast<std::uint32_t>(j));
+  });
 }
 
 bool Engine::mayTouch(const Vec3& a, const Vec3& b) const {

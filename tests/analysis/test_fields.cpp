@@ -37,7 +37,7 @@ void push(Frame& f, const Vec3& r, const Vec3& v) {
   f.spin.push_back(Vec3::Zero());
 }
 
-std::size_t idx(const CellGrid& g, int i, int j) {
+std::size_t idx(const FieldGrid& g, int i, int j) {
   return static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j;
 }
 
@@ -51,7 +51,7 @@ BottomVelocityField bottomFieldOf(Flow flow, int frames, std::mt19937& rng) {
   const PanKinematics kin(c.pan);
   const MeasureGeometry geo = MeasureGeometry::fromConfig(c);
   BottomVelocityField field(kin, BottomFieldOptions::forGeometry(geo, c.pan));
-  const CellGrid& g = field.grid();
+  const FieldGrid& g = field.grid();
   const double sigma = c.material.sigma;
   std::uniform_real_distribution<double> u(0, 1);
   for (int k = 0; k < frames; ++k) {
@@ -72,10 +72,10 @@ BottomVelocityField bottomFieldOf(Flow flow, int frames, std::mt19937& rng) {
 
 }  // namespace
 
-TEST(CellGrid, CentredGridCoversThePan) {
+TEST(FieldGrid, CentredGridCoversThePan) {
   const sim::SimConfig c = config();
   const double sigma = c.material.sigma;
-  const CellGrid g = CellGrid::centred(c.pan.radius, sigma);  // 2R = 25 sigma exactly
+  const FieldGrid g = FieldGrid::centred(c.pan.radius, sigma);  // 2R = 25 sigma exactly
   EXPECT_EQ(g.nx, 25);
   EXPECT_EQ(g.ny, 25);
   EXPECT_NEAR(g.x0, -12.5 * sigma, 1e-15);
@@ -84,7 +84,7 @@ TEST(CellGrid, CentredGridCoversThePan) {
   EXPECT_EQ(g.cellIndex(-12.4 * sigma, 12.4 * sigma), static_cast<std::ptrdiff_t>(idx(g, 0, 24)));
   EXPECT_EQ(g.cellIndex(12.6 * sigma, 0), -1);
   EXPECT_EQ(g.cellIndex(std::nan(""), 0), -1);
-  EXPECT_THROW(CellGrid::centred(1, 0), Error);
+  EXPECT_THROW(FieldGrid::centred(1, 0), Error);
 }
 
 // Rigid rotation v = Omega z x r: every arrow tangential, counter-clockwise,
@@ -98,7 +98,7 @@ TEST(BottomField, RigidRotationGivesTangentialCounterClockwiseArrows) {
   const BottomVelocityField bf =
       bottomFieldOf([&](double x, double y) { return Vec3(-omega * y, omega * x, 0); }, frames, rng);
   const VectorField f = bf.field();
-  const CellGrid& g = f.grid;
+  const FieldGrid& g = f.grid;
   const double sigma = config().material.sigma, radius = config().pan.radius;
   EXPECT_EQ(f.frames, frames);
   EXPECT_EQ(f.u_name, "vx");
@@ -141,7 +141,7 @@ TEST(BottomField, RadialOutflowPointsOutward) {
       },
       100, rng);
   const VectorField f = bf.field();
-  const CellGrid& g = f.grid;
+  const FieldGrid& g = f.grid;
   const double sigma = config().material.sigma;
   int checked = 0;
   for (int j = 0; j < g.ny; ++j)
@@ -167,7 +167,7 @@ TEST(BottomField, PanCoordinatesFollowThePan) {
   BottomFieldOptions o = BottomFieldOptions::forGeometry(geo, c.pan, PlanCoordinates::Pan);
   EXPECT_DOUBLE_EQ(o.half_width, c.pan.radius);
   BottomVelocityField field(kin, o);
-  const CellGrid& g = field.grid();
+  const FieldGrid& g = field.grid();
   const double sigma = c.material.sigma;
   // A shear v = (a y, 0) in pan axes, sampled at one point of each cell,
   // offset from its centre by 0.35 sigma in x and y (lab binning, shifted by
@@ -269,7 +269,7 @@ void fillSlab(Frame& f, const PanKinematics& kin, double psi, std::mt19937& rng,
 }
 
 void checkSlab(const VectorField& vf, double a, double c, double sigma, int* checked) {
-  const CellGrid& g = vf.grid;
+  const FieldGrid& g = vf.grid;
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
       const std::size_t k = idx(g, i, j);

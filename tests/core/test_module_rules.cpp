@@ -43,7 +43,9 @@ struct ModuleRule {
 const std::vector<ModuleRule> kRules = {
     {"core", {"core/"}, {"GL", "Cairo", "file formats", "CLI"}},
     {"sim", {"core/", "sim/"}, {"GL", "Cairo", "file formats", "CLI"}},
-    {"dem", {"core/", "sim/", "dem/"}, {"GL", "Cairo", "file formats", "CLI"}},
+    {"dem",
+     {"core/", "the model", "sim/cell_grid.hpp", "dem/"},
+     {"GL", "Cairo", "file formats", "CLI"}},
     {"analysis", {"core/", "the model", "analysis/"}, {"GL", "Cairo", "file formats", "CLI"}},
     {"figures", {"core/", "analysis/", "figures/"}, {"GL", "file formats", "CLI"}},
     {"render", {"core/", "the model", "analysis/", "render/"}, {"Cairo", "file formats", "CLI"}},
@@ -188,6 +190,8 @@ TEST(ModuleRules, TheCheckRefusesWhatThePageForbids) {
   EXPECT_NE(violation("sim", "#include \"panflow/render/renderer.hpp\""), "");
   EXPECT_NE(violation("dem", "#include \"panflow/figures/figure.hpp\""), "");
   EXPECT_NE(violation("dem", "#include <GL/glcorearb.h>"), "");
+  EXPECT_NE(violation("dem", "#include \"panflow/sim/engine.hpp\""), "");
+  EXPECT_EQ(violation("dem", "#include \"panflow/sim/cell_grid.hpp\""), "");
   EXPECT_NE(violation("sim", "#include <GL/osmesa.h>"), "");
   EXPECT_NE(violation("sim", "#include \"../app/command.hpp\""), "");
   EXPECT_NE(violation("render", "#include \"panflow/sim/engine.hpp\""), "");

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "panflow/analysis/chart.hpp"
+#include "panflow/analysis/method_comparison.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/figures/chart_figures.hpp"
 #include "panflow/io/png.hpp"

@@ -63,7 +63,7 @@ Axes plainAxes(int w, int h, double x0, double x1, double y0, double y1, AxesLay
 // the pan plus an inward drift, empty outside the pan.
 analysis::VectorField bottomField() {
   analysis::VectorField f;
-  f.grid = analysis::CellGrid::centred(kR + 0.5 * kSigma, kSigma);
+  f.grid = analysis::FieldGrid::centred(kR + 0.5 * kSigma, kSigma);
   f.u.assign(f.grid.size(), std::nan(""));
   f.v.assign(f.grid.size(), std::nan(""));
   f.count.assign(f.grid.size(), 0);
@@ -115,7 +115,7 @@ analysis::VectorField slabField() {
 // A contact-zone pressure map with a hot spot at azimuth 40 degrees.
 analysis::ScalarField pressureField(double peak_azimuth) {
   analysis::ScalarField f;
-  f.grid = analysis::CellGrid::centred(kR, kSigma);
+  f.grid = analysis::FieldGrid::centred(kR, kSigma);
   f.value.assign(f.grid.size(), 0);
   f.count.assign(f.grid.size(), 0);
   f.value_name = "pressure";
@@ -439,7 +439,7 @@ TEST(FigureScalar, CellColourIsTheColourMapOfItsValue) {
 
 TEST(FigureScalar, ContourOfRadialFieldFollowsTheCircle) {
   analysis::ScalarField f;
-  f.grid = analysis::CellGrid::centred(10 * kSigma, 0.5 * kSigma);
+  f.grid = analysis::FieldGrid::centred(10 * kSigma, 0.5 * kSigma);
   f.value.resize(f.grid.size());
   f.count.assign(f.grid.size(), 1);
   for (int j = 0; j < f.grid.ny; ++j)

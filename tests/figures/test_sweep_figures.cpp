@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "panflow/analysis/colour_maps.hpp"
-#include "panflow/analysis/sweep.hpp"
+#include "panflow/analysis/state_point.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/core/types.hpp"
 #include "panflow/figures/plot.hpp"

@@ -187,7 +187,7 @@ TEST(VerticalWall, SurfaceVelocityMatchesTheGapRate) {
 }
 
 // Random and grazing flights against a brute-force scan of the gap (the
-// pattern of test_roots.cpp), for the default drive and stressed drives.
+// pattern of test_boundary.cpp), for the default drive and stressed drives.
 class VerticalWallRoots : public ::testing::TestWithParam<int> {};
 TEST_P(VerticalWallRoots, NeverMissTheFirstContact) {
   const auto all = scenarios();

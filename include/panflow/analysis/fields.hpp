@@ -29,7 +29,7 @@ inline constexpr double kFieldSnapshotInterval = 1e-3;  // [s]
 // A regular grid of nx x ny rectangular cells; cell (i, j) spans
 // [x0 + i dx, x0 + (i+1) dx) x [y0 + j dy, y0 + (j+1) dy). Cells are stored
 // with i fastest: index = i + nx j.
-struct CellGrid {
+struct FieldGrid {
   int nx = 0, ny = 0;
   double x0 = 0, y0 = 0;  // lower-left corner of cell (0, 0)
   double dx = 0, dy = 0;
@@ -43,14 +43,14 @@ struct CellGrid {
   // Square cells of edge `cell` covering [-half_width, half_width] in both
   // directions, centred on the origin: n = ceil(2 half_width / cell) cells
   // per side. Throws panflow::Error unless cell > 0 and half_width > 0.
-  static CellGrid centred(double half_width, double cell);
+  static FieldGrid centred(double half_width, double cell);
 };
 
 // Mean of a two-component vector per cell: the mean over all samples
 // (particle-frames) that fell in the cell, so a frame with more particles in
 // the cell weighs more. Values are NaN where count == 0.
 struct VectorField {
-  CellGrid grid;
+  FieldGrid grid;
   std::vector<double> u, v;            // mean components, index i + nx j
   std::vector<std::int64_t> count;     // samples (particle-frames) per cell
   long frames = 0;                     // frames in the average
@@ -61,7 +61,7 @@ struct VectorField {
 // A scalar per cell. `count` is the number of samples (for the pressure: of
 // bottom hits) behind each value.
 struct ScalarField {
-  CellGrid grid;
+  FieldGrid grid;
   std::vector<double> value;
   std::vector<std::int64_t> count;
   std::string x_name = "x", y_name = "y", value_name = "value";
@@ -152,13 +152,13 @@ class BottomVelocityField {
   // Mean velocity per column; columns x, y, vx, vy, count.
   VectorField field() const;
   long frames() const { return sums_.frames(); }
-  const CellGrid& grid() const { return grid_; }
+  const FieldGrid& grid() const { return grid_; }
   const BottomFieldOptions& options() const { return options_; }
 
  private:
   sim::PanKinematics kin_;
   BottomFieldOptions options_;
-  CellGrid grid_;
+  FieldGrid grid_;
   CellSums sums_;
 };
 
@@ -213,13 +213,13 @@ class SlabVelocityField {
   // Mean in-plane velocity per cell; columns s, z, vs, vz, count.
   VectorField field() const;
   long frames() const { return sums_.frames(); }
-  const CellGrid& grid() const { return grid_; }
+  const FieldGrid& grid() const { return grid_; }
   const SlabFieldOptions& options() const { return options_; }
 
  private:
   sim::PanKinematics kin_;
   SlabFieldOptions options_;
-  CellGrid grid_;
+  FieldGrid grid_;
   CellSums sums_;
 };
 
@@ -320,7 +320,7 @@ class PressureAccumulator {
   double gridImpulse() const { return grid_impulse_; }
   long acceptedHits() const { return accepted_; }
   long ignoredHits() const { return ignored_; }
-  const CellGrid& grid() const { return grid_; }
+  const FieldGrid& grid() const { return grid_; }
   const PressureOptions& options() const { return options_; }
 
   // Angle theta = omega * drive time at lab time t, reduced to [0, 2 pi).
@@ -331,7 +331,7 @@ class PressureAccumulator {
   long blockOf(double t) const;
   sim::PanKinematics kin_;
   PressureOptions options_;
-  CellGrid grid_;
+  FieldGrid grid_;
   double period_, window_, start_, end_, covered_;
   std::vector<double> impulse_;        // per cell, whole run
   std::vector<std::int64_t> hits_;     // per cell, whole run

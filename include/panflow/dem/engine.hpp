@@ -15,7 +15,7 @@
 
 #include "panflow/core/types.hpp"
 #include "panflow/dem/contact.hpp"
-#include "panflow/sim/engine.hpp"
+#include "panflow/sim/cell_grid.hpp"
 #include "panflow/sim/frame.hpp"
 #include "panflow/sim/kinematics.hpp"
 #include "panflow/sim/params.hpp"
@@ -88,7 +88,7 @@ class DemEngine {
   DemParams params_;
   ContactLaws laws_;
   sim::PanKinematics kin_;
-  sim::CellGrid grid_;  // the event-driven engine's grid, cells >= sigma (1 + skin)
+  sim::CellGrid grid_;  // cells >= sigma (1 + skin)
   double sigma_, half_sigma_, mass_, inertia_;
   double now_;
   std::uint64_t steps_ = 0;

@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "panflow/analysis/chart.hpp"
+#include "panflow/analysis/method_comparison.hpp"
 #include "panflow/core/image.hpp"
 #include "panflow/figures/canvas.hpp"
 #include "panflow/figures/figure.hpp"

@@ -33,7 +33,7 @@
 #include <string>
 #include <vector>
 
-#include "panflow/analysis/sweep.hpp"
+#include "panflow/analysis/state_point.hpp"
 #include "panflow/core/image.hpp"
 #include "panflow/figures/canvas.hpp"
 #include "panflow/figures/figure.hpp"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "panflow/analysis/sweep.hpp"
+#include "panflow/analysis/state_point.hpp"
 
 namespace panflow::io {
 

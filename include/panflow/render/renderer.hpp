@@ -114,10 +114,4 @@ class Renderer {
   int samples_ = 1;
 };
 
-// Median wall-clock milliseconds per render() (including readback) over
-// `frames` frames of a random bed (sim::makeRandomBed, fill 0.35) of
-// sim.particles particles, after one warm-up frame (shader JIT).
-double benchmarkRenderMs(const RenderConfig& config, const sim::SimConfig& sim, int frames = 20,
-                         std::uint64_t seed = 1);
-
 }  // namespace panflow::render

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "panflow/sim/boundary.hpp"
+#include "panflow/sim/cell_grid.hpp"
 #include "panflow/sim/collisions.hpp"
 #include "panflow/sim/event_queue.hpp"
 #include "panflow/sim/frame.hpp"
@@ -17,22 +18,6 @@
 #include "panflow/sim/params.hpp"
 
 namespace panflow::sim {
-
-// Fixed lab-frame grid covering the pan's whole reach; cells no smaller than
-// the neighbour distance (sigma times the shell factor), so that only
-// neighbouring cells can hold neighbours.
-struct CellGrid {
-  Vec3 origin;
-  Vec3 size;  // cell edge per axis
-  int dims[3];
-  bool open_top;  // no lid: the top layer extends upwards without end
-
-  static CellGrid forPan(const PanParams& pan, const MaterialParams& m, double cell_factor);
-  int cellCount() const { return dims[0] * dims[1] * dims[2]; }
-  int index(int ix, int iy, int iz) const { return ix + dims[0] * (iy + dims[1] * iz); }
-  // Cell coordinates of a point (clamped into the grid when `clamp`); false if outside.
-  bool locate(const Vec3& r, int out[3]) const;
-};
 
 class Engine {
  public:

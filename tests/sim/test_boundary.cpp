@@ -1,5 +1,5 @@
 // Pan kinematics (model.md M1; src/sim/kinematics.cpp) and the boundary root
-// finder (M3; include/panflow/sim/boundary.hpp, src/sim/roots.cpp) against
+// finder (M3; include/panflow/sim/boundary.hpp, src/sim/boundary.cpp) against
 // dense brute-force sampling of the gap functions.
 #include <gtest/gtest.h>
 
