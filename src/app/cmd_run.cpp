@@ -1,7 +1,11 @@
 // `panflow run`: simulate and render in one pass (the movie is one more sink).
+#include <cstdio>
+#include <filesystem>
+
 #include "cli_options.hpp"
 #include "command.hpp"
 #include "movie.hpp"
+#include "report.hpp"
 #include "simulate.hpp"
 
 namespace panflow::app {
@@ -9,13 +13,14 @@ namespace {
 
 SceneArgs scene_args;
 std::string out_dir;
-bool quiet = false, snapshots = false, serial = false;
+bool quiet = false, snapshots = false, serial = false, report = false;
 
 void addOptions(CLI::App& command) {
   addSceneArgs(command, scene_args);
   command.add_option("--out", out_dir, "output folder (default output/<scene name>)");
   command.add_flag("--snapshots", snapshots, "also write snapshots.pfs");
   command.add_flag("--quiet,-q", quiet, "no progress bar");
+  command.add_flag("--report", report, "also write index.html, the run's report page");
   command.add_flag("--serial", serial,
                    "draw and encode each movie frame in turn with the engine, on one thread "
                    "(slower; the same files)");
@@ -33,7 +38,15 @@ int run() {
                                            double t0, double t_end) {
     return makeMovieSink(scene, config, out, t0, t_end, threading);
   };
-  return simulate(scene, options);
+  const int code = simulate(scene, options);
+  // A failed run's page shows its diagnosis; an interrupted run gets none.
+  if (report && (code == 0 || code == 2)) {
+    const std::filesystem::path page =
+        writeReport(out_dir.empty() ? std::filesystem::path("output") / scene.name
+                                    : std::filesystem::path(out_dir));
+    if (!quiet) std::fprintf(stderr, "report: %s\n", page.string().c_str());
+  }
+  return code;
 }
 
 const CommandRegistration registration{Command{
@@ -41,8 +54,8 @@ const CommandRegistration registration{Command{
     "Simulate a scene and render it in one pass (frames go from the engine to a render thread "
     "and on to an encoder thread, which keep pace with it): writes under output/<scene>/ (or "
     "--out) movie.mp4 (H.264, settings in [render]), poster.png (the last movie frame), "
-    "measures.csv, period_measures.csv, summary.toml and scene.resolved.toml. Without SCENE: the "
-    "built-in default scene.",
+    "measures.csv, period_measures.csv, summary.toml and scene.resolved.toml (and index.html, the "
+    "report page, with --report). Without SCENE: the built-in default scene.",
     20, true, addOptions, run}};
 
 }  // namespace

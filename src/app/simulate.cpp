@@ -407,8 +407,8 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   {
     std::string written, earlier;
     for (const char* name : {"scene.resolved.toml", "measures.csv", "period_measures.csv",
-                             "snapshots.pfs", "movie.mp4", "poster.png", "trajectory.extxyz",
-                             "trajectory.lammpstrj", "trajectory.pvd"}) {
+                             "snapshots.pfs", "movie.mp4", "poster.png", "clip.mp4",
+                             "trajectory.extxyz", "trajectory.lammpstrj", "trajectory.pvd"}) {
       std::error_code ec;
       const auto when = fs::last_write_time(out / name, ec);
       if (ec) continue;
