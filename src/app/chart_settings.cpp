@@ -77,6 +77,11 @@ std::vector<ChartSetting> chartSettings(const io::Scene& base, double reference_
   if (!quick) {
     s.push_back({"TC time 2e-5 s", "tc_2e-5", ed, {"physics.tc_time=2e-5"}, 1, false});
     s.push_back({"TC time 1e-4 s", "tc_1e-4", ed, {"physics.tc_time=1e-4"}, 1, false});
+    // The TC lift speed (physics.tc_lift_speed, 1e-5 m/s): what switching it
+    // off and a hundred times the default cost (docs/model-choices.md).
+    s.push_back({"TC lift speed off", "lift_0", ed, {"physics.tc_lift_speed=0"}, 1, false});
+    s.push_back(
+        {"TC lift speed 1e-3 m/s", "lift_1e-3", ed, {"physics.tc_lift_speed=1e-3"}, 1, false});
   }
   if (!quick) {
     // Same bed depth with 0.7 R: N scales with the area.

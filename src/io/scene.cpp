@@ -63,6 +63,7 @@ friction = 0.5                         # mu (M2.1)
 beta0 = 0.35                           # rolling tangential restitution (M2.1)
 velocity_dependent_restitution = true  # e(v) of M2; false only for stability studies
 tc_time = 2e-6                         # s; TC model: collisions within tc_time of the last are elastic (0 = off)
+tc_lift_speed = 1e-5                   # m/s; TC lift speed: an elastic bottom collision leaves at least this fast along the normal (0 = off)
 vertical_wall = false                  # approximation (M1): side wall about the vertical through C, not the tilted axis
 small_angle_bottom = false             # approximation (M1): bottom/lid normal to first order in gamma (sin ~ gamma, cos ~ 1)
 spin = true                            # false: smooth spheres, no tangential impulse in M2.1/M2.2, spins stay zero
@@ -254,6 +255,8 @@ const KeyDesc kKeys[] = {
     {"physics", "velocity_dependent_restitution", Kind::Bool,
      PF_FIELD(sim.material.velocity_dependent_restitution), anyValue(), ""},
     {"physics", "tc_time", Kind::Real, PF_FIELD(sim.material.tc_time), atLeast(0), "s"},
+    {"physics", "tc_lift_speed", Kind::Real, PF_FIELD(sim.material.tc_lift_speed), atLeast(0),
+     "m/s"},
     // Named approximations (model.md M1 last paragraph; sim::MaterialParams)
     {"physics", "vertical_wall", Kind::Bool, PF_FIELD(sim.material.vertical_wall), anyValue(), ""},
     {"physics", "small_angle_bottom", Kind::Bool,

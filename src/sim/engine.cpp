@@ -444,6 +444,13 @@ void Engine::collideBoundary(std::uint32_t i, Boundary b) {
   if (b == Boundary::Bottom) {
     const Vec3 before = p.v;
     rules_.bottomRule(n, wall_velocity, p.v, elastic);  // M2.3
+    if (elastic) {
+      // The TC lift speed: an elastic bounce leaves at least this fast (also
+      // when round-off made the rule see no approach where the gap saw one).
+      const double lift = config_.material.tc_lift_speed;
+      const double away = (p.v - wall_velocity).dot(n);
+      if (away < lift) p.v += (lift - away) * n;
+    }
     kind = EventKind::Bottom;
     if (config_.engine.record_bottom_hits) {
       const Vec3 at = kin_.toPan(pose, contact);

@@ -554,3 +554,74 @@ TEST(FailureDetection, NoStormWithTheModelsSafetyNets) {
 
 }  // namespace
 }  // namespace panflow::sim
+
+namespace panflow::sim {
+namespace {
+
+// A particle sliding on the moving bottom with no normal speed relative to
+// it: the TC model makes its bounces elastic, and elastic bounces keep that
+// speed, so without a lower bound the hops last only the root finder's
+// resolution, or (here) round-off leaves the rule seeing no approach where
+// the gap saw one and the same contact recurs at the same instant: an event
+// storm (25.5 Hz, 144 deg, seed 3 met one at t = 1.81 s). With the TC lift
+// speed the particle hops at least tc_lift_speed off the bottom: the run
+// completes, the particle never leaves the pan (validation after every
+// collision), stays on the bottom (the lift pumps no energy into its hops)
+// and keeps its zero spin (M2.3).
+struct SlidingRun {
+  std::uint64_t bottom = 0, elastic = 0;
+  bool storm = false;
+  double highest = 0;  // largest gap to the bottom at the frames [m]
+  double spin = 0;     // largest |spin| at the frames
+};
+
+SlidingRun slideOnTheBottom(double lift_speed, double duration) {
+  SimConfig c;
+  c.particles = 1;
+  c.material.tc_lift_speed = lift_speed;
+  c.engine.validate = true;
+  const PanKinematics kin(c.pan);
+  const double sigma = c.material.sigma;
+  // Near the centre (the bottom's normal acceleration stays below g), sitting
+  // on the bottom, at rest along its normal and sliding at 5 cm/s.
+  const PanPose p0 = kin.pose(0);
+  const Vec3 r = kin.toLab(p0, Vec3(0.003, -0.002, 0.5 * sigma));
+  const Vec3 contact = r - 0.5 * sigma * p0.normal;
+  const Vec3 slip = kin.toLab(p0, Vec3(0, 0.05, 0)) - kin.toLab(p0, Vec3::Zero());
+  ParticleState st{{r}, {PanKinematics::velocityAt(p0, contact) + slip}, {Vec3::Zero()}};
+  Engine e(c, st);
+  SlidingRun out;
+  try {
+    for (int k = 1; k <= std::lround(duration / 1e-4); ++k) {
+      e.advanceTo(k * 1e-4);
+      const Frame f = e.takeFrame();
+      const Vec3 q = kin.toPan(kin.pose(f.time), f.position[0]);
+      out.highest = std::max(out.highest, q.z() - 0.5 * sigma);
+      out.spin = std::max(out.spin, f.spin[0].norm());
+    }
+  } catch (const PhysicsError& err) {
+    if (err.kind() != "storm") throw;
+    out.storm = true;
+  }
+  out.bottom = e.counts().by_kind[static_cast<int>(EventKind::Bottom)];
+  out.elastic = e.counts().tc_elastic;
+  return out;
+}
+
+TEST(RestingContact, SlidingParticleOnTheMovingBottomDoesNotStorm) {
+  const double lift = MaterialParams{}.tc_lift_speed, duration = 0.08;
+  const SlidingRun lifted = slideOnTheBottom(lift, duration);
+  EXPECT_FALSE(lifted.storm);
+  EXPECT_GT(lifted.elastic, 1000u) << "the start should put the particle in enduring contact";
+  // A hop lasts at least 2 lift / a, a the normal acceleration towards the
+  // bottom: below g + the bottom's own (omega^2 (A_c + r) sin(gamma)) < 25 m/s^2
+  // near the centre.
+  EXPECT_LT(static_cast<double>(lifted.bottom), duration / (2 * lift / 25));
+  EXPECT_LT(lifted.highest, 1e-9 * MaterialParams{}.sigma);
+  EXPECT_EQ(lifted.spin, 0.0);
+  // Without the lift speed the same start is an event storm at the bottom.
+  EXPECT_TRUE(slideOnTheBottom(0, duration).storm);
+}
+
+}  // namespace
+}  // namespace panflow::sim

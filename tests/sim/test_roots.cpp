@@ -233,6 +233,25 @@ TEST(RootFinder, TemplateOnAParabolaAndSinusoids) {
   EXPECT_NEAR(r.time, 1.0, 1e-12);
 }
 
+// A flight that tops out inside the tolerance band (a particle hopping on the
+// bottom by less than the tolerance, the curvature bound well above the true
+// curvature): the contact is where the gap closes, not just past the apex.
+// Reflected at the apex, such a particle hovered in the band and was
+// reflected every minimum step (an event storm of 27 ns bounces at
+// 25.5 Hz / 144 deg).
+TEST(RootFinder, ApexInsideTheToleranceIsNoContact) {
+  const double tol = 1e-14, a = 0.04;
+  auto hop = [&](double t) {
+    return GapSample{0.9 * tol + 1e-9 * t - 0.5 * a * t * t, 1e-9 - a * t};
+  };
+  const double root = (1e-9 + std::sqrt(1e-18 + 2 * a * 0.9 * tol)) / a;
+  const RootResult r = firstContact(hop, 0, 1e-3, 1.0, tol);
+  ASSERT_TRUE(r.contact);
+  EXPECT_LE(r.time, root + 1e-15);  // never after the root
+  EXPECT_GT(r.time, 0.8 * root) << "contact declared just past the apex";
+  EXPECT_LT(hop(r.time).f, 0.5 * tol);
+}
+
 // Static pan (frequency 0): the bottom gap is an exact parabola and every
 // contact time of a bounce sequence has a closed form.
 TEST(RootFinder, StaticPanBounceSequenceIsExactParabola) {

@@ -48,9 +48,13 @@ struct RootResult {
 
 // Conservative advancement (engine notes): from f(t) > 0 and |f''| <= M no
 // root comes before the positive root of f + f' s - M s^2 / 2 = 0. A gap
-// within `tol` that is approaching is a contact; within `tol` and receding
-// (a graze at a minimum, or the contact just resolved) is stepped over by at
-// least sqrt(2 tol / M), over which the gap cannot fall below -tol.
+// within `tol` that is approaching is a contact once it would close within
+// one minimum step at its present rate (f <= -f' sqrt(2 tol / M)); a slower
+// approach inside the band is advanced further (a particle whose flight tops
+// out inside the band must not be reflected at its apex: it would hover
+// there, reflected every minimum step). Within `tol` and receding (a graze at
+// a minimum, or the contact just resolved) is stepped over by at least
+// sqrt(2 tol / M), over which the gap cannot fall below -tol.
 template <class GapFn>
 RootResult firstContact(GapFn&& gap, double t0, double t1, double curvature_bound, double tol,
                         int max_iterations = 500) {
@@ -59,12 +63,12 @@ RootResult firstContact(GapFn&& gap, double t0, double t1, double curvature_boun
   double t = t0;
   for (int it = 0; it < max_iterations; ++it) {
     const GapSample s = gap(t);
-    if (s.f <= tol && s.df < 0) return {t, true, it + 1};
+    if (s.f <= tol && s.df < 0 && s.f <= -s.df * min_step) return {t, true, it + 1};
     const double f = std::max(s.f, 0.0);
     const double root = std::sqrt(s.df * s.df + 2 * m * f);
     // Stable forms of (df + sqrt(df^2 + 2 m f)) / m.
     double step = s.df < 0 ? 2 * f / (root - s.df) : (s.df + root) / m;
-    if (s.f <= tol) step = std::max(step, min_step);
+    if (s.f <= tol && s.df >= 0) step = std::max(step, min_step);
     if (t + step == t) {  // below the clock's resolution: as close as time can say
       if (s.df < 0) return {t, true, it + 1};
       step = std::max(min_step, 4 * std::numeric_limits<double>::epsilon() * std::abs(t));

@@ -31,6 +31,14 @@ struct MaterialParams {
   // bottom). 0 switches it off (pure model.md M2). The default makes the
   // fewest collisions elastic on the default scene (docs/model-choices.md).
   double tc_time = 2e-6;
+  // TC lift speed (resting contact on the bottom, docs/model-choices.md): a
+  // bottom collision the TC model makes elastic sends the particle off at
+  // least this fast along the normal, relative to the bottom. Elastic bounces
+  // keep their normal speed, so a particle resting on the bottom keeps
+  // whatever speed it had when its bounces became shorter than tc_time; far
+  // below g tc_time / 2 its hops come every few tens of ns (the root
+  // tolerance's resolution): an event storm. 0 switches it off.
+  double tc_lift_speed = 1e-5;
 
   // Named approximations of the exact model (model.md M1, last paragraph:
   // "they must be named ... and never silently used"). The defaults are the
