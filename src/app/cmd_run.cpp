@@ -33,6 +33,7 @@ int run() {
   SimulateOptions options;
   options.out_dir = out_dir;
   options.progress = !quiet;
+  options.wall_limit = scene_args.wall_limit;
   const auto threading = serial ? MovieThreading::Serial : MovieThreading::Pipelined;
   options.extra_sink = [&scene, threading](const sim::SimConfig& config, const std::string& out,
                                            double t0, double t_end) {
