@@ -153,6 +153,8 @@ const KeyDesc kKeys[] = {
     {"physics", "velocity_dependent_restitution", Kind::Bool,
      PF_FIELD(sim.material.velocity_dependent_restitution), anyValue(), ""},
     {"physics", "tc_time", Kind::Real, PF_FIELD(sim.material.tc_time), atLeast(0), "s"},
+    {"physics", "tc_lift_speed", Kind::Real, PF_FIELD(sim.material.tc_lift_speed), atLeast(0),
+     "m/s"},
     // Named approximations (model.md M1 last paragraph; sim::MaterialParams)
     {"physics", "vertical_wall", Kind::Bool, PF_FIELD(sim.material.vertical_wall), anyValue(), ""},
     {"physics", "small_angle_bottom", Kind::Bool,

@@ -18,7 +18,7 @@
 #include <set>
 
 #include "cli_helpers.hpp"
-#include "panflow/analysis/sweep.hpp"
+#include "panflow/analysis/state_point.hpp"
 #include "panflow/figures/sweep_figures.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/sweep_io.hpp"
