@@ -6,6 +6,7 @@
 #include <regex>
 
 #include "cli_helpers.hpp"
+#include "panflow/io/png.hpp"
 #include "panflow/io/sweep_io.hpp"
 
 using namespace cli_test;
@@ -119,4 +120,24 @@ TEST(Report, ASweepPageCarriesItsPointsTextOnlyAsEscapedData) {
   for (std::size_t at = 0; (at = html.find("<rect class=\"cell\"", at)) != std::string::npos; ++at)
     ++cells;
   EXPECT_EQ(cells, points.size());
+}
+
+TEST(Report, ARunPageShowsTheFieldFiguresThatExist) {
+  const fs::path dir = freshDir("report_fields");
+  write(dir / ".panflow-output", "panflow output folder\n");
+  write(dir / "summary.toml", "status = \"completed\"\n");
+  panflow::io::writePng((dir / "velocity-bottom.png").string(),
+                        panflow::Image(8, 6, panflow::Rgba{10, 20, 30, 255}));
+  write(dir / "velocity-bottom.csv", "x,y\n");
+  panflow::io::writePng((dir / "slice.png").string(),
+                        panflow::Image(8, 6, panflow::Rgba{10, 20, 30, 255}));
+  const Result r = run(std::string(PANFLOW_BINARY) + " report -q " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string html = slurp(dir / "index.html");
+  EXPECT_NE(html.find("<img src=\"velocity-bottom.png\""), std::string::npos);
+  EXPECT_NE(html.find("href=\"velocity-bottom.csv\""), std::string::npos);
+  EXPECT_NE(html.find("<img src=\"slice.png\""), std::string::npos);
+  EXPECT_EQ(html.find("slice.csv"), std::string::npos);  // not there: not linked
+  EXPECT_EQ(html.find("pressure.png"), std::string::npos);
+  EXPECT_EQ(html.find("movie.mp4"), std::string::npos);
 }
