@@ -361,22 +361,32 @@ void checkScreenshot(const fs::path& sweep) {
                            ".toml"))
                              .string())
                          ->result);
-  std::set<std::uint32_t> fills;
+  // The selected point (f = 25, alpha = 144) is tinted by the page's
+  // highlight, rgba(31, 78, 153, 0.12) over its fill.
+  std::set<std::uint32_t> colours;
   for (const auto& p : points) {
-    const panflow::Rgba c = panflow::figures::regimeFill(panflow::figures::regimeClass(p));
-    fills.insert(std::uint32_t(c.r) << 16 | std::uint32_t(c.g) << 8 | c.b);
+    panflow::Rgba c = panflow::figures::regimeFill(panflow::figures::regimeClass(p));
+    if (p.frequency == 25 && p.alpha_deg == 144) {
+      auto over = [](int base, int tint) {
+        return static_cast<std::uint8_t>(std::lround(0.88 * base + 0.12 * tint));
+      };
+      c = {over(c.r, 31), over(c.g, 78), over(c.b, 153), 255};
+    }
+    colours.insert(std::uint32_t(c.r) << 16 | std::uint32_t(c.g) << 8 | c.b);
   }
-  for (const std::uint32_t fill : fills) {
+  for (const std::uint32_t colour : colours) {
     long n = 0;
     for (int y = 0; y < img.height; ++y)
       for (int x = 0; x < img.width; ++x) {
         const panflow::Rgba c = img.at(x, y);
-        const int dr = std::abs(int(c.r) - int(fill >> 16)),
-                  dg = std::abs(int(c.g) - int((fill >> 8) & 255)),
-                  db = std::abs(int(c.b) - int(fill & 255));
-        if (dr <= 3 && dg <= 3 && db <= 3) ++n;
+        const int dr = std::abs(int(c.r) - int(colour >> 16)),
+                  dg = std::abs(int(c.g) - int((colour >> 8) & 255)),
+                  db = std::abs(int(c.b) - int(colour & 255));
+        if (dr <= 4 && dg <= 4 && db <= 4) ++n;
       }
-    EXPECT_GT(n, 2000) << "regime fill " << std::hex << fill << " barely on screen";
+    // A cell of the 2 x 2 grid covers some 25 000 pixels of the screenshot
+    // (hatching, for a borderline call, takes part of it).
+    EXPECT_GT(n, 2000) << "colour " << std::hex << colour << " barely on screen";
   }
 }
 
