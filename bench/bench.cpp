@@ -16,7 +16,10 @@
 //
 // --compare OLD_BINARY runs another panflow_bench (an older engine) on the
 // same cases, alternating with this one R times, and prints the ratio of
-// CPU time per collision, old / new, pair by pair.
+// CPU time per collision, old / new, pair by pair. Each case also prints one
+// machine-readable line, `bench-result case=a cpu=... collisions=... ...`,
+// which --compare reads (from binaries older than that line, the Markdown
+// table).
 //
 // Every window is fixed in simulated time, so the hash of the final frame of
 // each case is a fingerprint of the trajectory: it must not change when the
@@ -342,6 +345,19 @@ std::string hex(std::uint64_t h) {
   return buf;
 }
 
+// One line per case for other programs (exact counts, full precision).
+void printResultLine(const Window& w) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "bench-result case=%c n=%ld simulated=%.17g wall=%.17g cpu=%.17g collisions=%llu "
+                "events=%llu hash=%016llx\n",
+                w.name.size() > 1 ? w.name[1] : '?', w.n, w.sim, w.wall, w.cpu,
+                static_cast<unsigned long long>(w.collisions()),
+                static_cast<unsigned long long>(w.events()),
+                static_cast<unsigned long long>(w.hash));
+  std::cout << buf;
+}
+
 void printTables(const std::vector<Window>& ws) {
   std::cout << "\n### Throughput\n\n"
                "| case | N | simulated [s] | wall [s] | CPU [s] | collisions / wall s | "
@@ -388,8 +404,24 @@ std::vector<std::pair<char, OldRow>> runOld(const std::string& binary, const std
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) throw Error("bench: cannot run " + binary);
   char buf[4096];
+  std::vector<std::pair<char, OldRow>> table_rows;
   while (std::fgets(buf, sizeof buf, pipe)) {
     const std::string line = buf;
+    if (line.rfind("bench-result ", 0) == 0) {
+      std::istringstream ss(line.substr(13));
+      char name = '?';
+      OldRow r;
+      for (std::string kv; ss >> kv;) {
+        const std::size_t eq = kv.find('=');
+        if (eq == std::string::npos) continue;
+        const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+        if (key == "case" && !value.empty()) name = value[0];
+        if (key == "cpu") r.cpu = std::stod(value);
+        if (key == "collisions") r.collisions = std::stod(value);
+      }
+      rows.emplace_back(name, r);
+      continue;
+    }
     if (line.rfind("| (", 0) != 0) continue;
     std::vector<std::string> col;
     std::istringstream ss(line.substr(1));
@@ -399,8 +431,9 @@ std::vector<std::pair<char, OldRow>> runOld(const std::string& binary, const std
     const double wall = std::stod(col[3]);
     r.cpu = std::stod(col[4]);
     r.collisions = std::stod(col[5]) * 1e6 * wall;  // "x.yz M" per wall second
-    rows.emplace_back(col[0][1], r);
+    table_rows.emplace_back(col[0][1], r);
   }
+  if (rows.empty()) rows = table_rows;  // an older binary: the table's 3 digits
   const int status = pclose(pipe);
   if (status != 0 || rows.empty()) throw Error("bench: " + binary + " failed or printed no table");
   return rows;
@@ -491,6 +524,8 @@ int main(int argc, char** argv) {
     std::cerr << "panflow_bench: " << ex.what() << '\n';
     return 1;
   }
+  std::cout << '\n';
+  for (const Window& w : ws) printResultLine(w);
   printTables(ws);
   return 0;
 }

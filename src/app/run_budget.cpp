@@ -108,8 +108,11 @@ void checkRunBudget(const io::Scene& scene) {
                        " steps); use dem.time_step = 0 (derived from the contact time)");
     return;
   }
-  // Every particle takes part in at least one event per pan period (the
-  // bottom rises under it) and per free-fall time over sigma (it lands).
+  // A lower bound on collisions, not on the engine's events: in a driven bed
+  // every particle collides about once per pan period or more (the bottom
+  // lifts the bed) and once per free-fall time over sigma (it lands). The
+  // engine's bookkeeping events (neighbour-list rebuilds, rechecks) and the
+  // extra collisions of dense beds come on top.
   const double fall_rate = std::sqrt(c.material.gravity / sigma);
   const double rate = std::max(c.pan.frequency, fall_rate);
   const double events = static_cast<double>(c.particles) * simulated * rate;

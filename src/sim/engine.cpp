@@ -87,7 +87,7 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
   for (std::size_t i = 0; i < n; ++i)
     state_[i] = {initial.position[i], initial.velocity[i],
                  spin ? initial.spin[i] : Vec3(Vec3::Zero()), now_};
-  events_.assign(n, Event{kInf, -1, 0, EventKind::Recheck});
+  events_.assign(n, Event{-1, 0, EventKind::Recheck});
   count_.assign(n, 0);
   storm_.assign(n, StormWindow{});
   last_collision_.assign(n, -kInf);
@@ -287,7 +287,12 @@ void Engine::predict(std::uint32_t i) {
   // (the gap functions change there).
   double limit = near ? now_ + horizon_ : kInf;
   if (!drive_on_) limit = std::min(limit, std::max(config_.pan.drive_start, now_));
-  Event best{limit, -1, 0, EventKind::Recheck};
+  struct Candidate {
+    double time;
+    std::int32_t partner;
+    std::uint32_t partner_count;
+    EventKind kind;
+  } best{limit, -1, 0, EventKind::Recheck};
   const double exit = shellExitTime(i);
   if (exit < best.time) best = {exit, -1, 0, EventKind::Rebuild};
 
@@ -328,7 +333,7 @@ void Engine::predict(std::uint32_t i) {
     }
   }
 
-  events_[i] = best;
+  events_[i] = {best.partner, best.partner_count, best.kind};
   queue_->update(i, best.time);
 }
 
@@ -353,7 +358,7 @@ void Engine::advanceTo(double t) {
       continue;
     }
     const std::uint32_t i = queue_->top();
-    const double te = events_[i].time;
+    const double te = queue_->topTime();
     if (te > t) break;
     if (te < now_) {
       // Time must never go backwards: an event predicted in the past is a bug

@@ -28,11 +28,11 @@ void expectQueueMatchesReference() {
   Rng rng(41);
   std::vector<double> times(n);
   for (auto& t : times) t = rng.uniform() < 0.1 ? inf : rng.uniform(0, 1);
-  Queue heap;
+  Queue fast;
   ReferenceQueue ref;
-  heap.reset(times);
+  fast.reset(times);
   ref.reset(times);
-  ASSERT_EQ(heap.top(), ref.top());
+  ASSERT_EQ(fast.top(), ref.top());
   for (int k = 0; k < 100000; ++k) {
     const auto i = static_cast<std::uint32_t>(rng.next() % n);
     const double u = rng.uniform();
@@ -42,34 +42,32 @@ void expectQueueMatchesReference() {
     else if (u < 0.5)
       t = std::floor(rng.uniform(0, 20)) / 20;  // many exact ties
     else if (u < 0.6)
-      t = heap.topTime();  // tie with the top
+      t = fast.topTime();  // tie with the top
     else if (u < 0.7)
       t = inf;
     else if (u < 0.85)
-      t = heap.topTime() + rng.uniform(0, 0.01);  // the pop-and-repredict pattern
+      t = fast.topTime() + rng.uniform(0, 0.01);  // the pop-and-repredict pattern
     else
       t = times[i] + rng.uniform(-0.01, 0.01);  // small moves
     times[i] = t;
-    heap.update(i, t);
+    fast.update(i, t);
     ref.update(i, t);
-    ASSERT_EQ(heap.top(), ref.top()) << "update " << k;
-    ASSERT_EQ(heap.topTime(), ref.topTime()) << "update " << k;
+    ASSERT_EQ(fast.top(), ref.top()) << "update " << k;
+    ASSERT_EQ(fast.topTime(), ref.topTime()) << "update " << k;
     // The top is the smallest time, ties by smallest index.
     if (k % 997 == 0) {
       std::uint32_t best = 0;
       for (std::uint32_t j = 1; j < n; ++j)
         if (times[j] < times[best]) best = j;
-      ASSERT_EQ(heap.top(), best) << "update " << k;
+      ASSERT_EQ(fast.top(), best) << "update " << k;
     }
     if (k % 20000 == 19999) {  // reset in the middle
-      heap.reset(times);
+      fast.reset(times);
       ref.reset(times);
-      ASSERT_EQ(heap.top(), ref.top());
+      ASSERT_EQ(fast.top(), ref.top());
     }
   }
 }
-
-TEST(EventQueue, HeapMatchesReferenceUnderRandomUpdates) { expectQueueMatchesReference<HeapQueue>(); }
 
 TEST(EventQueue, CalendarMatchesReferenceUnderRandomUpdates) {
   expectQueueMatchesReference<CalendarQueue>();

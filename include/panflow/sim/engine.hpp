@@ -64,8 +64,8 @@ class Engine {
     Vec3 r, v, w;  // state at local time t
     double t;
   };
+  // A particle's pending event; its time is kept by the queue alone.
   struct Event {
-    double time;
     std::int32_t partner;  // pair: the other particle
     std::uint32_t partner_count;
     EventKind kind;

@@ -1,6 +1,7 @@
 // Event queues over particles (Lubachevsky: one pending event per particle).
-// The fast queue is an indexed 4-ary heap; the reference queue is a
-// std::set, slow and obviously right, and the fast one is tested against it.
+// The fast queue is a calendar queue; the reference queue is a std::set,
+// slow and obviously right, and the fast one is tested against it (the
+// binary heap the engine used before was removed with its last user).
 #pragma once
 
 #include <algorithm>
@@ -19,81 +20,9 @@ class EventQueue {
   virtual void reset(const std::vector<double>& times) = 0;
   // Particle i's pending event now happens at `time`.
   virtual void update(std::uint32_t i, double time) = 0;
-  virtual std::uint32_t top() const = 0;
-  virtual double topTime() const = 0;
-};
-
-// Indexed d-ary min-heap (d = 4: half the depth of a binary heap, and the
-// four children of a node share a cache line) with the times stored in the
-// heap's own entries; ties broken by particle index so that both queues pop
-// in the same order (determinism).
-class HeapQueue final : public EventQueue {
- public:
-  void reset(const std::vector<double>& times) override {
-    const auto n = static_cast<std::uint32_t>(times.size());
-    heap_.resize(n);
-    slot_.resize(n);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      heap_[i] = {times[i], i};
-      slot_[i] = i;
-    }
-    for (std::uint32_t k = n / kArity + 1; k-- > 0;)
-      if (k < n) siftDown(k);
-  }
-  void update(std::uint32_t i, double time) override {
-    const std::uint32_t k = slot_[i];
-    const Entry e{time, i};
-    if (before(e, heap_[k]))
-      siftUp(k, e);
-    else
-      siftDown(k, e);
-  }
-  std::uint32_t top() const override { return heap_[0].id; }
-  double topTime() const override { return heap_[0].time; }
-
- private:
-  static constexpr std::uint32_t kArity = 2;
-  struct Entry {
-    double time;
-    std::uint32_t id;
-  };
-  static bool before(const Entry& a, const Entry& b) {
-    return a.time < b.time || (a.time == b.time && a.id < b.id);
-  }
-  void place(std::uint32_t k, const Entry& e) {
-    heap_[k] = e;
-    slot_[e.id] = k;
-  }
-  void siftUp(std::uint32_t k, const Entry& e) {
-    while (k > 0) {
-      const std::uint32_t parent = (k - 1) / kArity;
-      if (!before(e, heap_[parent])) break;
-      place(k, heap_[parent]);
-      k = parent;
-    }
-    place(k, e);
-  }
-  void siftDown(std::uint32_t k) {
-    const Entry e = heap_[k];  // a copy: the sift overwrites heap_[k]
-    siftDown(k, e);
-  }
-  void siftDown(std::uint32_t k, const Entry& e) {
-    const auto n = static_cast<std::uint32_t>(heap_.size());
-    for (;;) {
-      const std::uint32_t first = kArity * k + 1;
-      if (first >= n) break;
-      std::uint32_t best = first;
-      const std::uint32_t last = std::min(first + kArity, n);
-      for (std::uint32_t c = first + 1; c < last; ++c)
-        if (before(heap_[c], heap_[best])) best = c;
-      if (!before(heap_[best], e)) break;
-      place(k, heap_[best]);
-      k = best;
-    }
-    place(k, e);
-  }
-  std::vector<Entry> heap_;
-  std::vector<std::uint32_t> slot_;
+  // The earliest (time, index). Not const: a queue may finish lazy work here.
+  virtual std::uint32_t top() = 0;
+  virtual double topTime() = 0;
 };
 
 // Calendar queue (Brown 1988, as event-driven hard-sphere codes use it): the
@@ -125,11 +54,11 @@ class CalendarQueue final : public EventQueue {
       top_ = i;
     }
   }
-  std::uint32_t top() const override {
+  std::uint32_t top() override {
     if (!top_valid_) findTop();
     return top_;
   }
-  double topTime() const override { return time_[top()]; }
+  double topTime() override { return time_[top()]; }
 
  private:
   static constexpr std::int64_t kNever = INT64_MAX;  // infinite time: in no bucket
@@ -171,7 +100,7 @@ class CalendarQueue final : public EventQueue {
   }
   // The earliest entry: scan buckets from the current one, taking in each
   // only the entries of that slot (the ring holds later years too).
-  void findTop() const {
+  void findTop() {
     top_valid_ = true;
     top_ = 0;
     if (finite_ == 0) {  // every time infinite: the smallest index
@@ -199,7 +128,7 @@ class CalendarQueue final : public EventQueue {
     bad_ += 64;  // a sign that the width is far too small
     findTop();
   }
-  void noteScan(std::uint64_t scanned) const {
+  void noteScan(std::uint64_t scanned) {
     // Re-tune when scans average more than ~16 entries or empty buckets.
     work_ += scanned;
     if (++pops_ < 4 * slot_.size() + 64) return;
@@ -236,11 +165,11 @@ class CalendarQueue final : public EventQueue {
   std::vector<std::uint32_t> next_, prev_, head_;
   double origin_ = 0, width_ = 1;
   std::size_t finite_ = 0;
-  mutable std::int64_t current_ = 0;  // no entry is in an earlier slot
-  mutable std::uint32_t top_ = 0;
-  mutable bool top_valid_ = false;
-  mutable bool retune_due_ = false;
-  mutable std::uint64_t work_ = 0, pops_ = 0, bad_ = 0;
+  std::int64_t current_ = 0;  // no entry is in an earlier slot
+  std::uint32_t top_ = 0;
+  bool top_valid_ = false;
+  bool retune_due_ = false;
+  std::uint64_t work_ = 0, pops_ = 0, bad_ = 0;
 };
 
 class ReferenceQueue final : public EventQueue {
@@ -255,8 +184,8 @@ class ReferenceQueue final : public EventQueue {
     time_[i] = time;
     set_.emplace(time, i);
   }
-  std::uint32_t top() const override { return set_.begin()->second; }
-  double topTime() const override { return set_.begin()->first; }
+  std::uint32_t top() override { return set_.begin()->second; }
+  double topTime() override { return set_.begin()->first; }
 
  private:
   std::vector<double> time_;
