@@ -7,6 +7,9 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
 #include <thread>
 #include <vector>
 
@@ -66,6 +69,16 @@ int processesMentioning(const std::string& text) {
     if (cmd.find("sweep-point") != std::string::npos && cmd.find(text) != std::string::npos) ++n;
   }
   return n;
+}
+
+// CRC-32 of zlib and PNG (docs/snapshot-format.md), bit by bit.
+std::uint32_t crc32(const char* data, std::size_t n) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < n; ++i) {
+    c ^= static_cast<unsigned char>(data[i]);
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return c ^ 0xFFFFFFFFu;
 }
 
 }  // namespace
@@ -219,6 +232,44 @@ TEST(Robust, ARunPastItsWallLimitStopsWithTheEstimate) {
   EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
   EXPECT_FALSE(anyTempFile(out));
   fs::remove_all(out);
+}
+
+// A saved state with a particle far outside the pan, or a speed beyond what
+// double precision holds (checksums valid: an edited, not a damaged file), is
+// bad input naming the file, frame and particle (exit 1), not an escape.
+TEST(Robust, AnImpossibleSavedStateIsBadInput) {
+  const fs::path dir = freshDir("initial_state");
+  const std::string small =
+      " --set physics.particles=40 --set 'physics.pan_radius=\"4 sigma\"' --out ";
+  const Result made = panflow("simulate -q --duration 0.03 --set run.settle_time=0.01" + small +
+                              (dir / "src").string());
+  ASSERT_EQ(made.status, 0) << made.output;
+  const std::string good = slurp(dir / "src" / "snapshots.pfs");
+  const std::size_t text =
+      static_cast<unsigned char>(good[84]) | static_cast<unsigned char>(good[85]) << 8;
+  const std::size_t header = 92 + text, n = 40, frame = 40 + 72 * n;
+  const std::size_t last = header + ((good.size() - header) / frame - 1) * frame;
+  struct Case {
+    std::size_t offset;  // in the last frame
+    const char* named;
+  };
+  for (const Case& c : {Case{36, "position (1e+300"}, Case{36 + 24 * n, "velocity (1e+300"}}) {
+    std::string bad = good;
+    const double huge = 1e300;
+    std::memcpy(bad.data() + last + c.offset, &huge, 8);
+    const std::uint32_t crc = crc32(bad.data() + last, frame - 4);
+    std::memcpy(bad.data() + last + frame - 4, &crc, 4);
+    const fs::path file = dir / "edited.pfs";
+    { std::ofstream(file, std::ios::binary) << bad; }
+    const Result r = panflow("simulate -q --duration 0.01 --set run.initial=" + file.string() +
+                             small + (dir / "out").string());
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find("run.initial = \"" + file.string() + "\""), std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("particle 0: " + std::string(c.named)), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("escape"), std::string::npos) << r.output;
+  }
+  fs::remove_all(dir);
 }
 
 // The first SIGINT ends a run whose engine cannot reach a frame soon: the
