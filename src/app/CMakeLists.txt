@@ -5,7 +5,7 @@ add_executable(panflow main.cpp command.cpp cli_options.cpp
   export_cmd.cpp figure_files.cpp sweep.cpp sweep_outputs.cpp thumbnail.cpp method.cpp job_pool.cpp chart.cpp chart_settings.cpp stability.cpp fidelity.cpp interrupt.cpp run_budget.cpp
   report.cpp report_page.cpp strobe_clip.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/chart_data.cpp)
-target_sources(panflow PRIVATE wall_watchdog.cpp)
+target_sources(panflow PRIVATE wall_watchdog.cpp saved_frames.cpp)
 # The built-in chart (run.fidelity): scenes/default.chart.csv, embedded.
 set(chart_csv ${PROJECT_SOURCE_DIR}/scenes/default.chart.csv)
 file(READ ${chart_csv} PANFLOW_CHART_CSV)

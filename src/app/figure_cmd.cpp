@@ -18,6 +18,7 @@
 #include "panflow/io/provenance.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
+#include "saved_frames.hpp"
 #include "simulate.hpp"
 
 namespace panflow::app {
@@ -254,7 +255,9 @@ int makeFigure(const FigureOptions& o) {
     const long from = std::max(0L, n - o.snapshots);
     for (long i = from; i < n; ++i) {
       if (stopRequested()) return 130;
-      collector.add(reader.read(static_cast<std::size_t>(i)));
+      const sim::Frame frame = reader.read(static_cast<std::size_t>(i));
+      checkFrameFitsScene(frame, scene, "snapshot file " + o.from + ", frame " + std::to_string(i));
+      collector.add(frame);
     }
     const fs::path out = o.out_dir.empty() ? fs::path(o.from).parent_path() : fs::path(o.out_dir);
     std::vector<std::string> outputs{o.kind + ".csv"};

@@ -12,6 +12,7 @@
 #include "panflow/io/scene.hpp"
 #include "panflow/io/snapshot.hpp"
 #include "progress.hpp"
+#include "saved_frames.hpp"
 #include "simulate.hpp"
 
 namespace panflow::app {
@@ -60,9 +61,14 @@ int renderSnapshots(const RenderOptions& options) {
     // Nearest stored frame (frames are evenly spaced in a snapshot file).
     const long index = spacing > 0 ? std::lround((t - t0) / spacing) : 0;
     const long clamped = std::clamp(index, 0L, static_cast<long>(count) - 1);
-    repeated += clamped == previous;
+    const bool again = clamped == previous;
+    repeated += again;
     previous = clamped;
     const sim::Frame frame = reader.read(static_cast<std::size_t>(clamped));
+    if (!again)
+      checkFrameFitsScene(frame, scene,
+                          "snapshot file " + options.snapshots + ", frame " +
+                              std::to_string(clamped));
     worst_offset = std::max(worst_offset, std::abs(frame.time - t));
     movie->consume(frame);
     progress.update(double(++read), 0, movie->backlog());

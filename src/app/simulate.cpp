@@ -24,6 +24,7 @@
 #include "panflow/sim/initial.hpp"
 #include "progress.hpp"
 #include "run_budget.hpp"
+#include "saved_frames.hpp"
 #include "sinks.hpp"
 #include "wall_watchdog.hpp"
 
@@ -42,38 +43,6 @@ std::string approx(double x) {
   char b[32];
   std::snprintf(b, sizeof b, "%.3g", x);
   return b;
-}
-
-std::string vectorText(const Vec3& v) {
-  char b[96];
-  std::snprintf(b, sizeof b, "(%.6g, %.6g, %.6g)", v.x(), v.y(), v.z());
-  return b;
-}
-
-// A saved state is input: a particle outside this scene's pan, or moving or
-// spinning faster than double precision holds for the engine, is refused
-// here (exit 1) instead of being found by the engine as an escape or a NaN
-// (a physics failure).
-void checkSavedState(const io::Scene& scene, const sim::Frame& f, long index) {
-  const sim::CellGrid grid =
-      sim::CellGrid::forPan(scene.sim.pan, scene.sim.material, scene.sim.engine.cell_factor);
-  const auto tooFast = [](const Vec3& v) { return !(v.norm() <= kMaxLengthMetres); };
-  for (std::size_t i = 0; i < f.position.size(); ++i) {
-    int cell[3];
-    std::string what;
-    if (!grid.locate(f.position[i], cell))
-      what = "position " + vectorText(f.position[i]) + " m is outside this scene's pan";
-    else if (tooFast(f.velocity[i]))
-      what = "velocity " + vectorText(f.velocity[i]) + " m/s is not finite or above " +
-             approx(kMaxLengthMetres) + " m/s";
-    else if (tooFast(f.spin[i]))
-      what = "spin " + vectorText(f.spin[i]) + " rad/s is not finite or above " +
-             approx(kMaxLengthMetres) + " rad/s";
-    if (!what.empty())
-      throw InputError(scene.source + ": run.initial = " + io::tomlQuote(scene.run.initial) +
-                       ", frame " + std::to_string(index) + ": particle " + std::to_string(i) +
-                       ": " + what + " (a damaged or foreign snapshot)");
-  }
 }
 
 // Random bed settled from t = 0, or a saved frame continued on its own clock
@@ -112,7 +81,9 @@ Start initialState(const io::Scene& scene) {
     throw InputError(scene.source + ": run.initial_frame = " + std::to_string(index) +
                      " but the snapshot has frames 0.." + std::to_string(last));
   sim::Frame f = reader.read(static_cast<std::size_t>(index));
-  checkSavedState(scene, f, index);
+  checkFrameFitsScene(f, scene,
+                      scene.source + ": run.initial = " + io::tomlQuote(scene.run.initial) +
+                          ", frame " + std::to_string(index));
   s.state = {std::move(f.position), std::move(f.velocity), std::move(f.spin)};
   s.time = f.time;
   s.drive_start = f.time - f.drive_time;

@@ -236,7 +236,8 @@ TEST(Robust, ARunPastItsWallLimitStopsWithTheEstimate) {
 
 // A saved state with a particle far outside the pan, or a speed beyond what
 // double precision holds (checksums valid: an edited, not a damaged file), is
-// bad input naming the file, frame and particle (exit 1), not an escape.
+// bad input naming the file, frame and particle (exit 1), not an escape; and
+// render and figure refuse to draw it.
 TEST(Robust, AnImpossibleSavedStateIsBadInput) {
   const fs::path dir = freshDir("initial_state");
   const std::string small =
@@ -268,6 +269,17 @@ TEST(Robust, AnImpossibleSavedStateIsBadInput) {
         << r.output;
     EXPECT_NE(r.output.find("particle 0: " + std::string(c.named)), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find("escape"), std::string::npos) << r.output;
+    // Drawing it is refused the same way, and nothing is written.
+    for (const std::string& draw :
+         {"render -q " + file.string() + " --set render.width=64 --set render.height=48",
+          "figure -q --kind velocity-bottom --from " + file.string()}) {
+      const Result d = panflow(draw + " --out " + (dir / "drawn").string());
+      EXPECT_EQ(d.status, 1) << draw << ": " << d.output;
+      EXPECT_NE(d.output.find("particle 0: " + std::string(c.named)), std::string::npos)
+          << d.output;
+      EXPECT_FALSE(fs::exists(dir / "drawn" / "movie.mp4"));
+      EXPECT_FALSE(fs::exists(dir / "drawn" / "velocity-bottom.png"));
+    }
   }
   fs::remove_all(dir);
 }
