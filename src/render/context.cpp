@@ -57,6 +57,10 @@ void prepareProcess() {
       const unsigned n = std::max(1u, std::thread::hardware_concurrency());
       setenv("LP_NUM_THREADS", std::to_string(n).c_str(), 0);
     }
+    // No shader cache in ~/.cache: panflow writes nothing outside --out
+    // (compiling panflow's few shaders anew costs milliseconds). A user's
+    // own setting wins.
+    setenv("MESA_SHADER_CACHE_DISABLE", "true", 0);
     // glibc's own malloc thresholds stay: raising M_MMAP_THRESHOLD to keep
     // llvmpipe's per-frame buffers mapped saved about 240 page faults per
     // 720p frame (under 1% of a frame's CPU time) and cost 11-15 MB of peak

@@ -284,6 +284,24 @@ TEST(Robust, AnImpossibleSavedStateIsBadInput) {
   fs::remove_all(dir);
 }
 
+// Rendering writes nothing outside --out: no shader cache (Mesa keeps one in
+// $XDG_CACHE_HOME, else in the user's ~/.cache, unless told not to).
+TEST(Robust, RenderingWritesNothingOutsideTheOutputFolder) {
+  const fs::path cache = freshDir("cache_home"), out = freshDir("cache_home_out");
+  fs::create_directories(cache);
+  const Result r = run("env -u MESA_SHADER_CACHE_DISABLE XDG_CACHE_HOME=" + cache.string() + " " +
+                       std::string(PANFLOW_BINARY) +
+                       " run -q --duration 0.02 --set run.settle_time=0.01 --set "
+                       "physics.particles=40 --set 'physics.pan_radius=\"4 sigma\"' --set "
+                       "render.width=64 --set render.height=48 --set render.start=0 --out " +
+                       out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "movie.mp4"));
+  EXPECT_TRUE(fs::is_empty(cache)) << "something was written into XDG_CACHE_HOME";
+  fs::remove_all(cache);
+  fs::remove_all(out);
+}
+
 // The first SIGINT ends a run whose engine cannot reach a frame soon: the
 // watchdog removes the temp files and leaves a summary saying "interrupted".
 TEST(Robust, FirstSignalEndsARunDeepInTheEngine) {
