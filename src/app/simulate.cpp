@@ -20,9 +20,11 @@
 #include "panflow/io/csv.hpp"
 #include "panflow/io/provenance.hpp"
 #include "panflow/io/snapshot.hpp"
+#include "panflow/sim/engine.hpp"
 #include "panflow/sim/initial.hpp"
 #include "progress.hpp"
 #include "run_budget.hpp"
+#include "saved_frames.hpp"
 #include "sinks.hpp"
 #include "wall_watchdog.hpp"
 
@@ -35,6 +37,13 @@ struct Start {
   double time = 0;
   double drive_start = 0;
 };
+
+// Three significant digits, for the numbers of a diagnosis.
+std::string approx(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
+}
 
 // Random bed settled from t = 0, or a saved frame continued on its own clock
 // and pan phase (run.settle_time does not apply then).
@@ -72,6 +81,9 @@ Start initialState(const io::Scene& scene) {
     throw InputError(scene.source + ": run.initial_frame = " + std::to_string(index) +
                      " but the snapshot has frames 0.." + std::to_string(last));
   sim::Frame f = reader.read(static_cast<std::size_t>(index));
+  checkFrameFitsScene(f, scene,
+                      scene.source + ": run.initial = " + io::tomlQuote(scene.run.initial) +
+                          ", frame " + std::to_string(index));
   s.state = {std::move(f.position), std::move(f.velocity), std::move(f.spin)};
   s.time = f.time;
   s.drive_start = f.time - f.drive_time;
@@ -83,13 +95,6 @@ std::string num(double x) {
   o.precision(10);
   o << x;
   return o.str();
-}
-
-// Three significant digits, for the numbers of a diagnosis.
-std::string approx(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", x);
-  return b;
 }
 
 std::string quoted(const std::string& s) {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "panflow/analysis/sweep.hpp"
+#include "panflow/analysis/state_point.hpp"
 #include "panflow/figures/canvas.hpp"
 #include "panflow/figures/sweep_figures.hpp"
 
