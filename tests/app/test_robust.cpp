@@ -7,6 +7,9 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
 #include <thread>
 #include <vector>
 
@@ -66,6 +69,16 @@ int processesMentioning(const std::string& text) {
     if (cmd.find("sweep-point") != std::string::npos && cmd.find(text) != std::string::npos) ++n;
   }
   return n;
+}
+
+// CRC-32 of zlib and PNG (docs/snapshot-format.md), bit by bit.
+std::uint32_t crc32(const char* data, std::size_t n) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < n; ++i) {
+    c ^= static_cast<unsigned char>(data[i]);
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return c ^ 0xFFFFFFFFu;
 }
 
 }  // namespace
@@ -218,6 +231,74 @@ TEST(Robust, ARunPastItsWallLimitStopsWithTheEstimate) {
   EXPECT_FALSE(fs::exists(out / "measures.csv"));
   EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
   EXPECT_FALSE(anyTempFile(out));
+  fs::remove_all(out);
+}
+
+// A saved state with a particle far outside the pan, or a speed beyond what
+// double precision holds (checksums valid: an edited, not a damaged file), is
+// bad input naming the file, frame and particle (exit 1), not an escape; and
+// render and figure refuse to draw it.
+TEST(Robust, AnImpossibleSavedStateIsBadInput) {
+  const fs::path dir = freshDir("initial_state");
+  const std::string small =
+      " --set physics.particles=40 --set 'physics.pan_radius=\"4 sigma\"' --out ";
+  const Result made = panflow("simulate -q --duration 0.03 --set run.settle_time=0.01" + small +
+                              (dir / "src").string());
+  ASSERT_EQ(made.status, 0) << made.output;
+  const std::string good = slurp(dir / "src" / "snapshots.pfs");
+  const std::size_t text =
+      static_cast<unsigned char>(good[84]) | static_cast<unsigned char>(good[85]) << 8;
+  const std::size_t header = 92 + text, n = 40, frame = 40 + 72 * n;
+  const std::size_t last = header + ((good.size() - header) / frame - 1) * frame;
+  struct Case {
+    std::size_t offset;  // in the last frame
+    const char* named;
+  };
+  for (const Case& c : {Case{36, "position (1e+300"}, Case{36 + 24 * n, "velocity (1e+300"}}) {
+    std::string bad = good;
+    const double huge = 1e300;
+    std::memcpy(bad.data() + last + c.offset, &huge, 8);
+    const std::uint32_t crc = crc32(bad.data() + last, frame - 4);
+    std::memcpy(bad.data() + last + frame - 4, &crc, 4);
+    const fs::path file = dir / "edited.pfs";
+    { std::ofstream(file, std::ios::binary) << bad; }
+    const Result r = panflow("simulate -q --duration 0.01 --set run.initial=" + file.string() +
+                             small + (dir / "out").string());
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find("run.initial = \"" + file.string() + "\""), std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("particle 0: " + std::string(c.named)), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("escape"), std::string::npos) << r.output;
+    // Drawing it is refused the same way, and nothing is written.
+    for (const std::string& draw :
+         {"render -q " + file.string() + " --set render.width=64 --set render.height=48",
+          "figure -q --kind velocity-bottom --from " + file.string()}) {
+      const Result d = panflow(draw + " --out " + (dir / "drawn").string());
+      EXPECT_EQ(d.status, 1) << draw << ": " << d.output;
+      EXPECT_NE(d.output.find("particle 0: " + std::string(c.named)), std::string::npos)
+          << d.output;
+      EXPECT_FALSE(fs::exists(dir / "drawn" / "movie.mp4"));
+      EXPECT_FALSE(fs::exists(dir / "drawn" / "velocity-bottom.png"));
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// Rendering writes nothing outside --out: no shader cache (Mesa keeps one in
+// $XDG_CACHE_HOME, else in the user's ~/.cache, unless told not to).
+TEST(Robust, RenderingWritesNothingOutsideTheOutputFolder) {
+  const fs::path cache = freshDir("cache_home"), out = freshDir("cache_home_out");
+  fs::create_directories(cache);
+  const Result r = run("env -u MESA_SHADER_CACHE_DISABLE XDG_CACHE_HOME=" + cache.string() + " " +
+                       std::string(PANFLOW_BINARY) +
+                       " run -q --duration 0.02 --set run.settle_time=0.01 --set "
+                       "physics.particles=40 --set 'physics.pan_radius=\"4 sigma\"' --set "
+                       "render.width=64 --set render.height=48 --set render.start=0 --out " +
+                       out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "movie.mp4"));
+  EXPECT_TRUE(fs::is_empty(cache)) << "something was written into XDG_CACHE_HOME";
+  fs::remove_all(cache);
   fs::remove_all(out);
 }
 
