@@ -9,11 +9,17 @@ namespace {
 SceneArgs scene_args;
 std::string out_dir;
 bool quiet = false;
+int replicas = 1;
 
 void addOptions(CLI::App& command) {
   addSceneArgs(command, scene_args);
   command.add_option("--out", out_dir, "output folder (default output/<scene name>)");
   command.add_flag("--quiet,-q", quiet, "no progress bar");
+  command
+      .add_option("--replicas", replicas,
+                  "run the scene with K seeds (run.seed, run.seed + 1, ...) into replica-<k>/ "
+                  "and write the combined measures and regime to summary.toml")
+      ->check(CLI::Range(1, 1000));
 }
 
 int run() {
@@ -22,7 +28,7 @@ int run() {
   options.out_dir = out_dir;
   options.progress = !quiet;
   options.wall_limit = scene_args.wall_limit;
-  return simulate(scene, options);
+  return replicas > 1 ? simulateReplicas(scene, options, replicas) : simulate(scene, options);
 }
 
 const CommandRegistration registration{Command{

@@ -24,6 +24,11 @@ void addOptions(CLI::App& command) {
       ->capture_default_str();
   command.add_option("--duration", duration, "driven time per point [s] (overrides run.duration)")
       ->check(positiveNumber());
+  command
+      .add_option("--replicas", options.replicas,
+                  "seeds per point (run.seed, run.seed + 1, ...): the measures are their mean, "
+                  "with errors that include the seed-to-seed spread, and the regime uses them")
+      ->check(CLI::Range(1, 1000));
   command.add_flag("--retry-failed", options.retry_failed,
                    "run again the points recorded as failed");
   command.add_flag("--no-thumbnails", no_thumbnails, "no thumbnails (and no atlas)");

@@ -15,6 +15,7 @@ void addOptions(CLI::App& command) {
   command.add_option("--out", options.out_dir, "the point's folder")->required();
   command.add_flag("--no-thumbnail", no_thumbnail, "no thumbnail");
   command.add_flag("--movie", options.movie, "a stroboscopic clip (clip.mp4)");
+  command.add_option("--replicas", options.replicas, "seeds combined")->check(CLI::Range(1, 1000));
 }
 
 int run() {

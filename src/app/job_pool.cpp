@@ -85,6 +85,7 @@ pid_t spawnWorker(const std::string& self, const PoolOptions& o, const PointJob&
   if (!p.scene.empty()) args.push_back(p.scene);
   for (const std::string& s : p.sets) args.insert(args.end(), {"--set", s});
   if (!o.thumbnails) args.push_back("--no-thumbnail");
+  if (p.replicas > 1) args.insert(args.end(), {"--replicas", std::to_string(p.replicas)});
   if (o.movies) args.push_back("--movie");
   fs::create_directories(p.dir);
   const std::string log = (p.dir / "log.txt").string();
@@ -199,9 +200,17 @@ bool underMpi() {
 
 }  // namespace
 
+namespace {
+std::uint64_t jobHash(const io::Scene& scene, int replicas) {
+  std::string text = io::resolvedSceneToml(scene);
+  if (replicas > 1) text += "\n# replicas = " + std::to_string(replicas) + "\n";
+  return io::textHash(text);
+}
+}  // namespace
+
 int sweepPoint(const SweepPointOptions& o) {
   const io::Scene scene = loadAny(o.scene, o.sets);
-  const std::uint64_t hash = io::textHash(io::resolvedSceneToml(scene));
+  const std::uint64_t hash = jobHash(scene, o.replicas);
   SimulateResult run;
   SimulateOptions so;
   so.out_dir = o.out_dir;
@@ -216,7 +225,10 @@ int sweepPoint(const SweepPointOptions& o) {
       return makeStrobeClipSink(scene, config, clip, transient, t_end);
     };
   }
-  simulate(scene, so);
+  if (o.replicas > 1)
+    simulateReplicas(scene, so, o.replicas);
+  else
+    simulate(scene, so);
   if (run.status == "interrupted") return 130;
   StatePointResult r = run.point;
   if (o.thumbnail && !run.last_mark.position.empty()) {
@@ -238,14 +250,15 @@ std::string failureKind(const std::string& failure) {
              : "failed";
 }
 
-PointJob makePointJob(const std::string& scene, std::vector<std::string> sets,
-                      const fs::path& dir) {
+PointJob makePointJob(const std::string& scene, std::vector<std::string> sets, const fs::path& dir,
+                      int replicas) {
   // A job keeps only what it needs: no snapshots, no per-frame CSV (first,
   // so the caller's overrides can still ask for them).
   sets.insert(sets.begin(), {"output.snapshots=false", "output.measures=false"});
   PointJob job;
   job.scene = scene;
-  job.scene_hash = io::textHash(io::resolvedSceneToml(loadAny(scene, sets)));
+  job.scene_hash = jobHash(loadAny(scene, sets), replicas);
+  job.replicas = replicas;
   job.sets = std::move(sets);
   job.dir = dir;
   job.result_path = dir;
@@ -327,8 +340,8 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
   for (std::size_t i = static_cast<std::size_t>(mpi.rank()); i < pending.size();
        i += static_cast<std::size_t>(mpi.ranks())) {
     SweepPointOptions po{
-        pending[i]->scene, pending[i]->sets, pending[i]->dir.string(), o.thumbnails, true,
-        o.movies};
+        pending[i]->scene, pending[i]->sets,    pending[i]->dir.string(), o.thumbnails, true,
+        o.movies,          pending[i]->replicas};
     fs::create_directories(po.out_dir);
     if (sweepPoint(po) == 130) {
       completed = false;

@@ -19,14 +19,17 @@ struct PointJob {
   std::vector<std::string> sets;      // overrides of the base scene for this job
   std::filesystem::path dir;          // the job's folder (summary, log, thumbnail)
   std::filesystem::path result_path;  // <dir>.toml, written last
-  std::uint64_t scene_hash = 0;       // of the resolved scene of this job
+  std::uint64_t scene_hash = 0;       // of the resolved scene of this job (and the replicas)
+  int replicas = 1;                   // seeds run.seed, run.seed + 1, ... combined
 };
 
 // A job for `scene` (empty: the built-in default) with these overrides in
 // folder `dir`, writing no snapshots or per-frame CSV unless the overrides
 // ask; loads the scene (InputError on bad input) to hash it.
+// With replicas > 1 the point runs that many seeds (simulateReplicas), and
+// its hash covers the count, so a sweep with another count runs it again.
 PointJob makePointJob(const std::string& scene, std::vector<std::string> sets,
-                      const std::filesystem::path& dir);
+                      const std::filesystem::path& dir, int replicas = 1);
 
 struct PoolOptions {
   std::string self;  // the panflow executable (workers)
@@ -85,6 +88,7 @@ struct SweepPointOptions {
   bool thumbnail = true;
   bool quiet = false;  // no result line on stderr (MPI ranks report their own)
   bool movie = false;  // clip.mp4 (strobe_clip.hpp)
+  int replicas = 1;    // seeds combined (simulateReplicas)
 };
 int sweepPoint(const SweepPointOptions& options);
 

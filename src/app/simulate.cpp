@@ -621,3 +621,113 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
 }
 
 }  // namespace panflow::app
+
+namespace panflow::app {
+
+int simulateReplicas(const io::Scene& scene, const SimulateOptions& options, int replicas) {
+  namespace fs = std::filesystem;
+  if (replicas < 1)
+    throw InputError("--replicas " + std::to_string(replicas) + ": must be at least 1");
+  const fs::path out =
+      options.out_dir.empty() ? fs::path("output") / scene.name : fs::path(options.out_dir);
+  std::vector<std::string> names{"summary.toml"};
+  for (int k = 1; k <= replicas; ++k) names.push_back("replica-" + std::to_string(k));
+  io::claimOutputFolder(out.string(), names);
+
+  std::vector<RunRecord> records;
+  std::vector<SimulateResult> results(static_cast<std::size_t>(replicas));
+  std::string status = "completed", failure;
+  int code = 0;
+  double wall = 0, simulated = 0, work = 0;
+  std::ostringstream runs;
+  for (int k = 0; k < replicas && status == "completed"; ++k) {
+    io::Scene replica = scene;
+    replica.run.seed = scene.run.seed + static_cast<std::uint64_t>(k);
+    SimulateOptions o = options;
+    o.out_dir = (out / ("replica-" + std::to_string(k + 1))).string();
+    o.result = &results[k];
+    if (k > 0) o.extra_sink = nullptr;  // a movie or clip of the first seed only
+    code = simulate(replica, o);
+    const SimulateResult& r = results[k];
+    runs << (k ? ", " : "") << "{ folder = " << quoted("replica-" + std::to_string(k + 1))
+         << ", seed = " << replica.run.seed << ", status = " << quoted(r.status) << " }";
+    wall += r.point.wall_seconds, simulated += r.point.simulated_time, work += r.point.events;
+    if (r.status != "completed") {
+      status = r.status == "interrupted" ? "interrupted" : "failed";
+      failure = "replica " + std::to_string(k + 1) + " (seed " + std::to_string(replica.run.seed) +
+                "): " + (r.point.failure.empty() ? r.status : r.point.failure);
+      break;
+    }
+    records.push_back(r.record);
+  }
+
+  analysis::StatePointResult point;
+  if (status == "completed") {
+    point = statePoint(scene.sim, records);
+  } else {
+    point.frequency = scene.sim.pan.frequency;
+    point.alpha_deg = scene.sim.pan.phase_shift * 180 / kPi;
+    point.replicas = replicas;
+  }
+  point.status = status == "completed" ? "completed" : "failed";
+  point.failure = failure;
+  point.wall_seconds = wall, point.simulated_time = simulated, point.events = work;
+
+  std::ostringstream s;
+  s << "# panflow run summary (" << scene.name << "): " << replicas
+    << " replicas of one state point, combined (docs/sweep.md)\n";
+  s << "status = " << quoted(status) << "\n";
+  if (!failure.empty()) s << "failure = " << quoted(failure) << "\n";
+  s << "scene = " << quoted(scene.source) << "\n";
+  s << "replicas = " << replicas << "\n";
+  s << "runs = [" << runs.str() << "]  # each folder holds that seed's own outputs\n";
+  s << "simulated_time = " << num(simulated) << "  # s, all replicas\n";
+  s << "wall_time = " << num(wall) << "  # s, all replicas\n";
+  s << "\n[measures]  # the replicas' means; errors max(sd of the means / sqrt(K), the "
+       "within-run block errors combined)\n";
+  s << "omega_t_period = " << num(point.omega_t) << "  # rad/s, +- " << num(point.omega_t_se)
+    << " (seed-to-seed part " << num(point.omega_t_replica_se) << ")\n";
+  s << "omega_r_period = " << num(point.omega_r) << "  # rad/s, +- " << num(point.omega_r_se)
+    << " (seed-to-seed part " << num(point.omega_r_replica_se) << ")\n";
+  s << "omega_t_instant = " << num(point.omega_t_instant) << "  # rad/s\n";
+  s << "omega_r_instant = " << num(point.omega_r_instant) << "  # rad/s\n";
+  s << "com_height = " << num(point.com_height) << "  # m above the bottom plane, +- "
+    << num(point.com_height_se) << "\n";
+  s << "height_spread = " << num(point.height_spread) << "  # m\n";
+  s << "far_fraction = " << num(point.far_fraction) << "  # +- " << num(point.far_fraction_se)
+    << "\n";
+  s << "granular_temperature = " << num(point.granular_temperature) << "  # m^2/s^2, +- "
+    << num(point.granular_temperature_se) << "\n";
+  s << "\n[classification]  # docs/model.md M5 regimes; criterion in docs/sweep.md\n";
+  s << "regime = " << quoted(point.regime) << "\n";
+  s << "tangential = " << quoted(point.tangential) << "\n";
+  s << "radial = " << quoted(point.radial) << "\n";
+  s << "confidence = " << num(point.confidence) << "\n";
+  s << "reason = " << quoted(point.reason) << "\n";
+  s << "gas_margin = " << num(point.gas_margin) << "\n";
+  s << "fluid_margin = " << num(point.fluid_margin) << "\n";
+  s << "radial_margin = " << num(point.radial_margin) << "\n";
+  s << "two_roll_margin = " << num(point.two_roll_margin) << "\n";
+  s << "\n[provenance]  # what made these outputs (docs/outputs.md)\n";
+  s << "version = " << quoted(version()) << "\n";
+  s << "command = " << quoted(io::commandLine()) << "\n";
+  io::writeFileAtomic((out / "summary.toml").string(), s.str());
+
+  if (options.result) {
+    SimulateResult& r = *options.result;
+    r.status = status;
+    r.point = point;
+    if (!results.empty()) {
+      r.first_mark = std::move(results.front().first_mark);
+      r.last_mark = std::move(results.front().last_mark);
+    }
+  }
+  if (options.summary_line)
+    std::fprintf(stderr, "%s: %d replicas %s: %s; combined summary in %s\n", scene.name.c_str(),
+                 replicas, status.c_str(), point.regime.empty() ? "-" : point.regime.c_str(),
+                 (out / "summary.toml").string().c_str());
+  if (status == "completed") return 0;
+  return code != 0 ? code : 2;
+}
+
+}  // namespace panflow::app

@@ -69,4 +69,11 @@ std::string wallTimeExceeded(double wall, double limit, double fraction_done, do
 // (0 ok, 2 physics failure, 130 interrupted). Throws InputError on bad input.
 int simulate(const io::Scene& scene, const SimulateOptions& options);
 
+// Runs the scene with `replicas` seeds (run.seed, run.seed + 1, ...), each
+// into <out>/replica-<k>/ as simulate() writes it, and writes <out>/summary.toml
+// with the combined measures (regime.hpp combineReplicas) and regime. The
+// result (if asked) holds the combined point and the first seed's marks.
+// Stops at the first replica that fails or is interrupted; returns its code.
+int simulateReplicas(const io::Scene& scene, const SimulateOptions& options, int replicas);
+
 }  // namespace panflow::app

@@ -47,7 +47,7 @@ int sweep(const SweepOptions& o) {
   for (double f : fs_values)
     for (double a : alphas)
       jobs.push_back(makePointJob(o.scene, pointSets(o.sets, f, a),
-                                  out / "points" / io::statePointStem(f, a)));
+                                  out / "points" / io::statePointStem(f, a), o.replicas));
 
   const MpiSession mpi;
   if (o.progress && mpi.rank() == 0)

@@ -26,6 +26,7 @@ struct SweepOptions {
   bool retry_failed = false;         // re-run points whose result says "failed"
   std::vector<std::string> formats;  // --format: png, svg, pdf (empty: png)
   std::string self;                  // path of the panflow executable (workers)
+  int replicas = 1;                  // --replicas: seeds per point, combined
 };
 
 // Returns the exit code: 0 all points completed, 2 some failed, 130
