@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "interrupt.hpp"
+#include "panflow/analysis/colour_maps.hpp"
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/core/error.hpp"
@@ -146,6 +147,8 @@ class MovieFrames {
                               (canvas.height() - bar_h) / 2, bar_w, bar_h};
       figures::drawColourBar(canvas, font_, bar, colours_.mapName(), colours_.rangeMin(),
                              colours_.rangeMax(), colours_.label());
+    } else if (rc.show_colour_bar && render::isTracerMode(colours_.mode())) {
+      drawTracerLegend(canvas);
     }
     if (rc.show_text) {
       figures::FrameTextInfo info;
@@ -174,6 +177,23 @@ class MovieFrames {
     Image image = canvas.image();
     ++k_;
     return image;
+  }
+
+  // The tracer bands' key where the colour bar goes: one swatch per band,
+  // the highest values on top, with each band's initial range in sigma.
+  void drawTracerLegend(figures::Canvas& canvas) {
+    const std::vector<std::string> labels = colours_.bandLabels(config_.material.sigma);
+    std::vector<figures::SwatchLegendEntry> entries;
+    for (int b = static_cast<int>(labels.size()) - 1; b >= 0; --b)
+      entries.push_back({analysis::bandColour(b), labels[static_cast<std::size_t>(b)]});
+    figures::SwatchLegendStyle style;
+    style.font_px = std::clamp(canvas.height() / 48, 10, 18);
+    style.swatch_px = style.font_px - 1;
+    style.max_width = std::max(120, canvas.width() / 5);
+    const std::string heading = colours_.bandHeading();
+    const figures::Rect size = figures::swatchLegendFootprint(font_, heading, entries, style);
+    figures::drawSwatchLegend(canvas, font_, canvas.width() - size.w - canvas.width() / 40,
+                              (canvas.height() - size.h) / 2, heading, entries, style);
   }
 
   // Bottom-layer arrows in the 3D view: from each cell centre on the bottom

@@ -6,6 +6,7 @@
 #include "panflow/figures/sweep_figures.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/sweep_io.hpp"
+#include "thumbnail.hpp"
 
 namespace panflow::app {
 
@@ -50,7 +51,10 @@ void writeSweepOutputs(const fs::path& dir, const io::Scene& base,
     any = true;
   }
   if (any) {
-    info.title = "Stroboscopic thumbnails (top view | section), bands by initial radius";
+    info.title =
+        "Stroboscopic thumbnails (top view | section), tracer bands of equal counts by initial "
+        "radius";
+    info.atlas_tracer_bands = kThumbnailTracerBands;
     writeFigure(figures::thumbnailAtlas(points, thumbnails, info), dir / "atlas", formats);
   } else {
     removeFigure(dir / "atlas");

@@ -57,7 +57,9 @@ Image stateThumbnail(const io::Scene& scene, const sim::Frame& first, const sim:
   rc.overlay = "none";
   rc.samples = 1;
   const sim::PanKinematics kin(scene.sim.pan);
-  render::ParticleColours colours(rc, kin);
+  render::ParticleColours::Options options;
+  options.tracer_bands = kThumbnailTracerBands;
+  render::ParticleColours colours(rc, kin, options);
   colours.colours(first);  // fixes the bands
   const std::vector<Rgba> c = colours.colours(last);
   render::Renderer renderer(rc, scene.sim);

@@ -11,6 +11,8 @@
 namespace panflow::app {
 
 inline constexpr int kThumbnailSize = 192;  // px, the top view's side
+// Tracer bands of initial radius (equal counts) the thumbnails are coloured by.
+inline constexpr int kThumbnailTracerBands = 5;
 
 // `first`: the frame that fixes the tracer bands; `last`: the one drawn.
 Image stateThumbnail(const io::Scene& scene, const sim::Frame& first, const sim::Frame& last);

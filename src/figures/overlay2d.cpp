@@ -285,6 +285,81 @@ Rect drawColourBar(Canvas& canvas, const Font& font, const Rect& bar, const std:
   return foot;
 }
 
+namespace {
+
+// The swatch legend's rows: heading lines first, then entries (each entry
+// may wrap too). Positions relative to the panel's top-left corner.
+struct SwatchLegendLayout {
+  struct Line {
+    std::string text;
+    int x, baseline;
+  };
+  std::vector<Line> lines;
+  std::vector<Rect> swatches;
+  Rect panel;
+};
+
+SwatchLegendLayout swatchLegendLayout(const Font& font, const std::string& heading,
+                                      const std::vector<SwatchLegendEntry>& entries,
+                                      const SwatchLegendStyle& st) {
+  SwatchLegendLayout out;
+  const int px = st.font_px, asc = font.ascent(px), desc = font.descent(px);
+  const int row_h = std::max(asc + desc, st.swatch_px) + st.row_gap;
+  const int text_x = st.swatch_px + 6;
+  const int wrap = st.max_width > 0 ? std::max(1, st.max_width - 2 * st.padding) : 1 << 28;
+  int y = st.padding, w = 0;
+  for (const std::string& l : wrapText(font, heading, px, wrap)) {
+    out.lines.push_back({l, st.padding, y + asc});
+    w = std::max(w, font.width(l, px));
+    y += asc + desc + st.row_gap;
+  }
+  for (const SwatchLegendEntry& e : entries) {
+    const std::vector<std::string> parts = wrapText(font, e.text, px, std::max(1, wrap - text_x));
+    const int centre = y + row_h / 2;
+    out.swatches.push_back({st.padding, centre - st.swatch_px / 2, st.swatch_px, st.swatch_px});
+    int baseline = centre + (asc - desc) / 2;
+    for (const std::string& l : parts) {
+      out.lines.push_back({l, st.padding + text_x, baseline});
+      w = std::max(w, text_x + font.width(l, px));
+      baseline += asc + desc;
+    }
+    y += row_h + std::max<int>(0, static_cast<int>(parts.size()) - 1) * (asc + desc);
+  }
+  out.panel = {0, 0, w + 2 * st.padding, y - st.row_gap + st.padding};
+  return out;
+}
+
+}  // namespace
+
+Rect swatchLegendFootprint(const Font& font, const std::string& heading,
+                           const std::vector<SwatchLegendEntry>& entries,
+                           const SwatchLegendStyle& style) {
+  return swatchLegendLayout(font, heading, entries, style).panel;
+}
+
+Rect swatchLegendSwatch(const Font& font, const std::string& heading,
+                        const std::vector<SwatchLegendEntry>& entries, std::size_t k,
+                        const SwatchLegendStyle& style) {
+  const SwatchLegendLayout l = swatchLegendLayout(font, heading, entries, style);
+  return k < l.swatches.size() ? l.swatches[k] : Rect{};
+}
+
+Rect drawSwatchLegend(Canvas& canvas, const Font& font, int x, int y, const std::string& heading,
+                      const std::vector<SwatchLegendEntry>& entries, const SwatchLegendStyle& st) {
+  const SwatchLegendLayout l = swatchLegendLayout(font, heading, entries, st);
+  const Rect panel{x, y, l.panel.w, l.panel.h};
+  fillRect(canvas, panel, st.panel);
+  for (std::size_t k = 0; k < l.swatches.size(); ++k) {
+    const Rect& s = l.swatches[k];
+    const Rect at{x + s.x, y + s.y, s.w, s.h};
+    fillRect(canvas, at, entries[k].colour);
+    strokeRect(canvas, {at.x - 1, at.y - 1, at.w + 2, at.h + 2}, 1, st.swatch_outline);
+  }
+  for (const auto& line : l.lines)
+    font.draw(canvas, x + line.x, y + line.baseline, line.text, st.font_px, st.text);
+  return panel;
+}
+
 Rect drawFrameText(Canvas& canvas, const Font& font, const std::vector<std::string>& lines,
                    Corner corner, const TextPanelStyle& st) {
   if (lines.empty()) return {};

@@ -627,6 +627,18 @@ int tagPx(const FigureStyle& st) {
 
 constexpr int kTagPad = 3;
 
+// The atlas's tracer key: one text per band, band 0 (the centre) first.
+std::vector<std::string> tracerLegendTexts(int bands) {
+  std::vector<std::string> texts;
+  for (int b = 0; b < bands; ++b) {
+    std::string t = "tracers " + std::to_string(b + 1) + "/" + std::to_string(bands);
+    if (b == 0) t += " (centre)";
+    if (b + 1 == bands && bands > 1) t += " (rim)";
+    texts.push_back(t);
+  }
+  return texts;
+}
+
 // The box of a label tag with its top-left corner at (x, y).
 Rect tagBox(const Font& font, int x, int y, const std::string& text, int px) {
   const TextBounds b = font.bounds(text, px);
@@ -671,7 +683,11 @@ SweepFigureLayout atlasLayout(const std::vector<StatePointResult>& points,
   o.y_label = "frequency f [Hz]";
   for (int i = 0; i < nc; ++i) o.x_tick_values.push_back(i);
   for (int j = 0; j < nr; ++j) o.y_tick_values.push_back(j);
-  o.right_reserve = legendTextWidth(font, st, legendNames(classesPresent(points)));
+  {
+    std::vector<std::string> texts = legendNames(classesPresent(points));
+    for (const std::string& t : tracerLegendTexts(info.atlas_tracer_bands)) texts.push_back(t);
+    o.right_reserve = legendTextWidth(font, st, texts);
+  }
   // The cell size (atlas_cell_px = 0) depends on the decoration, which
   // depends on the labels, thinned by the cell size: measure with every
   // label first, then again with the thinned ones.
@@ -752,6 +768,14 @@ Canvas thumbnailAtlas(const std::vector<StatePointResult>& points,
     const Rect at = lc.swatch(size.w, size.h);
     drawTag(canvas, font, at.x, at.y, tag, px, regimeInk(c));
     lc.text(canvas, regimeLegendName(c));
+  }
+  const std::vector<std::string> tracers = tracerLegendTexts(info.atlas_tracer_bands);
+  if (!tracers.empty()) ++lc.row;  // a blank row between the two keys
+  for (std::size_t b = 0; b < tracers.size(); ++b) {
+    const int side = std::max(8, font.ascent(st.tick_px));
+    const Rect at = lc.swatch(side, side);
+    fillRect(canvas, at, analysis::bandColour(static_cast<int>(b)));
+    lc.text(canvas, tracers[b]);
   }
   return canvas;
 }

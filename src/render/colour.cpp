@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <limits>
 
 #include "panflow/core/error.hpp"
@@ -85,6 +86,7 @@ void ParticleColours::setRange(double min, double max) {
 
 void ParticleColours::reset() {
   bands_.clear();
+  edges_.clear();
   if (!config_range_) {
     fixed_ = false;
     min_ = isSignedMode(mode_) ? -1 : 0;
@@ -161,6 +163,85 @@ void ParticleColours::autoRange(const std::vector<double>& values) {
   max_ = lo + delta;
 }
 
+void ParticleColours::assignBands(const std::vector<double>& v) {
+  const std::size_t n = v.size();
+  const int nb = options_.tracer_bands;
+  fixed_ = true;
+  bands_.assign(n, 0);
+  edges_.assign(static_cast<std::size_t>(nb) + 1, 0.0);
+  if (config_range_) {
+    // Edges asked for: equal slices of the configured range.
+    for (int b = 0; b <= nb; ++b) edges_[b] = min_ + (max_ - min_) * b / nb;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double f = (v[i] - min_) / (max_ - min_);
+      bands_[i] =
+          std::isfinite(f) ? std::clamp(static_cast<int>(std::floor(f * nb)), 0, nb - 1) : 0;
+    }
+    return;
+  }
+  // Equal counts: band b holds the particles of rank [b n / nb, (b + 1) n / nb)
+  // in the order of their values (ties by index, so the split is reproducible;
+  // a value that is not finite ranks first).
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  auto key = [&](std::size_t i) { return std::isfinite(v[i]) ? v[i] : -INFINITY; };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  for (std::size_t r = 0; r < n; ++r)
+    bands_[order[r]] = static_cast<int>(r * static_cast<std::size_t>(nb) / n);
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (double x : v)
+    if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+  if (!(lo <= hi)) lo = 0, hi = 1;
+  if (hi == lo) hi = lo + 1;
+  min_ = lo, max_ = hi;
+  edges_.front() = lo, edges_.back() = hi;
+  // Inner edges halfway between the last value of a band and the first of the next.
+  for (int b = 1; b < nb; ++b) {
+    // The first rank of band b: the smallest r with r nb / n >= b.
+    const std::size_t r = (static_cast<std::size_t>(b) * n + static_cast<std::size_t>(nb) - 1) /
+                          static_cast<std::size_t>(nb);
+    if (r == 0 || r >= n) {
+      edges_[b] = r == 0 ? lo : hi;
+      continue;
+    }
+    const double below = key(order[r - 1]), above = key(order[r]);
+    edges_[b] = std::isfinite(below) ? 0.5 * (below + above) : lo;
+  }
+}
+
+std::vector<int> ParticleColours::bandCounts() const {
+  std::vector<int> counts(static_cast<std::size_t>(options_.tracer_bands), 0);
+  for (int b : bands_) ++counts[static_cast<std::size_t>(b)];
+  return counts;
+}
+
+std::string ParticleColours::bandHeading() const {
+  std::string h = equalCountBands() ? "tracer bands, equal counts: " : "tracer bands: ";
+  h += mode_ == ColourMode::TracerRadius ? "initial radius" : "initial height above the bottom";
+  return h;
+}
+
+std::vector<std::string> ParticleColours::bandLabels(double unit,
+                                                     const std::string& unit_name) const {
+  std::vector<std::string> labels;
+  if (edges_.size() < 2 || !(unit > 0)) return labels;
+  const bool radius = mode_ == ColourMode::TracerRadius;
+  const std::size_t nb = edges_.size() - 1;
+  for (std::size_t b = 0; b < nb; ++b) {
+    char text[96];
+    std::snprintf(text, sizeof text, "%.2f\u2013%.2f %s", edges_[b] / unit, edges_[b + 1] / unit,
+                  unit_name.c_str());
+    std::string l = text;
+    // A true minus sign (heights below the bottom plane by rounding).
+    for (std::size_t at; (at = l.find('-')) != std::string::npos;) l.replace(at, 1, "\u2212");
+    if (b == 0) l += radius ? " (centre)" : " (bottom)";
+    if (b + 1 == nb && nb > 1) l += radius ? " (rim)" : " (top)";
+    labels.push_back(l);
+  }
+  return labels;
+}
+
 std::vector<Rgba> ParticleColours::colours(const sim::Frame& frame) {
   std::vector<Rgba> out;
   colours(frame, out);
@@ -173,25 +254,7 @@ void ParticleColours::colours(const sim::Frame& frame, std::vector<Rgba>& out) {
   if (mode_ == ColourMode::Uniform) return;
 
   if (isTracerMode(mode_)) {
-    if (bands_.size() != n) {
-      const std::vector<double> v = values(frame);
-      if (!config_range_) {
-        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        for (double x : v)
-          if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
-        if (!(lo <= hi)) lo = 0, hi = 1;
-        if (hi == lo) hi = lo + 1;
-        min_ = lo, max_ = hi;
-      }
-      fixed_ = true;
-      const int nb = options_.tracer_bands;
-      bands_.assign(n, 0);
-      for (std::size_t i = 0; i < n; ++i) {
-        const double f = (v[i] - min_) / (max_ - min_);
-        bands_[i] =
-            std::isfinite(f) ? std::clamp(static_cast<int>(std::floor(f * nb)), 0, nb - 1) : 0;
-      }
-    }
+    if (bands_.size() != n) assignBands(values(frame));
     for (std::size_t i = 0; i < n; ++i) out[i] = analysis::bandColour(bands_[i]);
     return;
   }

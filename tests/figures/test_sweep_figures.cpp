@@ -619,3 +619,35 @@ TEST(SweepFigureSamples, WriteSamples) {
 
 }  // namespace
 }  // namespace panflow::figures
+
+namespace panflow::figures {
+namespace {
+
+// Thumbnails coloured by tracer bands get a key: one swatch per band in
+// the band's colour in the legend column, none without bands.
+TEST(ThumbnailAtlas, TracerBandsGetAKey) {
+  const std::vector<StatePointResult> pts = {point(10, 0), point(20, 0, "gas")};
+  const std::vector<Image> thumbs(pts.size(), Image(120, 90, Rgba{128, 128, 128, 255}));
+  SweepFigureInfo info;
+  info.title = "atlas";
+  auto bandPixels = [&](const Image& image, int band) {
+    const SweepFigureLayout l = atlasLayout(pts, thumbs, info);
+    long n = 0;
+    for (int y = 0; y < image.height; ++y)
+      for (int x = l.legend.x; x < image.width; ++x)
+        if (image.at(x, y) == analysis::bandColour(band)) ++n;
+    return n;
+  };
+  const Image plain = thumbnailAtlas(pts, thumbs, info).image();
+  info.atlas_tracer_bands = 5;
+  const long before = textOverflows();
+  const Image keyed = thumbnailAtlas(pts, thumbs, info).image();
+  EXPECT_EQ(textOverflows(), before);
+  for (int b = 0; b < 5; ++b) {
+    EXPECT_EQ(bandPixels(plain, b), 0) << "band " << b;
+    EXPECT_GE(bandPixels(keyed, b), 64) << "band " << b;  // at least an 8 x 8 swatch
+  }
+}
+
+}  // namespace
+}  // namespace panflow::figures

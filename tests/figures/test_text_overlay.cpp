@@ -328,3 +328,49 @@ TEST(Overlay, FrameTextPanel) {
 
 }  // namespace
 }  // namespace panflow::figures
+
+namespace panflow::figures {
+namespace {
+
+// The swatch legend: each entry's colour fills its swatch exactly, the
+// entries read top to bottom, nothing is drawn outside the panel, and a
+// heading wider than max_width wraps rather than running out.
+TEST(Overlay, SwatchLegendShowsEveryEntry) {
+  const Font f;
+  std::vector<SwatchLegendEntry> entries;
+  for (int b = 4; b >= 0; --b)
+    entries.push_back(
+        {analysis::bandColour(b), "band " + std::to_string(b) + ": 1.00\u20132.00 \u03c3"});
+  SwatchLegendStyle style;
+  style.max_width = 200;
+  const std::string heading = "tracer bands, equal counts: initial height above the bottom";
+  const Rgba bg{90, 100, 110, 255};
+  Canvas canvas(Image(400, 300, bg));
+  const long overflows = textOverflows();
+  const Rect panel = drawSwatchLegend(canvas, f, 30, 20, heading, entries, style);
+  EXPECT_EQ(textOverflows(), overflows);
+  EXPECT_EQ(panel, (Rect{30, 20, swatchLegendFootprint(f, heading, entries, style).w,
+                         swatchLegendFootprint(f, heading, entries, style).h}));
+  EXPECT_LE(panel.w, style.max_width);
+  EXPECT_GT(panel.h, 2 * f.lineHeight(style.font_px) + 5 * style.swatch_px);  // heading wrapped
+  int previous_y = -1;
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const Rect s = swatchLegendSwatch(f, heading, entries, k, style);
+    ASSERT_FALSE(s.empty());
+    EXPECT_GT(s.y, previous_y);
+    previous_y = s.y;
+    for (int y = s.y; y < s.bottom(); ++y)
+      for (int x = s.x; x < s.right(); ++x)
+        ASSERT_EQ(canvas.pixel(panel.x + x, panel.y + y), entries[k].colour)
+            << "entry " << k << " at " << x << ", " << y;
+  }
+  for (int y = 0; y < canvas.height(); ++y)
+    for (int x = 0; x < canvas.width(); ++x) {
+      if (x < panel.x || x >= panel.right() || y < panel.y || y >= panel.bottom()) {
+        ASSERT_EQ(canvas.pixel(x, y), bg) << x << ", " << y;
+      }
+    }
+}
+
+}  // namespace
+}  // namespace panflow::figures

@@ -295,3 +295,72 @@ TEST(ParticleColours, TracerBandsAreRememberedFromTheFirstFrame) {
 
 }  // namespace
 }  // namespace panflow::render
+
+namespace panflow::render {
+namespace {
+
+// A bed packed at the bottom with a thin gas above: 100 particles within
+// 2 sigma of the bottom, 6 thrown up to 20 sigma. Equal slices of the height
+// range would leave the top band the 6 saltating particles; equal counts
+// give every band 106 / 5 = 21 or 22.
+TEST(ParticleColours, TracerBandsHoldEqualCounts) {
+  const sim::PanKinematics kin = kinematics();
+  const sim::PanPose pose = kin.pose(0);
+  const double sigma = 0.0115;
+  sim::Frame f;
+  for (int i = 0; i < 106; ++i) {
+    const double h = i < 100 ? 0.5 * sigma + 1.5 * sigma * i / 99.0 : (10 + 2 * (i - 100)) * sigma;
+    const double a = 2.4 * i;
+    f.position.push_back(kin.toLab(pose, Vec3(0.05 * std::cos(a), 0.05 * std::sin(a), h)));
+  }
+  f.velocity.assign(f.position.size(), Vec3::Zero());
+  f.spin.assign(f.position.size(), Vec3::Zero());
+  ParticleColours pc(configFor(ColourMode::TracerHeight), kin);
+  const std::vector<Rgba> colours = pc.colours(f);
+  const std::vector<int> counts = pc.bandCounts();
+  ASSERT_EQ(counts.size(), 5u);
+  for (int c : counts) {
+    EXPECT_GE(c, 21);
+    EXPECT_LE(c, 22);
+  }
+  // Each particle's colour is its band's, and its height lies within the
+  // band's edges; the edges ascend from the lowest to the highest height.
+  const std::vector<double> v = pc.values(f);
+  const std::vector<double>& e = pc.bandEdges();
+  ASSERT_EQ(e.size(), 6u);
+  EXPECT_DOUBLE_EQ(e.front(), *std::min_element(v.begin(), v.end()));
+  EXPECT_DOUBLE_EQ(e.back(), *std::max_element(v.begin(), v.end()));
+  std::vector<int> seen(5, 0);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    int band = -1;
+    for (int b = 0; b < 5; ++b)
+      if (colours[i] == bandColour(b)) band = b;
+    ASSERT_GE(band, 0) << "particle " << i;
+    ++seen[band];
+    EXPECT_GE(v[i], e[band] - 1e-12) << "particle " << i;
+    EXPECT_LE(v[i], e[band + 1] + 1e-12) << "particle " << i;
+  }
+  EXPECT_EQ(seen, counts);
+  // The saltating six share the top band with the top of the bed.
+  EXPECT_LT(e[4], 2 * sigma);
+  // The key: a heading that says so, one label per band in sigma.
+  EXPECT_NE(pc.bandHeading().find("equal counts"), std::string::npos);
+  const std::vector<std::string> labels = pc.bandLabels(sigma);
+  ASSERT_EQ(labels.size(), 5u);
+  EXPECT_NE(labels.front().find("(bottom)"), std::string::npos);
+  EXPECT_NE(labels.back().find("(top)"), std::string::npos);
+  EXPECT_NE(labels.back().find("20.00 \u03c3"), std::string::npos) << labels.back();
+
+  // A configured range asks for its own edges: equal slices of it.
+  RenderConfig rc = configFor(ColourMode::TracerHeight);
+  rc.colour_min = 0;
+  rc.colour_max = 20 * sigma;
+  ParticleColours sliced(rc, kin);
+  sliced.colours(f);
+  EXPECT_FALSE(sliced.equalCountBands());
+  EXPECT_NEAR(sliced.bandEdges()[1], 4 * sigma, 1e-12);
+  EXPECT_EQ(sliced.bandCounts()[0], 100);  // the whole bed is below 4 sigma
+}
+
+}  // namespace
+}  // namespace panflow::render

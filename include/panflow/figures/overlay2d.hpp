@@ -67,6 +67,36 @@ Rect drawColourBar(Canvas& canvas, const Font& font, const Rect& bar, const std:
 Rect colourBarFootprint(const Font& font, const Rect& bar, double min, double max,
                         const std::string& label, int ticks = 5, const ColourBarStyle& style = {});
 
+// A legend of categorical colours (tracer bands): a heading (wrapped at
+// max_width), then one row per entry, a square swatch of its colour and its
+// text, first entry on top; on a translucent panel.
+struct SwatchLegendEntry {
+  Rgba colour;
+  std::string text;
+};
+struct SwatchLegendStyle {
+  int font_px = 15;
+  Rgba text = {255, 255, 255, 255};
+  Rgba panel = {0, 0, 0, 150};
+  Rgba swatch_outline = {255, 255, 255, 255};
+  int padding = 8;
+  int swatch_px = 14;
+  int row_gap = 4;
+  int max_width = 0;  // text wraps beyond this many pixels; 0: never
+};
+// Draws it with the panel's top-left corner at (x, y); returns the panel.
+Rect drawSwatchLegend(Canvas& canvas, const Font& font, int x, int y, const std::string& heading,
+                      const std::vector<SwatchLegendEntry>& entries,
+                      const SwatchLegendStyle& style = {});
+// The panel's size (at x = y = 0) without drawing; the swatch of entry k
+// is swatchRect(..., k) (for tests and placement).
+Rect swatchLegendFootprint(const Font& font, const std::string& heading,
+                           const std::vector<SwatchLegendEntry>& entries,
+                           const SwatchLegendStyle& style = {});
+Rect swatchLegendSwatch(const Font& font, const std::string& heading,
+                        const std::vector<SwatchLegendEntry>& entries, std::size_t k,
+                        const SwatchLegendStyle& style = {});
+
 enum class Corner { TopLeft, TopRight, BottomLeft, BottomRight };
 
 struct TextPanelStyle {

@@ -98,6 +98,10 @@ struct SweepFigureInfo {
   // Atlas: cell width [px] (height from the thumbnails' aspect ratio); 0:
   // cells fitted to `width`.
   int atlas_cell_px = 160;
+  // Atlas: the thumbnails colour particles by this many tracer bands of
+  // initial radius (bandColour(0) at the centre): the legend gets a swatch
+  // per band under the regime tags. 0: no tracer key.
+  int atlas_tracer_bands = 0;
 };
 
 // Where a sweep figure put its plots (the figures use exactly this layout).

@@ -34,9 +34,12 @@ std::string defaultColourMap(ColourMode mode);
 //
 // Tracer modes remember each particle's band from the first frame coloured
 // (by initial horizontal radius sqrt(x^2 + y^2), or initial height above the
-// bottom plane), so the bands deform with the flow. The bands split the range
-// (config or the first frame's min..max) into `tracer_bands` equal slices,
-// coloured bandColour(0), bandColour(1), ... A frame with a different particle
+// bottom plane), so the bands deform with the flow. The `tracer_bands` bands
+// hold equal numbers of particles (quantiles of the first frame's values:
+// band sizes differ by at most one), so that no band is a handful of
+// saltating particles; with a configured range (colour_min < colour_max) they
+// are equal slices of that range instead. Band b is coloured bandColour(b),
+// band 0 holding the smallest values. A frame with a different particle
 // count than the remembered bands re-initialises them (and their range).
 //
 // Quantities (lab frame, r = particle centre, v its velocity, omega its spin):
@@ -75,12 +78,28 @@ class ParticleColours {
   // Whether a continuous colour bar makes sense (not for Uniform / tracers).
   bool hasColourBar() const;
   int tracerBands() const { return options_.tracer_bands; }
+  // Tracer modes, once the bands are fixed: the value range of each band,
+  // band b from edges[b] to edges[b + 1] (tracerBands() + 1 ascending values;
+  // inner edges halfway between neighbouring bands' values), and how many
+  // particles each band holds. Empty before the first frame.
+  const std::vector<double>& bandEdges() const { return edges_; }
+  std::vector<int> bandCounts() const;
+  // Whether the bands hold equal counts (no configured range).
+  bool equalCountBands() const { return !config_range_; }
+  // The key of the bands: a heading ("tracer bands, equal counts: initial
+  // height above the bottom") and one label per band, band 0 first, giving
+  // its range in units of `unit` metres named unit_name ("0.50–1.21 σ",
+  // band 0 and the last marked "(bottom)"/"(top)" or "(centre)"/"(rim)").
+  // Empty labels before the bands are fixed.
+  std::string bandHeading() const;
+  std::vector<std::string> bandLabels(double unit, const std::string& unit_name = "\u03c3") const;
   // Forget the range (unless from the config) and the tracer bands.
   void reset();
 
  private:
   double value(const sim::Frame& frame, std::size_t i, const sim::PanPose& pose) const;
   void autoRange(const std::vector<double>& v);
+  void assignBands(const std::vector<double>& v);
 
   ColourMode mode_;
   std::string map_;
@@ -90,6 +109,7 @@ class ParticleColours {
   bool fixed_ = false;
   double min_ = 0, max_ = 1;
   std::vector<int> bands_;  // tracer modes: band per particle, from the first frame
+  std::vector<double> edges_;
 };
 
 }  // namespace panflow::render
