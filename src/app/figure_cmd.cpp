@@ -84,6 +84,8 @@ class FieldCollector {
       info.title = state + " \u2014 velocity of the bottom layer";
       info.subtitle = "mean lab velocity over " + std::to_string(bottom_->frames()) +
                       " snapshots, seen from above" + source_note;
+      // model.md M1: the pan orbits counter-clockwise seen from above (f > 0).
+      info.rotation_sense = config_.pan.frequency > 0 ? 1 : 0;
       canvas = figures::velocityFigure(field, info);
       table = analysis::toTable(field);
     } else if (slab_ && options_.kind == "velocity-section") {
@@ -245,7 +247,8 @@ int makeFigure(const FigureOptions& o) {
                                             : io::loadScene(o.scene, sets);
     if (reader.frameCount() == 0) throw InputError("snapshot file " + o.from + ": no frames");
     io::checkSnapshotMatchesScene(reader.header(), o.from, scene.sim, scene.source);
-    io::setSceneHash(io::sceneHash(io::resolvedSceneToml(scene)));  // the figure's PNG and CSV carry it
+    io::setSceneHash(
+        io::sceneHash(io::resolvedSceneToml(scene)));  // the figure's PNG and CSV carry it
     sim::SimConfig config = scene.sim;
     const sim::Frame first = reader.read(0);
     config.pan.drive_start = first.time - first.drive_time;

@@ -67,6 +67,9 @@ long movieFrameCount(const io::Scene& scene, const render::TimeMap& map) {
   return n;
 }
 
+// Ink of the arrow for the pan's sense of rotation and its label.
+const Rgba kRotationArrowColour{170, 40, 30, 255};
+
 // Draws the movie's frames in order: the 3D view, overlays, colour bar and
 // text. Lives on one thread (it owns the GL context).
 class MovieFrames {
@@ -150,6 +153,7 @@ class MovieFrames {
     } else if (rc.show_colour_bar && render::isTracerMode(colours_.mode())) {
       drawTracerLegend(canvas);
     }
+    if (rc.show_rotation) drawRotationArrow(canvas, frame.time);
     if (rc.show_text) {
       figures::FrameTextInfo info;
       info.title = rc.title.empty()
@@ -177,6 +181,43 @@ class MovieFrames {
     Image image = canvas.image();
     ++k_;
     return image;
+  }
+
+  // The pan's sense of rotation: the renderer's arc under the pan's foot,
+  // dark over a light outline, labelled under its middle (above it when the
+  // frame's bottom edge is too close).
+  void drawRotationArrow(figures::Canvas& canvas, double time) {
+    const std::vector<Eigen::Vector2d> path = renderer_.orbitArrowPath(time);
+    if (path.size() < 2) return;
+    std::vector<double> xs, ys;
+    for (const Eigen::Vector2d& p : path) xs.push_back(p.x()), ys.push_back(p.y());
+    const double scale = std::clamp(canvas.height() / 720.0, 0.4, 3.0);
+    const double width = std::max(2.2, 3.2 * scale), head = std::max(9.0, 16 * scale);
+    figures::drawCurvedArrow(canvas, xs, ys, width + 3, head + 3, head + 3, {255, 255, 255, 200});
+    figures::drawCurvedArrow(canvas, xs, ys, width, head, 0.9 * head, kRotationArrowColour);
+    const int px = std::clamp(static_cast<int>(std::lround(15 * scale)), 10, 36);
+    const std::string label = "pan orbit";
+    const figures::TextBounds b = font_.bounds(label, px);
+    // Beside the head, on the side it points to; else under (or over) the arc.
+    const Eigen::Vector2d tail = path.front(), tip = path.back();
+    const int gap = static_cast<int>(std::lround(8 * scale));
+    const int w = b.right - b.left;
+    int x = tip.x() >= tail.x() ? static_cast<int>(std::lround(tip.x())) + gap - b.left
+                                : static_cast<int>(std::lround(tip.x())) - gap - b.right;
+    int baseline = static_cast<int>(std::lround(tip.y() - 0.5 * (b.top + b.bottom)));
+    if (x + b.left < 2 || x + b.right > canvas.width() - 2) {
+      const double lowest = *std::max_element(ys.begin(), ys.end());
+      x = static_cast<int>(std::lround(path[path.size() / 2].x())) - w / 2 - b.left;
+      baseline = static_cast<int>(std::lround(lowest + 6 * scale)) - b.top;
+      if (baseline + b.bottom > canvas.height() - 2)
+        baseline =
+            static_cast<int>(std::lround(*std::min_element(ys.begin(), ys.end()) - 6 * scale)) -
+            b.bottom;
+    }
+    figures::fillRect(
+        canvas, {x + b.left - 3, baseline + b.top - 2, b.right - b.left + 6, b.bottom - b.top + 4},
+        {255, 255, 255, 170});
+    font_.draw(canvas, x, baseline, label, px, kRotationArrowColour);
   }
 
   // The tracer bands' key where the colour bar goes: one swatch per band,

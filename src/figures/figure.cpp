@@ -1039,7 +1039,7 @@ Canvas velocityFigure(const analysis::VectorField& field, const FigureInfo& info
   checkSigma(info);
   if (field.grid.nx <= 0 || field.grid.ny <= 0)
     throw Error("velocity figure: the field has no cells");
-  const Range r = gridRange(field.grid, info.sigma);
+  Range r = gridRange(field.grid, info.sigma);
   const bool plan = field.x_name == "x" && field.y_name == "y";
 
   AxesLayoutOptions o;
@@ -1058,12 +1058,52 @@ Canvas velocityFigure(const analysis::VectorField& field, const FigureInfo& info
     o.colour_min = s.colour_min, o.colour_max = s.colour_max;
   }
   Axes axes;
+  const bool rotation = plan && info.rotation_sense != 0 && info.pan_radius > 0;
+  const double rotation_radius = info.pan_radius / info.sigma + 1.2;
+  if (rotation) {
+    // Room for the arc outside the rim.
+    const double reach = rotation_radius + 1.0;
+    r.x0 = std::min(r.x0, -reach), r.x1 = std::max(r.x1, reach);
+    r.y0 = std::min(r.y0, -reach), r.y1 = std::max(r.y1, reach);
+  }
   Canvas canvas = makeCanvas(info, r, o, axes);
   if (plan && info.draw_rim && info.pan_radius > 0)
     strokeCircle(canvas, axes, 0, 0, info.pan_radius / info.sigma, 1.6, Rgba{150, 150, 150, 255});
   drawArrowField(canvas, axes, field, as);
+  if (rotation) {
+    const double a0 = degToRad(25), a1 = degToRad(65);
+    drawRotationArrow(canvas, axes, rotation_radius, info.rotation_sense > 0 ? a0 : a1,
+                      info.rotation_sense > 0 ? a1 : a0, info.rotation_label,
+                      Rgba{170, 40, 30, 255});
+  }
   drawAxes(canvas, axes);
   return canvas;
+}
+
+void drawRotationArrow(Canvas& canvas, const Axes& axes, double radius, double a_from, double a_to,
+                       const std::string& label, Rgba colour) {
+  std::vector<double> xs, ys;
+  constexpr int kPoints = 33;
+  for (int k = 0; k < kPoints; ++k) {
+    const double a = a_from + (a_to - a_from) * k / (kPoints - 1);
+    xs.push_back(axes.pixelX(radius * std::cos(a)));
+    ys.push_back(axes.pixelY(radius * std::sin(a)));
+  }
+  ClipTo clip(canvas, axes.plot);
+  drawCurvedArrow(canvas, xs, ys, 2.6, 15, 13, colour);
+  if (label.empty()) return;
+  const Font& font = axes.textFont();
+  const int px = axes.style.tick_px;
+  const TextBounds b = font.bounds(label, px);
+  // Outside the arc at its middle, pushed out along the radius.
+  const double am = 0.5 * (a_from + a_to);
+  const double cx = axes.pixelX((radius + 0.4) * std::cos(am)) + 6 * std::cos(am);
+  const double cy = axes.pixelY((radius + 0.4) * std::sin(am)) - 6 * std::sin(am);
+  int x = static_cast<int>(std::lround(std::cos(am) >= 0 ? cx - b.left : cx - b.right));
+  int baseline = static_cast<int>(std::lround(std::sin(am) >= 0 ? cy - b.bottom : cy - b.top));
+  x = std::clamp(x, axes.plot.x + 2 - b.left, axes.plot.right() - 2 - b.right);
+  baseline = std::clamp(baseline, axes.plot.y + 2 - b.top, axes.plot.bottom() - 2 - b.bottom);
+  drawHaloText(canvas, font, x, baseline, label, px, colour, axes.style.background, 2);
 }
 
 std::string pressurePeakText(const analysis::PressurePeak& peak, double sigma,

@@ -84,6 +84,50 @@ void drawLine(Canvas& canvas, double x0, double y0, double x1, double y1, double
   cairo_restore(cr);
 }
 
+void drawCurvedArrow(Canvas& canvas, const std::vector<double>& xs, const std::vector<double>& ys,
+                     double width, double head_length, double head_width, Rgba colour) {
+  const std::size_t n = std::min(xs.size(), ys.size());
+  if (n < 2 || !(width > 0) || !(head_length > 0)) return;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!std::isfinite(xs[k]) || !std::isfinite(ys[k])) return;
+  // Walk back from the tip to where the head's base lies on the path.
+  const double tx = xs[n - 1], ty = ys[n - 1];
+  std::size_t base = n - 1;
+  double bx = tx, by = ty;
+  for (std::size_t k = n - 1; k-- > 0;) {
+    if (std::hypot(xs[k] - tx, ys[k] - ty) >= head_length) {
+      // Interpolate between k and k + 1 to exactly head_length from the tip.
+      const double d0 = std::hypot(xs[k] - tx, ys[k] - ty);
+      const double d1 = std::hypot(xs[k + 1] - tx, ys[k + 1] - ty);
+      const double f = d0 > d1 ? (d0 - head_length) / (d0 - d1) : 0.0;
+      bx = xs[k] + f * (xs[k + 1] - xs[k]), by = ys[k] + f * (ys[k + 1] - ys[k]);
+      base = k;
+      break;
+    }
+  }
+  if (base == n - 1) return;  // shorter than the head
+  cairo_t* cr = canvas.cairo();
+  cairo_save(cr);
+  setColour(cr, colour);
+  cairo_new_path(cr);
+  cairo_move_to(cr, xs[0], ys[0]);
+  for (std::size_t k = 1; k <= base; ++k) cairo_line_to(cr, xs[k], ys[k]);
+  cairo_line_to(cr, bx, by);
+  cairo_set_line_width(cr, width);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  cairo_stroke(cr);
+  const double dx = tx - bx, dy = ty - by, len = std::hypot(dx, dy);
+  const double nx = -dy / len * 0.5 * head_width, ny = dx / len * 0.5 * head_width;
+  cairo_new_path(cr);
+  cairo_move_to(cr, tx, ty);
+  cairo_line_to(cr, bx + nx, by + ny);
+  cairo_line_to(cr, bx - nx, by - ny);
+  cairo_close_path(cr);
+  cairo_fill(cr);
+  cairo_restore(cr);
+}
+
 void drawImage(Canvas& canvas, const Image& source, const Rect& dest) {
   if (source.width < 1 || source.height < 1 || dest.empty()) return;
   const Canvas picture(source);

@@ -112,6 +112,7 @@ colour_map = ""                        # "viridis", "magma", "diverging" (= "coo
 show_wall = true                       # translucent, cut-away side wall
 show_lid = false
 show_guides = false                    # projection of the normal and the orbit of the bottom centre
+show_rotation = true                   # arrow for the sense of the pan's orbit (counter-clockwise seen from above)
 overlay = "none"                       # none, bottom-arrows (velocity arrows of the bottom layer), section (inset of the vertical section)
 wall_height = 0.0                      # drawn side-wall height (a length); 0 = automatic (lid, or from the bed depth)
 samples = 1                            # MSAA samples: 1, 2, 4 or 8 (spheres and lines are antialiased analytically; 4 costs ~2x)
@@ -312,6 +313,7 @@ const KeyDesc kKeys[] = {
     {"render", "show_wall", Kind::Bool, PF_FIELD(render.show_wall), anyValue(), ""},
     {"render", "show_lid", Kind::Bool, PF_FIELD(render.show_lid), anyValue(), ""},
     {"render", "show_guides", Kind::Bool, PF_FIELD(render.show_guides), anyValue(), ""},
+    {"render", "show_rotation", Kind::Bool, PF_FIELD(render.show_rotation), anyValue(), ""},
     {"render", "wall_height", Kind::Length, PF_FIELD(render.wall_height), atLeast(0), "m"},
     {"render", "samples", Kind::Int, PF_FIELD(render.samples), powerOfTwoIn(1, 8), ""},
     {"render", "show_text", Kind::Bool, PF_FIELD(render.show_text), anyValue(), ""},

@@ -75,9 +75,9 @@ Mat4 orthographic(double half_width, double half_height, double near, double far
 }
 
 Mat4 projectionOf(const CameraState& c, double aspect) {
-  return c.orthographic
-             ? orthographic(c.ortho_half_height * aspect, c.ortho_half_height, c.near_plane, c.far_plane)
-             : perspective(c.fov_deg, aspect, c.near_plane, c.far_plane);
+  return c.orthographic ? orthographic(c.ortho_half_height * aspect, c.ortho_half_height,
+                                       c.near_plane, c.far_plane)
+                        : perspective(c.fov_deg, aspect, c.near_plane, c.far_plane);
 }
 
 void uploadMatrix(GLint location, const Mat4& m) {
@@ -85,7 +85,9 @@ void uploadMatrix(GLint location, const Mat4& m) {
   gl::UniformMatrix4fv(location, 1, GL_FALSE, f.data());  // Eigen is column-major, as GL
 }
 
-std::uint8_t toByte(double v) { return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255)); }
+std::uint8_t toByte(double v) {
+  return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255));
+}
 
 std::string hex(unsigned v) {
   char b[16];
@@ -97,7 +99,8 @@ std::string hex(unsigned v) {
 struct MeshData {
   std::vector<float> v;
   void add(const Vec3& p, const Vec3& n) {
-    v.insert(v.end(), {float(p.x()), float(p.y()), float(p.z()), float(n.x()), float(n.y()), float(n.z())});
+    v.insert(v.end(),
+             {float(p.x()), float(p.y()), float(p.z()), float(n.x()), float(n.y()), float(n.z())});
   }
 };
 
@@ -142,7 +145,8 @@ Mesh uploadMesh(const MeshData& data) {
   gl::GenBuffers(1, &m.vbo);
   gl::BindVertexArray(m.vao);
   gl::BindBuffer(GL_ARRAY_BUFFER, m.vbo);
-  gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.v.size() * sizeof(float)), data.v.data(), GL_STATIC_DRAW);
+  gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.v.size() * sizeof(float)), data.v.data(),
+                 GL_STATIC_DRAW);
   gl::EnableVertexAttribArray(0);
   gl::VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
   gl::EnableVertexAttribArray(1);
@@ -179,12 +183,13 @@ static_assert(sizeof(LineVertex) == 48);
 // Line batches (one draw each; four vertices per segment).
 struct LineBatch {
   std::vector<LineVertex> lines;
-  void segment(const Vec3& a, const Vec3& b, double hw0, double hw1, const Vec3& colour, double alpha,
-               bool cap0 = true, bool cap1 = true) {
+  void segment(const Vec3& a, const Vec3& b, double hw0, double hw1, const Vec3& colour,
+               double alpha, bool cap0 = true, bool cap1 = true) {
     LineVertex l{};
     for (int k = 0; k < 3; ++k) l.p0[k] = float(a[k]), l.p1[k] = float(b[k]);
     l.p0[3] = float(hw0), l.p1[3] = float(hw1);
-    l.colour[0] = toByte(colour.x()), l.colour[1] = toByte(colour.y()), l.colour[2] = toByte(colour.z());
+    l.colour[0] = toByte(colour.x()), l.colour[1] = toByte(colour.y()),
+    l.colour[2] = toByte(colour.z());
     l.colour[3] = toByte(alpha);
     l.caps[0] = cap0 ? 1.f : 0.f, l.caps[1] = cap1 ? 1.f : 0.f;
     for (int corner = 0; corner < 4; ++corner) {
@@ -193,8 +198,8 @@ struct LineBatch {
     }
   }
   // A circle of `n` segments: centre + radius (cos a e1 + sin a e2).
-  void circle(const Vec3& centre, const Vec3& e1, const Vec3& e2, double radius, double hw, const Vec3& colour,
-              double alpha, int n = 128) {
+  void circle(const Vec3& centre, const Vec3& e1, const Vec3& e2, double radius, double hw,
+              const Vec3& colour, double alpha, int n = 128) {
     for (int k = 0; k < n; ++k) {
       const double a0 = 2 * kPi * k / n, a1 = 2 * kPi * (k + 1) / n;
       segment(centre + radius * (std::cos(a0) * e1 + std::sin(a0) * e2),
@@ -203,8 +208,12 @@ struct LineBatch {
   }
 };
 
-double tubeRadius(const sim::SimConfig& sim) { return std::max(0.12 * sim.material.sigma, 0.006 * sim.pan.radius); }
-double baseThickness(const sim::SimConfig& sim) { return 0.5 * sim.material.sigma; }
+double tubeRadius(const sim::SimConfig& sim) {
+  return std::max(0.12 * sim.material.sigma, 0.006 * sim.pan.radius);
+}
+double baseThickness(const sim::SimConfig& sim) {
+  return 0.5 * sim.material.sigma;
+}
 
 }  // namespace
 
@@ -221,10 +230,16 @@ struct Renderer::Gl {
   std::vector<std::uint64_t> keys;
 };
 
-Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim, std::shared_ptr<GlContext> context)
-    : config_(config), sim_(sim), kinematics_(sim.pan), context_(std::move(context)), gl_(std::make_unique<Gl>()) {
+Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
+                   std::shared_ptr<GlContext> context)
+    : config_(config),
+      sim_(sim),
+      kinematics_(sim.pan),
+      context_(std::move(context)),
+      gl_(std::make_unique<Gl>()) {
   if (config_.width < 16 || config_.height < 16 || config_.width > 16384 || config_.height > 16384)
-    throw InputError("render size " + std::to_string(config_.width) + "x" + std::to_string(config_.height) +
+    throw InputError("render size " + std::to_string(config_.width) + "x" +
+                     std::to_string(config_.height) +
                      " is out of range (16 to 16384 pixels each way)");
   if (!context_) context_ = createHeadlessContext();
   context_->makeCurrent();
@@ -232,14 +247,16 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim, std::s
 
   // Drawn wall height.
   const double sigma = sim_.material.sigma, R = sim_.pan.radius;
-  const double lid = sim_.pan.has_lid ? sim_.pan.lid_height : std::numeric_limits<double>::infinity();
+  const double lid =
+      sim_.pan.has_lid ? sim_.pan.lid_height : std::numeric_limits<double>::infinity();
   if (config_.wall_height > 0) {
     wall_height_ = config_.wall_height;
   } else if (config_.show_lid && sim_.pan.has_lid) {
     wall_height_ = sim_.pan.lid_height;
   } else {
     // Bed depth at a loose packing (volume fraction 0.55).
-    const double bed = double(sim_.particles) * (kPi / 6) * sigma * sigma * sigma / (0.55 * kPi * R * R);
+    const double bed =
+        double(sim_.particles) * (kPi / 6) * sigma * sigma * sigma / (0.55 * kPi * R * R);
     wall_height_ = std::min(std::max(1.5 * bed + sigma, 3 * sigma), lid);
   }
 
@@ -262,8 +279,8 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim, std::s
   auto check = [&](const char* what) {
     const GLenum status = gl::CheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE)
-      throw Error(std::string("OpenGL ") + what + " framebuffer " + std::to_string(w) + "x" + std::to_string(h) +
-                  " is incomplete (status " + hex(status) + ")");
+      throw Error(std::string("OpenGL ") + what + " framebuffer " + std::to_string(w) + "x" +
+                  std::to_string(h) + " is incomplete (status " + hex(status) + ")");
   };
   g.colour_rb = makeRb(GL_RGBA8, samples_);
   g.depth_rb = makeRb(GL_DEPTH_COMPONENT24, samples_);
@@ -276,7 +293,8 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim, std::s
     g.resolve_rb = makeRb(GL_RGBA8, 1);
     gl::GenFramebuffers(1, &g.resolve_fbo);
     gl::BindFramebuffer(GL_FRAMEBUFFER, g.resolve_fbo);
-    gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, g.resolve_rb);
+    gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                g.resolve_rb);
     check("resolve");
   }
 
@@ -308,18 +326,21 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim, std::s
   gl::EnableVertexAttribArray(0);
   gl::VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, stride, nullptr);
   gl::EnableVertexAttribArray(1);
-  gl::VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(LineVertex, p1)));
+  gl::VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride,
+                          reinterpret_cast<const void*>(offsetof(LineVertex, p1)));
   gl::EnableVertexAttribArray(2);
   gl::VertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride,
                           reinterpret_cast<const void*>(offsetof(LineVertex, colour)));
   gl::EnableVertexAttribArray(3);
-  gl::VertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(LineVertex, caps)));
+  gl::VertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride,
+                          reinterpret_cast<const void*>(offsetof(LineVertex, caps)));
   gl::BindVertexArray(0);
 
   buildPanMeshes();
   setupCamera();
   const GLenum err = gl::GetError();
-  if (err != GL_NO_ERROR) throw Error("OpenGL error " + hex(err) + " while setting up the renderer");
+  if (err != GL_NO_ERROR)
+    throw Error("OpenGL error " + hex(err) + " while setting up the renderer");
 }
 
 Renderer::~Renderer() {
@@ -359,7 +380,8 @@ void Renderer::setupCamera() {
   const double R = sim_.pan.radius, A = sim_.pan.orbit_radius, tube = tubeRadius(sim_);
   const double sigma = sim_.material.sigma;
   const double slope = R * std::sin(std::abs(sim_.pan.tilt));
-  const double top = std::max(wall_height_, config_.show_lid && sim_.pan.has_lid ? sim_.pan.lid_height : 0.0);
+  const double top =
+      std::max(wall_height_, config_.show_lid && sim_.pan.has_lid ? sim_.pan.lid_height : 0.0);
   const double rho = R + A + tube;  // lab-frame radius the pan reaches
   const double z_low = -baseThickness(sim_) - slope - tube, z_high = top + slope + tube;
   const double aspect = double(config_.width) / config_.height;
@@ -393,7 +415,8 @@ void Renderer::setupCamera() {
     depthRange(c);
   } else if (cc.preset == CameraPreset::Free) {
     if (!(cc.fov_deg > 0 && cc.fov_deg < 180))
-      throw InputError("camera fov_deg " + std::to_string(cc.fov_deg) + " is out of range (0 to 180 degrees)");
+      throw InputError("camera fov_deg " + std::to_string(cc.fov_deg) +
+                       " is out of range (0 to 180 degrees)");
     if ((cc.eye - cc.target).norm() <= 0) throw InputError("camera eye and target coincide");
     c.eye = cc.eye;
     c.target = cc.target;
@@ -424,7 +447,8 @@ void Renderer::setupCamera() {
           const Eigen::Vector4d q = proj * view * p.homogeneous();
           if (q.w() <= 0) return 1e9;
           const double x = q.x() / q.w(), y = q.y() / q.w();
-          b = Eigen::Vector4d(std::min(b[0], x), std::max(b[1], x), std::min(b[2], y), std::max(b[3], y));
+          b = Eigen::Vector4d(std::min(b[0], x), std::max(b[1], x), std::min(b[2], y),
+                              std::max(b[3], y));
           m = std::max({m, std::abs(x), std::abs(y)});
         }
         if (box) *box = b;
@@ -438,7 +462,8 @@ void Renderer::setupCamera() {
       Eigen::Vector4d box;
       extent(hi, &box);
       const Mat4 view = lookAt(c.target + hi * dir, c.target, c.up);
-      const Vec3 right = view.block<1, 3>(0, 0).transpose(), up = view.block<1, 3>(1, 0).transpose();
+      const Vec3 right = view.block<1, 3>(0, 0).transpose(),
+                 up = view.block<1, 3>(1, 0).transpose();
       const double cx = 0.5 * (box[0] + box[1]), cy = 0.5 * (box[2] + box[3]);
       c.target += cx * hi * tan_half * aspect * right + cy * hi * tan_half * up;
       c.eye = c.target + hi * dir;
@@ -469,7 +494,8 @@ Eigen::Matrix4d Renderer::projectionMatrix(double time) const {
 
 Eigen::Vector2d Renderer::project(const Vec3& lab_point, double time) const {
   const Eigen::Vector4d q = projectionMatrix(time) * viewMatrix(time) * lab_point.homogeneous();
-  return Eigen::Vector2d((q.x() / q.w() + 1) * 0.5 * config_.width, (1 - q.y() / q.w()) * 0.5 * config_.height);
+  return Eigen::Vector2d((q.x() / q.w() + 1) * 0.5 * config_.width,
+                         (1 - q.y() / q.w()) * 0.5 * config_.height);
 }
 
 double Renderer::viewDepth(const Vec3& lab_point, double time) const {
@@ -484,6 +510,52 @@ double Renderer::projectedRadius(const Vec3& lab_centre, double radius, double t
   if (d <= radius) return std::numeric_limits<double>::infinity();
   const double tan_theta = radius / std::sqrt(d * d - radius * radius);
   return half_h / std::tan(0.5 * degToRad(c.fov_deg)) * tan_theta;
+}
+
+Eigen::AlignedBox2d Renderer::panImageBounds() const {
+  const double R = sim_.pan.radius + tubeRadius(sim_);
+  const double period = kinematics_.period();
+  const double t0 = sim_.pan.drive_start;
+  Eigen::AlignedBox2d box;
+  constexpr int kPhases = 16, kAngles = 96;
+  for (int k = 0; k < kPhases; ++k) {
+    const double t = std::isfinite(period) ? t0 + period * k / kPhases : t0;
+    const sim::PanPose pose = kinematics_.pose(t);
+    for (double z : {-baseThickness(sim_) - tubeRadius(sim_), wall_height_ + tubeRadius(sim_)})
+      for (int a = 0; a < kAngles; ++a) {
+        const double phi = 2 * kPi * a / kAngles;
+        const Vec3 p = kinematics_.toLab(pose, Vec3(R * std::cos(phi), R * std::sin(phi), z));
+        box.extend(project(p, t));
+      }
+    if (!std::isfinite(period)) break;
+  }
+  return box;
+}
+
+std::vector<Eigen::Vector2d> Renderer::orbitArrowPath(double time) const {
+  std::vector<Eigen::Vector2d> path;
+  const double omega = kinematics_.omega();
+  if (!(std::abs(omega) > 0)) return path;
+  const double R = sim_.pan.radius, A = sim_.pan.orbit_radius, tube = tubeRadius(sim_);
+  const double rho = 1.06 * (R + A + tube);
+  const double z = -baseThickness(sim_) - R * std::sin(std::abs(sim_.pan.tilt)) - tube;
+  const CameraState c = camera(time);
+  Vec3 towards = c.eye - c.target;
+  towards.z() = 0;
+  if (towards.norm() < 1e-6 * (c.eye - c.target).norm()) towards = Vec3(-c.up.x(), -c.up.y(), 0);
+  if (towards.norm() == 0) towards = Vec3(0, -1, 0);
+  const double centre = std::atan2(towards.y(), towards.x());
+  const double sense = omega > 0 ? 1.0 : -1.0;  // counter-clockwise for omega > 0
+  const Vec3 shift = config_.camera.follow_pan ? Vec3(kinematics_.pose(time).centre.x(),
+                                                      kinematics_.pose(time).centre.y(), 0)
+                                               : Vec3::Zero();
+  constexpr int kPoints = 25;
+  const double half_span = degToRad(30);
+  for (int k = 0; k < kPoints; ++k) {
+    const double a = centre + sense * half_span * (2.0 * k / (kPoints - 1) - 1);
+    path.push_back(project(shift + Vec3(rho * std::cos(a), rho * std::sin(a), z), time));
+  }
+  return path;
 }
 
 Rgba Renderer::backgroundAt(int y) const {
@@ -534,15 +606,16 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, b.ibo);
     if (quads <= b.capacity) return;
     const std::size_t capacity = std::max<std::size_t>(quads, 2 * b.capacity);
-    if (4 * capacity > std::numeric_limits<std::uint32_t>::max()) throw Error("render: too many quads");
+    if (4 * capacity > std::numeric_limits<std::uint32_t>::max())
+      throw Error("render: too many quads");
     std::vector<std::uint32_t> idx;
     idx.reserve(6 * capacity);
     for (std::size_t q = 0; q < capacity; ++q) {
       const auto v = std::uint32_t(4 * q);
       idx.insert(idx.end(), {v, v + 1, v + 2, v + 2, v + 1, v + 3});
     }
-    gl::BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(idx.size() * sizeof(std::uint32_t)), idx.data(),
-                   GL_STATIC_DRAW);
+    gl::BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(idx.size() * sizeof(std::uint32_t)),
+                   idx.data(), GL_STATIC_DRAW);
     b.capacity = capacity;
   };
   auto common = [&](GLuint prog) {
@@ -670,7 +743,8 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   // 5. Lines: rims as lit tubes (depth tested), then the guides on top.
   const double R = sim_.pan.radius, tube = tubeRadius(sim_);
   const Vec3 e1 = Q.col(0), e2 = Q.col(1), nrm = pose.normal;
-  auto drawLines = [&](const LineBatch& batch, bool world_width, bool tube_shading, double depth_offset) {
+  auto drawLines = [&](const LineBatch& batch, bool world_width, bool tube_shading,
+                       double depth_offset) {
     if (batch.lines.empty()) return;
     common(g.line_prog);
     gl::Uniform1i(uniform(g.line_prog, "u_world_width"), world_width ? 1 : 0);
@@ -682,15 +756,16 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     gl::BindVertexArray(g.line_vao);
     bindQuadIndices(quads);
     gl::BindBuffer(GL_ARRAY_BUFFER, g.line_vbo);
-    gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(batch.lines.size() * sizeof(LineVertex)), batch.lines.data(),
-                   GL_STREAM_DRAW);
+    gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(batch.lines.size() * sizeof(LineVertex)),
+                   batch.lines.data(), GL_STREAM_DRAW);
     gl::DrawElements(GL_TRIANGLES, GLsizei(6 * quads), GL_UNSIGNED_INT, nullptr);
   };
   {
     LineBatch rims;
     const Vec3& C = pose.centre;
-    rims.circle(C, e1, e2, R, tube, kRimColour, 1.0);                                  // bottom edge
-    rims.circle(C - baseThickness(sim_) * nrm, e1, e2, R, 0.5 * tube, kRimColour, 1.0);  // base band's foot
+    rims.circle(C, e1, e2, R, tube, kRimColour, 1.0);  // bottom edge
+    rims.circle(C - baseThickness(sim_) * nrm, e1, e2, R, 0.5 * tube, kRimColour,
+                1.0);  // base band's foot
     if (config_.show_wall) rims.circle(C + wall_height_ * nrm, e1, e2, R, tube, kRimColour, 1.0);
     if (lid && (!config_.show_wall || std::abs(wall_height_ - sim_.pan.lid_height) > 1e-9 * R))
       rims.circle(C + sim_.pan.lid_height * nrm, e1, e2, R, tube, kRimColour, 1.0);
@@ -703,7 +778,8 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     const Vec3& C = pose.centre;
     const double A = sim_.pan.orbit_radius;
     // Orbit of C: the horizontal circle of radius A_c about the origin.
-    if (A > 0) guides.circle(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), A, 1.2, kOrbitColour, 0.95, 96);
+    if (A > 0)
+      guides.circle(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), A, 1.2, kOrbitColour, 0.95, 96);
     // Horizontal direction of n, drawn in the bottom plane from C: it points
     // to the pan's low side.
     Vec3 d(nrm.x(), nrm.y(), 0);
@@ -713,7 +789,8 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
       const double len = 0.6 * R, head = 0.1 * R;
       const Vec3 neck = C + (len - head) * d, tip = C + len * d;
       const double px_per_m = 1.0 / pixel / (cam.orthographic ? 1.0 : (C - cam.eye).norm());
-      const double shaft_px = std::max(1.5, 0.012 * R * px_per_m), head_px = std::max(4.0, 0.045 * R * px_per_m);
+      const double shaft_px = std::max(1.5, 0.012 * R * px_per_m),
+                   head_px = std::max(4.0, 0.045 * R * px_per_m);
       guides.segment(C, neck, shaft_px, shaft_px, kArrowColour, 0.95, true, false);
       guides.segment(neck, tip, head_px, 0.0, kArrowColour, 0.95, false, false);
     }
@@ -746,11 +823,13 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
                      image.pixels.begin() + (h - 1 - y) * row);
   const GLenum err = gl::GetError();
   if (err != GL_NO_ERROR)
-    throw Error("OpenGL error " + hex(err) + " while rendering the frame at t = " + std::to_string(t));
+    throw Error("OpenGL error " + hex(err) +
+                " while rendering the frame at t = " + std::to_string(t));
   return image;
 }
 
-double benchmarkRenderMs(const RenderConfig& config, const sim::SimConfig& sim, int frames, std::uint64_t seed) {
+double benchmarkRenderMs(const RenderConfig& config, const sim::SimConfig& sim, int frames,
+                         std::uint64_t seed) {
   Renderer renderer(config, sim);
   const sim::ParticleState state = sim::makeRandomBed(sim, 0.35, seed);
   sim::Frame frame;
@@ -769,7 +848,8 @@ double benchmarkRenderMs(const RenderConfig& config, const sim::SimConfig& sim, 
     frame.time = sim.pan.drive_start + (k + 1) * dt;
     const auto t0 = std::chrono::steady_clock::now();
     renderer.render(frame, colours);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::nth_element(ms.begin(), ms.begin() + std::ptrdiff_t(ms.size() / 2), ms.end());
   return ms[ms.size() / 2];

@@ -4,7 +4,10 @@
 // the overlay turned off.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "cli_helpers.hpp"
 #include "panflow/analysis/colour_maps.hpp"
@@ -54,6 +57,64 @@ TEST(MovieFrames, TracerBandsHaveAKey) {
       EXPECT_GE(swatch, 64) << mode << ": band " << band << " has no swatch";
     }
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The arrow for the pan's sense of rotation on a movie frame: with it on,
+// pixels of its ink appear below the pan, and its head (the most ink per
+// column) is at the right end: the front of a counter-clockwise orbit
+// (model.md M1) seen from the oblique camera runs left to right.
+TEST(MovieFrames, RotationArrowShowsTheSense) {
+  const panflow::Image with = poster("rotation_on", "--set render.show_text=false");
+  const panflow::Image without =
+      poster("rotation_off", "--set render.show_text=false --set render.show_rotation=false");
+  ASSERT_EQ(with.width, 480);
+  ASSERT_EQ(without.width, 480);
+  std::vector<int> column(with.width, 0);
+  std::vector<double> row_sum(with.width, 0);
+  int x0 = with.width, x1 = -1, y0 = with.height;
+  for (int y = 0; y < with.height; ++y)
+    for (int x = 0; x < with.width; ++x) {
+      const panflow::Rgba c = with.at(x, y);
+      // The arrow's red ink, blended at its edges: clearly redder than grey.
+      if (c.r - c.g > 50 && c.r - c.b > 50 && !(without.at(x, y) == c)) {
+        ++column[x];
+        row_sum[x] += y;
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y);
+      }
+    }
+  EXPECT_GT(y0, with.height / 2) << "the arrow belongs under the pan";
+  // The arc is the longest run of columns with ink (the label stands apart,
+  // beside the head). Its last fifth (the head) holds more ink per column
+  // than its first (the tail).
+  int best_start = 0, best_length = 0;
+  for (int x = 0; x < with.width;) {
+    if (column[x] == 0) {
+      ++x;
+      continue;
+    }
+    const int start = x;
+    while (x < with.width && column[x] > 0) ++x;
+    if (x - start > best_length) best_start = start, best_length = x - start;
+  }
+  ASSERT_GT(best_length, 60) << "no arrow";
+  EXPECT_LE(x0, best_start);
+  EXPECT_GE(x1, best_start + best_length - 1);
+  // Thickness across the arc: ink per column times the cosine of its slope.
+  auto thickness = [&](int x) {
+    const int a = std::max(best_start, x - 2), b = std::min(best_start + best_length - 1, x + 2);
+    const double slope = (row_sum[b] / column[b] - row_sum[a] / column[a]) / std::max(1, b - a);
+    return column[x] / std::sqrt(1 + slope * slope);
+  };
+  const int fifth = best_length / 5;
+  double tail = 0, head = 0;
+  for (int x = best_start; x < best_start + fifth; ++x) tail = std::max(tail, thickness(x));
+  for (int x = best_start + best_length - fifth; x < best_start + best_length; ++x)
+    head = std::max(head, thickness(x));
+  EXPECT_GT(head, 1.8 * tail) << "the head belongs at the right end";
 }
 
 }  // namespace

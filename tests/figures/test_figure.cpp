@@ -650,6 +650,70 @@ TEST(FigureWhole, PressureFigure) {
 // The longest titles and subtitles panflow figure writes (figure_cmd.cpp),
 // with the widest numbers: every text whole (wrapped, never cut: there is no
 // ellipsis any more) and inside the figure.
+// The rotation arrow outside the rim of the bottom-layer figure: its ink
+// lies on the arc between 25 and 65 degrees, and its head (where the ink is
+// widest across the arc) is at the end the sense names: 65 degrees for
+// counter-clockwise (model.md M1), 25 degrees for clockwise. No arrow: no
+// such ink.
+TEST(FigureMarkers, RotationArrowShowsTheSense) {
+  const Rgba ink{170, 40, 30, 255};
+  auto inkNear = [&](const Image& image, const Axes& axes, double radius, double deg) {
+    const double x = axes.pixelX(radius * std::cos(degToRad(deg)));
+    const double y = axes.pixelY(radius * std::sin(degToRad(deg)));
+    long n = 0;
+    for (int j = int(y) - 12; j <= int(y) + 12; ++j)
+      for (int i = int(x) - 12; i <= int(x) + 12; ++i)
+        if (std::hypot(i - x, j - y) <= 11 && image.contains(i, j) &&
+            colourDistance(image.at(i, j), ink) < 40)
+          ++n;
+    return n;
+  };
+  FigureInfo info;
+  info.title = "rotation";
+  const analysis::VectorField field = bottomField();
+  // The axes the figure uses: the same layout as velocityFigure's with the
+  // room the arrow asks for (R + 2.2 sigma each way).
+  const double reach = kR / kSigma + 2.2;
+  AxesLayoutOptions o;
+  o.title = info.title;
+  o.colour_bar = true;
+  o.colour_label = info.arrows.colour_label;
+  o.legend = true;
+  const double radius = kR / kSigma + 1.2;
+  long total[2] = {0, 0};
+  for (int sense : {1, -1}) {
+    info.rotation_sense = sense;
+    const Image image = velocityFigure(field, info).image();
+    maybeWrite(sense > 0 ? "figure_rotation_ccw.png" : "figure_rotation_cw.png", image);
+    {
+      Axes probe;
+      probe.unit = kSigma;
+      const ArrowFieldResult s = arrowFieldScale(probe, field, info.arrows);
+      o.colour_min = s.colour_min, o.colour_max = s.colour_max;
+    }
+    const Axes axes =
+        Axes::layout({0, 0, image.width, image.height}, -reach, reach, -reach, reach, kSigma, o);
+    const long at25 = inkNear(image, axes, radius, 27), at65 = inkNear(image, axes, radius, 63);
+    const long middle = inkNear(image, axes, radius, 45);
+    EXPECT_GT(middle, 10) << "sense " << sense << ": no arc at 45 degrees";
+    if (sense > 0)
+      EXPECT_GT(at65, 2 * at25) << "counter-clockwise: the head belongs at 65 degrees";
+    else
+      EXPECT_GT(at25, 2 * at65) << "clockwise: the head belongs at 25 degrees";
+    // Nothing of it on the other side of the pan.
+    EXPECT_EQ(inkNear(image, axes, radius, 225), 0);
+    total[sense > 0] = at25 + at65 + middle;
+  }
+  EXPECT_GT(total[0], 0);
+  EXPECT_GT(total[1], 0);
+  info.rotation_sense = 0;
+  const Image none = velocityFigure(field, info).image();
+  long red = 0;
+  for (int y = 0; y < none.height; ++y)
+    for (int x = 0; x < none.width; ++x) red += colourDistance(none.at(x, y), ink) < 40;
+  EXPECT_EQ(red, 0);
+}
+
 TEST(FigureLayout, LongestRealLabelsFitWithoutCutting) {
   const std::string state = "f = 123.45 Hz, \u03b1 = 337.5\u00b0";
   const long before = textOverflows();
@@ -657,7 +721,9 @@ TEST(FigureLayout, LongestRealLabelsFitWithoutCutting) {
   info.title = state + " \u2014 velocity of the bottom layer";
   info.subtitle =
       "mean lab velocity over 400 snapshots, seen from above (from snapshots_of_a_long_run.pfs)";
+  info.rotation_sense = 1;  // as figure_cmd.cpp draws it
   Canvas bottom = velocityFigure(bottomField(), info);
+  info.rotation_sense = 0;
   info.title = state + " \u2014 velocity in the vertical section";
   info.subtitle =
       "slab one \u03c3 thick through the pan centre, along the pan normal's azimuth, 400 "
@@ -685,7 +751,9 @@ TEST(FigureFormats, SvgAndPdfMatchThePng) {
   FigureInfo info;
   info.title = "f = 25.5 Hz, α = 144° — bottom-layer velocity";
   info.subtitle = "mean over 400 snapshots 1 ms apart, lab frame";
+  info.rotation_sense = 1;
   testing::expectVectorFormatsMatchPng(velocityFigure(bottomField(), info), "velocity_bottom");
+  info.rotation_sense = 0;
   info.arrows.length = ArrowLength::Fixed;
   testing::expectVectorFormatsMatchPng(velocityFigure(slabField(), info), "velocity_section");
   const analysis::ScalarField f = pressureField(degToRad(40));

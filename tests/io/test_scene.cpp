@@ -113,6 +113,7 @@ void expectSameScene(const Scene& a, const Scene& b) {
   EXPECT_EQ(ra.show_wall, rb.show_wall);
   EXPECT_EQ(ra.show_lid, rb.show_lid);
   EXPECT_EQ(ra.show_guides, rb.show_guides);
+  EXPECT_EQ(ra.show_rotation, rb.show_rotation);
   EXPECT_EQ(ra.overlay, rb.overlay);
   EXPECT_EQ(ra.wall_height, rb.wall_height);
   EXPECT_EQ(ra.samples, rb.samples);
@@ -547,8 +548,9 @@ TEST(SceneErrors, UnknownKeyWithSuggestion) {
 
 TEST(SceneErrors, UnknownSection) {
   const std::string m = errorOf([] { parseScene("[drive]\n\n[graphics]\nwidth = 3\n", "r.toml"); });
-  expectContains(m, {"r.toml:3:", "unknown section '[graphics]'",
-                     "valid sections: physics, drive, run, engine, dem, output, render, render.camera"});
+  expectContains(
+      m, {"r.toml:3:", "unknown section '[graphics]'",
+          "valid sections: physics, drive, run, engine, dem, output, render, render.camera"});
   expectContains(errorOf([] { parseScene("frequency = 3\n", "t.toml"); }),
                  {"t.toml:1:", "unknown key 'frequency'", "did you mean 'drive.frequency'?"});
 }

@@ -30,10 +30,14 @@ int colourDistance(Rgba a, Rgba b) {
 
 const char* presetName(CameraPreset p) {
   switch (p) {
-    case CameraPreset::Oblique: return "oblique";
-    case CameraPreset::Top: return "top";
-    case CameraPreset::Side: return "side";
-    case CameraPreset::Free: return "free";
+    case CameraPreset::Oblique:
+      return "oblique";
+    case CameraPreset::Top:
+      return "top";
+    case CameraPreset::Side:
+      return "side";
+    case CameraPreset::Free:
+      return "free";
   }
   return "?";
 }
@@ -52,13 +56,14 @@ RenderConfig configFor(CameraPreset preset, int w = 960, int h = 540) {
 }
 
 void maybeWrite(const std::string& name, const Image& image) {
-  if (const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES")) io::writePng(std::string(dir) + "/" + name, image);
+  if (const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES"))
+    io::writePng(std::string(dir) + "/" + name, image);
 }
 
 // The run of pixels differing from `reference` by more than `threshold`
 // along a row (dx=1) or column (dy=1) through (x, y): [first, last].
-std::optional<std::pair<int, int>> run(const Image& image, const Image& reference, int x, int y, bool row,
-                                       int threshold = 40) {
+std::optional<std::pair<int, int>> run(const Image& image, const Image& reference, int x, int y,
+                                       bool row, int threshold = 40) {
   auto differs = [&](int i) {
     const int px = row ? i : x, py = row ? y : i;
     return colourDistance(image.at(px, py), reference.at(px, py)) > threshold;
@@ -71,8 +76,8 @@ std::optional<std::pair<int, int>> run(const Image& image, const Image& referenc
   return std::make_pair(a, b);
 }
 
-const std::vector<CameraPreset> kPresets = {CameraPreset::Oblique, CameraPreset::Top, CameraPreset::Side,
-                                            CameraPreset::Free};
+const std::vector<CameraPreset> kPresets = {CameraPreset::Oblique, CameraPreset::Top,
+                                            CameraPreset::Side, CameraPreset::Free};
 
 constexpr double kTime = 0.0131;  // pan well into its orbit (period 1/25.5 s)
 
@@ -96,17 +101,20 @@ TEST(Renderer, SphereAtProjectedCentreWithAnalyticRadius) {
         empty.time = kTime;
         const Image reference = r.render(empty, {});
         // Off the view axis on purpose, resting on the bottom.
-        for (const Vec3& pan_point : {Vec3(2 * sigma, 1 * sigma, 0.5 * sigma), Vec3(-5 * sigma, 3 * sigma, 0.5 * sigma)}) {
+        for (const Vec3& pan_point :
+             {Vec3(2 * sigma, 1 * sigma, 0.5 * sigma), Vec3(-5 * sigma, 3 * sigma, 0.5 * sigma)}) {
           sim::Frame f = empty;
           const Vec3 p = r.kinematics().toLab(pose, pan_point);
           f.position = {p};
           const Image image = r.render(f, {Rgba{220, 30, 30, 255}});
-          maybeWrite(std::string("sphere_") + presetName(preset) + (follow ? "_follow" : "") + ".png", image);
+          maybeWrite(
+              std::string("sphere_") + presetName(preset) + (follow ? "_follow" : "") + ".png",
+              image);
           const Eigen::Vector2d c = r.project(p, kTime);
           const double radius = r.projectedRadius(p, r.particleRadius(), kTime);
           SCOPED_TRACE(std::string(presetName(preset)) + (follow ? " follow" : "") +
-                       (variant == 2 ? " msaa" : "") + " at " + std::to_string(c.x()) + ", " + std::to_string(c.y()) +
-                       " radius " + std::to_string(radius));
+                       (variant == 2 ? " msaa" : "") + " at " + std::to_string(c.x()) + ", " +
+                       std::to_string(c.y()) + " radius " + std::to_string(radius));
           ASSERT_GT(radius, 4);
           const int x = int(std::floor(c.x())), y = int(std::floor(c.y()));
           ASSERT_TRUE(image.contains(x, y));
@@ -138,7 +146,8 @@ TEST(Renderer, NearerSphereOccludesFartherOne) {
     const sim::PanPose pose = r.kinematics().pose(kTime);
     const Vec3 far = r.kinematics().toLab(pose, Vec3(1 * sigma, 2 * sigma, 0.5 * sigma));
     // One diameter and a half nearer the camera, shifted sideways by 0.6 sigma.
-    const Vec3 toward = cam.orthographic ? (cam.eye - cam.target).normalized() : (cam.eye - far).normalized();
+    const Vec3 toward =
+        cam.orthographic ? (cam.eye - cam.target).normalized() : (cam.eye - far).normalized();
     Vec3 side = toward.cross(Vec3::UnitZ());
     if (side.norm() < 1e-6) side = Vec3::UnitX();
     side.normalize();
@@ -148,7 +157,8 @@ TEST(Renderer, NearerSphereOccludesFartherOne) {
       sim::Frame f;
       f.time = kTime;
       f.position = near_first ? std::vector<Vec3>{near, far} : std::vector<Vec3>{far, near};
-      const Image image = r.render(f, near_first ? std::vector<Rgba>{red, blue} : std::vector<Rgba>{blue, red});
+      const Image image =
+          r.render(f, near_first ? std::vector<Rgba>{red, blue} : std::vector<Rgba>{blue, red});
       maybeWrite(std::string("occlusion_") + presetName(preset) + ".png", image);
       // Overlap: halfway between the projected centres (inside both silhouettes).
       const Eigen::Vector2d pn = r.project(near, kTime), pf = r.project(far, kTime);
@@ -156,9 +166,11 @@ TEST(Renderer, NearerSphereOccludesFartherOne) {
       const Rgba at_mid = image.at(int(mid.x()), int(mid.y()));
       EXPECT_GT(int(at_mid.r), int(at_mid.b) + 60) << "overlap pixel is not the near (red) sphere";
       // The far sphere shows on its side away from the near one.
-      const Eigen::Vector2d away = pf + 0.8 * r.projectedRadius(far, r.particleRadius(), kTime) * (pf - pn).normalized();
+      const Eigen::Vector2d away =
+          pf + 0.8 * r.projectedRadius(far, r.particleRadius(), kTime) * (pf - pn).normalized();
       const Rgba at_far = image.at(int(away.x()), int(away.y()));
-      EXPECT_GT(int(at_far.b), int(at_far.r) + 60) << "far (blue) sphere not visible beside the near one";
+      EXPECT_GT(int(at_far.b), int(at_far.r) + 60)
+          << "far (blue) sphere not visible beside the near one";
     }
   }
 }
@@ -177,12 +189,15 @@ TEST(Renderer, PanRimWhereThePoseSays) {
       f.time = t;
       const Image image = r.render(f, {});
       const Image no_wall = bare.render(f, {});
-      maybeWrite(std::string("rim_") + presetName(preset) + "_" + std::to_string(int(t * 1e4)) + ".png", image);
+      maybeWrite(
+          std::string("rim_") + presetName(preset) + "_" + std::to_string(int(t * 1e4)) + ".png",
+          image);
       const sim::PanPose pose = r.kinematics().pose(t);
       int checked = 0;
       for (int k = 0; k < 8; ++k) {
         const double a = 2 * kPi * (k + 0.5) / 8;
-        const Vec3 rim = r.kinematics().toLab(pose, Vec3(R * std::cos(a), R * std::sin(a), r.wallHeight()));
+        const Vec3 rim =
+            r.kinematics().toLab(pose, Vec3(R * std::cos(a), R * std::sin(a), r.wallHeight()));
         const Eigen::Vector2d p = r.project(rim, t);
         const int x = int(std::floor(p.x())), y = int(std::floor(p.y()));
         ASSERT_TRUE(image.contains(x, y)) << "rim point " << k << " outside the frame";
@@ -205,10 +220,12 @@ TEST(Renderer, PanRimWhereThePoseSays) {
         const Vec3 d = (other.centre - pose.centre).normalized();
         for (double s : {-1.0, 1.0}) {
           const double a = std::atan2(s * d.y(), s * d.x());
-          const Vec3 rim = r.kinematics().toLab(other, Vec3(R * std::cos(a), R * std::sin(a), r.wallHeight()));
+          const Vec3 rim =
+              r.kinematics().toLab(other, Vec3(R * std::cos(a), R * std::sin(a), r.wallHeight()));
           const Eigen::Vector2d p = r.project(rim, t);
           const int x = int(std::floor(p.x())), y = int(std::floor(p.y()));
-          EXPECT_LT(colourDistance(image.at(x, y), no_wall.at(x, y)), 30) << "rim of the other pose found";
+          EXPECT_LT(colourDistance(image.at(x, y), no_wall.at(x, y)), 30)
+              << "rim of the other pose found";
         }
       }
     }
@@ -262,7 +279,8 @@ TEST(Renderer, ColoursMustMatchAndAlphaZeroHides) {
   Renderer r(configFor(CameraPreset::Top), sim, sharedContext());
   sim::Frame f;
   f.time = kTime;
-  f.position = {r.kinematics().toLab(r.kinematics().pose(kTime), Vec3(0, 0, 0.5 * sim.material.sigma))};
+  f.position = {
+      r.kinematics().toLab(r.kinematics().pose(kTime), Vec3(0, 0, 0.5 * sim.material.sigma))};
   EXPECT_THROW(r.render(f, {Rgba{}, Rgba{}}), Error);
   const Image hidden = r.render(f, {Rgba{255, 0, 0, 0}});
   sim::Frame empty;
@@ -285,14 +303,17 @@ TEST(Renderer, GuidesArrowPointsToTheLowSide) {
   low.normalize();
   // The low side: the bottom plane's height falls along the horizontal part of n.
   const Vec3 C = pose.centre, R = sim.pan.radius * low;
-  const double z_low = (sim.pan.orbit_radius * std::sin(sim.pan.tilt) * std::cos(sim.pan.phase_shift) -
-                        pose.normal.dot(C + R)) / pose.normal.z();
+  const double z_low =
+      (sim.pan.orbit_radius * std::sin(sim.pan.tilt) * std::cos(sim.pan.phase_shift) -
+       pose.normal.dot(C + R)) /
+      pose.normal.z();
   EXPECT_LT(z_low, 0);
   for (double f_along : {0.2, 0.4}) {
     const Eigen::Vector2d on = guided.project(C + f_along * R, kTime);
     const Eigen::Vector2d off = guided.project(C - f_along * R, kTime);
     const Rgba p_on = b.at(int(on.x()), int(on.y()));
-    EXPECT_GT(colourDistance(p_on, a.at(int(on.x()), int(on.y()))), 60) << "no arrow at " << f_along;
+    EXPECT_GT(colourDistance(p_on, a.at(int(on.x()), int(on.y()))), 60)
+        << "no arrow at " << f_along;
     EXPECT_GT(int(p_on.r), int(p_on.b) + 60);  // the arrow is red
     EXPECT_LE(colourDistance(b.at(int(off.x()), int(off.y())), a.at(int(off.x()), int(off.y()))), 2)
         << "arrow on the high side at " << f_along;
@@ -320,8 +341,8 @@ TEST(Renderer, LidAndWallHeight) {
   const sim::PanPose pose = r.kinematics().pose(kTime);
   for (int k = 0; k < 6; ++k) {  // the lid's rim, where the pose puts it, is in the picture
     const double a = 2 * kPi * (k + 0.25) / 6;
-    const Vec3 p = r.kinematics().toLab(pose, Vec3(sim.pan.radius * std::cos(a), sim.pan.radius * std::sin(a),
-                                                   sim.pan.lid_height));
+    const Vec3 p = r.kinematics().toLab(
+        pose, Vec3(sim.pan.radius * std::cos(a), sim.pan.radius * std::sin(a), sim.pan.lid_height));
     const Eigen::Vector2d q = r.project(p, kTime);
     ASSERT_TRUE(image.contains(int(q.x()), int(q.y())));
     EXPECT_LT(int(image.at(int(q.x()), int(q.y())).g) + 40, int(r.backgroundAt(int(q.y())).g)) << k;
@@ -350,7 +371,9 @@ TEST(Context, ShaderSyntaxErrorNamesTheFile) {
   context->makeCurrent();
   EXPECT_NE(context->description().find("OSMesa"), std::string::npos);
   try {
-    compileShader("broken.frag.glsl", "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0) this is not glsl; }\n");
+    compileShader(
+        "broken.frag.glsl",
+        "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0) this is not glsl; }\n");
     FAIL() << "no error";
   } catch (const Error& e) {
     const std::string what = e.what();
@@ -359,7 +382,9 @@ TEST(Context, ShaderSyntaxErrorNamesTheFile) {
   }
   // A link error (the fragment stage reads a varying nobody writes) names both files.
   const std::string vs = "#version 330 core\nvoid main() { gl_Position = vec4(0.0); }\n";
-  const std::string fs = "#version 330 core\nin vec3 v_missing;\nout vec4 c;\nvoid main() { c = vec4(v_missing, 1.0); }\n";
+  const std::string fs =
+      "#version 330 core\nin vec3 v_missing;\nout vec4 c;\nvoid main() { c = vec4(v_missing, 1.0); "
+      "}\n";
   try {
     linkProgram("a.vert.glsl", vs, "b.frag.glsl", fs);
     // Some drivers accept unmatched inputs; then there is nothing to test.
@@ -389,16 +414,63 @@ TEST(Renderer, SampleFigures) {
     std::vector<Rgba> colours;
     for (const Vec3& p : f.position) {
       const double h = std::clamp(p.z() / (8 * sim.material.sigma), 0.0, 1.0);
-      colours.push_back(Rgba{std::uint8_t(60 + 180 * h), std::uint8_t(90 + 60 * h), std::uint8_t(200 - 150 * h), 255});
+      colours.push_back(Rgba{std::uint8_t(60 + 180 * h), std::uint8_t(90 + 60 * h),
+                             std::uint8_t(200 - 150 * h), 255});
     }
     for (CameraPreset preset : kPresets) {
       RenderConfig rc = configFor(preset, 1280, 720);
       rc.show_guides = true;
       Renderer r(rc, sim, sharedContext());
-      io::writePng(std::string(dir) + "/bed" + (big ? "15000_" : "2175_") + presetName(preset) + ".png",
-                   r.render(f, colours));
+      io::writePng(
+          std::string(dir) + "/bed" + (big ? "15000_" : "2175_") + presetName(preset) + ".png",
+          r.render(f, colours));
     }
   }
 }
 
+}  // namespace panflow::render
+
+namespace panflow::render {
+namespace {
+
+// The arrow for the pan's sense of rotation: M1 turns the pan
+// counter-clockwise seen from above, so for every preset camera (all look
+// from above the bottom plane) the arc's projection turns clockwise in pixel
+// coordinates (y down), its middle lies below the pan's image (on the side
+// facing the camera) and the arc stays inside the frame. A static pan has
+// no arrow.
+TEST(Renderer, OrbitArrowTurnsCounterClockwiseSeenFromAbove) {
+  sim::SimConfig sim;
+  for (CameraPreset preset : {CameraPreset::Oblique, CameraPreset::Top, CameraPreset::Side}) {
+    RenderConfig rc = configFor(preset);
+    Renderer renderer(rc, sim, sharedContext());
+    const double t = sim.pan.drive_start + 0.01;
+    const std::vector<Eigen::Vector2d> path = renderer.orbitArrowPath(t);
+    ASSERT_GE(path.size(), 3u) << presetName(preset);
+    // Signed turning of the polyline; in y-down pixels clockwise is negative.
+    double turning = 0;
+    for (std::size_t k = 1; k + 1 < path.size(); ++k) {
+      const Eigen::Vector2d a = path[k] - path[k - 1], b = path[k + 1] - path[k];
+      turning += a.x() * b.y() - a.y() * b.x();
+    }
+    EXPECT_LT(turning, 0) << presetName(preset);
+    // From the camera's side the front of a counter-clockwise orbit runs
+    // left to right.
+    EXPECT_GT(path.back().x(), path.front().x()) << presetName(preset);
+    const Eigen::AlignedBox2d pan = renderer.panImageBounds();
+    EXPECT_GT(path[path.size() / 2].y(), pan.max().y()) << presetName(preset);
+    for (const Eigen::Vector2d& p : path) {
+      EXPECT_GE(p.x(), 0);
+      EXPECT_LT(p.x(), rc.width);
+      EXPECT_GE(p.y(), 0);
+      EXPECT_LT(p.y(), rc.height) << presetName(preset);
+    }
+  }
+  sim::SimConfig still = sim;
+  still.pan.frequency = 0;
+  Renderer renderer(configFor(CameraPreset::Oblique), still, sharedContext());
+  EXPECT_TRUE(renderer.orbitArrowPath(0.5).empty());
+}
+
+}  // namespace
 }  // namespace panflow::render

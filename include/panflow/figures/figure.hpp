@@ -307,6 +307,12 @@ struct ContactZoneAngles {
 };
 ContactZoneAngles contactZoneAngles(double alpha_rad);
 
+// The rotation arrow of a plan view: an arc of radius `radius` [axis units]
+// about (0, 0) from azimuth a_from to a_to (radians; the head at a_to), in
+// pixels, with its label beside the head. Clipped to the plot.
+void drawRotationArrow(Canvas& canvas, const Axes& axes, double radius, double a_from, double a_to,
+                       const std::string& label, Rgba colour);
+
 // ---------------------------------------------------------------- whole figures
 
 struct FigureInfo {
@@ -321,6 +327,11 @@ struct FigureInfo {
   // Velocity figures.
   ArrowStyle arrows;
   bool draw_rim = true;  // the rim circle on plan views (fields named x, y)
+  // Plan views: a curved arrow just outside the rim for the pan's sense of
+  // rotation, +1 counter-clockwise (model.md M1, f > 0), -1 clockwise, 0
+  // none; from 25 to 65 degrees, labelled rotation_label.
+  int rotation_sense = 0;
+  std::string rotation_label = "pan orbit";
   // Pressure figures.
   std::string pressure_map = "viridis";
   std::string colour_label = "pressure [Pa]";

@@ -26,6 +26,14 @@ void strokeRect(Canvas& canvas, const Rect& r, int width, Rgba c);
 // width draw nothing.
 void drawLine(Canvas& canvas, double x0, double y0, double x1, double y1, double width, Rgba c);
 
+// A curved arrow along the polyline (xs[k], ys[k]) (pixels, tail first): a
+// round-capped line `width` px wide, the last head_length px of it replaced
+// by a filled head head_width px wide whose tip is the last point, pointing
+// along the path's direction there. Fewer than two points, or a path shorter
+// than the head, draw nothing.
+void drawCurvedArrow(Canvas& canvas, const std::vector<double>& xs, const std::vector<double>& ys,
+                     double width, double head_length, double head_width, Rgba colour);
+
 // `source` scaled to fill `dest` (smoothly filtered, alpha blended).
 void drawImage(Canvas& canvas, const Image& source, const Rect& dest);
 

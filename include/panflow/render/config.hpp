@@ -10,7 +10,16 @@
 namespace panflow::render {
 
 enum class CameraPreset { Oblique, Top, Side, Free };
-enum class ColourMode { Uniform, Speed, Height, Tangential, Radial, Spin, TracerRadius, TracerHeight };
+enum class ColourMode {
+  Uniform,
+  Speed,
+  Height,
+  Tangential,
+  Radial,
+  Spin,
+  TracerRadius,
+  TracerHeight
+};
 enum class TimeMapping { RealTime, SlowMotion, TimeLapse, Stroboscopic };
 
 struct CameraConfig {
@@ -19,8 +28,8 @@ struct CameraConfig {
   Vec3 eye = Vec3(0.0, -0.45, 0.30);
   Vec3 target = Vec3(0.0, 0.0, 0.02);
   Vec3 up = Vec3::UnitZ();
-  double fov_deg = 35;          // vertical field of view
-  bool follow_pan = false;      // target follows the pan centre C(t)
+  double fov_deg = 35;      // vertical field of view
+  bool follow_pan = false;  // target follows the pan centre C(t)
 };
 
 struct RenderConfig {
@@ -32,7 +41,10 @@ struct RenderConfig {
   std::string colour_map = "";  // "" = viridis for magnitudes, diverging for signed modes
   bool show_wall = true;        // translucent / cut-away side wall
   bool show_lid = false;
-  bool show_guides = false;     // projection of the normal and the orbit of C
+  bool show_guides = false;  // projection of the normal and the orbit of C
+  // Movie frames: a curved arrow under the pan for the sense of its orbit
+  // (model.md M1: counter-clockwise seen from above), labelled.
+  bool show_rotation = true;
   // Height of the drawn side wall above the bottom [m]; 0 = automatic: the lid
   // height if the lid is drawn, else 1.5x the estimated bed depth + sigma
   // (clamped to [3 sigma, lid height]). The model's wall has no top; this is
@@ -48,23 +60,23 @@ struct RenderConfig {
   // view, best with the top camera) or "section" (the vertical section's
   // velocity field as an inset beside the 3D view).
   std::string overlay = "none";
-  bool show_text = true;        // title, time, f, alpha, frame number, measures
+  bool show_text = true;  // title, time, f, alpha, frame number, measures
   bool show_colour_bar = true;
-  std::string title = "";       // "" = the scene name and description
+  std::string title = "";  // "" = the scene name and description
   // Video.
   double fps = 30;
-  int crf = 20;                      // H.264 quality, 0 (lossless) to 51
+  int crf = 20;  // H.264 quality, 0 (lossless) to 51
   TimeMapping time_mapping = TimeMapping::SlowMotion;
-  double slow_motion = 10;           // simulated time runs this many times slower (SlowMotion)
-  double time_lapse = 10;            // simulated time runs this many times faster (TimeLapse)
-  double strobe_phase_deg = 0;       // pan phase of the stroboscopic frames
+  double slow_motion = 10;      // simulated time runs this many times slower (SlowMotion)
+  double time_lapse = 10;       // simulated time runs this many times faster (TimeLapse)
+  double strobe_phase_deg = 0;  // pan phase of the stroboscopic frames
   // Movie window: from drive time `start` (after the M4 transient) for
   // `length` simulated seconds (0 = to the end); a run that ends before
   // `start` films its last `length` seconds instead.
   double start = 2;
   double length = 1;
-  bool movie = true;                 // write movie.mp4 in `panflow run`
-  bool poster = true;                // write poster.png (the last frame) in `panflow run`
+  bool movie = true;   // write movie.mp4 in `panflow run`
+  bool poster = true;  // write poster.png (the last frame) in `panflow run`
 };
 
 }  // namespace panflow::render

@@ -36,6 +36,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <memory>
 #include <vector>
 
@@ -54,9 +55,9 @@ struct CameraState {
   Vec3 eye = Vec3::Zero();
   Vec3 target = Vec3::Zero();
   Vec3 up = Vec3::UnitZ();
-  double fov_deg = 30;          // vertical, perspective only
+  double fov_deg = 30;  // vertical, perspective only
   bool orthographic = false;
-  double ortho_half_height = 0; // [m], orthographic only
+  double ortho_half_height = 0;  // [m], orthographic only
   double near_plane = 0, far_plane = 0;
 };
 
@@ -88,6 +89,22 @@ class Renderer {
   // ~1/cos of the off-axis angle, i.e. < 2% inside the default framing).
   double projectedRadius(const Vec3& lab_centre, double radius, double time) const;
 
+  // Pixel box (x right, y down, continuous pixel coordinates) that the pan
+  // covers over a whole orbit: bottom, base band, rims and the drawn side wall
+  // up to its top (the bed is inside it), sampled at 16 pan phases. Overlays
+  // placed outside it never hide the pan or a particle below the wall's top,
+  // whatever the frame. May reach outside the image (a free camera).
+  Eigen::AlignedBox2d panImageBounds() const;
+
+  // The arrow for the pan's sense of rotation (model.md M1: orbit and tilt
+  // both counter-clockwise seen from above, for f > 0): a horizontal arc of
+  // 60 degrees about the pan axis, 1.06 times the pan's orbit envelope out,
+  // at the height of the envelope's lowest point, centred on the side facing
+  // the camera (for a camera looking straight down, the image's bottom side),
+  // running in the sense of the orbit. Returned as pixel points from tail to
+  // head (as project() gives them); empty for a static pan (f = 0).
+  std::vector<Eigen::Vector2d> orbitArrowPath(double time) const;
+
   // Background colour of image row y (top = 0).
   Rgba backgroundAt(int y) const;
   double particleRadius() const { return 0.5 * sim_.material.sigma; }
@@ -96,7 +113,9 @@ class Renderer {
   const RenderConfig& config() const { return config_; }
   int width() const { return config_.width; }
   int height() const { return config_.height; }
-  int samples() const { return samples_; }  // MSAA samples in use (config.samples, capped by the driver)
+  int samples() const {
+    return samples_;
+  }  // MSAA samples in use (config.samples, capped by the driver)
   const GlContext& context() const { return *context_; }
 
  private:
