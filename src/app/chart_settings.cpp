@@ -8,7 +8,7 @@
 namespace panflow::app {
 
 io::Scene ChartPoint::load() const {
-  return scene.empty() ? io::defaultScene(sets) : io::loadScene(scene, sets);
+  return io::loadSceneOrDefault(scene, sets);
 }
 
 namespace {
@@ -19,8 +19,8 @@ const std::vector<std::string> kQuickBed = {"physics.particles=300",
 ChartPoint statePoint(const std::string& label, const std::string& slug, double f, double alpha,
                       std::vector<std::string> sets, bool quick) {
   if (quick) sets.insert(sets.begin(), kQuickBed.begin(), kQuickBed.end());
-  sets.push_back("drive.frequency=" + io::formatCsvNumber(f));
-  sets.push_back("drive.phase_shift_deg=" + io::formatCsvNumber(alpha));
+  sets.push_back(io::setting("drive.frequency", f));
+  sets.push_back(io::setting("drive.phase_shift_deg", alpha));
   return {label, slug, "", sets};
 }
 
@@ -57,7 +57,7 @@ std::vector<ChartSetting> chartSettings(const io::Scene& base, double reference_
   s.push_back({"event-driven reference",
                "reference",
                ed,
-               {"run.seed=" + std::to_string(base.run.seed + 1000)},
+               {io::setting("run.seed", base.run.seed + 1000)},
                reference_factor,
                true});
   s.push_back({"event-driven (exact)", "exact", ed, {}, 1, false});
@@ -77,6 +77,11 @@ std::vector<ChartSetting> chartSettings(const io::Scene& base, double reference_
   if (!quick) {
     s.push_back({"TC time 2e-5 s", "tc_2e-5", ed, {"physics.tc_time=2e-5"}, 1, false});
     s.push_back({"TC time 1e-4 s", "tc_1e-4", ed, {"physics.tc_time=1e-4"}, 1, false});
+    // The TC lift speed (physics.tc_lift_speed, 1e-5 m/s): what switching it
+    // off and a hundred times the default cost (docs/model-choices.md).
+    s.push_back({"TC lift speed off", "lift_0", ed, {"physics.tc_lift_speed=0"}, 1, false});
+    s.push_back(
+        {"TC lift speed 1e-3 m/s", "lift_1e-3", ed, {"physics.tc_lift_speed=1e-3"}, 1, false});
   }
   if (!quick) {
     // Same bed depth with 0.7 R: N scales with the area.
@@ -84,8 +89,8 @@ std::vector<ChartSetting> chartSettings(const io::Scene& base, double reference_
     s.push_back({"smaller pan 0.7 R, same depth",
                  "small_pan",
                  ed,
-                 {"physics.particles=" + std::to_string(n),
-                  "physics.pan_radius=" + io::formatCsvNumber(0.7 * base.sim.pan.radius)},
+                 {io::setting("physics.particles", n),
+                  io::setting("physics.pan_radius", 0.7 * base.sim.pan.radius)},
                  1,
                  false});
     s.push_back({"shorter run (3/4)", "short", ed, {}, 0.75, false});

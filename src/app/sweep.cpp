@@ -10,6 +10,7 @@
 #include "panflow/io/csv.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/sweep_io.hpp"
+#include "report.hpp"
 #include "sweep_outputs.hpp"
 
 namespace panflow::app {
@@ -21,8 +22,8 @@ namespace {
 
 std::vector<std::string> pointSets(const std::vector<std::string>& sets, double f, double alpha) {
   std::vector<std::string> s = sets;
-  s.push_back("drive.frequency=" + io::formatCsvNumber(f));
-  s.push_back("drive.phase_shift_deg=" + io::formatCsvNumber(alpha));
+  s.push_back(io::setting("drive.frequency", f));
+  s.push_back(io::setting("drive.phase_shift_deg", alpha));
   return s;
 }
 
@@ -33,8 +34,7 @@ int sweep(const SweepOptions& o) {
   // runs (and before MPI starts: an error on one rank would leave the others
   // waiting).
   const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
-  const io::Scene base =
-      o.scene.empty() ? io::defaultScene(o.sets) : io::loadScene(o.scene, o.sets);
+  const io::Scene base = io::loadSceneOrDefault(o.scene, o.sets);
   const std::vector<double> fs_values = io::parseSweepAxis(o.f_axis, "--f", false);
   const std::vector<double> alphas = io::parseSweepAxis(o.alpha_axis, "--alpha", true);
   for (double f : fs_values)
@@ -56,6 +56,7 @@ int sweep(const SweepOptions& o) {
   const PoolOutcome outcome = runPointJobs({.self = o.self,
                                             .jobs = o.jobs,
                                             .thumbnails = o.thumbnails,
+                                            .movies = o.movies,
                                             .retry_failed = o.retry_failed,
                                             .progress = o.progress},
                                            jobs, mpi);
@@ -78,6 +79,7 @@ int sweep(const SweepOptions& o) {
       code = outcome.completed ? 2 : 130;
     } else {
       writeSweepOutputs(out, base, results, formats);
+      if (o.report) writeReport(out);
       std::fprintf(stderr, "sweep: %zu points (%zu failed); outputs in %s\n", results.size(),
                    failed, out.string().c_str());
       code = failed ? 2 : 0;
