@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "panflow/analysis/sweep.hpp"
+#include "panflow/analysis/state_point.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/figures/inline_svg.hpp"
 #include "panflow/figures/run_figures.hpp"

@@ -1,4 +1,4 @@
-// Figures of `panflow chart` and `panflow stability` (analysis/chart.hpp),
+// Figures of `panflow chart` and `panflow stability` (analysis/method_comparison.hpp),
 // drawn on the CPU in the style of figure.hpp and sweep_figures.hpp:
 //   - chartFigure: speed against accuracy. One row of panels per state point
 //     (in order of first appearance), one column per measure (ChartMeasure):
@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "panflow/analysis/chart.hpp"
+#include "panflow/analysis/method_comparison.hpp"
 #include "panflow/core/image.hpp"
 #include "panflow/figures/canvas.hpp"
 #include "panflow/figures/figure.hpp"
