@@ -85,11 +85,11 @@ class MovieFrames {
     // (about 0.1 s of simulated time, at least 5 frames).
     const double spacing = frame_count_ > 1 ? map_.time(1) - map_.time(0) : 1.0;
     const std::size_t window = static_cast<std::size_t>(std::clamp(0.1 / spacing, 5.0, 400.0));
-    if (scene.render.overlay == "bottom-arrows") {
+    if (scene.render.overlay == render::Overlay::BottomArrows) {
       auto o = analysis::BottomFieldOptions::forGeometry(geometry_, config.pan);
       o.window = window;
       bottom_field_.emplace(kin_, o);
-    } else if (scene.render.overlay == "section") {
+    } else if (scene.render.overlay == render::Overlay::Section) {
       auto o = analysis::SlabFieldOptions::forGeometry(geometry_, config.pan);
       o.window = window;
       section_field_.emplace(kin_, o);

@@ -73,7 +73,7 @@ void checkRunBudget(const io::Scene& scene) {
                      "length is " + g(largest / sigma) + " sigma; valid here: " +
                      g(kMinLengthMetres) + " m <= physics.sigma <= " + g(sigma_max) + " m");
   }
-  if (scene.method != "dem") {
+  if (scene.method != io::Method::Dem) {
     // A contact refined no closer than the shell half-width can be found
     // after the particles have passed beyond what the neighbour lists cover.
     const double shell_half_width = 0.5 * (c.engine.neighbour_shell - 1);
@@ -98,7 +98,7 @@ void checkRunBudget(const io::Scene& scene) {
                      g(kMaxFrames) + "); raise run.snapshot_interval or shorten the run");
   }
 
-  if (scene.method == "dem") {
+  if (scene.method == io::Method::Dem) {
     double dt = scene.dem.time_step;
     if (!(dt > 0)) return;  // derived from the stiffness, which the DEM checks itself
     const double steps = simulated / dt;
@@ -132,7 +132,7 @@ RunEstimate estimateRun(const io::Scene& scene) {
       (scene.run.initial == "random" ? scene.run.settle_time : 0) + scene.run.duration;
   RunEstimate e;
   double seconds_allowed = 0;
-  if (scene.method == "dem") {
+  if (scene.method == io::Method::Dem) {
     double dt = scene.dem.time_step;
     if (!(dt > 0)) {
       try {

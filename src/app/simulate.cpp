@@ -171,7 +171,7 @@ std::string bedDescription(const io::Scene& scene) {
 std::string engineDescription(const io::Scene& scene) {
   const sim::SimConfig& c = scene.sim;
   const double sigma = c.material.sigma;
-  return scene.source + ": the " + (scene.method == "dem" ? "DEM" : "event-driven") +
+  return scene.source + ": the " + (scene.method == io::Method::Dem ? "DEM" : "event-driven") +
          " engine for physics.particles = " + std::to_string(c.particles) +
          " in a pan of physics.pan_radius = " + num(c.pan.radius / sigma) +
          " sigma, physics.orbit_radius = " + num(c.pan.orbit_radius / sigma) + " sigma, " +
@@ -382,12 +382,12 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
         progress.update(t_reached - t0, counts.total(), backlog(sinks));
         // The budget holds during the run too: the up-front estimate is a
         // lower bound, and a dense bed can need far more than it.
-        const double work_budget = scene.method == "dem" ? kMaxDemSteps : kMaxEvents;
+        const double work_budget = scene.method == io::Method::Dem ? kMaxDemSteps : kMaxEvents;
         if (static_cast<double>(engine.work()) > work_budget) {
           status = "failed";
           failure =
               "[budget] the run used more than " + num(work_budget) +
-              (scene.method == "dem" ? " time steps" : " events") + " by t = " + num(t_reached) +
+              (scene.method == io::Method::Dem ? " time steps" : " events") + " by t = " + num(t_reached) +
               " s, " + num((t_reached - t0) / (t_end - t0) * 100) +
               "% of the way (the run budget); shorten run.duration or reduce physics.particles";
           break;
@@ -541,7 +541,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
                  "%s: %s after %.4g s simulated, %.4g s wall (%.3g M %s/s); outputs in %s\n",
                  scene.name.c_str(), status.c_str(), simulated, wall_seconds,
                  wall_seconds > 0 ? point.events / wall_seconds / 1e6 : 0.0,
-                 scene.method == "dem" ? "time steps" : "events", out.string().c_str());
+                 scene.method == io::Method::Dem ? "time steps" : "events", out.string().c_str());
   if (!failure.empty()) std::fprintf(stderr, "%s\n", failure.c_str());
   if (output_failed) return 1;
   if (status == "failed") return 2;

@@ -61,7 +61,7 @@ struct ThumbnailPainter::Impl {
     rc.colour = render::ColourMode::TracerRadius;
     rc.colour_map = "";
     rc.show_text = rc.show_colour_bar = rc.show_guides = rc.show_lid = false;
-    rc.overlay = "none";
+    rc.overlay = render::Overlay::None;
     rc.samples = 1;
     return rc;
   }

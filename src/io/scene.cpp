@@ -104,11 +104,11 @@ constexpr std::string_view kColourModes[] = {"uniform", "speed", "height",      
                                              "radial",  "spin",  "tracer-radius", "tracer-height"};
 constexpr std::string_view kTimeMappings[] = {"real-time", "slow-motion", "time-lapse",
                                               "stroboscopic"};
+constexpr std::string_view kMethods[] = {"event-driven", "dem"};
+constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
 // Not an enum: checked here so a typo fails before the run, stored as the name.
 constexpr std::string_view kFidelities[] = {"", "preview", "figure", "measurement"};
-constexpr std::string_view kMethods[] = {"event-driven", "dem"};
 constexpr std::string_view kDemModels[] = {"linear", "hertz"};
-constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
 constexpr std::string_view kTrajectories[] = {"none", "extxyz", "lammps",
                                               "vtk"};  // io/trajectory.hpp
 constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging",
@@ -116,6 +116,8 @@ constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging",
 static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
 static_assert(std::size(kColourModes) == std::size_t(render::ColourMode::TracerHeight) + 1);
 static_assert(std::size(kTimeMappings) == std::size_t(render::TimeMapping::Stroboscopic) + 1);
+static_assert(std::size(kOverlays) == std::size_t(render::Overlay::Section) + 1);
+static_assert(std::size(kMethods) == std::size_t(Method::Dem) + 1);
 
 struct KeyDesc {
   std::string_view section;  // "" = top level
@@ -188,7 +190,7 @@ const KeyDesc kKeys[] = {
     {"engine", "cell_factor", Kind::Real, PF_FIELD(sim.engine.cell_factor), atLeast(1), ""},
     {"engine", "reference_queue", Kind::Bool, PF_FIELD(sim.engine.reference_queue), anyValue(), ""},
     {"engine", "record_bottom_hits", Kind::Bool, PF_FIELD(sim.engine.record_bottom_hits), anyValue(), ""},
-    {"engine", "method", Kind::Enum, PF_FIELD(method), anyValue(), "", 0, kMethods},
+    {"engine", "method", Kind::Enum, PF_ENUM(method), anyValue(), "", 0, kMethods},
     // [dem] soft-sphere DEM (engine.method = "dem"); defaults: docs/model-choices.md
     {"dem", "model", Kind::Enum, PF_FIELD(dem.model), anyValue(), "", 0, kDemModels},
     {"dem", "stiffness", Kind::Real, PF_FIELD(dem.stiffness), above(0), "N/m (hertz: N/m^1.5)"},
@@ -209,7 +211,7 @@ const KeyDesc kKeys[] = {
     {"render", "colour_min", Kind::Real, PF_FIELD(render.colour_min), anyValue(), ""},
     {"render", "colour_max", Kind::Real, PF_FIELD(render.colour_max), anyValue(), ""},
     {"render", "colour_map", Kind::Enum, PF_FIELD(render.colour_map), anyValue(), "", 0, kColourMaps},
-    {"render", "overlay", Kind::Enum, PF_FIELD(render.overlay), anyValue(), "", 0, kOverlays},
+    {"render", "overlay", Kind::Enum, PF_ENUM(render.overlay), anyValue(), "", 0, kOverlays},
     {"render", "show_wall", Kind::Bool, PF_FIELD(render.show_wall), anyValue(), ""},
     {"render", "show_lid", Kind::Bool, PF_FIELD(render.show_lid), anyValue(), ""},
     {"render", "show_guides", Kind::Bool, PF_FIELD(render.show_guides), anyValue(), ""},

@@ -221,7 +221,7 @@ TEST(Scene, SettingsSetExactlyTheValueGiven) {
   EXPECT_TRUE(defaultScene({setting("engine.validate", true)}).sim.engine.validate);
   const std::string title = "a \"quoted\" title, a back\\slash and = sign";
   EXPECT_EQ(defaultScene({setting("render.title", title)}).render.title, title);
-  EXPECT_EQ(defaultScene({setting("engine.method", "dem")}).method, "dem");
+  EXPECT_EQ(defaultScene({setting("engine.method", "dem")}).method, Method::Dem);
 }
 
 // --- values and units -------------------------------------------------------

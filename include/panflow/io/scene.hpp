@@ -42,6 +42,9 @@ struct OutputConfig {
   std::string trajectory = "none";
 };
 
+// engine.method, the simulation method a scene runs with.
+enum class Method { EventDriven, Dem };
+
 struct Scene {
   std::string name;         // file stem, e.g. "default"
   std::string source;       // path of the scene file ("<built-in default>" for the default)
@@ -49,7 +52,7 @@ struct Scene {
   sim::SimConfig sim;
   // engine.method: "event-driven" (the exact model, M3) or "dem" (the
   // soft-sphere approximation of module dem, with the [dem] settings).
-  std::string method = "event-driven";
+  Method method = Method::EventDriven;
   dem::DemParams dem;
   RunConfig run;
   OutputConfig output;

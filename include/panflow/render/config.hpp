@@ -23,6 +23,9 @@ struct CameraConfig {
   bool follow_pan = false;      // target follows the pan centre C(t)
 };
 
+// render.overlay: the field drawn over the animation.
+enum class Overlay { None, BottomArrows, Section };
+
 struct RenderConfig {
   int width = 1280, height = 720;
   CameraConfig camera;
@@ -44,10 +47,10 @@ struct RenderConfig {
   // band) and cost about 2x per frame on llvmpipe at 4.
   int samples = 1;
   // Field overlay of the animation (model.md M5 fields, trailing window):
-  // "none", "bottom-arrows" (bottom-layer velocity arrows drawn in the 3D
-  // view, best with the top camera) or "section" (the vertical section's
-  // velocity field as an inset beside the 3D view).
-  std::string overlay = "none";
+  // none, bottom-arrows (bottom-layer velocity arrows drawn in the 3D view,
+  // best with the top camera) or section (the vertical section's velocity
+  // field as an inset beside the 3D view).
+  Overlay overlay = Overlay::None;
   bool show_text = true;        // title, time, f, alpha, frame number, measures
   bool show_colour_bar = true;
   std::string title = "";       // "" = the scene name and description
