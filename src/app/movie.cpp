@@ -10,6 +10,7 @@
 
 #include "interrupt.hpp"
 #include "memory_owner.hpp"
+#include "panflow/analysis/colour_maps.hpp"
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/core/error.hpp"
@@ -67,6 +68,9 @@ long movieFrameCount(const io::Scene& scene, const render::TimeMap& map) {
   return n;
 }
 
+// Ink of the arrow for the pan's sense of rotation and its label.
+const Rgba kRotationArrowColour{170, 40, 30, 255};
+
 // Draws the movie's frames in order: the 3D view, overlays, colour bar and
 // text. Lives on one thread (it owns the GL context).
 class MovieFrames {
@@ -85,11 +89,11 @@ class MovieFrames {
     // (about 0.1 s of simulated time, at least 5 frames).
     const double spacing = frame_count_ > 1 ? map_.time(1) - map_.time(0) : 1.0;
     const std::size_t window = static_cast<std::size_t>(std::clamp(0.1 / spacing, 5.0, 400.0));
-    if (scene.render.overlay == "bottom-arrows") {
+    if (scene.render.overlay == render::Overlay::BottomArrows) {
       auto o = analysis::BottomFieldOptions::forGeometry(geometry_, config.pan);
       o.window = window;
       bottom_field_.emplace(kin_, o);
-    } else if (scene.render.overlay == "section") {
+    } else if (scene.render.overlay == render::Overlay::Section) {
       auto o = analysis::SlabFieldOptions::forGeometry(geometry_, config.pan);
       o.window = window;
       section_field_.emplace(kin_, o);
@@ -147,7 +151,10 @@ class MovieFrames {
                               (canvas.height() - bar_h) / 2, bar_w, bar_h};
       figures::drawColourBar(canvas, font_, bar, colours_.mapName(), colours_.rangeMin(),
                              colours_.rangeMax(), colours_.label());
+    } else if (rc.show_colour_bar && render::isTracerMode(colours_.mode())) {
+      drawTracerLegend(canvas);
     }
+    if (rc.show_rotation) drawRotationArrow(canvas, frame.time);
     if (rc.show_text) {
       figures::FrameTextInfo info;
       info.title = rc.title.empty()
@@ -175,6 +182,60 @@ class MovieFrames {
     Image image = canvas.image();
     ++k_;
     return image;
+  }
+
+  // The pan's sense of rotation: the renderer's arc under the pan's foot,
+  // dark over a light outline, labelled under its middle (above it when the
+  // frame's bottom edge is too close).
+  void drawRotationArrow(figures::Canvas& canvas, double time) {
+    const std::vector<Eigen::Vector2d> path = renderer_.orbitArrowPath(time);
+    if (path.size() < 2) return;
+    std::vector<double> xs, ys;
+    for (const Eigen::Vector2d& p : path) xs.push_back(p.x()), ys.push_back(p.y());
+    const double scale = std::clamp(canvas.height() / 720.0, 0.4, 3.0);
+    const double width = std::max(2.2, 3.2 * scale), head = std::max(9.0, 16 * scale);
+    figures::drawCurvedArrow(canvas, xs, ys, width + 3, head + 3, head + 3, {255, 255, 255, 200});
+    figures::drawCurvedArrow(canvas, xs, ys, width, head, 0.9 * head, kRotationArrowColour);
+    const int px = std::clamp(static_cast<int>(std::lround(15 * scale)), 10, 36);
+    const std::string label = "pan orbit";
+    const figures::TextBounds b = font_.bounds(label, px);
+    // Beside the head, on the side it points to; else under (or over) the arc.
+    const Eigen::Vector2d tail = path.front(), tip = path.back();
+    const int gap = static_cast<int>(std::lround(8 * scale));
+    const int w = b.right - b.left;
+    int x = tip.x() >= tail.x() ? static_cast<int>(std::lround(tip.x())) + gap - b.left
+                                : static_cast<int>(std::lround(tip.x())) - gap - b.right;
+    int baseline = static_cast<int>(std::lround(tip.y() - 0.5 * (b.top + b.bottom)));
+    if (x + b.left < 2 || x + b.right > canvas.width() - 2) {
+      const double lowest = *std::max_element(ys.begin(), ys.end());
+      x = static_cast<int>(std::lround(path[path.size() / 2].x())) - w / 2 - b.left;
+      baseline = static_cast<int>(std::lround(lowest + 6 * scale)) - b.top;
+      if (baseline + b.bottom > canvas.height() - 2)
+        baseline =
+            static_cast<int>(std::lround(*std::min_element(ys.begin(), ys.end()) - 6 * scale)) -
+            b.bottom;
+    }
+    figures::fillRect(
+        canvas, {x + b.left - 3, baseline + b.top - 2, b.right - b.left + 6, b.bottom - b.top + 4},
+        {255, 255, 255, 170});
+    font_.draw(canvas, x, baseline, label, px, kRotationArrowColour);
+  }
+
+  // The tracer bands' key where the colour bar goes: one swatch per band,
+  // the highest values on top, with each band's initial range in sigma.
+  void drawTracerLegend(figures::Canvas& canvas) {
+    const std::vector<std::string> labels = colours_.bandLabels(config_.material.sigma);
+    std::vector<figures::SwatchLegendEntry> entries;
+    for (int b = static_cast<int>(labels.size()) - 1; b >= 0; --b)
+      entries.push_back({analysis::bandColour(b), labels[static_cast<std::size_t>(b)]});
+    figures::SwatchLegendStyle style;
+    style.font_px = std::clamp(canvas.height() / 48, 10, 18);
+    style.swatch_px = style.font_px - 1;
+    style.max_width = std::max(120, canvas.width() / 5);
+    const std::string heading = colours_.bandHeading();
+    const figures::Rect size = figures::swatchLegendFootprint(font_, heading, entries, style);
+    figures::drawSwatchLegend(canvas, font_, canvas.width() - size.w - canvas.width() / 40,
+                              (canvas.height() - size.h) / 2, heading, entries, style);
   }
 
   // Bottom-layer arrows in the 3D view: from each cell centre on the bottom

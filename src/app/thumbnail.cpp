@@ -61,9 +61,14 @@ struct ThumbnailPainter::Impl {
     rc.colour = render::ColourMode::TracerRadius;
     rc.colour_map = "";
     rc.show_text = rc.show_colour_bar = rc.show_guides = rc.show_lid = false;
-    rc.overlay = "none";
+    rc.overlay = render::Overlay::None;
     rc.samples = 1;
     return rc;
+  }
+  static render::ParticleColours::Options tracerOptions() {
+    render::ParticleColours::Options options;
+    options.tracer_bands = kThumbnailTracerBands;
+    return options;
   }
   static io::Scene withConfig(io::Scene scene, const sim::SimConfig& config) {
     scene.sim = config;
@@ -73,7 +78,7 @@ struct ThumbnailPainter::Impl {
       : scene(withConfig(s, config)),
         rc(thumbnailConfig(scene)),
         kin(scene.sim.pan),
-        colours(rc, kin),
+        colours(rc, kin, tracerOptions()),
         renderer(rc, scene.sim) {}
 };
 

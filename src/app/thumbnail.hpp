@@ -13,6 +13,8 @@
 namespace panflow::app {
 
 inline constexpr int kThumbnailSize = 192;  // px, the top view's side
+// Tracer bands of initial radius (equal counts) the thumbnails are coloured by.
+inline constexpr int kThumbnailTracerBands = 5;
 
 // Draws thumbnails of one run in turn (the stroboscopic clip: one per pan
 // period) with one renderer. The first frame given, to fixBands() or draw(),

@@ -84,6 +84,50 @@ void drawLine(Canvas& canvas, double x0, double y0, double x1, double y1, double
   cairo_restore(cr);
 }
 
+void drawCurvedArrow(Canvas& canvas, const std::vector<double>& xs, const std::vector<double>& ys,
+                     double width, double head_length, double head_width, Rgba colour) {
+  const std::size_t n = std::min(xs.size(), ys.size());
+  if (n < 2 || !(width > 0) || !(head_length > 0)) return;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!std::isfinite(xs[k]) || !std::isfinite(ys[k])) return;
+  // Walk back from the tip to where the head's base lies on the path.
+  const double tx = xs[n - 1], ty = ys[n - 1];
+  std::size_t base = n - 1;
+  double bx = tx, by = ty;
+  for (std::size_t k = n - 1; k-- > 0;) {
+    if (std::hypot(xs[k] - tx, ys[k] - ty) >= head_length) {
+      // Interpolate between k and k + 1 to exactly head_length from the tip.
+      const double d0 = std::hypot(xs[k] - tx, ys[k] - ty);
+      const double d1 = std::hypot(xs[k + 1] - tx, ys[k + 1] - ty);
+      const double f = d0 > d1 ? (d0 - head_length) / (d0 - d1) : 0.0;
+      bx = xs[k] + f * (xs[k + 1] - xs[k]), by = ys[k] + f * (ys[k + 1] - ys[k]);
+      base = k;
+      break;
+    }
+  }
+  if (base == n - 1) return;  // shorter than the head
+  cairo_t* cr = canvas.cairo();
+  cairo_save(cr);
+  setColour(cr, colour);
+  cairo_new_path(cr);
+  cairo_move_to(cr, xs[0], ys[0]);
+  for (std::size_t k = 1; k <= base; ++k) cairo_line_to(cr, xs[k], ys[k]);
+  cairo_line_to(cr, bx, by);
+  cairo_set_line_width(cr, width);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  cairo_stroke(cr);
+  const double dx = tx - bx, dy = ty - by, len = std::hypot(dx, dy);
+  const double nx = -dy / len * 0.5 * head_width, ny = dx / len * 0.5 * head_width;
+  cairo_new_path(cr);
+  cairo_move_to(cr, tx, ty);
+  cairo_line_to(cr, bx + nx, by + ny);
+  cairo_line_to(cr, bx - nx, by - ny);
+  cairo_close_path(cr);
+  cairo_fill(cr);
+  cairo_restore(cr);
+}
+
 void drawImage(Canvas& canvas, const Image& source, const Rect& dest) {
   if (source.width < 1 || source.height < 1 || dest.empty()) return;
   const Canvas picture(source);
@@ -283,6 +327,81 @@ Rect drawColourBar(Canvas& canvas, const Font& font, const Rect& bar, const std:
   }
   colourBarLayout(&canvas, font, bar, map, min, max, label, ticks, style);
   return foot;
+}
+
+namespace {
+
+// The swatch legend's rows: heading lines first, then entries (each entry
+// may wrap too). Positions relative to the panel's top-left corner.
+struct SwatchLegendLayout {
+  struct Line {
+    std::string text;
+    int x, baseline;
+  };
+  std::vector<Line> lines;
+  std::vector<Rect> swatches;
+  Rect panel;
+};
+
+SwatchLegendLayout swatchLegendLayout(const Font& font, const std::string& heading,
+                                      const std::vector<SwatchLegendEntry>& entries,
+                                      const SwatchLegendStyle& st) {
+  SwatchLegendLayout out;
+  const int px = st.font_px, asc = font.ascent(px), desc = font.descent(px);
+  const int row_h = std::max(asc + desc, st.swatch_px) + st.row_gap;
+  const int text_x = st.swatch_px + 6;
+  const int wrap = st.max_width > 0 ? std::max(1, st.max_width - 2 * st.padding) : 1 << 28;
+  int y = st.padding, w = 0;
+  for (const std::string& l : wrapText(font, heading, px, wrap)) {
+    out.lines.push_back({l, st.padding, y + asc});
+    w = std::max(w, font.width(l, px));
+    y += asc + desc + st.row_gap;
+  }
+  for (const SwatchLegendEntry& e : entries) {
+    const std::vector<std::string> parts = wrapText(font, e.text, px, std::max(1, wrap - text_x));
+    const int centre = y + row_h / 2;
+    out.swatches.push_back({st.padding, centre - st.swatch_px / 2, st.swatch_px, st.swatch_px});
+    int baseline = centre + (asc - desc) / 2;
+    for (const std::string& l : parts) {
+      out.lines.push_back({l, st.padding + text_x, baseline});
+      w = std::max(w, text_x + font.width(l, px));
+      baseline += asc + desc;
+    }
+    y += row_h + std::max<int>(0, static_cast<int>(parts.size()) - 1) * (asc + desc);
+  }
+  out.panel = {0, 0, w + 2 * st.padding, y - st.row_gap + st.padding};
+  return out;
+}
+
+}  // namespace
+
+Rect swatchLegendFootprint(const Font& font, const std::string& heading,
+                           const std::vector<SwatchLegendEntry>& entries,
+                           const SwatchLegendStyle& style) {
+  return swatchLegendLayout(font, heading, entries, style).panel;
+}
+
+Rect swatchLegendSwatch(const Font& font, const std::string& heading,
+                        const std::vector<SwatchLegendEntry>& entries, std::size_t k,
+                        const SwatchLegendStyle& style) {
+  const SwatchLegendLayout l = swatchLegendLayout(font, heading, entries, style);
+  return k < l.swatches.size() ? l.swatches[k] : Rect{};
+}
+
+Rect drawSwatchLegend(Canvas& canvas, const Font& font, int x, int y, const std::string& heading,
+                      const std::vector<SwatchLegendEntry>& entries, const SwatchLegendStyle& st) {
+  const SwatchLegendLayout l = swatchLegendLayout(font, heading, entries, st);
+  const Rect panel{x, y, l.panel.w, l.panel.h};
+  fillRect(canvas, panel, st.panel);
+  for (std::size_t k = 0; k < l.swatches.size(); ++k) {
+    const Rect& s = l.swatches[k];
+    const Rect at{x + s.x, y + s.y, s.w, s.h};
+    fillRect(canvas, at, entries[k].colour);
+    strokeRect(canvas, {at.x - 1, at.y - 1, at.w + 2, at.h + 2}, 1, st.swatch_outline);
+  }
+  for (const auto& line : l.lines)
+    font.draw(canvas, x + line.x, y + line.baseline, line.text, st.font_px, st.text);
+  return panel;
 }
 
 Rect drawFrameText(Canvas& canvas, const Font& font, const std::vector<std::string>& lines,

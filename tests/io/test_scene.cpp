@@ -113,6 +113,7 @@ void expectSameScene(const Scene& a, const Scene& b) {
   EXPECT_EQ(ra.show_wall, rb.show_wall);
   EXPECT_EQ(ra.show_lid, rb.show_lid);
   EXPECT_EQ(ra.show_guides, rb.show_guides);
+  EXPECT_EQ(ra.show_rotation, rb.show_rotation);
   EXPECT_EQ(ra.overlay, rb.overlay);
   EXPECT_EQ(ra.wall_height, rb.wall_height);
   EXPECT_EQ(ra.samples, rb.samples);
@@ -221,7 +222,7 @@ TEST(Scene, SettingsSetExactlyTheValueGiven) {
   EXPECT_TRUE(defaultScene({setting("engine.validate", true)}).sim.engine.validate);
   const std::string title = "a \"quoted\" title, a back\\slash and = sign";
   EXPECT_EQ(defaultScene({setting("render.title", title)}).render.title, title);
-  EXPECT_EQ(defaultScene({setting("engine.method", "dem")}).method, "dem");
+  EXPECT_EQ(defaultScene({setting("engine.method", "dem")}).method, Method::Dem);
 }
 
 // --- values and units -------------------------------------------------------

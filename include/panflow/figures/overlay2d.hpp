@@ -26,6 +26,14 @@ void strokeRect(Canvas& canvas, const Rect& r, int width, Rgba c);
 // width draw nothing.
 void drawLine(Canvas& canvas, double x0, double y0, double x1, double y1, double width, Rgba c);
 
+// A curved arrow along the polyline (xs[k], ys[k]) (pixels, tail first): a
+// round-capped line `width` px wide, the last head_length px of it replaced
+// by a filled head head_width px wide whose tip is the last point, pointing
+// along the path's direction there. Fewer than two points, or a path shorter
+// than the head, draw nothing.
+void drawCurvedArrow(Canvas& canvas, const std::vector<double>& xs, const std::vector<double>& ys,
+                     double width, double head_length, double head_width, Rgba colour);
+
 // `source` scaled to fill `dest` (smoothly filtered, alpha blended).
 void drawImage(Canvas& canvas, const Image& source, const Rect& dest);
 
@@ -66,6 +74,36 @@ Rect drawColourBar(Canvas& canvas, const Font& font, const Rect& bar, const std:
 // What drawColourBar would cover, without drawing (to place it).
 Rect colourBarFootprint(const Font& font, const Rect& bar, double min, double max,
                         const std::string& label, int ticks = 5, const ColourBarStyle& style = {});
+
+// A legend of categorical colours (tracer bands): a heading (wrapped at
+// max_width), then one row per entry, a square swatch of its colour and its
+// text, first entry on top; on a translucent panel.
+struct SwatchLegendEntry {
+  Rgba colour;
+  std::string text;
+};
+struct SwatchLegendStyle {
+  int font_px = 15;
+  Rgba text = {255, 255, 255, 255};
+  Rgba panel = {0, 0, 0, 150};
+  Rgba swatch_outline = {255, 255, 255, 255};
+  int padding = 8;
+  int swatch_px = 14;
+  int row_gap = 4;
+  int max_width = 0;  // text wraps beyond this many pixels; 0: never
+};
+// Draws it with the panel's top-left corner at (x, y); returns the panel.
+Rect drawSwatchLegend(Canvas& canvas, const Font& font, int x, int y, const std::string& heading,
+                      const std::vector<SwatchLegendEntry>& entries,
+                      const SwatchLegendStyle& style = {});
+// The panel's size (at x = y = 0) without drawing; the swatch of entry k
+// is swatchRect(..., k) (for tests and placement).
+Rect swatchLegendFootprint(const Font& font, const std::string& heading,
+                           const std::vector<SwatchLegendEntry>& entries,
+                           const SwatchLegendStyle& style = {});
+Rect swatchLegendSwatch(const Font& font, const std::string& heading,
+                        const std::vector<SwatchLegendEntry>& entries, std::size_t k,
+                        const SwatchLegendStyle& style = {});
 
 enum class Corner { TopLeft, TopRight, BottomLeft, BottomRight };
 
