@@ -49,7 +49,7 @@ enum class Kind {
   Real,
   Length,  // number = metres, or string "<x> sigma|σ|mm|cm|m"
   Angle,   // degrees in the file, radians in the struct
-  Phase,   // like Angle, any value, normalised to [0, 2π)
+  Phase,   // like Angle, normalised to [0, 2π)
   Text,
   Path,        // "random" or a file path, made absolute against the file's directory
   Enum,        // a string from KeyDesc::names; sets an enum (EnumField) or the name (string)
@@ -164,7 +164,9 @@ const KeyDesc kKeys[] = {
     {"physics", "spin", Kind::Bool, PF_FIELD(sim.material.spin), anyValue(), ""},
     // [drive] M1
     {"drive", "frequency", Kind::Real, PF_FIELD(sim.pan.frequency), atLeast(0), "Hz"},
-    {"drive", "phase_shift_deg", Kind::Phase, PF_FIELD(sim.pan.phase_shift), anyValue(), "deg"},
+    // Ten turns either way: a larger |alpha| is a typo, and near 1e15 deg a double
+    // no longer resolves a tenth of a degree after the reduction to [0, 360).
+    {"drive", "phase_shift_deg", Kind::Phase, PF_FIELD(sim.pan.phase_shift), closed(-3600, 3600), "deg"},
     // [run]
     {"run", "settle_time", Kind::Real, PF_FIELD(run.settle_time), atLeast(0), "s"},
     {"run", "duration", Kind::Real, PF_FIELD(run.duration), above(0), "s"},

@@ -273,6 +273,17 @@ TEST(Scene, AnglesAreDegreesInTheFileAndRadiansInTheScene) {
   EXPECT_NEAR(p, 280.5 * kPi / 180, 1e-12);
 }
 
+TEST(SceneErrors, PhaseShiftBeyondTenTurnsIsRefused) {
+  // Reduced to [0, 360) any value would "work", but 1e300 deg has no meaningful
+  // remainder: the scene must say so instead of running some other alpha.
+  for (const char* bad : {"1e300", "-1e300", "3600.5", "-4000"})
+    expectContains(
+        errorOf([&] { parseScene(std::string("drive.phase_shift_deg = ") + bad, "p.toml"); }),
+        {"p.toml:1:", "drive.phase_shift_deg", "-3600", "3600"});
+  EXPECT_NEAR(parseScene("drive.phase_shift_deg = -3600", "q.toml").sim.pan.phase_shift, 0.0,
+              1e-12);
+}
+
 TEST(Scene, DriveStartsAfterTheSettle) {
   EXPECT_EQ(defaultScene({"run.settle_time=0.25"}).sim.pan.drive_start, 0.25);
 }
