@@ -1,7 +1,7 @@
 """Read what panflow writes, in plain Python on numpy.
 
 - :func:`read_snapshots` / :class:`Snapshots`: a ``.pfs`` snapshot file
-  (format versions 1 and 2, docs/snapshot-format.md) as numpy arrays, memory
+  (format versions 1 to 3, docs/snapshot-format.md) as numpy arrays, memory
   mapped, with every check the C++ reader makes;
 - :func:`read_table`: any CSV panflow writes (``measures.csv``,
   ``period_measures.csv``, ``sweep.csv``, figure CSVs...) as a pandas

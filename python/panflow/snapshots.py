@@ -1,10 +1,12 @@
-"""panflow snapshot files (``.pfs``), format versions 1 and 2.
+"""panflow snapshot files (``.pfs``), format versions 1, 2 and 3.
 
 The layout is docs/snapshot-format.md: a header (magic ``PANFLOW1``, version,
 sizes, the particle and pan parameters, the resolved scene as TOML text; in
 version 2 a CRC-32 of all that), then frames of fixed size back to back (a
 ``FRAM`` marker, times, event total, positions, velocities and spins of all N
-particles; in version 2 a CRC-32 of the frame). Every frame has the same size,
+particles; in version 2 a CRC-32 of the frame); from version 3 an end record
+(``PEND``, the frame count, a CRC-32) after the last frame, so that a file cut
+at a frame boundary is refused. Every frame has the same size,
 so the whole body is one numpy structured array, memory mapped: opening a
 file of any length reads only its header and the frames' markers and times.
 
@@ -25,7 +27,9 @@ import numpy as np
 
 MAGIC = b"PANFLOW1"
 FRAME_MARKER = b"FRAM"
-SUPPORTED_VERSIONS = (1, 2)
+SUPPORTED_VERSIONS = (1, 2, 3)
+END_MARKER = b"PEND"
+_END_RECORD = struct.Struct("<4sQI")  # 16 bytes: marker, frame count, CRC-32
 _FIXED_HEADER = struct.Struct("<8sII Q 7d II")  # 88 bytes, up to text_length
 
 
@@ -122,7 +126,7 @@ class Snapshots:
             version = struct.unpack_from("<I", fixed, 8)[0]
             if version not in SUPPORTED_VERSIONS:
                 raise self._fail(
-                    f"unsupported snapshot format version {version} (supported: versions 1 and 2)"
+                    f"unsupported snapshot format version {version} (supported: versions 1, 2 and 3)"
                 )
             if len(fixed) < _FIXED_HEADER.size:
                 raise self._fail(f"truncated header ({self._size} bytes)")
@@ -172,6 +176,8 @@ class Snapshots:
     def _map_frames(self) -> np.ndarray:
         h = self.header
         body = self._size - h.header_size
+        if h.version >= 3:
+            body = self._check_end_record(body)
         count, rest = divmod(body, h.frame_size)
         if rest:
             raise self._fail(
@@ -179,10 +185,45 @@ class Snapshots:
                 f"{count} complete frames); if the file is not truncated, its frames do not "
                 f"match the header particle count {h.particle_count}"
             )
+        if h.version >= 3 and count != self._end_count:
+            raise self._fail(
+                f"corrupt end record: it counts {self._end_count} frames, the file holds {count} "
+                f"frames of the header particle count {h.particle_count} (the end record or the "
+                f"header's particle count is damaged)"
+            )
         dtype = _frame_dtype(h.particle_count, h.version)
         if count == 0:
             return np.zeros(0, dtype=dtype)
         return np.memmap(self.path, dtype=dtype, mode="r", offset=h.header_size, shape=(count,))
+
+    def _check_end_record(self, body: int) -> int:
+        """Version 3: checks the end record; returns the bytes of the frames."""
+        h = self.header
+        end = b""
+        if body >= _END_RECORD.size:
+            with open(self.path, "rb") as f:
+                f.seek(self._size - _END_RECORD.size)
+                end = f.read(_END_RECORD.size)
+        if len(end) != _END_RECORD.size or end[:4] != END_MARKER:
+            count, rest = divmod(body, h.frame_size)
+            if rest == 0:
+                raise self._fail(
+                    f"truncated: no end record after {count} complete frames (the file was cut "
+                    f"at a frame boundary, or the run that wrote it did not finish)"
+                )
+            raise self._fail(
+                f"truncated: last frame is incomplete ({rest} of {h.frame_size} bytes after "
+                f"{count} complete frames, and no end record); if the file is not truncated, "
+                f"its frames do not match the header particle count {h.particle_count}"
+            )
+        _, self._end_count, stored = _END_RECORD.unpack(end)
+        computed = zlib.crc32(end[:12])
+        if stored != computed:
+            raise self._fail(
+                f"end record checksum mismatch (stored 0x{stored:08x}, computed "
+                f"0x{computed:08x}): the end of the file is damaged"
+            )
+        return body - _END_RECORD.size
 
     def _check_frame_grid(self) -> None:
         markers = self._frames["marker"]

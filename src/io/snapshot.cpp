@@ -23,6 +23,10 @@ constexpr std::uint64_t kFixedHeaderBytes = 8 + 4 + 4 + 8 + 7 * 8 + 4 + 4;  // =
 constexpr std::uint64_t kFixedFrameBytes = 4 + 3 * 8 + 8;                   // = 36
 constexpr std::uint64_t kBytesPerParticle = 3 * 3 * 8;                      // = 72
 constexpr std::uint64_t kChecksumBytes = 4;                                 // v2 CRC-32 trailers
+// v3: an end record after the last frame, written by commit(): a file cut at a
+// frame boundary then lacks it and is told from a shorter run.
+constexpr unsigned char kEndMagic[4] = {'P', 'E', 'N', 'D'};
+constexpr std::uint64_t kEndRecordBytes = 4 + 8 + 4;  // marker, frame count, CRC-32
 
 // Explicit little-endian encoding by shifts, so the format does not depend on
 // the host byte order (and no unaligned loads).
@@ -195,6 +199,13 @@ void SnapshotWriter::write(const sim::Frame& f) {
 }
 
 void SnapshotWriter::commit() {
+  unsigned char end[kEndRecordBytes];
+  unsigned char* p = end;
+  std::memcpy(p, kEndMagic, 4);
+  p += 4;
+  putU64(p, frames_);
+  putU32(p, snapshotChecksum(end, kEndRecordBytes - kChecksumBytes));
+  file_.write(end, kEndRecordBytes);
   file_.commit();
 }
 
@@ -227,9 +238,9 @@ SnapshotReader::SnapshotReader(const std::string& path) : path_(path) {
   if (got < 16) bad(path, "truncated header (" + std::to_string(size) + " bytes)");
   const unsigned char* p = fixed + 8;
   header_.version = getU32(p);
-  if (header_.version != 1 && header_.version != 2)
+  if (header_.version < 1 || header_.version > 3)
     bad(path, "unsupported snapshot format version " + std::to_string(header_.version) +
-                  " (supported: versions 1 and 2)");
+                  " (supported: versions 1, 2 and 3)");
   const std::uint32_t version = header_.version;
   if (got < kFixedHeaderBytes) bad(path, "truncated header (" + std::to_string(size) + " bytes)");
   std::uint32_t header_size = getU32(p);
@@ -293,7 +304,8 @@ SnapshotReader::SnapshotReader(const std::string& path) : path_(path) {
 
   header_bytes_ = header_size;
   frame_bytes_ = snapshotFrameBytes(header_.particle_count, version);
-  const std::uint64_t body = size - header_bytes_;
+  std::uint64_t body = size - header_bytes_;
+  if (version >= 3) body = checkEndRecord(size);
   const std::uint64_t frames = body / frame_bytes_;
   const std::uint64_t rest = body % frame_bytes_;
   if (rest != 0)
@@ -303,10 +315,50 @@ SnapshotReader::SnapshotReader(const std::string& path) : path_(path) {
                   "header particle count " +
                   std::to_string(header_.particle_count));
   if (frames > std::numeric_limits<std::size_t>::max()) bad(path, "too many frames");
+  if (version >= 3 && frames != end_record_frames_)
+    bad(path, "corrupt end record: it counts " + std::to_string(end_record_frames_) +
+                  " frames, the file holds " + std::to_string(frames) +
+                  " frames of the header particle count " + std::to_string(header_.particle_count) +
+                  " (the end record or the header's particle count is damaged)");
   frames_ = static_cast<std::size_t>(frames);
   // The frame buffer is sized only in read(): by now a whole frame of N
   // particles is known to be in the file, so it is bounded by the file size.
   scanFrameTimes();
+}
+
+std::uint64_t SnapshotReader::checkEndRecord(std::uint64_t size) {
+  const std::uint64_t body = size - header_bytes_;
+  // Whole frames with nothing after them: the writer stopped at a frame boundary
+  // (a run cut short, or a copy truncated there).
+  auto missing = [&] {
+    const std::uint64_t whole = body / frame_bytes_, rest = body % frame_bytes_;
+    if (rest == 0)
+      bad(path_, "truncated: no end record after " + std::to_string(whole) +
+                     " complete frames (the file was cut at a frame boundary, or the run that "
+                     "wrote it did not finish)");
+    bad(path_, "truncated: last frame is incomplete (" + std::to_string(rest) + " of " +
+                   std::to_string(frame_bytes_) + " bytes after " + std::to_string(whole) +
+                   " complete frames, and no end record); if the file is not truncated, its "
+                   "frames do not match the header particle count " +
+                   std::to_string(header_.particle_count));
+  };
+  if (body < kEndRecordBytes) missing();
+  unsigned char end[kEndRecordBytes];
+  in_.clear();
+  in_.seekg(static_cast<std::streamoff>(size - kEndRecordBytes));
+  if (!in_.read(reinterpret_cast<char*>(end), kEndRecordBytes))
+    bad(path_, "read error in end record");
+  if (std::memcmp(end, kEndMagic, 4) != 0) missing();
+  const unsigned char* p = end + 4;
+  end_record_frames_ = getU64(p);
+  const std::uint32_t stored = getU32(p);
+  const std::uint32_t computed = snapshotChecksum(end, kEndRecordBytes - kChecksumBytes);
+  if (stored != computed)
+    bad(path_, "end record checksum mismatch (stored " + hex32(stored) + ", computed " +
+                   hex32(computed) + "): the end of the file is damaged");
+  in_.clear();
+  in_.seekg(static_cast<std::streamoff>(header_bytes_));
+  return body - kEndRecordBytes;
 }
 
 void SnapshotReader::scanFrameTimes() {

@@ -165,14 +165,14 @@ TEST_F(SnapshotTest, RoundTripIsBitIdenticalWithRandomAccess) {
   auto frames = writeFile(file("a.pfs"), n, 4);
   SnapshotHeader h = makeHeader(n);
 
-  // Size is exactly header + k frames (no hidden padding or trailer): the
-  // version-2 sizes of docs/snapshot-format.md.
+  // Size is exactly header + k frames + the 16-byte end record (no hidden
+  // padding): the version-3 sizes of docs/snapshot-format.md.
   EXPECT_EQ(io::snapshotHeaderBytes(h.scene_text.size()), 92 + h.scene_text.size());
   EXPECT_EQ(io::snapshotFrameBytes(n), 40 + 72 * n);
-  EXPECT_EQ(fs::file_size(file("a.pfs")), 92 + h.scene_text.size() + 4 * (40 + 72 * n));
+  EXPECT_EQ(fs::file_size(file("a.pfs")), 92 + h.scene_text.size() + 4 * (40 + 72 * n) + 16);
 
   SnapshotReader r(file("a.pfs"));
-  EXPECT_EQ(r.header().version, 2u);
+  EXPECT_EQ(r.header().version, 3u);
   EXPECT_EQ(r.header().particle_count, n);
   EXPECT_EQ(r.header().sigma, h.sigma);
   EXPECT_EQ(r.header().mass, h.mass);
@@ -198,7 +198,7 @@ TEST_F(SnapshotTest, HeaderIsLittleEndianAsDocumented) {
   unsigned char b[24];
   in.read(reinterpret_cast<char*>(b), sizeof b);
   EXPECT_EQ(std::memcmp(b, "PANFLOW1", 8), 0);
-  EXPECT_EQ(b[8], 2);  // version 2, low byte first
+  EXPECT_EQ(b[8], 3);  // version 3, low byte first
   EXPECT_EQ(b[9] | b[10] | b[11], 0);
   EXPECT_EQ(b[16], 3);  // particle count 3
   // First frame marker right after the header.
@@ -219,13 +219,78 @@ TEST_F(SnapshotTest, EmptyFileOfFramesIsValid) {
 TEST_F(SnapshotTest, TruncatedTrailingFrameIsDetected) {
   writeFile(file("a.pfs"), 10, 3);
   auto size = fs::file_size(file("a.pfs"));
-  for (std::uintmax_t chop : {1u, 5u, 100u}) {
+  for (std::uintmax_t chop :
+       {16u + 1u, 16u + 5u, 16u + 100u}) {  // into frame 2, past the end record
     fs::resize_file(file("a.pfs"), size - chop);
     std::string msg = openError(file("a.pfs"));
     EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
     EXPECT_NE(msg.find(file("a.pfs")), std::string::npos) << msg;
     EXPECT_NE(msg.find("2 complete frames"), std::string::npos) << msg;
   }
+}
+
+TEST_F(SnapshotTest, TruncatedAtAFrameBoundaryIsDetected) {
+  // Whole frames and nothing after them look like a shorter run; the end
+  // record (version 3) tells them apart.
+  const std::size_t n = 10;
+  writeFile(file("a.pfs"), n, 3);
+  const auto size = fs::file_size(file("a.pfs"));
+  const std::uintmax_t frame = io::snapshotFrameBytes(n);
+  for (std::uintmax_t dropped : {0u, 1u, 2u, 3u}) {
+    fs::resize_file(file("a.pfs"), size - 16 - dropped * frame);
+    const std::string msg = openError(file("a.pfs"));
+    EXPECT_NE(msg.find(file("a.pfs") + ": truncated: no end record after " +
+                       std::to_string(3 - dropped) + " complete frames"),
+              std::string::npos)
+        << msg;
+  }
+  // Part of the end record is gone: the frames are whole, the record is not.
+  writeFile(file("b.pfs"), n, 3);
+  for (std::uintmax_t chop : {1u, 8u, 15u}) {
+    fs::resize_file(file("b.pfs"), size - chop);
+    EXPECT_NE(openError(file("b.pfs")).find("truncated"), std::string::npos) << chop;
+  }
+}
+
+TEST_F(SnapshotTest, DamagedEndRecordIsDetected) {
+  const std::size_t n = 4;
+  writeFile(file("a.pfs"), n, 3);
+  const auto size = fs::file_size(file("a.pfs"));
+  // A flipped bit in the count: the record's own checksum catches it.
+  auto b = slurp(file("a.pfs"));
+  b[size - 10] ^= 0x01;
+  spit(file("a.pfs"), b);
+  EXPECT_NE(openError(file("a.pfs")).find("end record checksum mismatch"), std::string::npos);
+  // A consistent record that counts the wrong number of frames.
+  b = slurp(file("a.pfs"));
+  b[size - 10] ^= 0x01;
+  b[size - 12] = 7;  // frame count 7, low byte first
+  putU32At(b, size - 4, io::snapshotChecksum(b.data() + size - 16, 12));
+  spit(file("a.pfs"), b);
+  const std::string msg = openError(file("a.pfs"));
+  EXPECT_NE(msg.find("corrupt end record: it counts 7 frames, the file holds 3 frames"),
+            std::string::npos)
+      << msg;
+}
+
+TEST_F(SnapshotTest, Version2FilesAreStillRead) {
+  // A version-2 file is a version-3 file without the end record.
+  const std::size_t n = 5;
+  auto frames = writeFile(file("a.pfs"), n, 3);
+  auto b = slurp(file("a.pfs"));
+  b.resize(b.size() - 16);
+  putU32At(b, 8, 2);
+  const std::size_t text = getU32At(b, 84);
+  putU32At(b, 88 + text, io::snapshotChecksum(b.data(), 88 + text));
+  spit(file("v2.pfs"), b);
+  SnapshotReader r(file("v2.pfs"));
+  EXPECT_EQ(r.header().version, 2u);
+  ASSERT_EQ(r.frameCount(), 3u);
+  expectFrameEqual(r.read(2), frames[2]);
+  // Version 2 has no end record: a boundary cut there still reads as a shorter run.
+  b.resize(b.size() - io::snapshotFrameBytes(n));
+  spit(file("v2.pfs"), b);
+  EXPECT_EQ(SnapshotReader(file("v2.pfs")).frameCount(), 2u);
 }
 
 TEST_F(SnapshotTest, TruncatedHeaderIsDetected) {
@@ -263,7 +328,7 @@ TEST_F(SnapshotTest, UnsupportedVersionIsDetected) {
   patchBytes(file("a.pfs"), 8, v9, 4);
   std::string msg = openError(file("a.pfs"));
   EXPECT_NE(msg.find("unsupported snapshot format version 9"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("supported: versions 1 and 2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("supported: versions 1, 2 and 3"), std::string::npos) << msg;
 }
 
 TEST_F(SnapshotTest, HeaderParticleCountMismatchIsDetected) {
@@ -278,10 +343,19 @@ TEST_F(SnapshotTest, HeaderParticleCountMismatchIsDetected) {
   EXPECT_NE(msg.find("particle count 5"), std::string::npos) << msg;
 
   // 23 frames of 1 particle (23 * 112 = 2576) read as 2 particles (14 * 184 =
-  // 2576) passes the size check, but the frame markers are off the grid.
+  // 2576) passes the size check; the end record's count does not agree.
   writeFile(file("b.pfs"), 1, 23);
   unsigned char n2[8] = {2, 0, 0, 0, 0, 0, 0, 0};
   patchBytes(file("b.pfs"), 16, n2, 8);
+  refreshChecksums(file("b.pfs"));
+  msg = openError(file("b.pfs"));
+  EXPECT_NE(msg.find("it counts 23 frames, the file holds 14"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("particle count 2"), std::string::npos) << msg;
+  // Without the end record (version 2), the frame markers are off the grid.
+  auto v2 = slurp(file("b.pfs"));
+  v2.resize(v2.size() - 16);
+  putU32At(v2, 8, 2);
+  spit(file("b.pfs"), v2);
   refreshChecksums(file("b.pfs"));
   msg = openError(file("b.pfs"));
   EXPECT_NE(msg.find("bad frame marker"), std::string::npos) << msg;

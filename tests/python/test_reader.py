@@ -45,41 +45,50 @@ def test_particles_stay_in_the_pan(pfs):
 
 
 def _convert(src, dst, to_version):
-    """Rewrites a snapshot file in the other format version
-    (docs/snapshot-format.md: version 2 = version 1 plus a CRC-32 after the
-    header text and after every frame)."""
+    """Rewrites a snapshot file in another format version, from the layout of
+    docs/snapshot-format.md: version 2 = version 1 plus a CRC-32 after the
+    header text and after every frame; version 3 = version 2 plus the end
+    record (b"PEND", the frame count as u64, a CRC-32 of those 12 bytes)."""
     data = src.read_bytes()
     version, header_size = struct.unpack_from("<II", data, 8)
     n = struct.unpack_from("<Q", data, 16)[0]
     text_end = 88 + struct.unpack_from("<I", data, 84)[0]
     frame_v1 = 36 + 72 * n
-    frame_size = frame_v1 + (4 if version == 2 else 0)
+    frame_size = frame_v1 + (4 if version >= 2 else 0)
+    body = len(data) - header_size - (16 if version >= 3 else 0)
+    crc = 4 if to_version >= 2 else 0
     header = bytearray(data[:text_end])
-    struct.pack_into("<II", header, 8, to_version, text_end + (4 if to_version == 2 else 0))
+    struct.pack_into("<II", header, 8, to_version, text_end + crc)
     out = bytearray(header)
-    if to_version == 2:
+    if crc:
         out += struct.pack("<I", zlib.crc32(header))
-    for k in range((len(data) - header_size) // frame_size):
+    count = body // frame_size
+    for k in range(count):
         frame = data[header_size + k * frame_size: header_size + k * frame_size + frame_v1]
-        out += frame + (struct.pack("<I", zlib.crc32(frame)) if to_version == 2 else b"")
+        out += frame + (struct.pack("<I", zlib.crc32(frame)) if crc else b"")
+    if to_version >= 3:
+        end = b"PEND" + struct.pack("<Q", count)
+        out += end + struct.pack("<I", zlib.crc32(end))
     dst.write_bytes(bytes(out))
 
 
-def test_both_versions_read_the_same_and_a_damaged_frame_is_caught(pfs, tmp_path):
+def test_all_versions_read_the_same_and_a_damaged_frame_is_caught(pfs, tmp_path):
     written = panflow.read_snapshots(pfs)
-    other = 1 if written.header.version == 2 else 2
-    _convert(pfs, tmp_path / "other.pfs", other)
-    converted = panflow.read_snapshots(tmp_path / "other.pfs")
-    assert converted.header.version == other and len(converted) == len(written)
-    assert converted.header.scene_text == written.header.scene_text
-    for name in ("time", "drive_time", "pan_phase", "position", "velocity", "spin"):
-        np.testing.assert_array_equal(getattr(converted, name), getattr(written, name))
-    v2_path = pfs if written.header.version == 2 else tmp_path / "other.pfs"
-    v2 = panflow.read_snapshots(v2_path)
-    v2.verify()  # every stored checksum matches zlib's CRC-32 of its bytes
+    assert written.header.version == 3
+    for other in (1, 2):
+        _convert(pfs, tmp_path / f"v{other}.pfs", other)
+        converted = panflow.read_snapshots(tmp_path / f"v{other}.pfs")
+        assert converted.header.version == other and len(converted) == len(written)
+        assert converted.header.scene_text == written.header.scene_text
+        for name in ("time", "drive_time", "pan_phase", "position", "velocity", "spin"):
+            np.testing.assert_array_equal(getattr(converted, name), getattr(written, name))
+    # Converting back gives the written file byte for byte: the layout above is the file's.
+    _convert(tmp_path / "v1.pfs", tmp_path / "v3.pfs", 3)
+    assert (tmp_path / "v3.pfs").read_bytes() == pfs.read_bytes()
+    written.verify()  # every stored checksum matches zlib's CRC-32 of its bytes
     # One flipped bit inside frame 3's positions.
-    damaged = bytearray(v2_path.read_bytes())
-    offset = v2.header.header_size + 3 * v2.header.frame_size + 36 + 8
+    damaged = bytearray(pfs.read_bytes())
+    offset = written.header.header_size + 3 * written.header.frame_size + 36 + 8
     damaged[offset] ^= 0x01
     (tmp_path / "bad.pfs").write_bytes(bytes(damaged))
     bad = panflow.read_snapshots(tmp_path / "bad.pfs")
@@ -87,19 +96,34 @@ def test_both_versions_read_the_same_and_a_damaged_frame_is_caught(pfs, tmp_path
     with pytest.raises(panflow.SnapshotError, match=r"bad\.pfs: frame 3: checksum mismatch"):
         bad.frame(3)
     # A damaged header is caught when the file is opened.
-    damaged = bytearray(v2_path.read_bytes())
+    damaged = bytearray(pfs.read_bytes())
     damaged[30] ^= 0x01  # inside sigma
     (tmp_path / "bad_header.pfs").write_bytes(bytes(damaged))
     with pytest.raises(panflow.SnapshotError, match="header checksum mismatch"):
         panflow.read_snapshots(tmp_path / "bad_header.pfs")
+    # A damaged end record is caught when the file is opened.
+    damaged = bytearray(pfs.read_bytes())
+    damaged[-10] ^= 0x01  # inside the frame count
+    (tmp_path / "bad_end.pfs").write_bytes(bytes(damaged))
+    with pytest.raises(panflow.SnapshotError, match="end record checksum mismatch"):
+        panflow.read_snapshots(tmp_path / "bad_end.pfs")
 
 
 def test_refuses_a_truncated_file(pfs, tmp_path):
     data = pfs.read_bytes()
+    h = panflow.read_snapshots(pfs).header
+    frames = (len(data) - h.header_size - 16) // h.frame_size
     cut = tmp_path / "cut.pfs"
     cut.write_bytes(data[:-100])
     with pytest.raises(panflow.SnapshotError, match=r"cut\.pfs: truncated: last frame is incomplete"):
         panflow.read_snapshots(cut)
+    # Cut exactly at a frame boundary: whole frames, no end record.
+    for dropped in (0, 1, 2):
+        cut.write_bytes(data[: len(data) - 16 - dropped * h.frame_size])
+        kept = frames - dropped
+        with pytest.raises(panflow.SnapshotError,
+                           match=rf"truncated: no end record after {kept} complete frames"):
+            panflow.read_snapshots(cut)
     cut.write_bytes(data[:60])
     with pytest.raises(panflow.SnapshotError, match=r"truncated header \(60 bytes\)"):
         panflow.read_snapshots(cut)

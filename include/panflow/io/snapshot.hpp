@@ -1,7 +1,8 @@
 // Snapshot files (".pfs"): a header with the particle and pan parameters and
 // the resolved scene text, then frames appended one after the other. Layout
-// in docs/snapshot-format.md. The frame count is not stored: the file is
-// streamed, and readers derive it from the file size.
+// in docs/snapshot-format.md. The file is streamed; from version 3 an end
+// record after the last frame holds the frame count, so a file cut at a frame
+// boundary is refused instead of read as a shorter run.
 #pragma once
 
 #include <cstddef>
@@ -16,11 +17,12 @@
 
 namespace panflow::io {
 
-// The version written; the reader also accepts version 1 (no checksums).
-inline constexpr std::uint32_t kSnapshotVersion = 2;
+// The version written; the reader also accepts versions 1 (no checksums) and
+// 2 (no end record).
+inline constexpr std::uint32_t kSnapshotVersion = 3;
 
 struct SnapshotHeader {
-  std::uint32_t version = kSnapshotVersion;  // set by the reader; the writer always writes 2
+  std::uint32_t version = kSnapshotVersion;  // set by the reader; the writer always writes 3
   std::uint64_t particle_count = 0;
   double sigma = 0;         // particle diameter [m]
   double mass = 0;          // particle mass [kg]
@@ -68,6 +70,7 @@ class SnapshotWriter {
   // header.particle_count entries, if a value is not finite, or if the time
   // does not increase (the reader would refuse the file).
   void write(const sim::Frame& frame);
+  // Appends the end record (the frame count) and renames the file into place.
   void commit();
 
   std::size_t frameCount() const { return frames_; }
@@ -99,7 +102,7 @@ class SnapshotReader {
   // time, drive_time and pan_phase exactly as written; the stored event total
   // is not spread over counts.by_kind (which stay zero) but is available as
   // totalEvents(index). bottom_hits is empty. Checks the frame's checksum
-  // (version 2) and that every value is finite.
+  // (versions 2 and 3) and that every value is finite.
   sim::Frame read(std::size_t index);
   std::uint64_t totalEvents(std::size_t index);
 
@@ -108,6 +111,9 @@ class SnapshotReader {
  private:
   void seekFrame(std::size_t index);  // positions the stream after the frame marker
   void scanFrameTimes();              // markers and finite, increasing times of all frames
+  // Version 3: checks the end record at the file's end; returns the bytes of
+  // the frames (the body without the record).
+  std::uint64_t checkEndRecord(std::uint64_t file_size);
 
   std::string path_;
   std::ifstream in_;
@@ -115,6 +121,7 @@ class SnapshotReader {
   std::uint64_t header_bytes_ = 0;
   std::uint64_t frame_bytes_ = 0;
   std::size_t frames_ = 0;
+  std::uint64_t end_record_frames_ = 0;
   std::vector<unsigned char> buf_;
 };
 
