@@ -13,6 +13,7 @@
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace panflow;
@@ -21,29 +22,7 @@ using panflow::io::CsvWriter;
 
 namespace {
 
-class AtomicCsvTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("panflow_atomic_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  // The live temp file of `path` ("<path>.tmp.<pid>.<random>"), or a name
-  // that does not exist when there is none.
-  static std::string tempOf(const std::string& path) {
-    const std::string prefix =
-        fs::path(path).filename().string() + ".tmp." + std::to_string(::getpid()) + ".";
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(fs::path(path).parent_path(), ec))
-      if (e.path().filename().string().rfind(prefix, 0) == 0) return e.path().string();
-    return path + ".tmp.none";
-  }
-  fs::path dir_;
-};
+using AtomicCsvTest = panflow::io::testing::ScratchDirTest;
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

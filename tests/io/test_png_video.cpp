@@ -21,6 +21,7 @@
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/video.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace panflow;
@@ -28,27 +29,8 @@ using namespace panflow::io;
 
 namespace {
 
-class PngVideoTest : public ::testing::Test {
+class PngVideoTest : public panflow::io::testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("panflow_pngvideo_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  // The live temp file of `path` ("<path>.tmp.<pid>.<random>"), or a name
-  // that does not exist when there is none.
-  static std::string tempOf(const std::string& path) {
-    const std::string prefix =
-        fs::path(path).filename().string() + ".tmp." + std::to_string(::getpid()) + ".";
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(fs::path(path).parent_path(), ec))
-      if (e.path().filename().string().rfind(prefix, 0) == 0) return e.path().string();
-    return path + ".tmp.none";
-  }
   // Everything in the test directory (to check that nothing is left behind).
   std::vector<std::string> listing() const {
     std::vector<std::string> names;
@@ -56,7 +38,6 @@ class PngVideoTest : public ::testing::Test {
       names.push_back(e.path().filename().string());
     return names;
   }
-  fs::path dir_;
 };
 
 std::string slurp(const std::string& path) {

@@ -14,6 +14,7 @@
 
 #include "panflow/core/error.hpp"
 #include "panflow/io/scene.hpp"
+#include "scratch_dir.hpp"
 
 namespace panflow::io {
 namespace {
@@ -23,21 +24,14 @@ namespace fs = std::filesystem;
 const fs::path kScenes = fs::path(PANFLOW_SOURCE_DIR) / "scenes";
 
 // A fresh directory for scene files that inherit from each other.
-class SceneFiles : public ::testing::Test {
+class SceneFiles : public panflow::io::testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / ("panflow_test_scene_" + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string write(const std::string& name, const std::string& text) {
     const fs::path p = dir_ / name;
     fs::create_directories(p.parent_path());
     std::ofstream(p) << text;
     return p.string();
   }
-  fs::path dir_;
 };
 
 // The InputError message of f(), or a test failure if it does not throw one.

@@ -15,6 +15,7 @@
 
 #include "panflow/core/error.hpp"
 #include "panflow/io/snapshot.hpp"
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace panflow;
@@ -24,19 +25,7 @@ using panflow::io::SnapshotWriter;
 
 namespace {
 
-class SnapshotTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("panflow_snap_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
-};
+using SnapshotTest = panflow::io::testing::ScratchDirTest;
 
 SnapshotHeader makeHeader(std::uint64_t n) {
   SnapshotHeader h;
