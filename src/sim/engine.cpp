@@ -19,7 +19,9 @@ std::string fmt(double x) {
   return s.str();
 }
 
-bool finite(const Vec3& x) { return std::isfinite(x.x()) && std::isfinite(x.y()) && std::isfinite(x.z()); }
+bool finite(const Vec3& x) {
+  return std::isfinite(x.x()) && std::isfinite(x.y()) && std::isfinite(x.z());
+}
 }  // namespace
 
 // ------------------------------------------------------------------- engine
@@ -81,8 +83,9 @@ void Engine::buildCells() {
   for (std::uint32_t i = 0; i < n; ++i) {
     if (!finite(state_[i].r) || !finite(state_[i].v) || !finite(state_[i].w))
       throw PhysicsError("nan", i, now_,
-                         "particle " + std::to_string(i) + " has a non-finite initial position, "
-                         "velocity or spin");
+                         "particle " + std::to_string(i) +
+                             " has a non-finite initial position, "
+                             "velocity or spin");
     cellInsert(i, cellOf(i, state_[i].r));
     setShell(i);
   }
@@ -307,9 +310,11 @@ void Engine::startDrive() {
 }
 
 void Engine::advanceTo(double t) {
-  if (t < now_) throw Error("engine: advanceTo(" + fmt(t) + ") is before the current time " + fmt(now_));
+  if (t < now_)
+    throw Error("engine: advanceTo(" + fmt(t) + ") is before the current time " + fmt(now_));
   for (;;) {
-    if (!drive_on_ && config_.pan.drive_start <= t && queue_->topTime() >= config_.pan.drive_start) {
+    if (!drive_on_ && config_.pan.drive_start <= t &&
+        queue_->topTime() >= config_.pan.drive_start) {
       now_ = config_.pan.drive_start;
       startDrive();
       continue;
@@ -403,26 +408,30 @@ void Engine::collideBoundary(std::uint32_t i, Boundary b) {
   const bool elastic = tc > 0 && now_ - last_collision_[i] < tc;
   last_collision_[i] = now_;
   counts_.tc_elastic += elastic;
-  if (b == Boundary::Bottom) {
-    const Vec3 before = p.v;
+  const Vec3 before = p.v;
+  if (b == Boundary::Bottom)
     rules_.bottomRule(n, wall_velocity, p.v, elastic);  // M2.3
-    if (elastic) {
-      // The TC lift speed: an elastic bounce leaves at least this fast (also
-      // when round-off made the rule see no approach where the gap saw one).
-      const double lift = config_.material.tc_lift_speed;
-      const double away = (p.v - wall_velocity).dot(n);
-      if (away < lift) p.v += (lift - away) * n;
-    }
+  else if (elastic)
+    rules_.elasticWall(n, wall_velocity, p.v);
+  else
+    rules_.wall(n, wall_velocity, p.v, p.w);  // M2.2
+  if (elastic) {
+    // The TC lift speed: an elastic bounce leaves at least this fast (also
+    // when round-off made the rule see no approach where the gap saw one). On
+    // the side wall and the lid it matters only with physics.wall_restitution
+    // < 1: gravity presses a particle against the tilted wall, and the pan's
+    // motion against the lid, and it collapses there as on the bottom.
+    const double lift = config_.material.tc_lift_speed;
+    const double away = (p.v - wall_velocity).dot(n);
+    if (away < lift) p.v += (lift - away) * n;
+  }
+  if (b == Boundary::Bottom) {
     kind = EventKind::Bottom;
     if (config_.engine.record_bottom_hits) {
       const Vec3 at = kin_.toPan(pose, contact);
       hits_.push_back({now_, at.x(), at.y(), config_.material.mass * (p.v - before).dot(n)});
     }
   } else {
-    if (elastic)
-      rules_.elasticWall(n, wall_velocity, p.v);
-    else
-      rules_.wall(n, wall_velocity, p.v, p.w);  // M2.2
     kind = b == Boundary::Wall ? EventKind::Wall : EventKind::Lid;
   }
   ++counts_.by_kind[static_cast<int>(kind)];
@@ -495,8 +504,20 @@ void Engine::noteCollision(std::uint32_t i, EventKind kind) {
     d << "Mostly pair collisions: inelastic collapse (model.md M2), restitution epsilon = "
       << m.restitution << ", velocity-dependent e(v) "
       << (m.velocity_dependent_restitution ? "on" : "off — switch it on") << ".";
+  else if (m.wall_restitution < 1 && (m.tc_time == 0 || m.tc_lift_speed == 0))
+    d << "Mostly side-wall/lid collisions: inelastic collapse against the wall or lid, "
+         "physics.wall_restitution = "
+      << m.wall_restitution << " with "
+      << (m.tc_time == 0 ? "the TC model off (physics.tc_time = 0)"
+                         : "the TC lift speed off (physics.tc_lift_speed = 0)")
+      << ": set it, or physics.wall_restitution = 1.";
   else
-    d << "Mostly side-wall/lid collisions: grazing contacts with the moving wall.";
+    d << "Mostly side-wall/lid collisions: grazing contacts with the moving wall"
+      << (m.wall_restitution < 1 ? " (physics.wall_restitution = " + fmt(m.wall_restitution) +
+                                       " < 1: a particle pressed against the wall also "
+                                       "collapses there; try 1)"
+                                 : std::string())
+      << ".";
   d << " (Limit: engine.storm_events = " << config_.engine.storm_events
     << " per engine.storm_window = " << config_.engine.storm_window << " s.)";
   throw PhysicsError("storm", i, now_, d.str());
@@ -511,8 +532,10 @@ void Engine::checkParticle(std::uint32_t i, const char* after) const {
   const double any = (p.r.sum() + p.v.sum() + p.w.sum()) * 0.0;
   if (any != 0.0 && (!finite(p.v) || !finite(p.r) || !finite(p.w)))
     throw PhysicsError("nan", i, now_,
-                       "particle " + std::to_string(i) + " has a non-finite position, velocity or "
-                       "spin after a " + after + " at t = " + fmt(now_) + " s");
+                       "particle " + std::to_string(i) +
+                           " has a non-finite position, velocity or "
+                           "spin after a " +
+                           after + " at t = " + fmt(now_) + " s");
   if (!config_.engine.validate) return;
   const PanPose pose = kin_.pose(now_);
   const double allowed = config_.engine.overlap_tolerance * config_.material.sigma;
@@ -522,9 +545,9 @@ void Engine::checkParticle(std::uint32_t i, const char* after) const {
     const double f = bounds_.gap(static_cast<Boundary>(b), pose, p.r, p.v).f;
     if (f < -allowed)
       throw PhysicsError("escape", i, now_,
-                         "particle " + std::to_string(i) + " is " + fmt(-f / config_.material.sigma) +
-                             " sigma beyond the " + names[b] + " after a " + after + " at t = " +
-                             fmt(now_) + " s");
+                         "particle " + std::to_string(i) + " is " +
+                             fmt(-f / config_.material.sigma) + " sigma beyond the " + names[b] +
+                             " after a " + after + " at t = " + fmt(now_) + " s");
   }
 }
 
@@ -539,17 +562,17 @@ void Engine::validateAll() const {
     const Particle& p = state_[i];
     r[i] = Ballistic{p.r, p.v, p.t, g}.position(now_);
     if (!finite(r[i]) || !finite(p.v) || !finite(p.w))
-      throw PhysicsError("nan", static_cast<long>(i), now_,
-                         "particle " + std::to_string(i) + " has a non-finite state at t = " +
-                             fmt(now_) + " s");
+      throw PhysicsError(
+          "nan", static_cast<long>(i), now_,
+          "particle " + std::to_string(i) + " has a non-finite state at t = " + fmt(now_) + " s");
     for (int b = 0; b < 3; ++b) {
       if (b == 2 && !bounds_.hasLid()) continue;
       const double f = bounds_.gap(static_cast<Boundary>(b), pose, r[i], p.v).f;
       if (f < -allowed)
         throw PhysicsError("escape", static_cast<long>(i), now_,
-                           "particle " + std::to_string(i) + " is outside the pan at t = " +
-                               fmt(now_) + " s: " + fmt(-f / sigma) + " sigma beyond the " +
-                               names[b]);
+                           "particle " + std::to_string(i) +
+                               " is outside the pan at t = " + fmt(now_) +
+                               " s: " + fmt(-f / sigma) + " sigma beyond the " + names[b]);
     }
   }
   // Shells: every particle within its shell, filed in the cell of its shell
@@ -558,13 +581,15 @@ void Engine::validateAll() const {
   for (std::uint32_t i = 0; i < state_.size(); ++i) {
     if ((r[i] - shell_centre_[i]).norm() > shell_radius_ + slack)
       throw PhysicsError("grid", i, now_,
-                         "particle " + std::to_string(i) + " is outside its neighbour shell at t = " +
-                             fmt(now_) + " s (engine bug: a missed shell exit)");
+                         "particle " + std::to_string(i) +
+                             " is outside its neighbour shell at t = " + fmt(now_) +
+                             " s (engine bug: a missed shell exit)");
     int c[3];
     if (!grid_.locate(shell_centre_[i], c) || grid_.index(c[0], c[1], c[2]) != cell_[i])
       throw PhysicsError("grid", i, now_,
-                         "particle " + std::to_string(i) + " is filed in the wrong grid cell at t = " +
-                             fmt(now_) + " s (engine bug)");
+                         "particle " + std::to_string(i) +
+                             " is filed in the wrong grid cell at t = " + fmt(now_) +
+                             " s (engine bug)");
   }
   auto listed = [&](std::uint32_t i, std::uint32_t j) {
     if (neighbour_count_[i] == kOverflow) return true;
@@ -578,10 +603,9 @@ void Engine::validateAll() const {
       if (d < sigma - allowed)
         throw PhysicsError("overlap", i, now_,
                            "particles " + std::to_string(i) + " and " + std::to_string(j) +
-                               " overlap by " + fmt((sigma - d) / sigma) + " sigma at t = " +
-                               fmt(now_) + " s");
-      if (mayTouch(shell_centre_[i], shell_centre_[j]) &&
-          !(listed(i, j) && listed(j, i)))
+                               " overlap by " + fmt((sigma - d) / sigma) +
+                               " sigma at t = " + fmt(now_) + " s");
+      if (mayTouch(shell_centre_[i], shell_centre_[j]) && !(listed(i, j) && listed(j, i)))
         throw PhysicsError("grid", i, now_,
                            "particles " + std::to_string(i) + " and " + std::to_string(j) +
                                " are neighbours missing from a neighbour list at t = " + fmt(now_) +

@@ -142,7 +142,8 @@ void expectListsMatchAllPairs(long capacity, bool validate) {
     // Collisions and shell exits agree one for one. Rechecks (and stale
     // pops) may not: a far pair prediction that goes stale re-predicts the
     // particle at another time than the lists' horizon recheck would.
-    for (EventKind k : {EventKind::Pair, EventKind::Bottom, EventKind::Wall, EventKind::Lid, EventKind::Rebuild})
+    for (EventKind k :
+         {EventKind::Pair, EventKind::Bottom, EventKind::Wall, EventKind::Lid, EventKind::Rebuild})
       EXPECT_EQ(fa.counts.by_kind[static_cast<int>(k)], fb.counts.by_kind[static_cast<int>(k)])
           << eventKindName(k) << " at t = " << t << ", capacity " << capacity;
     double worst = 0;
@@ -154,9 +155,13 @@ void expectListsMatchAllPairs(long capacity, bool validate) {
   EXPECT_GT(a.counts().by_kind[static_cast<int>(EventKind::Rebuild)], 300u);
 }
 
-TEST(NeighbourLists, MatchAllPairs) { expectListsMatchAllPairs(24, false); }
+TEST(NeighbourLists, MatchAllPairs) {
+  expectListsMatchAllPairs(24, false);
+}
 
-TEST(NeighbourLists, OverflowingListsMatchAllPairs) { expectListsMatchAllPairs(3, true); }
+TEST(NeighbourLists, OverflowingListsMatchAllPairs) {
+  expectListsMatchAllPairs(3, true);
+}
 
 TEST(NeighbourLists, ShellFactorMustExceedOne) {
   SimConfig c = smallPan(50, 6);
@@ -166,12 +171,12 @@ TEST(NeighbourLists, ShellFactorMustExceedOne) {
 
 TEST(CellGrid, CoversThePanAndLocates) {
   for (const PanParams& pan : {PanParams{}, [] {
-         PanParams p;
-         p.tilt = degToRad(10);
-         p.orbit_radius = 2 * 0.0115;
-         p.has_lid = false;
-         return p;
-       }()}) {
+                                 PanParams p;
+                                 p.tilt = degToRad(10);
+                                 p.orbit_radius = 2 * 0.0115;
+                                 p.has_lid = false;
+                                 return p;
+                               }()}) {
     const MaterialParams m;
     const CellGrid g = CellGrid::forPan(pan, m, 1.0);
     for (int a = 0; a < 3; ++a) EXPECT_GE(g.size[a], m.sigma * (1 - 1e-12));
@@ -183,8 +188,8 @@ TEST(CellGrid, CoversThePanAndLocates) {
       // Any centre inside the pan at any time is inside the grid.
       const PanPose pose = kin.pose(rng.uniform(0, 1));
       const double rho = rw * std::sqrt(rng.uniform()), th = rng.uniform(0, 2 * kPi);
-      const Vec3 x = kin.toLab(pose, Vec3(rho * std::cos(th), rho * std::sin(th),
-                                          rng.uniform(0.5 * m.sigma, top)));
+      const Vec3 x = kin.toLab(
+          pose, Vec3(rho * std::cos(th), rho * std::sin(th), rng.uniform(0.5 * m.sigma, top)));
       int c[3];
       ASSERT_TRUE(g.locate(x, c)) << x.transpose();
       for (int a = 0; a < 3; ++a) {
@@ -322,7 +327,10 @@ TEST(ExactLimits, SingleBallMatchesReferenceLoop) {
     st.spin = {Vec3(20, -35, 60)};
     Engine engine(c, st);
     // Reference loop.
-    struct Hit { double t; Boundary b; };
+    struct Hit {
+      double t;
+      Boundary b;
+    };
     std::vector<Hit> hits;
     Ballistic f{st.position[0], st.velocity[0], 0.0, c.material.gravity};
     Vec3 w = st.spin[0];
@@ -339,8 +347,10 @@ TEST(ExactLimits, SingleBallMatchesReferenceLoop) {
       int which = -1;
       for (int b = 0; b < 3; ++b) {
         const RootResult r = s.bounds.firstContact(static_cast<Boundary>(b), f, t, best);
-        if (r.contact) best = r.time, which = b;
-        else best = std::min(best, r.time);
+        if (r.contact)
+          best = r.time, which = b;
+        else
+          best = std::min(best, r.time);
       }
       if (which < 0) {  // recheck: re-base the flight
         f = Ballistic{f.position(best), f.velocity(best), best, f.g};
@@ -619,6 +629,71 @@ TEST(RestingContact, SlidingParticleOnTheMovingBottomDoesNotStorm) {
   EXPECT_EQ(lifted.spin, 0.0);
   // Without the lift speed the same start is an event storm at the bottom.
   EXPECT_TRUE(slideOnTheBottom(0, duration).storm);
+}
+
+// The same on the side wall when it is inelastic (physics.wall_restitution <
+// 1): in the resting tilted pan, a particle falling along the part of the wall
+// that faces slightly upwards is pressed into it by g sin(gamma); its bounces
+// shrink by the restitution until the TC model makes them elastic, and
+// without the lift speed they stay that short: a storm of wall collisions.
+struct WallRun {
+  std::uint64_t wall = 0;
+  bool storm = false;
+  double pressing = 0;  // g times the upward component of the wall's inward normal [m/s^2]
+};
+
+WallRun fallAlongTheWall(double lift_speed, double duration) {
+  SimConfig c;
+  c.particles = 1;
+  c.material.wall_restitution = 0.1;
+  c.material.tc_lift_speed = lift_speed;
+  c.pan.drive_start = 10;  // the pan rests in its pose at drive time 0
+  c.engine.validate = true;
+  const PanKinematics kin(c.pan);
+  const PanPose p0 = kin.pose(0);
+  const double sigma = c.material.sigma, reach = c.pan.radius - 0.5 * sigma;
+  auto labDirection = [&](const Vec3& v) -> Vec3 {
+    return kin.toLab(p0, v) - kin.toLab(p0, Vec3::Zero());
+  };
+  // The azimuth where the wall's inward normal points most upwards.
+  double best = 0, up = -1;
+  for (int k = 0; k < 3600; ++k) {
+    const double theta = 2 * kPi * k / 3600;
+    const double z = labDirection(Vec3(-std::cos(theta), -std::sin(theta), 0)).z();
+    if (z > up) up = z, best = theta;
+  }
+  const Vec3 r = kin.toLab(p0, Vec3(reach * std::cos(best), reach * std::sin(best), 10 * sigma));
+  ParticleState st{{r}, {Vec3::Zero()}, {Vec3::Zero()}};
+  Engine e(c, st);
+  WallRun out;
+  out.pressing = c.material.gravity * up;
+  try {
+    e.advanceTo(duration);
+  } catch (const PhysicsError& err) {
+    if (err.kind() != "storm") throw;
+    out.storm = true;
+    EXPECT_NE(std::string(err.what()).find("physics.wall_restitution = 0.1"), std::string::npos)
+        << err.what();
+  }
+  out.wall = e.counts().by_kind[static_cast<int>(EventKind::Wall)];
+  return out;
+}
+
+TEST(RestingContact, ParticleOnAnInelasticSideWallDoesNotStorm) {
+  const double lift = MaterialParams{}.tc_lift_speed, duration = 0.05;  // it lands at ~0.15 s
+  const WallRun lifted = fallAlongTheWall(lift, duration);
+  EXPECT_FALSE(lifted.storm);
+  ASSERT_GT(lifted.pressing, 0.2);  // about g sin(1.5 deg)
+  // A lifted hop lasts 2 lift / pressing, and at most two inelastic bounces
+  // (each 10 times shorter) follow before the TC model lifts it again.
+  EXPECT_GT(lifted.wall, 100u) << "the particle should stay in contact with the wall";
+  EXPECT_LT(static_cast<double>(lifted.wall), 4 * duration / (2 * lift / lifted.pressing));
+  // Without the lift speed the TC model's elastic hops stay as short as they
+  // were when they became elastic: a hundred times the collisions (in a full
+  // bed, where neighbours press too, a storm that stops the run).
+  const WallRun unlifted = fallAlongTheWall(0, duration);
+  EXPECT_TRUE(unlifted.storm || unlifted.wall > 20 * lifted.wall)
+      << unlifted.wall << " wall collisions without the lift, " << lifted.wall << " with it";
 }
 
 }  // namespace

@@ -31,9 +31,10 @@ struct MaterialParams {
   // bottom). 0 switches it off (pure model.md M2). The default makes the
   // fewest collisions elastic on the default scene (docs/model-choices.md).
   double tc_time = 2e-6;
-  // TC lift speed (resting contact on the bottom, docs/model-choices.md): a
-  // bottom collision the TC model makes elastic sends the particle off at
-  // least this fast along the normal, relative to the bottom. Elastic bounces
+  // TC lift speed (resting contact, docs/model-choices.md): a collision with
+  // the bottom, side wall or lid that the TC model makes elastic sends the
+  // particle off at least this fast along the normal, relative to that
+  // boundary (on the walls it matters only when wall_restitution < 1). Elastic bounces
   // keep their normal speed, so a particle resting on the bottom keeps
   // whatever speed it had when its bounces became shorter than tc_time; far
   // below g tc_time / 2 its hops come every few tens of ns (the root
@@ -68,8 +69,8 @@ struct PanParams {
   double orbit_radius = 0.5 * 0.0115;  // A_c [m]
   double tilt = 1.5 * kPi / 180.0;     // gamma [rad]
   bool has_lid = true;
-  double lid_height = 20 * 0.0115;  // H_lid above the bottom [m]
-  double frequency = 25.5;          // f [Hz]
+  double lid_height = 20 * 0.0115;           // H_lid above the bottom [m]
+  double frequency = 25.5;                   // f [Hz]
   double phase_shift = 144.0 * kPi / 180.0;  // alpha [rad]
   // Time at which the drive starts; before it the pan rests in its pose at
   // drive time 0 (so the pose is continuous when the drive switches on).
@@ -78,8 +79,8 @@ struct PanParams {
 
 // Engine controls: validation, failure detection and root finding.
 struct EngineOptions {
-  bool validate = false;              // full invariant checks after every event
-  double overlap_tolerance = 1e-6;    // allowed overlap, fraction of sigma
+  bool validate = false;            // full invariant checks after every event
+  double overlap_tolerance = 1e-6;  // allowed overlap, fraction of sigma
   // Event-storm detection (cheap, always on): a particle taking part in more
   // than storm_events events within storm_window seconds stops the run.
   double storm_window = 1e-3;
