@@ -344,18 +344,10 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
                     provenance = io::provenanceLine(scene_hash);
   io::setSceneHash(scene_hash);  // the movie and poster of `run` carry it too
   if (scene.output.measures) {
-    measures_csv = std::make_unique<io::CsvWriter>(
-        (out / "measures.csv").string(),
-        std::vector<std::string>{"time", "drive_time", "pan_phase", "omega_t", "omega_r",
-                                 "ke_trans", "ke_rot", "com_height", "max_height", "events_pair",
-                                 "events_bottom", "events_wall", "events_lid", "events_rebuild",
-                                 "events_recheck"},
-        provenance);
-    period_csv = std::make_unique<io::CsvWriter>(
-        (out / "period_measures.csv").string(),
-        std::vector<std::string>{"period", "time", "drive_time", "omega_t_period",
-                                 "omega_r_period"},
-        provenance);
+    measures_csv = std::make_unique<io::CsvWriter>((out / "measures.csv").string(),
+                                                   SnapshotSink::csvColumns(), provenance);
+    period_csv = std::make_unique<io::CsvWriter>((out / "period_measures.csv").string(),
+                                                 PeriodSink::csvColumns(), provenance);
   }
   SnapshotSink snapshots(t0, dt, geometry, kin, transient, std::move(measures_csv),
                          std::move(snapshot_file), scene.output.snapshot_stride);
@@ -450,8 +442,8 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
           status = "failed";
           failure =
               "[budget] the run used more than " + num(work_budget) +
-              (scene.method == io::Method::Dem ? " time steps" : " events") + " by t = " + num(t_reached) +
-              " s, " + num((t_reached - t0) / (t_end - t0) * 100) +
+              (scene.method == io::Method::Dem ? " time steps" : " events") +
+              " by t = " + num(t_reached) + " s, " + num((t_reached - t0) / (t_end - t0) * 100) +
               "% of the way (the run budget); shorten run.duration or reduce physics.particles";
           break;
         }

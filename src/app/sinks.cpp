@@ -19,6 +19,15 @@ SnapshotSink::SnapshotSink(double t0, double dt, const analysis::MeasureGeometry
       snapshots_(std::move(snapshots)),
       stride_(stride) {}
 
+std::vector<std::string> SnapshotSink::csvColumns() {
+  std::vector<std::string> columns{"time",     "drive_time", "pan_phase",  "omega_t",   "omega_r",
+                                   "ke_trans", "ke_rot",     "com_height", "max_height"};
+  for (int kind = 0; kind < sim::kEventKinds; ++kind)
+    columns.push_back(std::string("events_") +
+                      sim::eventKindName(static_cast<sim::EventKind>(kind)));
+  return columns;
+}
+
 void SnapshotSink::consume(const sim::Frame& frame) {
   const analysis::InstantMeasures im = analysis::measure(frame, geometry_, kin_);
   if (frame.drive_time >= transient_ - 1e-12) {
@@ -54,6 +63,10 @@ PeriodSink::PeriodSink(double t0, double drive_start, double period,
       csv_(std::move(csv)) {
   if (std::isfinite(period))
     m_ = static_cast<long>(std::max(0.0, std::ceil((t0 - drive_start) / period - 1e-9)));
+}
+
+std::vector<std::string> PeriodSink::csvColumns() {
+  return {"period", "time", "drive_time", "omega_t_period", "omega_r_period"};
 }
 
 double PeriodSink::nextTime() const {

@@ -63,6 +63,8 @@ class SnapshotSink final : public FrameSink {
   double nextTime() const override { return t0_ + k_ * dt_; }
   void consume(const sim::Frame& frame) override;
   void commit() override;
+  // The columns of measures.csv, in the order consume() writes them.
+  static std::vector<std::string> csvColumns();
   Mean omega_t, omega_r;  // instantaneous, after the transient
   // Bed statistics after the transient, every stats_stride-th snapshot (a
   // 10 ms spacing is plenty for means of a bed that moves on the pan period
@@ -111,6 +113,8 @@ class PeriodSink final : public FrameSink {
   double nextTime() const override;
   void consume(const sim::Frame& frame) override;
   void commit() override;
+  // The columns of period_measures.csv, in the order consume() writes them.
+  static std::vector<std::string> csvColumns();
   // The after-transient periods' circulation (for block averages), and the
   // stroboscopic frames (pan phase 0) at their start and end.
   std::vector<double> omega_t_series, omega_r_series;
