@@ -21,6 +21,12 @@ bool finite(const Vec3& v) {
   return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
 }
 
+// Impact speed on the side wall or lid, in units of the pan's fastest wall
+// speed, that the overlap advice plans for in a driven pan: the event-driven
+// engine's particles above the bed reach 3.7 times the bound at the lid
+// height, and meet a wall moving towards them (docs/model-choices.md).
+constexpr double kFermiImpactFactor = 5;
+
 int kindIndex(sim::EventKind k) {
   return static_cast<int>(k);
 }
@@ -396,27 +402,44 @@ void DemEngine::checkOverlap(double overlap, std::uint32_t i, long partner, doub
     // near the deepest point the current rate is far below it.
     const double g = config_.material.gravity;
     const double v = std::max(impact, std::abs(approach));
-    // Undamped deepest overlap of that impact; it scales as k^-1/2 for both
-    // laws (Hertz: k_h ~ k^5/4), which gives the stiffness that takes it.
-    const double sink = laws_.model == NormalModel::Linear
-                            ? v * std::sqrt(law.mass / law.stiffness)
-                            : std::pow(1.25 * law.mass * v * v / law.stiffness, 0.4);
-    const double ratio = sink / (params_.max_overlap * sigma_);
+    // Undamped deepest overlap of an impact at speed u; it scales as k^-1/2
+    // for both laws (Hertz: k_h ~ k^5/4), which gives the stiffness that
+    // takes it.
+    auto sinkAt = [&](double u) {
+      return laws_.model == NormalModel::Linear
+                 ? u * std::sqrt(law.mass / law.stiffness)
+                 : std::pow(1.25 * law.mass * u * u / law.stiffness, 0.4);
+    };
+    auto stiffnessFor = [&](double u) {
+      const double ratio = sinkAt(u) / (params_.max_overlap * sigma_);
+      return params_.stiffness * ratio * ratio;
+    };
+    const double sink = sinkAt(v);
     why = "k_n = " + fmt(params_.stiffness) + " N/m is too soft: an impact at " + fmt(v) +
           " m/s sinks about " + fmt(sink / sigma_) + " sigma, and each particle's weight on a " +
           "contact m g/k_n = " + fmt(mass_ * g / params_.stiffness / sigma_) +
           " sigma (a deep bed multiplies it); raise dem.stiffness (the default time step "
           "follows the contact time)";
-    if (ratio > 1)
-      why += ", to >= " + fmt(params_.stiffness * ratio * ratio) + " N/m for this impact";
+    if (sink > params_.max_overlap * sigma_)
+      why += ", to >= " + fmt(stiffnessFor(v)) + " N/m for this impact";
     why += ".";
-    if (partner < -1 && kin_.omega() > 0 && v > fastest_wall_speed_)
-      // Faster than the wall can hit a resting particle. M2.2's wall and lid
-      // are elastic and move with the pan, so a particle above the bed gains
-      // up to twice the wall's normal speed per bounce (Fermi acceleration;
-      // the event-driven engine shows the same speeds).
-      why += " Wall and lid are elastic (M2.2) and move at up to " + fmt(fastest_wall_speed_) +
-             " m/s (M1): particles thrown above the bed gain speed bounce after bounce.";
+    if (partner < -1 && kin_.omega() > 0) {
+      // M2.2's side wall and lid are elastic and move with the pan: a real
+      // property of the model, not an energy error of the contact (tests/dem,
+      // DemMovingWall).
+      const double fermi = kFermiImpactFactor * fastest_wall_speed_;
+      why +=
+          " Not an energy error of the contact (it returns the impact speed in the wall's "
+          "frame): the side wall and lid are elastic (M2.2) and move at up to " +
+          fmt(fastest_wall_speed_) +
+          " m/s (M1), so a particle above the bed can leave each bounce up to twice that "
+          "faster and speeds up bounce after bounce (Fermi acceleration), in the "
+          "event-driven engine as well";
+      if (stiffnessFor(fermi) > params_.stiffness)
+        why += ". Impacts of up to " + fmt(kFermiImpactFactor) + " times the wall speed (" +
+               fmt(fermi) + " m/s) need dem.stiffness >= " + fmt(stiffnessFor(fermi)) + " N/m";
+      why += "; engine.method = \"event-driven\" resolves them exactly.";
+    }
   }
   fail("overlap", i,
        "overlaps " + with + " by " + fmt(overlap / sigma_) + " sigma (limit dem.max_overlap = " +

@@ -1,8 +1,8 @@
 // The soft-sphere DEM (src/dem; model.md M1, M2 as forces, M4): binary
 // collisions against the analytic spring-dashpot, a resting bed's weight on
-// the bottom, energy conservation of the integrator, failure detection, the
-// vibrating pan, determinism; and a disabled benchmark (run it with
-// --gtest_also_run_disabled_tests).
+// the bottom, energy conservation of the integrator, failure detection,
+// elastic contacts with the moving walls, the vibrating pan, determinism; and
+// a disabled benchmark (run it with --gtest_also_run_disabled_tests).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -380,6 +380,156 @@ TEST(DemFailure, FastWallImpactNamesItsSpeedAndTheStiffnessThatTakesIt) {
   DemEngine stiff(c, st, 0, DemParams{.stiffness = 1.05 * suggested});
   EXPECT_NO_THROW(stiff.advanceTo(0.01));
   EXPECT_LT(stiff.maxOverlap(), DemParams{}.max_overlap);
+}
+
+// ------------------------------------------------------------ moving walls
+
+// One smooth sphere (mu = 0, no gravity) flying about the driven pan of M1
+// at f = 25.5 Hz, alpha = 0, where the side wall near the lid moves fastest
+// (A_c omega + |Omega| H = 1.9 m/s). Each contact with the side wall, the lid
+// or the bottom, entered and left without touching another surface, gives
+// the normal velocity relative to the surface's own velocity V(x_c, t) (M1)
+// at the contact point when the overlap begins and ends (crossings
+// interpolated in the free flight, evaluated with the pan's pose at that
+// instant). The side wall and lid are elastic (M2.2) and so, here, is the
+// bottom: in the surface's frame the contact must return the impact speed,
+// whatever the surface's motion added in the lab frame.
+struct WallBounce {
+  int surface;  // 0 bottom, 1 side wall, 2 lid
+  double approach, recession;
+};
+
+std::vector<WallBounce> movingWallBounces(const DemParams& params, double t_end) {
+  SimConfig c;
+  c.particles = 1;
+  c.pan.phase_shift = 0;
+  c.material.gravity = 0;
+  c.material.friction = 0;
+  c.material.bottom_restitution = 1;  // no bottom traction either
+  const double sigma = c.material.sigma, R = c.pan.radius, H = c.pan.lid_height;
+  ParticleState st;
+  st.position = {Vec3(0.3 * R, -0.2 * R, 15 * sigma)};
+  st.velocity = {Vec3(1.3, 0.45, 1.0)};
+  st.spin = {Vec3::Zero()};
+  const sim::PanKinematics kin(c.pan);
+  // Gaps (>= 0: free) and the inward normal and contact point of each surface.
+  auto gaps = [&](double t, const Vec3& r, double gap[3], Vec3 inward[3], Vec3 contact[3]) {
+    const sim::PanPose pose = kin.pose(t);
+    const double h = pose.normal.dot(r) - kin.bottomOffset();
+    const Vec3 p = r - pose.centre;
+    const Vec3 radial = p - p.dot(pose.normal) * pose.normal;
+    gap[0] = h - 0.5 * sigma, inward[0] = pose.normal;
+    gap[1] = R - radial.norm() - 0.5 * sigma, inward[1] = -radial.normalized();
+    gap[2] = H - h - 0.5 * sigma, inward[2] = -pose.normal;
+    for (int s = 0; s < 3; ++s) contact[s] = r - (0.5 * sigma + std::min(gap[s], 0.0)) * inward[s];
+    return pose;
+  };
+  // Normal velocity relative to surface s at time t of a free flight (r0, v)
+  // that is at r0 at time t0.
+  auto relative = [&](int s, double t, double t0, const Vec3& r0, const Vec3& v) {
+    double gap[3];
+    Vec3 inward[3], contact[3];
+    const sim::PanPose pose = gaps(t, r0 + (t - t0) * v, gap, inward, contact);
+    return (v - sim::PanKinematics::velocityAt(pose, contact[s])).dot(inward[s]);
+  };
+  DemEngine engine(c, st, 0, params);
+  const double dt = engine.timeStep();
+  std::vector<WallBounce> out;
+  double prev_gap[3];
+  Vec3 inward[3], contact[3];
+  gaps(0, st.position[0], prev_gap, inward, contact);
+  Vec3 prev_r = st.position[0], prev_v = st.velocity[0];
+  double prev_t = 0, approach = 0;
+  int open = -1;  // the surface being touched, -1 none
+  bool clean = true;
+  for (long k = 1; k * dt <= t_end; ++k) {
+    engine.advanceTo(k * dt);
+    const Frame f = engine.takeFrame();
+    double gap[3];
+    gaps(f.time, f.position[0], gap, inward, contact);
+    for (int s = 0; s < 3; ++s) {
+      if (prev_gap[s] >= 0 && gap[s] < 0) {  // begins: free flight before
+        const double t_in = prev_t + (f.time - prev_t) * prev_gap[s] / (prev_gap[s] - gap[s]);
+        if (open >= 0) clean = false;
+        open = s;
+        approach = -relative(s, t_in, prev_t, prev_r, prev_v);
+      } else if (prev_gap[s] < 0 && gap[s] >= 0 && open == s) {  // ends: free flight after
+        const double t_out = prev_t + (f.time - prev_t) * prev_gap[s] / (prev_gap[s] - gap[s]);
+        if (clean)
+          out.push_back({s, approach, relative(s, t_out, f.time, f.position[0], f.velocity[0])});
+        open = -1;
+        clean = true;
+      } else if (gap[s] < 0 && open != s) {
+        clean = false;
+      }
+      prev_gap[s] = gap[s];
+    }
+    prev_r = f.position[0], prev_v = f.velocity[0], prev_t = f.time;
+  }
+  return out;
+}
+
+// The pan's fastest wall speed, A_c omega + |Omega| (R + H_lid) (M1: |Omega| =
+// 2 omega sin(gamma/2)), written out independently of the engine.
+double fastestWallSpeed(const SimConfig& c) {
+  const double omega = 2 * kPi * c.pan.frequency;
+  return c.pan.orbit_radius * omega +
+         2 * omega * std::sin(0.5 * c.pan.tilt) * (c.pan.radius + c.pan.lid_height);
+}
+
+TEST(DemMovingWall, ElasticWallAndLidReturnTheImpactSpeedInTheirFrame) {
+  // Stiff enough for the impacts of this flight (up to 0.05 sigma sqrt(k/m) =
+  // 8.6 m/s): the default spring stops it with an overlap (next test).
+  const std::vector<WallBounce> bounces = movingWallBounces(DemParams{.stiffness = 2e5}, 0.7);
+  int by_surface[3] = {0, 0, 0};
+  double worst = 0, fastest = 0;
+  for (const WallBounce& b : bounces) {
+    ++by_surface[b.surface];
+    ASSERT_GT(b.approach, 0) << "surface " << b.surface;
+    fastest = std::max(fastest, b.approach);
+    // Elastic in the surface's frame; 2.5 mm/s for grazing contacts.
+    const double error = (b.recession - b.approach) / (b.approach + 0.5);
+    worst = std::max(worst, std::abs(error));
+    EXPECT_NEAR(error, 0, 0.005) << "surface " << b.surface << ": approach " << b.approach
+                                 << " m/s, recession " << b.recession << " m/s";
+  }
+  std::cout << "[dem] moving elastic walls: " << by_surface[0] << " bottom, " << by_surface[1]
+            << " side wall, " << by_surface[2] << " lid contacts, fastest impact " << fastest
+            << " m/s; worst relative error of the recession speed " << worst << "\n";
+  EXPECT_GE(by_surface[1], 5);
+  EXPECT_GE(by_surface[2], 1);
+  EXPECT_GE(by_surface[0], 1);
+  // The wall did work: an impact faster than the particle's initial speed
+  // (1.7 m/s) plus the fastest wall speed can only follow earlier bounces.
+  EXPECT_GT(fastest, 1.7 + fastestWallSpeed(SimConfig{}));
+}
+
+TEST(DemMovingWall, FastImpactOnTheMovingWallIsDiagnosedAsTheModelsFermiAcceleration) {
+  SimConfig c;
+  c.pan.phase_shift = 0;
+  std::string what;
+  try {
+    movingWallBounces(DemParams{}, 0.7);
+    FAIL() << "the flight at the default k_n = 2e4 N/m ran without an overlap";
+  } catch (const PhysicsError& e) {
+    what = e.what();
+    std::cout << "[dem] " << what << "\n";
+  }
+  EXPECT_NE(what.find("overlaps the side wall"), std::string::npos) << what;
+  EXPECT_NE(what.find("Not an energy error"), std::string::npos) << what;
+  EXPECT_NE(what.find("Fermi acceleration"), std::string::npos) << what;
+  EXPECT_NE(what.find("engine.method = \"event-driven\""), std::string::npos) << what;
+  // The stiffness it asks for takes wall impacts of 5 times the wall speed
+  // within max_overlap (undamped: k_n >= m (5 V / (max_overlap sigma))^2),
+  // and this flight with it.
+  const std::size_t at = what.find("need dem.stiffness >= ");
+  ASSERT_NE(at, std::string::npos) << what;
+  const double suggested = std::stod(what.substr(at + 22));
+  const double needed =
+      c.material.mass *
+      std::pow(5 * fastestWallSpeed(c) / (DemParams{}.max_overlap * c.material.sigma), 2);
+  EXPECT_NEAR(suggested, needed, 0.01 * needed);
+  EXPECT_NO_THROW(movingWallBounces(DemParams{.stiffness = suggested}, 0.7));
 }
 
 // ------------------------------------------------------------ vibrating pan
