@@ -18,6 +18,7 @@ uniform int u_world_width;
 uniform float u_px_per_m;      // perspective: pixels per metre at unit depth; ortho: pixels per metre
 uniform float u_depth_offset;  // metres towards the eye
 uniform vec2 u_viewport;       // width, height in pixels
+uniform vec4 u_clip;           // the cut-away's plane (lab frame), used while GL_CLIP_DISTANCE0 is on
 
 noperspective out vec2 v_px;   // this fragment, pixels
 flat out vec2 v_s0, v_s1;      // segment ends, pixels
@@ -28,6 +29,7 @@ flat out vec4 v_colour;
 void main() {
   int corner = int(a_caps.z + 0.5);  // (start, -), (start, +), (end, -), (end, +)
   int end = corner / 2;
+  gl_ClipDistance[0] = dot(u_clip, vec4(end == 0 ? a_p0.xyz : a_p1.xyz, 1.0));
   float side = (corner % 2 == 0) ? -1.0 : 1.0;
   vec3 e0 = (u_view * vec4(a_p0.xyz, 1.0)).xyz, e1 = (u_view * vec4(a_p1.xyz, 1.0)).xyz;
   if (u_ortho != 0) {

@@ -27,7 +27,8 @@ const CommandRegistration registration{Command{
     "Re-render saved snapshots (a .pfs file written by simulate) with other camera, colour or "
     "time settings, without simulating: movie.mp4 and poster.png. The scene stored in the "
     "snapshot file is used unless --scene is given; --set changes it (e.g. --set "
-    "render.camera.preset=top --set render.colour=height).",
+    "render.camera.preset=top --set render.colour=height; presets oblique, top, side, cut-away, "
+    "free).",
     30, true, addOptions, run}};
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "panflow/core/error.hpp"
 #include "panflow/core/pipeline.hpp"
 #include "panflow/figures/figure.hpp"
+#include "panflow/figures/movie_layout.hpp"
 #include "panflow/figures/overlay2d.hpp"
 #include "panflow/figures/text.hpp"
 #include "panflow/io/png.hpp"
@@ -71,6 +72,15 @@ long movieFrameCount(const io::Scene& scene, const render::TimeMap& map) {
 // Ink of the arrow for the pan's sense of rotation and its label.
 const Rgba kRotationArrowColour{170, 40, 30, 255};
 
+// Frame-size scale of the overlays' text and gaps (1 at 720 rows).
+double overlayScale(int height) {
+  return std::clamp(height / 720.0, 0.5, 3.0);
+}
+
+int scaled(double px, double scale, int at_least) {
+  return std::max(at_least, static_cast<int>(std::lround(px * scale)));
+}
+
 // Draws the movie's frames in order: the 3D view, overlays, colour bar and
 // text. Lives on one thread (it owns the GL context).
 class MovieFrames {
@@ -80,7 +90,6 @@ class MovieFrames {
         config_(config),
         kin_(config.pan),
         geometry_(analysis::MeasureGeometry::fromConfig(config)),
-        renderer_(scene.render, config),
         colours_(scene.render, kin_),
         map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)),
         frame_count_(movieFrameCount(scene, map_)) {
@@ -98,6 +107,10 @@ class MovieFrames {
       o.window = window;
       section_field_.emplace(kin_, o);
     }
+    layOut(t_end - config.pan.drive_start);
+    render::RenderConfig rc = scene.render;
+    rc.margins = {layout_.left, layout_.top, layout_.right, layout_.bottom};
+    renderer_ = std::make_unique<render::Renderer>(rc, config);
   }
 
   // Without a configured range, scale colours by the drive rather than by the
@@ -134,50 +147,46 @@ class MovieFrames {
     sim::Frame bed;
     bed.position = sim::makeRandomBed(config_, 0.35, 1).position;
     bed.time = config_.pan.drive_start;
-    renderer_.render(bed, {});
+    renderer_->render(bed, {});
     const auto start = std::chrono::steady_clock::now();
-    renderer_.render(bed, {});
+    renderer_->render(bed, {});
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
   Image draw(const sim::Frame& frame) {
     const render::RenderConfig& rc = scene_.render;
-    figures::Canvas canvas(renderer_.render(frame, colours_.colours(frame)));
-    if (bottom_field_) drawBottomArrows(canvas, frame);
+    const std::vector<Rgba> colours = colours_.colours(frame);
+    figures::Canvas canvas(renderer_->render(frame, colours, bottomArrows(frame)));
     if (section_field_) drawSectionInset(canvas, frame);
-    if (rc.show_colour_bar && colours_.hasColourBar()) {
-      const int bar_h = canvas.height() / 2, bar_w = std::max(12, canvas.width() / 80);
-      const figures::Rect bar{canvas.width() - bar_w - canvas.width() / 12,
-                              (canvas.height() - bar_h) / 2, bar_w, bar_h};
+    if (showsColourBar()) {
+      const figures::Rect foot = figures::colourBarFootprint(font_, bar_size_, colours_.rangeMin(),
+                                                             colours_.rangeMax(), colours_.label());
+      const figures::Rect bar{layout_.key.right() - foot.right(),
+                              layout_.key.y + (layout_.key.h - foot.h) / 2 - foot.y, bar_size_.w,
+                              bar_size_.h};
       figures::drawColourBar(canvas, font_, bar, colours_.mapName(), colours_.rangeMin(),
                              colours_.rangeMax(), colours_.label());
-    } else if (rc.show_colour_bar && render::isTracerMode(colours_.mode())) {
+    } else if (showsTracerKey()) {
       drawTracerLegend(canvas);
     }
     if (rc.show_rotation) drawRotationArrow(canvas, frame.time);
     if (rc.show_text) {
-      figures::FrameTextInfo info;
-      info.title = rc.title.empty()
-                       ? (scene_.description.empty() ? scene_.name : scene_.description)
-                       : rc.title;
+      figures::FrameTextInfo info = textInfo();
       info.time = frame.drive_time;
-      info.frequency = config_.pan.frequency;
-      info.alpha_deg = radToDeg(config_.pan.phase_shift);
       info.frame = k_ + 1;
-      info.frame_count = frame_count_;
       // Stroboscopic frames are one period apart: their displacement gives
       // the period-averaged circulation (M5); otherwise show instantaneous.
       if (rc.time_mapping == render::TimeMapping::Stroboscopic) {
-        if (auto c = strobe_.add(frame)) {
+        if (auto c = strobe_.add(frame))
           info.omega_t = c->omega_t, info.omega_r = c->omega_r;
-          info.extra.push_back("ω over the last period (period-averaged)");
-        }
+        else
+          info.extra.clear();
       } else {
         const auto m = analysis::measure(frame, geometry_, kin_);
         info.omega_t = m.omega_t, info.omega_r = m.omega_r;
-        info.extra.push_back("ω instantaneous (lab frame)");
       }
-      figures::drawFrameText(canvas, font_, figures::frameTextLines(info));
+      figures::drawFrameTextIn(canvas, font_, figures::frameTextLines(info), layout_.panel,
+                               text_style_);
     }
     Image image = canvas.image();
     ++k_;
@@ -188,7 +197,7 @@ class MovieFrames {
   // dark over a light outline, labelled under its middle (above it when the
   // frame's bottom edge is too close).
   void drawRotationArrow(figures::Canvas& canvas, double time) {
-    const std::vector<Eigen::Vector2d> path = renderer_.orbitArrowPath(time);
+    const std::vector<Eigen::Vector2d> path = renderer_->orbitArrowPath(time);
     if (path.size() < 2) return;
     std::vector<double> xs, ys;
     for (const Eigen::Vector2d& p : path) xs.push_back(p.x()), ys.push_back(p.y());
@@ -221,74 +230,158 @@ class MovieFrames {
     font_.draw(canvas, x, baseline, label, px, kRotationArrowColour);
   }
 
-  // The tracer bands' key where the colour bar goes: one swatch per band,
-  // the highest values on top, with each band's initial range in sigma.
+  // The tracer bands' key in the key column: one swatch per band, the
+  // highest values on top, with each band's initial range in sigma.
   void drawTracerLegend(figures::Canvas& canvas) {
     const std::vector<std::string> labels = colours_.bandLabels(config_.material.sigma);
-    std::vector<figures::SwatchLegendEntry> entries;
-    for (int b = static_cast<int>(labels.size()) - 1; b >= 0; --b)
-      entries.push_back({analysis::bandColour(b), labels[static_cast<std::size_t>(b)]});
-    figures::SwatchLegendStyle style;
-    style.font_px = std::clamp(canvas.height() / 48, 10, 18);
-    style.swatch_px = style.font_px - 1;
-    style.max_width = std::max(120, canvas.width() / 5);
+    const std::vector<figures::SwatchLegendEntry> entries = tracerEntries(labels);
     const std::string heading = colours_.bandHeading();
-    const figures::Rect size = figures::swatchLegendFootprint(font_, heading, entries, style);
-    figures::drawSwatchLegend(canvas, font_, canvas.width() - size.w - canvas.width() / 40,
-                              (canvas.height() - size.h) / 2, heading, entries, style);
+    const figures::Rect size = figures::swatchLegendFootprint(font_, heading, entries, key_style_);
+    figures::drawSwatchLegend(canvas, font_, layout_.key.right() - size.w,
+                              layout_.key.y + (layout_.key.h - size.h) / 2, heading, entries,
+                              key_style_);
   }
 
-  // Bottom-layer arrows in the 3D view: from each cell centre on the bottom
-  // plane, along the mean velocity; two cells long at the pan's orbital speed,
-  // white over a dark outline so they read over any colour map.
-  void drawBottomArrows(figures::Canvas& canvas, const sim::Frame& frame) {
+  // Bottom-layer arrows in the 3D view: from each cell centre, one sigma
+  // above the bottom plane (on top of the bottom layer), along the mean
+  // velocity; two cells long at the pan's orbital speed. The renderer hides
+  // them behind the particles above the bottom layer.
+  std::vector<render::SceneArrow> bottomArrows(const sim::Frame& frame) {
+    std::vector<render::SceneArrow> arrows;
+    if (!bottom_field_) return arrows;
     bottom_field_->add(frame);
     const analysis::VectorField field = bottom_field_->field();
     const sim::PanPose pose = kin_.pose(frame.time);
     const double sigma = config_.material.sigma;
     const double speed_scale = std::max(config_.pan.orbit_radius * kin_.omega(), 1e-3);
-    const double lift = kin_.bottomOffset() + 0.5 * sigma;
+    const double lift = kin_.bottomOffset() + sigma;
     for (std::size_t c = 0; c < field.grid.size(); ++c) {
       if (field.count[c] == 0) continue;
       const double x = field.grid.centreX(static_cast<int>(c % field.grid.nx));
       const double y = field.grid.centreY(static_cast<int>(c / field.grid.nx));
-      // Height of the bottom plane n.r = d under (x, y), plus sigma/2.
+      // Height of the plane n.r = d + sigma under (x, y).
       const double z = (lift - pose.normal.x() * x - pose.normal.y() * y) / pose.normal.z();
       const Vec3 a(x, y, z);
       const Vec3 v(field.u[c], field.v[c], 0);
-      const Vec3 b = a + v * (2 * field.grid.dx / speed_scale);
-      const Eigen::Vector2d pa = renderer_.project(a, frame.time),
-                            pb = renderer_.project(b, frame.time);
-      const double len = (pb - pa).norm();
-      if (len < 1) continue;
-      const double head = std::min(0.4 * len, 9.0);
-      figures::drawArrow(canvas, pa.x(), pa.y(), pb.x(), pb.y(), 3.4, head + 1.5, 0.8 * head + 2,
-                         {20, 20, 20, 200});
-      figures::drawArrow(canvas, pa.x(), pa.y(), pb.x(), pb.y(), 1.6, head, 0.8 * head,
-                         {255, 255, 255, 255});
+      arrows.push_back({a, a + v * (2 * field.grid.dx / speed_scale)});
     }
+    return arrows;
   }
 
-  // The vertical section's velocity field as an inset in the lower left
-  // (the text panel is top left, the colour bar right).
+  // The vertical section's velocity field as an inset at the lower left,
+  // beside the picture. One colour scale per frame: with the speed colouring
+  // its arrows take the frame's colour bar (map and range); otherwise they
+  // are drawn in one colour. It has no colour bar of its own.
   void drawSectionInset(figures::Canvas& canvas, const sim::Frame& frame) {
     section_field_->add(frame);
-    figures::FigureInfo info;
-    info.sigma = config_.material.sigma;
-    info.pan_radius = config_.pan.radius;
-    info.width = std::max(320, canvas.width() * 2 / 5);
-    info.title = "vertical section, velocity direction";
-    info.arrows.length = figures::ArrowLength::Fixed;
-    const figures::Canvas inset = figures::velocityFigure(section_field_->field(), info);
-    figures::drawCanvas(canvas, inset, 8, canvas.height() - inset.height() - 8);
+    const figures::Canvas inset = sectionFigure(section_field_->field());
+    figures::drawCanvasScaled(canvas, inset, layout_.inset);
   }
 
  private:
+  bool showsColourBar() const { return scene_.render.show_colour_bar && colours_.hasColourBar(); }
+  bool showsTracerKey() const {
+    return scene_.render.show_colour_bar && render::isTracerMode(colours_.mode());
+  }
+
+  // The text of every frame; the time, frame number and circulation are
+  // the frame's own.
+  figures::FrameTextInfo textInfo() const {
+    const render::RenderConfig& rc = scene_.render;
+    figures::FrameTextInfo info;
+    info.compact = true;
+    info.title = rc.title.empty() ? (scene_.description.empty() ? scene_.name : scene_.description)
+                                  : rc.title;
+    info.frequency = config_.pan.frequency;
+    info.alpha_deg = radToDeg(config_.pan.phase_shift);
+    info.frame_count = frame_count_;
+    info.extra.push_back(rc.time_mapping == render::TimeMapping::Stroboscopic
+                             ? "ω over the last period (period-averaged)"
+                             : "ω instantaneous (lab frame)");
+    return info;
+  }
+
+  std::vector<figures::SwatchLegendEntry> tracerEntries(
+      const std::vector<std::string>& labels) const {
+    std::vector<figures::SwatchLegendEntry> entries;
+    for (int b = static_cast<int>(labels.size()) - 1; b >= 0; --b)
+      entries.push_back({analysis::bandColour(b), labels[static_cast<std::size_t>(b)]});
+    return entries;
+  }
+
+  figures::Canvas sectionFigure(const analysis::VectorField& field) const {
+    figures::FigureInfo info;
+    info.sigma = config_.material.sigma;
+    info.pan_radius = config_.pan.radius;
+    info.width = inset_design_width_;
+    info.title = "vertical section, velocity direction";
+    info.arrows.length = figures::ArrowLength::Fixed;
+    info.arrows.colour_bar = false;
+    if (colours_.mode() == render::ColourMode::Speed && showsColourBar()) {
+      info.arrows.map = colours_.mapName();
+      info.arrows.colour_min = colours_.rangeMin();
+      info.arrows.colour_max = colours_.rangeMax();
+      info.subtitle = "colour: mean speed on the frame's colour bar";
+    } else {
+      info.arrows.by_magnitude = false;
+      info.subtitle = "direction only (no colour scale)";
+    }
+    return figures::velocityFigure(field, info);
+  }
+
+  // Sizes every part from its widest content and places them
+  // (figures::movieFrameLayout); `last_drive_time` bounds the time shown.
+  void layOut(double last_drive_time) {
+    const render::RenderConfig& rc = scene_.render;
+    const int w = rc.width, h = rc.height;
+    const double s = overlayScale(h);
+    text_style_.title_px = scaled(22, s, 11);
+    text_style_.body_px = scaled(16, s, 10);
+    text_style_.padding = scaled(10, s, 4);
+    text_style_.line_gap = scaled(3, s, 1);
+    figures::MovieLayoutRequest q;
+    q.width = w, q.height = h;
+    q.gap = scaled(12, s, 4);
+    if (rc.show_text) {
+      // The widest numbers the frames may show (DejaVu's digits share one width).
+      figures::FrameTextInfo info = textInfo();
+      info.time = -std::max(88.8888, std::abs(last_drive_time) * 1.5 + 8);
+      info.frame = info.frame_count;
+      info.omega_t = info.omega_r = -8.88e-55;
+      q.panel =
+          figures::frameTextSize(font_, figures::frameTextLines(info), w - 2 * q.gap, text_style_);
+    }
+    const int top_estimate = q.panel.empty() ? 0 : q.panel.h + 2 * q.gap;
+    if (showsColourBar()) {
+      bar_size_ = {0, 0, std::max(12, w / 80), std::min(h / 2, (h - top_estimate) * 2 / 3)};
+      const double lo = colours_.hasFixedRange() ? colours_.rangeMin() : -0.888;
+      const double hi = colours_.hasFixedRange() ? colours_.rangeMax() : 0.888;
+      const figures::Rect foot =
+          figures::colourBarFootprint(font_, bar_size_, lo, hi, colours_.label());
+      q.key = {0, 0, foot.w, foot.h};
+    } else if (showsTracerKey()) {
+      key_style_.font_px = std::clamp(h / 48, 10, 18);
+      key_style_.swatch_px = key_style_.font_px - 1;
+      key_style_.max_width = std::max(120, w / 6);
+      const std::vector<std::string> labels(static_cast<std::size_t>(colours_.tracerBands()),
+                                            "88.88\u201388.88 \u03c3 (bottom)");
+      q.key = figures::swatchLegendFootprint(font_, colours_.bandHeading(), tracerEntries(labels),
+                                             key_style_);
+    }
+    if (section_field_) {
+      // Drawn at a width its text suits, scaled into its place.
+      inset_design_width_ = std::max(440, w * 3 / 10);
+      const figures::Canvas sample = sectionFigure(section_field_->field());
+      const int target = std::max(160, w * 3 / 10);
+      q.inset = {0, 0, target, sample.height() * target / sample.width()};
+    }
+    layout_ = figures::movieFrameLayout(q);
+  }
+
   const io::Scene& scene_;
   sim::SimConfig config_;
   sim::PanKinematics kin_;
   analysis::MeasureGeometry geometry_;
-  render::Renderer renderer_;
   render::ParticleColours colours_;
   figures::Font font_;
   render::TimeMap map_;
@@ -296,6 +389,12 @@ class MovieFrames {
   std::optional<analysis::BottomVelocityField> bottom_field_;
   std::optional<analysis::SlabVelocityField> section_field_;
   long k_ = 0, frame_count_ = 0;
+  figures::TextPanelStyle text_style_;
+  figures::SwatchLegendStyle key_style_;
+  figures::Rect bar_size_;  // the colour bar's gradient (size only)
+  int inset_design_width_ = 440;
+  figures::MovieLayout layout_;
+  std::unique_ptr<render::Renderer> renderer_;  // after the layout: it fits the pan beside it
 };
 
 // Bytes of a frame held in the queue to the renderer.

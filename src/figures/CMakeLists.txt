@@ -14,6 +14,7 @@ add_library(panflow_figures
   chart_figures.cpp
   inline_svg.cpp
   run_figures.cpp
+  movie_layout.cpp
 )
 target_link_libraries(panflow_figures PUBLIC panflow_analysis PkgConfig::CAIRO PRIVATE Freetype::Freetype)
 target_compile_definitions(panflow_figures PRIVATE

@@ -215,6 +215,20 @@ void drawCanvas(Canvas& target, const Canvas& source, int x, int y) {
   cairo_restore(cr);
 }
 
+void drawCanvasScaled(Canvas& target, const Canvas& source, const Rect& dest) {
+  if (dest.empty() || source.width() < 1 || source.height() < 1) return;
+  cairo_t* cr = target.cairo();
+  cairo_save(cr);
+  cairo_identity_matrix(cr);
+  cairo_translate(cr, dest.x, dest.y);
+  cairo_scale(cr, double(dest.w) / source.width(), double(dest.h) / source.height());
+  cairo_set_source_surface(cr, cairo_get_target(source.cairo()), 0, 0);
+  cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_GOOD);
+  cairo_rectangle(cr, 0, 0, source.width(), source.height());
+  cairo_fill(cr);
+  cairo_restore(cr);
+}
+
 ClipTo::ClipTo(Canvas& canvas, const Rect& keep) : cr_(canvas.cairo()) {
   cairo_save(cr_);
   cairo_rectangle(cr_, keep.x - 0.5, keep.y - 0.5, std::max(0, keep.w), std::max(0, keep.h));

@@ -404,60 +404,112 @@ Rect drawSwatchLegend(Canvas& canvas, const Font& font, int x, int y, const std:
   return panel;
 }
 
-Rect drawFrameText(Canvas& canvas, const Font& font, const std::vector<std::string>& lines,
-                   Corner corner, const TextPanelStyle& st) {
-  if (lines.empty()) return {};
-  const int max_text_w = std::max(1, canvas.width() - 2 * st.margin - 2 * st.padding);
-  // Lines too wide wrap (the title keeps its size on each of its lines).
+namespace {
+
+// The text panel's wrapped lines (each with its size) and its size, text
+// wrapped to max_text_w pixels.
+struct FrameTextLayout {
   std::vector<std::string> text;
   std::vector<int> sizes;
+  int w = 0, h = 0;  // the panel, padding included
+};
+
+FrameTextLayout frameTextLayout(const Font& font, const std::vector<std::string>& lines,
+                                int max_text_w, const TextPanelStyle& st) {
+  FrameTextLayout l;
+  max_text_w = std::max(1, max_text_w);
+  // Lines too wide wrap (the title keeps its size on each of its lines).
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const int px = i == 0 ? st.title_px : st.body_px;
-    for (const std::string& l : wrapText(font, lines[i], px, max_text_w))
-      text.push_back(l), sizes.push_back(px);
+    for (const std::string& t : wrapText(font, lines[i], px, max_text_w))
+      l.text.push_back(t), l.sizes.push_back(px);
   }
-  if (text.empty()) return {};
+  if (l.text.empty()) return l;
   int w = 0, h = 0;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    w = std::max(w, font.width(text[i], sizes[i]));
-    h += font.ascent(sizes[i]) + font.descent(sizes[i]) + (i + 1 < text.size() ? st.line_gap : 0);
+  for (std::size_t i = 0; i < l.text.size(); ++i) {
+    w = std::max(w, font.width(l.text[i], l.sizes[i]));
+    h += font.ascent(l.sizes[i]) + font.descent(l.sizes[i]) +
+         (i + 1 < l.text.size() ? st.line_gap : 0);
   }
-  Rect panel{0, 0, w + 2 * st.padding, h + 2 * st.padding};
+  l.w = w + 2 * st.padding, l.h = h + 2 * st.padding;
+  return l;
+}
+
+void drawFrameTextLayout(Canvas& canvas, const Font& font, const FrameTextLayout& l,
+                         const Rect& panel, const TextPanelStyle& st) {
+  fillRect(canvas, panel, st.panel);
+  int cursor = panel.y + st.padding;
+  for (std::size_t i = 0; i < l.text.size(); ++i) {
+    const int px = l.sizes[i];
+    if (cursor + font.ascent(px) + font.descent(px) > panel.bottom() - st.padding + 1) break;
+    font.draw(canvas, panel.x + st.padding, cursor + font.ascent(px), l.text[i], px, st.text);
+    cursor += font.ascent(px) + font.descent(px) + st.line_gap;
+  }
+}
+
+}  // namespace
+
+Rect drawFrameText(Canvas& canvas, const Font& font, const std::vector<std::string>& lines,
+                   Corner corner, const TextPanelStyle& st) {
+  const FrameTextLayout l =
+      frameTextLayout(font, lines, canvas.width() - 2 * st.margin - 2 * st.padding, st);
+  if (l.text.empty()) return {};
+  Rect panel{0, 0, l.w, l.h};
   const bool left = corner == Corner::TopLeft || corner == Corner::BottomLeft;
   const bool top = corner == Corner::TopLeft || corner == Corner::TopRight;
   panel.x = left ? st.margin : canvas.width() - st.margin - panel.w;
   panel.y = top ? st.margin : canvas.height() - st.margin - panel.h;
-  fillRect(canvas, panel, st.panel);
-  int cursor = panel.y + st.padding;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const int px = sizes[i];
-    font.draw(canvas, panel.x + st.padding, cursor + font.ascent(px), text[i], px, st.text);
-    cursor += font.ascent(px) + font.descent(px) + st.line_gap;
-  }
+  drawFrameTextLayout(canvas, font, l, panel, st);
   return panel;
+}
+
+Rect frameTextSize(const Font& font, const std::vector<std::string>& lines, int max_width,
+                   const TextPanelStyle& st) {
+  const FrameTextLayout l = frameTextLayout(font, lines, max_width - 2 * st.padding, st);
+  return l.text.empty() ? Rect{} : Rect{0, 0, l.w, l.h};
+}
+
+void drawFrameTextIn(Canvas& canvas, const Font& font, const std::vector<std::string>& lines,
+                     const Rect& panel, const TextPanelStyle& st) {
+  if (panel.empty()) return;
+  const FrameTextLayout l = frameTextLayout(font, lines, panel.w - 2 * st.padding, st);
+  if (!l.text.empty()) drawFrameTextLayout(canvas, font, l, panel, st);
 }
 
 std::vector<std::string> frameTextLines(const FrameTextInfo& info) {
   std::vector<std::string> lines;
+  // Compact: the parts of the time, drive and frame lines on one line, the
+  // circulation and the extra lines on the next.
+  auto add = [&](std::string& to, const std::string& part) {
+    if (part.empty()) return;
+    if (!info.compact) {
+      lines.push_back(part);
+      return;
+    }
+    to += (to.empty() ? "" : "   ") + part;
+  };
+  std::string numbers, measures;
   if (!info.title.empty()) lines.push_back(info.title);
-  if (info.time) lines.push_back(trueMinus(format("t = %.4f s", *info.time)));
+  if (info.time) add(numbers, trueMinus(format("t = %.4f s", *info.time)));
   std::string drive;
   if (info.frequency) drive = format("f = %g Hz", *info.frequency);
   if (info.alpha_deg)
     drive += (drive.empty() ? "" : "   ") + trueMinus(format("\u03b1 = %g\u00b0", *info.alpha_deg));
-  if (!drive.empty()) lines.push_back(drive);
+  add(numbers, drive);
   if (info.frame) {
     std::string f = "frame " + std::to_string(*info.frame);
     if (info.frame_count) f += " / " + std::to_string(*info.frame_count);
-    lines.push_back(f);
+    add(numbers, f);
   }
   std::string omega;
   if (info.omega_t) omega = trueMinus(format("\u03c9\u209c = %.3g rad/s", *info.omega_t));
   if (info.omega_r)
     omega += (omega.empty() ? "" : "   ") +
              trueMinus(format("\u03c9\u1d63 = %.3g rad/s", *info.omega_r));
-  if (!omega.empty()) lines.push_back(omega);
-  for (const auto& e : info.extra) lines.push_back(e);
+  add(measures, omega);
+  for (const auto& e : info.extra) add(measures, e);
+  for (std::string* l : {&numbers, &measures})
+    if (!l->empty()) lines.push_back(*l);
   return lines;
 }
 

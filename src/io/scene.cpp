@@ -99,7 +99,7 @@ using Field = std::variant<double& (*)(Scene&), long& (*)(Scene&), int& (*)(Scen
 
 // Names of the enum values, in the order of the enum (the value is the index).
 using Names = std::span<const std::string_view>;
-constexpr std::string_view kCameraPresets[] = {"oblique", "top", "side", "free"};
+constexpr std::string_view kCameraPresets[] = {"oblique", "top", "side", "free", "cut-away"};
 constexpr std::string_view kColourModes[] = {"uniform", "speed", "height",        "tangential",
                                              "radial",  "spin",  "tracer-radius", "tracer-height"};
 constexpr std::string_view kTimeMappings[] = {"real-time", "slow-motion", "time-lapse",
@@ -113,7 +113,7 @@ constexpr std::string_view kTrajectories[] = {"none", "extxyz", "lammps",
                                               "vtk"};  // io/trajectory.hpp
 constexpr std::string_view kColourMaps[] = {"", "viridis", "magma", "diverging",
                                             "coolwarm"};  // analysis::colourMapNames()
-static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::Free) + 1);
+static_assert(std::size(kCameraPresets) == std::size_t(render::CameraPreset::CutAway) + 1);
 static_assert(std::size(kColourModes) == std::size_t(render::ColourMode::TracerHeight) + 1);
 static_assert(std::size(kTimeMappings) == std::size_t(render::TimeMapping::Stroboscopic) + 1);
 static_assert(std::size(kOverlays) == std::size_t(render::Overlay::Section) + 1);

@@ -17,6 +17,7 @@ class GlContext;
   X(PFNGLENABLEPROC, Enable)                                     \
   X(PFNGLDISABLEPROC, Disable)                                   \
   X(PFNGLVIEWPORTPROC, Viewport)                                 \
+  X(PFNGLSCISSORPROC, Scissor)                                   \
   X(PFNGLCLEARPROC, Clear)                                       \
   X(PFNGLCLEARCOLORPROC, ClearColor)                             \
   X(PFNGLCLEARDEPTHPROC, ClearDepth)                             \

@@ -27,12 +27,14 @@ const Vec3 kBaseColour(0.640, 0.650, 0.670);
 const Vec3 kGlassColour(0.700, 0.790, 0.880);
 const Vec3 kArrowColour(0.850, 0.250, 0.150);
 const Vec3 kOrbitColour(0.150, 0.350, 0.800);
+const Vec3 kSceneArrowColour(1.0, 1.0, 1.0), kSceneArrowOutline(0.08, 0.08, 0.08);
 const Rgba kDefaultParticle{95, 125, 170, 255};
 // View-space key light (from the upper left, in front of the picture).
 const Eigen::Vector3f kLight = Eigen::Vector3f(-0.45f, 0.65f, 0.62f).normalized();
-constexpr double kPresetFov = 30;         // degrees, Oblique and Side
+constexpr double kPresetFov = 30;         // degrees, Oblique, Side and CutAway
 constexpr double kObliqueElevation = 35;  // degrees above the horizon
 constexpr double kObliqueAzimuth = 30;    // degrees, from -y towards +x
+constexpr double kCutAwayElevation = 20;  // degrees: the section face on, the bed behind it
 constexpr double kFill = 0.90;            // fraction of the frame the pan fills
 constexpr double kGlassInside = 0.30, kGlassOutside = 0.07, kLidGlass = 0.12;
 
@@ -239,6 +241,14 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
     throw InputError("render size " + std::to_string(config_.width) + "x" +
                      std::to_string(config_.height) +
                      " is out of range (16 to 16384 pixels each way)");
+  const FrameMargins& m = config_.margins;
+  if (std::min({m.left, m.top, m.right, m.bottom}) < 0 || config_.width - m.left - m.right < 16 ||
+      config_.height - m.top - m.bottom < 16)
+    throw InputError("render margins (left " + std::to_string(m.left) + ", top " +
+                     std::to_string(m.top) + ", right " + std::to_string(m.right) + ", bottom " +
+                     std::to_string(m.bottom) + " px) leave less than 16 pixels of the " +
+                     std::to_string(config_.width) + "x" + std::to_string(config_.height) +
+                     " frame each way for the picture");
   if (!context_) context_ = createHeadlessContext();
   context_->makeCurrent();
   gl::load(*context_);
@@ -382,18 +392,22 @@ void Renderer::setupCamera() {
       std::max(wall_height_, config_.show_lid && sim_.pan.has_lid ? sim_.pan.lid_height : 0.0);
   const double rho = R + A + tube;  // lab-frame radius the pan reaches
   const double z_low = -baseThickness(sim_) - slope - tube, z_high = top + slope + tube;
-  const double aspect = double(config_.width) / config_.height;
+  const double aspect = pictureAspect();
   const Vec3 centre(0, 0, 0.5 * (z_low + z_high));
   const double bound = std::hypot(rho, 0.5 * (z_high - z_low));
   // Depth range: the pan's bounding sphere, widened for particles thrown
   // above the rim.
   const double reach = 1.6 * bound + 4 * sigma;
 
-  std::vector<Vec3> points;  // the pan's lab-frame envelope over its orbit
+  // The pan's lab-frame envelope over its orbit; the cut-away keeps the far
+  // half of it (the cut passes through C, which orbits A_c about the axis).
+  const bool cut_away = config_.camera.preset == CameraPreset::CutAway;
+  std::vector<Vec3> points;
   for (double z : {z_low, z_high})
     for (int k = 0; k < 90; ++k) {
       const double a = 2 * kPi * k / 90;
-      points.emplace_back(rho * std::cos(a), rho * std::sin(a), z);
+      const double y = rho * std::sin(a);
+      points.emplace_back(rho * std::cos(a), cut_away ? std::max(y, -(A + tube)) : y, z);
     }
 
   CameraState c;
@@ -426,6 +440,9 @@ void Renderer::setupCamera() {
     if (cc.preset == CameraPreset::Oblique) {
       const double el = degToRad(kObliqueElevation), az = degToRad(kObliqueAzimuth);
       dir = Vec3(std::sin(az) * std::cos(el), -std::cos(az) * std::cos(el), std::sin(el));
+    } else if (cut_away) {
+      const double el = degToRad(kCutAwayElevation);
+      dir = Vec3(0, -std::cos(el), std::sin(el));
     } else {
       dir = Vec3(0, -1, 0);
     }
@@ -486,8 +503,40 @@ Eigen::Matrix4d Renderer::viewMatrix(double time) const {
   return lookAt(c.eye, c.target, c.up);
 }
 
+double Renderer::pictureAspect() const {
+  const FrameMargins& m = config_.margins;
+  return double(config_.width - m.left - m.right) / (config_.height - m.top - m.bottom);
+}
+
+Eigen::AlignedBox2d Renderer::pictureBounds() const {
+  const FrameMargins& m = config_.margins;
+  return Eigen::AlignedBox2d(Eigen::Vector2d(m.left, m.top),
+                             Eigen::Vector2d(config_.width - m.right, config_.height - m.bottom));
+}
+
 Eigen::Matrix4d Renderer::projectionMatrix(double time) const {
-  return projectionOf(camera(time), double(config_.width) / config_.height);
+  // The camera's projection fills the picture; this maps it into the frame.
+  const FrameMargins& m = config_.margins;
+  const double w = config_.width, h = config_.height;
+  Mat4 to_frame = Mat4::Identity();
+  to_frame(0, 0) = (w - m.left - m.right) / w;
+  to_frame(1, 1) = (h - m.top - m.bottom) / h;
+  to_frame(0, 3) = double(m.left - m.right) / w;
+  to_frame(1, 3) = double(m.bottom - m.top) / h;
+  return to_frame * projectionOf(camera(time), pictureAspect());
+}
+
+std::optional<Eigen::Vector4d> Renderer::cutPlane(double time) const {
+  if (config_.camera.preset != CameraPreset::CutAway) return std::nullopt;
+  const sim::PanPose pose = kinematics_.pose(time);
+  const CameraState c = camera(time);
+  // Towards the eye, across the pan's axis n.
+  Vec3 towards = c.eye - c.target;
+  towards -= towards.dot(pose.normal) * pose.normal;
+  towards.normalize();
+  Eigen::Vector4d plane;
+  plane << -towards, towards.dot(pose.centre);
+  return plane;
 }
 
 Eigen::Vector2d Renderer::project(const Vec3& lab_point, double time) const {
@@ -502,7 +551,7 @@ double Renderer::viewDepth(const Vec3& lab_point, double time) const {
 
 double Renderer::projectedRadius(const Vec3& lab_centre, double radius, double time) const {
   const CameraState c = camera(time);
-  const double half_h = 0.5 * config_.height;
+  const double half_h = 0.5 * (config_.height - config_.margins.top - config_.margins.bottom);
   if (c.orthographic) return radius * half_h / c.ortho_half_height;
   const double d = (lab_centre - c.eye).norm();
   if (d <= radius) return std::numeric_limits<double>::infinity();
@@ -519,9 +568,17 @@ Eigen::AlignedBox2d Renderer::panImageBounds() const {
   for (int k = 0; k < kPhases; ++k) {
     const double t = std::isfinite(period) ? t0 + period * k / kPhases : t0;
     const sim::PanPose pose = kinematics_.pose(t);
+    // The cut-away draws the far half only: from the rim's crossing of the
+    // cut (an azimuth phi0 in pan coordinates) half a turn round.
+    const std::optional<Eigen::Vector4d> cut = cutPlane(t);
+    double from = 0, span = 2 * kPi;
+    if (cut) {
+      const Vec3 m = kinematics_.orientation(pose).transpose() * cut->head<3>();
+      from = std::atan2(m.y(), m.x()) - 0.5 * kPi, span = kPi;
+    }
     for (double z : {-baseThickness(sim_) - tubeRadius(sim_), wall_height_ + tubeRadius(sim_)})
-      for (int a = 0; a < kAngles; ++a) {
-        const double phi = 2 * kPi * a / kAngles;
+      for (int a = 0; a <= kAngles; ++a) {
+        const double phi = from + span * a / kAngles;
         const Vec3 p = kinematics_.toLab(pose, Vec3(R * std::cos(phi), R * std::sin(phi), z));
         box.extend(project(p, t));
       }
@@ -562,7 +619,8 @@ Rgba Renderer::backgroundAt(int y) const {
   return {toByte(c.x()), toByte(c.y()), toByte(c.z()), 255};
 }
 
-Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours) {
+Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
+                       const std::vector<SceneArrow>& arrows) {
   const std::size_t n = frame.position.size();
   if (!particle_colours.empty() && particle_colours.size() != n)
     throw Error("render: " + std::to_string(particle_colours.size()) + " particle colours for " +
@@ -574,7 +632,7 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   const double t = frame.time;
   const CameraState cam = camera(t);
   const Mat4 view = lookAt(cam.eye, cam.target, cam.up);
-  const Mat4 proj = projectionOf(cam, double(w) / h);
+  const Mat4 proj = projectionMatrix(t);
   const sim::PanPose pose = kinematics_.pose(t);
   const Eigen::Matrix3d Q = kinematics_.orientation(pose);
   Mat4 model = Mat4::Identity();
@@ -584,7 +642,14 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   const int ortho = cam.orthographic ? 1 : 0;
   const double tan_half = std::tan(0.5 * degToRad(cam.fov_deg));
   // Pixel size: per unit distance (perspective) or in metres (orthographic).
-  const double pixel = cam.orthographic ? 2 * cam.ortho_half_height / h : 2 * tan_half / h;
+  const double picture_h = h - config_.margins.top - config_.margins.bottom;
+  const double pixel =
+      cam.orthographic ? 2 * cam.ortho_half_height / picture_h : 2 * tan_half / picture_h;
+  // Cut-away: the near half goes (spheres by their centres, the pan and the
+  // arrows clipped by GL at the plane).
+  const std::optional<Eigen::Vector4d> cut = cutPlane(t);
+  Eigen::Vector4f clip = Eigen::Vector4f::Zero();
+  if (cut) clip = cut->cast<float>();
 
   gl::BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
   gl::Viewport(0, 0, w, h);
@@ -625,6 +690,8 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     gl::Uniform1i(uniform(prog, "u_ortho"), ortho);
     gl::Uniform3f(uniform(prog, "u_light"), kLight.x(), kLight.y(), kLight.z());
     gl::Uniform3f(uniform(prog, "u_up_view"), up_view.x(), up_view.y(), up_view.z());
+    const GLint c = uniform(prog, "u_clip");
+    if (c >= 0) gl::Uniform4f(c, clip[0], clip[1], clip[2], clip[3]);
   };
   auto vec3 = [&](GLuint prog, const char* name, const Vec3& v) {
     gl::Uniform3f(uniform(prog, name), float(v.x()), float(v.y()), float(v.z()));
@@ -646,6 +713,12 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
   gl::Enable(GL_DEPTH_TEST);
   gl::DepthFunc(GL_LESS);
+  if (cut) gl::Enable(GL_CLIP_DISTANCE0);
+  // The margins keep only the background (GL rows are bottom-up).
+  const FrameMargins& margins = config_.margins;
+  gl::Enable(GL_SCISSOR_TEST);
+  gl::Scissor(margins.left, margins.bottom, w - margins.left - margins.right,
+              h - margins.top - margins.bottom);
 
   // 2. Opaque pan: the bottom with its polar grid, the base band under it.
   common(g.bottom_prog);
@@ -672,6 +745,7 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   const Vec3 forward = (cam.target - cam.eye).normalized();
   for (std::size_t i = 0; i < n; ++i) {
     if (!particle_colours.empty() && particle_colours[i].a == 0) continue;
+    if (cut && cut->head<3>().dot(frame.position[i]) + (*cut)[3] < 0) continue;
     // Painter's order of equal, non-overlapping spheres: distance from the
     // eye (perspective), depth along the view (orthographic).
     const Vec3 rel = frame.position[i] - cam.eye;
@@ -771,6 +845,25 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     drawLines(rims, true, true, 1.5 * tube);
     gl::DepthFunc(GL_LESS);
   }
+  if (!arrows.empty()) {
+    // Depth tested against the spheres (which wrote their centres' depth):
+    // an arrow passes behind every sphere whose centre is nearer the eye.
+    // A dark outline, then the white arrow over it (no depth writes here).
+    LineBatch outline, core;
+    for (const SceneArrow& a : arrows) {
+      const double len = (project(a.tip, t) - project(a.tail, t)).norm();
+      if (!(len >= 1)) continue;
+      const double head = std::min(0.4 * len, 9.0);
+      const Vec3 neck = a.tip + (head / len) * (a.tail - a.tip);
+      outline.segment(a.tail, neck, 1.7, 1.7, kSceneArrowOutline, 0.8, true, false);
+      outline.segment(neck, a.tip, 0.4 * head + 1.0, 0.75, kSceneArrowOutline, 0.8, false, true);
+      core.segment(a.tail, neck, 0.8, 0.8, kSceneArrowColour, 1.0, true, false);
+      core.segment(neck, a.tip, 0.4 * head, 0.0, kSceneArrowColour, 1.0, false, false);
+    }
+    drawLines(outline, false, false, 0.0);
+    drawLines(core, false, false, 0.0);
+  }
+  gl::Disable(GL_CLIP_DISTANCE0);
   if (config_.show_guides) {
     LineBatch guides;
     const Vec3& C = pose.centre;
@@ -798,6 +891,7 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     gl::Enable(GL_DEPTH_TEST);
   }
   gl::Disable(GL_BLEND);
+  gl::Disable(GL_SCISSOR_TEST);
   gl::DepthMask(GL_TRUE);
   gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
 

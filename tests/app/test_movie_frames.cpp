@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "cli_helpers.hpp"
@@ -37,11 +40,11 @@ panflow::Image poster(const std::string& name, const std::string& settings) {
 
 // Tracer colours get a key where the colour bar would be: with it, every
 // band's exact colour fills a swatch of pixels that differ from the frame
-// without it (particles are shaded, so their pixels are rarely exact).
+// without it (particles are shaded, so their pixels are rarely exact). The
+// text panel is on: it must not cover the key.
 TEST(MovieFrames, TracerBandsHaveAKey) {
   for (const char* mode : {"tracer-height", "tracer-radius"}) {
-    const std::string colour =
-        std::string("--set render.show_text=false --set render.colour=") + mode;
+    const std::string colour = std::string("--set render.colour=") + mode;
     const panflow::Image with = poster("key_on", colour);
     const panflow::Image without =
         poster("key_off", colour + " --set render.show_colour_bar=false");
@@ -115,6 +118,101 @@ TEST(MovieFrames, RotationArrowShowsTheSense) {
   for (int x = best_start + best_length - fifth; x < best_start + best_length; ++x)
     head = std::max(head, thickness(x));
   EXPECT_GT(head, 1.8 * tail) << "the head belongs at the right end";
+}
+
+}  // namespace
+
+namespace {
+
+// The text panel of the movie frame lies in a margin: under it there is
+// only the background, so each of its pixels is the panel's translucent
+// black over the background, or white text blended over that, never a
+// shade of the pan or of a particle. For every camera preset.
+TEST(MovieFrames, TextPanelCoversNoPartOfThePan) {
+  for (const char* preset : {"oblique", "top", "side", "cut-away"}) {
+    SCOPED_TRACE(preset);
+    const panflow::Image im =
+        poster(std::string("panel_") + preset, std::string("--set render.camera.preset=") + preset +
+                                                   " --set render.colour=tracer-height");
+    ASSERT_EQ(im.width, 480);
+    // A row's background: its leftmost pixel (the pan stays clear of the edge).
+    auto shade = [&](int y) {  // Rgba{0, 0, 0, 160} over the background
+      const panflow::Rgba b = im.at(0, y);
+      return std::array<double, 3>{b.r * 95 / 255.0, b.g * 95 / 255.0, b.b * 95 / 255.0};
+    };
+    auto isShade = [&](int x, int y) {
+      const panflow::Rgba p = im.at(x, y);
+      const auto s = shade(y);
+      return std::abs(p.r - s[0]) <= 2 && std::abs(p.g - s[1]) <= 2 && std::abs(p.b - s[2]) <= 2;
+    };
+    // The panel: the box of the shaded pixels in the frame's upper half.
+    int x0 = im.width, x1 = -1, y0 = im.height, y1 = -1;
+    for (int y = 0; y < im.height / 2; ++y)
+      for (int x = 1; x + 1 < im.width; ++x)
+        if (isShade(x, y) && isShade(x + 1, y) && isShade(x, y + 1))
+          x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    ASSERT_GT(x1 - x0, 150) << "no text panel found";
+    ASSERT_GT(y1 - y0, 20) << "no text panel found";
+    long foreign = 0, text = 0;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const panflow::Rgba p = im.at(x, y);
+        const auto s = shade(y);
+        // On the line from the shade to white: one blend factor for all channels.
+        const double a = (p.g - s[1]) / (255 - s[1]);
+        const bool on_line = a > -0.03 && a < 1.03 &&
+                             std::abs(s[0] + a * (255 - s[0]) - p.r) <= 5 &&
+                             std::abs(s[2] + a * (255 - s[2]) - p.b) <= 5;
+        if (!on_line) ++foreign;
+        if (a > 0.5) ++text;
+      }
+    EXPECT_EQ(foreign, 0) << "panel " << x0 << "," << y0 << " to " << x1 << "," << y1;
+    EXPECT_GT(text, 100) << "the panel has no text";
+  }
+}
+
+// Colour bars in a frame: vertical runs, at least an eighth of the frame's
+// height, of saturated pixels each equal to the five to its right, with at
+// least 8 colours along the run. Runs in columns within 3 px of one another
+// make one bar.
+int colourBars(const panflow::Image& im) {
+  std::vector<int> columns;
+  for (int x = 0; x + 5 < im.width; ++x) {
+    int run = 0;
+    std::set<std::tuple<int, int, int>> colours;
+    bool found = false;
+    for (int y = 0; y < im.height && !found; ++y) {
+      const panflow::Rgba p = im.at(x, y);
+      bool bar = std::max({p.r, p.g, p.b}) - std::min({p.r, p.g, p.b}) > 40;
+      for (int k = 1; k <= 5 && bar; ++k) bar = im.at(x + k, y) == p;
+      if (!bar) {
+        run = 0;
+        colours.clear();
+        continue;
+      }
+      ++run;
+      colours.emplace(p.r, p.g, p.b);
+      found = run >= im.height / 8 && colours.size() >= 8;
+    }
+    if (found) columns.push_back(x);
+  }
+  int bars = 0;
+  for (std::size_t i = 0; i < columns.size(); ++i)
+    if (i == 0 || columns[i] - columns[i - 1] > 3) ++bars;
+  return bars;
+}
+
+// One colour scale per frame: the section inset has no colour bar of its
+// own, whatever the colouring; with the colour bar off the frame has none.
+TEST(MovieFrames, SectionInsetSharesTheFramesColourScale) {
+  for (const char* colour : {"radial", "speed"}) {
+    SCOPED_TRACE(colour);
+    const std::string settings =
+        std::string("--set render.overlay=section --set render.colour=") + colour;
+    EXPECT_EQ(colourBars(poster("inset_bar", settings)), 1);
+    EXPECT_EQ(colourBars(poster("inset_nobar", settings + " --set render.show_colour_bar=false")),
+              0);
+  }
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "panflow/analysis/colour_maps.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/core/types.hpp"
+#include "panflow/figures/movie_layout.hpp"
 #include "panflow/figures/overlay2d.hpp"
 #include "panflow/figures/text.hpp"
 
@@ -370,6 +371,116 @@ TEST(Overlay, SwatchLegendShowsEveryEntry) {
         ASSERT_EQ(canvas.pixel(x, y), bg) << x << ", " << y;
       }
     }
+}
+
+}  // namespace
+}  // namespace panflow::figures
+
+namespace panflow::figures {
+namespace {
+
+// Compact frame text: the title, then time, drive and frame on one line,
+// then the circulation and the extra lines.
+TEST(Overlay, CompactFrameTextHasThreeLines) {
+  FrameTextInfo info;
+  info.title = "default scene";
+  info.time = 1.25;
+  info.frequency = 25.5;
+  info.alpha_deg = 144;
+  info.frame = 37;
+  info.frame_count = 300;
+  info.omega_t = 0.123;
+  info.omega_r = -0.045;
+  info.extra = {"ω instantaneous (lab frame)"};
+  info.compact = true;
+  const auto lines = frameTextLines(info);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[1], "t = 1.2500 s   f = 25.5 Hz   \u03b1 = 144\u00b0   frame 37 / 300");
+  EXPECT_EQ(lines[2],
+            "\u03c9\u209c = 0.123 rad/s   \u03c9\u1d63 = \u22120.045 rad/s   ω instantaneous (lab "
+            "frame)");
+}
+
+// The panel drawn into a given rect: the size frameTextSize gives holds every
+// line (nothing drawn outside it), and a narrower limit wraps to more height.
+TEST(Overlay, FrameTextInAGivenPanel) {
+  const std::vector<std::string> lines = {"Paper parameters, N = 2175, R = 12.5 sigma",
+                                          "t = 1.2500 s   f = 25.5 Hz", "frame 37 / 300"};
+  const Rect wide = frameTextSize(font(), lines, 600);
+  const Rect narrow = frameTextSize(font(), lines, 200);
+  EXPECT_LE(wide.w, 600);
+  EXPECT_LE(narrow.w, 200);
+  EXPECT_GT(narrow.h, wide.h);
+  EXPECT_TRUE(frameTextSize(font(), {}, 600).empty());
+  const Rgba bg{200, 210, 220, 255};
+  for (const Rect& size : {wide, narrow}) {
+    Canvas img(Image(640, 360, bg));
+    const Rect panel{30, 40, size.w, size.h};
+    const long overflows = textOverflows();
+    drawFrameTextIn(img, font(), lines, panel);
+    EXPECT_EQ(textOverflows(), overflows);
+    int outside = 0, text = 0;
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x) {
+        const bool in = x >= panel.x && x < panel.right() && y >= panel.y && y < panel.bottom();
+        if (!in && !(img.pixel(x, y) == bg)) ++outside;
+        if (in && img.pixel(x, y).r > 200) ++text;
+      }
+    EXPECT_EQ(outside, 0);
+    // Every line was written: the last line's ink is in the panel's last rows.
+    int last_rows = 0;
+    for (int y = panel.bottom() - font().lineHeight(16); y < panel.bottom(); ++y)
+      for (int x = panel.x; x < panel.right(); ++x)
+        if (img.pixel(x, y).r > 200) ++last_rows;
+    EXPECT_GT(text, 200);
+    EXPECT_GT(last_rows, 20);
+  }
+}
+
+bool overlaps(const Rect& a, const Rect& b) {
+  return !a.empty() && !b.empty() && a.x < b.right() && b.x < a.right() && a.y < b.bottom() &&
+         b.y < a.bottom();
+}
+
+bool inside(const Rect& inner, const Rect& outer) {
+  return inner.x >= outer.x && inner.y >= outer.y && inner.right() <= outer.right() &&
+         inner.bottom() <= outer.bottom();
+}
+
+// The movie frame's parts do not overlap one another or the picture, stay
+// in the frame, and the picture is the frame less the margins.
+TEST(MovieLayout, PartsAreApartAndBesideThePicture) {
+  for (auto [w, h] : {std::pair{1280, 720}, {480, 270}, {320, 240}}) {
+    for (int parts = 0; parts < 8; ++parts) {
+      SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " parts " + std::to_string(parts));
+      MovieLayoutRequest q;
+      q.width = w, q.height = h;
+      if (parts & 1) q.panel = {0, 0, w * 2 / 3, h / 6};
+      if (parts & 2) q.key = {0, 0, w / 6, h / 2};
+      if (parts & 4) q.inset = {0, 0, w * 3 / 10, h / 4};
+      const MovieLayout l = movieFrameLayout(q);
+      const Rect frame{0, 0, w, h};
+      EXPECT_EQ(l.picture, (Rect{l.left, l.top, w - l.left - l.right, h - l.top - l.bottom}));
+      EXPECT_GE(l.picture.w, w / 4);
+      EXPECT_GE(l.picture.h, h / 4);
+      const std::vector<Rect> placed = {l.panel, l.key, l.inset};
+      for (std::size_t i = 0; i < placed.size(); ++i) {
+        EXPECT_EQ(placed[i].empty(), !(parts & (1 << i))) << i;
+        if (placed[i].empty()) continue;
+        EXPECT_TRUE(inside(placed[i], frame)) << i;
+        EXPECT_FALSE(overlaps(placed[i], l.picture)) << i;
+        for (std::size_t j = i + 1; j < placed.size(); ++j)
+          EXPECT_FALSE(overlaps(placed[i], placed[j])) << i << " and " << j;
+      }
+      // Parts that fit keep their size.
+      if (parts & 1) {
+        EXPECT_EQ(l.panel.w, q.panel.w);
+      }
+      if (parts & 2) {
+        EXPECT_EQ(l.key.w, q.key.w);
+      }
+    }
+  }
 }
 
 }  // namespace

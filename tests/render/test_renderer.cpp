@@ -38,6 +38,8 @@ const char* presetName(CameraPreset p) {
       return "side";
     case CameraPreset::Free:
       return "free";
+    case CameraPreset::CutAway:
+      return "cut-away";
   }
   return "?";
 }
@@ -78,6 +80,11 @@ std::optional<std::pair<int, int>> run(const Image& image, const Image& referenc
 
 const std::vector<CameraPreset> kPresets = {CameraPreset::Oblique, CameraPreset::Top,
                                             CameraPreset::Side, CameraPreset::Free};
+// With the cut-away, which draws only the far half of the pan.
+const std::vector<CameraPreset> kAllPresets = {CameraPreset::Oblique, CameraPreset::Top,
+                                               CameraPreset::Side, CameraPreset::Free,
+                                               CameraPreset::CutAway};
+const FrameMargins kMargins{150, 90, 120, 20};
 
 constexpr double kTime = 0.0131;  // pan well into its orbit (period 1/25.5 s)
 
@@ -86,15 +93,16 @@ constexpr double kTime = 0.0131;  // pan well into its orbit (period 1/25.5 s)
 TEST(Renderer, SphereAtProjectedCentreWithAnalyticRadius) {
   sim::SimConfig sim;
   const double sigma = sim.material.sigma;
-  for (CameraPreset preset : kPresets) {
-    for (int variant = 0; variant < 3; ++variant) {
-      // 0: plain, 1: follow_pan, 2: 4x MSAA (oblique only)
+  for (CameraPreset preset : kAllPresets) {
+    for (int variant = 0; variant < 4; ++variant) {
+      // 0: plain, 1: follow_pan, 2: 4x MSAA (oblique only), 3: frame margins
       const bool follow = variant == 1;
       if (variant == 2 && preset != CameraPreset::Oblique) continue;
       {
         RenderConfig rc = configFor(preset);
         rc.camera.follow_pan = follow;
         rc.samples = variant == 2 ? 4 : 1;
+        if (variant == 3) rc.margins = kMargins;
         Renderer r(rc, sim, sharedContext());
         const sim::PanPose pose = r.kinematics().pose(kTime);
         sim::Frame empty;
@@ -113,8 +121,9 @@ TEST(Renderer, SphereAtProjectedCentreWithAnalyticRadius) {
           const Eigen::Vector2d c = r.project(p, kTime);
           const double radius = r.projectedRadius(p, r.particleRadius(), kTime);
           SCOPED_TRACE(std::string(presetName(preset)) + (follow ? " follow" : "") +
-                       (variant == 2 ? " msaa" : "") + " at " + std::to_string(c.x()) + ", " +
-                       std::to_string(c.y()) + " radius " + std::to_string(radius));
+                       (variant == 2 ? " msaa" : "") + (variant == 3 ? " margins" : "") + " at " +
+                       std::to_string(c.x()) + ", " + std::to_string(c.y()) + " radius " +
+                       std::to_string(radius));
           ASSERT_GT(radius, 4);
           const int x = int(std::floor(c.x())), y = int(std::floor(c.y()));
           ASSERT_TRUE(image.contains(x, y));
@@ -473,4 +482,175 @@ TEST(Renderer, OrbitArrowTurnsCounterClockwiseSeenFromAbove) {
 }
 
 }  // namespace
+}  // namespace panflow::render
+
+namespace panflow::render {
+namespace {
+
+// A bed of `layers` square layers of touching spheres on the bottom, out to
+// R - sigma, at the pan's pose at `time`.
+sim::Frame layeredBed(const Renderer& r, const sim::SimConfig& sim, double time, int layers) {
+  const double sigma = sim.material.sigma, reach = sim.pan.radius - sigma;
+  const sim::PanPose pose = r.kinematics().pose(time);
+  sim::Frame f;
+  f.time = time;
+  for (int layer = 0; layer < layers; ++layer)
+    for (double x = -reach; x <= reach; x += sigma)
+      for (double y = -reach; y <= reach; y += sigma)
+        if (std::hypot(x, y) <= reach)
+          f.position.push_back(r.kinematics().toLab(pose, Vec3(x, y, (0.5 + layer) * sigma)));
+  return f;
+}
+
+}  // namespace
+
+// The margins of the frame (where the movie puts its text panel, colour bar
+// and inset) show the background only, for every camera and pan phase, and
+// the pan's picture lies inside the rest.
+TEST(Renderer, FrameMarginsShowOnlyTheBackground) {
+  sim::SimConfig sim;
+  for (CameraPreset preset : kAllPresets) {
+    SCOPED_TRACE(presetName(preset));
+    RenderConfig rc = configFor(preset);
+    rc.margins = kMargins;
+    Renderer r(rc, sim, sharedContext());
+    const Eigen::AlignedBox2d picture = r.pictureBounds();
+    EXPECT_EQ(picture.min(), Eigen::Vector2d(150, 90));
+    EXPECT_EQ(picture.max(), Eigen::Vector2d(960 - 120, 540 - 20));
+    if (preset != CameraPreset::Free) {
+      const Eigen::AlignedBox2d pan = r.panImageBounds();
+      EXPECT_TRUE(picture.contains(pan)) << pan.min().transpose() << " / " << pan.max().transpose();
+    }
+    for (double t : {0.0, kTime, 0.027}) {
+      const sim::Frame bed = layeredBed(r, sim, t, 3);
+      const Image image = r.render(bed, std::vector<Rgba>(bed.position.size(), {220, 60, 40, 255}));
+      maybeWrite(std::string("margins_") + presetName(preset) + ".png", image);
+      long foreign = 0, inside = 0;
+      for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x) {
+          const bool margin = x < kMargins.left || x >= image.width - kMargins.right ||
+                              y < kMargins.top || y >= image.height - kMargins.bottom;
+          const bool background = colourDistance(image.at(x, y), r.backgroundAt(y)) <= 2;
+          if (margin && !background) ++foreign;
+          if (!margin && !background) ++inside;
+        }
+      EXPECT_EQ(foreign, 0) << "t = " << t;
+      EXPECT_GT(inside, 20000) << "t = " << t;  // the bed is in the picture
+    }
+  }
+}
+
+// Margins that leave no picture are an input error.
+TEST(Renderer, MarginsMustLeaveAPicture) {
+  sim::SimConfig sim;
+  RenderConfig rc = configFor(CameraPreset::Oblique, 200, 100);
+  rc.margins = {100, 0, 90, 0};
+  EXPECT_THROW(Renderer(rc, sim, sharedContext()), InputError);
+  rc.margins = {-1, 0, 0, 0};
+  EXPECT_THROW(Renderer(rc, sim, sharedContext()), InputError);
+}
+
+// Arrows in the scene drawn just above the bottom layer show over the
+// bottom layer's spheres and are hidden where a sphere of the layer above
+// covers them.
+TEST(Renderer, SceneArrowsPassBehindTheUpperLayer) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  for (CameraPreset preset : {CameraPreset::Top, CameraPreset::Oblique}) {
+    SCOPED_TRACE(presetName(preset));
+    Renderer r(configFor(preset), sim, sharedContext());
+    const sim::PanPose pose = r.kinematics().pose(kTime);
+    auto lab = [&](double x, double y, double z) {
+      return r.kinematics().toLab(pose, Vec3(x * sigma, y * sigma, z * sigma));
+    };
+    sim::Frame f;
+    f.time = kTime;
+    // Bottom layer along the arrow's line, from x = -4 to 4 sigma; one sphere
+    // above it (resting on the two under x = 0.5) and one bottom sphere apart.
+    for (int k = -4; k <= 4; ++k) f.position.push_back(lab(k, 0, 0.5));
+    f.position.push_back(lab(0.5, 0, 1.37));
+    const Vec3 upper = f.position.back();
+    f.position.push_back(lab(0, 5, 0.5));
+    const std::vector<Rgba> colours(f.position.size(), {60, 90, 200, 255});
+    // Along y = 0 at the top of the bottom layer, from x = -3.5 to 3.5 sigma.
+    const std::vector<SceneArrow> arrows = {{lab(-3.5, 0, 1), lab(3.5, 0, 1)}};
+    const Image without = r.render(f, colours);
+    const Image with = r.render(f, colours, arrows);
+    maybeWrite(std::string("arrows_") + presetName(preset) + ".png", with);
+    // Hidden under the upper sphere: no pixel inside its silhouette (less a
+    // pixel and a half at the edge) changes, though the arrow's line crosses it.
+    const Eigen::Vector2d c = r.project(upper, kTime);
+    const double radius = r.projectedRadius(upper, r.particleRadius(), kTime);
+    ASSERT_GT(radius, 5);
+    const Eigen::Vector2d a0 = r.project(arrows[0].tail, kTime),
+                          a1 = r.project(arrows[0].tip, kTime);
+    const Eigen::Vector2d along = (a1 - a0).normalized();
+    const Eigen::Vector2d offset = (c - a0) - (c - a0).dot(along) * along;
+    ASSERT_LT(offset.norm(), radius - 3) << "the arrow does not pass under the sphere";
+    long changed_under = 0, under = 0;
+    for (int y = int(c.y() - radius); y <= int(c.y() + radius); ++y)
+      for (int x = int(c.x() - radius); x <= int(c.x() + radius); ++x)
+        if (std::hypot(x + 0.5 - c.x(), y + 0.5 - c.y()) < radius - 1.5) {
+          ++under;
+          if (!(with.at(x, y) == without.at(x, y))) ++changed_under;
+        }
+    EXPECT_GT(under, 50);
+    EXPECT_EQ(changed_under, 0);
+    // Drawn (white) over the bottom layer elsewhere along it.
+    for (double x : {-2.5, -1.5, 2.0, 3.0}) {
+      const Eigen::Vector2d p = r.project(lab(x, 0, 1), kTime);
+      int whitest = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Rgba px = with.at(int(p.x()) + dx, int(p.y()) + dy);
+          whitest = std::max(whitest, std::min({int(px.r), int(px.g), int(px.b)}));
+        }
+      EXPECT_GT(whitest, 200) << "x = " << x;
+    }
+  }
+}
+
+// The cut-away camera draws the spheres behind the section through the
+// pan's axis and none in front of it; its cut passes through C, across the
+// line of sight.
+TEST(Renderer, CutAwayRemovesTheNearHalf) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  Renderer r(configFor(CameraPreset::CutAway), sim, sharedContext());
+  Renderer side(configFor(CameraPreset::Side), sim, sharedContext());
+  EXPECT_FALSE(side.cutPlane(kTime).has_value());
+  const std::optional<Eigen::Vector4d> cut = r.cutPlane(kTime);
+  ASSERT_TRUE(cut.has_value());
+  const sim::PanPose pose = r.kinematics().pose(kTime);
+  EXPECT_NEAR(cut->head<3>().dot(pose.centre) + (*cut)[3], 0, 1e-12);
+  EXPECT_NEAR(cut->head<3>().dot(pose.normal), 0, 1e-12);
+  EXPECT_LT(cut->head<3>().dot(r.camera(kTime).eye) + (*cut)[3], 0);  // the eye is cut off
+  sim::Frame f;
+  f.time = kTime;
+  const Rgba red{230, 30, 30, 255}, green{30, 200, 40, 255};
+  std::vector<Rgba> colours;
+  for (int k = -3; k <= 3; ++k)
+    for (double y : {-4.0, 4.0}) {  // the near (-y) side red, the far side green, between
+      const double x = (2 * k + (y < 0 ? 0.0 : 1.0)) * sigma;
+      f.position.push_back(r.kinematics().toLab(pose, Vec3(x, y * sigma, 0.5 * sigma)));
+      colours.push_back(y < 0 ? red : green);
+    }
+  for (Renderer* renderer : {&r, &side}) {
+    const Image image = renderer->render(f, colours);
+    maybeWrite(renderer == &r ? "cut_away.png" : "cut_away_side.png", image);
+    long reds = 0, greens = 0;
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x) {
+        const Rgba p = image.at(x, y);
+        if (p.r > p.g + 80 && p.r > p.b + 80) ++reds;
+        if (p.g > p.r + 80 && p.g > p.b + 80) ++greens;
+      }
+    EXPECT_GT(greens, 300);
+    if (renderer == &r)
+      EXPECT_EQ(reds, 0);
+    else
+      EXPECT_GT(reds, 300);  // the side camera shows both
+  }
+}
+
 }  // namespace panflow::render

@@ -88,6 +88,8 @@ class ClipTo {
 // Paints the drawing of `source` onto `target` with its top-left corner at
 // pixel corner (x, y) (source over).
 void drawCanvas(Canvas& target, const Canvas& source, int x, int y);
+// The same, scaled to fill the pixel corners of `dest`.
+void drawCanvasScaled(Canvas& target, const Canvas& source, const Rect& dest);
 
 // Sets the Cairo source to c (alpha included).
 void setColour(cairo_t* cr, Rgba c);

@@ -122,6 +122,15 @@ struct TextPanelStyle {
 // spaces. Returns the panel rect (empty if no lines).
 Rect drawFrameText(Canvas& canvas, const Font& font, const std::vector<std::string>& lines,
                    Corner corner = Corner::TopLeft, const TextPanelStyle& style = {});
+// The panel drawFrameText would draw with the panel at most max_width
+// pixels wide (its text wrapped to fit): {0, 0, w, h}; empty if no lines.
+Rect frameTextSize(const Font& font, const std::vector<std::string>& lines, int max_width,
+                   const TextPanelStyle& style = {});
+// Fills `panel` and writes the lines in it as drawFrameText does, wrapped to
+// its width; lines that would reach below it are left out (size the panel
+// with frameTextSize).
+void drawFrameTextIn(Canvas& canvas, const Font& font, const std::vector<std::string>& lines,
+                     const Rect& panel, const TextPanelStyle& style = {});
 
 // What the title block says for one frame; missing values are left out.
 struct FrameTextInfo {
@@ -134,6 +143,9 @@ struct FrameTextInfo {
   std::optional<double> omega_t;    // tangential circulation [rad/s]
   std::optional<double> omega_r;    // radial circulation [rad/s]
   std::vector<std::string> extra;   // further lines, as given
+  // Three lines at most: the title, then time, drive and frame on one line,
+  // then the circulation and the extra lines on one.
+  bool compact = false;
 };
 // The lines for drawFrameText: title, "t = 1.2345 s", "f = 25.5 Hz   α = 144°",
 // "frame 12 / 300", "ωₜ = 0.123 rad/s   ωᵣ = −0.045 rad/s" (U+209C, U+1D63:

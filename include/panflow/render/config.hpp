@@ -9,7 +9,8 @@
 
 namespace panflow::render {
 
-enum class CameraPreset { Oblique, Top, Side, Free };
+// CutAway: the near half of the bed removed, see renderer.hpp.
+enum class CameraPreset { Oblique, Top, Side, Free, CutAway };
 enum class ColourMode {
   Uniform,
   Speed,
@@ -30,6 +31,13 @@ struct CameraConfig {
   Vec3 up = Vec3::UnitZ();
   double fov_deg = 35;      // vertical field of view
   bool follow_pan = false;  // target follows the pan centre C(t)
+};
+
+// Pixels along each edge of the frame that the picture of the pan keeps
+// clear of: the cameras fit the pan into the rest of the frame (the movie's
+// text panel, colour bar and inset go into the margins).
+struct FrameMargins {
+  int left = 0, top = 0, right = 0, bottom = 0;
 };
 
 // render.overlay: the field drawn over the animation.
@@ -59,12 +67,14 @@ struct RenderConfig {
   // band) and cost about 2x per frame on llvmpipe at 4.
   int samples = 1;
   // Field overlay of the animation (model.md M5 fields, trailing window):
-  // none, bottom-arrows (bottom-layer velocity arrows drawn in the 3D view,
-  // best with the top camera) or section (the vertical section's velocity
-  // field as an inset beside the 3D view).
+  // none, bottom-arrows (bottom-layer velocity arrows drawn in the 3D view
+  // just above the bottom layer, hidden behind the layers above) or section
+  // (the vertical section's velocity field as an inset beside the 3D view).
   Overlay overlay = Overlay::None;
-  bool show_text = true;        // title, time, f, alpha, frame number, measures
+  bool show_text = true;  // title, time, f, alpha, frame number, measures
   bool show_colour_bar = true;
+  // Not a scene key: set by the movie from its frame layout.
+  FrameMargins margins;
   std::string title = "";  // "" = the scene name and description
   // Video.
   double fps = 30;

@@ -29,15 +29,25 @@
 //    that in-plane distances read the same everywhere and 2D overlays map
 //    linearly.
 //  - Side: perspective, fov 30 degrees, horizontal view along +y, fitted.
+//  - CutAway: perspective, fov 30 degrees, 20 degrees above the horizon,
+//    looking along +y at the vertical section through the pan's axis: the
+//    near half of the bed is removed (cutPlane(): the plane through C and the
+//    axis n facing the camera; spheres whose centres lie in front of it are
+//    not drawn, the pan and the scene arrows are clipped at it), so the
+//    section's face and the far half behind it show; fitted to the far half.
 //  - Free: eye, target, up, fov_deg from the config.
 //  - follow_pan: eye and target both translate with C(t) (a camera riding
 //    with the pan's orbit, so the bed stays put and only the tilt moves; a
 //    Free camera's eye and target are then relative to C).
+//  - config.margins: every camera fits its picture into the frame less the
+//    margins (pictureBounds()), as it would fit a frame of that size; the
+//    margins show the background only (the picture is cut at their edges).
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "panflow/core/image.hpp"
@@ -61,6 +71,16 @@ struct CameraState {
   double near_plane = 0, far_plane = 0;
 };
 
+// An arrow drawn in the scene (lab frame, metres): white over a dark outline,
+// its shaft 1.6 px wide, its head 40% of its projected length (at most 9 px).
+// It is depth tested: it passes behind every sphere whose centre is nearer
+// the eye than the arrow's point there (so arrows of the bottom layer, drawn
+// a little above it, show over the bottom layer and not through the layers
+// above it), and behind the pan's opaque parts.
+struct SceneArrow {
+  Vec3 tail, tip;
+};
+
 class Renderer {
  public:
   // Creates its own headless context unless one is given (a context may be
@@ -73,8 +93,9 @@ class Renderer {
 
   // Renders the frame at frame.time. particle_colours: one per particle (the
   // alpha is ignored except that alpha 0 hides the particle), or empty for a
-  // uniform grey-blue. Throws Error if the sizes differ.
-  Image render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours);
+  // uniform grey-blue. Throws Error if the sizes differ. `arrows`: see SceneArrow.
+  Image render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
+               const std::vector<SceneArrow>& arrows = {});
 
   // Pixel coordinates (x right, y down, pixel centres at +0.5) of a lab point
   // at a frame time, as the renderer draws it.
@@ -93,7 +114,8 @@ class Renderer {
   // covers over a whole orbit: bottom, base band, rims and the drawn side wall
   // up to its top (the bed is inside it), sampled at 16 pan phases. Overlays
   // placed outside it never hide the pan or a particle below the wall's top,
-  // whatever the frame. May reach outside the image (a free camera).
+  // whatever the frame. May reach outside the image (a free camera). The
+  // cut-away's: the far half it draws.
   Eigen::AlignedBox2d panImageBounds() const;
 
   // The arrow for the pan's sense of rotation (model.md M1: orbit and tilt
@@ -104,6 +126,13 @@ class Renderer {
   // running in the sense of the orbit. Returned as pixel points from tail to
   // head (as project() gives them); empty for a static pan (f = 0).
   std::vector<Eigen::Vector2d> orbitArrowPath(double time) const;
+
+  // The frame less config.margins (pixels, x right, y down, continuous
+  // coordinates): where the cameras fit the pan.
+  Eigen::AlignedBox2d pictureBounds() const;
+  // The cut-away camera's cut at a time: (a, b, c, d) with a x + b y + c z + d
+  // >= 0 [m] on the far side, the side drawn; empty for the other cameras.
+  std::optional<Eigen::Vector4d> cutPlane(double time) const;
 
   // Background colour of image row y (top = 0).
   Rgba backgroundAt(int y) const;
@@ -122,6 +151,7 @@ class Renderer {
   struct Gl;  // GL objects (renderer.cpp)
   void buildPanMeshes();
   void setupCamera();
+  double pictureAspect() const;
 
   RenderConfig config_;
   sim::SimConfig sim_;
