@@ -8,3 +8,7 @@ target_compile_definitions(panflow_bench PRIVATE PANFLOW_SOURCE_DIR="${PROJECT_S
 # Rendering and encoding: panflow_bench_render [--frames K]
 add_executable(panflow_bench_render bench_render.cpp)
 target_link_libraries(panflow_bench_render PRIVATE panflow_figures panflow_render panflow_io)
+
+# One rendering case for callgrind and exact pixel comparison (see the file comment)
+add_executable(panflow_profile_frame profile_frame.cpp)
+target_link_libraries(panflow_profile_frame PRIVATE panflow_render panflow_io)

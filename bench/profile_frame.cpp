@@ -1,0 +1,125 @@
+// One rendering case for profiling and pixel comparison: renders the random
+// bed of bench_render (fill fraction 0.5) K times after one warm-up frame
+// (which compiles the shaders) and can write the last frame as PNG or compare
+// it with a PNG written earlier (exact: count, largest and mean difference of
+// the colour channels). Under callgrind, only the K measured frames are
+// instrumented:
+//   LP_NUM_THREADS=0 valgrind --tool=callgrind --instr-atstart=no \
+//     build/release/bench/panflow_profile_frame --frames 3
+// Options: --particles N --radius R (sigma) --size WxH --camera oblique|top|side
+//   --frames K --no-wall --guides --png OUT.png --compare REF.png --diff OUT.png
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#if defined(__has_include)
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#endif
+#endif
+#ifndef CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_STOP_INSTRUMENTATION
+#endif
+
+#include "panflow/io/png.hpp"
+#include "panflow/render/colour.hpp"
+#include "panflow/render/renderer.hpp"
+#include "panflow/sim/initial.hpp"
+
+using namespace panflow;
+
+int main(int argc, char** argv) {
+  long particles = 2175;
+  double radius_sigma = 12.5;
+  int width = 1280, height = 720, frames = 3;
+  std::string camera = "oblique", png, compare, diff;
+  bool wall = true, guides = false;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto next = [&]() -> std::string {
+      if (k + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++k];
+    };
+    if (a == "--particles") particles = std::atol(next().c_str());
+    else if (a == "--radius") radius_sigma = std::atof(next().c_str());
+    else if (a == "--size") {
+      if (std::sscanf(next().c_str(), "%dx%d", &width, &height) != 2) return 2;
+    } else if (a == "--camera") camera = next();
+    else if (a == "--frames") frames = std::max(1, std::atoi(next().c_str()));
+    else if (a == "--no-wall") wall = false;
+    else if (a == "--guides") guides = true;
+    else if (a == "--png") png = next();
+    else if (a == "--compare") compare = next();
+    else if (a == "--diff") diff = next();
+    else {
+      std::fprintf(stderr, "unknown option %s (see the file comment)\n", a.c_str());
+      return 2;
+    }
+  }
+  sim::SimConfig config;
+  config.particles = particles;
+  config.pan.radius = radius_sigma * config.material.sigma;
+  sim::Frame frame;
+  if (particles > 0) {
+    const sim::ParticleState bed = sim::makeRandomBed(config, 0.5, 1);
+    frame.position = bed.position, frame.velocity = bed.velocity, frame.spin = bed.spin;
+  }
+  render::RenderConfig rc;
+  rc.width = width, rc.height = height;
+  rc.show_wall = wall;
+  rc.show_guides = guides;
+  rc.camera.preset = camera == "top"    ? render::CameraPreset::Top
+                     : camera == "side" ? render::CameraPreset::Side
+                                        : render::CameraPreset::Oblique;
+  render::Renderer renderer(rc, config);
+  render::ParticleColours colours(rc, renderer.kinematics());
+  frame.time = config.pan.drive_start;
+  const std::vector<Rgba> c = colours.colours(frame);
+  Image image = renderer.render(frame, c);  // shader compilation, not measured
+
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  CALLGRIND_START_INSTRUMENTATION;
+  for (int k = 0; k < frames; ++k) image = renderer.render(frame, c);
+  CALLGRIND_STOP_INSTRUMENTATION;
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  std::printf("%ld particles, %dx%d %s: %.2f ms/frame (mean of %d)\n", particles, width, height,
+              camera.c_str(), ms / frames, frames);
+
+  if (!png.empty()) io::writePng(png, image, 1);
+  if (!compare.empty()) {
+    const Image ref = io::readPng(compare);
+    if (ref.width != image.width || ref.height != image.height) {
+      std::printf("size differs from %s\n", compare.c_str());
+      return 1;
+    }
+    long differing = 0;
+    int largest = 0;
+    double sum = 0;
+    Image d = image;
+    for (std::size_t i = 0; i < image.pixels.size(); i += 4) {
+      int m = 0;
+      for (int ch = 0; ch < 3; ++ch) {
+        const int e = std::abs(int(image.pixels[i + ch]) - int(ref.pixels[i + ch]));
+        m = std::max(m, e);
+        sum += e;
+      }
+      differing += m > 0;
+      largest = std::max(largest, m);
+      const auto grey = std::uint8_t(255 - std::min(255, 16 * m));
+      d.pixels[i] = d.pixels[i + 1] = d.pixels[i + 2] = grey, d.pixels[i + 3] = 255;
+    }
+    std::printf("against %s: %ld pixels differ, largest channel difference %d, mean %.4f\n",
+                compare.c_str(), differing, largest, sum / (image.pixels.size() / 4 * 3));
+    if (!diff.empty()) io::writePng(diff, d, 1);
+    return differing ? 1 : 0;
+  }
+  return 0;
+}
