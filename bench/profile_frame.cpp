@@ -4,8 +4,8 @@
 // it with a PNG written earlier (exact: count, largest and mean difference of
 // the colour channels). Under callgrind, only the K measured frames are
 // instrumented:
-//   LP_NUM_THREADS=0 valgrind --tool=callgrind --instr-atstart=no \
-//     build/release/bench/panflow_profile_frame --frames 3
+//   LP_NUM_THREADS=0 valgrind --tool=callgrind --instr-atstart=no
+//       build/release/bench/panflow_profile_frame --frames 3
 // Options: --particles N --radius R (sigma) --size WxH --camera oblique|top|side
 //   --frames K --no-wall --guides --png OUT.png --compare REF.png --diff OUT.png
 #include <algorithm>
@@ -47,17 +47,26 @@ int main(int argc, char** argv) {
       }
       return argv[++k];
     };
-    if (a == "--particles") particles = std::atol(next().c_str());
-    else if (a == "--radius") radius_sigma = std::atof(next().c_str());
+    if (a == "--particles")
+      particles = std::atol(next().c_str());
+    else if (a == "--radius")
+      radius_sigma = std::atof(next().c_str());
     else if (a == "--size") {
       if (std::sscanf(next().c_str(), "%dx%d", &width, &height) != 2) return 2;
-    } else if (a == "--camera") camera = next();
-    else if (a == "--frames") frames = std::max(1, std::atoi(next().c_str()));
-    else if (a == "--no-wall") wall = false;
-    else if (a == "--guides") guides = true;
-    else if (a == "--png") png = next();
-    else if (a == "--compare") compare = next();
-    else if (a == "--diff") diff = next();
+    } else if (a == "--camera")
+      camera = next();
+    else if (a == "--frames")
+      frames = std::max(1, std::atoi(next().c_str()));
+    else if (a == "--no-wall")
+      wall = false;
+    else if (a == "--guides")
+      guides = true;
+    else if (a == "--png")
+      png = next();
+    else if (a == "--compare")
+      compare = next();
+    else if (a == "--diff")
+      diff = next();
     else {
       std::fprintf(stderr, "unknown option %s (see the file comment)\n", a.c_str());
       return 2;

@@ -134,6 +134,16 @@ MeshData cylinderMesh(double radius, double z0, double z1) {
   return m;
 }
 
+// The vertical gradient behind everything: a full-screen triangle.
+void drawBackgroundGradient(GLuint program, GLuint empty_vao, int height) {
+  gl::UseProgram(program);
+  for (auto [name, c] : {std::pair{"u_top", kBackgroundTop}, {"u_bottom", kBackgroundBottom}})
+    gl::Uniform3f(gl::GetUniformLocation(program, name), float(c.x()), float(c.y()), float(c.z()));
+  gl::Uniform1f(gl::GetUniformLocation(program, "u_height"), float(height));
+  gl::BindVertexArray(empty_vao);
+  gl::DrawArrays(GL_TRIANGLES, 0, 3);
+}
+
 struct Mesh {
   GLuint vao = 0, vbo = 0;
   GLsizei count = 0;
@@ -219,7 +229,8 @@ double baseThickness(const sim::SimConfig& sim) {
 
 struct Renderer::Gl {
   GLuint fbo = 0, colour_rb = 0, depth_rb = 0;
-  GLuint resolve_fbo = 0, resolve_rb = 0;  // samples > 1 only
+  GLuint resolve_fbo = 0, resolve_rb = 0;        // samples > 1 only
+  GLuint background_fbo = 0, background_rb = 0;  // the gradient, drawn once; samples == 1 only
   GLuint sphere_prog = 0, mesh_prog = 0, bottom_prog = 0, background_prog = 0, line_prog = 0;
   GLuint empty_vao = 0;
   GLuint sphere_vao = 0, sphere_vbo = 0;
@@ -344,6 +355,26 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
                           reinterpret_cast<const void*>(offsetof(LineVertex, caps)));
   gl::BindVertexArray(0);
 
+  // The background gradient does not change from frame to frame: drawn once
+  // here, each frame copies it. Shading the full-screen triangle took about
+  // 12 % of a frame's instructions on llvmpipe (41 M of 342 M, N = 2175 at
+  // 1280x720); a blit between framebuffers of the same size and format is a
+  // memory copy there (about 1 M). Same pixels: the same shader drew them.
+  if (samples_ == 1) {
+    g.background_rb = makeRb(GL_RGBA8, 1);
+    gl::GenFramebuffers(1, &g.background_fbo);
+    gl::BindFramebuffer(GL_FRAMEBUFFER, g.background_fbo);
+    gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                g.background_rb);
+    check("background");
+    gl::Viewport(0, 0, w, h);
+    gl::Disable(GL_DEPTH_TEST);
+    gl::Disable(GL_BLEND);
+    gl::Disable(GL_DITHER);
+    gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    drawBackgroundGradient(g.background_prog, g.empty_vao, h);
+  }
+
   buildPanMeshes();
   setupCamera();
   const GLenum err = gl::GetError();
@@ -369,9 +400,9 @@ Renderer::~Renderer() {
     if (b) gl::DeleteBuffers(1, &b);
   for (GLuint a : {g.empty_vao, g.sphere_vao, g.line_vao})
     if (a) gl::DeleteVertexArrays(1, &a);
-  for (GLuint f : {g.fbo, g.resolve_fbo})
+  for (GLuint f : {g.fbo, g.resolve_fbo, g.background_fbo})
     if (f) gl::DeleteFramebuffers(1, &f);
-  for (GLuint r : {g.colour_rb, g.depth_rb, g.resolve_rb})
+  for (GLuint r : {g.colour_rb, g.depth_rb, g.resolve_rb, g.background_rb})
     if (r) gl::DeleteRenderbuffers(1, &r);
 }
 
@@ -702,14 +733,16 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     gl::DrawArrays(GL_TRIANGLES, 0, m.count);
   };
 
-  // 1. Background gradient (writes alpha 1 everywhere; alpha is masked after).
+  // 1. Background gradient (alpha 1 everywhere; alpha is masked after):
+  // copied from the one drawn at construction (multisampled: drawn).
   gl::Disable(GL_DEPTH_TEST);
-  gl::UseProgram(g.background_prog);
-  vec3(g.background_prog, "u_top", kBackgroundTop);
-  vec3(g.background_prog, "u_bottom", kBackgroundBottom);
-  gl::Uniform1f(uniform(g.background_prog, "u_height"), float(h));
-  gl::BindVertexArray(g.empty_vao);
-  gl::DrawArrays(GL_TRIANGLES, 0, 3);
+  if (g.background_fbo) {
+    gl::BindFramebuffer(GL_READ_FRAMEBUFFER, g.background_fbo);
+    gl::BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    gl::BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
+  } else {
+    drawBackgroundGradient(g.background_prog, g.empty_vao, h);
+  }
   gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
   gl::Enable(GL_DEPTH_TEST);
   gl::DepthFunc(GL_LESS);
