@@ -1,5 +1,6 @@
 #version 330 core
-// Lit pan parts: opaque (rims, base) or glass (side wall, lid: translucent,
+// Lit pan parts: opaque (rims, base) or glass (the lid; the side wall is lit
+// per vertex by glass.vert.glsl with the same formulas: translucent,
 // stronger where seen from inside, i.e. the far half, and at grazing angles).
 in vec3 v_view_pos;
 in vec3 v_view_normal;

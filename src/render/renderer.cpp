@@ -231,7 +231,8 @@ struct Renderer::Gl {
   GLuint fbo = 0, colour_rb = 0, depth_rb = 0;
   GLuint resolve_fbo = 0, resolve_rb = 0;        // samples > 1 only
   GLuint background_fbo = 0, background_rb = 0;  // the gradient, drawn once; samples == 1 only
-  GLuint sphere_prog = 0, mesh_prog = 0, bottom_prog = 0, background_prog = 0, line_prog = 0;
+  GLuint sphere_prog = 0, glass_prog = 0, mesh_prog = 0, bottom_prog = 0, background_prog = 0,
+         line_prog = 0;
   GLuint empty_vao = 0;
   GLuint sphere_vao = 0, sphere_vbo = 0;
   GLuint line_vao = 0, line_vbo = 0;
@@ -321,6 +322,7 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
   g.mesh_prog = linkProgram("mesh.vert.glsl", "mesh.frag.glsl");
   g.bottom_prog = linkProgram("mesh.vert.glsl", "bottom.frag.glsl");
   g.background_prog = linkProgram("background.vert.glsl", "background.frag.glsl");
+  g.glass_prog = linkProgram("glass.vert.glsl", "glass.frag.glsl");
   g.line_prog = linkProgram("line.vert.glsl", "line.frag.glsl");
 
   gl::GenVertexArrays(1, &g.empty_vao);
@@ -390,7 +392,8 @@ Renderer::~Renderer() {
     return;
   }
   Gl& g = *gl_;
-  for (GLuint p : {g.sphere_prog, g.mesh_prog, g.bottom_prog, g.background_prog, g.line_prog})
+  for (GLuint p :
+       {g.sphere_prog, g.glass_prog, g.mesh_prog, g.bottom_prog, g.background_prog, g.line_prog})
     if (p) gl::DeleteProgram(p);
   for (Mesh* m : {&g.disk, &g.wall, &g.base, &g.lid}) {
     if (m->vbo) gl::DeleteBuffers(1, &m->vbo);
@@ -820,18 +823,24 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     gl::DepthFunc(GL_LESS);
   }
 
-  // 4. Glass: the wall (far half seen from inside, then the near half), lid.
+  // 4. Glass: the wall (far half seen from inside, then the near half), then
+  // the lid. The wall is lit per vertex (glass.vert.glsl): its large
+  // translucent area then costs llvmpipe 19 M instructions less per frame
+  // (N = 2175, 1280x720) than lighting it per fragment, for colours within
+  // 1-2 levels of that (up to 19 at a few silhouette pixels).
   gl::Enable(GL_BLEND);
   gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
   gl::DepthMask(GL_FALSE);
   const bool lid = config_.show_lid && sim_.pan.has_lid;
-  common(g.mesh_prog);
-  gl::Uniform1i(uniform(g.mesh_prog, "u_glass"), 1);
-  gl::Uniform4f(uniform(g.mesh_prog, "u_colour"), float(kGlassColour.x()), float(kGlassColour.y()),
-                float(kGlassColour.z()), 1.f);
+  auto glass = [&](GLuint prog, double alpha_inside, double alpha_outside) {
+    common(prog);
+    gl::Uniform4f(uniform(prog, "u_colour"), float(kGlassColour.x()), float(kGlassColour.y()),
+                  float(kGlassColour.z()), 1.f);
+    gl::Uniform1f(uniform(prog, "u_alpha_inside"), float(alpha_inside));
+    gl::Uniform1f(uniform(prog, "u_alpha_outside"), float(alpha_outside));
+  };
   if (config_.show_wall) {
-    gl::Uniform1f(uniform(g.mesh_prog, "u_alpha_inside"), float(kGlassInside));
-    gl::Uniform1f(uniform(g.mesh_prog, "u_alpha_outside"), float(kGlassOutside));
+    glass(g.glass_prog, kGlassInside, kGlassOutside);
     gl::Enable(GL_CULL_FACE);
     gl::CullFace(GL_FRONT);
     draw(g.wall);
@@ -840,8 +849,8 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
     gl::Disable(GL_CULL_FACE);
   }
   if (lid) {
-    gl::Uniform1f(uniform(g.mesh_prog, "u_alpha_inside"), float(kLidGlass));
-    gl::Uniform1f(uniform(g.mesh_prog, "u_alpha_outside"), float(kLidGlass));
+    glass(g.mesh_prog, kLidGlass, kLidGlass);
+    gl::Uniform1i(uniform(g.mesh_prog, "u_glass"), 1);
     draw(g.lid);
   }
 
