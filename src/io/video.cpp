@@ -186,6 +186,14 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
   if (m->fmt->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   if ((r = av_opt_set(c->priv_data, "preset", preset.c_str(), 0)) < 0) m->fail("cannot set preset " + preset, r);
   if ((r = av_opt_set(c->priv_data, "crf", std::to_string(crf).c_str(), 0)) < 0) m->fail("cannot set crf", r);
+  // No lookahead and no B-frames: x264 holds every frame of its lookahead
+  // and B-frame window (about 6 MB each at 1280x720, frames and half-pixel
+  // planes), which was the largest share of a run's memory. Measured on a
+  // 91-frame movie of the default scene (docs/benchmarks.md): peak resident
+  // 241 -> 186 MB; at the same crf the file is 22 % larger and 0.7 dB better
+  // (luma PSNR against a lossless encoding), at equal PSNR about 10 % larger.
+  c->max_b_frames = 0;
+  if ((r = av_opt_set_int(c->priv_data, "rc-lookahead", 0, 0)) < 0) m->fail("cannot set rc-lookahead", r);
   // x264's own threads: the cores beyond the two that the engine and the
   // renderer of a run keep busy (the encoder already has a thread of its
   // own). On two cores that is one: extra frame threads would only take
