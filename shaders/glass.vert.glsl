@@ -9,6 +9,7 @@ layout(location = 1) in vec3 a_normal;
 uniform mat4 u_model;
 uniform mat4 u_view;
 uniform mat4 u_proj;
+uniform vec4 u_clip;  // the cut-away's plane (lab frame), used while GL_CLIP_DISTANCE0 is on
 uniform vec4 u_colour;  // sRGB
 uniform float u_alpha_inside;
 uniform float u_alpha_outside;
@@ -19,7 +20,9 @@ uniform vec3 u_up_view;
 out vec4 v_colour;  // sRGB, alpha
 
 void main() {
-  vec4 view_pos = u_view * (u_model * vec4(a_pos, 1.0));
+  vec4 lab = u_model * vec4(a_pos, 1.0);
+  gl_ClipDistance[0] = dot(u_clip, lab);
+  vec4 view_pos = u_view * lab;
   vec3 n = normalize(mat3(u_view) * (mat3(u_model) * a_normal));
   vec3 view = u_ortho != 0 ? vec3(0.0, 0.0, 1.0) : normalize(-view_pos.xyz);
   float nv = dot(n, view);
