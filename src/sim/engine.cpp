@@ -58,10 +58,7 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
   count_.assign(n, 0);
   storm_.assign(n, StormWindow{});
   last_collision_.assign(n, -kInf);
-  if (config.engine.reference_queue)
-    queue_ = std::make_unique<ReferenceQueue>();
-  else
-    queue_ = std::make_unique<CalendarQueue>();
+  if (config.engine.reference_queue) reference_ = std::make_unique<ReferenceQueue>();
   buildCells();
   drive_on_ = now_ >= config_.pan.drive_start;
   validateAll();  // the initial state must be valid whatever the mode
@@ -169,7 +166,13 @@ void Engine::cellRemove(std::uint32_t i) {
 
 const PanPose& Engine::poseNow() {
   if (pose_time_ != now_) {
-    pose_now_ = kin_.pose(now_);
+    // The resting pan's pose is the same at every time but for its time stamp
+    // (M1): no trigonometry while it rests.
+    const bool rests = !(kin_.driveTime(now_) >= 0 && kin_.omega() > 0);
+    if (pose_time_ > -1e300 && !pose_now_.moving && rests)
+      pose_now_.time = now_;
+    else
+      pose_now_ = kin_.pose(now_);
     pose_time_ = now_;
   }
   return pose_now_;
@@ -294,12 +297,12 @@ void Engine::predict(std::uint32_t i) {
   }
 
   events_[i] = {best.partner, best.partner_count, best.kind};
-  queue_->update(i, best.time);
+  queueUpdate(i, best.time);
 }
 
 void Engine::predictAll() {
   std::vector<double> times(state_.size(), kInf);
-  queue_->reset(times);
+  queueReset(times);
   for (std::uint32_t i = 0; i < state_.size(); ++i) predict(i);
 }
 
@@ -313,14 +316,13 @@ void Engine::advanceTo(double t) {
   if (t < now_)
     throw Error("engine: advanceTo(" + fmt(t) + ") is before the current time " + fmt(now_));
   for (;;) {
-    if (!drive_on_ && config_.pan.drive_start <= t &&
-        queue_->topTime() >= config_.pan.drive_start) {
+    if (!drive_on_ && config_.pan.drive_start <= t && queueTopTime() >= config_.pan.drive_start) {
       now_ = config_.pan.drive_start;
       startDrive();
       continue;
     }
-    const std::uint32_t i = queue_->top();
-    const double te = queue_->topTime();
+    const std::uint32_t i = queueTop();
+    const double te = queueTopTime();
     if (te > t) break;
     if (te < now_) {
       // Time must never go backwards: an event predicted in the past is a bug
@@ -461,12 +463,18 @@ void Engine::rebuildShell(std::uint32_t i) {
   }
   setShell(i);
   const Vec3& c = shell_centre_[i];
-  forEachInNeighbourCells(cell, [&](std::uint32_t j) {
-    if (j != i && mayTouch(c, shell_centre_[j])) {
-      addNeighbour(i, j);
-      addNeighbour(j, i);
-    }
-  });
+  // Only the cells the neighbour distance reaches from c (about 20 of the 27):
+  // the same neighbours, in the same order.
+  grid_.forEachNeighbourCellWithin(cell, c, std::sqrt(neighbour_distance2_),
+                                   1e-9 * config_.material.sigma, [&](int cj) {
+                                     for (std::int32_t j = head_[cj]; j >= 0; j = next_[j]) {
+                                       const auto uj = static_cast<std::uint32_t>(j);
+                                       if (uj != i && mayTouch(c, shell_centre_[uj])) {
+                                         addNeighbour(i, uj);
+                                         addNeighbour(uj, i);
+                                       }
+                                     }
+                                   });
   ++counts_.by_kind[static_cast<int>(EventKind::Rebuild)];
   predict(i);
 }

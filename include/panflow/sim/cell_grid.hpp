@@ -40,6 +40,40 @@ struct CellGrid {
       for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x) visit(index(x, y, z));
   }
+
+  // The cells of forEachNeighbourCell(cell) that may hold a point closer than
+  // `reach` to `point` (a point filed in `cell`), in the same order: a corner
+  // or edge cell of the block whose box is farther than `reach` is skipped.
+  // `slack` absorbs the round-off of the filing.
+  template <class Visit>
+  void forEachNeighbourCellWithin(int cell, const Vec3& point, double reach, double slack,
+                                  Visit&& visit) const {
+    const int c[3] = {cell % dims[0], (cell / dims[0]) % dims[1], cell / (dims[0] * dims[1])};
+    // Squared distance from the point to the layer below (0), own (1) and
+    // above (2) along each axis.
+    double d2[3][3];
+    for (int a = 0; a < 3; ++a) {
+      const double lo = origin[a] + c[a] * size[a];
+      const double below = std::max(point[a] - lo - slack, 0.0);
+      const double above = std::max(lo + size[a] - point[a] - slack, 0.0);
+      d2[a][0] = below * below;
+      d2[a][1] = 0;
+      d2[a][2] = above * above;
+    }
+    const double reach2 = reach * reach;
+    const int z0 = std::max(c[2] - 1, 0), z1 = std::min(c[2] + 1, dims[2] - 1);
+    const int y0 = std::max(c[1] - 1, 0), y1 = std::min(c[1] + 1, dims[1] - 1);
+    const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, dims[0] - 1);
+    for (int z = z0; z <= z1; ++z) {
+      const double dz = d2[2][z - c[2] + 1];
+      for (int y = y0; y <= y1; ++y) {
+        const double dyz = dz + d2[1][y - c[1] + 1];
+        if (dyz >= reach2) continue;
+        for (int x = x0; x <= x1; ++x)
+          if (dyz + d2[0][x - c[0] + 1] < reach2) visit(index(x, y, z));
+      }
+    }
+  }
 };
 
 }  // namespace panflow::sim

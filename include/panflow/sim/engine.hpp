@@ -104,7 +104,18 @@ class Engine {
   static constexpr std::uint8_t kOverflow = 255;
   // Grid of shell centres (doubly linked lists per cell), changed only at rebuilds.
   std::vector<std::int32_t> cell_, next_, prev_, head_;
-  std::unique_ptr<EventQueue> queue_;
+  // The calendar queue, called directly (no virtual call per event); the
+  // reference queue replaces it when config.engine.reference_queue is set.
+  CalendarQueue calendar_;
+  std::unique_ptr<ReferenceQueue> reference_;
+  void queueReset(const std::vector<double>& times) {
+    reference_ ? reference_->reset(times) : calendar_.reset(times);
+  }
+  void queueUpdate(std::uint32_t i, double time) {
+    reference_ ? reference_->update(i, time) : calendar_.update(i, time);
+  }
+  std::uint32_t queueTop() { return reference_ ? reference_->top() : calendar_.top(); }
+  double queueTopTime() { return reference_ ? reference_->topTime() : calendar_.topTime(); }
 
   // Event-storm detection (always on).
   struct StormWindow {

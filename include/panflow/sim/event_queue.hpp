@@ -69,16 +69,23 @@ class CalendarQueue final : public EventQueue {
   }
   std::int64_t slotOf(double t) const {
     if (!(t < std::numeric_limits<double>::infinity())) return kNever;
-    const double k = std::floor((t - origin_) / width_);
+    // Times a multiplication by 1 / w: monotone in t like the division, so the
+    // earliest event is still in the earliest slot.
+    const double k = std::floor((t - origin_) * inverse_width_);
     // Far beyond the ring's reach (or before the origin): clamp; the scans
     // compare times, so a clamped slot costs time, never order.
     return static_cast<std::int64_t>(std::clamp(k, 0.0, 1e15));
+  }
+  // The ring has a power-of-two number of buckets: a mask instead of a
+  // 64-bit division (slots are never negative).
+  std::size_t bucketOf(std::int64_t slot) const {
+    return static_cast<std::size_t>(slot) & bucket_mask_;
   }
   void link(std::uint32_t i) {
     const std::int64_t s = slotOf(time_[i]);
     slot_[i] = s;
     if (s == kNever) return;
-    const std::size_t b = static_cast<std::size_t>(s % static_cast<std::int64_t>(head_.size()));
+    const std::size_t b = bucketOf(s);
     prev_[i] = kNone;
     next_[i] = head_[b];
     if (head_[b] != kNone) prev_[head_[b]] = i;
@@ -89,7 +96,7 @@ class CalendarQueue final : public EventQueue {
   void unlink(std::uint32_t i) {
     const std::int64_t s = slot_[i];
     if (s == kNever) return;
-    const std::size_t b = static_cast<std::size_t>(s % static_cast<std::int64_t>(head_.size()));
+    const std::size_t b = bucketOf(s);
     if (prev_[i] != kNone)
       next_[prev_[i]] = next_[i];
     else
@@ -110,7 +117,7 @@ class CalendarQueue final : public EventQueue {
     std::uint64_t scanned = 0;
     for (std::int64_t s = current_, end = current_ + nb; s < end; ++s) {
       std::uint32_t best = kNone;
-      for (std::uint32_t j = head_[static_cast<std::size_t>(s % nb)]; j != kNone; j = next_[j]) {
+      for (std::uint32_t j = head_[bucketOf(s)]; j != kNone; j = next_[j]) {
         ++scanned;
         if (slot_[j] == s && (best == kNone || earlier(j, best))) best = j;
       }
@@ -148,8 +155,13 @@ class CalendarQueue final : public EventQueue {
       if (t < std::numeric_limits<double>::infinity()) sum += t - lo;
     const double mean = count ? sum / static_cast<double>(count) : 0;
     width_ = count && mean > 0 ? 2 * mean / static_cast<double>(count) : 1.0;
+    width_ = std::max(width_, 1e-300);  // keeps 1 / w finite
+    inverse_width_ = 1 / width_;
     origin_ = count ? lo : 0.0;
-    head_.assign(std::max<std::size_t>(16, 2 * time_.size()), kNone);
+    std::size_t buckets = 16;
+    while (buckets < 2 * time_.size()) buckets *= 2;
+    head_.assign(buckets, kNone);
+    bucket_mask_ = buckets - 1;
     finite_ = 0;
     current_ = kNever;  // link() lowers it to the earliest slot
     for (std::uint32_t i = 0; i < time_.size(); ++i) {
@@ -163,7 +175,8 @@ class CalendarQueue final : public EventQueue {
   std::vector<double> time_;
   std::vector<std::int64_t> slot_;
   std::vector<std::uint32_t> next_, prev_, head_;
-  double origin_ = 0, width_ = 1;
+  double origin_ = 0, width_ = 1, inverse_width_ = 1;
+  std::size_t bucket_mask_ = 15;
   std::size_t finite_ = 0;
   std::int64_t current_ = 0;  // no entry is in an earlier slot
   std::uint32_t top_ = 0;
