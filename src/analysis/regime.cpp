@@ -62,22 +62,6 @@ BlockStats combineReplicas(const std::vector<BlockStats>& runs) {
   return out;
 }
 
-const char* regimeName(Classification::Regime regime) {
-  switch (regime) {
-    case Classification::Regime::Heap:
-      return "heap";
-    case Classification::Regime::Toroidal:
-      return "toroidal";
-    case Classification::Regime::TwoRoll:
-      return "two-roll";
-    case Classification::Regime::Gas:
-      return "gas";
-    case Classification::Regime::Borderline:
-      return "borderline";
-  }
-  return "unknown";
-}
-
 namespace {
 
 double margin(double distance, double se) {
@@ -175,9 +159,10 @@ Classification classify(const std::vector<RunSeries>& runs, const ClassifierOpti
   std::string pattern;
   c.two_roll_margin = twoRollMargin(c, o, pattern);
 
-  c.tangential =
-      std::abs(wt) <= k * c.omega_t.standard_error ? "none" : (wt > 0 ? "with" : "against");
-  c.radial = c.radial_margin > 0 ? (wr > 0 ? "outward" : "inward") : "none";
+  c.tangential = std::abs(wt) <= k * c.omega_t.standard_error
+                     ? Tangential::None
+                     : (wt > 0 ? Tangential::With : Tangential::Against);
+  c.radial = c.radial_margin > 0 ? (wr > 0 ? Radial::Outward : Radial::Inward) : Radial::None;
 
   const std::string runs_text = runs.size() > 1
                                     ? fmt(" [%d replicas; errors include the seed-to-seed spread]",
@@ -194,7 +179,7 @@ Classification classify(const std::vector<RunSeries>& runs, const ClassifierOpti
       fmt("|omega_r(period-averaged)| %.4g +- %.2g rad/s vs max(%.3g SE, %.4g) = %.4g (%+.2f SE)",
           std::abs(wr), c.omega_r.standard_error, k, o.omega_r_min, r_threshold, c.radial_margin);
 
-  using R = Classification::Regime;
+  using R = Regime;
   std::string why;
   if (c.gas_margin > b) {
     c.regime = R::Gas, c.confidence = c.gas_margin;
@@ -229,7 +214,8 @@ Classification classify(const std::vector<RunSeries>& runs, const ClassifierOpti
   }
   if (c.regime != R::Gas && c.regime != R::Borderline) why += "; not a gas: " + gas_text + lid;
   c.reason = why + fmt("; mean omega_t = %.4g +- %.2g rad/s", wt, c.omega_t.standard_error) +
-             " (tangential " + c.tangential + ", radial " + c.radial + ")" + runs_text;
+             " (tangential " + std::string(nameOf(c.tangential)) + ", radial " +
+             std::string(nameOf(c.radial)) + ")" + runs_text;
   return c;
 }
 

@@ -41,7 +41,7 @@ ChartEntry compare(const ChartPoint& point, const ChartSetting& setting,
   e.method = setting.method;
   e.is_reference = setting.reference;
   e.status = run.status;
-  if (run.status != "completed") e.failure_kind = failureKind(run.failure);
+  if (run.status != analysis::RunStatus::Completed) e.failure_kind = failureKind(run.failure);
   e.cost = run.simulated_time > 0 ? run.wall_seconds / run.simulated_time : NAN;
   e.work_rate = run.wall_seconds > 0 ? run.events / run.wall_seconds : NAN;
   e.error_omega_t = std::abs(run.omega_t - reference.omega_t);
@@ -82,9 +82,10 @@ void writeChartCsv(const fs::path& path, const std::vector<ChartEntry>& entries)
   s << "\n";
   for (const ChartEntry& e : entries) {
     s << io::csvLabel(e.point) << "," << io::formatCsvNumber(e.frequency) << ","
-      << io::formatCsvNumber(e.alpha_deg) << "," << io::csvLabel(e.setting) << "," << e.method
-      << "," << (e.is_reference ? 1 : 0) << "," << e.status << "," << io::csvLabel(e.failure_kind)
-      << "," << (e.same_regime ? 1 : 0);
+      << io::formatCsvNumber(e.alpha_deg) << "," << io::csvLabel(e.setting) << ","
+      << analysis::nameOf(e.method) << "," << (e.is_reference ? 1 : 0) << ","
+      << analysis::nameOf(e.status) << "," << io::csvLabel(e.failure_kind) << ","
+      << (e.same_regime ? 1 : 0);
     for (double v : {e.cost, e.work_rate, e.error_omega_t, e.error_omega_r, e.error_com_height,
                      e.error_azimuth_deg, e.reference_se_omega_t, e.reference_se_omega_r,
                      e.reference_se_com_height, e.reference_se_azimuth_deg})
@@ -120,7 +121,7 @@ void writeChartTable(const fs::path& path, const std::vector<ChartEntry>& entrie
         << " | " << fixed(e.reference_se_azimuth_deg, 1) << " | |\n";
     }
     s << "| " << e.setting << " | ";
-    if (e.status != "completed") {
+    if (e.status != analysis::RunStatus::Completed) {
       s << fixed(e.cost, 2) << " | | failed: " << e.failure_kind << " | | | | |\n";
       continue;
     }
@@ -171,7 +172,7 @@ int chart(const ChartOptions& o) {
   std::vector<ChartEntry> entries;
   for (std::size_t pi = 0; pi < points.size(); ++pi) {
     const auto& reference = results[pi * settings.size()];  // settings.front() is the reference
-    if (!reference || reference->status != "completed") {
+    if (!reference || reference->status != analysis::RunStatus::Completed) {
       std::fprintf(stderr, "chart: the reference of '%s' %s; its point is left out\n",
                    points[pi].label.c_str(),
                    reference ? ("failed: " + reference->failure).c_str() : "did not run");

@@ -52,7 +52,7 @@ std::vector<ChartPoint> chartPoints(const std::vector<std::string>& scenes,
 
 std::vector<ChartSetting> chartSettings(const io::Scene& base, double reference_factor,
                                         bool quick) {
-  const std::string ed = "event-driven", dem = "dem";
+  const io::Method ed = io::Method::EventDriven, dem = io::Method::Dem;
   std::vector<ChartSetting> s;
   s.push_back({"event-driven reference",
                "reference",

@@ -22,7 +22,7 @@ struct ChartPoint {
 struct ChartSetting {
   std::string name;  // "dem, dt = t_c/10"
   std::string slug;
-  std::string method;  // "event-driven" | "dem"
+  io::Method method = io::Method::EventDriven;
   std::vector<std::string> sets;
   double duration_factor = 1;  // run length relative to the chart's duration
   bool reference = false;

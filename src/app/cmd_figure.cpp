@@ -7,12 +7,12 @@ namespace panflow::app {
 namespace {
 
 FigureOptions options;
+std::string kind;
 bool quiet = false;
 
 void addOptions(CLI::App& command) {
   command.add_option("SCENE", options.scene, "scene file (default: the built-in default scene)");
-  command
-      .add_option("--kind", options.kind, "velocity-bottom | velocity-section | pressure | slice")
+  command.add_option("--kind", kind, "velocity-bottom | velocity-section | pressure | slice")
       ->required()
       ->check(CLI::IsMember(figureKinds()));
   command.add_option("--from", options.from,
@@ -40,6 +40,7 @@ void addOptions(CLI::App& command) {
 
 int run() {
   options.progress = !quiet;
+  options.kind = parseFigureKind(kind);
   return makeFigure(options);
 }
 

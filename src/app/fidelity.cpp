@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "chart_settings.hpp"
+#include "panflow/analysis/outcomes.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/csv.hpp"
 
@@ -64,16 +65,18 @@ std::vector<ChartRow> readChart(const std::string& text, const std::string& sour
     };
     rows.push_back({c[col["point"]], c[col["setting"]], num("frequency"), num("alpha_deg"),
                     num("wall_seconds_per_simulated_second"), c[col["is_reference"]] == "1",
-                    c[col["status"]] == "completed", c[col["same_regime"]] == "1",
-                    num("error_omega_t"), num("error_omega_r"), num("error_com_height"),
-                    num("reference_se_omega_t"), num("reference_se_omega_r"),
-                    num("reference_se_com_height")});
+                    analysis::parseName<analysis::RunStatus>(
+                        c[col["status"]], source + ":" + std::to_string(line_number), "status") ==
+                        analysis::RunStatus::Completed,
+                    c[col["same_regime"]] == "1", num("error_omega_t"), num("error_omega_r"),
+                    num("error_com_height"), num("reference_se_omega_t"),
+                    num("reference_se_omega_r"), num("reference_se_com_height")});
   }
   return rows;
 }
 
 // Whether a chart run met the purpose; `why` says how.
-bool meets(const ChartRow& r, const std::string& fidelity, double target, std::string& why) {
+bool meets(const ChartRow& r, io::Fidelity fidelity, double target, std::string& why) {
   if (!r.completed || !r.same_regime) return false;
   char buf[256];
   if (target > 0) {
@@ -83,19 +86,20 @@ bool meets(const ChartRow& r, const std::string& fidelity, double target, std::s
     why = buf;
     return r.error_t <= target && r.error_r <= target;
   }
-  if (fidelity == "preview") {
+  if (fidelity == io::Fidelity::Preview) {
     why = "same regime and directions as the exact reference";
     return true;
   }
-  const double k = fidelity == "figure" ? 5 : 2;
+  const double k = fidelity == io::Fidelity::Figure ? 5 : 2;
   std::snprintf(
       buf, sizeof buf,
       "same regime; |d omega_t| = %.3g <= %g SE (%.3g), |d omega_r| = %.3g <= %g SE (%.3g) rad/s%s",
       r.error_t, k, k * r.se_t, r.error_r, k, k * r.se_r,
-      fidelity == "measurement" ? "; bed height within 2 SE" : "");
+      fidelity == io::Fidelity::Measurement ? "; bed height within 2 SE" : "");
   why = buf;
   const bool circulation = r.error_t <= k * r.se_t && r.error_r <= k * r.se_r;
-  return fidelity == "measurement" ? circulation && r.error_h <= 2 * r.se_h : circulation;
+  return fidelity == io::Fidelity::Measurement ? circulation && r.error_h <= 2 * r.se_h
+                                               : circulation;
 }
 
 }  // namespace
@@ -106,7 +110,7 @@ constexpr std::uintmax_t kMaxChartBytes = 64u << 20;
 
 io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
   choice = {};
-  if (scene.run.fidelity.empty() && !(scene.run.error_target > 0)) return scene;
+  if (scene.run.fidelity == io::Fidelity::AsGiven && !(scene.run.error_target > 0)) return scene;
   std::string text = kBuiltInChartCsv, source = "the built-in chart (scenes/default.chart.csv)";
   if (!scene.run.chart.empty()) {
     // A regular file of sane size only: a FIFO would block, /dev/zero never ends.
@@ -156,7 +160,7 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
   const std::string purpose =
       scene.run.error_target > 0
           ? "error target " + io::formatCsvNumber(scene.run.error_target) + " rad/s"
-          : "fidelity \"" + scene.run.fidelity + "\"";
+          : "fidelity \"" + std::string(io::fidelityName(scene.run.fidelity)) + "\"";
   char where[160];
   std::snprintf(where, sizeof where,
                 "at the chart's point '%s' (f = %g Hz, alpha = %g deg), the nearest to f = %g Hz, "

@@ -1,5 +1,6 @@
 #include "figure_cmd.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -43,9 +44,9 @@ class FieldCollector {
         config_(config),
         kin_(config.pan),
         geometry_(analysis::MeasureGeometry::fromConfig(config)) {
-    if (o.kind == "velocity-bottom") {
+    if (o.kind == FigureKind::VelocityBottom) {
       bottom_.emplace(kin_, analysis::BottomFieldOptions::forGeometry(geometry_, config.pan));
-    } else if (o.kind == "velocity-section" || o.kind == "slice") {
+    } else if (o.kind == FigureKind::VelocitySection || o.kind == FigureKind::Slice) {
       slab_.emplace(kin_, analysis::SlabFieldOptions::forGeometry(
                               geometry_, config.pan,
                               o.follow_normal ? analysis::SlabAzimuth::FollowNormal
@@ -89,7 +90,7 @@ class FieldCollector {
       info.rotation_sense = config_.pan.frequency > 0 ? 1 : 0;
       canvas = figures::velocityFigure(field, info);
       table = analysis::toTable(field);
-    } else if (slab_ && options_.kind == "velocity-section") {
+    } else if (slab_ && options_.kind == FigureKind::VelocitySection) {
       const auto field = slab_->field();
       info.title = state + " \u2014 velocity in the vertical section";
       info.subtitle = sectionText() + ", " + std::to_string(slab_->frames()) +
@@ -118,8 +119,9 @@ class FieldCollector {
       table = analysis::toTable(map);
     }
     const fs::path dir(out);
-    writeFigure(*canvas, dir / options_.kind, figureFormats(options_.formats));
-    io::CsvWriter csv((dir / (options_.kind + ".csv")).string(), table.columns);
+    const std::string& name = figureKindName(options_.kind);
+    writeFigure(*canvas, dir / name, figureFormats(options_.formats));
+    io::CsvWriter csv((dir / (name + ".csv")).string(), table.columns);
     for (const auto& row : table.rows) csv.row(row);
     csv.commit();
   }
@@ -226,19 +228,35 @@ class FigureSink final : public FrameSink {
 
 }  // namespace
 
+const std::vector<std::string>& figureKinds() {
+  static const std::vector<std::string> kinds{"velocity-bottom", "velocity-section", "pressure",
+                                              "slice"};
+  return kinds;
+}
+
+const std::string& figureKindName(FigureKind kind) {
+  return figureKinds()[static_cast<std::size_t>(kind)];
+}
+
+FigureKind parseFigureKind(const std::string& name) {
+  const auto& kinds = figureKinds();
+  const auto it = std::find(kinds.begin(), kinds.end(), name);
+  if (it == kinds.end())
+    throw InputError(
+        "--kind " + name +
+        ": not a figure kind; valid: velocity-bottom, velocity-section, pressure, slice");
+  return static_cast<FigureKind>(it - kinds.begin());
+}
+
 int makeFigure(const FigureOptions& o) {
   namespace fs = std::filesystem;
-  const auto& kinds = figureKinds();
-  if (std::find(kinds.begin(), kinds.end(), o.kind) == kinds.end())
-    throw InputError(
-        "--kind " + o.kind +
-        ": not a figure kind; valid: velocity-bottom, velocity-section, pressure, slice");
+  const std::string& kind_name = figureKindName(o.kind);
   const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
   std::vector<std::string> sets = o.sets;
   if (o.duration > 0) sets.push_back(io::setting("run.duration", o.duration));
 
   if (!o.from.empty()) {
-    if (o.kind == "pressure")
+    if (o.kind == FigureKind::Pressure)
       throw InputError("--kind pressure --from " + o.from +
                        ": snapshot files do not store bottom collisions; run the figure from the "
                        "scene (without --from)");
@@ -263,19 +281,20 @@ int makeFigure(const FigureOptions& o) {
       collector.add(frame);
     }
     const fs::path out = o.out_dir.empty() ? fs::path(o.from).parent_path() : fs::path(o.out_dir);
-    std::vector<std::string> outputs{o.kind + ".csv"};
+    std::vector<std::string> outputs{kind_name + ".csv"};
     for (figures::FigureFormat f : formats)
-      outputs.push_back(o.kind + "." + figures::formatExtension(f));
+      outputs.push_back(kind_name + "." + figures::formatExtension(f));
     io::claimOutputFolder(out.empty() ? "." : out.string(), outputs);
     collector.write(out.string(), " (from " + fs::path(o.from).filename().string() + ")");
-    std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s (%ld frames)\n", o.kind.c_str(),
-                 formatList(formats).c_str(), o.kind.c_str(), out.string().c_str(),
-                 collector.frames());
+    std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s (%ld frames)\n",
+                 kind_name.c_str(), formatList(formats).c_str(), kind_name.c_str(),
+                 out.string().c_str(), collector.frames());
     return 0;
   }
 
-  if (o.kind == "pressure") sets.push_back(io::setting("engine.record_bottom_hits", true));
-  if (o.kind == "pressure" && o.revolutions > 0) {
+  if (o.kind == FigureKind::Pressure)
+    sets.push_back(io::setting("engine.record_bottom_hits", true));
+  if (o.kind == FigureKind::Pressure && o.revolutions > 0) {
     // The 2 s transient (M4), then the requested whole revolutions.
     const io::Scene probe = io::loadSceneOrDefault(o.scene, sets);
     if (!(probe.sim.pan.frequency > 0))
@@ -299,14 +318,14 @@ int makeFigure(const FigureOptions& o) {
     const double pressure_start =
         config.pan.drive_start +
         (o.revolutions > 0 ? 2.0 : std::min(2.0, 0.5 * (t_end - config.pan.drive_start)));
-    return std::make_unique<FigureSink>(*collector, o.kind == "pressure", first, dt,
+    return std::make_unique<FigureSink>(*collector, o.kind == FigureKind::Pressure, first, dt,
                                         pressure_start);
   };
   const int status = simulate(scene, so);
   if (status != 0) return status;
   collector->write(out_dir, "");
-  std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s\n", o.kind.c_str(),
-               formatList(formats).c_str(), o.kind.c_str(), out_dir.c_str());
+  std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s\n", kind_name.c_str(),
+               formatList(formats).c_str(), kind_name.c_str(), out_dir.c_str());
   return 0;
 }
 

@@ -6,27 +6,31 @@
 
 namespace panflow::app {
 
+// --kind: the figure drawn; its name is the stem of the files it writes.
+enum class FigureKind { VelocityBottom, VelocitySection, Pressure, Slice };
+
 struct FigureOptions {
   std::string scene;              // "" = built-in default (or the snapshot's embedded scene)
   std::vector<std::string> sets;  // --set overrides
-  std::string kind;               // velocity-bottom | velocity-section | pressure | slice
-  std::string from;               // snapshot file to average instead of simulating
-  std::string out_dir;            // "" = output/<scene>
-  long snapshots = 400;           // frames averaged for velocity fields (M5: 400, 1 ms apart)
-  double azimuth_deg = 0;         // section / slice azimuth (lab frame)
-  bool follow_normal = false;     // section turns with the pan normal instead
-  double duration = -1;           // overrides run.duration
-  double revolutions = 0;  // pressure: revolutions to average after the transient (paper 300)
+  FigureKind kind = FigureKind::VelocityBottom;
+  std::string from;            // snapshot file to average instead of simulating
+  std::string out_dir;         // "" = output/<scene>
+  long snapshots = 400;        // frames averaged for velocity fields (M5: 400, 1 ms apart)
+  double azimuth_deg = 0;      // section / slice azimuth (lab frame)
+  bool follow_normal = false;  // section turns with the pan normal instead
+  double duration = -1;        // overrides run.duration
+  double revolutions = 0;      // pressure: revolutions to average after the transient (paper 300)
   std::vector<std::string> formats;  // --format: png, svg, pdf (empty: png)
   bool progress = true;
 };
 
 int makeFigure(const FigureOptions& options);
 
-inline const std::vector<std::string>& figureKinds() {
-  static const std::vector<std::string> kinds{"velocity-bottom", "velocity-section", "pressure",
-                                              "slice"};
-  return kinds;
-}
+// The kinds' names in the order of FigureKind: "velocity-bottom",
+// "velocity-section", "pressure", "slice".
+const std::vector<std::string>& figureKinds();
+const std::string& figureKindName(FigureKind kind);
+// InputError naming the valid kinds for any other name.
+FigureKind parseFigureKind(const std::string& name);
 
 }  // namespace panflow::app

@@ -31,6 +31,8 @@
 namespace panflow::app {
 
 namespace fs = std::filesystem;
+using analysis::nameOf;
+using analysis::RunStatus;
 using analysis::StatePointResult;
 
 namespace {
@@ -53,9 +55,10 @@ std::string pointText(const StatePointResult& r) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "f = %g Hz, alpha = %g deg", r.frequency, r.alpha_deg);
   std::string s = buf;
-  if (r.status != "completed") return s + ": FAILED " + r.failure;
-  if (r.regime.empty()) return s + ": not classified";
-  return s + ": " + r.regime + " (tangential " + r.tangential + ", radial " + r.radial + ")";
+  if (r.status != RunStatus::Completed) return s + ": FAILED " + r.failure;
+  if (!r.regime) return s + ": not classified";
+  return s + ": " + std::string(nameOf(r.regime)) + " (tangential " +
+         std::string(nameOf(r.tangential)) + ", radial " + std::string(nameOf(r.radial)) + ")";
 }
 
 struct Tally {
@@ -170,7 +173,7 @@ bool runLocal(const PoolOptions& o, const std::vector<const PointJob*>& pending,
       const auto stored = io::readStatePointResult(p->result_path.string());
       if (stored) {
         ++tally.done;
-        if (stored->result.status != "completed") ++tally.failed;
+        if (stored->result.status != RunStatus::Completed) ++tally.failed;
         line = pointText(stored->result);
       } else {
         line = "worker finished without a result file: " + p->result_path.string();
@@ -229,7 +232,7 @@ int sweepPoint(const SweepPointOptions& o) {
     simulateReplicas(scene, so, o.replicas);
   else
     simulate(scene, so);
-  if (run.status == "interrupted") return 130;
+  if (run.status == RunStatus::Interrupted) return 130;
   StatePointResult r = run.point;
   if (o.thumbnail && !run.last_mark.position.empty()) {
     const Image thumb = stateThumbnail(scene, run.first_mark, run.last_mark);
@@ -305,14 +308,14 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
     fs::create_directories(job.dir.parent_path());
     const auto stored = io::readStatePointResult(job.result_path.string());
     // --movies asks for a clip a point done without one lacks.
-    const bool clip_missing = o.movies && stored && stored->result.status == "completed" &&
+    const bool clip_missing = o.movies && stored && stored->result.status == RunStatus::Completed &&
                               !fs::exists(job.dir / "clip.mp4");
     const bool reusable = stored && stored->scene_hash == job.scene_hash &&
-                          !(o.retry_failed && stored->result.status != "completed") &&
+                          !(o.retry_failed && stored->result.status != RunStatus::Completed) &&
                           !clip_missing;
     if (reusable) {
       ++tally.done_before, ++tally.done;
-      if (stored->result.status != "completed") ++tally.failed;
+      if (stored->result.status != RunStatus::Completed) ++tally.failed;
     } else {
       pending.push_back(&job);
     }

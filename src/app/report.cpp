@@ -7,6 +7,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "panflow/core/error.hpp"
@@ -46,7 +47,7 @@ bool isFile(const fs::path& p) {
 
 // A JSON string that is also safe inside a <script> element: '<', '>' and
 // '&' are written as \u escapes, so no text can close the element.
-std::string jsonString(const std::string& s) {
+std::string jsonString(std::string_view s) {
   std::string out = "\"";
   for (const char ch : s) {
     const auto c = static_cast<unsigned char>(ch);
@@ -156,13 +157,15 @@ std::string pointJson(const fs::path& dir, const StatePointResult& p, const std:
   std::ostringstream s;
   s << "{\"f\":" << jsonNumber(p.frequency) << ",\"alpha\":" << jsonNumber(p.alpha_deg)
     << ",\"fi\":" << grid.frequency_index[k] << ",\"ai\":" << grid.alpha_index[k]
-    << ",\"status\":" << jsonString(p.status) << ",\"failure\":" << jsonString(p.failure)
-    << ",\"regime\":" << jsonString(p.regime) << ",\"tangential\":" << jsonString(p.tangential)
-    << ",\"radial\":" << jsonString(p.radial) << ",\"confidence\":" << jsonNumber(p.confidence)
-    << ",\"reason\":" << jsonString(p.reason) << ",\"omega_t\":" << jsonNumber(p.omega_t)
-    << ",\"omega_t_se\":" << jsonNumber(p.omega_t_se) << ",\"omega_r\":" << jsonNumber(p.omega_r)
-    << ",\"omega_r_se\":" << jsonNumber(p.omega_r_se) << ",\"periods\":" << p.periods
-    << ",\"far_fraction\":" << jsonNumber(p.far_fraction)
+    << ",\"status\":" << jsonString(analysis::nameOf(p.status))
+    << ",\"failure\":" << jsonString(p.failure)
+    << ",\"regime\":" << jsonString(analysis::nameOf(p.regime))
+    << ",\"tangential\":" << jsonString(analysis::nameOf(p.tangential))
+    << ",\"radial\":" << jsonString(analysis::nameOf(p.radial))
+    << ",\"confidence\":" << jsonNumber(p.confidence) << ",\"reason\":" << jsonString(p.reason)
+    << ",\"omega_t\":" << jsonNumber(p.omega_t) << ",\"omega_t_se\":" << jsonNumber(p.omega_t_se)
+    << ",\"omega_r\":" << jsonNumber(p.omega_r) << ",\"omega_r_se\":" << jsonNumber(p.omega_r_se)
+    << ",\"periods\":" << p.periods << ",\"far_fraction\":" << jsonNumber(p.far_fraction)
     << ",\"com_height\":" << jsonNumber(p.com_height) << ",\"stem\":" << jsonString(stem)
     << ",\"thumbnail\":" << jsonString(thumbnail)
     << ",\"clip\":" << jsonString(existing(folder + "/clip.mp4"))

@@ -25,7 +25,7 @@ void checkRunBudget(const io::Scene& scene) {
   const sim::SimConfig& c = scene.sim;
   const double sigma = c.material.sigma;
   const double simulated =
-      (scene.run.initial == "random" ? scene.run.settle_time : 0) + scene.run.duration;
+      (scene.run.randomInitial() ? scene.run.settle_time : 0) + scene.run.duration;
   const std::string where = scene.source + ": ";
 
   if (c.particles > kMaxParticles)
@@ -89,7 +89,7 @@ void checkRunBudget(const io::Scene& scene) {
 
   const double frames = simulated / scene.run.snapshot_interval;
   if (frames > kMaxFrames) {
-    const std::string span = scene.run.initial == "random"
+    const std::string span = scene.run.randomInitial()
                                  ? "run.settle_time + run.duration = " + g(scene.run.settle_time) +
                                        " s + " + g(scene.run.duration) + " s"
                                  : "run.duration = " + g(simulated) + " s";
@@ -132,7 +132,7 @@ void checkRunBudget(const io::Scene& scene) {
 RunEstimate estimateRun(const io::Scene& scene) {
   const sim::SimConfig& c = scene.sim;
   const double simulated =
-      (scene.run.initial == "random" ? scene.run.settle_time : 0) + scene.run.duration;
+      (scene.run.randomInitial() ? scene.run.settle_time : 0) + scene.run.duration;
   RunEstimate e;
   double seconds_allowed = 0;
   if (scene.method == io::Method::Dem) {

@@ -50,7 +50,7 @@ std::string approx(double x) {
 // and pan phase (run.settle_time does not apply then).
 Start initialState(const io::Scene& scene) {
   Start s;
-  if (scene.run.initial == "random") {
+  if (scene.run.randomInitial()) {
     try {
       s.state = sim::makeRandomBed(scene.sim, scene.run.fill_fraction, scene.run.seed);
     } catch (const InputError& e) {
@@ -108,6 +108,7 @@ namespace {
 
 constexpr int kBlocks = 10;
 using analysis::BlockStats;
+using analysis::RunStatus;
 
 BlockStats blockStats(const std::vector<double>& series, int blocks) {
   if (static_cast<int>(series.size()) < 2 * blocks) blocks = static_cast<int>(series.size()) / 2;
@@ -198,7 +199,7 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config,
   for (const RunRecord& r : runs) series.push_back(r.series);
   const analysis::Classification k = analysis::classify(series, options);
   take(k.omega_t, k.omega_r, k.far_fraction);
-  p.regime = analysis::regimeName(k.regime);
+  p.regime = k.regime;
   p.tangential = k.tangential;
   p.radial = k.radial;
   p.confidence = k.confidence;
@@ -226,9 +227,8 @@ namespace {
 std::string bedDescription(const io::Scene& scene) {
   return scene.source +
          ": the initial bed (physics.particles = " + std::to_string(scene.sim.particles) +
-         (scene.run.initial == "random"
-              ? std::string(")")
-              : ", run.initial = " + io::tomlQuote(scene.run.initial) + ")");
+         (scene.run.randomInitial() ? std::string(")")
+                                    : ", run.initial = " + io::tomlQuote(scene.run.initial) + ")");
 }
 
 std::string engineDescription(const io::Scene& scene) {
@@ -316,7 +316,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   config.pan.drive_start = start.drive_start;
   const double t0 = start.time;
   const double t_end =
-      (scene.run.initial == "random" ? config.pan.drive_start : t0) + scene.run.duration;
+      (scene.run.randomInitial() ? config.pan.drive_start : t0) + scene.run.duration;
   const double dt = scene.run.snapshot_interval;
 
   const analysis::MeasureGeometry geometry = analysis::MeasureGeometry::fromConfig(config);
@@ -374,7 +374,8 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     if (movie) sinks.push_back(movie.get());
   }
 
-  std::string status = "completed", failure;
+  RunStatus status = RunStatus::Completed;
+  std::string failure;
   bool output_failed = false;
   // The wall-time limit: derived from the scene's estimate unless given.
   const RunEstimate estimate = estimateRun(scene);
@@ -421,7 +422,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
       const double eps = 1e-12 * std::max(1.0, std::abs(t_end));
       for (;;) {
         if (stopRequested()) {
-          status = "interrupted";
+          status = RunStatus::Interrupted;
           break;
         }
         double t = INFINITY;
@@ -439,7 +440,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
         // lower bound, and a dense bed can need far more than it.
         const double work_budget = scene.method == io::Method::Dem ? kMaxDemSteps : kMaxEvents;
         if (static_cast<double>(engine.work()) > work_budget) {
-          status = "failed";
+          status = RunStatus::Failed;
           failure =
               "[budget] the run used more than " + num(work_budget) +
               (scene.method == io::Method::Dem ? " time steps" : " events") +
@@ -451,21 +452,21 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
                 wallTimeExceeded(std::chrono::duration<double>(Clock::now() - wall_start).count(),
                                  wall_limit, (t_reached - t0) / (t_end - t0), t_reached, t_end);
             !over.empty()) {
-          status = "failed";
+          status = RunStatus::Failed;
           failure = over + " (" + limit_text;
           break;
         }
       }
       // The movie may still be drawing and encoding its queued frames.
       for (FrameSink* sink : sinks)
-        while (status == "completed" && !sink->waitDone(0.2)) {
-          if (stopRequested()) status = "interrupted";
+        while (status == RunStatus::Completed && !sink->waitDone(0.2)) {
+          if (stopRequested()) status = RunStatus::Interrupted;
           progress.update(t_reached - t0, counts.total(), backlog(sinks));
         }
-      if (status == "completed")
+      if (status == RunStatus::Completed)
         for (FrameSink* sink : sinks) sink->commit();
     } catch (const PhysicsError& e) {
-      status = "failed";
+      status = RunStatus::Failed;
       failure = "[" + e.kind() + "] " + e.what();
       if (e.kind() == "storm" && config.material.tc_time == 0 &&
           failure.find("physics.tc_time") == std::string::npos)
@@ -476,7 +477,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     } catch (const InputError&) {
       throw;
     } catch (const Error& e) {  // an output could not be written (disk full, ...)
-      status = "failed";
+      status = RunStatus::Failed;
       failure = std::string("[output] ") + e.what();
       output_failed = true;
     }
@@ -491,7 +492,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     point.contact_azimuth_deg = contact_zone->azimuthDeg();
     point.contact_azimuth_se_deg = contact_zone->azimuthSeDeg();
   }
-  point.status = status == "completed" ? "completed" : "failed";
+  point.status = status == RunStatus::Completed ? RunStatus::Completed : RunStatus::Failed;
   point.failure = failure;
   point.simulated_time = simulated;
   point.wall_seconds = wall_seconds;
@@ -499,7 +500,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   point.events = static_cast<double>(method ? method->work() : counts.total());
   std::ostringstream s;
   s << "# panflow run summary (" << scene.name << ")\n";
-  s << "status = " << quoted(status) << "\n";
+  s << "status = " << io::tomlQuote(analysis::nameOf(status)) << "\n";
   if (!failure.empty()) s << "failure = " << quoted(failure) << "\n";
   s << "scene = " << quoted(scene.source) << "\n";
   s << "simulated_time = " << num(simulated) << "  # s, from t = " << num(t0) << "\n";
@@ -565,9 +566,11 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
       s << "outputs_from_an_earlier_run = [" << earlier << "]  # not replaced by this run\n";
   }
   s << "\n[classification]  # docs/model.md M5 regimes; criterion in docs/sweep.md\n";
-  s << "regime = " << quoted(point.regime) << "\n";
-  s << "tangential = " << quoted(point.tangential) << "  # with / against the pan's rotation\n";
-  s << "radial = " << quoted(point.radial) << "  # outward / inward along the top surface\n";
+  s << "regime = " << io::tomlQuote(analysis::nameOf(point.regime)) << "\n";
+  s << "tangential = " << io::tomlQuote(analysis::nameOf(point.tangential))
+    << "  # with / against the pan's rotation\n";
+  s << "radial = " << io::tomlQuote(analysis::nameOf(point.radial))
+    << "  # outward / inward along the top surface\n";
   s << "confidence = " << num(point.confidence)
     << "  # standard errors past the deciding threshold\n";
   s << "reason = " << quoted(point.reason) << "\n";
@@ -602,13 +605,13 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   if (options.summary_line)
     std::fprintf(stderr,
                  "%s: %s after %.4g s simulated, %.4g s wall (%.3g M %s/s); outputs in %s\n",
-                 scene.name.c_str(), status.c_str(), simulated, wall_seconds,
-                 wall_seconds > 0 ? point.events / wall_seconds / 1e6 : 0.0,
+                 scene.name.c_str(), std::string(analysis::nameOf(status)).c_str(), simulated,
+                 wall_seconds, wall_seconds > 0 ? point.events / wall_seconds / 1e6 : 0.0,
                  scene.method == io::Method::Dem ? "time steps" : "events", out.string().c_str());
   if (!failure.empty()) std::fprintf(stderr, "%s\n", failure.c_str());
   if (output_failed) return 1;
-  if (status == "failed") return 2;
-  if (status == "interrupted") return 130;
+  if (status == RunStatus::Failed) return 2;
+  if (status == RunStatus::Interrupted) return 130;
   return 0;
 }
 
@@ -628,11 +631,12 @@ int simulateReplicas(const io::Scene& scene, const SimulateOptions& options, int
 
   std::vector<RunRecord> records;
   std::vector<SimulateResult> results(static_cast<std::size_t>(replicas));
-  std::string status = "completed", failure;
+  RunStatus status = RunStatus::Completed;
+  std::string failure;
   int code = 0;
   double wall = 0, simulated = 0, work = 0;
   std::ostringstream runs;
-  for (int k = 0; k < replicas && status == "completed"; ++k) {
+  for (int k = 0; k < replicas && status == RunStatus::Completed; ++k) {
     io::Scene replica = scene;
     replica.run.seed = scene.run.seed + static_cast<std::uint64_t>(k);
     SimulateOptions o = options;
@@ -642,33 +646,36 @@ int simulateReplicas(const io::Scene& scene, const SimulateOptions& options, int
     code = simulate(replica, o);
     const SimulateResult& r = results[k];
     runs << (k ? ", " : "") << "{ folder = " << quoted("replica-" + std::to_string(k + 1))
-         << ", seed = " << replica.run.seed << ", status = " << quoted(r.status) << " }";
+         << ", seed = " << replica.run.seed
+         << ", status = " << io::tomlQuote(analysis::nameOf(r.status)) << " }";
     wall += r.point.wall_seconds, simulated += r.point.simulated_time, work += r.point.events;
-    if (r.status != "completed") {
-      status = r.status == "interrupted" ? "interrupted" : "failed";
-      failure = "replica " + std::to_string(k + 1) + " (seed " + std::to_string(replica.run.seed) +
-                "): " + (r.point.failure.empty() ? r.status : r.point.failure);
+    if (r.status != RunStatus::Completed) {
+      status = r.status == RunStatus::Interrupted ? RunStatus::Interrupted : RunStatus::Failed;
+      failure =
+          "replica " + std::to_string(k + 1) + " (seed " + std::to_string(replica.run.seed) +
+          "): " +
+          (r.point.failure.empty() ? std::string(analysis::nameOf(r.status)) : r.point.failure);
       break;
     }
     records.push_back(r.record);
   }
 
   analysis::StatePointResult point;
-  if (status == "completed") {
+  if (status == RunStatus::Completed) {
     point = statePoint(scene.sim, records);
   } else {
     point.frequency = scene.sim.pan.frequency;
     point.alpha_deg = scene.sim.pan.phase_shift * 180 / kPi;
     point.replicas = replicas;
   }
-  point.status = status == "completed" ? "completed" : "failed";
+  point.status = status == RunStatus::Completed ? RunStatus::Completed : RunStatus::Failed;
   point.failure = failure;
   point.wall_seconds = wall, point.simulated_time = simulated, point.events = work;
 
   std::ostringstream s;
   s << "# panflow run summary (" << scene.name << "): " << replicas
     << " replicas of one state point, combined (docs/sweep.md)\n";
-  s << "status = " << quoted(status) << "\n";
+  s << "status = " << io::tomlQuote(analysis::nameOf(status)) << "\n";
   if (!failure.empty()) s << "failure = " << quoted(failure) << "\n";
   s << "scene = " << quoted(scene.source) << "\n";
   s << "replicas = " << replicas << "\n";
@@ -691,9 +698,9 @@ int simulateReplicas(const io::Scene& scene, const SimulateOptions& options, int
   s << "granular_temperature = " << num(point.granular_temperature) << "  # m^2/s^2, +- "
     << num(point.granular_temperature_se) << "\n";
   s << "\n[classification]  # docs/model.md M5 regimes; criterion in docs/sweep.md\n";
-  s << "regime = " << quoted(point.regime) << "\n";
-  s << "tangential = " << quoted(point.tangential) << "\n";
-  s << "radial = " << quoted(point.radial) << "\n";
+  s << "regime = " << io::tomlQuote(analysis::nameOf(point.regime)) << "\n";
+  s << "tangential = " << io::tomlQuote(analysis::nameOf(point.tangential)) << "\n";
+  s << "radial = " << io::tomlQuote(analysis::nameOf(point.radial)) << "\n";
   s << "confidence = " << num(point.confidence) << "\n";
   s << "reason = " << quoted(point.reason) << "\n";
   s << "gas_margin = " << num(point.gas_margin) << "\n";
@@ -716,9 +723,10 @@ int simulateReplicas(const io::Scene& scene, const SimulateOptions& options, int
   }
   if (options.summary_line)
     std::fprintf(stderr, "%s: %d replicas %s: %s; combined summary in %s\n", scene.name.c_str(),
-                 replicas, status.c_str(), point.regime.empty() ? "-" : point.regime.c_str(),
+                 replicas, std::string(analysis::nameOf(status)).c_str(),
+                 point.regime ? std::string(analysis::nameOf(*point.regime)).c_str() : "-",
                  (out / "summary.toml").string().c_str());
-  if (status == "completed") return 0;
+  if (status == RunStatus::Completed) return 0;
   return code != 0 ? code : 2;
 }
 

@@ -31,7 +31,7 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config,
 
 // What a finished (or failed) run reports back to an in-process caller.
 struct SimulateResult {
-  std::string status;  // "completed" | "failed" | "interrupted"
+  analysis::RunStatus status = analysis::RunStatus::Completed;
   // The state point's measures, regime (classification needs at least 4
   // periods after the transient; regime "" otherwise, reason says why),
   // failure diagnosis and cost.

@@ -23,7 +23,8 @@ using analysis::StabilityCell;
 namespace {
 
 struct StabilityRowSetting {
-  std::string method, name, slug;
+  io::Method method;
+  std::string name, slug;
   std::vector<std::string> sets;
 };
 
@@ -31,22 +32,23 @@ struct StabilityRowSetting {
 // to the one that works.
 std::vector<StabilityRowSetting> rowSettings() {
   const std::string dem = "engine.method=\"dem\"";
+  const io::Method ed_method = io::Method::EventDriven, dem_method = io::Method::Dem;
   return {
-      {"event-driven", "model: e(v) and TC 2 µs", "ed_model", {}},
-      {"event-driven", "no TC model", "ed_no_tc", {"physics.tc_time=0"}},
-      {"event-driven",
+      {ed_method, "model: e(v) and TC 2 µs", "ed_model", {}},
+      {ed_method, "no TC model", "ed_no_tc", {"physics.tc_time=0"}},
+      {ed_method,
        "constant e and no TC",
        "ed_constant_e",
        {"physics.velocity_dependent_restitution=false", "physics.tc_time=0"}},
-      {"event-driven",
+      {ed_method,
        "ε_b = 0.4 and no TC",
        "ed_eb04",
        {"physics.bottom_restitution=0.4", "physics.tc_time=0"}},
-      {"event-driven", "root tolerance 0.05 σ", "ed_root_loose", {"engine.root_tolerance=0.05"}},
-      {"dem", "defaults (dt = t_c/25)", "dem_default", {dem}},
-      {"dem", "dt = t_c/5", "dem_dt5", {dem, "dem.steps_per_contact=5"}},
-      {"dem", "dt = t_c/1.5", "dem_dt1", {dem, "dem.steps_per_contact=1.5"}},
-      {"dem", "soft k = 300 N/m", "dem_soft", {dem, "dem.stiffness=300"}},
+      {ed_method, "root tolerance 0.05 σ", "ed_root_loose", {"engine.root_tolerance=0.05"}},
+      {dem_method, "defaults (dt = t_c/25)", "dem_default", {dem}},
+      {dem_method, "dt = t_c/5", "dem_dt5", {dem, "dem.steps_per_contact=5"}},
+      {dem_method, "dt = t_c/1.5", "dem_dt1", {dem, "dem.steps_per_contact=1.5"}},
+      {dem_method, "soft k = 300 N/m", "dem_soft", {dem, "dem.stiffness=300"}},
   };
 }
 
@@ -115,12 +117,12 @@ int stability(const StabilityOptions& o) {
       c.cost = r->simulated_time > 0 ? r->wall_seconds / r->simulated_time : 0;
       const double rate =
           r->simulated_time > 0 ? r->events / (base.sim.particles * r->simulated_time) : 0;
-      if (r->status != "completed") {
-        c.status = "failed";
+      if (r->status != analysis::RunStatus::Completed) {
+        c.status = analysis::StabilityStatus::Failed;
         c.failure_kind = failureKind(r->failure);
         c.note = r->failure;
-      } else if (c.method == "event-driven" && rate > o.slow_events) {
-        c.status = "slow";
+      } else if (c.method == io::Method::EventDriven && rate > o.slow_events) {
+        c.status = analysis::StabilityStatus::Slow;
         char buf[160];
         std::snprintf(
             buf, sizeof buf,
@@ -128,13 +130,13 @@ int stability(const StabilityOptions& o) {
             o.slow_events);
         c.note = buf;
       } else {
-        c.status = "valid";
-        c.note = r->regime.empty() ? "completed" : r->regime;
+        c.status = analysis::StabilityStatus::Valid;
+        c.note = r->regime ? std::string(analysis::nameOf(*r->regime)) : "completed";
       }
-      csv << c.method << "," << io::csvLabel(c.setting) << "," << io::formatCsvNumber(c.frequency)
-          << "," << c.status << "," << io::csvLabel(c.failure_kind) << ","
-          << io::formatCsvNumber(rate) << "," << io::formatCsvNumber(c.cost) << ","
-          << io::csvLabel(c.note) << "\n";
+      csv << analysis::nameOf(c.method) << "," << io::csvLabel(c.setting) << ","
+          << io::formatCsvNumber(c.frequency) << "," << analysis::nameOf(c.status) << ","
+          << io::csvLabel(c.failure_kind) << "," << io::formatCsvNumber(rate) << ","
+          << io::formatCsvNumber(c.cost) << "," << io::csvLabel(c.note) << "\n";
       cells.push_back(c);
     }
   io::writeFileAtomic((out / "stability.csv").string(), csv.str());

@@ -66,9 +66,9 @@ int sweep(const SweepOptions& o) {
     std::vector<StatePointResult> results;
     for (const auto& r : jobResults(jobs))
       if (r) results.push_back(*r);
-    const auto failed = static_cast<std::size_t>(
-        std::count_if(results.begin(), results.end(),
-                      [](const StatePointResult& r) { return r.status != "completed"; }));
+    const auto failed = static_cast<std::size_t>(std::count_if(
+        results.begin(), results.end(),
+        [](const StatePointResult& r) { return r.status != analysis::RunStatus::Completed; }));
     if (!outcome.completed || results.size() != jobs.size()) {
       // Combined outputs only for a whole grid: a partial CSV would look complete.
       removeSweepOutputs(out);

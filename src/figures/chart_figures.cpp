@@ -93,7 +93,7 @@ void drawReferenceStar(Canvas& canvas, double cx, double cy, Rgba background) {
 }
 
 bool completed(const ChartEntry& e) {
-  return e.status == "completed";
+  return e.status == analysis::RunStatus::Completed;
 }
 // Drawable on the log cost axis.
 bool onCostAxis(const ChartEntry& e) {
@@ -109,7 +109,8 @@ struct ChartIndex {
   std::vector<int> row, setting;                // per entry (setting: -1 for references)
 };
 
-int indexIn(std::vector<std::string>& list, const std::string& s) {
+template <typename T>
+int indexIn(std::vector<T>& list, const T& s) {
   const auto it = std::find(list.begin(), list.end(), s);
   if (it != list.end()) return static_cast<int>(it - list.begin());
   list.push_back(s);
@@ -330,10 +331,8 @@ void drawHeader(Canvas& canvas, const Font& font, const FigureStyle& st, const s
 
 // ---------------------------------------------------------------- chart API
 
-MarkerShape methodMarker(const std::string& method) {
-  if (method == "event-driven") return MarkerShape::Disc;
-  if (method == "dem") return MarkerShape::Square;
-  return MarkerShape::Diamond;
+MarkerShape methodMarker(analysis::Method method) {
+  return method == analysis::Method::Dem ? MarkerShape::Square : MarkerShape::Disc;
 }
 
 Rgba chartSettingColour(int index) {
@@ -670,13 +669,13 @@ Rgba textOn(Rgba fill) {
   return luminance > 150 ? Rgba{20, 20, 20, 255} : Rgba{255, 255, 255, 255};
 }
 
-std::string methodTitle(const std::string& method) {
-  if (method == "dem") return "DEM";
-  return method.empty() ? "(no method)" : method;
+std::string methodTitle(analysis::Method method) {
+  if (method == analysis::Method::Dem) return "DEM";
+  return std::string(analysis::nameOf(method));
 }
 
 struct StabilityLegendRow {
-  StabilityStatus status;
+  std::optional<StabilityStatus> status;  // none: not run
   std::string kind, text;
 };
 
@@ -687,12 +686,12 @@ std::vector<StabilityLegendRow> stabilityLegend(const std::vector<StabilityCell>
       {StabilityStatus::Slow, "", "slow (over the cost limit)"}};
   std::vector<std::string> kinds;
   for (const StabilityCell& c : cells)
-    if (stabilityStatus(c) == StabilityStatus::Failed &&
+    if (c.status == StabilityStatus::Failed &&
         std::find(kinds.begin(), kinds.end(), c.failure_kind) == kinds.end())
       kinds.push_back(c.failure_kind);
   for (const std::string& k : kinds)
     rows.push_back({StabilityStatus::Failed, k, "failed: " + (k.empty() ? "unknown" : k)});
-  if (any_missing) rows.push_back({StabilityStatus::Missing, "", "not run"});
+  if (any_missing) rows.push_back({std::nullopt, "", "not run"});
   return rows;
 }
 
@@ -711,8 +710,9 @@ int cellTextPx(const FigureStyle& st, int row_px) {
 
 }  // namespace
 
-Rgba stabilityColour(StabilityStatus status, const std::string& failure_kind) {
-  switch (status) {
+Rgba stabilityColour(std::optional<StabilityStatus> status, const std::string& failure_kind) {
+  if (!status) return {255, 255, 255, 255};
+  switch (*status) {
     case StabilityStatus::Valid:
       return {111, 189, 104, 255};
     case StabilityStatus::Slow:
@@ -720,16 +720,8 @@ Rgba stabilityColour(StabilityStatus status, const std::string& failure_kind) {
     case StabilityStatus::Failed:
       if (const FailureStyle* f = failureStyle(failure_kind)) return f->fill;
       return kOtherFailure;
-    case StabilityStatus::Missing:
-      break;
   }
   return {255, 255, 255, 255};
-}
-
-StabilityStatus stabilityStatus(const StabilityCell& cell) {
-  if (cell.status == "valid") return StabilityStatus::Valid;
-  if (cell.status == "slow") return StabilityStatus::Slow;
-  return StabilityStatus::Failed;
 }
 
 std::string failureCode(const Font& font, const std::string& kind, int px, int max_width) {
@@ -756,7 +748,7 @@ Rect StabilityMapLayout::cell(int row, int column) const {
   return cellPixels(axes, column - 0.5, column + 0.5, y - 0.5, y + 0.5);
 }
 
-int StabilityMapLayout::rowOf(const std::string& method, const std::string& setting) const {
+int StabilityMapLayout::rowOf(analysis::Method method, const std::string& setting) const {
   for (std::size_t r = 0; r < rows.size(); ++r)
     if (!rows[r].header() && rows[r].method == method && rows[r].setting == setting)
       return static_cast<int>(r);
@@ -780,7 +772,7 @@ StabilityMapLayout stabilityLayout(const std::vector<StabilityCell>& cells,
   }
   out.frequencies = distinctValues(fs, 1e-9);
   // Methods in order of first appearance, each with its settings.
-  std::vector<std::string> methods;
+  std::vector<analysis::Method> methods;
   std::vector<std::vector<std::string>> settings;
   for (const StabilityCell& c : cells) {
     const int m = indexIn(methods, c.method);
@@ -872,7 +864,7 @@ Canvas stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapI
         strokeRect(canvas, inner, 1, kMissingOutline);
         continue;
       }
-      const StabilityStatus status = stabilityStatus(cells[k]);
+      const StabilityStatus status = cells[k].status;
       const Rgba fill = stabilityColour(status, cells[k].failure_kind);
       fillRect(canvas, inner, fill);
       if (status != StabilityStatus::Failed) continue;
@@ -889,7 +881,7 @@ Canvas stabilityMap(const std::vector<StabilityCell>& cells, const StabilityMapI
     const Rect sw = lc.swatch(40, 19);
     const Rgba fill = stabilityColour(l.status, l.kind);
     fillRect(canvas, sw, fill);
-    if (l.status == StabilityStatus::Missing) strokeRect(canvas, sw, 1, kMissingOutline);
+    if (!l.status) strokeRect(canvas, sw, 1, kMissingOutline);
     if (l.status == StabilityStatus::Failed) {
       const int lpx = std::max(9, st.tick_px - 5);
       const std::string code = failureCode(font, l.kind, lpx, sw.w - 4);

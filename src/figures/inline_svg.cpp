@@ -96,9 +96,10 @@ std::string phaseDiagramInlineSvg(const std::vector<analysis::StatePointResult>&
   std::string cells = "<g class=\"cells\">\n";
   for (const PhaseCell& c : phaseDiagramCells(points, info)) {
     const analysis::StatePointResult& p = points[static_cast<std::size_t>(c.point)];
-    const std::string regime = p.status != "completed" ? p.status
-                               : p.regime.empty()      ? std::string("not classified")
-                                                       : p.regime;
+    const std::string regime =
+        std::string(p.status != analysis::RunStatus::Completed ? analysis::nameOf(p.status)
+                    : p.regime                                 ? analysis::nameOf(*p.regime)
+                               : std::string_view("not classified"));
     cells += "<rect class=\"cell\" id=\"" + id_prefix + "cell-" +
              std::to_string(c.frequency_index) + "-" + std::to_string(c.alpha_index) +
              "\" data-point=\"" + std::to_string(c.point) + "\" data-f=\"" +

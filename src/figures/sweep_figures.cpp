@@ -20,17 +20,23 @@ using analysis::StatePointResult;
 // ---------------------------------------------------------------- classes
 
 RegimeClass regimeClass(const StatePointResult& p) {
-  if (p.status != "completed") return RegimeClass::Failed;
-  if (p.regime == "heap") return RegimeClass::Heap;
-  if (p.regime == "gas") return RegimeClass::Gas;
-  if (p.regime == "two-roll") return RegimeClass::TwoRoll;
-  if (p.regime == "borderline") return RegimeClass::Borderline;
-  if (p.regime == "toroidal") {
-    if (p.radial == "inward") return RegimeClass::ToroidalInward;
-    if (p.radial == "outward") return RegimeClass::ToroidalOutward;
-    return RegimeClass::ToroidalUnclear;
+  using analysis::Regime;
+  if (p.status != analysis::RunStatus::Completed || !p.regime) return RegimeClass::Failed;
+  switch (*p.regime) {
+    case Regime::Heap:
+      return RegimeClass::Heap;
+    case Regime::Gas:
+      return RegimeClass::Gas;
+    case Regime::TwoRoll:
+      return RegimeClass::TwoRoll;
+    case Regime::Borderline:
+      return RegimeClass::Borderline;
+    case Regime::Toroidal:
+      if (p.radial == analysis::Radial::Inward) return RegimeClass::ToroidalInward;
+      if (p.radial == analysis::Radial::Outward) return RegimeClass::ToroidalOutward;
+      return RegimeClass::ToroidalUnclear;
   }
-  return RegimeClass::Failed;  // a regime the classifier does not produce
+  return RegimeClass::Failed;
 }
 
 namespace {
@@ -88,7 +94,7 @@ constexpr RegimeClass kAllClasses[] = {RegimeClass::Heap,
                                        RegimeClass::Failed};
 
 bool completed(const StatePointResult& p) {
-  return p.status == "completed";
+  return p.status == analysis::RunStatus::Completed;
 }
 
 // The classes of the points, in enum order.
@@ -152,7 +158,7 @@ std::vector<double> gridEdges(const std::vector<double>& v, double single_half_w
 }
 
 bool isBorderline(const StatePointResult& p) {
-  return p.status == "completed" && std::abs(p.confidence) < 2;
+  return p.status == analysis::RunStatus::Completed && std::abs(p.confidence) < 2;
 }
 
 // ---------------------------------------------------------------- shared pieces
@@ -386,12 +392,10 @@ Canvas circulationFigure(const std::vector<StatePointResult>& points, const Swee
 
 namespace {
 
-enum class Tangential { With, Against, None };
+using analysis::Tangential;
 
 Tangential tangentialOf(const StatePointResult& p) {
-  if (p.tangential == "with") return Tangential::With;
-  if (p.tangential == "against") return Tangential::Against;
-  return Tangential::None;
+  return p.tangential.value_or(Tangential::None);
 }
 
 const Rgba kMarkerInk{25, 25, 25, 255};

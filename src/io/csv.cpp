@@ -232,7 +232,7 @@ CsvTable readCsv(const std::string& path) {
   return t;
 }
 
-std::string csvLabel(const std::string& text) {
+std::string csvLabel(std::string_view text) {
   std::string out;
   for (char c : text) out += (c == ',' || c == '\n' || c == '"') ? ';' : c;
   return out.empty() ? "-" : out;

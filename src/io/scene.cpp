@@ -104,9 +104,8 @@ constexpr std::string_view kColourModes[] = {"uniform", "speed", "height",      
                                              "radial",  "spin",  "tracer-radius", "tracer-height"};
 constexpr std::string_view kTimeMappings[] = {"real-time", "slow-motion", "time-lapse",
                                               "stroboscopic"};
-constexpr std::string_view kMethods[] = {"event-driven", "dem"};
+constexpr auto& kMethods = analysis::EnumNames<Method>::names;
 constexpr std::string_view kOverlays[] = {"none", "bottom-arrows", "section"};
-// Not an enum: checked here so a typo fails before the run, stored as the name.
 constexpr std::string_view kFidelities[] = {"", "preview", "figure", "measurement"};
 constexpr std::string_view kDemModels[] = {"linear", "hertz"};
 constexpr std::string_view kTrajectories[] = {"none", "extxyz", "lammps",
@@ -118,6 +117,7 @@ static_assert(std::size(kColourModes) == std::size_t(render::ColourMode::TracerH
 static_assert(std::size(kTimeMappings) == std::size_t(render::TimeMapping::Stroboscopic) + 1);
 static_assert(std::size(kOverlays) == std::size_t(render::Overlay::Section) + 1);
 static_assert(std::size(kMethods) == std::size_t(Method::Dem) + 1);
+static_assert(std::size(kFidelities) == std::size_t(Fidelity::Measurement) + 1);
 
 struct KeyDesc {
   std::string_view section;  // "" = top level
@@ -175,7 +175,7 @@ const KeyDesc kKeys[] = {
     {"run", "initial", Kind::Path, PF_FIELD(run.initial), anyValue(), ""},
     {"run", "initial_frame", Kind::Int, PF_FIELD(run.initial_frame), atLeast(-1), ""},
     {"run", "fill_fraction", Kind::Real, PF_FIELD(run.fill_fraction), openClosed(0, 0.5), ""},
-    {"run", "fidelity", Kind::Enum, PF_FIELD(run.fidelity), anyValue(), "", 0, kFidelities},
+    {"run", "fidelity", Kind::Enum, PF_ENUM(run.fidelity), anyValue(), "", 0, kFidelities},
     {"run", "error_target", Kind::Real, PF_FIELD(run.error_target), atLeast(0), "rad/s"},
     {"run", "chart", Kind::Text, PF_FIELD(run.chart), anyValue(), ""},
     // [engine]
@@ -648,7 +648,8 @@ Raw decode(const KeyDesc& k, const toml::node& node, std::string where, const fs
       r.text = node.as_string()->get();
       if (r.text.empty())
         fail(r.where, fullName(k) + " = \"\" is not valid: expected \"random\" or a file path");
-      if (r.text != "random") {  // absolute: the resolved scene then reads the same anywhere
+      if (r.text !=
+          RunConfig::kRandomInitial) {  // absolute: the resolved scene then reads the same anywhere
         std::error_code ec;
         const fs::path p = fs::absolute(dir / r.text, ec);
         r.text = (ec ? dir / r.text : p).lexically_normal().generic_string();
@@ -936,6 +937,10 @@ Scene parseTop(const std::string& text, const std::string& source,
 }
 
 }  // namespace
+
+std::string_view fidelityName(Fidelity fidelity) {
+  return kFidelities[static_cast<std::size_t>(fidelity)];
+}
 
 Scene loadScene(const std::string& path, const std::vector<std::string>& overrides) {
   const auto text = readFile(path);

@@ -76,9 +76,8 @@ struct TextField {
   std::string StatePointResult::*member;
 };
 const TextField kTexts[] = {
-    {"status", &StatePointResult::status},         {"regime", &StatePointResult::regime},
-    {"tangential", &StatePointResult::tangential}, {"radial", &StatePointResult::radial},
-    {"failure", &StatePointResult::failure},       {"reason", &StatePointResult::reason},
+    {"failure", &StatePointResult::failure},
+    {"reason", &StatePointResult::reason},
     {"thumbnail", &StatePointResult::thumbnail},
 };
 
@@ -174,6 +173,10 @@ void writeStatePointResult(const std::string& path, const StatePointResult& r,
   std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(scene_hash));
   s << "scene_hash = \"" << hash << "\"\n";
   s << "periods = " << r.periods << "\n";
+  s << "status = " << tomlQuote(analysis::nameOf(r.status)) << "\n";
+  s << "regime = " << tomlQuote(analysis::nameOf(r.regime)) << "\n";
+  s << "tangential = " << tomlQuote(analysis::nameOf(r.tangential)) << "\n";
+  s << "radial = " << tomlQuote(analysis::nameOf(r.radial)) << "\n";
   for (const TextField& f : kTexts) s << f.name << " = " << tomlQuote(r.*f.member) << "\n";
   for (const NumberField& f : kNumbers) s << f.name << " = " << tomlNumber(r.*f.member) << "\n";
   writeFileAtomic(path, s.str());
@@ -200,11 +203,23 @@ std::optional<StoredResult> readStatePointResult(const std::string& path) {
   const auto periods = t["periods"].value<std::int64_t>();
   if (!periods) throw missing("periods");
   out.result.periods = static_cast<int>(*periods);
-  for (const TextField& f : kTexts) {
-    const auto v = t[f.name].value<std::string>();
-    if (!v) throw missing(f.name);
-    out.result.*f.member = *v;
+  auto text = [&](const char* key) {
+    const auto v = t[key].value<std::string>();
+    if (!v) throw missing(key);
+    return *v;
+  };
+  const std::string status = text("status"), regime = text("regime"),
+                    tangential = text("tangential"), radial = text("radial");
+  try {
+    out.result.status = analysis::parseName<analysis::RunStatus>(status, path, "status");
+    out.result.regime = analysis::parseOptionalName<analysis::Regime>(regime, path, "regime");
+    out.result.tangential =
+        analysis::parseOptionalName<analysis::Tangential>(tangential, path, "tangential");
+    out.result.radial = analysis::parseOptionalName<analysis::Radial>(radial, path, "radial");
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + "; delete the file to have the point simulated again");
   }
+  for (const TextField& f : kTexts) out.result.*f.member = text(f.name);
   // Numbers a file of an older panflow lacks read as NaN (not measured).
   for (const NumberField& f : kNumbers) {
     const toml::node* node = t.get(f.name);
@@ -232,8 +247,9 @@ void writeSweepCsv(const std::string& path, const std::vector<StatePointResult>&
   s << "\n";
   for (const StatePointResult& p : points) {
     s << formatCsvNumber(p.frequency) << "," << formatCsvNumber(p.alpha_deg) << ","
-      << csvLabel(p.status) << "," << csvLabel(p.regime) << "," << csvLabel(p.tangential) << ","
-      << csvLabel(p.radial) << "," << p.periods;
+      << csvLabel(analysis::nameOf(p.status)) << "," << csvLabel(analysis::nameOf(p.regime)) << ","
+      << csvLabel(analysis::nameOf(p.tangential)) << "," << csvLabel(analysis::nameOf(p.radial))
+      << "," << p.periods;
     for (const NumberField& f : kNumbers)
       if (f.in_csv && f.member != &StatePointResult::frequency &&
           f.member != &StatePointResult::alpha_deg)

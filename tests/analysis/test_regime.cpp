@@ -11,7 +11,6 @@
 
 using namespace panflow;
 using namespace panflow::analysis;
-using Regime = Classification::Regime;
 
 namespace {
 
@@ -115,9 +114,9 @@ RunSeries run(double wt, double wr, double temperature, double far, unsigned see
 TEST(RegimeClassify, SolidBedWithoutRollIsHeap) {
   const auto c = classify({run(0.5, 0.0, 0.005, 0.0, 1)});
   EXPECT_EQ(c.regime, Regime::Heap);
-  EXPECT_STREQ(regimeName(c.regime), "heap");
-  EXPECT_EQ(c.tangential, "with");
-  EXPECT_EQ(c.radial, "none");
+  EXPECT_EQ(nameOf(c.regime), "heap");
+  EXPECT_EQ(c.tangential, Tangential::With);
+  EXPECT_EQ(c.radial, Radial::None);
   EXPECT_GT(c.confidence, 2.0);
   EXPECT_LT(c.fluid_margin, -2.0);
   EXPECT_NE(c.reason.find("solid-like"), std::string::npos);
@@ -126,9 +125,9 @@ TEST(RegimeClassify, SolidBedWithoutRollIsHeap) {
 TEST(RegimeClassify, FluidizedBedWithRollIsToroidal) {
   const auto c = classify({run(-0.3, -1.0, 0.3, 0.01, 3)});
   EXPECT_EQ(c.regime, Regime::Toroidal);
-  EXPECT_STREQ(regimeName(c.regime), "toroidal");
-  EXPECT_EQ(c.radial, "inward");
-  EXPECT_EQ(c.tangential, "against");
+  EXPECT_EQ(nameOf(c.regime), "toroidal");
+  EXPECT_EQ(c.radial, Radial::Inward);
+  EXPECT_EQ(c.tangential, Tangential::Against);
   EXPECT_GT(c.confidence, 2.0);
   EXPECT_NE(c.reason.find("fluidized"), std::string::npos);
 }
@@ -171,7 +170,7 @@ TEST(RegimeClassify, FluidizationAtItsThresholdIsBorderline) {
 TEST(RegimeClassify, GasAndItsThreshold) {
   const auto c = classify({run(0.0, 0.0, 2.0, 0.5, 13)});
   EXPECT_EQ(c.regime, Regime::Gas);
-  EXPECT_STREQ(regimeName(c.regime), "gas");
+  EXPECT_EQ(nameOf(c.regime), "gas");
   EXPECT_GT(c.confidence, 2.0);
   ClassifierOptions o;
   o.gas_far_fraction = 0.7;
@@ -183,7 +182,7 @@ TEST(RegimeClassify, OneRollIsNotTwoRolls) {
   const double zones[3][2] = {{-0.02, -0.03}, {0.0, 0.001}, {0.02, 0.03}};
   const auto c = classify({run(0.0, 1.0, 0.3, 0.0, 15, 0.1, zones)});
   EXPECT_EQ(c.regime, Regime::Toroidal);
-  EXPECT_EQ(c.radial, "outward");
+  EXPECT_EQ(c.radial, Radial::Outward);
   EXPECT_LT(c.two_roll_margin, 0.0);
 }
 
@@ -192,7 +191,7 @@ TEST(RegimeClassify, RollsSideBySideAreTwoRolls) {
   const double zones[3][2] = {{-0.02, 0.02}, {0.0, 0.0}, {0.02, -0.02}};
   const auto c = classify({run(0.0, 0.0, 0.3, 0.0, 17, 0.1, zones)});
   EXPECT_EQ(c.regime, Regime::TwoRoll);
-  EXPECT_STREQ(regimeName(c.regime), "two-roll");
+  EXPECT_EQ(nameOf(c.regime), "two-roll");
   EXPECT_GT(c.confidence, 0.0);
   EXPECT_NE(c.reason.find("with radius"), std::string::npos);
 }
@@ -219,7 +218,7 @@ TEST(RegimeClassify, ReplicasThatDisagreeMakeABorderlineCall) {
 
 TEST(RegimeClassify, TangentialNoneWhenIndistinguishable) {
   const auto c = classify({run(0.0, 0.0, 0.005, 0.0, 25)});
-  EXPECT_EQ(c.tangential, "none");
+  EXPECT_EQ(c.tangential, Tangential::None);
 }
 
 TEST(RegimeClassify, NoRunsThrows) {

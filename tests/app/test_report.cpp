@@ -94,7 +94,9 @@ TEST(Report, ASweepPageCarriesItsPointsTextOnlyAsEscapedData) {
   for (double alpha : {0.0, 144.0}) {
     panflow::analysis::StatePointResult p;
     p.frequency = 25, p.alpha_deg = alpha;
-    p.regime = "heap", p.tangential = "with", p.radial = "none";
+    p.regime = panflow::analysis::Regime::Heap;
+    p.tangential = panflow::analysis::Tangential::With;
+    p.radial = panflow::analysis::Radial::None;
     p.confidence = 4, p.periods = 12;
     p.omega_t = 1.5, p.omega_t_se = 0.1, p.omega_r = 0.01, p.omega_r_se = 0.02;
     p.reason = "</script><script>alert(1)</script> & <b>";

@@ -4,7 +4,6 @@
 #include <spawn.h>
 
 #include <chrono>
-#include <set>
 #include <thread>
 
 #include "cli_helpers.hpp"
@@ -44,15 +43,14 @@ TEST(Sweep, TinyGridWritesEveryPointCsvAndFigures) {
   const auto rows = lines(csvTable(out / "sweep.csv"));
   ASSERT_EQ(rows.size(), 5u);
   const double expected[4][2] = {{10, 0}, {10, 144}, {25, 0}, {25, 144}};
-  const std::set<std::string> regimes{"heap", "toroidal", "two-roll", "gas", "borderline"};
   for (int i = 0; i < 4; ++i) {
     const auto stored = panflow::io::readStatePointResult(
         (out / "points" / (panflow::io::statePointStem(expected[i][0], expected[i][1]) + ".toml"))
             .string());
     ASSERT_TRUE(stored);
     const auto& p = stored->result;
-    EXPECT_EQ(p.status, "completed");
-    EXPECT_TRUE(regimes.count(p.regime)) << p.regime;
+    EXPECT_EQ(p.status, panflow::analysis::RunStatus::Completed);
+    ASSERT_TRUE(p.regime.has_value());
     EXPECT_FALSE(p.reason.empty());
     EXPECT_GT(p.periods, 3);
     EXPECT_GT(p.omega_t_se, 0);
@@ -61,7 +59,7 @@ TEST(Sweep, TinyGridWritesEveryPointCsvAndFigures) {
     prefix += ",";
     prefix += panflow::io::formatCsvNumber(expected[i][1]);
     prefix += ",completed,";
-    prefix += p.regime;
+    prefix += panflow::analysis::nameOf(p.regime);
     prefix += ",";
     EXPECT_EQ(rows[i + 1].rfind(prefix, 0), 0u) << rows[i + 1];
     EXPECT_NE(rows[i + 1].find(panflow::io::formatCsvNumber(p.omega_t)), std::string::npos);

@@ -67,10 +67,15 @@ int countColour(const Image& image, const Rect& r, Rgba colour) {
   return n;
 }
 
+// Methods and statuses by their file names ("dem", "failed").
+analysis::Method methodNamed(const std::string& name) {
+  return analysis::parseName<analysis::Method>(name, "test", "method");
+}
+
 ChartEntry entry(const std::string& point, const std::string& setting, const std::string& method,
                  double cost, double e_t, double e_r, double e_h_m, double e_az) {
   ChartEntry e;
-  e.point = point, e.setting = setting, e.method = method;
+  e.point = point, e.setting = setting, e.method = methodNamed(method);
   e.frequency = point == "heap" ? 12 : 25.5;
   e.alpha_deg = point == "heap" ? 30 : 144;
   e.cost = cost;
@@ -90,7 +95,7 @@ ChartEntry reference(const std::string& point, double cost) {
 ChartEntry failedEntry(const std::string& point, const std::string& setting,
                        const std::string& method, double cost, const std::string& kind) {
   ChartEntry e = entry(point, setting, method, cost, 0.07, 0.03, 0.002, 4);
-  e.status = "failed", e.failure_kind = kind;
+  e.status = analysis::RunStatus::Failed, e.failure_kind = kind;
   return e;
 }
 
@@ -309,7 +314,8 @@ TEST(ChartFigure, RejectsWhatItCannotDraw) {
 StabilityCell cell(double f, const std::string& setting, const std::string& method,
                    const std::string& status, const std::string& kind = "") {
   StabilityCell c;
-  c.frequency = f, c.setting = setting, c.method = method, c.status = status;
+  c.frequency = f, c.setting = setting, c.method = methodNamed(method);
+  c.status = analysis::parseName<analysis::StabilityStatus>(status, "test", "status");
   c.failure_kind = kind;
   return c;
 }
@@ -357,11 +363,11 @@ TEST(StabilityMap, RowsGroupedByMethodAndColumnsByFrequency) {
   EXPECT_EQ(l.frequencies, (std::vector<double>{10, 20, 30}));
   ASSERT_EQ(l.rows.size(), 5u);
   EXPECT_TRUE(l.rows[0].header());
-  EXPECT_EQ(l.rows[0].method, "event-driven");
+  EXPECT_EQ(l.rows[0].method, analysis::Method::EventDriven);
   EXPECT_EQ(l.rows[1].setting, "ed e_b = 0.5");
   EXPECT_EQ(l.rows[2].setting, "ed e_b = 0.9");
   EXPECT_TRUE(l.rows[3].header());
-  EXPECT_EQ(l.rows[3].method, "dem");
+  EXPECT_EQ(l.rows[3].method, analysis::Method::Dem);
   EXPECT_EQ(l.rows[4].setting, "dem dt = tc/10");
   // Rows top-down, columns left to right, cells tiling the plot.
   for (int r = 1; r < 5; ++r) EXPECT_EQ(l.cell(r, 0).y, l.cell(r - 1, 0).bottom());
@@ -375,7 +381,7 @@ TEST(StabilityMap, RowsGroupedByMethodAndColumnsByFrequency) {
   EXPECT_EQ(l.axes.xTickLabels(), (std::vector<std::string>{"10", "20", "30"}));
   EXPECT_EQ(l.cellIndex(1, 1), 2);
   EXPECT_EQ(l.cellIndex(2, 2), -1);
-  EXPECT_EQ(l.rowOf("dem", "dem dt = tc/10"), 4);
+  EXPECT_EQ(l.rowOf(analysis::Method::Dem, "dem dt = tc/10"), 4);
 }
 
 TEST(StabilityMap, CellsFilledByStatus) {
@@ -470,8 +476,8 @@ TEST(ChartSamples, WritesSampleFigures) {
                            points[p].ref_cost * settings[s].cost_factor * (1 + 0.2 * p), 0.012 * k,
                            0.005 * k, 0.15 * k * kSigma, 3 * k);
       e.frequency = points[p].f, e.alpha_deg = points[p].alpha;
-      if (p == 2 && s == 3) e.status = "failed", e.failure_kind = "overlap";
-      if (p == 2 && s == 0) e.status = "failed", e.failure_kind = "storm";
+      if (p == 2 && s == 3) e.status = analysis::RunStatus::Failed, e.failure_kind = "overlap";
+      if (p == 2 && s == 0) e.status = analysis::RunStatus::Failed, e.failure_kind = "storm";
       if (p == 0 && s == 4) e.same_regime = false;
       if (p == 1 && s == 1) e.error_azimuth_deg = kNaN;
       entries.push_back(e);

@@ -20,15 +20,17 @@ namespace {
 
 using analysis::StatePointResult;
 
-StatePointResult point(double f, double alpha, const std::string& regime, const std::string& radial,
-                       double omega_t) {
+using analysis::Radial;
+using analysis::Regime;
+
+StatePointResult point(double f, double alpha, Regime regime, Radial radial, double omega_t) {
   StatePointResult p;
   p.frequency = f, p.alpha_deg = alpha;
   p.regime = regime, p.radial = radial;
   p.omega_t = omega_t, p.omega_t_se = 0.01;
-  p.omega_r = radial == "inward" ? -0.3 : radial == "outward" ? 0.3 : 0.0;
+  p.omega_r = radial == Radial::Inward ? -0.3 : radial == Radial::Outward ? 0.3 : 0.0;
   p.omega_r_se = 0.02;
-  p.tangential = "with";
+  p.tangential = analysis::Tangential::With;
   p.confidence = 5;  // clear calls: no hatching
   return p;
 }
@@ -36,10 +38,12 @@ StatePointResult point(double f, double alpha, const std::string& regime, const 
 // A 3 x 3 grid (f 10, 20, 30; alpha 0, 90, 180) of mixed regimes, omega_t > 0
 // everywhere (no omega_t = 0 line over the cells), one node left out.
 std::vector<StatePointResult> grid() {
-  const char* regimes[3][3] = {
-      {"heap", "toroidal", "gas"}, {"toroidal", "heap", "toroidal"}, {"gas", "toroidal", "heap"}};
-  const char* radials[3][3] = {
-      {"none", "inward", "none"}, {"outward", "none", "inward"}, {"none", "outward", "none"}};
+  const Regime regimes[3][3] = {{Regime::Heap, Regime::Toroidal, Regime::Gas},
+                                {Regime::Toroidal, Regime::Heap, Regime::Toroidal},
+                                {Regime::Gas, Regime::Toroidal, Regime::Heap}};
+  const Radial radials[3][3] = {{Radial::None, Radial::Inward, Radial::None},
+                                {Radial::Outward, Radial::None, Radial::Inward},
+                                {Radial::None, Radial::Outward, Radial::None}};
   std::vector<StatePointResult> pts;
   for (int fi = 0; fi < 3; ++fi)
     for (int ai = 0; ai < 3; ++ai) {

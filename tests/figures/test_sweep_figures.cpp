@@ -45,13 +45,16 @@ int px(double v) {
   return static_cast<int>(std::lround(v));
 }
 
+// Regime and directions by their file names ("toroidal", "inward", "with").
 StatePointResult point(double f, double alpha, const std::string& regime = "heap",
                        const std::string& radial = "none", double omega_t = 0,
                        const std::string& tangential = "none") {
   StatePointResult p;
   p.frequency = f, p.alpha_deg = alpha;
-  p.regime = regime, p.radial = radial;
-  p.omega_t = omega_t, p.tangential = tangential;
+  p.regime = analysis::parseName<analysis::Regime>(regime, "test point", "regime");
+  p.radial = analysis::parseName<analysis::Radial>(radial, "test point", "radial");
+  p.omega_t = omega_t;
+  p.tangential = analysis::parseName<analysis::Tangential>(tangential, "test point", "tangential");
   p.confidence = 5;  // a clear call
   return p;
 }
@@ -59,7 +62,7 @@ StatePointResult point(double f, double alpha, const std::string& regime = "heap
 StatePointResult failed(double f, double alpha) {
   StatePointResult p;
   p.frequency = f, p.alpha_deg = alpha;
-  p.status = "failed", p.failure = "energy drift";
+  p.status = analysis::RunStatus::Failed, p.failure = "energy drift";
   return p;
 }
 
@@ -562,17 +565,18 @@ std::vector<StatePointResult> sampleSweep(const std::vector<double>& fs,
       p.omega_t_se = 0.03 + 0.002 * f;
       p.omega_r = (f > 15 ? 0.2 : 0.01) * std::sin(rad - degToRad(20));
       p.omega_r_se = 0.02;
-      p.tangential = std::abs(p.omega_t) < 3 * p.omega_t_se ? "none"
-                     : p.omega_t > 0                        ? "with"
-                                                            : "against";
+      p.tangential = std::abs(p.omega_t) < 3 * p.omega_t_se ? analysis::Tangential::None
+                     : p.omega_t > 0                        ? analysis::Tangential::With
+                                                            : analysis::Tangential::Against;
       if (f > 46) {
-        p.regime = "gas", p.radial = "none";
+        p.regime = analysis::Regime::Gas, p.radial = analysis::Radial::None;
       } else if (std::abs(p.omega_r) > std::max(3 * p.omega_r_se, 0.05)) {
-        p.regime = "toroidal", p.radial = p.omega_r > 0 ? "outward" : "inward";
+        p.regime = analysis::Regime::Toroidal,
+        p.radial = p.omega_r > 0 ? analysis::Radial::Outward : analysis::Radial::Inward;
       } else if (f > 15 && std::abs(p.omega_r) > 0.04) {
-        p.regime = "toroidal", p.radial = "none";
+        p.regime = analysis::Regime::Toroidal, p.radial = analysis::Radial::None;
       } else {
-        p.regime = "heap", p.radial = "none";
+        p.regime = analysis::Regime::Heap, p.radial = analysis::Radial::None;
       }
       pts.push_back(p);
     }

@@ -67,9 +67,9 @@ TEST(SweepResult, RoundTripsEveryValueExactly) {
   analysis::StatePointResult r;
   r.frequency = 23.4;
   r.alpha_deg = 144;
-  r.regime = "toroidal";
-  r.tangential = "against";
-  r.radial = "inward";
+  r.regime = analysis::Regime::Toroidal;
+  r.tangential = analysis::Tangential::Against;
+  r.radial = analysis::Radial::Inward;
   r.reason = "omega_r = -1.5 \"quoted\"\nsecond line";
   r.omega_t = -2.2345678901234567;
   r.omega_r_se = 1.0 / 3;
@@ -87,7 +87,10 @@ TEST(SweepResult, RoundTripsEveryValueExactly) {
   ASSERT_TRUE(back);
   EXPECT_EQ(back->scene_hash, 0xfedcba9876543210ull);
   EXPECT_EQ(back->result.reason, r.reason);
-  EXPECT_EQ(back->result.regime, "toroidal");
+  EXPECT_EQ(back->result.status, analysis::RunStatus::Completed);
+  EXPECT_EQ(back->result.regime, analysis::Regime::Toroidal);
+  EXPECT_EQ(back->result.tangential, analysis::Tangential::Against);
+  EXPECT_EQ(back->result.radial, analysis::Radial::Inward);
   EXPECT_EQ(back->result.omega_t, r.omega_t);  // bit for bit
   EXPECT_EQ(back->result.omega_r_se, r.omega_r_se);
   EXPECT_TRUE(std::isnan(back->result.granular_temperature));
@@ -115,13 +118,51 @@ TEST(SweepResult, CorruptFileIsAnErrorNamingIt) {
   fs::remove(path);
 }
 
+TEST(SweepResult, AFailedPointReadsBackWithoutARegime) {
+  analysis::StatePointResult r;
+  r.status = analysis::RunStatus::Failed;
+  r.failure = "[storm] too many events";
+  const fs::path path =
+      fs::temp_directory_path() / ("panflow_failed_" + std::to_string(getpid()) + ".toml");
+  io::writeStatePointResult(path.string(), r, 1);
+  const auto back = io::readStatePointResult(path.string());
+  fs::remove(path);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->result.status, analysis::RunStatus::Failed);
+  EXPECT_FALSE(back->result.regime.has_value());
+  EXPECT_FALSE(back->result.tangential.has_value());
+  EXPECT_FALSE(back->result.radial.has_value());
+}
+
+TEST(SweepResult, AnUnknownRegimeIsAnErrorNamingFileKeyValueAndTheValidNames) {
+  analysis::StatePointResult r;
+  r.regime = analysis::Regime::Heap;
+  const fs::path path =
+      fs::temp_directory_path() / ("panflow_regime_" + std::to_string(getpid()) + ".toml");
+  io::writeStatePointResult(path.string(), r, 1);
+  std::string text = slurp(path);
+  const std::string line = "regime = \"heap\"";
+  ASSERT_NE(text.find(line), std::string::npos) << text;
+  text.replace(text.find(line), line.size(), "regime = \"heaps\"");
+  std::ofstream(path) << text;
+  try {
+    io::readStatePointResult(path.string());
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path.string() + ": regime = \"heaps\""), std::string::npos) << what;
+    EXPECT_NE(what.find("heap, toroidal, two-roll, gas, borderline"), std::string::npos) << what;
+  }
+  fs::remove(path);
+}
+
 TEST(SweepCsv, HasNoWallTimeAndOneRowPerPoint) {
   std::vector<analysis::StatePointResult> points(2);
   points[0].frequency = 8;
-  points[0].regime = "heap";
+  points[0].regime = analysis::Regime::Heap;
   points[0].wall_seconds = 1.25;
   points[1].frequency = 50;
-  points[1].status = "failed";
+  points[1].status = analysis::RunStatus::Failed;
   const fs::path path =
       fs::temp_directory_path() / ("panflow_sweep_" + std::to_string(getpid()) + ".csv");
   io::writeSweepCsv(path.string(), points);

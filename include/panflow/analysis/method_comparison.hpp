@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "panflow/analysis/outcomes.hpp"
+
 namespace panflow::analysis {
 
 // One (state point, setting) run compared with the state point's long exact
@@ -14,10 +16,10 @@ struct ChartEntry {
   std::string point;  // state point label, e.g. "toroidal inward"
   double frequency = 0, alpha_deg = 0;
   std::string setting;  // e.g. "dem dt = tc/10", "event-driven root tol 1e-6"
-  std::string method;   // "event-driven" | "dem"
+  Method method = Method::EventDriven;
   bool is_reference = false;
-  std::string status = "completed";  // "completed" | "failed"
-  std::string failure_kind;          // PhysicsError kind when failed ("storm", "overlap", ...)
+  RunStatus status = RunStatus::Completed;  // Completed or Failed
+  std::string failure_kind;  // PhysicsError kind when failed ("storm", "overlap", ...)
   // Cost: wall seconds per simulated second; events (event-driven) or time
   // steps (DEM) per wall second.
   double cost = 0, work_rate = 0;
@@ -36,11 +38,11 @@ struct ChartEntry {
 struct StabilityCell {
   double frequency = 0;
   std::string setting;  // row label, e.g. "event-driven, e_b = 0.5"
-  std::string method;   // "event-driven" | "dem"
-  // "valid" (completed, diagnostics quiet), "slow" (completed, but the cost
+  Method method = Method::EventDriven;
+  // Valid (completed, diagnostics quiet), Slow (completed, but the cost
   // exceeds the limit the run was given, e.g. event rates exploding),
-  // "failed" (stopped with a diagnosis).
-  std::string status = "valid";
+  // Failed (stopped with a diagnosis).
+  StabilityStatus status = StabilityStatus::Valid;
   std::string failure_kind;  // "storm", "overlap", "energy", "escape", "nan", ...
   std::string note;          // one line: the diagnosis or the cost
   double cost = 0;           // wall seconds per simulated second

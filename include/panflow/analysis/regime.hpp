@@ -50,6 +50,7 @@
 #include <vector>
 
 #include "panflow/analysis/measures.hpp"
+#include "panflow/analysis/outcomes.hpp"
 
 namespace panflow::analysis {
 
@@ -91,17 +92,15 @@ struct ClassifierOptions {
 };
 
 struct Classification {
-  enum class Regime { Heap, Toroidal, TwoRoll, Gas, Borderline } regime = Regime::Heap;
-  std::string tangential, radial;  // "with"/"against"/"none", "outward"/"inward"/"none"
-  double confidence = 0;           // see header comment
+  Regime regime = Regime::Heap;
+  Tangential tangential = Tangential::None;
+  Radial radial = Radial::None;
+  double confidence = 0;                                        // see header comment
   BlockStats omega_t, omega_r, far_fraction, temperature;       // temperature in units of g sigma
   BlockStats zones[RadialZones::kLayers][RadialZones::kRings];  // [m/s]; blocks 0: not measured
   double gas_margin = 0, fluid_margin = 0, radial_margin = 0, two_roll_margin = 0;
   std::string reason;  // the measures and thresholds that decided it
 };
-
-// "heap", "toroidal", "two-roll", "gas", "borderline"
-const char* regimeName(Classification::Regime regime);
 
 // Classifies from one or more runs of one state point. Throws InputError if
 // there is no run or a series is too short for the block count.

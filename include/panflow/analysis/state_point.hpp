@@ -3,25 +3,27 @@
 #pragma once
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "panflow/analysis/outcomes.hpp"
 
 namespace panflow::analysis {
 
 // One state point's measures after the transient (M4 protocol), with
 // block-averaged standard errors (regime.hpp), and its classification (M5).
 struct StatePointResult {
-  double frequency = 0;              // f [Hz]
-  double alpha_deg = 0;              // alpha [degrees]
-  std::string status = "completed";  // "completed" | "failed"
-  std::string failure;               // the diagnosis when failed
+  double frequency = 0;                     // f [Hz]
+  double alpha_deg = 0;                     // alpha [degrees]
+  RunStatus status = RunStatus::Completed;  // Completed or Failed
+  std::string failure;                      // the diagnosis when failed
 
-  // Classification (regime.hpp): "heap" | "toroidal" | "two-roll" | "gas" |
-  // "borderline" ("" if failed or not classified).
-  std::string regime;
-  std::string tangential;  // "with" | "against" | "none"
-  std::string radial;      // "outward" | "inward" | "none"
-  double confidence = 0;   // standard errors past the deciding threshold
+  // Classification (regime.hpp); none if failed or not classified.
+  std::optional<Regime> regime;
+  std::optional<Tangential> tangential;
+  std::optional<Radial> radial;
+  double confidence = 0;  // standard errors past the deciding threshold
   std::string reason;
 
   // Period-averaged circulation (M5) [rad/s]: mean and standard error.

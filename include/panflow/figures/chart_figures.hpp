@@ -6,7 +6,7 @@
 //     against the state point's reference (linear, from 0). In each panel:
 //     the reference's own +-2 standard errors as a shaded band from 0 to
 //     2 x reference_se; one marker per completed setting (shape by method:
-//     disc = event-driven, square = DEM, diamond = any other; colour per
+//     disc = event-driven, square = DEM; colour per
 //     setting, the same in every panel); the reference as a black star at
 //     its cost with error 0; a red outline around settings whose regime
 //     differs from the reference's; the Pareto front (points not dominated
@@ -24,6 +24,7 @@
 // panel (and out of its Pareto front).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,8 +44,8 @@ inline constexpr int kChartMeasures = 4;
 
 enum class MarkerShape { Disc, Square, Diamond, Star };
 
-// Disc for "event-driven", Square for "dem", Diamond otherwise.
-MarkerShape methodMarker(const std::string& method);
+// Disc for the event-driven method, Square for the DEM.
+MarkerShape methodMarker(analysis::Method method);
 // The colour of the setting with index i in ChartFigureLayout::settings:
 // Okabe & Ito's palette without yellow and vermillion (kept apart from the
 // red "regime differs" outline), then darker extras; cycles.
@@ -104,14 +105,12 @@ std::string chartRowTitle(const analysis::ChartEntry& entry);
 
 // ---------------------------------------------------------------- stability map
 
-enum class StabilityStatus { Valid, Slow, Failed, Missing };
+using analysis::StabilityStatus;
 
-// Valid (111,189,104) green, Slow (245,176,45) amber, Missing white; Failed:
-// a shade of red per kind (storm, overlap, energy, escape, nan, and one for
-// any other kind).
-Rgba stabilityColour(StabilityStatus status, const std::string& failure_kind = "");
-// A cell's status: "valid", "slow", "failed"; anything else counts as failed.
-StabilityStatus stabilityStatus(const analysis::StabilityCell& cell);
+// Valid (111,189,104) green, Slow (245,176,45) amber, none (a cell not run)
+// white; Failed: a shade of red per kind (storm, overlap, energy, escape,
+// nan, and one for any other kind).
+Rgba stabilityColour(std::optional<StabilityStatus> status, const std::string& failure_kind = "");
 // The code written in a failed cell: the kind itself when it fits in
 // max_width pixels at size px, else "ovl", "enrg", "esc" (or the first three,
 // then one letter of an unknown kind); "" if not even that fits.
@@ -128,7 +127,7 @@ struct StabilityMapInfo {
 
 // One row of the map, top to bottom: a method's header band or a setting.
 struct StabilityRow {
-  std::string method;
+  analysis::Method method = analysis::Method::EventDriven;
   std::string setting;  // empty for a header band
   bool header() const { return setting.empty(); }
 };
@@ -151,7 +150,7 @@ struct StabilityMapLayout {
                       static_cast<std::size_t>(column)];
   }
   // The row of (method, setting), -1 if none.
-  int rowOf(const std::string& method, const std::string& setting) const;
+  int rowOf(analysis::Method method, const std::string& setting) const;
 };
 
 // panflow::Error if cells is empty, a frequency is not finite, the width is

@@ -23,12 +23,12 @@
 //   Heap             heap                                  (238,220,178)  (166,124,42) sand
 //   ToroidalInward   toroidal, radial "inward" (omega_r<0)  (189,214,240)  (33,102,172) blue
 //   ToroidalOutward  toroidal, radial "outward" (omega_r>0) (250,196,170)  (196,72,32) orange-red
-//   ToroidalUnclear  toroidal, radial "none" (or other)    (221,204,236)  (118,72,156) violet
+//   ToroidalUnclear  toroidal, radial "none"               (221,204,236)  (118,72,156) violet
 //   Gas              gas                                   (200,232,196)  (46,132,62) green
 //   TwoRoll          two-roll                              (184,230,228)  (16,120,128) teal
 //   Borderline       borderline                            (246,238,160)  (150,128,20) yellow
-//   Failed           status != "completed", or an unknown  (222,222,222)  (110,110,110) grey,
-//                    regime string                                        with an X
+//   Failed           not completed, or not classified      (222,222,222)  (110,110,110) grey,
+//                                                                         with an X
 // Grid nodes without a point stay white.
 #pragma once
 

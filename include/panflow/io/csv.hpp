@@ -7,6 +7,7 @@
 #include <initializer_list>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "panflow/io/atomic_file.hpp"
@@ -36,7 +37,9 @@ class CsvWriter {
 
   // One row; throws panflow::Error if the value count differs from the
   // column count.
-  void row(std::initializer_list<double> values) { row(std::span<const double>(values.begin(), values.size())); }
+  void row(std::initializer_list<double> values) {
+    row(std::span<const double>(values.begin(), values.size()));
+  }
   void row(std::span<const double> values);
   void row(const std::vector<double>& values) { row(std::span<const double>(values)); }
 
@@ -55,7 +58,7 @@ class CsvWriter {
 
 // A text cell for the CSV files panflow writes without quoting: commas,
 // quotes and line breaks become ';', an empty text becomes '-'.
-std::string csvLabel(const std::string& text);
+std::string csvLabel(std::string_view text);
 
 // Shortest round-trip text of a double as CsvWriter writes it.
 std::string formatCsvNumber(double v);

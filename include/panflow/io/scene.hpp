@@ -10,11 +10,18 @@
 #include <utility>
 #include <vector>
 
+#include "panflow/analysis/outcomes.hpp"
 #include "panflow/dem/contact.hpp"
 #include "panflow/render/config.hpp"
 #include "panflow/sim/params.hpp"
 
 namespace panflow::io {
+
+// run.fidelity: a purpose instead of a method (app/fidelity.hpp); AsGiven
+// runs the scene as it is.
+enum class Fidelity { AsGiven, Preview, Figure, Measurement };
+// "" (AsGiven), "preview", "figure", "measurement": the scene file's names.
+std::string_view fidelityName(Fidelity fidelity);
 
 struct RunConfig {
   double settle_time = 0.1;         // [s] pan at rest, particles settle under gravity
@@ -24,13 +31,16 @@ struct RunConfig {
   std::string initial = "random";  // "random" or a snapshot file path
   long initial_frame = -1;         // frame of the snapshot file, -1 = last
   double fill_fraction = 0.35;     // random bed: volume fraction of the initial loose packing
-  // Purpose instead of a method (app/fidelity.hpp): "" runs the scene as
-  // given; "preview" | "figure" | "measurement" or error_target > 0 [rad/s]
+  // Purpose instead of a method (app/fidelity.hpp): AsGiven runs the scene
+  // as given; Preview | Figure | Measurement or error_target > 0 [rad/s]
   // pick the cheapest chart setting that meets it. chart: a chart.csv of
   // `panflow chart` ("" = the built-in one).
-  std::string fidelity;
+  Fidelity fidelity = Fidelity::AsGiven;
   double error_target = 0;
   std::string chart;
+  // A random bed settled from t = 0, rather than a saved frame.
+  bool randomInitial() const { return initial == kRandomInitial; }
+  static constexpr std::string_view kRandomInitial = "random";
 };
 
 struct OutputConfig {
@@ -42,8 +52,9 @@ struct OutputConfig {
   std::string trajectory = "none";
 };
 
-// engine.method, the simulation method a scene runs with.
-enum class Method { EventDriven, Dem };
+// engine.method, the simulation method a scene runs with (named in
+// analysis/outcomes.hpp, since results record it too).
+using Method = analysis::Method;
 
 struct Scene {
   std::string name;         // file stem, e.g. "default"
