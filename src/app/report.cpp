@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "panflow/core/error.hpp"
+#include "panflow/core/markup.hpp"
 #include "panflow/core/version.hpp"
 #include "panflow/figures/inline_svg.hpp"
 #include "panflow/figures/run_figures.hpp"
@@ -26,7 +27,6 @@ namespace panflow::app {
 
 namespace fs = std::filesystem;
 using analysis::StatePointResult;
-using figures::escapeMarkup;
 
 namespace {
 

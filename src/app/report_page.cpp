@@ -1,7 +1,7 @@
 #include "report_page.hpp"
 
+#include "panflow/core/markup.hpp"
 #include "panflow/core/version.hpp"
-#include "panflow/figures/inline_svg.hpp"
 
 namespace panflow::app {
 
@@ -214,16 +214,15 @@ std::string pageHead(const std::string& title) {
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
          "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
          "<meta name=\"generator\" content=\"panflow " +
-         figures::escapeMarkup(version()) + "\">\n<title>" + figures::escapeMarkup(title) +
-         "</title>\n<style>" + kStyle + "</style>\n</head>\n";
+         escapeMarkup(version()) + "\">\n<title>" + escapeMarkup(title) + "</title>\n<style>" +
+         kStyle + "</style>\n</head>\n";
 }
 
 std::string pageFooter(const std::string& provenance) {
   std::string s = "<footer><pre id=\"script-errors\"></pre>\n<p>Page written by panflow " +
-                  figures::escapeMarkup(version()) +
+                  escapeMarkup(version()) +
                   " (<code>panflow report</code>); it links only to files in this folder.";
-  if (!provenance.empty())
-    s += "<br>Made by: <code>" + figures::escapeMarkup(provenance) + "</code>";
+  if (!provenance.empty()) s += "<br>Made by: <code>" + escapeMarkup(provenance) + "</code>";
   return s + "</p></footer>\n";
 }
 

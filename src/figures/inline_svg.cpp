@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "panflow/core/error.hpp"
+#include "panflow/core/markup.hpp"
 
 namespace panflow::figures {
 
@@ -38,33 +39,6 @@ std::string prefixAfter(const std::string& text, const std::string& open,
 }
 
 }  // namespace
-
-std::string escapeMarkup(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 std::string inlineSvg(const std::string& svg, const std::string& id_prefix,
                       const std::string& extra_elements, const std::string& root_attributes) {

@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "panflow/core/error.hpp"
+#include "panflow/core/markup.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/sim/kinematics.hpp"
@@ -38,36 +39,6 @@ std::string quotable(std::string text) {
   for (char& c : text)
     if (c == '"' || c == '\n' || c == '\r') c = '\'';
   return text;
-}
-
-// XML attribute text: the five predefined entities.
-std::string xmlEscape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      case '\n':
-        out += ' ';
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 std::string frameNumber(std::size_t index) {
@@ -272,7 +243,7 @@ class VtkWriter final : public TrajectoryWriter {
       entry += "    <DataSet timestep=\"";
       appendReal(entry, f.time);
       entry += "\" part=\"" + std::to_string(part) + "\" file=\"" +
-               xmlEscape((frames_dir_.filename() / name).string()) + "\"/>\n";
+               escapeMarkup((frames_dir_.filename() / name).string()) + "\"/>\n";
     }
     pvd_.write(entry);
   }

@@ -159,12 +159,6 @@ TEST(InlineSvg, RejectsAPrefixThatIsNoIdAndADocumentWithoutSvg) {
             "<svg class=\"c\"><g id=\"p-a\"/><use href=\"#p-a\"/><rect/></svg>\n");
 }
 
-TEST(EscapeMarkup, EscapesEveryCharacterThatCouldStartMarkup) {
-  EXPECT_EQ(escapeMarkup("<a href=\"x\">Tom & 'Jerry'</a>"),
-            "&lt;a href=&quot;x&quot;&gt;Tom &amp; &#39;Jerry&#39;&lt;/a&gt;");
-  EXPECT_EQ(escapeMarkup("plain \u03c9 text"), "plain \u03c9 text");
-}
-
 RunMeasures series(std::size_t samples) {
   RunMeasures m;
   for (std::size_t i = 0; i < samples; ++i) {

@@ -33,9 +33,6 @@ std::string inlineSvg(const Canvas& figure, const std::string& id_prefix,
                       const std::string& extra_elements = "",
                       const std::string& root_attributes = "");
 
-// Text for SVG/HTML content and attribute values: & < > " ' escaped.
-std::string escapeMarkup(const std::string& text);
-
 // The phase diagram (sweep_figures.hpp) as inline SVG with one transparent
 // <rect class="cell"> over each point's cell (phaseDiagramCells), on top so
 // that a page can make the cells clickable:
