@@ -50,14 +50,13 @@ io::Scene loadScene(const SceneArgs& args) {
   return io::loadSceneOrDefault(args.scene, sets);
 }
 
-void addJobArgs(CLI::App& command, std::vector<std::string>& sets, int& jobs, std::string& out_dir,
-                bool& quiet, const std::string& out_help) {
-  command.add_option("--set", sets, "override a scene value for every run (repeatable)")
-      ->type_name("SECTION.KEY=VALUE");
-  command.add_option("--jobs,-j", jobs, "worker processes (default: the number of cores)")
-      ->check(CLI::NonNegativeNumber);
-  command.add_option("--out", out_dir, out_help);
-  command.add_flag("--quiet,-q", quiet, "no progress lines");
+void addQuietFlag(CLI::App& command, bool& progress, const std::string& help) {
+  command.add_flag_callback(
+      "--quiet,-q", [&progress] { progress = false; }, help);
+}
+
+void addSetOption(CLI::App& command, std::vector<std::string>& sets, const std::string& help) {
+  command.add_option("--set", sets, help)->type_name("SECTION.KEY=VALUE");
 }
 
 void addFormatArg(CLI::App& command, std::vector<std::string>& formats) {

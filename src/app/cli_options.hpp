@@ -26,9 +26,24 @@ void addSceneArgs(CLI::App& command, SceneArgs& args);
 // The scene file (or the built-in default) with the arguments applied.
 io::Scene loadScene(const SceneArgs& args);
 
-// The options every many-run job (sweep, chart, stability) takes.
-void addJobArgs(CLI::App& command, std::vector<std::string>& sets, int& jobs, std::string& out_dir,
-                bool& quiet, const std::string& out_help);
+// --quiet,-q: turns `progress` (a progress bar or progress lines) off.
+void addQuietFlag(CLI::App& command, bool& progress, const std::string& help = "no progress bar");
+
+// --set SECTION.KEY=VALUE, repeatable.
+void addSetOption(CLI::App& command, std::vector<std::string>& sets,
+                  const std::string& help = "override a scene value (repeatable)");
+
+// The options every many-run job (sweep, chart, stability) takes: --set for
+// every run, --jobs, --out (described by out_help) and --quiet, into the
+// job's options (its sets, jobs, out_dir and progress).
+template <typename JobOptions>
+void addJobArgs(CLI::App& command, JobOptions& options, const std::string& out_help) {
+  addSetOption(command, options.sets, "override a scene value for every run (repeatable)");
+  command.add_option("--jobs,-j", options.jobs, "worker processes (default: the number of cores)")
+      ->check(CLI::NonNegativeNumber);
+  command.add_option("--out", options.out_dir, out_help);
+  addQuietFlag(command, options.progress, "no progress lines");
+}
 
 // --format png|svg|pdf for the commands that write figures.
 void addFormatArg(CLI::App& command, std::vector<std::string>& formats);

@@ -7,7 +7,6 @@ namespace panflow::app {
 namespace {
 
 ChartOptions options;
-bool quiet = false;
 
 void addOptions(CLI::App& command) {
   command.add_option("SCENE", options.scenes,
@@ -22,12 +21,11 @@ void addOptions(CLI::App& command) {
   command.add_flag("--quick", options.quick,
                    "tiny configuration (300 particles, 2 points, 6 settings)");
   addFormatArg(command, options.formats);
-  addJobArgs(command, options.sets, options.jobs, options.out_dir, quiet,
+  addJobArgs(command, options,
              "output folder (default output/chart, or output/<scene>/chart for one SCENE)");
 }
 
 int run() {
-  options.progress = !quiet;
   options.self = selfPath();
   return chart(options);
 }

@@ -1,4 +1,5 @@
 // `panflow export`: the command line of exportSnapshots (export_cmd.hpp).
+#include "cli_options.hpp"
 #include "command.hpp"
 #include "export_cmd.hpp"
 #include "panflow/io/provenance.hpp"
@@ -7,7 +8,6 @@ namespace panflow::app {
 namespace {
 
 ExportOptions options;
-bool quiet = false;
 
 void addOptions(CLI::App& command) {
   command.add_option("SNAPSHOTS", options.snapshots, "snapshot file (.pfs)")->required();
@@ -18,11 +18,10 @@ void addOptions(CLI::App& command) {
                   "optional, negative counts from the end), e.g. ::10 or 100:; default all")
       ->type_name("START:STOP:STEP");
   command.add_option("--out", options.out_dir, "output folder (default: the snapshot file's)");
-  command.add_flag("--quiet,-q", quiet, "no progress bar");
+  addQuietFlag(command, options.progress);
 }
 
 int run() {
-  options.progress = !quiet;
   options.command_line = io::provenanceLine();
   return exportSnapshots(options);
 }

@@ -8,7 +8,6 @@ namespace {
 
 FigureOptions options;
 std::string kind;
-bool quiet = false;
 
 void addOptions(CLI::App& command) {
   command.add_option("SCENE", options.scene, "scene file (default: the built-in default scene)");
@@ -24,8 +23,7 @@ void addOptions(CLI::App& command) {
   command.add_option("--azimuth", options.azimuth_deg, "section azimuth in degrees (lab frame)");
   command.add_flag("--follow-normal", options.follow_normal,
                    "section turns with the azimuth of the pan normal");
-  command.add_option("--set", options.sets, "override a scene value (repeatable)")
-      ->type_name("SECTION.KEY=VALUE");
+  addSetOption(command, options.sets);
   command.add_option("--duration", options.duration, "driven time to simulate [s]")
       ->check(positiveNumber());
   command
@@ -35,11 +33,10 @@ void addOptions(CLI::App& command) {
       ->check(positiveNumber());
   command.add_option("--out", options.out_dir, "output folder");
   addFormatArg(command, options.formats);
-  command.add_flag("--quiet,-q", quiet, "no progress bar");
+  addQuietFlag(command, options.progress);
 }
 
 int run() {
-  options.progress = !quiet;
   options.kind = parseFigureKind(kind);
   return makeFigure(options);
 }

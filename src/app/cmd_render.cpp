@@ -1,4 +1,5 @@
 // `panflow render`: the command line of renderSnapshots (render_snapshots.hpp).
+#include "cli_options.hpp"
 #include "command.hpp"
 #include "render_snapshots.hpp"
 
@@ -6,19 +7,16 @@ namespace panflow::app {
 namespace {
 
 RenderOptions options;
-bool quiet = false;
 
 void addOptions(CLI::App& command) {
   command.add_option("SNAPSHOTS", options.snapshots, "snapshot file (.pfs)")->required();
   command.add_option("--scene", options.scene, "scene file to use instead of the embedded one");
-  command.add_option("--set", options.sets, "override a scene value (repeatable)")
-      ->type_name("SECTION.KEY=VALUE");
+  addSetOption(command, options.sets);
   command.add_option("--out", options.out_dir, "output folder (default: the snapshot file's)");
-  command.add_flag("--quiet,-q", quiet, "no progress bar");
+  addQuietFlag(command, options.progress);
 }
 
 int run() {
-  options.progress = !quiet;
   return renderSnapshots(options);
 }
 

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <string>
 
+#include "cli_options.hpp"
 #include "command.hpp"
 #include "report.hpp"
 
@@ -9,16 +10,16 @@ namespace panflow::app {
 namespace {
 
 std::string dir;
-bool quiet = false;
+bool announce = true;
 
 void addOptions(CLI::App& command) {
   command.add_option("DIR", dir, "the folder of a run or a sweep")->required();
-  command.add_flag("--quiet,-q", quiet, "no line naming the page");
+  addQuietFlag(command, announce, "no line naming the page");
 }
 
 int run() {
   const std::filesystem::path page = writeReport(dir);
-  if (!quiet) std::fprintf(stderr, "report: %s\n", page.string().c_str());
+  if (announce) std::fprintf(stderr, "report: %s\n", page.string().c_str());
   return 0;
 }
 

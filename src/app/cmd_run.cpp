@@ -13,13 +13,13 @@ namespace {
 
 SceneArgs scene_args;
 std::string out_dir;
-bool quiet = false, snapshots = false, serial = false, report = false;
+bool progress = true, snapshots = false, serial = false, report = false;
 
 void addOptions(CLI::App& command) {
   addSceneArgs(command, scene_args);
   command.add_option("--out", out_dir, "output folder (default output/<scene name>)");
   command.add_flag("--snapshots", snapshots, "also write snapshots.pfs");
-  command.add_flag("--quiet,-q", quiet, "no progress bar");
+  addQuietFlag(command, progress);
   command.add_flag("--report", report, "also write index.html, the run's report page");
   command.add_flag("--serial", serial,
                    "draw and encode each movie frame in turn with the engine, on one thread "
@@ -32,7 +32,7 @@ int run() {
   const io::Scene scene = loadScene(args);
   SimulateOptions options;
   options.out_dir = out_dir;
-  options.progress = !quiet;
+  options.progress = progress;
   options.wall_limit = scene_args.wall_limit;
   const auto threading = serial ? MovieThreading::Serial : MovieThreading::Pipelined;
   options.extra_sink = [&scene, threading](const sim::SimConfig& config, const std::string& out,
@@ -45,7 +45,7 @@ int run() {
     const std::filesystem::path page =
         writeReport(out_dir.empty() ? std::filesystem::path("output") / scene.name
                                     : std::filesystem::path(out_dir));
-    if (!quiet) std::fprintf(stderr, "report: %s\n", page.string().c_str());
+    if (progress) std::fprintf(stderr, "report: %s\n", page.string().c_str());
   }
   return code;
 }

@@ -8,13 +8,13 @@ namespace {
 
 SceneArgs scene_args;
 std::string out_dir;
-bool quiet = false;
+bool progress = true;
 int replicas = 1;
 
 void addOptions(CLI::App& command) {
   addSceneArgs(command, scene_args);
   command.add_option("--out", out_dir, "output folder (default output/<scene name>)");
-  command.add_flag("--quiet,-q", quiet, "no progress bar");
+  addQuietFlag(command, progress);
   command
       .add_option("--replicas", replicas,
                   "run the scene with K seeds (run.seed, run.seed + 1, ...) into replica-<k>/ "
@@ -26,7 +26,7 @@ int run() {
   const io::Scene scene = loadScene(scene_args);
   SimulateOptions options;
   options.out_dir = out_dir;
-  options.progress = !quiet;
+  options.progress = progress;
   options.wall_limit = scene_args.wall_limit;
   return replicas > 1 ? simulateReplicas(scene, options, replicas) : simulate(scene, options);
 }

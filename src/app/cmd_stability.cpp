@@ -7,7 +7,6 @@ namespace panflow::app {
 namespace {
 
 StabilityOptions options;
-bool quiet = false;
 
 void addOptions(CLI::App& command) {
   command.add_option("SCENE", options.scene, "scene file (default: the built-in default)");
@@ -26,12 +25,10 @@ void addOptions(CLI::App& command) {
       "--validate", options.validate,
       "validation mode in every run (overlaps and containment after every event; slow)");
   addFormatArg(command, options.formats);
-  addJobArgs(command, options.sets, options.jobs, options.out_dir, quiet,
-             "output folder (default output/<scene>/stability)");
+  addJobArgs(command, options, "output folder (default output/<scene>/stability)");
 }
 
 int run() {
-  options.progress = !quiet;
   options.self = selfPath();
   return stability(options);
 }

@@ -8,7 +8,7 @@ namespace panflow::app {
 namespace {
 
 SweepOptions options;
-bool quiet = false, no_thumbnails = false;
+bool no_thumbnails = false;
 double duration = -1;
 
 void addOptions(CLI::App& command) {
@@ -38,12 +38,10 @@ void addOptions(CLI::App& command) {
   command.add_flag("--report", options.report,
                    "also write index.html, the sweep's report page (when the grid is complete)");
   addFormatArg(command, options.formats);
-  addJobArgs(command, options.sets, options.jobs, options.out_dir, quiet,
-             "sweep folder (default output/<scene>/sweep)");
+  addJobArgs(command, options, "sweep folder (default output/<scene>/sweep)");
 }
 
 int run() {
-  options.progress = !quiet;
   options.thumbnails = !no_thumbnails;
   if (duration > 0) options.sets.push_back(io::setting("run.duration", duration));
   options.self = selfPath();
