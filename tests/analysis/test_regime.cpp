@@ -22,6 +22,14 @@ std::vector<double> noisy(double mean, double sd, int n, unsigned seed) {
   return v;
 }
 
+// One run's block statistics of a measure (10 blocks), as blockAverage
+// reports them.
+BlockStats blockStats(double mean, double standard_error) {
+  BlockStats b;
+  b.mean = mean, b.standard_error = standard_error, b.blocks = 10;
+  return b;
+}
+
 }  // namespace
 
 TEST(RegimeBlockAverage, ConstantSeriesHasZeroError) {
@@ -57,10 +65,7 @@ TEST(RegimeBlockAverage, TooShortThrows) {
 TEST(RegimeReplicas, SpreadBetweenSeedsDominatesTightBlockErrors) {
   // Two runs whose block errors are tiny but whose means differ: the error of
   // the mean is the seed-to-seed one, sd(1, 3) / sqrt(2) = 1.
-  BlockStats a, b;
-  a.mean = 1, a.standard_error = 0.1, a.blocks = 10;
-  b.mean = 3, b.standard_error = 0.1, b.blocks = 10;
-  const BlockStats c = combineReplicas({a, b});
+  const BlockStats c = combineReplicas({blockStats(1, 0.1), blockStats(3, 0.1)});
   EXPECT_DOUBLE_EQ(c.mean, 2.0);
   EXPECT_NEAR(c.replica_se, 1.0, 1e-12);
   EXPECT_NEAR(c.standard_error, 1.0, 1e-12);
@@ -70,10 +75,7 @@ TEST(RegimeReplicas, SpreadBetweenSeedsDominatesTightBlockErrors) {
 TEST(RegimeReplicas, AgreeingSeedsKeepTheWithinRunError) {
   // Two runs that agree by chance: the error is not smaller than the
   // within-run one, sqrt(0.3^2 + 0.4^2) / 2 = 0.25.
-  BlockStats a, b;
-  a.mean = 1, a.standard_error = 0.3, a.blocks = 10;
-  b.mean = 1, b.standard_error = 0.4, b.blocks = 10;
-  const BlockStats c = combineReplicas({a, b});
+  const BlockStats c = combineReplicas({blockStats(1, 0.3), blockStats(1, 0.4)});
   EXPECT_DOUBLE_EQ(c.replica_se, 0.0);
   EXPECT_NEAR(c.standard_error, 0.25, 1e-12);
   EXPECT_THROW(combineReplicas({}), InputError);

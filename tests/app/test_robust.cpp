@@ -57,6 +57,22 @@ bool anyTempFile(const fs::path& dir) {
   return false;
 }
 
+// A bed small enough for a run of a few hundredths of a second to be quick.
+const std::string kSmallBed = " --set physics.particles=50 --set 'physics.pan_radius=\"4 sigma\"'";
+
+// A short simulate with one more --set that should be refused up front.
+Result simulateSetting(const std::string& set, const fs::path& out) {
+  return panflow("simulate -q --duration 0.05 --set " + set + " --out " + out.string());
+}
+
+// What a stopped or refused run leaves: no measures, no snapshots, no
+// half-written temp files.
+void expectNoRunOutputs(const fs::path& out) {
+  EXPECT_FALSE(fs::exists(out / "measures.csv"));
+  EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
+  EXPECT_FALSE(anyTempFile(out));
+}
+
 // Processes whose command line mentions `text` (other than this test).
 int processesMentioning(const std::string& text) {
   int n = 0;
@@ -95,8 +111,7 @@ TEST(Robust, AbsurdButValidScenesAreRefusedUpFrontWithTheEstimate) {
         Case{"physics.pan_radius=1e6", "physics.pan_radius = 1e+06 m"},
         Case{"physics.orbit_radius=1e6", "physics.orbit_radius = 1e+06 m"},
         Case{"run.snapshot_interval=1e-300", "run.snapshot_interval = 1e-300 s over"}}) {
-    const Result r = panflow("simulate -q --duration 0.05 --set " + std::string(c.set) + " --out " +
-                             out.string());
+    const Result r = simulateSetting(c.set, out);
     EXPECT_EQ(r.status, 1) << c.set << ": " << r.output;
     EXPECT_NE(r.output.find(c.named), std::string::npos) << r.output;
   }
@@ -125,8 +140,7 @@ TEST(Robust, ScaleBreakingValuesAreRefusedWithTheRangeThisSceneAllows) {
              {"physics.pan_radius = 1999 sigma", "cells (at most 5e+08)", "engine.cell_factor"}},
         Case{"run.fill_fraction=1e-300",
              {"fill fraction 0.05 (run.fill_fraction = 1e-300 raised"}}}) {
-    const Result r = panflow("simulate -q --duration 0.05 --set " + std::string(c.set) + " --out " +
-                             out.string());
+    const Result r = simulateSetting(c.set, out);
     EXPECT_EQ(r.status, 1) << c.set << ": " << r.output;
     for (const char* text : c.named)
       EXPECT_NE(r.output.find(text), std::string::npos) << c.set << ": " << r.output;
@@ -216,9 +230,7 @@ TEST(Robust, ARunPastItsWallLimitStopsWithTheEstimate) {
   std::string summary = slurp(out / "summary.toml");
   EXPECT_NE(summary.find("status = \"failed\""), std::string::npos) << summary;
   EXPECT_NE(summary.find("[budget] wall time"), std::string::npos) << summary;
-  EXPECT_FALSE(fs::exists(out / "measures.csv"));
-  EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
-  EXPECT_FALSE(anyTempFile(out));
+  expectNoRunOutputs(out);
 
   const pid_t pid =
       spawnShell("exec " + std::string(PANFLOW_BINARY) + " simulate -q --wall-limit 1 " + kDeafRun +
@@ -228,9 +240,7 @@ TEST(Robust, ARunPastItsWallLimitStopsWithTheEstimate) {
   summary = slurp(out / "summary.toml");
   EXPECT_NE(summary.find("status = \"failed\""), std::string::npos) << summary;
   EXPECT_NE(summary.find("still between two frames"), std::string::npos) << summary;
-  EXPECT_FALSE(fs::exists(out / "measures.csv"));
-  EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
-  EXPECT_FALSE(anyTempFile(out));
+  expectNoRunOutputs(out);
   fs::remove_all(out);
 }
 
@@ -314,9 +324,7 @@ TEST(Robust, FirstSignalEndsARunDeepInTheEngine) {
   EXPECT_EQ(waitBounded(pid, std::chrono::seconds(30)), 130);
   const std::string summary = slurp(out / "summary.toml");
   EXPECT_NE(summary.find("status = \"interrupted\""), std::string::npos) << summary;
-  EXPECT_FALSE(fs::exists(out / "measures.csv"));
-  EXPECT_FALSE(fs::exists(out / "snapshots.pfs"));
-  EXPECT_FALSE(anyTempFile(out));
+  expectNoRunOutputs(out);
   fs::remove_all(out);
 }
 
@@ -350,11 +358,8 @@ TEST(Robust, PlantedLinksInASharedSweepFolderAreNotFollowed) {
   fs::create_directories(out / "points" / "f20_a0");
   { std::ofstream(victim) << "precious"; }
   fs::create_symlink(victim, out / "points" / "f20_a0" / "log.txt");
-  const Result r = panflow(
-      "sweep -q --jobs 1 --f 20 --alpha 0 --duration 0.05 --no-thumbnails --set "
-      "physics.particles=50 "
-      "--set 'physics.pan_radius=\"4 sigma\"' --out " +
-      out.string());
+  const Result r = panflow("sweep -q --jobs 1 --f 20 --alpha 0 --duration 0.05 --no-thumbnails" +
+                           kSmallBed + " --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(slurp(victim), "precious");
   EXPECT_FALSE(fs::is_symlink(out / "points" / "f20_a0" / "log.txt"));
@@ -365,11 +370,7 @@ TEST(Robust, ForeignFilesInTheOutputFolderAreNeverReplaced) {
   const fs::path out = freshDir("foreign");
   fs::create_directories(out);
   { std::ofstream(out / "poster.png") << "my own picture"; }
-  const std::string small =
-      "simulate -q --duration 0.05 --set physics.particles=50 --set "
-      "'physics.pan_radius=\"4 sigma\"' --out " +
-      out.string();
-  const Result r = panflow(small);
+  const Result r = panflow("simulate -q --duration 0.05" + kSmallBed + " --out " + out.string());
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("poster.png, which panflow did not write"), std::string::npos)
       << r.output;
@@ -382,9 +383,7 @@ TEST(Robust, ForeignFilesInTheOutputFolderAreNeverReplaced) {
 // front) and its summary says which files are from before.
 TEST(Robust, AFailedRerunKeepsTheEarlierRunAndSaysSo) {
   const fs::path out = freshDir("rerun");
-  const std::string base =
-      "simulate -q --set physics.particles=50 --set 'physics.pan_radius=\"4 sigma\"' --out " +
-      out.string();
+  const std::string base = "simulate -q" + kSmallBed + " --out " + out.string();
   ASSERT_EQ(panflow(base + " --duration 0.05").status, 0);
   const std::string earlier = slurp(out / "measures.csv");
   ASSERT_FALSE(earlier.empty());
@@ -409,9 +408,9 @@ TEST(Robust, SceneNamesThatArePathsStayInsideOutput) {
   const fs::path dir = freshDir("dots");
   fs::create_directories(dir);
   fs::copy_file(fs::path(PANFLOW_SOURCE_DIR) / "scenes" / "default.toml", dir / "...toml");
-  const Result r = run("cd " + dir.string() + " && " + std::string(PANFLOW_BINARY) +
-                       " simulate -q ...toml --duration 0.05 --set physics.particles=50 --set "
-                       "'physics.pan_radius=\"4 sigma\"' --set output.snapshots=false");
+  const Result r =
+      run("cd " + dir.string() + " && " + std::string(PANFLOW_BINARY) +
+          " simulate -q ...toml --duration 0.05" + kSmallBed + " --set output.snapshots=false");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir / "output" / "scene.." / "summary.toml"));
   EXPECT_FALSE(fs::exists(dir / "summary.toml"));

@@ -12,6 +12,7 @@
 
 #include "panflow/core/error.hpp"
 #include "panflow/io/png.hpp"
+#include "panflow/render/colour.hpp"
 #include "panflow/render/context.hpp"
 #include "panflow/render/renderer.hpp"
 #include "panflow/sim/initial.hpp"
@@ -420,14 +421,10 @@ TEST(Renderer, SampleFigures) {
     sim::Frame f;
     f.time = sim.pan.drive_start;  // the pose the bed was made in
     f.position = st.position;
-    std::vector<Rgba> colours;
-    for (const Vec3& p : f.position) {
-      const double h = std::clamp(p.z() / (8 * sim.material.sigma), 0.0, 1.0);
-      colours.push_back(Rgba{std::uint8_t(60 + 180 * h), std::uint8_t(90 + 60 * h),
-                             std::uint8_t(200 - 150 * h), 255});
-    }
     for (CameraPreset preset : kPresets) {
       RenderConfig rc = configFor(preset, 1280, 720);
+      rc.colour = ColourMode::Height;  // the movie's own height colouring
+      const std::vector<Rgba> colours = ParticleColours(rc, sim::PanKinematics(sim.pan)).colours(f);
       rc.show_guides = true;
       Renderer r(rc, sim, sharedContext());
       io::writePng(
