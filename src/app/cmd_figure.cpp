@@ -20,11 +20,15 @@ void addOptions(CLI::App& command) {
       .add_option("--snapshots", options.snapshots,
                   "frames averaged for velocity fields (default 400 = the paper's 0.4 s at 1 ms)")
       ->check(positiveNumber());
-  command.add_option("--azimuth", options.azimuth_deg, "section azimuth in degrees (lab frame)");
+  command.add_option("--azimuth", options.azimuth_deg,
+                     "section azimuth in degrees (lab frame; default 0: the x-z plane)");
   command.add_flag("--follow-normal", options.follow_normal,
                    "section turns with the azimuth of the pan normal");
   addSetOption(command, options.sets);
-  command.add_option("--duration", options.duration, "driven time to simulate [s]")
+  command
+      .add_option("--duration", options.duration,
+                  "driven time to simulate [s] (default: the scene's run.duration, 4 s in the "
+                  "default scene)")
       ->check(positiveNumber());
   command
       .add_option("--revolutions", options.revolutions,
