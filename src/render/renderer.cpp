@@ -296,26 +296,26 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
     gl::RenderbufferStorageMultisample(GL_RENDERBUFFER, samples > 1 ? samples : 0, format, w, h);
     return rb;
   };
-  auto check = [&](const char* what) {
+  // A framebuffer (left bound) with `colour` and, if nonzero, `depth` attached.
+  auto makeFbo = [&](GLuint colour, GLuint depth, const char* what) {
+    GLuint fbo = 0;
+    gl::GenFramebuffers(1, &fbo);
+    gl::BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour);
+    if (depth != 0)
+      gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
     const GLenum status = gl::CheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE)
       throw Error(std::string("OpenGL ") + what + " framebuffer " + std::to_string(w) + "x" +
                   std::to_string(h) + " is incomplete (status " + hex(status) + ")");
+    return fbo;
   };
   g.colour_rb = makeRb(GL_RGBA8, samples_);
   g.depth_rb = makeRb(GL_DEPTH_COMPONENT24, samples_);
-  gl::GenFramebuffers(1, &g.fbo);
-  gl::BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
-  gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, g.colour_rb);
-  gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.depth_rb);
-  check("draw");
+  g.fbo = makeFbo(g.colour_rb, g.depth_rb, "draw");
   if (samples_ > 1) {
     g.resolve_rb = makeRb(GL_RGBA8, 1);
-    gl::GenFramebuffers(1, &g.resolve_fbo);
-    gl::BindFramebuffer(GL_FRAMEBUFFER, g.resolve_fbo);
-    gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
-                                g.resolve_rb);
-    check("resolve");
+    g.resolve_fbo = makeFbo(g.resolve_rb, 0, "resolve");
   }
 
   g.sphere_prog = linkProgram("sphere.vert.glsl", "sphere.frag.glsl");
@@ -364,11 +364,7 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
   // memory copy there (about 1 M). Same pixels: the same shader drew them.
   if (samples_ == 1) {
     g.background_rb = makeRb(GL_RGBA8, 1);
-    gl::GenFramebuffers(1, &g.background_fbo);
-    gl::BindFramebuffer(GL_FRAMEBUFFER, g.background_fbo);
-    gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
-                                g.background_rb);
-    check("background");
+    g.background_fbo = makeFbo(g.background_rb, 0, "background");
     gl::Viewport(0, 0, w, h);
     gl::Disable(GL_DEPTH_TEST);
     gl::Disable(GL_BLEND);

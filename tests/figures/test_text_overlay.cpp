@@ -273,9 +273,10 @@ TEST(Overlay, FillRectBlendsAndClips) {
   EXPECT_EQ(img.pixel(19, 19), (Rgba{0, 255, 0, 255}));
 }
 
-TEST(Overlay, FrameTextPanel) {
+// A movie frame's text with numbers whose formatting the tests check.
+FrameTextInfo sampleFrameText(const std::string& title) {
   FrameTextInfo info;
-  info.title = "default scene: toroidal regime";
+  info.title = title;
   info.time = 1.25;
   info.frequency = 25.5;
   info.alpha_deg = 144;
@@ -283,6 +284,11 @@ TEST(Overlay, FrameTextPanel) {
   info.frame_count = 300;
   info.omega_t = 0.123;
   info.omega_r = -0.045;
+  return info;
+}
+
+TEST(Overlay, FrameTextPanel) {
+  FrameTextInfo info = sampleFrameText("default scene: toroidal regime");
   const auto lines = frameTextLines(info);
   ASSERT_EQ(lines.size(), 5u);
   EXPECT_EQ(lines[0], info.title);
@@ -382,15 +388,7 @@ namespace {
 // Compact frame text: the title, then time, drive and frame on one line,
 // then the circulation and the extra lines.
 TEST(Overlay, CompactFrameTextHasThreeLines) {
-  FrameTextInfo info;
-  info.title = "default scene";
-  info.time = 1.25;
-  info.frequency = 25.5;
-  info.alpha_deg = 144;
-  info.frame = 37;
-  info.frame_count = 300;
-  info.omega_t = 0.123;
-  info.omega_r = -0.045;
+  FrameTextInfo info = sampleFrameText("default scene");
   info.extra = {"ω instantaneous (lab frame)"};
   info.compact = true;
   const auto lines = frameTextLines(info);
