@@ -6,11 +6,13 @@ omega_t(alpha) and omega_r(alpha) at fixed f with the phase lag between them.
 
     /usr/bin/python3 bench/phase_diagram.py GRID/sweep.csv [--cuts CUTS/sweep.csv]
         [--fits docs/data/phase_diagram_fits.csv] [--figure docs/images/omega_vs_alpha.png]
+        [--large LARGE/sweep.csv] [--large-csv docs/data/phase_diagram_n15000.csv]
 
 GRID is the full map (`panflow sweep --f 5:55:15 --alpha 0:360:24 ...`), CUTS
 an optional sweep at the frequencies of the fits (`--f 15,25.5,40 --alpha
 0:360:24`); without CUTS the fits use the grid's rows nearest to 15, 25.5
-and 40 Hz. The fit is weighted least squares of
+and 40 Hz. LARGE is a sweep of the N = 15000 scene at some of the grid's
+points; each is printed beside the grid's point. The fit is weighted least squares of
 
     omega(alpha) = c + a cos(alpha) + b sin(alpha) = c + A cos(alpha - phi)
 
@@ -108,6 +110,8 @@ def main():
     p.add_argument("--cuts")
     p.add_argument("--fits")
     p.add_argument("--figure")
+    p.add_argument("--large")
+    p.add_argument("--large-csv")
     args = p.parse_args()
 
     rows = read_sweep(args.grid)
@@ -176,6 +180,33 @@ def main():
         print(f"{f:6.2f} Hz phase lag phi_r - phi_t = {lag:+.1f} ± {lag_se:.1f} deg")
         result["points"] = pts
         fits.append(result)
+
+    if args.large:
+        print("\n## N = 15000 against the grid (N = 2175) at the same (f, alpha)")
+        large = read_sweep(args.large)
+        out_rows = []
+        for r in large:
+            g = min(rows, key=lambda q: abs(q["frequency"] - r["frequency"]) +
+                    abs(q["alpha_deg"] - r["alpha_deg"]))
+            print(f"{r['frequency']:6.2f} Hz / {r['alpha_deg']:5.1f} deg: N = 15000 {r['regime']:10s} "
+                  f"omega_t {r['omega_t']:+.3f} ± {r['omega_t_se']:.3f}, omega_r {r['omega_r']:+.3f} "
+                  f"± {r['omega_r_se']:.3f}; N = 2175 {g['regime']:10s} omega_t {g['omega_t']:+.3f} "
+                  f"± {g['omega_t_se']:.3f}, omega_r {g['omega_r']:+.3f} ± {g['omega_r_se']:.3f}")
+            out_rows.append([f"{r['frequency']:.6g}", f"{r['alpha_deg']:g}", r["regime"],
+                             f"{r['omega_t']:.6g}", f"{r['omega_t_se']:.3g}", f"{r['omega_r']:.6g}",
+                             f"{r['omega_r_se']:.3g}", g["regime"], f"{g['omega_t']:.6g}",
+                             f"{g['omega_t_se']:.3g}", f"{g['omega_r']:.6g}",
+                             f"{g['omega_r_se']:.3g}"])
+        if args.large_csv:
+            with open(args.large_csv, "w", newline="") as out:
+                out.write("# N = 15000 (scenes/large_15000.toml) against the default scene's grid "
+                          "point (bench/phase_diagram.py); omega in rad/s\n")
+                w = csv.writer(out, lineterminator="\n")
+                w.writerow(["frequency", "alpha_deg", "regime_15000", "omega_t_15000",
+                            "omega_t_se_15000", "omega_r_15000", "omega_r_se_15000",
+                            "regime_2175", "omega_t_2175", "omega_t_se_2175", "omega_r_2175",
+                            "omega_r_se_2175"])
+                w.writerows(out_rows)
 
     if args.fits and fits:
         with open(args.fits, "w", newline="") as out:
