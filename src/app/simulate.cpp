@@ -154,7 +154,7 @@ analysis::StatePointResult statePoint(const sim::SimConfig& config,
                                       const std::vector<RunRecord>& runs) {
   analysis::StatePointResult p;
   p.frequency = config.pan.frequency;
-  p.alpha_deg = config.pan.phase_shift * 180 / kPi;
+  p.alpha_deg = io::sceneDegrees(config.pan.phase_shift);
   p.replicas = static_cast<double>(runs.size());
   int periods = std::numeric_limits<int>::max(), samples = periods;
   double instant_t = 0, instant_r = 0;
@@ -665,7 +665,7 @@ int simulateReplicas(const io::Scene& scene, const SimulateOptions& options, int
     point = statePoint(scene.sim, records);
   } else {
     point.frequency = scene.sim.pan.frequency;
-    point.alpha_deg = scene.sim.pan.phase_shift * 180 / kPi;
+    point.alpha_deg = io::sceneDegrees(scene.sim.pan.phase_shift);
     point.replicas = replicas;
   }
   point.status = status == RunStatus::Completed ? RunStatus::Completed : RunStatus::Failed;

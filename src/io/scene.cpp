@@ -342,6 +342,17 @@ std::string degreesText(double rad) {
   return formatDouble(deg);
 }
 
+}  // namespace
+
+double sceneDegrees(double rad) {
+  const std::string text = degreesText(rad);
+  double deg = 0;
+  std::from_chars(text.data(), text.data() + text.size(), deg);
+  return deg;
+}
+
+namespace {
+
 std::string rangeText(const KeyDesc& k, double sigma) {
   const Range& r = k.range;
   auto bound = [&](double b) {

@@ -74,6 +74,25 @@ TEST(Sweep, TinyGridWritesEveryPointCsvAndFigures) {
   fs::remove_all(out);
 }
 
+// alpha = 15 deg is 0.2617993877991494 rad in the scene, which converts back
+// to 14.999999999999998 deg: the table must say 15, as the point's name does,
+// or the report page does not find the point.
+TEST(Sweep, AnglesInTheTableAreThoseOfThePointNames) {
+  const fs::path out = freshDir("angles");
+  const Result r =
+      run(std::string(PANFLOW_BINARY) +
+          " sweep --set physics.particles=300 --set 'physics.pan_radius=\"6 sigma\"' "
+          "--duration 0.3 --f 25 --alpha 15,30 -q --no-thumbnails --report -j 2 --out " +
+          out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto rows = lines(csvTable(out / "sweep.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1].rfind("25,15,", 0), 0u) << rows[1];
+  EXPECT_EQ(rows[2].rfind("25,30,", 0), 0u) << rows[2];
+  EXPECT_TRUE(fs::exists(out / "index.html"));
+  fs::remove_all(out);
+}
+
 TEST(Sweep, KilledAndRestartedGivesTheSameCsv) {
   const std::string args = tinySweepArgs() + " -j 1";
   const fs::path whole = freshDir("whole");

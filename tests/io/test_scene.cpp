@@ -267,6 +267,17 @@ TEST(Scene, AnglesAreDegreesInTheFileAndRadiansInTheScene) {
   EXPECT_NEAR(p, 280.5 * kPi / 180, 1e-12);
 }
 
+TEST(Scene, SceneDegreesAreTheShortestThatConvertBack) {
+  for (int k = 0; k < 24; ++k) EXPECT_EQ(sceneDegrees(degToRad(15.0 * k)), 15.0 * k) << k;
+  std::mt19937_64 rng(5);
+  // Any angle a scene holds came from degrees: it converts back exactly.
+  std::uniform_real_distribution<double> any(0, 360);
+  for (int i = 0; i < 200; ++i) {
+    const double rad = degToRad(any(rng));
+    ASSERT_EQ(degToRad(sceneDegrees(rad)), rad);
+  }
+}
+
 TEST(SceneErrors, PhaseShiftBeyondTenTurnsIsRefused) {
   // Reduced to [0, 360) any value would "work", but 1e300 deg has no meaningful
   // remainder: the scene must say so instead of running some other alpha.

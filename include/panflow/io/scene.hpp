@@ -115,4 +115,9 @@ std::string tomlQuote(std::string_view s);
 // Every value used, as TOML that loadScene() reads back to the same Scene.
 std::string resolvedSceneToml(const Scene& scene);
 
+// The degrees a resolved scene writes for an angle of `rad` radians: the
+// shortest decimal that converts back to exactly `rad` (15, not
+// 14.999999999999998), so tables and point names agree with the scene.
+double sceneDegrees(double rad);
+
 }  // namespace panflow::io
