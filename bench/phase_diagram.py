@@ -242,7 +242,7 @@ def main():
                 ax.plot(grid, fit["offset"] + fit["amplitude"] *
                         np.cos(np.radians(grid - fit["phase_deg"])), color=colour, lw=1)
             ax.axhline(0, color="0.6", lw=0.6)
-            ax.set_title(f"f = {res['frequency']:g} Hz, lag {res['lag']:+.0f}°")
+            ax.set_title(f"f = {res['frequency']:.1f} Hz, lag {res['lag']:+.0f}°")
             ax.set_xlabel(r"phase shift $\alpha$ [deg]")
             ax.set_xticks(range(0, 361, 90))
         axes[0].set_ylabel("rad/s (docs/model.md M5)")
