@@ -17,13 +17,11 @@ table can be grown a few runs at a time. Needs matplotlib for the figure
 (Debian's /usr/bin/python3 after scripts/setup).
 """
 import argparse
-import concurrent.futures
-import csv
 import math
 import os
 import re
-import subprocess
-import tomllib
+
+from study_runs import run_all, simulate_once, write_table
 
 MASS = 0.9e-3  # kg, the default scene's particle (docs/model.md M4)
 DEFAULT_STIFFNESS = [1e4, 2e4, 6e4, 2e5, 6e5, 2e6]
@@ -39,19 +37,11 @@ def run(binary, method, stiffness, seed, point, duration, out_root):
     f, alpha = point
     name = "event_driven" if method == "event-driven" else f"dem_k{stiffness:.3g}"
     out = os.path.join(out_root, f"{name}_f{f:g}_a{alpha:g}_seed{seed}_d{duration:g}")
-    summary = os.path.join(out, "summary.toml")
-    if not os.path.exists(summary):
-        os.makedirs(out, exist_ok=True)
-        cmd = [binary, "simulate", "-q", "--duration", str(duration), "--out", out,
-               "--set", f"drive.frequency={f:g}", "--set", f"drive.phase_shift_deg={alpha:g}",
-               "--set", f"run.seed={seed}", "--set", "output.snapshots=false",
-               "--set", "output.measures=false", "--set", f"engine.method={method}"]
-        if method == "dem":
-            cmd += ["--set", f"dem.stiffness={stiffness:g}"]
-        subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    with open(summary, "rb") as fh:
-        text = fh.read().decode()
-    sm = tomllib.loads(text)
+    settings = [f"drive.frequency={f:g}", f"drive.phase_shift_deg={alpha:g}", f"run.seed={seed}",
+                "output.snapshots=false", "output.measures=false", f"engine.method={method}"]
+    if method == "dem":
+        settings.append(f"dem.stiffness={stiffness:g}")
+    sm, text = simulate_once(binary, out, duration, settings)
     row = {"method": method, "stiffness": stiffness if method == "dem" else "",
            "frequency": f, "alpha_deg": alpha, "seed": seed, "duration": duration,
            "status": sm["status"], "wall_seconds": sm.get("wall_time", math.nan)}
@@ -129,21 +119,15 @@ def main():
     jobs = [(m, k, s, p) for p in points
             for m, k, s in [("event-driven", 0.0, s) for s in all_seeds] +
             [("dem", k, s) for s in seeds for k in stiffness] + [("dem", k, s) for s, k in extra]]
-    with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-        rows = list(pool.map(
-            lambda j: run(args.panflow, *j, args.duration, args.out), jobs))
-    os.makedirs(os.path.dirname(args.csv) or ".", exist_ok=True)
-    with open(args.csv, "w", newline="") as fh:
-        extra_arg = f" --extra {args.extra}" if args.extra else ""
-        fh.write(f"# bench/dem_stiffness.py {args.panflow} --duration {args.duration:g} "
+    rows = run_all(lambda *j: run(args.panflow, *j, args.duration, args.out), jobs, args.jobs)
+    extra_arg = f" --extra {args.extra}" if args.extra else ""
+    write_table(args.csv,
+                [f"bench/dem_stiffness.py {args.panflow} --duration {args.duration:g} "
                  f"--seeds {args.seeds} --stiffness {args.stiffness}{extra_arg} "
-                 f"--point {args.point}: default scene, averages after 2 s of drive\n")
-        fh.write("# stiffness in N/m, time_step and contact_time in s, omega in rad/s "
-                 "(period-averaged, +- block-average standard errors), overlap in sigma\n")
-        w = csv.DictWriter(fh, COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()})
+                 f"--point {args.point}: default scene, averages after 2 s of drive",
+                 "stiffness in N/m, time_step and contact_time in s, omega in rad/s "
+                 "(period-averaged, +- block-average standard errors), overlap in sigma"],
+                COLUMNS, rows)
     if len(points) == 1:
         figure(rows, args.figure, points[0])
     for r in rows:

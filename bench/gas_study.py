@@ -16,11 +16,8 @@ Needs numpy and matplotlib (Debian's /usr/bin/python3 after scripts/setup)
 and the panflow Python package (python/, found next to this script).
 """
 import argparse
-import concurrent.futures
-import csv
 import math
 import os
-import subprocess
 import sys
 import tomllib
 
@@ -28,6 +25,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 import panflow  # noqa: E402
+from study_runs import run_all, simulate_once, write_table  # noqa: E402
 
 SIGMA = 11.5e-3
 # One change at a time from the default scene (label, --set values).
@@ -74,17 +72,9 @@ def height_profile(path, alpha_deg, orbit_radius, tilt_deg, bed_depth, lid_heigh
 
 def run(binary, label, extra, f, alpha, duration, out_root):
     out = os.path.join(out_root, f"{slug(label)}_f{f}_a{alpha}")
-    summary = os.path.join(out, "summary.toml")
-    if not os.path.exists(summary):
-        os.makedirs(out, exist_ok=True)
-        cmd = [binary, "simulate", "-q", "--duration", str(duration), "--out", out,
-               "--set", f"drive.frequency={f}", "--set", f"drive.phase_shift_deg={alpha}",
-               "--set", "output.measures=false", "--set", "output.snapshot_stride=10"]
-        for kv in extra:
-            cmd += ["--set", kv]
-        subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    with open(summary, "rb") as fh:
-        sm = tomllib.load(fh)
+    sm, _ = simulate_once(binary, out, duration,
+                          [f"drive.frequency={f}", f"drive.phase_shift_deg={alpha}",
+                           "output.measures=false", "output.snapshot_stride=10", *extra])
     with open(os.path.join(out, "scene.resolved.toml"), "rb") as fh:
         scene = tomllib.load(fh)
     row = {"setting": label, "frequency": f, "alpha_deg": alpha, "status": sm["status"],
@@ -156,18 +146,12 @@ def main():
     only = set(args.only.split(",")) if args.only else None
     jobs = [(label, extra, f, a) for label, extra in SETTINGS if not only or label in only
             for f, a in POINTS]
-    with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-        rows = list(pool.map(lambda j: run(args.panflow, *j, args.duration, args.out), jobs))
-    os.makedirs(os.path.dirname(args.csv) or ".", exist_ok=True)
-    with open(args.csv, "w", newline="") as fh:
-        fh.write(f"# bench/gas_study.py {args.panflow}: {args.duration} s of drive per run, "
-                 "averages over its second half, seed 1\n")
-        fh.write("# heights in sigma above the bottom plane; temperature in units of g sigma; "
-                 "omega in rad/s (period-averaged)\n")
-        w = csv.DictWriter(fh, COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.4g}" if isinstance(v, float) else v) for k, v in r.items()})
+    rows = run_all(lambda *j: run(args.panflow, *j, args.duration, args.out), jobs, args.jobs)
+    write_table(args.csv,
+                [f"bench/gas_study.py {args.panflow}: {args.duration} s of drive per run, "
+                 "averages over its second half, seed 1",
+                 "heights in sigma above the bottom plane; temperature in units of g sigma; "
+                 "omega in rad/s (period-averaged)"], COLUMNS, rows)
     figure(rows, args.figure)
     for r in rows:
         print(r["setting"], r["frequency"], r["alpha_deg"], r["status"], r["regime"],

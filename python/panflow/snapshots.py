@@ -154,6 +154,11 @@ class Snapshots:
                         f"header checksum mismatch (stored 0x{stored:08x}, computed "
                         f"0x{computed:08x}): the header is damaged"
                     )
+            # The last bytes, while the file is open: from version 3 they are the end record.
+            self._tail = b""
+            if self._size - header_size >= _END_RECORD.size:
+                f.seek(self._size - _END_RECORD.size)
+                self._tail = f.read(_END_RECORD.size)
         if n < 1:
             raise self._fail(f"corrupt header: particle count {n} must be at least 1")
         for name, value, positive in (("sigma", sigma, True), ("mass", mass, True),
@@ -199,11 +204,7 @@ class Snapshots:
     def _check_end_record(self, body: int) -> int:
         """Version 3: checks the end record; returns the bytes of the frames."""
         h = self.header
-        end = b""
-        if body >= _END_RECORD.size:
-            with open(self.path, "rb") as f:
-                f.seek(self._size - _END_RECORD.size)
-                end = f.read(_END_RECORD.size)
+        end = self._tail
         if len(end) != _END_RECORD.size or end[:4] != END_MARKER:
             count, rest = divmod(body, h.frame_size)
             if rest == 0:

@@ -54,11 +54,6 @@ void fillMarker(Canvas& canvas, MarkerShape shape, double cx, double cy, double 
       v = {{cx - h, cy - h}, {cx + h, cy - h}, {cx + h, cy + h}, {cx - h, cy + h}};
       break;
     }
-    case MarkerShape::Diamond: {
-      const double h = 1.25 * r;
-      v = {{cx, cy - h}, {cx + h, cy}, {cx, cy + h}, {cx - h, cy}};
-      break;
-    }
     case MarkerShape::Star: {
       const double outer = 1.6 * r, inner = 0.68 * r;
       for (int k = 0; k < 10; ++k) {

@@ -42,7 +42,7 @@ namespace panflow::figures {
 enum class ChartMeasure { OmegaT, OmegaR, ComHeight, Azimuth };
 inline constexpr int kChartMeasures = 4;
 
-enum class MarkerShape { Disc, Square, Diamond, Star };
+enum class MarkerShape { Disc, Square, Star };
 
 // Disc for the event-driven method, Square for the DEM.
 MarkerShape methodMarker(analysis::Method method);
