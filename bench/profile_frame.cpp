@@ -6,8 +6,9 @@
 // instrumented:
 //   LP_NUM_THREADS=0 valgrind --tool=callgrind --instr-atstart=no
 //       build/release/bench/panflow_profile_frame --frames 3
-// Options: --particles N --radius R (sigma) --size WxH --camera oblique|top|side
-//   --frames K --no-wall --guides --png OUT.png --compare REF.png --diff OUT.png
+// Options: --particles N --radius R (sigma) --size WxH --camera oblique|top|side|cutaway
+//   --frames K --no-wall --guides --lid --samples S --arrows (a scene arrow on every
+//   16th particle) --png OUT.png --compare REF.png --diff OUT.png
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -37,7 +38,8 @@ int main(int argc, char** argv) {
   double radius_sigma = 12.5;
   int width = 1280, height = 720, frames = 3;
   std::string camera = "oblique", png, compare, diff;
-  bool wall = true, guides = false;
+  bool wall = true, guides = false, lid = false, arrows = false;
+  int samples = 1;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto next = [&]() -> std::string {
@@ -61,6 +63,12 @@ int main(int argc, char** argv) {
       wall = false;
     else if (a == "--guides")
       guides = true;
+    else if (a == "--lid")
+      lid = true;
+    else if (a == "--arrows")
+      arrows = true;
+    else if (a == "--samples")
+      samples = std::max(1, std::atoi(next().c_str()));
     else if (a == "--png")
       png = next();
     else if (a == "--compare")
@@ -84,19 +92,28 @@ int main(int argc, char** argv) {
   rc.width = width, rc.height = height;
   rc.show_wall = wall;
   rc.show_guides = guides;
-  rc.camera.preset = camera == "top"    ? render::CameraPreset::Top
-                     : camera == "side" ? render::CameraPreset::Side
-                                        : render::CameraPreset::Oblique;
+  rc.show_lid = lid;
+  rc.samples = samples;
+  rc.camera.preset = camera == "top"       ? render::CameraPreset::Top
+                     : camera == "side"    ? render::CameraPreset::Side
+                     : camera == "cutaway" ? render::CameraPreset::CutAway
+                                           : render::CameraPreset::Oblique;
   render::Renderer renderer(rc, config);
   render::ParticleColours colours(rc, renderer.kinematics());
   frame.time = config.pan.drive_start;
   const std::vector<Rgba> c = colours.colours(frame);
-  Image image = renderer.render(frame, c);  // shader compilation, not measured
+  // Arrows along the bed's surface, as the bottom-arrows overlay draws them.
+  std::vector<render::SceneArrow> scene_arrows;
+  if (arrows)
+    for (std::size_t i = 0; i < frame.position.size(); i += 16)
+      scene_arrows.push_back(
+          {frame.position[i], frame.position[i] + Vec3(1.5, 0.8, 0.3) * config.material.sigma});
+  Image image = renderer.render(frame, c, scene_arrows);  // shader compilation, not measured
 
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   CALLGRIND_START_INSTRUMENTATION;
-  for (int k = 0; k < frames; ++k) image = renderer.render(frame, c);
+  for (int k = 0; k < frames; ++k) image = renderer.render(frame, c, scene_arrows);
   CALLGRIND_STOP_INSTRUMENTATION;
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   std::printf("%ld particles, %dx%d %s: %.2f ms/frame (mean of %d)\n", particles, width, height,
