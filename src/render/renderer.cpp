@@ -190,8 +190,17 @@ struct LineVertex {
 };
 static_assert(sizeof(LineVertex) == 48);
 
+double tubeRadius(const sim::SimConfig& sim) {
+  return std::max(0.12 * sim.material.sigma, 0.006 * sim.pan.radius);
+}
+double baseThickness(const sim::SimConfig& sim) {
+  return 0.5 * sim.material.sigma;
+}
+
+}  // namespace
+
 // Line batches (one draw each; four vertices per segment).
-struct LineBatch {
+struct Renderer::LineBatch {
   std::vector<LineVertex> lines;
   void segment(const Vec3& a, const Vec3& b, double hw0, double hw1, const Vec3& colour,
                double alpha, bool cap0 = true, bool cap1 = true) {
@@ -217,15 +226,6 @@ struct LineBatch {
     }
   }
 };
-
-double tubeRadius(const sim::SimConfig& sim) {
-  return std::max(0.12 * sim.material.sigma, 0.006 * sim.pan.radius);
-}
-double baseThickness(const sim::SimConfig& sim) {
-  return 0.5 * sim.material.sigma;
-}
-
-}  // namespace
 
 struct Renderer::Gl {
   GLuint fbo = 0, colour_rb = 0, depth_rb = 0;
@@ -649,6 +649,98 @@ Rgba Renderer::backgroundAt(int y) const {
   return {toByte(c.x()), toByte(c.y()), toByte(c.z()), 255};
 }
 
+// What every pass of one frame draws with: the camera, the pan's pose and the
+// matrices, computed once per frame.
+struct Renderer::FrameView {
+  double time = 0;
+  CameraState camera;
+  Mat4 view, proj, model;
+  sim::PanPose pose;
+  Eigen::Matrix3d orientation;  // Q: pan -> lab
+  Eigen::Vector3f up_view;      // lab +z in view space
+  // Pixel size: per unit distance (perspective) or in metres (orthographic).
+  double pixel = 0;
+  // Cut-away: the near half goes (spheres by their centres, the pan and the
+  // arrows clipped by GL at the plane).
+  std::optional<Eigen::Vector4d> cut;
+};
+
+namespace {
+
+GLint uniformOf(GLuint program, const char* name) {
+  return gl::GetUniformLocation(program, name);
+}
+
+void setVec3(GLuint program, const char* name, const Vec3& v) {
+  gl::Uniform3f(uniformOf(program, name), float(v.x()), float(v.y()), float(v.z()));
+}
+
+void drawMesh(const Mesh& m) {
+  if (!m.count) return;
+  gl::BindVertexArray(m.vao);
+  gl::DrawArrays(GL_TRIANGLES, 0, m.count);
+}
+
+// Binds the quad index buffer to the current vertex array, grown to at least
+// `quads` quads.
+void bindQuadIndices(QuadIndices& b, std::size_t quads) {
+  gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, b.ibo);
+  if (quads <= b.capacity) return;
+  const std::size_t capacity = std::max<std::size_t>(quads, 2 * b.capacity);
+  if (4 * capacity > std::numeric_limits<std::uint32_t>::max())
+    throw Error("render: too many quads");
+  std::vector<std::uint32_t> idx;
+  idx.reserve(6 * capacity);
+  for (std::size_t q = 0; q < capacity; ++q) {
+    const auto v = std::uint32_t(4 * q);
+    idx.insert(idx.end(), {v, v + 1, v + 2, v + 2, v + 1, v + 3});
+  }
+  gl::BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(idx.size() * sizeof(std::uint32_t)),
+                 idx.data(), GL_STATIC_DRAW);
+  b.capacity = capacity;
+}
+
+}  // namespace
+
+Renderer::FrameView Renderer::frameView(double time) const {
+  FrameView v;
+  v.time = time;
+  v.camera = camera(time);
+  const CameraState& cam = v.camera;
+  v.view = lookAt(cam.eye, cam.target, cam.up);
+  v.proj = projectionMatrix(time);
+  v.pose = kinematics_.pose(time);
+  v.orientation = kinematics_.orientation(v.pose);
+  v.model = Mat4::Identity();
+  v.model.block<3, 3>(0, 0) = v.orientation;
+  v.model.block<3, 1>(0, 3) = v.pose.centre;
+  v.up_view = (v.view.block<3, 3>(0, 0) * Vec3::UnitZ()).cast<float>();
+  const double picture_h = config_.height - config_.margins.top - config_.margins.bottom;
+  v.pixel = cam.orthographic ? 2 * cam.ortho_half_height / picture_h
+                             : 2 * std::tan(0.5 * degToRad(cam.fov_deg)) / picture_h;
+  v.cut = cutPlane(time);
+  return v;
+}
+
+// Makes `program` current with the uniforms every scene program shares (those
+// a program lacks are skipped by GL: location -1).
+void Renderer::useSceneProgram(unsigned program, const FrameView& v) const {
+  gl::UseProgram(program);
+  uploadMatrix(uniformOf(program, "u_view"), v.view);
+  uploadMatrix(uniformOf(program, "u_proj"), v.proj);
+  const GLint m = uniformOf(program, "u_model");
+  if (m >= 0) uploadMatrix(m, v.model);
+  gl::Uniform1i(uniformOf(program, "u_ortho"), v.camera.orthographic ? 1 : 0);
+  gl::Uniform3f(uniformOf(program, "u_light"), kLight.x(), kLight.y(), kLight.z());
+  gl::Uniform3f(uniformOf(program, "u_up_view"), v.up_view.x(), v.up_view.y(), v.up_view.z());
+  const GLint c = uniformOf(program, "u_clip");
+  if (c >= 0) {
+    Eigen::Vector4f clip = Eigen::Vector4f::Zero();
+    if (v.cut) clip = v.cut->cast<float>();
+    gl::Uniform4f(c, clip[0], clip[1], clip[2], clip[3]);
+  }
+}
+
 Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
                        const std::vector<SceneArrow>& arrows) {
   const std::size_t n = frame.position.size();
@@ -657,30 +749,26 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
                 std::to_string(n) + " particles");
   if (n >= (std::size_t(1) << 30)) throw Error("render: too many particles");
   context_->makeCurrent();
+  const FrameView v = frameView(frame.time);
+
+  drawBackground();
+  beginPicture(v);
+  drawPanBottom(v);
+  drawSpheres(v, frame, particle_colours);
+  drawGlass(v);
+  drawRims(v);
+  drawSceneArrows(v, arrows);
+  drawGuides(v);
+  endPicture();
+  return readBack(frame.time);
+}
+
+// The vertical gradient over the whole frame (alpha 1 everywhere; the passes
+// after it leave alpha alone), copied from the one drawn at construction
+// (multisampled: drawn), and a cleared depth buffer.
+void Renderer::drawBackground() {
   Gl& g = *gl_;
   const int w = config_.width, h = config_.height;
-  const double t = frame.time;
-  const CameraState cam = camera(t);
-  const Mat4 view = lookAt(cam.eye, cam.target, cam.up);
-  const Mat4 proj = projectionMatrix(t);
-  const sim::PanPose pose = kinematics_.pose(t);
-  const Eigen::Matrix3d Q = kinematics_.orientation(pose);
-  Mat4 model = Mat4::Identity();
-  model.block<3, 3>(0, 0) = Q;
-  model.block<3, 1>(0, 3) = pose.centre;
-  const Eigen::Vector3f up_view = (view.block<3, 3>(0, 0) * Vec3::UnitZ()).cast<float>();
-  const int ortho = cam.orthographic ? 1 : 0;
-  const double tan_half = std::tan(0.5 * degToRad(cam.fov_deg));
-  // Pixel size: per unit distance (perspective) or in metres (orthographic).
-  const double picture_h = h - config_.margins.top - config_.margins.bottom;
-  const double pixel =
-      cam.orthographic ? 2 * cam.ortho_half_height / picture_h : 2 * tan_half / picture_h;
-  // Cut-away: the near half goes (spheres by their centres, the pan and the
-  // arrows clipped by GL at the plane).
-  const std::optional<Eigen::Vector4d> cut = cutPlane(t);
-  Eigen::Vector4f clip = Eigen::Vector4f::Zero();
-  if (cut) clip = cut->cast<float>();
-
   gl::BindFramebuffer(GL_FRAMEBUFFER, g.fbo);
   gl::Viewport(0, 0, w, h);
   gl::Disable(GL_DITHER);
@@ -690,50 +778,6 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   gl::DepthMask(GL_TRUE);
   gl::ClearDepth(1.0);
   gl::Clear(GL_DEPTH_BUFFER_BIT);
-
-  auto uniform = [](GLuint prog, const char* name) { return gl::GetUniformLocation(prog, name); };
-  // Binds the quad index buffer to the current vertex array, grown to at
-  // least `quads` quads.
-  auto bindQuadIndices = [&](std::size_t quads) {
-    QuadIndices& b = g.quad_ibo;
-    gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, b.ibo);
-    if (quads <= b.capacity) return;
-    const std::size_t capacity = std::max<std::size_t>(quads, 2 * b.capacity);
-    if (4 * capacity > std::numeric_limits<std::uint32_t>::max())
-      throw Error("render: too many quads");
-    std::vector<std::uint32_t> idx;
-    idx.reserve(6 * capacity);
-    for (std::size_t q = 0; q < capacity; ++q) {
-      const auto v = std::uint32_t(4 * q);
-      idx.insert(idx.end(), {v, v + 1, v + 2, v + 2, v + 1, v + 3});
-    }
-    gl::BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(idx.size() * sizeof(std::uint32_t)),
-                   idx.data(), GL_STATIC_DRAW);
-    b.capacity = capacity;
-  };
-  auto common = [&](GLuint prog) {
-    gl::UseProgram(prog);
-    uploadMatrix(uniform(prog, "u_view"), view);
-    uploadMatrix(uniform(prog, "u_proj"), proj);
-    const GLint m = uniform(prog, "u_model");
-    if (m >= 0) uploadMatrix(m, model);
-    gl::Uniform1i(uniform(prog, "u_ortho"), ortho);
-    gl::Uniform3f(uniform(prog, "u_light"), kLight.x(), kLight.y(), kLight.z());
-    gl::Uniform3f(uniform(prog, "u_up_view"), up_view.x(), up_view.y(), up_view.z());
-    const GLint c = uniform(prog, "u_clip");
-    if (c >= 0) gl::Uniform4f(c, clip[0], clip[1], clip[2], clip[3]);
-  };
-  auto vec3 = [&](GLuint prog, const char* name, const Vec3& v) {
-    gl::Uniform3f(uniform(prog, name), float(v.x()), float(v.y()), float(v.z()));
-  };
-  auto draw = [](const Mesh& m) {
-    if (!m.count) return;
-    gl::BindVertexArray(m.vao);
-    gl::DrawArrays(GL_TRIANGLES, 0, m.count);
-  };
-
-  // 1. Background gradient (alpha 1 everywhere; alpha is masked after):
-  // copied from the one drawn at construction (multisampled: drawn).
   gl::Disable(GL_DEPTH_TEST);
   if (g.background_fbo) {
     gl::BindFramebuffer(GL_READ_FRAMEBUFFER, g.background_fbo);
@@ -742,42 +786,56 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   } else {
     drawBackgroundGradient(g.background_prog, g.empty_vao, h);
   }
+}
+
+// The state the scene passes share: alpha masked, depth tested, the cut-away's
+// clip plane, and the scissor that keeps the margins background only (GL rows
+// are bottom-up).
+void Renderer::beginPicture(const FrameView& v) {
   gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
   gl::Enable(GL_DEPTH_TEST);
   gl::DepthFunc(GL_LESS);
-  if (cut) gl::Enable(GL_CLIP_DISTANCE0);
-  // The margins keep only the background (GL rows are bottom-up).
+  if (v.cut) gl::Enable(GL_CLIP_DISTANCE0);
   const FrameMargins& margins = config_.margins;
   gl::Enable(GL_SCISSOR_TEST);
-  gl::Scissor(margins.left, margins.bottom, w - margins.left - margins.right,
-              h - margins.top - margins.bottom);
+  gl::Scissor(margins.left, margins.bottom, config_.width - margins.left - margins.right,
+              config_.height - margins.top - margins.bottom);
+}
 
-  // 2. Opaque pan: the bottom with its polar grid, the base band under it.
-  common(g.bottom_prog);
-  vec3(g.bottom_prog, "u_colour", kBottomColour);
-  vec3(g.bottom_prog, "u_line_colour", kBottomLines);
-  gl::Uniform1f(uniform(g.bottom_prog, "u_sigma"), float(sim_.material.sigma));
-  draw(g.disk);
-  common(g.mesh_prog);
-  gl::Uniform1i(uniform(g.mesh_prog, "u_glass"), 0);
-  gl::Uniform4f(uniform(g.mesh_prog, "u_colour"), float(kBaseColour.x()), float(kBaseColour.y()),
+// The opaque pan: the bottom with its polar grid, the base band under it.
+void Renderer::drawPanBottom(const FrameView& v) {
+  Gl& g = *gl_;
+  useSceneProgram(g.bottom_prog, v);
+  setVec3(g.bottom_prog, "u_colour", kBottomColour);
+  setVec3(g.bottom_prog, "u_line_colour", kBottomLines);
+  gl::Uniform1f(uniformOf(g.bottom_prog, "u_sigma"), float(sim_.material.sigma));
+  drawMesh(g.disk);
+  useSceneProgram(g.mesh_prog, v);
+  gl::Uniform1i(uniformOf(g.mesh_prog, "u_glass"), 0);
+  gl::Uniform4f(uniformOf(g.mesh_prog, "u_colour"), float(kBaseColour.x()), float(kBaseColour.y()),
                 float(kBaseColour.z()), 1.f);
-  draw(g.base);
+  drawMesh(g.base);
+}
 
-  // 3. Spheres, back to front (painter's order), blended with their
-  // analytic edge coverage. Measured on llvmpipe (instructions per frame,
-  // callgrind, 720p), this single pass beats drawing front to back with early
-  // depth rejection plus a second pass for the blended edges: 443 vs 459 M
-  // for 2175 spheres, 893 vs 1014 M for 15000 (with a ray-casting shader;
-  // the local-frame shader of sphere.frag.glsl then took 2175 to 342 M):
-  // rasterizing every quad twice costs more than shading hidden fragments.
-  // Each quad writes its centre's depth (for the glass and the rims drawn
-  // after); for the depth test against the pan see below.
+// Spheres, back to front (painter's order), blended with their analytic edge
+// coverage. Measured on llvmpipe (instructions per frame, callgrind, 720p),
+// this single pass beats drawing front to back with early depth rejection
+// plus a second pass for the blended edges: 443 vs 459 M for 2175 spheres,
+// 893 vs 1014 M for 15000 (with a ray-casting shader; the local-frame shader
+// of sphere.frag.glsl then took 2175 to 342 M): rasterizing every quad twice
+// costs more than shading hidden fragments. Each quad writes its centre's
+// depth (for the glass and the rims drawn after); for the depth test against
+// the pan see below.
+void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
+                           const std::vector<Rgba>& particle_colours) {
+  Gl& g = *gl_;
+  const CameraState& cam = v.camera;
+  const std::size_t n = frame.position.size();
   g.keys.clear();
   const Vec3 forward = (cam.target - cam.eye).normalized();
   for (std::size_t i = 0; i < n; ++i) {
     if (!particle_colours.empty() && particle_colours[i].a == 0) continue;
-    if (cut && cut->head<3>().dot(frame.position[i]) + (*cut)[3] < 0) continue;
+    if (v.cut && v.cut->head<3>().dot(frame.position[i]) + (*v.cut)[3] < 0) continue;
     // Painter's order of equal, non-overlapping spheres: distance from the
     // eye (perspective), depth along the view (orthographic).
     const Vec3 rel = frame.position[i] - cam.eye;
@@ -788,6 +846,7 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   }
   std::sort(g.keys.begin(), g.keys.end());
   const std::size_t spheres = g.keys.size();
+  if (spheres == 0) return;
   g.sphere_vertices.resize(4 * spheres);
   const float radius = float(particleRadius());
   for (std::size_t k = 0; k < spheres; ++k) {
@@ -798,142 +857,170 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
       g.sphere_vertices[4 * k + corner] =
           SphereVertex{float(p.x()), float(p.y()), float(p.z()), radius, {c.r, c.g, c.b, corner}};
   }
-  if (spheres > 0) {
-    common(g.sphere_prog);
-    gl::Uniform1f(uniform(g.sphere_prog, "u_pixel"), float(pixel));
-    gl::BindVertexArray(g.sphere_vao);
-    gl::BindBuffer(GL_ARRAY_BUFFER, g.sphere_vbo);
-    gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(g.sphere_vertices.size() * sizeof(SphereVertex)),
-                   g.sphere_vertices.data(), GL_STREAM_DRAW);
-    bindQuadIndices(spheres);
-    gl::Enable(GL_BLEND);
-    gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
-    // Spheres among themselves: the painter's order alone (a depth test
-    // would use the view depth, which orders touching neighbours off the
-    // view axis slightly differently). Against the pan drawn so far (bottom,
-    // base band): only an eye below the bottom plane can see the bottom in
-    // front of a sphere; then the depth test is on.
-    const bool eye_above_bottom = pose.normal.dot(cam.eye) > kinematics_.bottomOffset();
-    gl::DepthFunc(eye_above_bottom ? GL_ALWAYS : GL_LESS);
-    gl::DrawElements(GL_TRIANGLES, GLsizei(6 * spheres), GL_UNSIGNED_INT, nullptr);
-    gl::DepthFunc(GL_LESS);
-  }
+  useSceneProgram(g.sphere_prog, v);
+  gl::Uniform1f(uniformOf(g.sphere_prog, "u_pixel"), float(v.pixel));
+  gl::BindVertexArray(g.sphere_vao);
+  gl::BindBuffer(GL_ARRAY_BUFFER, g.sphere_vbo);
+  gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(g.sphere_vertices.size() * sizeof(SphereVertex)),
+                 g.sphere_vertices.data(), GL_STREAM_DRAW);
+  bindQuadIndices(g.quad_ibo, spheres);
+  gl::Enable(GL_BLEND);
+  gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+  // Spheres among themselves: the painter's order alone (a depth test would
+  // use the view depth, which orders touching neighbours off the view axis
+  // slightly differently). Against the pan drawn so far (bottom, base band):
+  // only an eye below the bottom plane can see the bottom in front of a
+  // sphere; then the depth test is on.
+  const bool eye_above_bottom = v.pose.normal.dot(cam.eye) > kinematics_.bottomOffset();
+  gl::DepthFunc(eye_above_bottom ? GL_ALWAYS : GL_LESS);
+  gl::DrawElements(GL_TRIANGLES, GLsizei(6 * spheres), GL_UNSIGNED_INT, nullptr);
+  gl::DepthFunc(GL_LESS);
+}
 
-  // 4. Glass: the wall (far half seen from inside, then the near half), then
-  // the lid. The wall is lit per vertex (glass.vert.glsl): its large
-  // translucent area then costs llvmpipe 19 M instructions less per frame
-  // (N = 2175, 1280x720) than lighting it per fragment, for colours within
-  // 1-2 levels of that (up to 19 at a few silhouette pixels).
+// Glass: the wall (far half seen from inside, then the near half), then the
+// lid, blended over everything so far without depth writes. The wall is lit
+// per vertex (glass.vert.glsl): its large translucent area then costs
+// llvmpipe 19 M instructions less per frame (N = 2175, 1280x720) than
+// lighting it per fragment, for colours within 1-2 levels of that (up to 19
+// at a few silhouette pixels).
+void Renderer::drawGlass(const FrameView& v) {
+  Gl& g = *gl_;
   gl::Enable(GL_BLEND);
   gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
   gl::DepthMask(GL_FALSE);
-  const bool lid = config_.show_lid && sim_.pan.has_lid;
-  auto glass = [&](GLuint prog, double alpha_inside, double alpha_outside) {
-    common(prog);
-    gl::Uniform4f(uniform(prog, "u_colour"), float(kGlassColour.x()), float(kGlassColour.y()),
+  auto useGlass = [&](GLuint program, double alpha_inside, double alpha_outside) {
+    useSceneProgram(program, v);
+    gl::Uniform4f(uniformOf(program, "u_colour"), float(kGlassColour.x()), float(kGlassColour.y()),
                   float(kGlassColour.z()), 1.f);
-    gl::Uniform1f(uniform(prog, "u_alpha_inside"), float(alpha_inside));
-    gl::Uniform1f(uniform(prog, "u_alpha_outside"), float(alpha_outside));
+    gl::Uniform1f(uniformOf(program, "u_alpha_inside"), float(alpha_inside));
+    gl::Uniform1f(uniformOf(program, "u_alpha_outside"), float(alpha_outside));
   };
   if (config_.show_wall) {
-    glass(g.glass_prog, kGlassInside, kGlassOutside);
+    useGlass(g.glass_prog, kGlassInside, kGlassOutside);
     gl::Enable(GL_CULL_FACE);
     gl::CullFace(GL_FRONT);
-    draw(g.wall);
+    drawMesh(g.wall);
     gl::CullFace(GL_BACK);
-    draw(g.wall);
+    drawMesh(g.wall);
     gl::Disable(GL_CULL_FACE);
   }
-  if (lid) {
-    glass(g.mesh_prog, kLidGlass, kLidGlass);
-    gl::Uniform1i(uniform(g.mesh_prog, "u_glass"), 1);
-    draw(g.lid);
+  if (config_.show_lid && sim_.pan.has_lid) {
+    useGlass(g.mesh_prog, kLidGlass, kLidGlass);
+    gl::Uniform1i(uniformOf(g.mesh_prog, "u_glass"), 1);
+    drawMesh(g.lid);
   }
+}
 
-  // 5. Lines: rims as lit tubes (depth tested), then the guides on top.
+// One batch of antialiased segments in one draw (line.vert.glsl): half widths
+// in metres (`world_width`) or pixels, shaded as a lit tube or flat, moved
+// `depth_offset` metres towards the eye.
+void Renderer::drawLineBatch(const FrameView& v, const LineBatch& batch, bool world_width,
+                             bool tube_shading, double depth_offset) {
+  if (batch.lines.empty()) return;
+  Gl& g = *gl_;
+  useSceneProgram(g.line_prog, v);
+  gl::Uniform1i(uniformOf(g.line_prog, "u_world_width"), world_width ? 1 : 0);
+  gl::Uniform1i(uniformOf(g.line_prog, "u_tube"), tube_shading ? 1 : 0);
+  gl::Uniform1f(uniformOf(g.line_prog, "u_px_per_m"), float(1.0 / v.pixel));
+  gl::Uniform1f(uniformOf(g.line_prog, "u_depth_offset"), float(depth_offset));
+  gl::Uniform2f(uniformOf(g.line_prog, "u_viewport"), float(config_.width), float(config_.height));
+  const std::size_t quads = batch.lines.size() / 4;
+  gl::BindVertexArray(g.line_vao);
+  bindQuadIndices(g.quad_ibo, quads);
+  gl::BindBuffer(GL_ARRAY_BUFFER, g.line_vbo);
+  gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(batch.lines.size() * sizeof(LineVertex)),
+                 batch.lines.data(), GL_STREAM_DRAW);
+  gl::DrawElements(GL_TRIANGLES, GLsizei(6 * quads), GL_UNSIGNED_INT, nullptr);
+}
+
+// The rims as lit tubes, depth tested: the bottom edge, the base band's foot,
+// the wall's top and the lid's edge.
+void Renderer::drawRims(const FrameView& v) {
   const double R = sim_.pan.radius, tube = tubeRadius(sim_);
-  const Vec3 e1 = Q.col(0), e2 = Q.col(1), nrm = pose.normal;
-  auto drawLines = [&](const LineBatch& batch, bool world_width, bool tube_shading,
-                       double depth_offset) {
-    if (batch.lines.empty()) return;
-    common(g.line_prog);
-    gl::Uniform1i(uniform(g.line_prog, "u_world_width"), world_width ? 1 : 0);
-    gl::Uniform1i(uniform(g.line_prog, "u_tube"), tube_shading ? 1 : 0);
-    gl::Uniform1f(uniform(g.line_prog, "u_px_per_m"), float(1.0 / pixel));
-    gl::Uniform1f(uniform(g.line_prog, "u_depth_offset"), float(depth_offset));
-    gl::Uniform2f(uniform(g.line_prog, "u_viewport"), float(w), float(h));
-    const std::size_t quads = batch.lines.size() / 4;
-    gl::BindVertexArray(g.line_vao);
-    bindQuadIndices(quads);
-    gl::BindBuffer(GL_ARRAY_BUFFER, g.line_vbo);
-    gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(batch.lines.size() * sizeof(LineVertex)),
-                   batch.lines.data(), GL_STREAM_DRAW);
-    gl::DrawElements(GL_TRIANGLES, GLsizei(6 * quads), GL_UNSIGNED_INT, nullptr);
-  };
-  {
-    LineBatch rims;
-    const Vec3& C = pose.centre;
-    rims.circle(C, e1, e2, R, tube, kRimColour, 1.0);  // bottom edge
-    rims.circle(C - baseThickness(sim_) * nrm, e1, e2, R, 0.5 * tube, kRimColour,
-                1.0);  // base band's foot
-    if (config_.show_wall) rims.circle(C + wall_height_ * nrm, e1, e2, R, tube, kRimColour, 1.0);
-    if (lid && (!config_.show_wall || std::abs(wall_height_ - sim_.pan.lid_height) > 1e-9 * R))
-      rims.circle(C + sim_.pan.lid_height * nrm, e1, e2, R, tube, kRimColour, 1.0);
-    gl::DepthFunc(GL_LEQUAL);
-    drawLines(rims, true, true, 1.5 * tube);
-    gl::DepthFunc(GL_LESS);
+  const Vec3 e1 = v.orientation.col(0), e2 = v.orientation.col(1), nrm = v.pose.normal;
+  const Vec3& C = v.pose.centre;
+  LineBatch rims;
+  rims.circle(C, e1, e2, R, tube, kRimColour, 1.0);  // bottom edge
+  rims.circle(C - baseThickness(sim_) * nrm, e1, e2, R, 0.5 * tube, kRimColour,
+              1.0);  // base band's foot
+  if (config_.show_wall) rims.circle(C + wall_height_ * nrm, e1, e2, R, tube, kRimColour, 1.0);
+  const bool lid = config_.show_lid && sim_.pan.has_lid;
+  if (lid && (!config_.show_wall || std::abs(wall_height_ - sim_.pan.lid_height) > 1e-9 * R))
+    rims.circle(C + sim_.pan.lid_height * nrm, e1, e2, R, tube, kRimColour, 1.0);
+  gl::DepthFunc(GL_LEQUAL);
+  drawLineBatch(v, rims, true, true, 1.5 * tube);
+  gl::DepthFunc(GL_LESS);
+}
+
+// The scene arrows (SceneArrow), depth tested against the spheres (which
+// wrote their centres' depth): an arrow passes behind every sphere whose
+// centre is nearer the eye. A dark outline, then the white arrow over it (no
+// depth writes here).
+void Renderer::drawSceneArrows(const FrameView& v, const std::vector<SceneArrow>& arrows) {
+  if (arrows.empty()) return;
+  LineBatch outline, core;
+  for (const SceneArrow& a : arrows) {
+    const double len = (project(a.tip, v.time) - project(a.tail, v.time)).norm();
+    if (!(len >= 1)) continue;
+    const double head = std::min(0.4 * len, 9.0);
+    const Vec3 neck = a.tip + (head / len) * (a.tail - a.tip);
+    outline.segment(a.tail, neck, 1.7, 1.7, kSceneArrowOutline, 0.8, true, false);
+    outline.segment(neck, a.tip, 0.4 * head + 1.0, 0.75, kSceneArrowOutline, 0.8, false, true);
+    core.segment(a.tail, neck, 0.8, 0.8, kSceneArrowColour, 1.0, true, false);
+    core.segment(neck, a.tip, 0.4 * head, 0.0, kSceneArrowColour, 1.0, false, false);
   }
-  if (!arrows.empty()) {
-    // Depth tested against the spheres (which wrote their centres' depth):
-    // an arrow passes behind every sphere whose centre is nearer the eye.
-    // A dark outline, then the white arrow over it (no depth writes here).
-    LineBatch outline, core;
-    for (const SceneArrow& a : arrows) {
-      const double len = (project(a.tip, t) - project(a.tail, t)).norm();
-      if (!(len >= 1)) continue;
-      const double head = std::min(0.4 * len, 9.0);
-      const Vec3 neck = a.tip + (head / len) * (a.tail - a.tip);
-      outline.segment(a.tail, neck, 1.7, 1.7, kSceneArrowOutline, 0.8, true, false);
-      outline.segment(neck, a.tip, 0.4 * head + 1.0, 0.75, kSceneArrowOutline, 0.8, false, true);
-      core.segment(a.tail, neck, 0.8, 0.8, kSceneArrowColour, 1.0, true, false);
-      core.segment(neck, a.tip, 0.4 * head, 0.0, kSceneArrowColour, 1.0, false, false);
-    }
-    drawLines(outline, false, false, 0.0);
-    drawLines(core, false, false, 0.0);
+  drawLineBatch(v, outline, false, false, 0.0);
+  drawLineBatch(v, core, false, false, 0.0);
+}
+
+// The guides (show_guides), on top of everything and not cut away: the orbit
+// of C, the horizontal direction of n as an arrow from C, a dot at C.
+void Renderer::drawGuides(const FrameView& v) {
+  if (!config_.show_guides) return;
+  const double R = sim_.pan.radius;
+  const Vec3& C = v.pose.centre;
+  const Vec3& nrm = v.pose.normal;
+  const double A = sim_.pan.orbit_radius;
+  LineBatch guides;
+  // Orbit of C: the horizontal circle of radius A_c about the origin.
+  if (A > 0)
+    guides.circle(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), A, 1.2, kOrbitColour, 0.95, 96);
+  // Horizontal direction of n, drawn in the bottom plane from C: it points
+  // to the pan's low side.
+  Vec3 d(nrm.x(), nrm.y(), 0);
+  if (d.norm() > 1e-12) {
+    d -= d.dot(nrm) * nrm;
+    d.normalize();
+    const double len = 0.6 * R, head = 0.1 * R;
+    const Vec3 neck = C + (len - head) * d, tip = C + len * d;
+    const double px_per_m =
+        1.0 / v.pixel / (v.camera.orthographic ? 1.0 : (C - v.camera.eye).norm());
+    const double shaft_px = std::max(1.5, 0.012 * R * px_per_m),
+                 head_px = std::max(4.0, 0.045 * R * px_per_m);
+    guides.segment(C, neck, shaft_px, shaft_px, kArrowColour, 0.95, true, false);
+    guides.segment(neck, tip, head_px, 0.0, kArrowColour, 0.95, false, false);
   }
+  guides.segment(C, C, 3.5, 3.5, kOrbitColour, 1.0);  // a dot at C
   gl::Disable(GL_CLIP_DISTANCE0);
-  if (config_.show_guides) {
-    LineBatch guides;
-    const Vec3& C = pose.centre;
-    const double A = sim_.pan.orbit_radius;
-    // Orbit of C: the horizontal circle of radius A_c about the origin.
-    if (A > 0)
-      guides.circle(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), A, 1.2, kOrbitColour, 0.95, 96);
-    // Horizontal direction of n, drawn in the bottom plane from C: it points
-    // to the pan's low side.
-    Vec3 d(nrm.x(), nrm.y(), 0);
-    if (d.norm() > 1e-12) {
-      d -= d.dot(nrm) * nrm;
-      d.normalize();
-      const double len = 0.6 * R, head = 0.1 * R;
-      const Vec3 neck = C + (len - head) * d, tip = C + len * d;
-      const double px_per_m = 1.0 / pixel / (cam.orthographic ? 1.0 : (C - cam.eye).norm());
-      const double shaft_px = std::max(1.5, 0.012 * R * px_per_m),
-                   head_px = std::max(4.0, 0.045 * R * px_per_m);
-      guides.segment(C, neck, shaft_px, shaft_px, kArrowColour, 0.95, true, false);
-      guides.segment(neck, tip, head_px, 0.0, kArrowColour, 0.95, false, false);
-    }
-    guides.segment(C, C, 3.5, 3.5, kOrbitColour, 1.0);  // a dot at C
-    gl::Disable(GL_DEPTH_TEST);
-    drawLines(guides, false, false, 0.0);
-    gl::Enable(GL_DEPTH_TEST);
-  }
+  gl::Disable(GL_DEPTH_TEST);
+  drawLineBatch(v, guides, false, false, 0.0);
+  gl::Enable(GL_DEPTH_TEST);
+}
+
+// Back to the state the frame began in.
+void Renderer::endPicture() {
+  gl::Disable(GL_CLIP_DISTANCE0);
   gl::Disable(GL_BLEND);
   gl::Disable(GL_SCISSOR_TEST);
   gl::DepthMask(GL_TRUE);
   gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+}
 
-  // Resolve (if multisampled) and read back (GL rows are bottom-up).
+// Resolves the frame (if multisampled) and reads it back as a top-down image
+// (GL rows are bottom-up).
+Image Renderer::readBack(double time) {
+  Gl& g = *gl_;
+  const int w = config_.width, h = config_.height;
   if (samples_ > 1) {
     gl::BindFramebuffer(GL_READ_FRAMEBUFFER, g.fbo);
     gl::BindFramebuffer(GL_DRAW_FRAMEBUFFER, g.resolve_fbo);
@@ -954,7 +1041,7 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   const GLenum err = gl::GetError();
   if (err != GL_NO_ERROR)
     throw Error("OpenGL error " + hex(err) +
-                " while rendering the frame at t = " + std::to_string(t));
+                " while rendering the frame at t = " + std::to_string(time));
   return image;
 }
 

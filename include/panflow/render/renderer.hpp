@@ -148,10 +148,29 @@ class Renderer {
   const GlContext& context() const { return *context_; }
 
  private:
-  struct Gl;  // GL objects (renderer.cpp)
+  struct Gl;         // GL objects (renderer.cpp)
+  struct FrameView;  // one frame's camera, pan pose and matrices
+  struct LineBatch;  // antialiased segments drawn in one call
   void buildPanMeshes();
   void setupCamera();
   double pictureAspect() const;
+
+  // The passes of render(), in the order they draw.
+  FrameView frameView(double time) const;
+  void useSceneProgram(unsigned program, const FrameView& v) const;
+  void drawBackground();
+  void beginPicture(const FrameView& v);
+  void drawPanBottom(const FrameView& v);
+  void drawSpheres(const FrameView& v, const sim::Frame& frame,
+                   const std::vector<Rgba>& particle_colours);
+  void drawGlass(const FrameView& v);
+  void drawRims(const FrameView& v);
+  void drawSceneArrows(const FrameView& v, const std::vector<SceneArrow>& arrows);
+  void drawGuides(const FrameView& v);
+  void drawLineBatch(const FrameView& v, const LineBatch& batch, bool world_width,
+                     bool tube_shading, double depth_offset);
+  void endPicture();
+  Image readBack(double time);
 
   RenderConfig config_;
   sim::SimConfig sim_;
