@@ -2,6 +2,8 @@
 // The pan bottom: a lit disk with a procedural polar grid in pan coordinates
 // (rings every 2 sigma, spokes every 30 degrees from the first ring out), so
 // the orbit and the tilt of the pan read. Lines ~1.5 px wide, antialiased.
+#include "shading.glsl"
+
 in vec3 v_view_pos;
 in vec3 v_view_normal;
 in vec3 v_pan_pos;
@@ -14,11 +16,6 @@ uniform vec3 u_light;
 uniform vec3 u_up_view;
 
 layout(location = 0) out vec4 o_colour;
-
-// Gamma 2 instead of 2.2: pow() costs llvmpipe ~4 ms per megapixel, sqrt
-// is nearly free.
-vec3 toLinear(vec3 c) { return c * c; }
-vec3 toSrgb(vec3 c) { return sqrt(clamp(c, 0.0, 1.0)); }
 
 // Coverage of a line at signed distance sd (metres) whose rate per pixel is px.
 float lineCoverage(float sd, float px, float min_half_width) {

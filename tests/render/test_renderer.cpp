@@ -408,6 +408,18 @@ TEST(Context, ShaderSyntaxErrorNamesTheFile) {
   EXPECT_NE(embeddedShader("sphere.vert.glsl"), nullptr);
 }
 
+TEST(Context, SharedShaderCodeIsIncludedWhenEmbedded) {
+  // glass.vert.glsl includes the pan's vertex placement and its lighting.
+  const std::string glass = embeddedShader("glass.vert.glsl");
+  EXPECT_EQ(glass.find("#include"), std::string::npos);
+  EXPECT_NE(glass.find("vec4 placePanVertex()"), std::string::npos);
+  EXPECT_NE(glass.find("vec3 litPan("), std::string::npos);
+  EXPECT_EQ(glass.rfind("#version 330 core", 0), 0u);  // still the first line
+  // The shared pieces are not shaders of their own.
+  EXPECT_EQ(embeddedShader("shading.glsl"), nullptr);
+  EXPECT_EQ(embeddedShader("pan_vertex.glsl"), nullptr);
+}
+
 TEST(Renderer, SampleFigures) {
   const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES");
   if (!dir) GTEST_SKIP() << "set PANFLOW_RENDER_SAMPLES=<dir> to write sample figures";
