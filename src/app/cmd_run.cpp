@@ -30,16 +30,14 @@ int run() {
   SceneArgs args = scene_args;
   if (!snapshots) args.sets.insert(args.sets.begin(), io::setting("output.snapshots", false));
   const io::Scene scene = loadScene(args);
-  SimulateOptions options;
-  options.out_dir = out_dir;
+  RunOptions options;
   options.progress = progress;
   options.wall_limit = scene_args.wall_limit;
-  const auto threading = serial ? MovieThreading::Serial : MovieThreading::Pipelined;
-  options.extra_sink = [&scene, threading](const sim::SimConfig& config, const std::string& out,
-                                           double t0, double t_end) {
-    return makeMovieSink(scene, config, out, t0, t_end, threading);
-  };
-  const int code = simulate(scene, options);
+  RunPlan plan = planRun(scene, out_dir);
+  FrameSinks movie;
+  movie.push_back(makeMovieSink(scene, plan.config, plan.out_dir.string(), plan.t0, plan.t_end,
+                                serial ? MovieThreading::Serial : MovieThreading::Pipelined));
+  const int code = runPlanned(plan, std::move(movie), options).exit_code;
   // A failed run's page shows its diagnosis; an interrupted run gets none.
   if (report && (code == 0 || code == 2)) {
     const std::filesystem::path page =

@@ -24,11 +24,12 @@ void addOptions(CLI::App& command) {
 
 int run() {
   const io::Scene scene = loadScene(scene_args);
-  SimulateOptions options;
-  options.out_dir = out_dir;
+  RunOptions options;
   options.progress = progress;
   options.wall_limit = scene_args.wall_limit;
-  return replicas > 1 ? simulateReplicas(scene, options, replicas) : simulate(scene, options);
+  const RunOutcome outcome = replicas > 1 ? simulateReplicas(scene, out_dir, options, replicas)
+                                          : simulate(scene, out_dir, options);
+  return outcome.exit_code;
 }
 
 const CommandRegistration registration{Command{

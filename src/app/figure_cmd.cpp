@@ -303,27 +303,24 @@ int makeFigure(const FigureOptions& o) {
   }
   sets.push_back(io::setting("output.snapshots", false));
   const io::Scene scene = io::loadSceneOrDefault(o.scene, sets);
-  SimulateOptions so;
-  so.out_dir = o.out_dir;
-  so.progress = o.progress;
-  std::unique_ptr<FieldCollector> collector;
-  std::string out_dir;
-  so.extra_sink = [&](const sim::SimConfig& config, const std::string& out, double t0,
-                      double t_end) -> std::unique_ptr<FrameSink> {
-    collector = std::make_unique<FieldCollector>(o, config);
-    out_dir = out;
-    const double dt = scene.run.snapshot_interval;
-    const double first = std::max(t0, t_end - (o.snapshots - 1) * dt);
-    // M4 protocol: pressure after the 2 s transient (half a shorter run).
-    const double pressure_start =
-        config.pan.drive_start +
-        (o.revolutions > 0 ? 2.0 : std::min(2.0, 0.5 * (t_end - config.pan.drive_start)));
-    return std::make_unique<FigureSink>(*collector, o.kind == FigureKind::Pressure, first, dt,
-                                        pressure_start);
-  };
-  const int status = simulate(scene, so);
+  RunOptions options;
+  options.progress = o.progress;
+  RunPlan plan = planRun(scene, o.out_dir);
+  const sim::SimConfig& config = plan.config;
+  FieldCollector collector(o, config);
+  const double dt = scene.run.snapshot_interval;
+  const double first = std::max(plan.t0, plan.t_end - (o.snapshots - 1) * dt);
+  // M4 protocol: pressure after the 2 s transient (half a shorter run).
+  const double pressure_start =
+      config.pan.drive_start +
+      (o.revolutions > 0 ? 2.0 : std::min(2.0, 0.5 * (plan.t_end - config.pan.drive_start)));
+  FrameSinks figure_sink;
+  figure_sink.push_back(std::make_unique<FigureSink>(collector, o.kind == FigureKind::Pressure,
+                                                     first, dt, pressure_start));
+  const int status = runPlanned(plan, std::move(figure_sink), options).exit_code;
   if (status != 0) return status;
-  collector->write(out_dir, "");
+  const std::string out_dir = plan.out_dir.string();
+  collector.write(out_dir, "");
   std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s\n", kind_name.c_str(),
                formatList(formats).c_str(), kind_name.c_str(), out_dir.c_str());
   return 0;

@@ -214,24 +214,25 @@ std::uint64_t jobHash(const io::Scene& scene, int replicas) {
 int sweepPoint(const SweepPointOptions& o) {
   const io::Scene scene = loadAny(o.scene, o.sets);
   const std::uint64_t hash = jobHash(scene, o.replicas);
-  SimulateResult run;
-  SimulateOptions so;
-  so.out_dir = o.out_dir;
-  so.progress = false;
-  so.summary_line = !o.quiet;
-  so.result = &run;
-  if (o.movie) {
-    const std::string clip = (fs::path(o.out_dir) / "clip.mp4").string();
-    const double transient = transientTime(scene);
-    so.extra_sink = [&scene, clip, transient](const sim::SimConfig& config, const std::string&,
-                                              double, double t_end) {
-      return makeStrobeClipSink(scene, config, clip, transient, t_end);
-    };
+  RunOptions options;
+  options.progress = false;
+  options.summary_line = !o.quiet;
+  // The point's stroboscopic clip (--movies), of the first seed.
+  const auto clip_sink = [&](const RunPlan& plan) {
+    FrameSinks sinks;
+    if (o.movie)
+      sinks.push_back(makeStrobeClipSink(scene, plan.config,
+                                         (fs::path(o.out_dir) / "clip.mp4").string(),
+                                         transientTime(scene), plan.t_end));
+    return sinks;
+  };
+  RunOutcome run;
+  if (o.replicas > 1) {
+    run = simulateReplicas(scene, o.out_dir, options, o.replicas, clip_sink);
+  } else {
+    RunPlan plan = planRun(scene, o.out_dir);
+    run = runPlanned(plan, clip_sink(plan), options);
   }
-  if (o.replicas > 1)
-    simulateReplicas(scene, so, o.replicas);
-  else
-    simulate(scene, so);
   if (run.status == RunStatus::Interrupted) return 130;
   StatePointResult r = run.point;
   if (o.thumbnail && !run.last_mark.position.empty()) {

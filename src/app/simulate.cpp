@@ -275,14 +275,18 @@ double transientTime(const io::Scene& scene) {
   return std::min(2.0, 0.5 * scene.run.duration);
 }
 
-int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
-  FidelityChoice fidelity;
-  const io::Scene scene = applyFidelity(input_scene, fidelity);
-  checkRunBudget(scene);
+RunPlan::ForcedStopSummary::~ForcedStopSummary() {
+  if (active) clearForcedStopSummary();
+}
+
+RunPlan planRun(const io::Scene& input_scene, const std::string& out_dir) {
   namespace fs = std::filesystem;
-  using Clock = std::chrono::steady_clock;
-  const fs::path out =
-      options.out_dir.empty() ? fs::path("output") / scene.name : fs::path(options.out_dir);
+  RunPlan plan;
+  plan.scene = applyFidelity(input_scene, plan.fidelity);
+  const io::Scene& scene = plan.scene;
+  checkRunBudget(scene);
+  plan.out_dir = out_dir.empty() ? fs::path("output") / scene.name : fs::path(out_dir);
+  const fs::path& out = plan.out_dir;
   // Earlier outputs stay until each new file is complete (never deleted up
   // front: a killed rerun must not destroy a complete earlier run); the
   // summary lists which files this run wrote.
@@ -291,92 +295,119 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
                      "summary.toml", "movie.mp4", "poster.png", "trajectory.extxyz",
                      "trajectory.lammpstrj", "trajectory.pvd", "trajectory"});
 
-  const std::string resolved = io::resolvedSceneToml(scene);
-  io::writeFileAtomic((out / "scene.resolved.toml").string(), resolved);
-  // Files older than this one were written by an earlier run (file times come
-  // from the kernel's coarse clock, so compare file times with file times).
-  const auto run_started = fs::last_write_time(out / "scene.resolved.toml");
-  // The summary's room is reserved now, so a disk that fills up during the
-  // run still gets a summary saying why; and if the run has to be stopped
-  // from outside (interrupt.hpp) a short one says so.
+  plan.resolved_scene = io::resolvedSceneToml(scene);
+  io::writeFileAtomic((out / "scene.resolved.toml").string(), plan.resolved_scene);
+  plan.started = fs::last_write_time(out / "scene.resolved.toml");
+  // If the run has to be stopped from outside (interrupt.hpp) a short summary
+  // says so.
   const std::string summary_path = (out / "summary.toml").string();
-  io::AtomicFile summary_file(summary_path);
-  summary_file.reserve(kSummaryReserveBytes);
+  plan.summary_file = std::make_unique<io::AtomicFile>(summary_path);
+  plan.summary_file->reserve(kSummaryReserveBytes);
   setForcedStopSummary(summary_path,
                        "# panflow run summary (" + scene.name + ")\nstatus = \"interrupted\"\n" +
                            "failure = \"stopped by SIGINT/SIGTERM inside a computation that "
                            "could not stop at a frame\"\nscene = " +
                            quoted(scene.source) + "\n");
-  struct ClearForced {
-    ~ClearForced() { clearForcedStopSummary(); }
-  } clear_forced;
 
   Start start = allocatingFor(bedDescription(scene), [&] { return initialState(scene); });
-  sim::SimConfig config = scene.sim;
-  config.pan.drive_start = start.drive_start;
-  const double t0 = start.time;
-  const double t_end =
-      (scene.run.randomInitial() ? config.pan.drive_start : t0) + scene.run.duration;
-  const double dt = scene.run.snapshot_interval;
-
-  const analysis::MeasureGeometry geometry = analysis::MeasureGeometry::fromConfig(config);
-  const sim::PanKinematics kin(config.pan);
-  const double period = kin.period();
+  plan.initial = std::move(start.state);
+  plan.config = scene.sim;
+  plan.config.pan.drive_start = start.drive_start;
+  plan.t0 = start.time;
+  plan.t_end =
+      (scene.run.randomInitial() ? plan.config.pan.drive_start : plan.t0) + scene.run.duration;
   // M4 protocol: at least 2 s of drive before averaging (half the run if shorter).
-  const double transient = transientTime(scene);
+  plan.transient = transientTime(scene);
+  plan.scene_hash = io::sceneHash(plan.resolved_scene);
+  io::setSceneHash(plan.scene_hash);  // the movie and poster of `run` carry it too
+  return plan;
+}
 
-  std::unique_ptr<io::SnapshotWriter> snapshot_file;
-  if (scene.output.snapshots) {
-    io::SnapshotHeader h;
-    h.particle_count = static_cast<std::uint64_t>(config.particles);
-    h.sigma = config.material.sigma;
-    h.mass = config.material.mass;
-    h.frequency = config.pan.frequency;
-    h.phase_shift = config.pan.phase_shift;
-    h.tilt = config.pan.tilt;
-    h.orbit_radius = config.pan.orbit_radius;
-    h.pan_radius = config.pan.radius;
-    h.scene_text = resolved;
-    snapshot_file = std::make_unique<io::SnapshotWriter>((out / "snapshots.pfs").string(), h);
-  }
-  std::unique_ptr<io::CsvWriter> measures_csv, period_csv;
-  const std::string scene_hash = io::sceneHash(resolved),
-                    provenance = io::provenanceLine(scene_hash);
-  io::setSceneHash(scene_hash);  // the movie and poster of `run` carry it too
-  if (scene.output.measures) {
-    measures_csv = std::make_unique<io::CsvWriter>((out / "measures.csv").string(),
-                                                   SnapshotSink::csvColumns(), provenance);
-    period_csv = std::make_unique<io::CsvWriter>((out / "period_measures.csv").string(),
-                                                 PeriodSink::csvColumns(), provenance);
-  }
-  SnapshotSink snapshots(t0, dt, geometry, kin, transient, std::move(measures_csv),
-                         std::move(snapshot_file), scene.output.snapshot_stride);
-  snapshots.stats_stride = std::max(1L, std::lround(0.01 / dt));
-  PeriodSink periods(t0, config.pan.drive_start, period, geometry, transient,
-                     std::move(period_csv));
-  std::vector<FrameSink*> sinks{&snapshots, &periods};
+namespace {
+
+// The sinks every run has: measures.csv and snapshots.pfs at the snapshot
+// times, period_measures.csv at the period marks, the trajectory and the
+// contact zone if the scene asks for them.
+struct MeasureSinks {
+  explicit MeasureSinks(const RunPlan& plan);
+  MeasureSinks(const MeasureSinks&) = delete;
+  MeasureSinks& operator=(const MeasureSinks&) = delete;
+
+  sim::PanKinematics kinematics;  // before the sinks that keep a reference to it
+  SnapshotSink snapshots;
+  PeriodSink periods;
   std::unique_ptr<TrajectorySink> trajectory;
-  if (const auto format = io::trajectoryFormatFromName(scene.output.trajectory)) {
-    trajectory = std::make_unique<TrajectorySink>(
-        t0, dt, scene.output.snapshot_stride,
-        io::makeTrajectoryWriter(*format, out, "trajectory", trajectoryInfo(scene, provenance)));
-    sinks.push_back(trajectory.get());
-  }
   std::unique_ptr<ContactZoneSink> contact_zone;
-  if (config.engine.record_bottom_hits && std::isfinite(period)) {
-    contact_zone = std::make_unique<ContactZoneSink>(config.pan.drive_start, kin.omega(),
-                                                     config.pan.drive_start + transient);
-    sinks.push_back(contact_zone.get());
-  }
-  std::unique_ptr<FrameSink> movie;
-  if (options.extra_sink) {
-    movie = options.extra_sink(config, out.string(), t0, t_end);
-    if (movie) sinks.push_back(movie.get());
-  }
+};
 
+std::unique_ptr<io::SnapshotWriter> snapshotWriter(const RunPlan& plan) {
+  if (!plan.scene.output.snapshots) return nullptr;
+  const sim::SimConfig& config = plan.config;
+  io::SnapshotHeader h;
+  h.particle_count = static_cast<std::uint64_t>(config.particles);
+  h.sigma = config.material.sigma;
+  h.mass = config.material.mass;
+  h.frequency = config.pan.frequency;
+  h.phase_shift = config.pan.phase_shift;
+  h.tilt = config.pan.tilt;
+  h.orbit_radius = config.pan.orbit_radius;
+  h.pan_radius = config.pan.radius;
+  h.scene_text = plan.resolved_scene;
+  return std::make_unique<io::SnapshotWriter>((plan.out_dir / "snapshots.pfs").string(), h);
+}
+
+std::unique_ptr<io::CsvWriter> measuresCsv(const RunPlan& plan, const char* name,
+                                           std::vector<std::string> columns) {
+  if (!plan.scene.output.measures) return nullptr;
+  return std::make_unique<io::CsvWriter>((plan.out_dir / name).string(), std::move(columns),
+                                         io::provenanceLine(plan.scene_hash));
+}
+
+MeasureSinks::MeasureSinks(const RunPlan& plan)
+    : kinematics(plan.config.pan),
+      snapshots(plan.t0, plan.scene.run.snapshot_interval,
+                analysis::MeasureGeometry::fromConfig(plan.config), kinematics, plan.transient,
+                measuresCsv(plan, "measures.csv", SnapshotSink::csvColumns()), snapshotWriter(plan),
+                plan.scene.output.snapshot_stride),
+      periods(plan.t0, plan.config.pan.drive_start, kinematics.period(),
+              analysis::MeasureGeometry::fromConfig(plan.config), plan.transient,
+              measuresCsv(plan, "period_measures.csv", PeriodSink::csvColumns())) {
+  const io::Scene& scene = plan.scene;
+  const double dt = scene.run.snapshot_interval;
+  snapshots.stats_stride = std::max(1L, std::lround(0.01 / dt));
+  if (const auto format = io::trajectoryFormatFromName(scene.output.trajectory))
+    trajectory = std::make_unique<TrajectorySink>(
+        plan.t0, dt, scene.output.snapshot_stride,
+        io::makeTrajectoryWriter(*format, plan.out_dir, "trajectory",
+                                 trajectoryInfo(scene, io::provenanceLine(plan.scene_hash))));
+  if (plan.config.engine.record_bottom_hits && std::isfinite(kinematics.period()))
+    contact_zone =
+        std::make_unique<ContactZoneSink>(plan.config.pan.drive_start, kinematics.omega(),
+                                          plan.config.pan.drive_start + plan.transient);
+}
+
+// How the frame loop ended.
+struct FramesRun {
   RunStatus status = RunStatus::Completed;
-  std::string failure;
+  std::string failure;  // "[kind] diagnosis" when failed
   bool output_failed = false;
+  double t_reached = 0, wall_seconds = 0;
+  sim::EventCounts counts;
+  std::unique_ptr<SimulationMethod> method;  // null if it could not be made
+};
+
+// Advances the method to each time a sink asks for and hands it the frame,
+// until t_end, a stop request, the work or wall-time budget, or a failure;
+// then waits for the sinks' own work and commits them if the run completed.
+FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
+                    const RunOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  const io::Scene& scene = plan.scene;
+  const sim::SimConfig& config = plan.config;
+  const double t0 = plan.t0, t_end = plan.t_end;
+  FramesRun run;
+  RunStatus& status = run.status;
+  std::string& failure = run.failure;
   // The wall-time limit: derived from the scene's estimate unless given.
   const RunEstimate estimate = estimateRun(scene);
   const double wall_limit = options.wall_limit > 0 ? options.wall_limit : estimate.wall_limit;
@@ -391,120 +422,131 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
                 "physics.particles), or give --wall-limit SECONDS";
   std::atomic<double> reached_atomic{t0};
   const auto wall_start = Clock::now();
-  sim::EventCounts counts;
-  double t_reached = t0;
-  double wall_seconds = 0;
-  std::unique_ptr<SimulationMethod> method;
-  {
-    Progress progress(scene.name, t_end - t0, options.progress);
-    // A frame longer than the limit: stopped from outside, after a grace for
-    // the loop's own check to come first.
-    const double grace = std::clamp(0.05 * wall_limit, 5.0, 60.0);
-    const auto forced_failure = [&] {
-      return "[budget] wall time: the engine was still between two frames " + approx(grace) +
-             " s after the wall-time limit of " + approx(wall_limit) +
-             " s, at t = " + approx(reached_atomic.load()) + " s of " + approx(t_end) + " s (" +
-             limit_text;
-    };
-    const WallWatchdog wall_watchdog(
-        wall_limit, grace,
-        [&] {
-          return "# panflow run summary (" + scene.name +
-                 ")\nstatus = \"failed\"\nfailure = " + quoted(forced_failure()) +
-                 "\nscene = " + quoted(scene.source) + "\n";
-        },
-        forced_failure);
-    try {
-      method = allocatingFor(engineDescription(scene), [&] {
-        return SimulationMethod::make(scene, config, start.state, t0);
-      });
-      SimulationMethod& engine = *method;
-      const double eps = 1e-12 * std::max(1.0, std::abs(t_end));
-      for (;;) {
-        if (stopRequested()) {
-          status = RunStatus::Interrupted;
-          break;
-        }
-        double t = INFINITY;
-        for (const FrameSink* sink : sinks) t = std::min(t, sink->nextTime());
-        if (t > t_end + eps) break;
-        engine.advanceTo(std::max(t, engine.time()));
-        const sim::Frame frame = engine.takeFrame();
-        for (FrameSink* sink : sinks)
-          if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
-        t_reached = frame.time;
-        reached_atomic.store(t_reached);
-        counts = frame.counts;
-        progress.update(t_reached - t0, counts.total(), backlog(sinks));
-        // The budget holds during the run too: the up-front estimate is a
-        // lower bound, and a dense bed can need far more than it.
-        const double work_budget = scene.method == io::Method::Dem ? kMaxDemSteps : kMaxEvents;
-        if (static_cast<double>(engine.work()) > work_budget) {
-          status = RunStatus::Failed;
-          failure =
-              "[budget] the run used more than " + num(work_budget) +
-              (scene.method == io::Method::Dem ? " time steps" : " events") +
-              " by t = " + num(t_reached) + " s, " + num((t_reached - t0) / (t_end - t0) * 100) +
-              "% of the way (the run budget); shorten run.duration or reduce physics.particles";
-          break;
-        }
-        if (const std::string over =
-                wallTimeExceeded(std::chrono::duration<double>(Clock::now() - wall_start).count(),
-                                 wall_limit, (t_reached - t0) / (t_end - t0), t_reached, t_end);
-            !over.empty()) {
-          status = RunStatus::Failed;
-          failure = over + " (" + limit_text;
-          break;
-        }
+  sim::EventCounts& counts = run.counts;
+  double& t_reached = run.t_reached;
+  t_reached = t0;
+  Progress progress(scene.name, t_end - t0, options.progress);
+  // A frame longer than the limit: stopped from outside, after a grace for
+  // the loop's own check to come first.
+  const double grace = std::clamp(0.05 * wall_limit, 5.0, 60.0);
+  const auto forced_failure = [&] {
+    return "[budget] wall time: the engine was still between two frames " + approx(grace) +
+           " s after the wall-time limit of " + approx(wall_limit) +
+           " s, at t = " + approx(reached_atomic.load()) + " s of " + approx(t_end) + " s (" +
+           limit_text;
+  };
+  const WallWatchdog wall_watchdog(
+      wall_limit, grace,
+      [&] {
+        return "# panflow run summary (" + scene.name +
+               ")\nstatus = \"failed\"\nfailure = " + quoted(forced_failure()) +
+               "\nscene = " + quoted(scene.source) + "\n";
+      },
+      forced_failure);
+  try {
+    run.method = allocatingFor(engineDescription(scene), [&] {
+      return SimulationMethod::make(scene, config, plan.initial, t0);
+    });
+    SimulationMethod& engine = *run.method;
+    const double eps = 1e-12 * std::max(1.0, std::abs(t_end));
+    for (;;) {
+      if (stopRequested()) {
+        status = RunStatus::Interrupted;
+        break;
       }
-      // The movie may still be drawing and encoding its queued frames.
+      double t = INFINITY;
+      for (const FrameSink* sink : sinks) t = std::min(t, sink->nextTime());
+      if (t > t_end + eps) break;
+      engine.advanceTo(std::max(t, engine.time()));
+      const sim::Frame frame = engine.takeFrame();
       for (FrameSink* sink : sinks)
-        while (status == RunStatus::Completed && !sink->waitDone(0.2)) {
-          if (stopRequested()) status = RunStatus::Interrupted;
-          progress.update(t_reached - t0, counts.total(), backlog(sinks));
-        }
-      if (status == RunStatus::Completed)
-        for (FrameSink* sink : sinks) sink->commit();
-    } catch (const PhysicsError& e) {
-      status = RunStatus::Failed;
-      failure = "[" + e.kind() + "] " + e.what();
-      if (e.kind() == "storm" && config.material.tc_time == 0 &&
-          failure.find("physics.tc_time") == std::string::npos)
-        failure +=
-            " Note: physics.tc_time = 0 turns the TC model off; without it inelastic collapse "
-            "(ever more frequent collisions in a resting cluster) can stop the run: set "
-            "physics.tc_time (default 2e-6 s).";
-    } catch (const InputError&) {
-      throw;
-    } catch (const Error& e) {  // an output could not be written (disk full, ...)
-      status = RunStatus::Failed;
-      failure = std::string("[output] ") + e.what();
-      output_failed = true;
+        if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
+      t_reached = frame.time;
+      reached_atomic.store(t_reached);
+      counts = frame.counts;
+      progress.update(t_reached - t0, counts.total(), backlog(sinks));
+      // The budget holds during the run too: the up-front estimate is a
+      // lower bound, and a dense bed can need far more than it.
+      const double work_budget = scene.method == io::Method::Dem ? kMaxDemSteps : kMaxEvents;
+      if (static_cast<double>(engine.work()) > work_budget) {
+        status = RunStatus::Failed;
+        failure = "[budget] the run used more than " + num(work_budget) +
+                  (scene.method == io::Method::Dem ? " time steps" : " events") +
+                  " by t = " + num(t_reached) + " s, " +
+                  num((t_reached - t0) / (t_end - t0) * 100) +
+                  "% of the way (the run budget); shorten run.duration or reduce physics.particles";
+        break;
+      }
+      if (const std::string over =
+              wallTimeExceeded(std::chrono::duration<double>(Clock::now() - wall_start).count(),
+                               wall_limit, (t_reached - t0) / (t_end - t0), t_reached, t_end);
+          !over.empty()) {
+        status = RunStatus::Failed;
+        failure = over + " (" + limit_text;
+        break;
+      }
     }
-    progress.finish();
-    wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    // The movie may still be drawing and encoding its queued frames.
+    for (FrameSink* sink : sinks)
+      while (status == RunStatus::Completed && !sink->waitDone(0.2)) {
+        if (stopRequested()) status = RunStatus::Interrupted;
+        progress.update(t_reached - t0, counts.total(), backlog(sinks));
+      }
+    if (status == RunStatus::Completed)
+      for (FrameSink* sink : sinks) sink->commit();
+  } catch (const PhysicsError& e) {
+    status = RunStatus::Failed;
+    failure = "[" + e.kind() + "] " + e.what();
+    if (e.kind() == "storm" && config.material.tc_time == 0 &&
+        failure.find("physics.tc_time") == std::string::npos)
+      failure +=
+          " Note: physics.tc_time = 0 turns the TC model off; without it inelastic collapse "
+          "(ever more frequent collisions in a resting cluster) can stop the run: set "
+          "physics.tc_time (default 2e-6 s).";
+  } catch (const InputError&) {
+    throw;
+  } catch (const Error& e) {  // an output could not be written (disk full, ...)
+    status = RunStatus::Failed;
+    failure = std::string("[output] ") + e.what();
+    run.output_failed = true;
   }
+  progress.finish();
+  run.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return run;
+}
 
-  const double simulated = t_reached - t0;
-  RunRecord record = runRecord(periods, snapshots);
-  analysis::StatePointResult point = statePoint(config, {record});
-  if (contact_zone) {
-    point.contact_azimuth_deg = contact_zone->azimuthDeg();
-    point.contact_azimuth_se_deg = contact_zone->azimuthSeDeg();
+// The run as a state point (analysis terms): its measures and regime, its
+// status, failure and cost.
+analysis::StatePointResult summariseRun(const RunPlan& plan, const RunRecord& record,
+                                        const MeasureSinks& measures, const FramesRun& run) {
+  analysis::StatePointResult point = statePoint(plan.config, {record});
+  if (measures.contact_zone) {
+    point.contact_azimuth_deg = measures.contact_zone->azimuthDeg();
+    point.contact_azimuth_se_deg = measures.contact_zone->azimuthSeDeg();
   }
-  point.status = status == RunStatus::Completed ? RunStatus::Completed : RunStatus::Failed;
-  point.failure = failure;
-  point.simulated_time = simulated;
-  point.wall_seconds = wall_seconds;
+  point.status = run.status == RunStatus::Completed ? RunStatus::Completed : RunStatus::Failed;
+  point.failure = run.failure;
+  point.simulated_time = run.t_reached - plan.t0;
+  point.wall_seconds = run.wall_seconds;
   // Work: events (event-driven) or time steps (DEM).
-  point.events = static_cast<double>(method ? method->work() : counts.total());
+  point.events = static_cast<double>(run.method ? run.method->work() : run.counts.total());
+  return point;
+}
+
+// summary.toml of one run (docs/outputs.md).
+std::string runSummaryText(const RunPlan& plan, const FramesRun& run,
+                           const analysis::StatePointResult& point, bool has_contact_zone) {
+  namespace fs = std::filesystem;
+  const io::Scene& scene = plan.scene;
+  const sim::EventCounts& counts = run.counts;
+  const double simulated = point.simulated_time, wall_seconds = run.wall_seconds;
   std::ostringstream s;
   s << "# panflow run summary (" << scene.name << ")\n";
-  s << "status = " << io::tomlQuote(analysis::nameOf(status)) << "\n";
-  if (!failure.empty()) s << "failure = " << quoted(failure) << "\n";
+  s << "status = " << io::tomlQuote(analysis::nameOf(run.status)) << "\n";
+  if (!run.failure.empty()) s << "failure = " << quoted(run.failure) << "\n";
   s << "scene = " << quoted(scene.source) << "\n";
-  s << "simulated_time = " << num(simulated) << "  # s, from t = " << num(t0) << "\n";
-  s << "drive_start = " << num(config.pan.drive_start) << "  # s\n";
+  s << "simulated_time = " << num(simulated) << "  # s, from t = " << num(plan.t0) << "\n";
+  s << "drive_start = " << num(plan.config.pan.drive_start) << "  # s\n";
   s << "wall_time = " << num(wall_seconds) << "  # s\n";
   s << "wall_seconds_per_simulated_second = " << num(simulated > 0 ? wall_seconds / simulated : 0)
     << "\n";
@@ -514,15 +556,15 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   s << "stale_predictions = " << counts.stale << "\n";
   s << "tc_elastic_collisions = " << counts.tc_elastic
     << "  # made elastic by the TC model (physics.tc_time)\n";
-  if (method) s << method->summary();
-  if (fidelity.applied)
-    s << "fidelity_choice = " << quoted(fidelity.setting)
-      << "\nfidelity_reason = " << quoted(fidelity.reason) << "\n";
+  if (run.method) s << run.method->summary();
+  if (plan.fidelity.applied)
+    s << "fidelity_choice = " << quoted(plan.fidelity.setting)
+      << "\nfidelity_reason = " << quoted(plan.fidelity.reason) << "\n";
   s << "\n[events_by_kind]\n";
   for (int kind = 0; kind < sim::kEventKinds; ++kind)
     s << sim::eventKindName(static_cast<sim::EventKind>(kind)) << " = " << counts.by_kind[kind]
       << "\n";
-  s << "\n[measures]  # means after " << num(transient)
+  s << "\n[measures]  # means after " << num(plan.transient)
     << " s of drive (docs/model.md M4 protocol)\n";
   s << "# means and standard errors from " << kBlocks
     << " block averages (errors that allow for correlation between samples)\n";
@@ -543,7 +585,7 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
     << ", particles more than 2 H above the bottom\n";
   s << "granular_temperature = " << num(point.granular_temperature) << "  # m^2/s^2, +- "
     << num(point.granular_temperature_se) << "\n";
-  if (contact_zone)
+  if (has_contact_zone)
     s << "contact_azimuth = " << num(point.contact_azimuth_deg)
       << "  # deg, contact-zone direction (first harmonic of the bottom impulses) relative to "
          "omega t, +- "
@@ -556,9 +598,9 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
                              "snapshots.pfs", "movie.mp4", "poster.png", "clip.mp4",
                              "trajectory.extxyz", "trajectory.lammpstrj", "trajectory.pvd"}) {
       std::error_code ec;
-      const auto when = fs::last_write_time(out / name, ec);
+      const auto when = fs::last_write_time(plan.out_dir / name, ec);
       if (ec) continue;
-      std::string& list = when >= run_started ? written : earlier;
+      std::string& list = when >= plan.started ? written : earlier;
       list += (list.empty() ? "" : ", ") + quoted(name);
     }
     s << "outputs_written = [" << written << "]  # by this run, besides this summary\n";
@@ -583,54 +625,82 @@ int simulate(const io::Scene& input_scene, const SimulateOptions& options) {
   s << "\n[provenance]  # what made these outputs (docs/outputs.md)\n";
   s << "version = " << quoted(version()) << "\n";
   s << "command = " << quoted(io::commandLine()) << "\n";
-  s << "scene_hash = " << quoted(scene_hash) << "  # FNV-1a 64 of scene.resolved.toml\n";
-  clearForcedStopSummary();
-  try {
-    summary_file.write(s.str());
-    summary_file.commit();
-  } catch (const Error& e) {
-    std::fprintf(stderr, "panflow: cannot write %s (%s); the summary follows:\n%s",
-                 summary_path.c_str(), e.what(), s.str().c_str());
-    output_failed = true;
-  }
-
-  if (options.result) {
-    SimulateResult& r = *options.result;
-    r.status = status;
-    r.point = point;
-    r.first_mark = std::move(periods.first_mark);
-    r.last_mark = std::move(periods.last_mark);
-    r.record = std::move(record);
-  }
-  if (options.summary_line)
-    std::fprintf(stderr,
-                 "%s: %s after %.4g s simulated, %.4g s wall (%.3g M %s/s); outputs in %s\n",
-                 scene.name.c_str(), std::string(analysis::nameOf(status)).c_str(), simulated,
-                 wall_seconds, wall_seconds > 0 ? point.events / wall_seconds / 1e6 : 0.0,
-                 scene.method == io::Method::Dem ? "time steps" : "events", out.string().c_str());
-  if (!failure.empty()) std::fprintf(stderr, "%s\n", failure.c_str());
-  if (output_failed) return 1;
-  if (status == RunStatus::Failed) return 2;
-  if (status == RunStatus::Interrupted) return 130;
-  return 0;
+  s << "scene_hash = " << quoted(plan.scene_hash) << "  # FNV-1a 64 of scene.resolved.toml\n";
+  return s.str();
 }
 
-}  // namespace panflow::app
+// Writes summary.toml into the room planRun reserved; false (and the summary
+// on stderr) if it cannot be written.
+bool writeRunSummary(RunPlan& plan, const std::string& text) {
+  clearForcedStopSummary();
+  try {
+    plan.summary_file->write(text);
+    plan.summary_file->commit();
+    return true;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "panflow: cannot write %s (%s); the summary follows:\n%s",
+                 plan.summary_file->path().c_str(), e.what(), text.c_str());
+    return false;
+  }
+}
 
-namespace panflow::app {
+}  // namespace
 
-int simulateReplicas(const io::Scene& scene, const SimulateOptions& options, int replicas) {
+RunOutcome runPlanned(RunPlan& plan, FrameSinks own_sinks, const RunOptions& options) {
+  const io::Scene& scene = plan.scene;
+  MeasureSinks measures(plan);
+  std::vector<FrameSink*> sinks{&measures.snapshots, &measures.periods};
+  if (measures.trajectory) sinks.push_back(measures.trajectory.get());
+  if (measures.contact_zone) sinks.push_back(measures.contact_zone.get());
+  for (const std::unique_ptr<FrameSink>& sink : own_sinks)
+    if (sink) sinks.push_back(sink.get());
+
+  FramesRun run = runFrames(plan, sinks, options);
+
+  RunOutcome outcome;
+  outcome.status = run.status;
+  outcome.record = runRecord(measures.periods, measures.snapshots);
+  outcome.point = summariseRun(plan, outcome.record, measures, run);
+  const bool summary_written = writeRunSummary(
+      plan, runSummaryText(plan, run, outcome.point, measures.contact_zone != nullptr));
+  outcome.first_mark = std::move(measures.periods.first_mark);
+  outcome.last_mark = std::move(measures.periods.last_mark);
+
+  if (options.summary_line)
+    std::fprintf(
+        stderr, "%s: %s after %.4g s simulated, %.4g s wall (%.3g M %s/s); outputs in %s\n",
+        scene.name.c_str(), std::string(analysis::nameOf(run.status)).c_str(),
+        outcome.point.simulated_time, run.wall_seconds,
+        run.wall_seconds > 0 ? outcome.point.events / run.wall_seconds / 1e6 : 0.0,
+        scene.method == io::Method::Dem ? "time steps" : "events", plan.out_dir.string().c_str());
+  if (!run.failure.empty()) std::fprintf(stderr, "%s\n", run.failure.c_str());
+  if (run.output_failed || !summary_written)
+    outcome.exit_code = 1;
+  else if (run.status == RunStatus::Failed)
+    outcome.exit_code = 2;
+  else if (run.status == RunStatus::Interrupted)
+    outcome.exit_code = 130;
+  return outcome;
+}
+
+RunOutcome simulate(const io::Scene& scene, const std::string& out_dir, const RunOptions& options) {
+  RunPlan plan = planRun(scene, out_dir);
+  return runPlanned(plan, {}, options);
+}
+
+RunOutcome simulateReplicas(const io::Scene& scene, const std::string& out_dir,
+                            const RunOptions& options, int replicas,
+                            const std::function<FrameSinks(const RunPlan&)>& first_replica_sinks) {
   namespace fs = std::filesystem;
   if (replicas < 1)
     throw InputError("--replicas " + std::to_string(replicas) + ": must be at least 1");
-  const fs::path out =
-      options.out_dir.empty() ? fs::path("output") / scene.name : fs::path(options.out_dir);
+  const fs::path out = out_dir.empty() ? fs::path("output") / scene.name : fs::path(out_dir);
   std::vector<std::string> names{"summary.toml"};
   for (int k = 1; k <= replicas; ++k) names.push_back("replica-" + std::to_string(k));
   io::claimOutputFolder(out.string(), names);
 
   std::vector<RunRecord> records;
-  std::vector<SimulateResult> results(static_cast<std::size_t>(replicas));
+  std::vector<RunOutcome> results(static_cast<std::size_t>(replicas));
   RunStatus status = RunStatus::Completed;
   std::string failure;
   int code = 0;
@@ -639,12 +709,12 @@ int simulateReplicas(const io::Scene& scene, const SimulateOptions& options, int
   for (int k = 0; k < replicas && status == RunStatus::Completed; ++k) {
     io::Scene replica = scene;
     replica.run.seed = scene.run.seed + static_cast<std::uint64_t>(k);
-    SimulateOptions o = options;
-    o.out_dir = (out / ("replica-" + std::to_string(k + 1))).string();
-    o.result = &results[k];
-    if (k > 0) o.extra_sink = nullptr;  // a movie or clip of the first seed only
-    code = simulate(replica, o);
-    const SimulateResult& r = results[k];
+    RunPlan plan = planRun(replica, (out / ("replica-" + std::to_string(k + 1))).string());
+    // A movie or clip of the first seed only.
+    FrameSinks own_sinks = k == 0 && first_replica_sinks ? first_replica_sinks(plan) : FrameSinks{};
+    results[k] = runPlanned(plan, std::move(own_sinks), options);
+    const RunOutcome& r = results[k];
+    code = r.exit_code;
     runs << (k ? ", " : "") << "{ folder = " << quoted("replica-" + std::to_string(k + 1))
          << ", seed = " << replica.run.seed
          << ", status = " << io::tomlQuote(analysis::nameOf(r.status)) << " }";
@@ -712,22 +782,18 @@ int simulateReplicas(const io::Scene& scene, const SimulateOptions& options, int
   s << "command = " << quoted(io::commandLine()) << "\n";
   io::writeFileAtomic((out / "summary.toml").string(), s.str());
 
-  if (options.result) {
-    SimulateResult& r = *options.result;
-    r.status = status;
-    r.point = point;
-    if (!results.empty()) {
-      r.first_mark = std::move(results.front().first_mark);
-      r.last_mark = std::move(results.front().last_mark);
-    }
-  }
+  RunOutcome outcome;
+  outcome.status = status;
+  outcome.point = point;
+  outcome.first_mark = std::move(results.front().first_mark);
+  outcome.last_mark = std::move(results.front().last_mark);
   if (options.summary_line)
     std::fprintf(stderr, "%s: %d replicas %s: %s; combined summary in %s\n", scene.name.c_str(),
                  replicas, std::string(analysis::nameOf(status)).c_str(),
                  point.regime ? std::string(analysis::nameOf(*point.regime)).c_str() : "-",
                  (out / "summary.toml").string().c_str());
-  if (status == RunStatus::Completed) return 0;
-  return code != 0 ? code : 2;
+  outcome.exit_code = status == RunStatus::Completed ? 0 : code != 0 ? code : 2;
+  return outcome;
 }
 
 }  // namespace panflow::app
