@@ -50,29 +50,43 @@ def grid_of(rows):
     return fs, alphas, at
 
 
-def fit_sinusoid(alpha_deg, value, se):
-    """Weighted least squares of c + a cos + b sin; returns c, A, phi_deg and
-    their standard errors, and chi^2 per degree of freedom."""
+def fit_sinusoid(alpha_deg, value, se, harmonics=3):
+    """Weighted least squares of c + sum_k (a_k cos k alpha + b_k sin k alpha),
+    k = 1..harmonics; returns c, the first harmonic's A and phi with their
+    standard errors, the higher harmonics' amplitudes, chi^2 per degree of
+    freedom and the coefficients (for the curve)."""
     x = np.radians(np.asarray(alpha_deg))
     y = np.asarray(value)
     w = 1.0 / np.maximum(np.asarray(se), 1e-12) ** 2
-    design = np.column_stack([np.ones_like(x), np.cos(x), np.sin(x)])
+    design = harmonic_design(x, harmonics)
     normal = design.T @ (design * w[:, None])
     cov = np.linalg.inv(normal)
-    c, a, b = cov @ (design.T @ (w * y))
-    chi2 = float(np.sum(w * (y - design @ np.array([c, a, b])) ** 2))
-    dof = max(len(x) - 3, 1)
+    coef = cov @ (design.T @ (w * y))
+    chi2 = float(np.sum(w * (y - design @ coef) ** 2))
+    dof = max(len(x) - design.shape[1], 1)
+    c, a, b = coef[0], coef[1], coef[2]
     amplitude = math.hypot(a, b)
     phi = math.degrees(math.atan2(b, a)) % 360.0
     # Errors of A and phi by linear propagation from (a, b).
-    ja = np.array([0, a / amplitude, b / amplitude]) if amplitude > 0 else np.zeros(3)
-    jp = np.array([0, -b, a]) / amplitude**2 if amplitude > 0 else np.zeros(3)
+    ja = np.zeros(len(coef))
+    jp = np.zeros(len(coef))
+    if amplitude > 0:
+        ja[1:3] = [a / amplitude, b / amplitude]
+        jp[1:3] = np.array([-b, a]) / amplitude**2
     return {
         "offset": c, "offset_se": math.sqrt(cov[0, 0]),
         "amplitude": amplitude, "amplitude_se": math.sqrt(ja @ cov @ ja),
         "phase_deg": phi, "phase_se_deg": math.degrees(math.sqrt(jp @ cov @ jp)),
-        "chi2_per_dof": chi2 / dof, "points": len(x),
+        "higher": [math.hypot(coef[2 * k - 1], coef[2 * k]) for k in range(2, harmonics + 1)],
+        "chi2_per_dof": chi2 / dof, "points": len(x), "coef": coef, "harmonics": harmonics,
     }
+
+
+def harmonic_design(x, harmonics):
+    columns = [np.ones_like(x)]
+    for k in range(1, harmonics + 1):
+        columns += [np.cos(k * x), np.sin(k * x)]
+    return np.column_stack(columns)
 
 
 def zero_crossings(xs, ys):
@@ -112,6 +126,8 @@ def main():
     p.add_argument("--figure")
     p.add_argument("--large")
     p.add_argument("--large-csv")
+    p.add_argument("--harmonics", type=int, default=3,
+                   help="harmonics of alpha in the fit (the first one's A and phi are reported)")
     args = p.parse_args()
 
     rows = read_sweep(args.grid)
@@ -159,7 +175,7 @@ def main():
     cut_rows = read_sweep(args.cuts) if args.cuts else rows
     cfs, calphas, cat = grid_of(cut_rows)
     fits = []
-    print("\n## Sinusoids omega(alpha) = c + A cos(alpha - phi)")
+    print(f"\n## Fits omega(alpha) = c + A cos(alpha - phi) + harmonics 2..{args.harmonics}")
     for target in (15.0, 25.5, 40.0):
         f = min(cfs, key=lambda x: abs(x - target))
         pts = [cat[(f, a)] for a in calphas if (f, a) in cat and cat[(f, a)]["status"] == "completed"]
@@ -168,11 +184,12 @@ def main():
         result = {"frequency": f}
         for name in ("omega_t", "omega_r"):
             fit = fit_sinusoid([r["alpha_deg"] for r in pts], [r[name] for r in pts],
-                               [r[name + "_se"] for r in pts])
+                               [r[name + "_se"] for r in pts], args.harmonics)
             result[name] = fit
             print(f"{f:6.2f} Hz {name}: c = {fit['offset']:+.4f} ± {fit['offset_se']:.4f}, "
                   f"A = {fit['amplitude']:.4f} ± {fit['amplitude_se']:.4f} rad/s, "
                   f"phi = {fit['phase_deg']:.1f} ± {fit['phase_se_deg']:.1f} deg, "
+                  f"higher A = {', '.join(f'{h:.3f}' for h in fit['higher']) or '-'}, "
                   f"chi2/dof = {fit['chi2_per_dof']:.2f} ({fit['points']} points)")
         lag = (result["omega_r"]["phase_deg"] - result["omega_t"]["phase_deg"] + 180) % 360 - 180
         lag_se = math.hypot(result["omega_r"]["phase_se_deg"], result["omega_t"]["phase_se_deg"])
@@ -210,19 +227,23 @@ def main():
 
     if args.fits and fits:
         with open(args.fits, "w", newline="") as out:
-            out.write("# sinusoid fits omega(alpha) = c + A cos(alpha - phi) "
-                      "(bench/phase_diagram.py); units: c, A in rad/s, phi in deg\n")
+            out.write(f"# fits omega(alpha) = c + A cos(alpha - phi) + harmonics 2..{args.harmonics} "
+                      "(bench/phase_diagram.py; A, phi: the first harmonic; amplitude_k: the "
+                      "k-th); units: c, A in rad/s, phi in deg\n")
             w = csv.writer(out, lineterminator="\n")
             w.writerow(["frequency", "measure", "offset", "offset_se", "amplitude",
-                        "amplitude_se", "phase_deg", "phase_se_deg", "chi2_per_dof", "points",
-                        "lag_r_minus_t_deg", "lag_se_deg"])
+                        "amplitude_se", "phase_deg", "phase_se_deg"] +
+                       [f"amplitude_{k}" for k in range(2, args.harmonics + 1)] +
+                       ["chi2_per_dof", "points", "lag_r_minus_t_deg", "lag_se_deg"])
             for res in fits:
                 for name in ("omega_t", "omega_r"):
                     fit = res[name]
                     w.writerow([f"{res['frequency']:g}", name] +
                                [f"{fit[k]:.6g}" for k in ("offset", "offset_se", "amplitude",
                                                           "amplitude_se", "phase_deg",
-                                                          "phase_se_deg", "chi2_per_dof")] +
+                                                          "phase_se_deg")] +
+                               [f"{h:.6g}" for h in fit["higher"]] +
+                               [f"{fit['chi2_per_dof']:.6g}"] +
                                [fit["points"], f"{res['lag']:.4g}", f"{res['lag_se']:.3g}"])
     if args.figure and fits:
         import matplotlib
@@ -239,8 +260,11 @@ def main():
                             yerr=[r[name + "_se"] for r in pts], fmt="o", ms=3, color=colour,
                             label=label)
                 fit = res[name]
+                ax.plot(grid, harmonic_design(np.radians(grid), fit["harmonics"]) @ fit["coef"],
+                        color=colour, lw=1)
                 ax.plot(grid, fit["offset"] + fit["amplitude"] *
-                        np.cos(np.radians(grid - fit["phase_deg"])), color=colour, lw=1)
+                        np.cos(np.radians(grid - fit["phase_deg"])), color=colour, lw=0.8,
+                        ls="--")
             ax.axhline(0, color="0.6", lw=0.6)
             ax.set_title(f"f = {res['frequency']:.1f} Hz, lag {res['lag']:+.0f}°")
             ax.set_xlabel(r"phase shift $\alpha$ [deg]")
