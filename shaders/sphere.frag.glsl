@@ -1,9 +1,10 @@
 #version 330 core
-// Sphere impostor (see sphere.vert.glsl): the normal from the quad
-// coordinate, Blinn-Phong with a hemisphere ambient, and an analytic edge
+// Sphere impostor (see sphere.vert.glsl): the normal from the coordinate q
+// of the fragment in the sphere's plane, Blinn-Phong with a hemisphere ambient, and an analytic edge
 // coverage (1 inside, 0 outside, linear over the pixel across the
 // silhouette) as alpha; spheres are drawn back to front and blended.
-noperspective in vec2 v_q;
+flat in vec2 v_centre;  // the sphere's centre, window pixels
+flat in mat2 v_to_q;    // window offset (pixels) -> q (units of s)
 flat in float v_edge;
 flat in vec3 v_colour;
 flat in vec3 v_light;
@@ -13,14 +14,15 @@ flat in vec3 v_halfway;
 layout(location = 0) out vec4 o_colour;
 
 void main() {
-  float q2 = dot(v_q, v_q);
+  vec2 q_plane = v_to_q * (gl_FragCoord.xy - v_centre);
+  float q2 = dot(q_plane, q_plane);
   float outer = 1.0 + 0.5 / v_edge;
   if (q2 >= outer * outer) discard;
   float q = sqrt(q2);
   float coverage = clamp((1.0 - q) * v_edge + 0.5, 0.0, 1.0);
   // Normal in the sphere's frame (w towards the eye); at the silhouette and
   // in the half-pixel beyond it, the rim normal.
-  vec3 n = q2 < 1.0 ? vec3(v_q, sqrt(1.0 - q2)) : vec3(v_q / q, 0.0);
+  vec3 n = q2 < 1.0 ? vec3(q_plane, sqrt(1.0 - q2)) : vec3(q_plane / q, 0.0);
 
   float ndl = max(dot(n, v_light), 0.0);
   float hemi = 0.5 + 0.5 * dot(n, v_up);

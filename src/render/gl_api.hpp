@@ -13,6 +13,7 @@ class GlContext;
 #define PANFLOW_GL_FUNCTIONS(X)                                  \
   X(PFNGLGETSTRINGPROC, GetString)                               \
   X(PFNGLGETINTEGERVPROC, GetIntegerv)                           \
+  X(PFNGLGETFLOATVPROC, GetFloatv)                               \
   X(PFNGLGETERRORPROC, GetError)                                 \
   X(PFNGLENABLEPROC, Enable)                                     \
   X(PFNGLDISABLEPROC, Disable)                                   \

@@ -240,6 +240,7 @@ struct Renderer::Gl {
   Mesh disk, wall, base, lid;
   std::vector<SphereVertex> sphere_vertices;
   std::vector<std::uint64_t> keys;
+  float max_point_size = 1;  // GL_POINT_SIZE_RANGE's upper end [pixels]
 };
 
 Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
@@ -319,6 +320,9 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
   }
 
   g.sphere_prog = linkProgram("sphere.vert.glsl", "sphere.frag.glsl");
+  GLfloat point_sizes[2] = {1, 1};
+  gl::GetFloatv(GL_POINT_SIZE_RANGE, point_sizes);
+  g.max_point_size = point_sizes[1];
   g.mesh_prog = linkProgram("mesh.vert.glsl", "mesh.frag.glsl");
   g.bottom_prog = linkProgram("mesh.vert.glsl", "bottom.frag.glsl");
   g.background_prog = linkProgram("background.vert.glsl", "background.frag.glsl");
@@ -847,23 +851,30 @@ void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
   std::sort(g.keys.begin(), g.keys.end());
   const std::size_t spheres = g.keys.size();
   if (spheres == 0) return;
-  g.sphere_vertices.resize(4 * spheres);
+  // Point sprites where they draw every sphere whole, else four corners each.
+  const bool quads = !spritesFit(v, frame);
+  const std::size_t per_sphere = quads ? 4 : 1;
+  g.sphere_vertices.resize(per_sphere * spheres);
   const float radius = float(particleRadius());
   for (std::size_t k = 0; k < spheres; ++k) {
     const std::size_t i = std::size_t(g.keys[k] & 0xffffffffu);
     const Vec3& p = frame.position[i];
     const Rgba c = particle_colours.empty() ? kDefaultParticle : particle_colours[i];
-    for (std::uint8_t corner = 0; corner < 4; ++corner)
-      g.sphere_vertices[4 * k + corner] =
+    for (std::uint8_t corner = 0; corner < per_sphere; ++corner)
+      g.sphere_vertices[per_sphere * k + corner] =
           SphereVertex{float(p.x()), float(p.y()), float(p.z()), radius, {c.r, c.g, c.b, corner}};
   }
   useSceneProgram(g.sphere_prog, v);
   gl::Uniform1f(uniformOf(g.sphere_prog, "u_pixel"), float(v.pixel));
+  gl::Uniform2f(uniformOf(g.sphere_prog, "u_viewport"), float(config_.width),
+                float(config_.height));
+  gl::Uniform1i(uniformOf(g.sphere_prog, "u_quads"), quads ? 1 : 0);
+  gl::Enable(GL_PROGRAM_POINT_SIZE);
   gl::BindVertexArray(g.sphere_vao);
   gl::BindBuffer(GL_ARRAY_BUFFER, g.sphere_vbo);
   gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(g.sphere_vertices.size() * sizeof(SphereVertex)),
                  g.sphere_vertices.data(), GL_STREAM_DRAW);
-  bindQuadIndices(g.quad_ibo, spheres);
+  if (quads) bindQuadIndices(g.quad_ibo, spheres);
   gl::Enable(GL_BLEND);
   gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
   // Spheres among themselves: the painter's order alone (a depth test would
@@ -873,8 +884,36 @@ void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
   // sphere; then the depth test is on.
   const bool eye_above_bottom = v.pose.normal.dot(cam.eye) > kinematics_.bottomOffset();
   gl::DepthFunc(eye_above_bottom ? GL_ALWAYS : GL_LESS);
-  gl::DrawElements(GL_TRIANGLES, GLsizei(6 * spheres), GL_UNSIGNED_INT, nullptr);
+  if (quads)
+    gl::DrawElements(GL_TRIANGLES, GLsizei(6 * spheres), GL_UNSIGNED_INT, nullptr);
+  else
+    gl::DrawArrays(GL_POINTS, 0, GLsizei(spheres));
   gl::DepthFunc(GL_LESS);
+}
+
+// Whether the spheres of g.keys can all be drawn as point sprites: GL drops
+// a point whose centre leaves the viewport (the visible part of a sphere at
+// the frame's edge would vanish) and caps its size (GL_POINT_SIZE_RANGE, 255
+// pixels on llvmpipe). Conservative: a sprite's half side is taken as 1.5
+// times the sphere's radius in pixels plus 2.
+bool Renderer::spritesFit(const FrameView& v, const sim::Frame& frame) const {
+  const Gl& g = *gl_;
+  const Mat4 to_clip = v.proj * v.view;
+  const double r = particleRadius(), w = config_.width, h = config_.height;
+  for (const std::uint64_t key : g.keys) {
+    const Eigen::Vector4d clip =
+        to_clip * frame.position[std::size_t(key & 0xffffffffu)].homogeneous();
+    if (clip.w() <= 0) continue;  // behind the eye: clipped either way
+    const double depth = v.camera.orthographic ? 1.0 : clip.w() - r;
+    if (depth <= 0) return false;
+    const double half = 1.5 * r / (v.pixel * depth) + 2;
+    if (2 * half > g.max_point_size) return false;
+    const double x = (clip.x() / clip.w() + 1) * 0.5 * w, y = (clip.y() / clip.w() + 1) * 0.5 * h;
+    const bool centre_inside = x >= 0 && x <= w && y >= 0 && y <= h;
+    const bool reaches_inside = x > -half && x < w + half && y > -half && y < h + half;
+    if (!centre_inside && reaches_inside) return false;
+  }
+  return true;
 }
 
 // Glass: the wall (far half seen from inside, then the near half), then the

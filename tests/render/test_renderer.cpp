@@ -146,6 +146,54 @@ TEST(Renderer, SphereAtProjectedCentreWithAnalyticRadius) {
   }
 }
 
+// A sphere whose centre is just outside the frame still shows its visible
+// part (GL drops a point sprite whose centre is outside, so such a frame is
+// drawn with four corners per sphere), and the other spheres look the same
+// either way.
+TEST(Renderer, SphereCutByTheFrameEdgeShowsItsVisiblePart) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  Renderer r(configFor(CameraPreset::Oblique), sim, sharedContext());
+  const sim::PanPose pose = r.kinematics().pose(kTime);
+  sim::Frame frame;
+  frame.time = kTime;
+  const Image empty = r.render(frame, {});
+  const Vec3 middle = r.kinematics().toLab(pose, Vec3(2 * sigma, 1 * sigma, 0.5 * sigma));
+  const double radius = r.projectedRadius(middle, r.particleRadius(), kTime);
+  ASSERT_GT(radius, 4);
+  // Along the camera's right vector (same depth) until the centre is 0.4
+  // radii left of the frame.
+  const Vec3 right = r.viewMatrix(kTime).block<1, 3>(0, 0).transpose();
+  double lo = -10 * sim.pan.radius, hi = 0;
+  for (int it = 0; it < 80; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (r.project(middle + mid * right, kTime).x() < -0.4 * radius ? lo : hi) = mid;
+  }
+  const Vec3 edge = middle + hi * right;
+  const Eigen::Vector2d edge_px = r.project(edge, kTime), middle_px = r.project(middle, kTime);
+  ASSERT_NEAR(edge_px.x(), -0.4 * radius, 0.01);
+  ASSERT_TRUE(empty.contains(0, int(edge_px.y())));
+  const Rgba red{220, 30, 30, 255};
+  frame.position = {middle};
+  const Image alone = r.render(frame, {red});
+  frame.position = {middle, edge};
+  const Image both = r.render(frame, {red, red});
+  const int y = int(std::floor(edge_px.y()));
+  for (int x = 0; x < int(0.6 * radius) - 1; ++x)
+    EXPECT_GT(colourDistance(both.at(x, y), empty.at(x, y)), 40) << "x " << x;
+  int differing = 0;
+  const int reach = int(radius) + 3;
+  for (int dy = -reach; dy <= reach; ++dy)
+    for (int dx = -reach; dx <= reach; ++dx) {
+      const int px = int(middle_px.x()) + dx, py = int(middle_px.y()) + dy;
+      differing += colourDistance(alone.at(px, py), both.at(px, py)) > 0;
+    }
+  EXPECT_EQ(differing, 0);
+  EXPECT_GT(colourDistance(alone.at(int(middle_px.x()), int(middle_px.y())),
+                           empty.at(int(middle_px.x()), int(middle_px.y()))),
+            40);
+}
+
 TEST(Renderer, NearerSphereOccludesFartherOne) {
   sim::SimConfig sim;
   const double sigma = sim.material.sigma;

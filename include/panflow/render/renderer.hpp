@@ -7,8 +7,9 @@
 // (bottom disk with a polar grid: rings every 2 sigma, spokes every 30
 // degrees, a dot at C; a translucent glass side wall, stronger on the far
 // half; rims drawn as lit tubes at the wall's foot and top and the base
-// band's foot; the lid if RenderConfig::show_lid); spheres as camera-facing
-// quad impostors shaded per fragment (Blinn-Phong + hemisphere ambient),
+// band's foot; the lid if RenderConfig::show_lid); spheres as point-sprite
+// impostors (window-aligned squares of four vertices where a sprite would be
+// dropped: a sphere at the frame's edge or too large) shaded per fragment (Blinn-Phong + hemisphere ambient),
 // drawn back to front; guides on top if show_guides (the horizontal direction
 // of the normal n drawn in the bottom plane as an arrow from C, pointing to
 // the pan's low side; the orbit circle of C; a dot at C).
@@ -17,7 +18,7 @@
 // silhouettes (coverage from the distance to the silhouette, blended in
 // painter's order), rim and guide lines (coverage from the pixel distance to
 // the segment), grid lines. Each sphere takes its centre's depth over its
-// whole quad (no gl_FragDepth); see shaders/sphere.vert.glsl for why that
+// whole square (no gl_FragDepth); see shaders/sphere.vert.glsl for why that
 // orders it correctly against the pan.
 //
 // Cameras (CameraConfig):
@@ -163,6 +164,7 @@ class Renderer {
   void drawPanBottom(const FrameView& v);
   void drawSpheres(const FrameView& v, const sim::Frame& frame,
                    const std::vector<Rgba>& particle_colours);
+  bool spritesFit(const FrameView& v, const sim::Frame& frame) const;
   void drawGlass(const FrameView& v);
   void drawRims(const FrameView& v);
   void drawSceneArrows(const FrameView& v, const std::vector<SceneArrow>& arrows);
