@@ -84,7 +84,7 @@ GapSample Boundaries::gap(Boundary b, const PanPose& pose, const Vec3& r, const 
 }
 
 FlightStart Boundaries::start(const Ballistic& flight, const PanPose& pose) const {
-  return {pose, std::hypot(flight.v0.x(), flight.v0.y()), std::hypot(flight.r0.x(), flight.r0.y())};
+  return {pose, std::hypot(flight.v0.x(), flight.v0.y())};
 }
 
 double Boundaries::curvatureBound(Boundary b, const Ballistic& flight, bool moving,
@@ -99,7 +99,8 @@ double Boundaries::curvatureBound(Boundary b, const Ballistic& flight, bool movi
   const double vh = start.vh;
   if (b != Boundary::Wall) {
     // |f''| <= g cos(gamma) + sin(gamma) (2 w |v_h| + w^2 max|r_h|) (engine notes).
-    const double rh = start.rh + vh * span;
+    // While the pan rests (w = 0) the r_h term is +0 whatever r_h: no hypot.
+    const double rh = w != 0 ? std::hypot(flight.r0.x(), flight.r0.y()) + vh * span : 0.0;
     if (small_angle_)  // n_a: z-component 1, |n_a'| = gamma w, |n_a''| = gamma w^2
       return g_ + small_angle_tilt_ * (2 * w * vh + w * w * rh);
     return g_ * cos_tilt_ + sin_tilt_ * (2 * w * vh + w * w * rh);
@@ -108,8 +109,10 @@ double Boundaries::curvatureBound(Boundary b, const Ballistic& flight, bool movi
     // q = (r - C)_h: q' = v_h - C', q'' = -C'' (gravity is vertical), |C''| = A_c w^2;
     // (rho^2)'' = 2|q'|^2 + 2 q.q''.
     const double q_rate = vh + orbit_ * w;
-    const double rho0 =
-        std::hypot(flight.r0.x() - start.pose.centre.x(), flight.r0.y() - start.pose.centre.y());
+    // rho enters only with w^2: while the pan rests its term is +0 whatever rho.
+    const double rho0 = w != 0 ? std::hypot(flight.r0.x() - start.pose.centre.x(),
+                                            flight.r0.y() - start.pose.centre.y())
+                               : 0.0;
     const double rho_max = rho0 + q_rate * span;
     return (2 * q_rate * q_rate + 2 * rho_max * orbit_ * w * w) / (2 * wall_radius_);
   }

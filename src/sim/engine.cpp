@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 #include "panflow/core/error.hpp"
 
@@ -184,13 +185,18 @@ void Engine::advanceParticle(std::uint32_t i, double t) {
   if (dt == 0) return;
   const double g = config_.material.gravity;
   p.r += p.v * dt;
-  p.r.z() -= 0.5 * g * dt * dt;
-  p.v.z() -= g * dt;
+  if (g != 0) {  // with g = 0 both terms are +0: skipping them changes no bit
+    p.r.z() -= 0.5 * g * dt * dt;
+    p.v.z() -= g * dt;
+  }
   p.t = t;
 }
 
 // Contact time of a pair, or infinity if none comes before `before`
-// (inlined into the prediction's loop over candidates).
+// (inlined into the prediction's loop over candidates). Without gravity
+// (kGravity false, g = 0) the terms in g are left out: they add +0, so the
+// result is the same to the bit.
+template <bool kGravity>
 struct PairClock {
   Vec3 ri, vi;  // the predicted particle, at now
   double now, g, sigma2;
@@ -199,9 +205,11 @@ struct PairClock {
     // Gravity cancels in the relative motion (M3): a quadratic in time.
     const double dtj = now - pj.t;
     Vec3 dr = ri - pj.r - pj.v * dtj;
-    dr.z() += 0.5 * g * dtj * dtj;
     Vec3 dv = vi - pj.v;
-    dv.z() += g * dtj;
+    if constexpr (kGravity) {
+      dr.z() += 0.5 * g * dtj * dtj;
+      dv.z() += g * dtj;
+    }
     const double b = dr.dot(dv);
     if (b >= 0) return kInf;
     const double c = dr.squaredNorm() - sigma2;
@@ -261,23 +269,29 @@ void Engine::predict(std::uint32_t i) {
 
   // Pairs: the neighbour list; the cells around an overflowing list; or
   // everybody when testing the lists.
-  const double sigma = config_.material.sigma;
-  const PairClock clock{p.r, p.v, now_, config_.material.gravity, sigma * sigma};
-  auto consider = [&](std::uint32_t j) {
-    const double t = clock.contactTime(state_[j], best.time);
-    if (t < best.time) best = {t, static_cast<std::int32_t>(j), count_[j], EventKind::Pair};
+  const double sigma = config_.material.sigma, g = config_.material.gravity;
+  auto searchPairs = [&](auto gravity) {
+    const PairClock<decltype(gravity)::value> clock{p.r, p.v, now_, g, sigma * sigma};
+    auto consider = [&](std::uint32_t j) {
+      const double t = clock.contactTime(state_[j], best.time);
+      if (t < best.time) best = {t, static_cast<std::int32_t>(j), count_[j], EventKind::Pair};
+    };
+    if (config_.engine.all_pairs) {
+      for (std::uint32_t j = 0; j < state_.size(); ++j)
+        if (j != i) consider(j);
+    } else if (neighbour_count_[i] == kOverflow) {
+      forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
+        if (j != i) consider(j);
+      });
+    } else {
+      const std::uint32_t* list = &neighbours_[std::size_t(i) * capacity_];
+      for (std::uint32_t k = 0, n = neighbour_count_[i]; k < n; ++k) consider(list[k]);
+    }
   };
-  if (config_.engine.all_pairs) {
-    for (std::uint32_t j = 0; j < state_.size(); ++j)
-      if (j != i) consider(j);
-  } else if (neighbour_count_[i] == kOverflow) {
-    forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
-      if (j != i) consider(j);
-    });
-  } else {
-    const std::uint32_t* list = &neighbours_[std::size_t(i) * capacity_];
-    for (std::uint32_t k = 0, n = neighbour_count_[i]; k < n; ++k) consider(list[k]);
-  }
+  if (g == 0)
+    searchPairs(std::false_type{});
+  else
+    searchPairs(std::true_type{});
 
   // Moving boundaries the shell can reach, searched only up to the best event so far (M3).
   if (near) {

@@ -84,7 +84,6 @@ RootResult firstContact(GapFn&& gap, double t0, double t1, double curvature_boun
 struct FlightStart {
   PanPose pose;  // the pan at flight.t0
   double vh;     // horizontal speed, hypot(v0.x, v0.y)
-  double rh;     // horizontal distance from the z-axis, hypot(r0.x, r0.y)
 };
 
 // The pan's boundaries for one scene: gap functions and curvature bounds.

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <set>
@@ -43,7 +42,9 @@ class CalendarQueue final : public EventQueue {
     prev_.assign(n, kNone);
     retune();
   }
-  void update(std::uint32_t i, double time) override {
+  // Inlined into the engine's prediction even where that function is large:
+  // a call here costs about 2 % of the elastic benchmark's instructions.
+  [[gnu::always_inline]] void update(std::uint32_t i, double time) override {
     if (retune_due_) retune();
     unlink(i);
     time_[i] = time;
@@ -71,9 +72,10 @@ class CalendarQueue final : public EventQueue {
     if (!(t < std::numeric_limits<double>::infinity())) return kNever;
     // Times a multiplication by 1 / w: monotone in t like the division, so the
     // earliest event is still in the earliest slot.
-    const double k = std::floor((t - origin_) * inverse_width_);
+    const double k = (t - origin_) * inverse_width_;
     // Far beyond the ring's reach (or before the origin): clamp; the scans
-    // compare times, so a clamped slot costs time, never order.
+    // compare times, so a clamped slot costs time, never order. Clamped to
+    // [0, 1e15], the conversion's truncation is the floor (no libm call).
     return static_cast<std::int64_t>(std::clamp(k, 0.0, 1e15));
   }
   // The ring has a power-of-two number of buckets: a mask instead of a
