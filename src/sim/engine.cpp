@@ -387,6 +387,28 @@ void Engine::processEvent(std::uint32_t i) {
   }
 }
 
+// The per-collision checks, inline; what they find is reported out of line.
+void Engine::noteCollision(std::uint32_t i, EventKind kind) {
+  StormWindow& w = storm_[i];
+  if (now_ - w.start > config_.engine.storm_window) {
+    w = StormWindow{};
+    w.start = now_;
+  }
+  ++w.events;
+  ++w.by_kind[kind == EventKind::Pair ? 0 : kind == EventKind::Bottom ? 1 : 2];
+  if (w.events > static_cast<std::uint32_t>(config_.engine.storm_events)) reportStorm(i);
+}
+
+void Engine::checkParticle(std::uint32_t i, const char* after) const {
+  // Cheap checks, every run: NaN and escape through a boundary. One test for
+  // the common case: x * 0 is 0 for every finite x, NaN for infinities and
+  // NaN (the sum only overflows for absurd finite values, which the exact
+  // test then clears).
+  const Particle& p = state_[i];
+  const double any = (p.r.sum() + p.v.sum() + p.w.sum()) * 0.0;
+  if (any != 0.0 || config_.engine.validate) checkParticleFully(i, after);
+}
+
 void Engine::collidePair(std::uint32_t i, std::uint32_t j) {
   advanceParticle(i, now_);
   advanceParticle(j, now_);
@@ -493,15 +515,8 @@ void Engine::rebuildShell(std::uint32_t i) {
   predict(i);
 }
 
-void Engine::noteCollision(std::uint32_t i, EventKind kind) {
-  StormWindow& w = storm_[i];
-  if (now_ - w.start > config_.engine.storm_window) {
-    w = StormWindow{};
-    w.start = now_;
-  }
-  ++w.events;
-  ++w.by_kind[kind == EventKind::Pair ? 0 : kind == EventKind::Bottom ? 1 : 2];
-  if (w.events <= static_cast<std::uint32_t>(config_.engine.storm_events)) return;
+void Engine::reportStorm(std::uint32_t i) const {
+  const StormWindow& w = storm_[i];
   // A particle colliding this often is in inelastic collapse or stuck in
   // round-off at the bottom (model.md M2, M2.3): stop with a diagnosis.
   const auto& m = config_.material;
@@ -545,14 +560,9 @@ void Engine::noteCollision(std::uint32_t i, EventKind kind) {
   throw PhysicsError("storm", i, now_, d.str());
 }
 
-void Engine::checkParticle(std::uint32_t i, const char* after) const {
-  // Cheap checks, every run: NaN and escape through a boundary.
+void Engine::checkParticleFully(std::uint32_t i, const char* after) const {
   const Particle& p = state_[i];
-  // One test for the common case: x * 0 is 0 for every finite x, NaN for
-  // infinities and NaN (the sum only overflows for absurd finite values,
-  // which the exact test below then clears).
-  const double any = (p.r.sum() + p.v.sum() + p.w.sum()) * 0.0;
-  if (any != 0.0 && (!finite(p.v) || !finite(p.r) || !finite(p.w)))
+  if (!finite(p.v) || !finite(p.r) || !finite(p.w))
     throw PhysicsError("nan", i, now_,
                        "particle " + std::to_string(i) +
                            " has a non-finite position, velocity or "

@@ -70,7 +70,9 @@ class Engine {
   void setShell(std::uint32_t i);
   bool mayTouch(const Vec3& centre_a, const Vec3& centre_b) const;
   void noteCollision(std::uint32_t i, EventKind kind);
+  [[noreturn, gnu::noinline]] void reportStorm(std::uint32_t i) const;
   void checkParticle(std::uint32_t i, const char* after) const;
+  [[gnu::noinline]] void checkParticleFully(std::uint32_t i, const char* after) const;
   void startDrive();
   const PanPose& poseNow();
   int cellOf(std::uint32_t i, const Vec3& r) const;
