@@ -139,7 +139,7 @@ RunEstimate estimateRun(const io::Scene& scene) {
     double dt = scene.dem.time_step;
     if (!(dt > 0)) {
       try {
-        dt = dem::deriveContactLaws(c.material, scene.dem).time_step;
+        dt = dem::deriveContactLaws(c.material, c.approximations, scene.dem).time_step;
       } catch (const Error&) {
         dt = 0;  // the DEM refuses these laws itself, with its own message
       }

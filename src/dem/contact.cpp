@@ -82,7 +82,8 @@ double hertzDampingFor(double restitution) {
   return 0.5 * (lo + hi);
 }
 
-ContactLaws deriveContactLaws(const sim::MaterialParams& m, const DemParams& p) {
+ContactLaws deriveContactLaws(const sim::MaterialParams& m,
+                              const sim::ModelApproximations& approximations, const DemParams& p) {
   require(p.model == "linear" || p.model == "hertz",
           "model must be \"linear\" or \"hertz\", not \"" + p.model + "\"");
   require(p.stiffness > 0, "stiffness k_n must be > 0 N/m");
@@ -94,8 +95,8 @@ ContactLaws deriveContactLaws(const sim::MaterialParams& m, const DemParams& p) 
   // The approximations of the event-driven engine are not modelled here: a
   // DEM run must not silently ignore them.
   for (const auto& [on, key] :
-       {std::pair{m.vertical_wall, "physics.vertical_wall = true"},
-        std::pair{m.small_angle_bottom, "physics.small_angle_bottom = true"},
+       {std::pair{approximations.vertical_wall, "physics.vertical_wall = true"},
+        std::pair{approximations.small_angle_bottom, "physics.small_angle_bottom = true"},
         std::pair{!m.spin, "physics.spin = false"}})
     require(!on, std::string(key) +
                      " is an approximation of the event-driven engine that the DEM does not "

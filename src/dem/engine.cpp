@@ -64,7 +64,7 @@ DemEngine::DemEngine(const sim::SimConfig& config, const sim::ParticleState& ini
                      const DemParams& params)
     : config_(config),
       params_(params),
-      laws_(deriveContactLaws(config.material, params)),
+      laws_(deriveContactLaws(config.material, config.approximations, params)),
       kin_(config.pan),
       grid_(sim::CellGrid::forPan(config.pan, config.material, 1 + params.skin)),
       sigma_(config.material.sigma),

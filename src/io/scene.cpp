@@ -157,10 +157,12 @@ const KeyDesc kKeys[] = {
     {"physics", "tc_time", Kind::Real, PF_FIELD(sim.material.tc_time), atLeast(0), "s"},
     {"physics", "tc_lift_speed", Kind::Real, PF_FIELD(sim.material.tc_lift_speed), atLeast(0),
      "m/s"},
-    // Named approximations (model.md M1 last paragraph; sim::MaterialParams)
-    {"physics", "vertical_wall", Kind::Bool, PF_FIELD(sim.material.vertical_wall), anyValue(), ""},
+    // Named approximations (model.md M1 last paragraph; sim::ModelApproximations, and spin in
+    // sim::MaterialParams)
+    {"physics", "vertical_wall", Kind::Bool, PF_FIELD(sim.approximations.vertical_wall),
+     anyValue(), ""},
     {"physics", "small_angle_bottom", Kind::Bool,
-     PF_FIELD(sim.material.small_angle_bottom), anyValue(), ""},
+     PF_FIELD(sim.approximations.small_angle_bottom), anyValue(), ""},
     {"physics", "spin", Kind::Bool, PF_FIELD(sim.material.spin), anyValue(), ""},
     // [drive] M1
     {"drive", "frequency", Kind::Real, PF_FIELD(sim.pan.frequency), atLeast(0), "Hz"},

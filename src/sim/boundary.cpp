@@ -5,7 +5,7 @@
 namespace panflow::sim {
 
 Boundaries::Boundaries(const PanKinematics& kinematics, const MaterialParams& material,
-                       double tolerance)
+                       const ModelApproximations& approximations, double tolerance)
     : kin_(kinematics),
       half_sigma_(0.5 * material.sigma),
       wall_radius_(kinematics.params().radius - 0.5 * material.sigma),
@@ -19,8 +19,8 @@ Boundaries::Boundaries(const PanKinematics& kinematics, const MaterialParams& ma
       omega_(kinematics.omega()),
       orbit_(kinematics.params().orbit_radius),
       tol_(tolerance),
-      vertical_wall_(material.vertical_wall),
-      small_angle_(material.small_angle_bottom),
+      vertical_wall_(approximations.vertical_wall),
+      small_angle_(approximations.small_angle_bottom),
       small_angle_scale_(kinematics.params().tilt > 0
                              ? kinematics.params().tilt / std::sin(kinematics.params().tilt)
                              : 1.0),

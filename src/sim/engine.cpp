@@ -30,7 +30,8 @@ bool finite(const Vec3& x) {
 Engine::Engine(const SimConfig& config, const ParticleState& initial, double start_time)
     : config_(config),
       kin_(config.pan),
-      bounds_(kin_, config.material, config.engine.root_tolerance * config.material.sigma),
+      bounds_(kin_, config.material, config.approximations,
+              config.engine.root_tolerance * config.material.sigma),
       rules_(CollisionRules::fromParams(config.material)),
       grid_(CellGrid::forPan(config.pan, config.material,
                              std::max(config.engine.cell_factor, config.engine.neighbour_shell))),

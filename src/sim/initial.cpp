@@ -29,10 +29,10 @@ ParticleState makeRandomBed(const SimConfig& config, double fill_fraction, std::
   PanKinematics kin(config.pan);
   const PanPose pose = kin.pose(config.pan.drive_start);
   // Inside the side wall: distance from the tilted axis (M1), or the horizontal
-  // distance from C for the vertical wall (MaterialParams::vertical_wall).
+  // distance from C for the vertical wall (ModelApproximations::vertical_wall).
   const Eigen::Matrix3d pan_to_lab = kin.orientation(pose);
   auto inside = [&](const Vec3& site) {
-    if (!config.material.vertical_wall) return std::hypot(site.x(), site.y()) <= reach;
+    if (!config.approximations.vertical_wall) return std::hypot(site.x(), site.y()) <= reach;
     const Vec3 lab = pose.centre + pan_to_lab * site;  // kin.toLab(pose, site)
     return std::hypot(lab.x() - pose.centre.x(), lab.y() - pose.centre.y()) <= reach;
   };

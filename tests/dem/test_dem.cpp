@@ -95,7 +95,8 @@ TEST(DemCollision, LinearRestitutionDoesNotDependOnSpeed) {
 
 TEST(DemCollision, HertzHeadOnGivesRestitutionAtAnySpeed) {
   const SimConfig c;
-  const ContactLaws laws = deriveContactLaws(c.material, DemParams{.model = "hertz"});
+  const ContactLaws laws =
+      deriveContactLaws(c.material, c.approximations, DemParams{.model = "hertz"});
   for (double v : {0.1, 0.5, 2.0}) {
     const Collision col = headOn("hertz", 0.6, v);
     EXPECT_NEAR(col.restitution, 0.6, 0.012) << "v = " << v;
@@ -142,12 +143,13 @@ TEST(DemCollision, ObliqueFrictionalCollisionConservesMomentaAndCouplesSpin) {
 
 TEST(DemContact, DefaultsKeepTheImpactOverlapBelowOnePercent) {
   const SimConfig c;
-  const ContactLaws laws = deriveContactLaws(c.material, DemParams{});
+  const ContactLaws laws = deriveContactLaws(c.material, c.approximations, DemParams{});
   const double v = DemParams{}.reference_speed, sigma = c.material.sigma;
   EXPECT_LE(v * std::sqrt(laws.bottom.mass / laws.bottom.stiffness), 0.01 * sigma);
   EXPECT_LE(v * std::sqrt(laws.pair.mass / laws.pair.stiffness), 0.01 * sigma);
   EXPECT_NEAR(laws.time_step, laws.shortest_contact_time / 25, 1e-12);
-  EXPECT_THROW(deriveContactLaws(c.material, DemParams{.model = "hooke"}), InputError);
+  EXPECT_THROW(deriveContactLaws(c.material, c.approximations, DemParams{.model = "hooke"}),
+               InputError);
 }
 
 // ------------------------------------------------------------ resting bed
@@ -278,7 +280,7 @@ void expectTooLargeStep(DemEngine& engine, double t, const std::string& kind,
 
 TEST(DemFailure, TooLargeStepIsAnOverlap) {
   const SimConfig c = vibratingPan(300, 6);
-  const ContactLaws laws = deriveContactLaws(c.material, DemParams{});
+  const ContactLaws laws = deriveContactLaws(c.material, c.approximations, DemParams{});
   DemParams p;
   p.time_step = laws.shortest_contact_time;  // dt = t_c
   DemEngine engine(c, sim::makeRandomBed(c, 0.35, 11), 0, p);
@@ -628,17 +630,19 @@ TEST(DemBenchmark, DISABLED_DefaultScene2175) {
 TEST(DemParamsCheck, RefusesTheEventDrivenApproximations) {
   for (int which = 0; which < 3; ++which) {
     sim::MaterialParams m;
-    if (which == 0) m.vertical_wall = true;
-    if (which == 1) m.small_angle_bottom = true;
+    sim::ModelApproximations a;
+    if (which == 0) a.vertical_wall = true;
+    if (which == 1) a.small_angle_bottom = true;
     if (which == 2) m.spin = false;
     try {
-      deriveContactLaws(m, DemParams{});
+      deriveContactLaws(m, a, DemParams{});
       ADD_FAILURE() << "accepted approximation " << which;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("does not implement"), std::string::npos) << e.what();
     }
   }
-  EXPECT_NO_THROW(deriveContactLaws(sim::MaterialParams{}, DemParams{}));
+  EXPECT_NO_THROW(
+      deriveContactLaws(sim::MaterialParams{}, sim::ModelApproximations{}, DemParams{}));
 }
 
 }  // namespace

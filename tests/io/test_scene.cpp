@@ -94,8 +94,8 @@ void expectSameScene(const Scene& a, const Scene& b) {
   EXPECT_EQ(a.output.measures, b.output.measures);
   EXPECT_EQ(ea.record_bottom_hits, eb.record_bottom_hits);
   EXPECT_EQ(ma.tc_time, mb.tc_time);
-  EXPECT_EQ(ma.vertical_wall, mb.vertical_wall);
-  EXPECT_EQ(ma.small_angle_bottom, mb.small_angle_bottom);
+  EXPECT_EQ(a.sim.approximations.vertical_wall, b.sim.approximations.vertical_wall);
+  EXPECT_EQ(a.sim.approximations.small_angle_bottom, b.sim.approximations.small_angle_bottom);
   EXPECT_EQ(ma.spin, mb.spin);
   const auto &ra = a.render, &rb = b.render;
   EXPECT_EQ(ra.width, rb.width);
@@ -622,15 +622,15 @@ TEST(SceneErrors, WrongType) {
 // exact model, each key parses, is written in the resolved scene and read back.
 TEST(Scene, ApproximationKeys) {
   const Scene d = defaultScene();
-  EXPECT_FALSE(d.sim.material.vertical_wall);
-  EXPECT_FALSE(d.sim.material.small_angle_bottom);
+  EXPECT_FALSE(d.sim.approximations.vertical_wall);
+  EXPECT_FALSE(d.sim.approximations.small_angle_bottom);
   EXPECT_TRUE(d.sim.material.spin);
   expectContains(resolvedSceneToml(d),
                  {"vertical_wall = false\n", "small_angle_bottom = false\n", "spin = true\n"});
   const Scene s = parseScene(
       "[physics]\nvertical_wall = true\nsmall_angle_bottom = true\nspin = false\n", "a.toml");
-  EXPECT_TRUE(s.sim.material.vertical_wall);
-  EXPECT_TRUE(s.sim.material.small_angle_bottom);
+  EXPECT_TRUE(s.sim.approximations.vertical_wall);
+  EXPECT_TRUE(s.sim.approximations.small_angle_bottom);
   EXPECT_FALSE(s.sim.material.spin);
   const std::string text = resolvedSceneToml(s);
   expectContains(text, {"[physics]\n", "vertical_wall = true\n", "small_angle_bottom = true\n",
@@ -639,8 +639,9 @@ TEST(Scene, ApproximationKeys) {
   expectSameScene(back, s);
   EXPECT_EQ(resolvedSceneToml(back), text);
   // One at a time, also as --set overrides.
-  EXPECT_TRUE(defaultScene({"physics.vertical_wall=true"}).sim.material.vertical_wall);
-  EXPECT_TRUE(defaultScene({"physics.small_angle_bottom=true"}).sim.material.small_angle_bottom);
+  EXPECT_TRUE(defaultScene({"physics.vertical_wall=true"}).sim.approximations.vertical_wall);
+  EXPECT_TRUE(
+      defaultScene({"physics.small_angle_bottom=true"}).sim.approximations.small_angle_bottom);
   EXPECT_FALSE(defaultScene({"physics.spin=false"}).sim.material.spin);
 }
 

@@ -106,7 +106,7 @@ struct PanSetup {
   explicit PanSetup(const SimConfig& c)
       : cfg(c),
         kin(c.pan),
-        bounds(kin, c.material, c.engine.root_tolerance * c.material.sigma),
+        bounds(kin, c.material, c.approximations, c.engine.root_tolerance * c.material.sigma),
         rules(CollisionRules::fromParams(c.material)),
         tol(c.engine.root_tolerance * c.material.sigma),
         depth_tol(4 * c.engine.root_tolerance * c.material.sigma) {}
@@ -282,7 +282,7 @@ struct Trajectory {
   double t0, t1;
 };
 
-// With an approximated boundary (MaterialParams::vertical_wall,
+// With an approximated boundary (ModelApproximations::vertical_wall,
 // small_angle_bottom) a point placed in pan coordinates is not at the intended
 // gap: move it along the boundary's normal until the gap is `intended` (Newton;
 // the gap is linear or quadratic along the normal). No-op for the exact model.
@@ -434,10 +434,12 @@ inline PanParams drivenPan(double f, double tilt_deg, double orbit_sigma, double
   return p;
 }
 
-inline PanSetup* makeSetup(const PanParams& pan, const MaterialParams& material = {}) {
+inline PanSetup* makeSetup(const PanParams& pan, const MaterialParams& material = {},
+                           const ModelApproximations& approximations = {}) {
   SimConfig c;
   c.pan = pan;
   c.material = material;
+  c.approximations = approximations;
   return new PanSetup(c);
 }
 
@@ -456,8 +458,8 @@ inline std::vector<Scenario> scenarios() {
 
 // Random flights, grazing flights, and the just-resolved contacts.
 inline void stressRoots(const Scenario& sc, Boundary b, int random_cases, int grazing_cases,
-                        std::uint64_t seed, const MaterialParams& material = {}) {
-  std::unique_ptr<PanSetup> s(makeSetup(sc.pan, material));
+                        std::uint64_t seed, const ModelApproximations& approximations = {}) {
+  std::unique_ptr<PanSetup> s(makeSetup(sc.pan, {}, approximations));
   Rng rng(seed);
   CheckStats random_stats, resolved_stats;
   int failures = 0;
@@ -524,7 +526,6 @@ inline void stressRoots(const Scenario& sc, Boundary b, int random_cases, int gr
   std::cout << "[roots] " << sc.name << " " << boundaryName(b)
             << " grazing: " << graze_stats.summary() << "\n";
 }
-
 
 // ===================================================================
 // Engine runs shared by test_engine.cpp and slow_engine.cpp.
@@ -605,7 +606,8 @@ inline ValidRun runValidated(const SimConfig& c, double fill, std::uint64_t seed
                              double frame_dt) {
   ValidRun out;
   const PanKinematics kin(c.pan);
-  const Boundaries bounds(kin, c.material, c.engine.root_tolerance * c.material.sigma);
+  const Boundaries bounds(kin, c.material, c.approximations,
+                          c.engine.root_tolerance * c.material.sigma);
   const double sigma = c.material.sigma;
   const double allowed = c.engine.overlap_tolerance * sigma;
   try {

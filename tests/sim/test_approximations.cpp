@@ -1,7 +1,7 @@
 // Named approximations of the exact model (model.md M1 last paragraph;
-// sim::MaterialParams vertical_wall, small_angle_bottom, spin): each one does
-// what it says, its root searches never miss a first contact, and the engine
-// stays valid with it.
+// sim::ModelApproximations vertical_wall, small_angle_bottom; sim::MaterialParams spin): each one
+// does what it says, its root searches never miss a first contact, and the engine stays valid with
+// it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -32,15 +32,15 @@ MaterialParams smoothSpheres() {
   m.spin = false;
   return m;
 }
-MaterialParams verticalWall() {
-  MaterialParams m;
-  m.vertical_wall = true;
-  return m;
+ModelApproximations verticalWall() {
+  ModelApproximations a;
+  a.vertical_wall = true;
+  return a;
 }
-MaterialParams smallAngleBottom() {
-  MaterialParams m;
-  m.small_angle_bottom = true;
-  return m;
+ModelApproximations smallAngleBottom() {
+  ModelApproximations a;
+  a.small_angle_bottom = true;
+  return a;
 }
 
 // ------------------------------------------------ smooth spheres (spin off)
@@ -121,7 +121,7 @@ TEST(VerticalWall, HorizontalFlightContactAtTheChordTime) {
   PanParams pan;
   pan.drive_start = 10;  // at rest in the drive-time-0 pose for the whole test
   pan.tilt = degToRad(1.5);
-  std::unique_ptr<PanSetup> vertical(makeSetup(pan, verticalWall()));
+  std::unique_ptr<PanSetup> vertical(makeSetup(pan, {}, verticalWall()));
   std::unique_ptr<PanSetup> tilted(makeSetup(pan));
   const double sigma = vertical->sigma(), g = vertical->g();
   const double rw = pan.radius - 0.5 * sigma;
@@ -168,7 +168,7 @@ TEST(VerticalWall, HorizontalFlightContactAtTheChordTime) {
 // C'.n_w (the gap's rate), its tangential part still the pan's V(x, t) (M2.2).
 TEST(VerticalWall, SurfaceVelocityMatchesTheGapRate) {
   const PanParams pan = drivenPan(25.5, 10, 2, 144);
-  std::unique_ptr<PanSetup> s(makeSetup(pan, verticalWall()));
+  std::unique_ptr<PanSetup> s(makeSetup(pan, {}, verticalWall()));
   const double rw = pan.radius - 0.5 * s->sigma();
   Rng rng(22);
   for (int k = 0; k < 200; ++k) {
@@ -207,7 +207,7 @@ TEST(SmallAngleBottom, GapDiffersByOrderGammaSquared) {
   Rng rng(31);
   for (double tilt_deg : {0.15, 1.5, 5.0, 10.0}) {
     const PanParams pan = drivenPan(25.5, tilt_deg, 0.5, 144);
-    std::unique_ptr<PanSetup> approx(makeSetup(pan, smallAngleBottom()));
+    std::unique_ptr<PanSetup> approx(makeSetup(pan, {}, smallAngleBottom()));
     std::unique_ptr<PanSetup> exact(makeSetup(pan));
     const double gamma = pan.tilt, sigma = approx->sigma();
     double worst = 0, worst_normal = 0;
@@ -245,7 +245,7 @@ TEST(SmallAngleBottom, DroppedBallBouncesAtThePredictedTimes) {
     PanParams pan;
     pan.frequency = 0;  // static pan
     pan.tilt = degToRad(tilt_deg);
-    std::unique_ptr<PanSetup> s(makeSetup(pan, smallAngleBottom()));
+    std::unique_ptr<PanSetup> s(makeSetup(pan, {}, smallAngleBottom()));
     std::unique_ptr<PanSetup> exact(makeSetup(pan));
     const double g = s->g(), sigma = s->sigma();
     const PanPose pose = s->kin.pose(0);
@@ -306,21 +306,21 @@ INSTANTIATE_TEST_SUITE_P(Drives, SmallAngleRoots, ::testing::Values(0, 1, 2, 3, 
 struct ApproximationCase {
   const char* name;
   MaterialParams material;
+  ModelApproximations approximations;
 };
 
 class ApproximateEngine : public ::testing::TestWithParam<int> {};
 TEST_P(ApproximateEngine, ShortDrivenRunStaysValid) {
-  MaterialParams all;
-  all.vertical_wall = all.small_angle_bottom = true;
-  all.spin = false;
-  const ApproximationCase cases[] = {{"vertical_wall", verticalWall()},
-                                     {"small_angle_bottom", smallAngleBottom()},
-                                     {"smooth spheres", smoothSpheres()},
-                                     {"all three", all}};
+  const ModelApproximations both{.vertical_wall = true, .small_angle_bottom = true};
+  const ApproximationCase cases[] = {{"vertical_wall", {}, verticalWall()},
+                                     {"small_angle_bottom", {}, smallAngleBottom()},
+                                     {"smooth spheres", smoothSpheres(), {}},
+                                     {"all three", smoothSpheres(), both}};
   const ApproximationCase& tc = cases[GetParam()];
   SCOPED_TRACE(tc.name);
   SimConfig c = smallPan(400, 8);
   c.material = tc.material;
+  c.approximations = tc.approximations;
   c.engine.validate = true;
   c.pan.drive_start = 0.02;
   expectValidRun(c, 1, 0.2, 0.01, 10000u, 20);

@@ -318,10 +318,10 @@ TEST(MayReach, FalseOnlyWhenNoPointOfTheBallCanTouch) {
   int refused = 0, allowed = 0, near_misses = 0;
   for (const Scenario& sc : scenarios())
     for (int variant = 0; variant < 3; ++variant) {
-      MaterialParams m;
-      m.vertical_wall = variant == 1;
-      m.small_angle_bottom = variant == 2;
-      std::unique_ptr<PanSetup> s(makeSetup(sc.pan, m));
+      ModelApproximations a;
+      a.vertical_wall = variant == 1;
+      a.small_angle_bottom = variant == 2;
+      std::unique_ptr<PanSetup> s(makeSetup(sc.pan, {}, a));
       const double rw = sc.pan.radius, top = sc.pan.lid_height;
       for (int k = 0; k < 4000; ++k) {
         const double delta = rng.uniform(0, 0.6) * sigma;

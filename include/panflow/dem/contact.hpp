@@ -74,8 +74,11 @@ struct ContactLaws {
   double time_step = 0;              // dt [s]
 };
 
-// Throws panflow::InputError for an unknown model or out-of-range values.
-ContactLaws deriveContactLaws(const sim::MaterialParams& material, const DemParams& params);
+// Throws panflow::InputError for an unknown model, out-of-range values, or an
+// approximation of the pan's geometry (the DEM models the exact pan only).
+ContactLaws deriveContactLaws(const sim::MaterialParams& material,
+                              const sim::ModelApproximations& approximations,
+                              const DemParams& params);
 
 // Damping ratio zeta of a linear spring-dashpot with restitution e:
 // e = exp(-pi zeta / sqrt(1 - zeta^2)).

@@ -89,7 +89,8 @@ struct FlightStart {
 // The pan's boundaries for one scene: gap functions and curvature bounds.
 class Boundaries {
  public:
-  Boundaries(const PanKinematics& kinematics, const MaterialParams& material, double tolerance);
+  Boundaries(const PanKinematics& kinematics, const MaterialParams& material,
+             const ModelApproximations& approximations, double tolerance);
 
   GapSample gap(Boundary b, const PanPose& pose, const Vec3& r, const Vec3& v) const;
   // Upper bound of |f''| for boundary b along the flight over [t0, t0 + span].
@@ -114,9 +115,8 @@ class Boundaries {
   Vec3 inwardNormal(Boundary b, const PanPose& pose, const Vec3& r) const;
   // Velocity of boundary b at the contact point x (M2.2, M2.3): the pan's
   // material velocity V(x, t) of M1, except where an approximation changes the
-  // boundary's motion (MaterialParams::vertical_wall, small_angle_bottom); its
-  // normal part always matches the gap's rate. inward_normal is
-  // inwardNormal(b, pose, r).
+  // boundary's motion (ModelApproximations); its normal part always matches
+  // the gap's rate. inward_normal is inwardNormal(b, pose, r).
   Vec3 surfaceVelocity(Boundary b, const PanPose& pose, const Vec3& x,
                        const Vec3& inward_normal) const;
 

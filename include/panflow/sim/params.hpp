@@ -41,22 +41,8 @@ struct MaterialParams {
   // tolerance's resolution): an event storm. 0 switches it off.
   double tc_lift_speed = 1e-5;
 
-  // Named approximations of the exact model (model.md M1, last paragraph:
-  // "they must be named ... and never silently used"). The defaults are the
-  // exact model; the scene writes them out in every resolved scene.
-  //
-  // Side wall = the vertical cylinder of radius R about the vertical line
-  // through C(t), instead of about the tilted axis n(t) (M1). It translates
-  // with C: its normal velocity is C'.n_w, while its tangential velocity at the
-  // contact stays that of the pan's material V(x, t) (M2.2), so the gap and the
-  // collision rule agree on whether a particle approaches.
-  bool vertical_wall = false;
-  // Bottom (and the lid, parallel to it) with the first-order normal
-  // n_a = (gamma cos phi, gamma sin phi, 1) (sin gamma ~ gamma, cos gamma ~ 1):
-  // the gap is the vertical height of the centre above the bottom, n_a.(r - C)
-  // - sigma/2 with n_a unnormalised; the collision rule M2.3 uses n_a / |n_a|.
-  // The orbit of C stays exact.
-  bool small_angle_bottom = false;
+  // Named approximation of the exact model (model.md M1, last paragraph; the
+  // pan's are in ModelApproximations).
   // false: smooth spheres. No tangential impulse in the pair rule (M2.1) nor
   // in the side-wall/lid rule (M2.2), only normal restitution; spins stay zero
   // (the engine zeroes initial spins). The rough bottom M2.3 is unchanged.
@@ -75,6 +61,26 @@ struct PanParams {
   // Time at which the drive starts; before it the pan rests in its pose at
   // drive time 0 (so the pose is continuous when the drive switches on).
   double drive_start = 0.0;
+};
+
+// Named approximations of the pan's geometry (model.md M1, last paragraph:
+// "they must be named ... and never silently used"). The defaults are the
+// exact model; the scene writes them out in every resolved scene (as
+// physics.vertical_wall and physics.small_angle_bottom). The event-driven
+// engine implements them; the DEM refuses them.
+struct ModelApproximations {
+  // Side wall = the vertical cylinder of radius R about the vertical line
+  // through C(t), instead of about the tilted axis n(t) (M1). It translates
+  // with C: its normal velocity is C'.n_w, while its tangential velocity at the
+  // contact stays that of the pan's material V(x, t) (M2.2), so the gap and the
+  // collision rule agree on whether a particle approaches.
+  bool vertical_wall = false;
+  // Bottom (and the lid, parallel to it) with the first-order normal
+  // n_a = (gamma cos phi, gamma sin phi, 1) (sin gamma ~ gamma, cos gamma ~ 1):
+  // the gap is the vertical height of the centre above the bottom, n_a.(r - C)
+  // - sigma/2 with n_a unnormalised; the collision rule M2.3 uses n_a / |n_a|.
+  // The orbit of C stays exact.
+  bool small_angle_bottom = false;
 };
 
 // Engine controls: validation, failure detection and root finding.
@@ -120,6 +126,7 @@ struct ParticleState {
 struct SimConfig {
   MaterialParams material;
   PanParams pan;
+  ModelApproximations approximations;
   EngineOptions engine;
   long particles = 2175;
 };
