@@ -404,14 +404,15 @@ std::size_t frameBytes(const sim::Frame& f) {
          sizeof(sim::BottomHit) * f.bottom_hits.size();
 }
 
-// Frames waiting for the renderer: up to 8 MiB (50 frames of the default
-// scene, 7 at N = 15000); images waiting for the encoder: 2. The engine runs
-// ahead by that much and then waits. Longer queues would not end the run
+// Frames waiting for the renderer: up to 2 MiB (13 frames of the default
+// scene, 1-2 at N = 15000); images waiting for the encoder: 1. The engine
+// runs ahead by that much and then waits. Longer queues would not end the run
 // sooner: the movie's frames come in a burst (the movie window), so the run
 // ends when the renderer has drawn the burst, however far ahead the engine
-// got; they would only hold more memory.
-constexpr std::size_t kFrameQueueBytes = std::size_t(8) << 20;
-constexpr std::size_t kImageQueueLength = 2;
+// got; they only held more memory (8 MiB and 2 images: about 5 MB more at
+// the peak of the default scene's run, docs/benchmarks.md).
+constexpr std::size_t kFrameQueueBytes = std::size_t(2) << 20;
+constexpr std::size_t kImageQueueLength = 1;
 
 // The movie sink of a run. Pipelined: consume() copies the frame into a
 // bounded queue and returns; a render thread draws the frames in order and
