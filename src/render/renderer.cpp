@@ -884,10 +884,14 @@ void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
   // sphere; then the depth test is on.
   const bool eye_above_bottom = v.pose.normal.dot(cam.eye) > kinematics_.bottomOffset();
   gl::DepthFunc(eye_above_bottom ? GL_ALWAYS : GL_LESS);
+  // The cut-away keeps or drops whole spheres by their centres (above):
+  // sphere.vert.glsl writes no clip distance.
+  gl::Disable(GL_CLIP_DISTANCE0);
   if (quads)
     gl::DrawElements(GL_TRIANGLES, GLsizei(6 * spheres), GL_UNSIGNED_INT, nullptr);
   else
     gl::DrawArrays(GL_POINTS, 0, GLsizei(spheres));
+  if (v.cut) gl::Enable(GL_CLIP_DISTANCE0);
   gl::DepthFunc(GL_LESS);
 }
 
