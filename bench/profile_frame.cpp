@@ -8,7 +8,8 @@
 //       build/release/bench/panflow_profile_frame --frames 3
 // Options: --particles N --radius R (sigma) --size WxH --camera oblique|top|side|cutaway
 //   --frames K --no-wall --guides --lid --samples S --arrows (a scene arrow on every
-//   16th particle) --png OUT.png --compare REF.png --diff OUT.png
+//   16th particle) --arrow-stride K (on every K-th instead) --png OUT.png
+//   --compare REF.png --diff OUT.png
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
   std::string camera = "oblique", png, compare, diff;
   bool wall = true, guides = false, lid = false, arrows = false;
   int samples = 1;
+  std::size_t arrow_stride = 16;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto next = [&]() -> std::string {
@@ -67,6 +69,8 @@ int main(int argc, char** argv) {
       lid = true;
     else if (a == "--arrows")
       arrows = true;
+    else if (a == "--arrow-stride")
+      arrows = true, arrow_stride = std::size_t(std::max(1, std::atoi(next().c_str())));
     else if (a == "--samples")
       samples = std::max(1, std::atoi(next().c_str()));
     else if (a == "--png")
@@ -105,7 +109,7 @@ int main(int argc, char** argv) {
   // Arrows along the bed's surface, as the bottom-arrows overlay draws them.
   std::vector<render::SceneArrow> scene_arrows;
   if (arrows)
-    for (std::size_t i = 0; i < frame.position.size(); i += 16)
+    for (std::size_t i = 0; i < frame.position.size(); i += arrow_stride)
       scene_arrows.push_back(
           {frame.position[i], frame.position[i] + Vec3(1.5, 0.8, 0.3) * config.material.sigma});
   Image image = renderer.render(frame, c, scene_arrows);  // shader compilation, not measured
