@@ -9,10 +9,11 @@
 // half; rims drawn as lit tubes at the wall's foot and top and the base
 // band's foot; the lid if RenderConfig::show_lid); spheres as point-sprite
 // impostors (window-aligned squares of four vertices where a sprite would be
-// dropped: a sphere at the frame's edge or too large) shaded per fragment (Blinn-Phong + hemisphere ambient),
-// drawn back to front; guides on top if show_guides (the horizontal direction
-// of the normal n drawn in the bottom plane as an arrow from C, pointing to
-// the pan's low side; the orbit circle of C; a dot at C).
+// dropped: a sphere at the frame's edge or too large) shaded per fragment
+// (Blinn-Phong + hemisphere ambient), drawn back to front; guides on top if
+// show_guides (the horizontal direction of the normal n drawn in the bottom
+// plane as an arrow from C, pointing to the pan's low side; the orbit circle
+// of C; a dot at C).
 //
 // Antialiasing is analytic, single-sampled unless config.samples > 1: sphere
 // silhouettes (coverage from the distance to the silhouette, blended in
