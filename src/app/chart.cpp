@@ -41,7 +41,8 @@ ChartEntry compare(const ChartPoint& point, const ChartSetting& setting,
   e.method = setting.method;
   e.is_reference = setting.reference;
   e.status = run.status;
-  if (run.status != analysis::RunStatus::Completed) e.failure_kind = failureKind(run.failure);
+  if (run.status != analysis::RunStatus::Completed)
+    e.failure_kind = run.failure_kind.value_or(FailureKind::Failed);
   e.cost = run.simulated_time > 0 ? run.wall_seconds / run.simulated_time : NAN;
   e.work_rate = run.wall_seconds > 0 ? run.events / run.wall_seconds : NAN;
   e.error_omega_t = std::abs(run.omega_t - reference.omega_t);
@@ -84,7 +85,7 @@ void writeChartCsv(const fs::path& path, const std::vector<ChartEntry>& entries)
     s << io::csvLabel(e.point) << "," << io::formatCsvNumber(e.frequency) << ","
       << io::formatCsvNumber(e.alpha_deg) << "," << io::csvLabel(e.setting) << ","
       << analysis::nameOf(e.method) << "," << (e.is_reference ? 1 : 0) << ","
-      << analysis::nameOf(e.status) << "," << io::csvLabel(e.failure_kind) << ","
+      << analysis::nameOf(e.status) << "," << io::csvLabel(nameOf(e.failure_kind)) << ","
       << (e.same_regime ? 1 : 0);
     for (double v : {e.cost, e.work_rate, e.error_omega_t, e.error_omega_r, e.error_com_height,
                      e.error_azimuth_deg, e.reference_se_omega_t, e.reference_se_omega_r,
@@ -122,7 +123,7 @@ void writeChartTable(const fs::path& path, const std::vector<ChartEntry>& entrie
     }
     s << "| " << e.setting << " | ";
     if (e.status != analysis::RunStatus::Completed) {
-      s << fixed(e.cost, 2) << " | | failed: " << e.failure_kind << " | | | | |\n";
+      s << fixed(e.cost, 2) << " | | failed: " << nameOf(e.failure_kind) << " | | | | |\n";
       continue;
     }
     char work[32];

@@ -247,13 +247,6 @@ int sweepPoint(const SweepPointOptions& o) {
   return 0;
 }
 
-std::string failureKind(const std::string& failure) {
-  const auto close = failure.find(']');
-  return failure.size() > 1 && failure[0] == '[' && close != std::string::npos
-             ? failure.substr(1, close - 1)
-             : "failed";
-}
-
 PointJob makePointJob(const std::string& scene, std::vector<std::string> sets, const fs::path& dir,
                       int replicas) {
   // A job keeps only what it needs: no snapshots, no per-frame CSV (first,

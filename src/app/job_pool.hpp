@@ -41,10 +41,6 @@ struct PoolOptions {
   std::string what = "sweep";  // prefix of progress lines
 };
 
-// "[storm] diagnosis..." (StatePointResult::failure) -> "storm"; "failed" if
-// the text has no kind.
-std::string failureKind(const std::string& failure);
-
 // MPI for the lifetime of the object when the process runs under mpirun
 // (and panflow was built with MPI; InputError otherwise).
 class MpiSession {

@@ -260,14 +260,17 @@ std::string wallTimeExceeded(double wall, double limit, double fraction_done, do
                              double t_end) {
   const std::string where = " at t = " + approx(t) + " s of " + approx(t_end) + " s";
   if (wall > limit)
-    return "[budget] wall time: the run took " + approx(wall) + " s, more than its limit of " +
-           approx(limit) + " s," + where;
+    return failureText(FailureKind::Budget, "wall time: the run took " + approx(wall) +
+                                                " s, more than its limit of " + approx(limit) +
+                                                " s," + where);
   // On course to need twice the limit, seen over a tenth of it (at most a
   // minute): stop now rather than at the limit.
   if (wall > std::min(60.0, 0.1 * limit) && fraction_done > 0 && wall / fraction_done > 2 * limit)
-    return "[budget] wall time: at this pace the run needs about " + approx(wall / fraction_done) +
-           " s (" + approx(wall) + " s for the first " + approx(100 * fraction_done) +
-           " %), more than twice its limit of " + approx(limit) + " s," + where;
+    return failureText(FailureKind::Budget,
+                       "wall time: at this pace the run needs about " +
+                           approx(wall / fraction_done) + " s (" + approx(wall) +
+                           " s for the first " + approx(100 * fraction_done) +
+                           " %), more than twice its limit of " + approx(limit) + " s," + where);
   return "";
 }
 
@@ -389,7 +392,8 @@ MeasureSinks::MeasureSinks(const RunPlan& plan)
 // How the frame loop ended.
 struct FramesRun {
   RunStatus status = RunStatus::Completed;
-  std::string failure;  // "[kind] diagnosis" when failed
+  std::string failure;                      // "[kind] diagnosis" when failed
+  std::optional<FailureKind> failure_kind;  // set when failed
   bool output_failed = false;
   double t_reached = 0, wall_seconds = 0;
   sim::EventCounts counts;
@@ -430,10 +434,11 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
   // the loop's own check to come first.
   const double grace = std::clamp(0.05 * wall_limit, 5.0, 60.0);
   const auto forced_failure = [&] {
-    return "[budget] wall time: the engine was still between two frames " + approx(grace) +
-           " s after the wall-time limit of " + approx(wall_limit) +
-           " s, at t = " + approx(reached_atomic.load()) + " s of " + approx(t_end) + " s (" +
-           limit_text;
+    return failureText(FailureKind::Budget, "wall time: the engine was still between two frames " +
+                                                approx(grace) + " s after the wall-time limit of " +
+                                                approx(wall_limit) +
+                                                " s, at t = " + approx(reached_atomic.load()) +
+                                                " s of " + approx(t_end) + " s (" + limit_text);
   };
   const WallWatchdog wall_watchdog(
       wall_limit, grace,
@@ -470,11 +475,13 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
       const double work_budget = scene.method == io::Method::Dem ? kMaxDemSteps : kMaxEvents;
       if (static_cast<double>(engine.work()) > work_budget) {
         status = RunStatus::Failed;
-        failure = "[budget] the run used more than " + num(work_budget) +
-                  (scene.method == io::Method::Dem ? " time steps" : " events") +
-                  " by t = " + num(t_reached) + " s, " +
-                  num((t_reached - t0) / (t_end - t0) * 100) +
-                  "% of the way (the run budget); shorten run.duration or reduce physics.particles";
+        run.failure_kind = FailureKind::Budget;
+        failure = failureText(
+            FailureKind::Budget,
+            "the run used more than " + num(work_budget) +
+                (scene.method == io::Method::Dem ? " time steps" : " events") +
+                " by t = " + num(t_reached) + " s, " + num((t_reached - t0) / (t_end - t0) * 100) +
+                "% of the way (the run budget); shorten run.duration or reduce physics.particles");
         break;
       }
       if (const std::string over =
@@ -482,6 +489,7 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
                                wall_limit, (t_reached - t0) / (t_end - t0), t_reached, t_end);
           !over.empty()) {
         status = RunStatus::Failed;
+        run.failure_kind = FailureKind::Budget;
         failure = over + " (" + limit_text;
         break;
       }
@@ -496,8 +504,9 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
       for (FrameSink* sink : sinks) sink->commit();
   } catch (const PhysicsError& e) {
     status = RunStatus::Failed;
-    failure = "[" + e.kind() + "] " + e.what();
-    if (e.kind() == "storm" && config.material.tc_time == 0 &&
+    run.failure_kind = e.kind();
+    failure = failureText(e.kind(), e.what());
+    if (e.kind() == FailureKind::Storm && config.material.tc_time == 0 &&
         failure.find("physics.tc_time") == std::string::npos)
       failure +=
           " Note: physics.tc_time = 0 turns the TC model off; without it inelastic collapse "
@@ -507,7 +516,8 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
     throw;
   } catch (const Error& e) {  // an output could not be written (disk full, ...)
     status = RunStatus::Failed;
-    failure = std::string("[output] ") + e.what();
+    run.failure_kind = FailureKind::Output;
+    failure = failureText(FailureKind::Output, e.what());
     run.output_failed = true;
   }
   progress.finish();
@@ -526,6 +536,7 @@ analysis::StatePointResult summariseRun(const RunPlan& plan, const RunRecord& re
   }
   point.status = run.status == RunStatus::Completed ? RunStatus::Completed : RunStatus::Failed;
   point.failure = run.failure;
+  point.failure_kind = run.failure_kind;
   point.simulated_time = run.t_reached - plan.t0;
   point.wall_seconds = run.wall_seconds;
   // Work: events (event-driven) or time steps (DEM).
@@ -740,6 +751,9 @@ RunOutcome simulateReplicas(const io::Scene& scene, const std::string& out_dir,
   }
   point.status = status == RunStatus::Completed ? RunStatus::Completed : RunStatus::Failed;
   point.failure = failure;
+  // The combined diagnosis starts with the replica, not a "[kind]": as when
+  // the point file is read back, its kind is the generic one.
+  if (status != RunStatus::Completed) point.failure_kind = FailureKind::Failed;
   point.wall_seconds = wall, point.simulated_time = simulated, point.events = work;
 
   std::ostringstream s;

@@ -119,7 +119,7 @@ int stability(const StabilityOptions& o) {
           r->simulated_time > 0 ? r->events / (base.sim.particles * r->simulated_time) : 0;
       if (r->status != analysis::RunStatus::Completed) {
         c.status = analysis::StabilityStatus::Failed;
-        c.failure_kind = failureKind(r->failure);
+        c.failure_kind = r->failure_kind.value_or(FailureKind::Failed);
         c.note = r->failure;
       } else if (c.method == io::Method::EventDriven && rate > o.slow_events) {
         c.status = analysis::StabilityStatus::Slow;
@@ -135,7 +135,7 @@ int stability(const StabilityOptions& o) {
       }
       csv << analysis::nameOf(c.method) << "," << io::csvLabel(c.setting) << ","
           << io::formatCsvNumber(c.frequency) << "," << analysis::nameOf(c.status) << ","
-          << io::csvLabel(c.failure_kind) << "," << io::formatCsvNumber(rate) << ","
+          << io::csvLabel(nameOf(c.failure_kind)) << "," << io::formatCsvNumber(rate) << ","
           << io::formatCsvNumber(c.cost) << "," << io::csvLabel(c.note) << "\n";
       cells.push_back(c);
     }

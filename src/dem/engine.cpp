@@ -82,7 +82,8 @@ DemEngine::DemEngine(const sim::SimConfig& config, const sim::ParticleState& ini
   w_ = initial.spin.empty() ? std::vector<Vec3>(n, Vec3::Zero()) : initial.spin;
   for (std::size_t i = 0; i < n; ++i)
     if (!finite(r_[i]) || !finite(v_[i]) || !finite(w_[i]))
-      fail("nan", static_cast<long>(i), "has a non-finite initial position, velocity or spin");
+      fail(FailureKind::Nan, static_cast<long>(i),
+           "has a non-finite initial position, velocity or spin");
 
   // Speed limit (energy blow-up): the fastest wall point of the pan (M1:
   // |C'| = A_c omega, |Omega| = 2 omega sin(gamma/2) at up to R + H from C).
@@ -154,10 +155,10 @@ void DemEngine::step(double h) {
     v_[i] += kick * force_[i];
     w_[i] += spin_kick * torque_[i];
     if (!finite(v_[i]) || !finite(w_[i]) || !finite(r_[i]))
-      fail("nan", static_cast<long>(i), "has a non-finite position, velocity or spin");
+      fail(FailureKind::Nan, static_cast<long>(i), "has a non-finite position, velocity or spin");
     const double speed2 = std::max(v_[i].squaredNorm(), (half_sigma_ * w_[i]).squaredNorm());
     if (speed2 > speed_limit2_)
-      fail("energy", static_cast<long>(i),
+      fail(FailureKind::Energy, static_cast<long>(i),
            "moves at " + fmt(std::sqrt(speed2)) + " m/s (centre or surface), above the limit " +
                fmt(speedLimit()) +
                " m/s (dem.speed_limit_factor = " + fmt(params_.speed_limit_factor) +
@@ -239,7 +240,7 @@ void DemEngine::boundaryForces(std::uint32_t i, const sim::PanPose& pose, double
   // Bottom (M1: the plane n.x = bottomOffset()), rough (M2.3).
   const double height = n.dot(r) - kin_.bottomOffset();
   if (height < 0)
-    fail("escape", i, "is below the bottom plane (" + fmt(-height / sigma_) + " sigma)");
+    fail(FailureKind::Escape, i, "is below the bottom plane (" + fmt(-height / sigma_) + " sigma)");
   if (height < half_sigma_) {
     const Vec3 contact = r - height * n;                                   // on the bottom plane
     const Vec3 u = v_[i] - sim::PanKinematics::velocityAt(pose, contact);  // centre, as M2.3
@@ -274,7 +275,8 @@ void DemEngine::boundaryForces(std::uint32_t i, const sim::PanPose& pose, double
   const Vec3 radial = p - p.dot(n) * n;
   const double rho = radial.norm();
   if (rho > pan.radius)
-    fail("escape", i, "is outside the side wall (" + fmt((rho - pan.radius) / sigma_) + " sigma)");
+    fail(FailureKind::Escape, i,
+         "is outside the side wall (" + fmt((rho - pan.radius) / sigma_) + " sigma)");
   if (rho + half_sigma_ > pan.radius) {
     wallContact(-radial / rho, rho + half_sigma_ - pan.radius, wall_spring_[i], -2, 1,
                 sim::EventKind::Wall);
@@ -284,7 +286,7 @@ void DemEngine::boundaryForces(std::uint32_t i, const sim::PanPose& pose, double
   if (pan.has_lid) {
     const double below_lid = kin_.bottomOffset() + pan.lid_height - n.dot(r);
     if (below_lid < 0)
-      fail("escape", i, "is above the lid (" + fmt(-below_lid / sigma_) + " sigma)");
+      fail(FailureKind::Escape, i, "is above the lid (" + fmt(-below_lid / sigma_) + " sigma)");
     if (below_lid < half_sigma_) {
       wallContact(-n, half_sigma_ - below_lid, lid_spring_[i], -3, 2, sim::EventKind::Lid);
     } else {
@@ -339,7 +341,8 @@ void DemEngine::buildNeighbours() {
   }
   for (std::size_t c = 1; c < cell_begin_.size(); ++c) cell_begin_[c] += cell_begin_[c - 1];
   cell_fill_.assign(cell_begin_.begin(), cell_begin_.end() - 1);
-  for (std::uint32_t i = 0; i < n; ++i) sorted_[cell_fill_[cell_of_[i]]++] = i;  // ascending i per cell
+  for (std::uint32_t i = 0; i < n; ++i)
+    sorted_[cell_fill_[cell_of_[i]]++] = i;  // ascending i per cell
 
   // The new list is built in the scratch arrays, then swapped in.
   std::vector<std::uint32_t>& begin = scratch_begin_;
@@ -441,7 +444,7 @@ void DemEngine::checkOverlap(double overlap, std::uint32_t i, long partner, doub
       why += "; engine.method = \"event-driven\" resolves them exactly.";
     }
   }
-  fail("overlap", i,
+  fail(FailureKind::Overlap, i,
        "overlaps " + with + " by " + fmt(overlap / sigma_) + " sigma (limit dem.max_overlap = " +
            fmt(params_.max_overlap) + " sigma), impact speed " + fmt(impact) +
            " m/s (approach now " + fmt(approach) + " m/s). " + why);
@@ -460,9 +463,9 @@ std::string DemEngine::stepAdvice() const {
          " s (dem.time_step = 0 takes t_c/dem.steps_per_contact, default t_c/25).";
 }
 
-void DemEngine::fail(const char* kind, long particle, const std::string& what) const {
+void DemEngine::fail(FailureKind kind, long particle, const std::string& what) const {
   throw PhysicsError(kind, particle, now_,
-                     std::string("dem ") + kind + ": particle " + std::to_string(particle) +
+                     "dem " + std::string(nameOf(kind)) + ": particle " + std::to_string(particle) +
                          " at t = " + fmt(now_) + " s " + what);
 }
 

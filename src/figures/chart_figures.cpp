@@ -167,7 +167,7 @@ std::vector<ChartLegendRow> chartLegend(const std::vector<ChartEntry>& entries,
     for (const ChartEntry& e : entries) {
       if (completed(e) || !belongs(e)) continue;
       std::string t =
-          "failed: " + (e.failure_kind.empty() ? std::string("unknown") : e.failure_kind);
+          "failed: " + std::string(e.failure_kind ? nameOf(*e.failure_kind) : "unknown");
       if (several_points) t += " (" + e.point + ")";
       if (std::find(texts.begin(), texts.end(), t) == texts.end()) texts.push_back(t);
     }
@@ -638,21 +638,23 @@ Canvas chartFigure(const std::vector<ChartEntry>& entries, const ChartFigureInfo
 namespace {
 
 struct FailureStyle {
-  const char* kind;
+  FailureKind kind;
   const char* code;  // when the kind itself does not fit
   Rgba fill;
 };
 
 constexpr FailureStyle kFailureStyles[] = {
-    {"storm", "stm", {200, 30, 30, 255}},   {"overlap", "ovl", {232, 90, 64, 255}},
-    {"energy", "enrg", {150, 20, 60, 255}}, {"escape", "esc", {238, 118, 98, 255}},
-    {"nan", "nan", {120, 0, 25, 255}},
+    {FailureKind::Storm, "stm", {200, 30, 30, 255}},
+    {FailureKind::Overlap, "ovl", {232, 90, 64, 255}},
+    {FailureKind::Energy, "enrg", {150, 20, 60, 255}},
+    {FailureKind::Escape, "esc", {238, 118, 98, 255}},
+    {FailureKind::Nan, "nan", {120, 0, 25, 255}},
 };
 constexpr Rgba kOtherFailure{214, 62, 50, 255};
 const Rgba kMissingOutline{210, 210, 210, 255};
 const Rgba kHeaderBand{236, 236, 236, 255};
 
-const FailureStyle* failureStyle(const std::string& kind) {
+const FailureStyle* failureStyle(std::optional<FailureKind> kind) {
   for (const FailureStyle& f : kFailureStyles)
     if (kind == f.kind) return &f;
   return nullptr;
@@ -671,22 +673,24 @@ std::string methodTitle(analysis::Method method) {
 
 struct StabilityLegendRow {
   std::optional<StabilityStatus> status;  // none: not run
-  std::string kind, text;
+  std::optional<FailureKind> kind;
+  std::string text;
 };
 
 std::vector<StabilityLegendRow> stabilityLegend(const std::vector<StabilityCell>& cells,
                                                 bool any_missing) {
   std::vector<StabilityLegendRow> rows = {
-      {StabilityStatus::Valid, "", "valid"},
-      {StabilityStatus::Slow, "", "slow (over the cost limit)"}};
-  std::vector<std::string> kinds;
+      {StabilityStatus::Valid, std::nullopt, "valid"},
+      {StabilityStatus::Slow, std::nullopt, "slow (over the cost limit)"}};
+  std::vector<std::optional<FailureKind>> kinds;
   for (const StabilityCell& c : cells)
     if (c.status == StabilityStatus::Failed &&
         std::find(kinds.begin(), kinds.end(), c.failure_kind) == kinds.end())
       kinds.push_back(c.failure_kind);
-  for (const std::string& k : kinds)
-    rows.push_back({StabilityStatus::Failed, k, "failed: " + (k.empty() ? "unknown" : k)});
-  if (any_missing) rows.push_back({std::nullopt, "", "not run"});
+  for (const std::optional<FailureKind>& k : kinds)
+    rows.push_back(
+        {StabilityStatus::Failed, k, "failed: " + std::string(k ? nameOf(*k) : "unknown")});
+  if (any_missing) rows.push_back({std::nullopt, std::nullopt, "not run"});
   return rows;
 }
 
@@ -705,7 +709,8 @@ int cellTextPx(const FigureStyle& st, int row_px) {
 
 }  // namespace
 
-Rgba stabilityColour(std::optional<StabilityStatus> status, const std::string& failure_kind) {
+Rgba stabilityColour(std::optional<StabilityStatus> status,
+                     std::optional<FailureKind> failure_kind) {
   if (!status) return {255, 255, 255, 255};
   switch (*status) {
     case StabilityStatus::Valid:
@@ -719,17 +724,18 @@ Rgba stabilityColour(std::optional<StabilityStatus> status, const std::string& f
   return {255, 255, 255, 255};
 }
 
-std::string failureCode(const Font& font, const std::string& kind, int px, int max_width) {
+std::string failureCode(const Font& font, std::optional<FailureKind> kind, int px, int max_width) {
   std::vector<std::string> candidates;
-  if (kind.empty()) {
+  if (!kind) {
     candidates = {"failed", "fail", "f"};
   } else {
-    candidates.push_back(kind);
+    const std::string name(nameOf(*kind));
+    candidates.push_back(name);
     if (const FailureStyle* f = failureStyle(kind))
       candidates.push_back(f->code);
     else
-      candidates.push_back(kind.substr(0, 3));
-    candidates.push_back(kind.substr(0, 1));
+      candidates.push_back(name.substr(0, 3));
+    candidates.push_back(name.substr(0, 1));
   }
   for (const std::string& c : candidates)
     if (font.width(c, px) <= max_width) return c;

@@ -220,6 +220,9 @@ std::optional<StoredResult> readStatePointResult(const std::string& path) {
     throw InputError(std::string(e.what()) + "; delete the file to have the point simulated again");
   }
   for (const TextField& f : kTexts) out.result.*f.member = text(f.name);
+  // The file keeps the kind only in the diagnosis' "[kind]" prefix.
+  if (out.result.status != analysis::RunStatus::Completed)
+    out.result.failure_kind = failureKindOfText(out.result.failure);
   // Numbers a file of an older panflow lacks read as NaN (not measured).
   for (const NumberField& f : kNumbers) {
     const toml::node* node = t.get(f.name);

@@ -81,7 +81,7 @@ void Engine::buildCells() {
   neighbour_count_.assign(n, 0);
   for (std::uint32_t i = 0; i < n; ++i) {
     if (!finite(state_[i].r) || !finite(state_[i].v) || !finite(state_[i].w))
-      throw PhysicsError("nan", i, now_,
+      throw PhysicsError(FailureKind::Nan, i, now_,
                          "particle " + std::to_string(i) +
                              " has a non-finite initial position, "
                              "velocity or spin");
@@ -100,7 +100,7 @@ void Engine::buildCells() {
 int Engine::cellOf(std::uint32_t i, const Vec3& r) const {
   int c[3];
   if (!grid_.locate(r, c))
-    throw PhysicsError("escape", i, now_,
+    throw PhysicsError(FailureKind::Escape, i, now_,
                        "particle " + std::to_string(i) + " escaped the pan by t = " + fmt(now_) +
                            " s: it is at (" + fmt(r.x()) + ", " + fmt(r.y()) + ", " + fmt(r.z()) +
                            ") m, which no particle inside the pan can reach");
@@ -343,7 +343,7 @@ void Engine::advanceTo(double t) {
       // Time must never go backwards: an event predicted in the past is a bug
       // in a prediction, not something to paper over.
       if (te < now_ - 1e-12 * std::max(1.0, std::abs(now_)))
-        throw PhysicsError("time", i, now_,
+        throw PhysicsError(FailureKind::Time, i, now_,
                            std::string("time went backwards: ") + eventKindName(events_[i].kind) +
                                " event of particle " + std::to_string(i) + " at t = " + fmt(te) +
                                " s, after t = " + fmt(now_) + " s");
@@ -558,13 +558,13 @@ void Engine::reportStorm(std::uint32_t i) const {
       << ".";
   d << " (Limit: engine.storm_events = " << config_.engine.storm_events
     << " per engine.storm_window = " << config_.engine.storm_window << " s.)";
-  throw PhysicsError("storm", i, now_, d.str());
+  throw PhysicsError(FailureKind::Storm, i, now_, d.str());
 }
 
 void Engine::checkParticleFully(std::uint32_t i, const char* after) const {
   const Particle& p = state_[i];
   if (!finite(p.v) || !finite(p.r) || !finite(p.w))
-    throw PhysicsError("nan", i, now_,
+    throw PhysicsError(FailureKind::Nan, i, now_,
                        "particle " + std::to_string(i) +
                            " has a non-finite position, velocity or "
                            "spin after a " +
@@ -577,7 +577,7 @@ void Engine::checkParticleFully(std::uint32_t i, const char* after) const {
     if (b == 2 && !bounds_.hasLid()) continue;
     const double f = bounds_.gap(static_cast<Boundary>(b), pose, p.r, p.v).f;
     if (f < -allowed)
-      throw PhysicsError("escape", i, now_,
+      throw PhysicsError(FailureKind::Escape, i, now_,
                          "particle " + std::to_string(i) + " is " +
                              fmt(-f / config_.material.sigma) + " sigma beyond the " + names[b] +
                              " after a " + after + " at t = " + fmt(now_) + " s");
@@ -596,13 +596,13 @@ void Engine::validateAll() const {
     r[i] = Ballistic{p.r, p.v, p.t, g}.position(now_);
     if (!finite(r[i]) || !finite(p.v) || !finite(p.w))
       throw PhysicsError(
-          "nan", static_cast<long>(i), now_,
+          FailureKind::Nan, static_cast<long>(i), now_,
           "particle " + std::to_string(i) + " has a non-finite state at t = " + fmt(now_) + " s");
     for (int b = 0; b < 3; ++b) {
       if (b == 2 && !bounds_.hasLid()) continue;
       const double f = bounds_.gap(static_cast<Boundary>(b), pose, r[i], p.v).f;
       if (f < -allowed)
-        throw PhysicsError("escape", static_cast<long>(i), now_,
+        throw PhysicsError(FailureKind::Escape, static_cast<long>(i), now_,
                            "particle " + std::to_string(i) +
                                " is outside the pan at t = " + fmt(now_) +
                                " s: " + fmt(-f / sigma) + " sigma beyond the " + names[b]);
@@ -613,13 +613,13 @@ void Engine::validateAll() const {
   const double slack = 1e-9 * sigma;
   for (std::uint32_t i = 0; i < state_.size(); ++i) {
     if ((r[i] - shell_centre_[i]).norm() > shell_radius_ + slack)
-      throw PhysicsError("grid", i, now_,
+      throw PhysicsError(FailureKind::Grid, i, now_,
                          "particle " + std::to_string(i) +
                              " is outside its neighbour shell at t = " + fmt(now_) +
                              " s (engine bug: a missed shell exit)");
     int c[3];
     if (!grid_.locate(shell_centre_[i], c) || grid_.index(c[0], c[1], c[2]) != cell_[i])
-      throw PhysicsError("grid", i, now_,
+      throw PhysicsError(FailureKind::Grid, i, now_,
                          "particle " + std::to_string(i) +
                              " is filed in the wrong grid cell at t = " + fmt(now_) +
                              " s (engine bug)");
@@ -634,12 +634,12 @@ void Engine::validateAll() const {
       if (j <= i) return;
       const double d = (r[i] - r[j]).norm();
       if (d < sigma - allowed)
-        throw PhysicsError("overlap", i, now_,
+        throw PhysicsError(FailureKind::Overlap, i, now_,
                            "particles " + std::to_string(i) + " and " + std::to_string(j) +
                                " overlap by " + fmt((sigma - d) / sigma) +
                                " sigma at t = " + fmt(now_) + " s");
       if (mayTouch(shell_centre_[i], shell_centre_[j]) && !(listed(i, j) && listed(j, i)))
-        throw PhysicsError("grid", i, now_,
+        throw PhysicsError(FailureKind::Grid, i, now_,
                            "particles " + std::to_string(i) + " and " + std::to_string(j) +
                                " are neighbours missing from a neighbour list at t = " + fmt(now_) +
                                " s (engine bug)");

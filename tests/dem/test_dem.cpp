@@ -265,8 +265,7 @@ SimConfig vibratingPan(long n, double radius_sigma) {
 
 // Running `engine` to t fails with a PhysicsError of `kind` for a particle,
 // and the diagnosis asks for a smaller step; `run` names the run.
-void expectTooLargeStep(DemEngine& engine, double t, const std::string& kind,
-                        const std::string& run) {
+void expectTooLargeStep(DemEngine& engine, double t, FailureKind kind, const std::string& run) {
   try {
     engine.advanceTo(t);
     FAIL() << run << " ran for " << t << " s without a failure";
@@ -284,7 +283,7 @@ TEST(DemFailure, TooLargeStepIsAnOverlap) {
   DemParams p;
   p.time_step = laws.shortest_contact_time;  // dt = t_c
   DemEngine engine(c, sim::makeRandomBed(c, 0.35, 11), 0, p);
-  expectTooLargeStep(engine, 0.5, "overlap", "dt = t_c");
+  expectTooLargeStep(engine, 0.5, FailureKind::Overlap, "dt = t_c");
 }
 
 // Spheres released at rest from the densest lattice (falls of ~0.02 sigma): a
@@ -309,7 +308,7 @@ TEST(DemFailure, SoftSpringUnderADeepBedIsAnOverlap) {
     engine.advanceTo(1.0);
     FAIL() << "a deep bed on k_n = 100 N/m settled without a failure";
   } catch (const PhysicsError& e) {
-    EXPECT_EQ(e.kind(), "overlap") << e.what();
+    EXPECT_EQ(e.kind(), FailureKind::Overlap) << e.what();
     EXPECT_NE(std::string(e.what()).find("too soft"), std::string::npos) << e.what();
     std::cout << "[dem] " << e.what() << "\n";
   }
@@ -324,7 +323,7 @@ TEST(DemFailure, EscapeAndNanAreDetected) {
     DemEngine engine(c, st);
     FAIL() << "a particle below the bottom was accepted";
   } catch (const PhysicsError& e) {
-    EXPECT_EQ(e.kind(), "escape");
+    EXPECT_EQ(e.kind(), FailureKind::Escape);
     EXPECT_EQ(e.particle(), 1);
   }
   st.position[1] = Vec3(0, 3 * c.material.sigma, 3 * c.material.sigma);
@@ -341,7 +340,7 @@ TEST(DemFailure, UnstableStepWithALaxOverlapLimitIsAnEnergyBlowUp) {
   p.steps_per_contact = 1.2;
   p.max_overlap = 0.49;
   DemEngine engine(c, sim::makeRandomBed(c, 0.5, 3), 0, p);
-  expectTooLargeStep(engine, 0.5, "energy", "dt = t_c/1.2");
+  expectTooLargeStep(engine, 0.5, FailureKind::Energy, "dt = t_c/1.2");
 }
 
 // A fast wall impact: the diagnosis names the impact speed (the approach rate
@@ -365,7 +364,7 @@ TEST(DemFailure, FastWallImpactNamesItsSpeedAndTheStiffnessThatTakesIt) {
     FAIL() << "a 4 m/s wall impact on k_n = 2e4 N/m did not overlap by 0.05 sigma";
   } catch (const PhysicsError& e) {
     const std::string what = e.what();
-    EXPECT_EQ(e.kind(), "overlap") << what;
+    EXPECT_EQ(e.kind(), FailureKind::Overlap) << what;
     EXPECT_NE(what.find("side wall"), std::string::npos) << what;
     const std::size_t impact = what.find("impact speed ");
     ASSERT_NE(impact, std::string::npos) << what;

@@ -93,7 +93,7 @@ ChartEntry reference(const std::string& point, double cost) {
 }
 
 ChartEntry failedEntry(const std::string& point, const std::string& setting,
-                       const std::string& method, double cost, const std::string& kind) {
+                       const std::string& method, double cost, FailureKind kind) {
   ChartEntry e = entry(point, setting, method, cost, 0.07, 0.03, 0.002, 4);
   e.status = analysis::RunStatus::Failed, e.failure_kind = kind;
   return e;
@@ -212,8 +212,8 @@ TEST(ChartFigure, ReferenceBandSpansZeroToTwoStandardErrors) {
 TEST(ChartFigure, FailedEntriesDrawNoMarkerButAreListed) {
   std::vector<ChartEntry> entries = twoPoints();
   // A setting that only failed, and a failed repeat of a drawn one.
-  entries.push_back(failedEntry("toroidal", "dem dt = tc/5", "dem", 0.2, "overlap"));
-  entries.push_back(failedEntry("heap", "ed tol 1e-6", "event-driven", 6, "storm"));
+  entries.push_back(failedEntry("toroidal", "dem dt = tc/5", "dem", 0.2, FailureKind::Overlap));
+  entries.push_back(failedEntry("heap", "ed tol 1e-6", "event-driven", 6, FailureKind::Storm));
   const ChartFigureLayout l = chartLayout(entries, chartInfo());
   const Image image = chartFigure(entries, chartInfo()).image();
   ASSERT_EQ(l.settings.size(), 3u);
@@ -298,7 +298,8 @@ TEST(ChartPareto, NonDominatedPointsSortedByCost) {
 
 TEST(ChartFigure, RejectsWhatItCannotDraw) {
   EXPECT_THROW(chartLayout({}, chartInfo()), Error);
-  EXPECT_THROW(chartLayout({failedEntry("p", "s", "dem", 1, "storm")}, chartInfo()), Error);
+  EXPECT_THROW(chartLayout({failedEntry("p", "s", "dem", 1, FailureKind::Storm)}, chartInfo()),
+               Error);
   ChartFigureInfo narrow = chartInfo();
   narrow.width = 300;
   EXPECT_THROW(chartLayout(twoPoints(), narrow), Error);
@@ -312,7 +313,7 @@ TEST(ChartFigure, RejectsWhatItCannotDraw) {
 // ---------------------------------------------------------------- stability map
 
 StabilityCell cell(double f, const std::string& setting, const std::string& method,
-                   const std::string& status, const std::string& kind = "") {
+                   const std::string& status, std::optional<FailureKind> kind = std::nullopt) {
   StabilityCell c;
   c.frequency = f, c.setting = setting, c.method = methodNamed(method);
   c.status = analysis::parseName<analysis::StabilityStatus>(status, "test", "status");
@@ -326,11 +327,11 @@ std::vector<StabilityCell> smallMap() {
   return {
       cell(30, "ed e_b = 0.5", "event-driven", "valid"),
       cell(10, "ed e_b = 0.5", "event-driven", "valid"),
-      cell(20, "ed e_b = 0.5", "event-driven", "failed", "storm"),
+      cell(20, "ed e_b = 0.5", "event-driven", "failed", FailureKind::Storm),
       cell(10, "dem dt = tc/10", "dem", "valid"),
       cell(30, "dem dt = tc/10", "dem", "slow"),
-      cell(20, "dem dt = tc/10", "dem", "failed", "overlap"),
-      cell(10, "ed e_b = 0.9", "event-driven", "failed", "energy"),
+      cell(20, "dem dt = tc/10", "dem", "failed", FailureKind::Overlap),
+      cell(10, "ed e_b = 0.9", "event-driven", "failed", FailureKind::Energy),
       cell(20, "ed e_b = 0.9", "event-driven", "valid"),
   };
 }
@@ -429,14 +430,15 @@ TEST(StabilityMap, CellsFilledByStatus) {
 
 TEST(StabilityMap, FailureCodesShortenToFit) {
   const Font& font = figureFont();
-  EXPECT_EQ(failureCode(font, "overlap", 15, 1000), "overlap");
-  EXPECT_EQ(failureCode(font, "overlap", 15, font.width("ovl", 15)), "ovl");
-  EXPECT_EQ(failureCode(font, "energy", 15, font.width("enrg", 15)), "enrg");
-  EXPECT_EQ(failureCode(font, "wobble", 15, font.width("wob", 15)), "wob");
-  EXPECT_EQ(failureCode(font, "wobble", 15, 1), "");
-  EXPECT_TRUE(isReddish(stabilityColour(StabilityStatus::Failed, "nan")));
-  EXPECT_TRUE(isReddish(stabilityColour(StabilityStatus::Failed, "escape")));
-  EXPECT_TRUE(isReddish(stabilityColour(StabilityStatus::Failed, "anything else")));
+  EXPECT_EQ(failureCode(font, FailureKind::Overlap, 15, 1000), "overlap");
+  EXPECT_EQ(failureCode(font, FailureKind::Overlap, 15, font.width("ovl", 15)), "ovl");
+  EXPECT_EQ(failureCode(font, FailureKind::Energy, 15, font.width("enrg", 15)), "enrg");
+  EXPECT_EQ(failureCode(font, FailureKind::Budget, 15, font.width("bud", 15)), "bud");
+  EXPECT_EQ(failureCode(font, FailureKind::Budget, 15, 1), "");
+  EXPECT_EQ(failureCode(font, std::nullopt, 15, font.width("fail", 15)), "fail");
+  EXPECT_TRUE(isReddish(stabilityColour(StabilityStatus::Failed, FailureKind::Nan)));
+  EXPECT_TRUE(isReddish(stabilityColour(StabilityStatus::Failed, FailureKind::Escape)));
+  EXPECT_TRUE(isReddish(stabilityColour(StabilityStatus::Failed, FailureKind::Grid)));
   EXPECT_THROW(stabilityLayout({}, {}), Error);
 }
 
@@ -476,8 +478,10 @@ TEST(ChartSamples, WritesSampleFigures) {
                            points[p].ref_cost * settings[s].cost_factor * (1 + 0.2 * p), 0.012 * k,
                            0.005 * k, 0.15 * k * kSigma, 3 * k);
       e.frequency = points[p].f, e.alpha_deg = points[p].alpha;
-      if (p == 2 && s == 3) e.status = analysis::RunStatus::Failed, e.failure_kind = "overlap";
-      if (p == 2 && s == 0) e.status = analysis::RunStatus::Failed, e.failure_kind = "storm";
+      if (p == 2 && s == 3)
+        e.status = analysis::RunStatus::Failed, e.failure_kind = FailureKind::Overlap;
+      if (p == 2 && s == 0)
+        e.status = analysis::RunStatus::Failed, e.failure_kind = FailureKind::Storm;
       if (p == 0 && s == 4) e.same_regime = false;
       if (p == 1 && s == 1) e.error_azimuth_deg = kNaN;
       entries.push_back(e);
@@ -492,16 +496,18 @@ TEST(ChartSamples, WritesSampleFigures) {
 
   std::vector<StabilityCell> cells;
   const std::vector<double> fs = {5, 10, 15, 20, 25.5, 30, 40, 55};
-  const char* kinds[] = {"storm", "overlap", "energy", "escape", "nan"};
+  const FailureKind kinds[] = {FailureKind::Storm, FailureKind::Overlap, FailureKind::Energy,
+                               FailureKind::Escape, FailureKind::Nan};
   for (std::size_t s = 0; s < settings.size(); ++s)
     for (std::size_t i = 0; i < fs.size(); ++i) {
       if (s == 2 && i == 7) continue;  // not run
-      std::string status = "valid", kind;
+      std::string status = "valid";
+      std::optional<FailureKind> kind;
       if (settings[s].method == "event-driven" && fs[i] >= 40 && s == 0) status = "slow";
       if (settings[s].method == "dem" && s == 3 && i >= 5) status = "failed", kind = kinds[i % 5];
       if (settings[s].method == "event-driven" && s == 1 && i == 7)
-        status = "failed", kind = "storm";
-      if (s == 4 && i == 0) status = "failed", kind = "escape";
+        status = "failed", kind = FailureKind::Storm;
+      if (s == 4 && i == 0) status = "failed", kind = FailureKind::Escape;
       StabilityCell c = cell(fs[i], settings[s].name, settings[s].method, status, kind);
       cells.push_back(c);
     }

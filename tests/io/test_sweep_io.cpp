@@ -132,6 +132,33 @@ TEST(SweepResult, AFailedPointReadsBackWithoutARegime) {
   EXPECT_FALSE(back->result.regime.has_value());
   EXPECT_FALSE(back->result.tangential.has_value());
   EXPECT_FALSE(back->result.radial.has_value());
+  // The kind is kept only in the diagnosis' "[storm]" and read back from it.
+  EXPECT_EQ(back->result.failure_kind, FailureKind::Storm);
+  EXPECT_EQ(back->result.failure, "[storm] too many events");
+}
+
+TEST(SweepResult, AStoredFailureWithoutAKindReadsBackAsTheGenericKind) {
+  analysis::StatePointResult r;
+  r.status = analysis::RunStatus::Failed;
+  r.failure = "replica 2 (seed 8): [storm] too many events";
+  const fs::path path =
+      fs::temp_directory_path() / ("panflow_failed_generic_" + std::to_string(getpid()) + ".toml");
+  io::writeStatePointResult(path.string(), r, 1);
+  const auto back = io::readStatePointResult(path.string());
+  fs::remove(path);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->result.failure_kind, FailureKind::Failed);
+}
+
+TEST(SweepResult, ACompletedPointHasNoFailureKind) {
+  analysis::StatePointResult r;
+  const fs::path path =
+      fs::temp_directory_path() / ("panflow_completed_" + std::to_string(getpid()) + ".toml");
+  io::writeStatePointResult(path.string(), r, 1);
+  const auto back = io::readStatePointResult(path.string());
+  fs::remove(path);
+  ASSERT_TRUE(back);
+  EXPECT_FALSE(back->result.failure_kind.has_value());
 }
 
 TEST(SweepResult, AnUnknownRegimeIsAnErrorNamingFileKeyValueAndTheValidNames) {

@@ -297,7 +297,7 @@ TEST(ExactLimits, DroppedBallSettlesWithTheTcModel) {
     e.advanceTo(3.0);
     ADD_FAILURE() << "no event storm without the TC model";
   } catch (const PhysicsError& err) {
-    EXPECT_EQ(err.kind(), "storm");
+    EXPECT_EQ(err.kind(), FailureKind::Storm);
     EXPECT_NE(std::string(err.what()).find("bottom"), std::string::npos) << err.what();
   }
 }
@@ -452,7 +452,7 @@ ParticleState sparseState(int n) {
 }
 
 PhysicsError expectPhysicsError(const SimConfig& c, const ParticleState& st, double until,
-                                const std::string& kind) {
+                                FailureKind kind) {
   try {
     Engine e(c, st);
     e.advanceTo(until);
@@ -460,15 +460,15 @@ PhysicsError expectPhysicsError(const SimConfig& c, const ParticleState& st, dou
     EXPECT_EQ(err.kind(), kind) << err.what();
     return err;
   }
-  ADD_FAILURE() << "no PhysicsError (expected kind " << kind << ")";
-  return PhysicsError("none", -1, 0, "");
+  ADD_FAILURE() << "no PhysicsError (expected kind " << nameOf(kind) << ")";
+  return PhysicsError(FailureKind::Failed, -1, 0, "");
 }
 
 TEST(FailureDetection, Overlap) {
   SimConfig c;
   ParticleState st = sparseState(10);
   st.position[7] = st.position[3] + Vec3(0.6, 0.8, 0) * 0.9 * c.material.sigma;
-  const PhysicsError e = expectPhysicsError(c, st, 0.01, "overlap");
+  const PhysicsError e = expectPhysicsError(c, st, 0.01, FailureKind::Overlap);
   EXPECT_NE(std::string(e.what()).find("particles 3 and 7"), std::string::npos) << e.what();
   EXPECT_EQ(e.particle(), 3);
   // Touching within the tolerance is fine.
@@ -482,21 +482,21 @@ TEST(FailureDetection, Escape) {
   {
     ParticleState st = sparseState(6);
     st.position[5] = Vec3(c.pan.radius + c.pan.orbit_radius, 0, 0.05);  // beyond the side wall
-    const PhysicsError e = expectPhysicsError(c, st, 0.01, "escape");
+    const PhysicsError e = expectPhysicsError(c, st, 0.01, FailureKind::Escape);
     EXPECT_EQ(e.particle(), 5);
     EXPECT_NE(std::string(e.what()).find("side wall"), std::string::npos) << e.what();
   }
   {
     ParticleState st = sparseState(6);
     st.position[2].z() = -0.5 * sigma;  // below the bottom
-    const PhysicsError e = expectPhysicsError(c, st, 0.01, "escape");
+    const PhysicsError e = expectPhysicsError(c, st, 0.01, FailureKind::Escape);
     EXPECT_EQ(e.particle(), 2);
     EXPECT_NE(std::string(e.what()).find("bottom"), std::string::npos) << e.what();
   }
   {
     ParticleState st = sparseState(6);
     st.position[4] = Vec3(5.0, 0, 0.05);  // far outside the pan's reach
-    const PhysicsError e = expectPhysicsError(c, st, 0.01, "escape");
+    const PhysicsError e = expectPhysicsError(c, st, 0.01, FailureKind::Escape);
     EXPECT_EQ(e.particle(), 4);
   }
 }
@@ -505,11 +505,11 @@ TEST(FailureDetection, NaN) {
   SimConfig c;
   ParticleState st = sparseState(6);
   st.velocity[1] = Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0);
-  PhysicsError e = expectPhysicsError(c, st, 0.01, "nan");
+  PhysicsError e = expectPhysicsError(c, st, 0.01, FailureKind::Nan);
   EXPECT_EQ(e.particle(), 1);
   st = sparseState(6);
   st.spin[3] = Vec3(0, std::numeric_limits<double>::infinity(), 0);
-  e = expectPhysicsError(c, st, 0.01, "nan");
+  e = expectPhysicsError(c, st, 0.01, FailureKind::Nan);
   EXPECT_EQ(e.particle(), 3);
 }
 
@@ -520,7 +520,7 @@ TEST(FailureDetection, NaNPosition) {
   SimConfig c;
   ParticleState st = sparseState(6);
   st.position[2] = Vec3(0.01, std::numeric_limits<double>::quiet_NaN(), 0.02);
-  const PhysicsError e = expectPhysicsError(c, st, 0.01, "nan");
+  const PhysicsError e = expectPhysicsError(c, st, 0.01, FailureKind::Nan);
   EXPECT_EQ(e.particle(), 2);
 }
 
@@ -540,7 +540,7 @@ TEST(FailureDetection, InelasticCollapseStorm) {
   c.material.velocity_dependent_restitution = false;
   c.engine.storm_events = 2000;
   const ParticleState st = makeRandomBed(c, 0.45, 5);
-  const PhysicsError e = expectPhysicsError(c, st, 5.0, "storm");
+  const PhysicsError e = expectPhysicsError(c, st, 5.0, FailureKind::Storm);
   const std::string what = e.what();
   EXPECT_TRUE(what.find("inelastic collapse") != std::string::npos ||
               what.find("bottom") != std::string::npos)
@@ -608,7 +608,7 @@ SlidingRun slideOnTheBottom(double lift_speed, double duration) {
       out.spin = std::max(out.spin, f.spin[0].norm());
     }
   } catch (const PhysicsError& err) {
-    if (err.kind() != "storm") throw;
+    if (err.kind() != FailureKind::Storm) throw;
     out.storm = true;
   }
   out.bottom = e.counts().by_kind[static_cast<int>(EventKind::Bottom)];
@@ -670,7 +670,7 @@ WallRun fallAlongTheWall(double lift_speed, double duration) {
   try {
     e.advanceTo(duration);
   } catch (const PhysicsError& err) {
-    if (err.kind() != "storm") throw;
+    if (err.kind() != FailureKind::Storm) throw;
     out.storm = true;
     EXPECT_NE(std::string(err.what()).find("physics.wall_restitution = 0.1"), std::string::npos)
         << err.what();

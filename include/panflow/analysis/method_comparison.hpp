@@ -3,10 +3,12 @@
 // measure and what their figures draw.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "panflow/analysis/outcomes.hpp"
+#include "panflow/core/failure_kind.hpp"
 
 namespace panflow::analysis {
 
@@ -19,7 +21,7 @@ struct ChartEntry {
   Method method = Method::EventDriven;
   bool is_reference = false;
   RunStatus status = RunStatus::Completed;  // Completed or Failed
-  std::string failure_kind;  // PhysicsError kind when failed ("storm", "overlap", ...)
+  std::optional<FailureKind> failure_kind;  // set when failed
   // Cost: wall seconds per simulated second; events (event-driven) or time
   // steps (DEM) per wall second.
   double cost = 0, work_rate = 0;
@@ -43,9 +45,9 @@ struct StabilityCell {
   // exceeds the limit the run was given, e.g. event rates exploding),
   // Failed (stopped with a diagnosis).
   StabilityStatus status = StabilityStatus::Valid;
-  std::string failure_kind;  // "storm", "overlap", "energy", "escape", "nan", ...
-  std::string note;          // one line: the diagnosis or the cost
-  double cost = 0;           // wall seconds per simulated second
+  std::optional<FailureKind> failure_kind;  // set when failed
+  std::string note;                         // one line: the diagnosis or the cost
+  double cost = 0;                          // wall seconds per simulated second
 };
 
 }  // namespace panflow::analysis

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "panflow/analysis/outcomes.hpp"
+#include "panflow/core/failure_kind.hpp"
 
 namespace panflow::analysis {
 
@@ -18,6 +19,7 @@ struct StatePointResult {
   double alpha_deg = 0;                     // alpha [degrees]
   RunStatus status = RunStatus::Completed;  // Completed or Failed
   std::string failure;                      // the diagnosis when failed
+  std::optional<FailureKind> failure_kind;  // set when failed
 
   // Classification (regime.hpp); none if failed or not classified.
   std::optional<Regime> regime;

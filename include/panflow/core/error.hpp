@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "panflow/core/failure_kind.hpp"
+
 namespace panflow {
 
 // Base of all panflow errors.
@@ -23,14 +25,14 @@ class InputError : public Error {
 // time going backwards). The run stops; the message is the diagnosis.
 class PhysicsError : public Error {
  public:
-  PhysicsError(std::string kind, long particle, double time, const std::string& diagnosis)
-      : Error(diagnosis), kind_(std::move(kind)), particle_(particle), time_(time) {}
-  const std::string& kind() const { return kind_; }  // "overlap", "escape", "nan", "storm", ...
-  long particle() const { return particle_; }        // -1 if not tied to one particle
+  PhysicsError(FailureKind kind, long particle, double time, const std::string& diagnosis)
+      : Error(diagnosis), kind_(kind), particle_(particle), time_(time) {}
+  FailureKind kind() const { return kind_; }
+  long particle() const { return particle_; }  // -1 if not tied to one particle
   double time() const { return time_; }
 
  private:
-  std::string kind_;
+  FailureKind kind_;
   long particle_;
   double time_;
 };

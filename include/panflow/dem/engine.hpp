@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "panflow/core/failure_kind.hpp"
 #include "panflow/core/types.hpp"
 #include "panflow/dem/contact.hpp"
 #include "panflow/sim/cell_grid.hpp"
@@ -81,7 +82,7 @@ class DemEngine {
   // partner: a particle, or -1 bottom, -2 side wall, -3 lid; approach: the
   // current rate, impact: the approach speed when the contact began.
   void checkOverlap(double overlap, std::uint32_t i, long partner, double approach, double impact);
-  [[noreturn]] void fail(const char* kind, long particle, const std::string& what) const;
+  [[noreturn]] void fail(FailureKind kind, long particle, const std::string& what) const;
   std::string stepAdvice() const;
 
   sim::SimConfig config_;

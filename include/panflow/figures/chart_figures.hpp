@@ -110,11 +110,13 @@ using analysis::StabilityStatus;
 // Valid (111,189,104) green, Slow (245,176,45) amber, none (a cell not run)
 // white; Failed: a shade of red per kind (storm, overlap, energy, escape,
 // nan, and one for any other kind).
-Rgba stabilityColour(std::optional<StabilityStatus> status, const std::string& failure_kind = "");
+Rgba stabilityColour(std::optional<StabilityStatus> status,
+                     std::optional<FailureKind> failure_kind = std::nullopt);
 // The code written in a failed cell: the kind itself when it fits in
 // max_width pixels at size px, else "ovl", "enrg", "esc" (or the first three,
 // then one letter of an unknown kind); "" if not even that fits.
-std::string failureCode(const Font& font, const std::string& failure_kind, int px, int max_width);
+std::string failureCode(const Font& font, std::optional<FailureKind> failure_kind, int px,
+                        int max_width);
 
 struct StabilityMapInfo {
   std::string title;
