@@ -62,38 +62,51 @@ void prepare(cairo_t* cr) {
 }
 
 // Cairo's ARGB32 (premultiplied, native-endian words) to straight RGBA bytes.
+// An opaque pixel (alpha 255, every pixel of a rendered movie frame) is its
+// own straight colour: it skips the division, with the same result.
 Image imageOf(cairo_surface_t* surface) {
   cairo_surface_flush(surface);
   const int w = cairo_image_surface_get_width(surface), h = cairo_image_surface_get_height(surface);
   const int stride = cairo_image_surface_get_stride(surface);
   const unsigned char* data = cairo_image_surface_get_data(surface);
-  Image image(w, h, Rgba{0, 0, 0, 0});
+  Image image(w, h);
+  std::uint8_t* out = image.pixels.data();
   for (int y = 0; y < h; ++y) {
     const auto* row = reinterpret_cast<const std::uint32_t*>(data + std::size_t(y) * stride);
-    for (int x = 0; x < w; ++x) {
+    for (int x = 0; x < w; ++x, out += 4) {
       const std::uint32_t p = row[x];
       const unsigned a = p >> 24;
+      const unsigned r = (p >> 16) & 255, g = (p >> 8) & 255, b = p & 255;
+      if (a == 255) {
+        out[0] = std::uint8_t(r), out[1] = std::uint8_t(g), out[2] = std::uint8_t(b), out[3] = 255;
+        continue;
+      }
       auto un = [a](unsigned v) {
         return static_cast<std::uint8_t>(a == 0 ? 0 : std::min(255u, (v * 255 + a / 2) / a));
       };
-      image.set(
-          x, y,
-          {un((p >> 16) & 255), un((p >> 8) & 255), un(p & 255), static_cast<std::uint8_t>(a)});
+      out[0] = un(r), out[1] = un(g), out[2] = un(b), out[3] = std::uint8_t(a);
     }
   }
   return image;
 }
 
+// Straight RGBA bytes to Cairo's premultiplied words; an opaque pixel needs
+// no multiplication ((v * 255 + 127) / 255 == v).
 void copyInto(cairo_surface_t* surface, const Image& image) {
   cairo_surface_flush(surface);
   const int stride = cairo_image_surface_get_stride(surface);
   unsigned char* data = cairo_image_surface_get_data(surface);
+  const std::uint8_t* in = image.pixels.data();
   for (int y = 0; y < image.height; ++y) {
     auto* row = reinterpret_cast<std::uint32_t*>(data + std::size_t(y) * stride);
-    for (int x = 0; x < image.width; ++x) {
-      const Rgba c = image.at(x, y);
-      auto pre = [&c](unsigned v) { return (v * c.a + 127) / 255; };
-      row[x] = (std::uint32_t(c.a) << 24) | (pre(c.r) << 16) | (pre(c.g) << 8) | pre(c.b);
+    for (int x = 0; x < image.width; ++x, in += 4) {
+      const unsigned r = in[0], g = in[1], b = in[2], a = in[3];
+      if (a == 255) {
+        row[x] = 0xff000000u | (r << 16) | (g << 8) | b;
+        continue;
+      }
+      auto pre = [a](unsigned v) { return (v * a + 127) / 255; };
+      row[x] = (std::uint32_t(a) << 24) | (pre(r) << 16) | (pre(g) << 8) | pre(b);
     }
   }
   cairo_surface_mark_dirty(surface);
