@@ -61,52 +61,75 @@ void prepare(cairo_t* cr) {
   setTextOptions(cr);
 }
 
+// A row of opaque pixels (every row of a rendered movie frame) needs no
+// multiply or divide between straight and premultiplied colour
+// ((v * 255 + 127) / 255 == v): such rows take a loop without branches, which
+// the compiler vectorises; the bytes are the same.
+bool opaqueWords(const std::uint32_t* row, int n) {
+  std::uint32_t all = 0xff000000u;
+  for (int x = 0; x < n; ++x) all &= row[x];
+  return (all & 0xff000000u) == 0xff000000u;
+}
+
+bool opaqueBytes(const std::uint8_t* rgba, int n) {
+  std::uint8_t all = 255;
+  for (int x = 0; x < n; ++x) all &= rgba[4 * x + 3];
+  return all == 255;
+}
+
 // Cairo's ARGB32 (premultiplied, native-endian words) to straight RGBA bytes.
-// An opaque pixel (alpha 255, every pixel of a rendered movie frame) is its
-// own straight colour: it skips the division, with the same result.
 Image imageOf(cairo_surface_t* surface) {
   cairo_surface_flush(surface);
   const int w = cairo_image_surface_get_width(surface), h = cairo_image_surface_get_height(surface);
   const int stride = cairo_image_surface_get_stride(surface);
   const unsigned char* data = cairo_image_surface_get_data(surface);
-  Image image(w, h);
-  std::uint8_t* out = image.pixels.data();
+  Image image;
+  image.width = w, image.height = h;
+  image.pixels.resize(std::size_t(w) * h * 4);
   for (int y = 0; y < h; ++y) {
     const auto* row = reinterpret_cast<const std::uint32_t*>(data + std::size_t(y) * stride);
-    for (int x = 0; x < w; ++x, out += 4) {
+    std::uint8_t* out = image.pixels.data() + std::size_t(y) * w * 4;
+    if (opaqueWords(row, w)) {
+      for (int x = 0; x < w; ++x) {
+        const std::uint32_t p = row[x];
+        out[4 * x] = std::uint8_t(p >> 16), out[4 * x + 1] = std::uint8_t(p >> 8),
+                out[4 * x + 2] = std::uint8_t(p), out[4 * x + 3] = 255;
+      }
+      continue;
+    }
+    for (int x = 0; x < w; ++x) {
       const std::uint32_t p = row[x];
       const unsigned a = p >> 24;
-      const unsigned r = (p >> 16) & 255, g = (p >> 8) & 255, b = p & 255;
-      if (a == 255) {
-        out[0] = std::uint8_t(r), out[1] = std::uint8_t(g), out[2] = std::uint8_t(b), out[3] = 255;
-        continue;
-      }
       auto un = [a](unsigned v) {
         return static_cast<std::uint8_t>(a == 0 ? 0 : std::min(255u, (v * 255 + a / 2) / a));
       };
-      out[0] = un(r), out[1] = un(g), out[2] = un(b), out[3] = std::uint8_t(a);
+      out[4 * x] = un((p >> 16) & 255), out[4 * x + 1] = un((p >> 8) & 255),
+              out[4 * x + 2] = un(p & 255), out[4 * x + 3] = std::uint8_t(a);
     }
   }
   return image;
 }
 
-// Straight RGBA bytes to Cairo's premultiplied words; an opaque pixel needs
-// no multiplication ((v * 255 + 127) / 255 == v).
+// Straight RGBA bytes to Cairo's premultiplied words.
 void copyInto(cairo_surface_t* surface, const Image& image) {
   cairo_surface_flush(surface);
   const int stride = cairo_image_surface_get_stride(surface);
   unsigned char* data = cairo_image_surface_get_data(surface);
-  const std::uint8_t* in = image.pixels.data();
+  const int w = image.width;
   for (int y = 0; y < image.height; ++y) {
     auto* row = reinterpret_cast<std::uint32_t*>(data + std::size_t(y) * stride);
-    for (int x = 0; x < image.width; ++x, in += 4) {
-      const unsigned r = in[0], g = in[1], b = in[2], a = in[3];
-      if (a == 255) {
-        row[x] = 0xff000000u | (r << 16) | (g << 8) | b;
-        continue;
-      }
+    const std::uint8_t* in = image.pixels.data() + std::size_t(y) * w * 4;
+    if (opaqueBytes(in, w)) {
+      for (int x = 0; x < w; ++x)
+        row[x] = 0xff000000u | (std::uint32_t(in[4 * x]) << 16) |
+                 (std::uint32_t(in[4 * x + 1]) << 8) | in[4 * x + 2];
+      continue;
+    }
+    for (int x = 0; x < w; ++x) {
+      const unsigned a = in[4 * x + 3];
       auto pre = [a](unsigned v) { return (v * a + 127) / 255; };
-      row[x] = (std::uint32_t(a) << 24) | (pre(r) << 16) | (pre(g) << 8) | pre(b);
+      row[x] = (std::uint32_t(a) << 24) | (pre(in[4 * x]) << 16) | (pre(in[4 * x + 1]) << 8) |
+               pre(in[4 * x + 2]);
     }
   }
   cairo_surface_mark_dirty(surface);
