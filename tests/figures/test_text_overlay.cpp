@@ -342,6 +342,39 @@ namespace {
 // The swatch legend: each entry's colour fills its swatch exactly, the
 // entries read top to bottom, nothing is drawn outside the panel, and a
 // heading wider than max_width wraps rather than running out.
+// A movie frame goes through Cairo's premultiplied words and back: opaque
+// pixels must come back exactly, in rows with and without translucent ones.
+TEST(Canvas, ImageRoundTripKeepsOpaquePixelsExactly) {
+  Image in(300, 3);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 300; ++x)
+      in.set(x, y,
+             {std::uint8_t(x % 256), std::uint8_t((7 * x + y) % 256), std::uint8_t(255 - x % 256),
+              255});
+  in.set(17, 1, {200, 100, 50, 128});  // row 1: one translucent pixel among opaque ones
+  for (int x = 0; x < 300; x += 2)
+    in.set(x, 2, {0, 0, 0, 0});  // row 2: every other one transparent
+  const Image out = Canvas(in).image();
+  ASSERT_EQ(out.width, 300);
+  ASSERT_EQ(out.height, 3);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 300; ++x) {
+      const Rgba a = in.at(x, y), b = out.at(x, y);
+      if (a.a == 255) {
+        ASSERT_EQ(b, a) << x << ", " << y;
+      } else if (a.a == 0) {
+        ASSERT_EQ(b, (Rgba{0, 0, 0, 0})) << x << ", " << y;
+      }
+    }
+  // 200 * 128 / 255 rounds to 100, and back 100 * 255 / 128 to 199: one level of
+  // premultiplied precision lost, the alpha kept.
+  const Rgba translucent = out.at(17, 1);
+  EXPECT_EQ(translucent.a, 128);
+  EXPECT_NEAR(translucent.r, 200, 1);
+  EXPECT_NEAR(translucent.g, 100, 1);
+  EXPECT_NEAR(translucent.b, 50, 1);
+}
+
 TEST(Overlay, SwatchLegendShowsEveryEntry) {
   const Font f;
   std::vector<SwatchLegendEntry> entries;
