@@ -40,7 +40,8 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
       shell_radius_(0.5 * (config.engine.neighbour_shell - 1) * config.material.sigma),
       neighbour_distance2_(std::pow(config.engine.neighbour_shell * config.material.sigma, 2)),
       capacity_(static_cast<std::uint32_t>(
-          std::clamp<long>(config.engine.neighbour_capacity, 1, kOverflow - 1))) {
+          std::clamp<long>(config.engine.neighbour_capacity, 1, kOverflow - 1))),
+      wide_(config.engine.wide_neighbour_indices || needsWideIndices(initial.position.size())) {
   const std::size_t n = initial.position.size();
   if (n == 0) throw Error("engine: no particles");
   if (!(config.engine.neighbour_shell > 1))
@@ -77,7 +78,8 @@ void Engine::buildCells() {
   cell_.assign(n, -1);
   shell_centre_.assign(n, Vec3::Zero());
   near_.assign(n, 0);
-  neighbours_.assign(n * capacity_, 0);
+  neighbours16_.assign(wide_ ? 0 : n * capacity_, 0);
+  neighbours32_.assign(wide_ ? n * capacity_ : 0, 0);
   neighbour_count_.assign(n, 0);
   for (std::uint32_t i = 0; i < n; ++i) {
     if (!finite(state_[i].r) || !finite(state_[i].v) || !finite(state_[i].w))
@@ -129,19 +131,25 @@ void Engine::setShell(std::uint32_t i) {
 }
 
 void Engine::addNeighbour(std::uint32_t i, std::uint32_t j) {
+  wide_ ? addNeighbourIn(neighbours32_.data(), i, j) : addNeighbourIn(neighbours16_.data(), i, j);
+}
+
+template <class Index>
+void Engine::addNeighbourIn(Index* lists, std::uint32_t i, std::uint32_t j) {
   std::uint8_t& k = neighbour_count_[i];
   if (k == kOverflow) return;
   if (k == capacity_) {
     k = kOverflow;  // incomplete from now on: predictions search the cells
     return;
   }
-  neighbours_[std::size_t(i) * capacity_ + k++] = j;
+  lists[std::size_t(i) * capacity_ + k++] = static_cast<Index>(j);
 }
 
-void Engine::removeNeighbour(std::uint32_t i, std::uint32_t j) {
+template <class Index>
+void Engine::removeNeighbourIn(Index* lists, std::uint32_t i, std::uint32_t j) {
   std::uint8_t& k = neighbour_count_[i];
   if (k == kOverflow) return;
-  std::uint32_t* list = &neighbours_[std::size_t(i) * capacity_];
+  Index* list = lists + std::size_t(i) * capacity_;
   for (std::uint32_t a = 0; a < k; ++a)
     if (list[a] == j) {
       list[a] = list[--k];
@@ -271,7 +279,7 @@ void Engine::predict(std::uint32_t i) {
   // Pairs: the neighbour list; the cells around an overflowing list; or
   // everybody when testing the lists.
   const double sigma = config_.material.sigma, g = config_.material.gravity;
-  auto searchPairs = [&](auto gravity) {
+  auto searchPairs = [&](auto gravity, const auto* lists) {
     const PairClock<decltype(gravity)::value> clock{p.r, p.v, now_, g, sigma * sigma};
     auto consider = [&](std::uint32_t j) {
       const double t = clock.contactTime(state_[j], best.time);
@@ -285,14 +293,18 @@ void Engine::predict(std::uint32_t i) {
         if (j != i) consider(j);
       });
     } else {
-      const std::uint32_t* list = &neighbours_[std::size_t(i) * capacity_];
+      const auto* list = lists + std::size_t(i) * capacity_;
       for (std::uint32_t k = 0, n = neighbour_count_[i]; k < n; ++k) consider(list[k]);
     }
   };
+  // One instance per gravity and index type: the loop over the list is the
+  // engine's hottest, and a choice inside it costs about 3 % of case (a).
   if (g == 0)
-    searchPairs(std::false_type{});
+    wide_ ? searchPairs(std::false_type{}, neighbours32_.data())
+          : searchPairs(std::false_type{}, neighbours16_.data());
   else
-    searchPairs(std::true_type{});
+    wide_ ? searchPairs(std::true_type{}, neighbours32_.data())
+          : searchPairs(std::true_type{}, neighbours16_.data());
 
   // Moving boundaries the shell can reach, searched only up to the best event so far (M3).
   if (near) {
@@ -481,16 +493,22 @@ void Engine::collideBoundary(std::uint32_t i, Boundary b) {
 }
 
 void Engine::rebuildShell(std::uint32_t i) {
+  wide_ ? rebuildShellIn(neighbours32_.data(), i) : rebuildShellIn(neighbours16_.data(), i);
+}
+
+template <class Index>
+void Engine::rebuildShellIn(Index* lists, std::uint32_t i) {
   advanceParticle(i, now_);
   // Leave the old neighbours' lists (all of them are within reach of the old
   // cell when this list overflowed).
   if (neighbour_count_[i] == kOverflow) {
     forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
-      if (j != i) removeNeighbour(j, i);
+      if (j != i) removeNeighbourIn(lists, j, i);
     });
   } else {
-    const std::uint32_t* list = &neighbours_[std::size_t(i) * capacity_];
-    for (std::uint32_t k = 0, n = neighbour_count_[i]; k < n; ++k) removeNeighbour(list[k], i);
+    const Index* list = lists + std::size_t(i) * capacity_;
+    for (std::uint32_t k = 0, n = neighbour_count_[i]; k < n; ++k)
+      removeNeighbourIn(lists, list[k], i);
   }
   neighbour_count_[i] = 0;
   const int cell = cellOf(i, state_[i].r);
@@ -507,8 +525,8 @@ void Engine::rebuildShell(std::uint32_t i) {
                                      for (std::int32_t j = head_[cj]; j >= 0; j = next_[j]) {
                                        const auto uj = static_cast<std::uint32_t>(j);
                                        if (uj != i && mayTouch(c, shell_centre_[uj])) {
-                                         addNeighbour(i, uj);
-                                         addNeighbour(uj, i);
+                                         addNeighbourIn(lists, i, uj);
+                                         addNeighbourIn(lists, uj, i);
                                        }
                                      }
                                    });
@@ -626,8 +644,9 @@ void Engine::validateAll() const {
   }
   auto listed = [&](std::uint32_t i, std::uint32_t j) {
     if (neighbour_count_[i] == kOverflow) return true;
-    const std::uint32_t* list = &neighbours_[std::size_t(i) * capacity_];
-    return std::find(list, list + neighbour_count_[i], j) != list + neighbour_count_[i];
+    return withList(i, [&](const auto* list) {
+      return std::find(list, list + neighbour_count_[i], j) != list + neighbour_count_[i];
+    });
   };
   for (std::uint32_t i = 0; i < state_.size(); ++i) {
     forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {

@@ -163,6 +163,48 @@ TEST(NeighbourLists, OverflowingListsMatchAllPairs) {
   expectListsMatchAllPairs(3, true);
 }
 
+// 16-bit neighbour indices name up to 65535 particles; beyond that, and when
+// asked, the lists hold 32-bit ones.
+TEST(NeighbourLists, IndexWidthFollowsTheParticleCount) {
+  EXPECT_FALSE(Engine::needsWideIndices(2175));
+  EXPECT_FALSE(Engine::needsWideIndices(65535));
+  EXPECT_TRUE(Engine::needsWideIndices(65536));
+  SimConfig c = smallPan(50, 6);
+  const ParticleState init = makeRandomBed(c, 0.35, 1);
+  EXPECT_FALSE(Engine(c, init).wideNeighbourIndices());
+  c.engine.wide_neighbour_indices = true;
+  EXPECT_TRUE(Engine(c, init).wideNeighbourIndices());
+}
+
+// The wide lists (as for N > 65535) give the same trajectories to the bit,
+// driven and with lists that overflow to the cell search.
+TEST(NeighbourLists, WideIndicesGiveBitIdenticalFrames) {
+  for (long capacity : {24L, 3L}) {
+    SimConfig c = smallPan(400, 8);
+    c.engine.neighbour_capacity = capacity;
+    c.pan.drive_start = 0.01;
+    const ParticleState init = makeRandomBed(c, 0.35, 3);
+    SimConfig w = c;
+    w.engine.wide_neighbour_indices = true;
+    Engine a(c, init), b(w, init);
+    ASSERT_FALSE(a.wideNeighbourIndices());
+    ASSERT_TRUE(b.wideNeighbourIndices());
+    for (double t : {0.01, 0.02, 0.03}) {
+      a.advanceTo(t);
+      b.advanceTo(t);
+      const Frame fa = a.takeFrame(), fb = b.takeFrame();
+      EXPECT_TRUE(bitIdentical(fa.position, fb.position))
+          << "t = " << t << ", capacity " << capacity;
+      EXPECT_TRUE(bitIdentical(fa.velocity, fb.velocity))
+          << "t = " << t << ", capacity " << capacity;
+      EXPECT_TRUE(bitIdentical(fa.spin, fb.spin)) << "t = " << t << ", capacity " << capacity;
+      EXPECT_EQ(fa.counts.by_kind, fb.counts.by_kind);
+      EXPECT_EQ(fa.counts.stale, fb.counts.stale);
+    }
+    EXPECT_GT(a.counts().by_kind[static_cast<int>(EventKind::Rebuild)], 300u);
+  }
+}
+
 TEST(NeighbourLists, ShellFactorMustExceedOne) {
   SimConfig c = smallPan(50, 6);
   c.engine.neighbour_shell = 1.0;

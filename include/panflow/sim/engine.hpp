@@ -43,6 +43,10 @@ class Engine {
   void validateAll() const;
   // Number of boundary-root iterations so far (cost diagnostics).
   std::uint64_t rootIterations() const { return root_iterations_; }
+  // Whether the neighbour lists hold 32-bit indices: for more particles than
+  // 16 bits can name, or when config.engine.wide_neighbour_indices asks.
+  static bool needsWideIndices(std::size_t particles) { return particles > 65535; }
+  bool wideNeighbourIndices() const { return wide_; }
 
  private:
   struct Particle {
@@ -66,7 +70,13 @@ class Engine {
   void collideBoundary(std::uint32_t i, Boundary b);
   void rebuildShell(std::uint32_t i);
   void addNeighbour(std::uint32_t i, std::uint32_t j);
-  void removeNeighbour(std::uint32_t i, std::uint32_t j);
+  // The same on lists of a known index type (a rebuild chooses the type once).
+  template <class Index>
+  void rebuildShellIn(Index* lists, std::uint32_t i);
+  template <class Index>
+  void addNeighbourIn(Index* lists, std::uint32_t i, std::uint32_t j);
+  template <class Index>
+  void removeNeighbourIn(Index* lists, std::uint32_t i, std::uint32_t j);
   void setShell(std::uint32_t i);
   bool mayTouch(const Vec3& centre_a, const Vec3& centre_b) const;
   void noteCollision(std::uint32_t i, EventKind kind);
@@ -80,6 +90,13 @@ class Engine {
   void cellRemove(std::uint32_t i);
   template <class Visit>
   void forEachInNeighbourCells(int cell, Visit&& visit) const;
+  // Calls use(list) with a pointer to particle i's neighbour slots, of
+  // whichever index type the engine holds.
+  template <class Use>
+  decltype(auto) withList(std::uint32_t i, Use&& use) const {
+    const std::size_t at = std::size_t(i) * capacity_;
+    return wide_ ? use(neighbours32_.data() + at) : use(neighbours16_.data() + at);
+  }
 
   SimConfig config_;
   PanKinematics kin_;
@@ -101,7 +118,11 @@ class Engine {
   // of kOverflow means the list is incomplete and the grid cells are searched).
   std::vector<Vec3> shell_centre_;
   std::vector<std::uint8_t> near_;
-  std::vector<std::uint32_t> neighbours_;
+  // The slots hold 16-bit indices when every particle index fits (most
+  // scenes: half the bytes), 32-bit ones otherwise; the other vector is empty.
+  bool wide_;
+  std::vector<std::uint16_t> neighbours16_;
+  std::vector<std::uint32_t> neighbours32_;
   std::vector<std::uint8_t> neighbour_count_;
   static constexpr std::uint8_t kOverflow = 255;
   // Grid of shell centres (doubly linked lists per cell), changed only at rebuilds.
