@@ -62,21 +62,25 @@ class CalendarQueue final : public EventQueue {
   double topTime() override { return time_[top()]; }
 
  private:
-  static constexpr std::int64_t kNever = INT64_MAX;  // infinite time: in no bucket
+  // Slots are 32-bit (4 bytes per entry): kNever for an infinite time,
+  // finite times clamped below it.
+  static constexpr std::int32_t kNever = INT32_MAX;  // infinite time: in no bucket
+  static constexpr double kLastSlot = INT32_MAX - 1;
   static constexpr std::uint32_t kNone = UINT32_MAX;
 
   bool earlier(std::uint32_t a, std::uint32_t b) const {
     return time_[a] < time_[b] || (time_[a] == time_[b] && a < b);
   }
-  std::int64_t slotOf(double t) const {
+  std::int32_t slotOf(double t) const {
     if (!(t < std::numeric_limits<double>::infinity())) return kNever;
     // Times a multiplication by 1 / w: monotone in t like the division, so the
     // earliest event is still in the earliest slot.
     const double k = (t - origin_) * inverse_width_;
     // Far beyond the ring's reach (or before the origin): clamp; the scans
-    // compare times, so a clamped slot costs time, never order. Clamped to
-    // [0, 1e15], the conversion's truncation is the floor (no libm call).
-    return static_cast<std::int64_t>(std::clamp(k, 0.0, 1e15));
+    // compare times, so a clamped slot costs time, never order; scans that
+    // grow long re-tune the origin and width. Clamped to [0, kLastSlot], the
+    // conversion's truncation is the floor (no libm call).
+    return static_cast<std::int32_t>(std::clamp(k, 0.0, kLastSlot));
   }
   // The ring has a power-of-two number of buckets: a mask instead of a
   // 64-bit division (slots are never negative).
@@ -84,7 +88,7 @@ class CalendarQueue final : public EventQueue {
     return static_cast<std::size_t>(slot) & bucket_mask_;
   }
   void link(std::uint32_t i) {
-    const std::int64_t s = slotOf(time_[i]);
+    const std::int32_t s = slotOf(time_[i]);
     slot_[i] = s;
     if (s == kNever) return;
     const std::size_t b = bucketOf(s);
@@ -96,7 +100,7 @@ class CalendarQueue final : public EventQueue {
     if (s < current_) current_ = s;  // an event before the current bucket
   }
   void unlink(std::uint32_t i) {
-    const std::int64_t s = slot_[i];
+    const std::int32_t s = slot_[i];
     if (s == kNever) return;
     const std::size_t b = bucketOf(s);
     if (prev_[i] != kNone)
@@ -131,7 +135,7 @@ class CalendarQueue final : public EventQueue {
       }
     }
     // A whole year without an entry: jump to the earliest slot held.
-    std::int64_t first = kNever;
+    std::int32_t first = kNever;
     for (std::size_t j = 0; j < slot_.size(); ++j) first = std::min(first, slot_[j]);
     current_ = first;
     bad_ += 64;  // a sign that the width is far too small
@@ -175,7 +179,7 @@ class CalendarQueue final : public EventQueue {
   }
 
   std::vector<double> time_;
-  std::vector<std::int64_t> slot_;
+  std::vector<std::int32_t> slot_;
   std::vector<std::uint32_t> next_, prev_, head_;
   double origin_ = 0, width_ = 1, inverse_width_ = 1;
   std::size_t bucket_mask_ = 15;
