@@ -47,6 +47,9 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
   if (!(config.engine.neighbour_shell > 1))
     throw Error("engine: neighbour_shell = " + fmt(config.engine.neighbour_shell) +
                 " must be greater than 1 (neighbour distance / sigma)");
+  if (config.engine.storm_events > kMaxStormEvents)
+    throw Error("engine: storm_events = " + std::to_string(config.engine.storm_events) +
+                " must be at most " + std::to_string(kMaxStormEvents));
   if (initial.velocity.size() != n || initial.spin.size() != n)
     throw Error("engine: initial state arrays differ in length");
   horizon_ = std::isfinite(kin_.period()) ? config.engine.horizon_fraction * kin_.period() : 1.0;
@@ -407,9 +410,11 @@ void Engine::noteCollision(std::uint32_t i, EventKind kind) {
     w = StormWindow{};
     w.start = now_;
   }
-  ++w.events;
-  ++w.by_kind[kind == EventKind::Pair ? 0 : kind == EventKind::Bottom ? 1 : 2];
-  if (w.events > static_cast<std::uint32_t>(config_.engine.storm_events)) reportStorm(i);
+  constexpr std::uint64_t kOne = std::uint64_t(1) << 42;  // one more in the total
+  w.counts += kind == EventKind::Pair     ? kOne + 1
+              : kind == EventKind::Bottom ? kOne + (std::uint64_t(1) << 21)
+                                          : kOne;
+  if (w.events() > static_cast<std::uint32_t>(config_.engine.storm_events)) reportStorm(i);
 }
 
 void Engine::checkParticle(std::uint32_t i, const char* after) const {
@@ -540,10 +545,11 @@ void Engine::reportStorm(std::uint32_t i) const {
   // round-off at the bottom (model.md M2, M2.3): stop with a diagnosis.
   const auto& m = config_.material;
   std::ostringstream d;
-  d << "event storm: particle " << i << " took part in " << w.events << " collisions within "
-    << fmt(now_ - w.start) << " s up to t = " << fmt(now_) << " s (" << w.by_kind[0] << " pair, "
-    << w.by_kind[1] << " bottom, " << w.by_kind[2] << " wall/lid). ";
-  if (w.by_kind[1] >= w.by_kind[0] && w.by_kind[1] >= w.by_kind[2]) {
+  const std::uint32_t by_kind[3] = {w.pair(), w.bottom(), w.wallOrLid()};
+  d << "event storm: particle " << i << " took part in " << w.events() << " collisions within "
+    << fmt(now_ - w.start) << " s up to t = " << fmt(now_) << " s (" << by_kind[0] << " pair, "
+    << by_kind[1] << " bottom, " << by_kind[2] << " wall/lid). ";
+  if (by_kind[1] >= by_kind[0] && by_kind[1] >= by_kind[2]) {
     d << "Mostly bottom collisions: round-off at the bottom (model.md M2.3), bottom restitution "
          "epsilon_b = "
       << m.bottom_restitution;
@@ -556,7 +562,7 @@ void Engine::reportStorm(std::uint32_t i) const {
            "2e-6 s).";
     else
       d << ".";
-  } else if (w.by_kind[0] >= w.by_kind[2])
+  } else if (by_kind[0] >= by_kind[2])
     d << "Mostly pair collisions: inelastic collapse (model.md M2), restitution epsilon = "
       << m.restitution << ", velocity-dependent e(v) "
       << (m.velocity_dependent_restitution ? "on" : "off — switch it on") << ".";

@@ -587,10 +587,22 @@ TEST(FailureDetection, InelasticCollapseStorm) {
   EXPECT_TRUE(what.find("inelastic collapse") != std::string::npos ||
               what.find("bottom") != std::string::npos)
       << what;
+  // The window's packed counts: the run stops at the first event over the limit.
+  EXPECT_NE(what.find("took part in 2001 collisions"), std::string::npos) << what;
   EXPECT_GE(e.particle(), 0);
   EXPECT_LT(e.particle(), 400);
   // (the safety-net run below covers the same span of time)
   EXPECT_LT(e.time(), 0.15);
+}
+
+// The storm window's counts hold 21 bits each: a larger limit is refused.
+TEST(FailureDetection, StormLimitBeyondTheCountsIsRefused) {
+  SimConfig c = smallPan(50, 6);
+  const ParticleState st = makeRandomBed(c, 0.35, 1);
+  c.engine.storm_events = Engine::kMaxStormEvents;
+  EXPECT_NO_THROW(Engine(c, st));
+  c.engine.storm_events = Engine::kMaxStormEvents + 1;
+  EXPECT_THROW(Engine(c, st), Error);
 }
 
 TEST(FailureDetection, NoStormWithTheModelsSafetyNets) {

@@ -141,11 +141,25 @@ class Engine {
   double queueTopTime() { return reference_ ? reference_->topTime() : calendar_.topTime(); }
 
   // Event-storm detection (always on).
+  // The window's counts share one word (16 bytes a window instead of 24):
+  // the total in bits 42-63, pair collisions in bits 0-20, bottom ones in
+  // 21-41, the wall and lid ones the rest. A run stops once the total
+  // exceeds storm_events, so no count passes storm_events + 1, which
+  // kMaxStormEvents keeps within 21 bits.
   struct StormWindow {
     double start = -1e300;
-    std::uint32_t events = 0;
-    std::uint32_t by_kind[3] = {0, 0, 0};  // pair, bottom, wall+lid
+    std::uint64_t counts = 0;
+    std::uint32_t events() const { return static_cast<std::uint32_t>(counts >> 42); }
+    std::uint32_t pair() const { return static_cast<std::uint32_t>(counts & kField); }
+    std::uint32_t bottom() const { return static_cast<std::uint32_t>((counts >> 21) & kField); }
+    std::uint32_t wallOrLid() const { return events() - pair() - bottom(); }
+    static constexpr std::uint64_t kField = (std::uint64_t(1) << 21) - 1;
   };
+
+ public:
+  static constexpr long kMaxStormEvents = (long(1) << 21) - 2;
+
+ private:
   std::vector<StormWindow> storm_;
   std::vector<double> last_collision_;  // TC model
 
