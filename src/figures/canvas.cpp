@@ -65,6 +65,16 @@ void prepare(cairo_t* cr) {
 // multiply or divide between straight and premultiplied colour
 // ((v * 255 + 127) / 255 == v): such rows take a loop without branches, which
 // the compiler vectorises; the bytes are the same.
+#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "the opaque rows' conversion assumes a little-endian machine"
+#endif
+
+// On a little-endian machine the bytes R, G, B, A read as one word and Cairo's
+// opaque ARGB32 word differ by the places of red and blue alone.
+std::uint32_t swapRedBlue(std::uint32_t p) {
+  return (p & 0xff00ff00u) | ((p >> 16) & 0xffu) | ((p & 0xffu) << 16);
+}
+
 bool opaqueWords(const std::uint32_t* row, int n) {
   std::uint32_t all = 0xff000000u;
   for (int x = 0; x < n; ++x) all &= row[x];
@@ -91,9 +101,8 @@ Image imageOf(cairo_surface_t* surface) {
     std::uint8_t* out = image.pixels.data() + std::size_t(y) * w * 4;
     if (opaqueWords(row, w)) {
       for (int x = 0; x < w; ++x) {
-        const std::uint32_t p = row[x];
-        out[4 * x] = std::uint8_t(p >> 16), out[4 * x + 1] = std::uint8_t(p >> 8),
-                out[4 * x + 2] = std::uint8_t(p), out[4 * x + 3] = 255;
+        const std::uint32_t rgba = swapRedBlue(row[x]);
+        std::memcpy(out + 4 * x, &rgba, 4);
       }
       continue;
     }
@@ -120,9 +129,11 @@ void copyInto(cairo_surface_t* surface, const Image& image) {
     auto* row = reinterpret_cast<std::uint32_t*>(data + std::size_t(y) * stride);
     const std::uint8_t* in = image.pixels.data() + std::size_t(y) * w * 4;
     if (opaqueBytes(in, w)) {
-      for (int x = 0; x < w; ++x)
-        row[x] = 0xff000000u | (std::uint32_t(in[4 * x]) << 16) |
-                 (std::uint32_t(in[4 * x + 1]) << 8) | in[4 * x + 2];
+      for (int x = 0; x < w; ++x) {
+        std::uint32_t rgba;
+        std::memcpy(&rgba, in + 4 * x, 4);
+        row[x] = swapRedBlue(rgba);
+      }
       continue;
     }
     for (int x = 0; x < w; ++x) {
