@@ -28,6 +28,16 @@ std::string errorOf(const std::string& text, bool periodic) {
   }
   return "";
 }
+// A point written to a temporary file and read back (the file removed).
+std::optional<io::StoredResult> roundTrip(const analysis::StatePointResult& r,
+                                          const std::string& name) {
+  const fs::path path =
+      fs::temp_directory_path() / ("panflow_" + name + "_" + std::to_string(getpid()) + ".toml");
+  io::writeStatePointResult(path.string(), r, 1);
+  auto back = io::readStatePointResult(path.string());
+  fs::remove(path);
+  return back;
+}
 }  // namespace
 
 TEST(SweepAxis, RangeIncludesBothEnds) {
@@ -122,11 +132,7 @@ TEST(SweepResult, AFailedPointReadsBackWithoutARegime) {
   analysis::StatePointResult r;
   r.status = analysis::RunStatus::Failed;
   r.failure = "[storm] too many events";
-  const fs::path path =
-      fs::temp_directory_path() / ("panflow_failed_" + std::to_string(getpid()) + ".toml");
-  io::writeStatePointResult(path.string(), r, 1);
-  const auto back = io::readStatePointResult(path.string());
-  fs::remove(path);
+  const auto back = roundTrip(r, "failed");
   ASSERT_TRUE(back);
   EXPECT_EQ(back->result.status, analysis::RunStatus::Failed);
   EXPECT_FALSE(back->result.regime.has_value());
@@ -141,22 +147,14 @@ TEST(SweepResult, AStoredFailureWithoutAKindReadsBackAsTheGenericKind) {
   analysis::StatePointResult r;
   r.status = analysis::RunStatus::Failed;
   r.failure = "replica 2 (seed 8): [storm] too many events";
-  const fs::path path =
-      fs::temp_directory_path() / ("panflow_failed_generic_" + std::to_string(getpid()) + ".toml");
-  io::writeStatePointResult(path.string(), r, 1);
-  const auto back = io::readStatePointResult(path.string());
-  fs::remove(path);
+  const auto back = roundTrip(r, "failed_generic");
   ASSERT_TRUE(back);
   EXPECT_EQ(back->result.failure_kind, FailureKind::Failed);
 }
 
 TEST(SweepResult, ACompletedPointHasNoFailureKind) {
   analysis::StatePointResult r;
-  const fs::path path =
-      fs::temp_directory_path() / ("panflow_completed_" + std::to_string(getpid()) + ".toml");
-  io::writeStatePointResult(path.string(), r, 1);
-  const auto back = io::readStatePointResult(path.string());
-  fs::remove(path);
+  const auto back = roundTrip(r, "completed");
   ASSERT_TRUE(back);
   EXPECT_FALSE(back->result.failure_kind.has_value());
 }
