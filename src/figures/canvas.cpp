@@ -65,8 +65,12 @@ void prepare(cairo_t* cr) {
 // multiply or divide between straight and premultiplied colour
 // ((v * 255 + 127) / 255 == v): such rows take a loop without branches, which
 // the compiler vectorises; the bytes are the same.
-#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
-#error "the opaque rows' conversion assumes a little-endian machine"
+// The word swap below holds on a little-endian machine; elsewhere every row
+// takes the general per-byte conversion (same bytes, slower).
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+constexpr bool kWordSwapHolds = true;
+#else
+constexpr bool kWordSwapHolds = false;
 #endif
 
 // On a little-endian machine the bytes R, G, B, A read as one word and Cairo's
@@ -99,7 +103,7 @@ Image imageOf(cairo_surface_t* surface) {
   for (int y = 0; y < h; ++y) {
     const auto* row = reinterpret_cast<const std::uint32_t*>(data + std::size_t(y) * stride);
     std::uint8_t* out = image.pixels.data() + std::size_t(y) * w * 4;
-    if (opaqueWords(row, w)) {
+    if (kWordSwapHolds && opaqueWords(row, w)) {
       for (int x = 0; x < w; ++x) {
         const std::uint32_t rgba = swapRedBlue(row[x]);
         std::memcpy(out + 4 * x, &rgba, 4);
@@ -128,7 +132,7 @@ void copyInto(cairo_surface_t* surface, const Image& image) {
   for (int y = 0; y < image.height; ++y) {
     auto* row = reinterpret_cast<std::uint32_t*>(data + std::size_t(y) * stride);
     const std::uint8_t* in = image.pixels.data() + std::size_t(y) * w * 4;
-    if (opaqueBytes(in, w)) {
+    if (kWordSwapHolds && opaqueBytes(in, w)) {
       for (int x = 0; x < w; ++x) {
         std::uint32_t rgba;
         std::memcpy(&rgba, in + 4 * x, 4);
