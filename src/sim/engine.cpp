@@ -223,12 +223,17 @@ struct PairClock {
       dv.z() += g * dtj;
     }
     const double b = dr.dot(dv);
-    if (b >= 0) return kInf;
     const double c = dr.squaredNorm() - sigma2;
+    // A pair that recedes (b >= 0), or that cannot meet before `before`
+    // (the root c / (-b + sqrt(b^2 - a c)) is at least c / (-2 b)), needs no
+    // square root. The two tests are combined without branching: about half
+    // the candidates fail the first and most of the rest the second, so a
+    // branch on each was mispredicted often; the one branch left is taken by
+    // about one candidate in eight.
+    const bool recedes = b >= 0;
+    const bool too_late = !(c <= 0) & (c >= -2 * b * (before - now));
+    if (recedes | too_late) return kInf;
     if (c <= 0) return now;  // touching or overlapping by round-off, approaching
-    // The root c / (-b + sqrt(b^2 - a c)) is at least c / (-2 b): a pair that
-    // cannot meet before `before` needs no square root.
-    if (c >= -2 * b * (before - now)) return kInf;
     const double a = dv.squaredNorm();
     const double disc = b * b - a * c;
     if (disc <= 0) return kInf;
