@@ -254,7 +254,13 @@ double Engine::shellExitTime(std::uint32_t i) const {
     const double c = d2 - radius * radius;  // < 0
     if (v2 == 0) return kInf;
     const double disc = b * b - v2 * c;
-    return b > 0 ? -c / (b + std::sqrt(disc)) : (std::sqrt(disc) - b) / v2;
+    // The stable form for either sign of b, picked by an index rather than a
+    // branch: b's sign is a coin toss after a collision (and the compiler
+    // turns a conditional expression back into a branch).
+    const double root = std::sqrt(disc);
+    const double numerator[2] = {root - b, -c}, denominator[2] = {v2, b + root};
+    const int outward = b > 0;
+    return numerator[outward] / denominator[outward];
   };
   const double room = shell_radius_ - std::sqrt(d2);
   if (room <= 0) return now_;
@@ -289,9 +295,18 @@ void Engine::predict(std::uint32_t i) {
   const double sigma = config_.material.sigma, g = config_.material.gravity;
   auto searchPairs = [&](auto gravity, const auto* lists) {
     const PairClock<decltype(gravity)::value> clock{p.r, p.v, now_, g, sigma * sigma};
+    // The earliest contact so far is kept by selects, not a branch: which
+    // candidate is earliest is not predictable. The partner's collision
+    // count is read once at the end (no count changes during a prediction).
+    double best_time = best.time;
+    std::int32_t best_partner = -1;
     auto consider = [&](std::uint32_t j) {
-      const double t = clock.contactTime(state_[j], best.time);
-      if (t < best.time) best = {t, static_cast<std::int32_t>(j), count_[j], EventKind::Pair};
+      const double t = clock.contactTime(state_[j], best_time);
+      // All ones when t is earlier (written as a mask: the compiler turns
+      // a conditional assignment back into a branch).
+      const std::int32_t earlier = -static_cast<std::int32_t>(t < best_time);
+      best_partner ^= (best_partner ^ static_cast<std::int32_t>(j)) & earlier;
+      best_time = std::min(best_time, t);  // t < best_time ? t : best_time
     };
     if (config_.engine.all_pairs) {
       for (std::uint32_t j = 0; j < state_.size(); ++j)
@@ -304,6 +319,8 @@ void Engine::predict(std::uint32_t i) {
       const auto* list = lists + std::size_t(i) * capacity_;
       for (std::uint32_t k = 0, n = neighbour_count_[i]; k < n; ++k) consider(list[k]);
     }
+    if (best_partner >= 0)
+      best = {best_time, best_partner, count_[best_partner], EventKind::Pair};
   };
   // One instance per gravity and index type: the loop over the list is the
   // engine's hottest, and a choice inside it costs about 3 % of case (a).
