@@ -319,8 +319,7 @@ void Engine::predict(std::uint32_t i) {
       const auto* list = lists + std::size_t(i) * capacity_;
       for (std::uint32_t k = 0, n = neighbour_count_[i]; k < n; ++k) consider(list[k]);
     }
-    if (best_partner >= 0)
-      best = {best_time, best_partner, count_[best_partner], EventKind::Pair};
+    if (best_partner >= 0) best = {best_time, best_partner, count_[best_partner], EventKind::Pair};
   };
   // One instance per gravity and index type: the loop over the list is the
   // engine's hottest, and a choice inside it costs about 3 % of case (a).
@@ -544,19 +543,36 @@ void Engine::rebuildShellIn(Index* lists, std::uint32_t i) {
     cellInsert(i, cell);
   }
   setShell(i);
-  const Vec3& c = shell_centre_[i];
+  const Vec3 c = shell_centre_[i];
+  // The neighbours are gathered first and added after: about one centre in
+  // five is a neighbour, so a branch on each was mispredicted often; the
+  // gathering is branch-free (the slot is written always, kept or not). The
+  // same neighbours are added in the same order.
+  constexpr std::uint32_t kGathered = 64;
+  std::uint32_t gathered[kGathered];
+  std::uint32_t count = 0;
+  auto addGathered = [&] {
+    for (std::uint32_t k = 0; k < count; ++k) {
+      addNeighbourIn(lists, i, gathered[k]);
+      addNeighbourIn(lists, gathered[k], i);
+    }
+    count = 0;
+  };
+  const Vec3* centres = shell_centre_.data();
+  const std::int32_t* head = head_.data();
+  const std::int32_t* next = next_.data();
   // Only the cells the neighbour distance reaches from c (about 20 of the 27):
   // the same neighbours, in the same order.
   grid_.forEachNeighbourCellWithin(cell, c, std::sqrt(neighbour_distance2_),
                                    1e-9 * config_.material.sigma, [&](int cj) {
-                                     for (std::int32_t j = head_[cj]; j >= 0; j = next_[j]) {
+                                     for (std::int32_t j = head[cj]; j >= 0; j = next[j]) {
                                        const auto uj = static_cast<std::uint32_t>(j);
-                                       if (uj != i && mayTouch(c, shell_centre_[uj])) {
-                                         addNeighbourIn(lists, i, uj);
-                                         addNeighbourIn(lists, uj, i);
-                                       }
+                                       gathered[count] = uj;
+                                       count += (uj != i) & mayTouch(c, centres[uj]);
+                                       if (count == kGathered) addGathered();
                                      }
                                    });
+  addGathered();
   ++counts_.by_kind[static_cast<int>(EventKind::Rebuild)];
   predict(i);
 }
