@@ -11,7 +11,7 @@ target_link_libraries(panflow_bench_render PRIVATE panflow_figures panflow_rende
 
 # One rendering case for callgrind and exact pixel comparison (see the file comment)
 add_executable(panflow_profile_frame profile_frame.cpp)
-target_link_libraries(panflow_profile_frame PRIVATE panflow_render panflow_io)
+target_link_libraries(panflow_profile_frame PRIVATE panflow_render panflow_io panflow_analysis)
 
 # Luma PSNR of two videos, for comparing encoder settings
 add_executable(panflow_video_psnr video_psnr.cpp)

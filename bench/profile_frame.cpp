@@ -8,8 +8,10 @@
 //       build/release/bench/panflow_profile_frame --frames 3
 // Options: --particles N --radius R (sigma) --size WxH --camera oblique|top|side|cutaway
 //   --frames K --no-wall --guides --lid --samples S --arrows (a scene arrow on every
-//   16th particle) --arrow-stride K (on every K-th instead) --png OUT.png
-//   --compare REF.png --diff OUT.png
+//   16th particle) --arrow-stride K (on every K-th instead) --bottom-arrows (the
+//   bottom-arrows overlay's arrows, as the movie draws them: one per occupied cell
+//   of the bottom layer) --margins L,T,R,B (pixels kept for the movie's text and
+//   colour bar) --png OUT.png --compare REF.png --diff OUT.png
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -27,6 +29,8 @@
 #define CALLGRIND_STOP_INSTRUMENTATION
 #endif
 
+#include "panflow/analysis/fields.hpp"
+#include "panflow/analysis/measures.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/render/colour.hpp"
 #include "panflow/render/renderer.hpp"
@@ -39,7 +43,8 @@ int main(int argc, char** argv) {
   double radius_sigma = 12.5;
   int width = 1280, height = 720, frames = 3;
   std::string camera = "oblique", png, compare, diff;
-  bool wall = true, guides = false, lid = false, arrows = false;
+  bool wall = true, guides = false, lid = false, arrows = false, bottom_arrows = false;
+  render::FrameMargins margins;
   int samples = 1;
   std::size_t arrow_stride = 16;
   for (int k = 1; k < argc; ++k) {
@@ -71,7 +76,13 @@ int main(int argc, char** argv) {
       arrows = true;
     else if (a == "--arrow-stride")
       arrows = true, arrow_stride = std::size_t(std::max(1, std::atoi(next().c_str())));
-    else if (a == "--samples")
+    else if (a == "--bottom-arrows")
+      bottom_arrows = true;
+    else if (a == "--margins") {
+      if (std::sscanf(next().c_str(), "%d,%d,%d,%d", &margins.left, &margins.top, &margins.right,
+                      &margins.bottom) != 4)
+        return 2;
+    } else if (a == "--samples")
       samples = std::max(1, std::atoi(next().c_str()));
     else if (a == "--png")
       png = next();
@@ -98,6 +109,7 @@ int main(int argc, char** argv) {
   rc.show_guides = guides;
   rc.show_lid = lid;
   rc.samples = samples;
+  rc.margins = margins;
   rc.camera.preset = camera == "top"       ? render::CameraPreset::Top
                      : camera == "side"    ? render::CameraPreset::Side
                      : camera == "cutaway" ? render::CameraPreset::CutAway
@@ -112,6 +124,38 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < frame.position.size(); i += arrow_stride)
       scene_arrows.push_back(
           {frame.position[i], frame.position[i] + Vec3(1.5, 0.8, 0.3) * config.material.sigma});
+  // The movie's bottom arrows (src/app/movie.cpp): from each occupied cell of
+  // the bottom layer, one sigma above the bottom, two cells long at the pan's
+  // orbital speed. The random bed barely moves, so the layer is given half the
+  // bottom's own velocity there: arrows about a cell long, as in a driven bed.
+  if (bottom_arrows) {
+    const sim::PanKinematics& kin = renderer.kinematics();
+    const auto geometry = analysis::MeasureGeometry::fromConfig(config);
+    analysis::BottomVelocityField field(
+        kin, analysis::BottomFieldOptions::forGeometry(geometry, config.pan));
+    field.add(frame);
+    const analysis::VectorField f = field.field();
+    const sim::PanPose pose = kin.pose(frame.time);
+    const double sigma = config.material.sigma;
+    const double speed_scale = std::max(config.pan.orbit_radius * kin.omega(), 1e-3);
+    const double lift = kin.bottomOffset() + sigma;
+    for (std::size_t cell = 0; cell < f.grid.size(); ++cell) {
+      if (f.count[cell] == 0) continue;
+      const double x = f.grid.centreX(static_cast<int>(cell % f.grid.nx));
+      const double y = f.grid.centreY(static_cast<int>(cell / f.grid.nx));
+      const Vec3 a(x, y, (lift - pose.normal.x() * x - pose.normal.y() * y) / pose.normal.z());
+      Vec3 v = 0.5 * sim::PanKinematics::velocityAt(pose, a);
+      v -= v.dot(pose.normal) * pose.normal;
+      scene_arrows.push_back({a, a + v * (2 * f.grid.dx / speed_scale)});
+    }
+  }
+  if (!scene_arrows.empty()) {
+    double pixels = 0;
+    for (const render::SceneArrow& a : scene_arrows)
+      pixels += (renderer.project(a.tip, frame.time) - renderer.project(a.tail, frame.time)).norm();
+    std::printf("%zu scene arrows, %.1f px long on average\n", scene_arrows.size(),
+                pixels / double(scene_arrows.size()));
+  }
   Image image = renderer.render(frame, c, scene_arrows);  // shader compilation, not measured
 
   using Clock = std::chrono::steady_clock;
