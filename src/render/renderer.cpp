@@ -190,6 +190,14 @@ struct LineVertex {
 };
 static_assert(sizeof(LineVertex) == 48);
 
+// One corner of a scene arrow's quad (arrow.vert.glsl).
+struct ArrowVertex {
+  float tail[4];  // lab xyz, neck as a fraction of the tip-to-tail line
+  float tip[4];   // lab xyz, head length [pixels]
+  float corner;
+};
+static_assert(sizeof(ArrowVertex) == 36);
+
 double tubeRadius(const sim::SimConfig& sim) {
   return std::max(0.12 * sim.material.sigma, 0.006 * sim.pan.radius);
 }
@@ -232,13 +240,15 @@ struct Renderer::Gl {
   GLuint resolve_fbo = 0, resolve_rb = 0;        // samples > 1 only
   GLuint background_fbo = 0, background_rb = 0;  // the gradient, drawn once; samples == 1 only
   GLuint sphere_prog = 0, glass_prog = 0, mesh_prog = 0, bottom_prog = 0, background_prog = 0,
-         line_prog = 0;
+         line_prog = 0, arrow_prog = 0;
   GLuint empty_vao = 0;
   GLuint sphere_vao = 0, sphere_vbo = 0;
   GLuint line_vao = 0, line_vbo = 0;
-  QuadIndices quad_ibo;  // shared by the sphere and line vertex arrays
+  GLuint arrow_vao = 0, arrow_vbo = 0;
+  QuadIndices quad_ibo;  // shared by the sphere, line and arrow vertex arrays
   Mesh disk, wall, base, lid;
   std::vector<SphereVertex> sphere_vertices;
+  std::vector<ArrowVertex> arrow_vertices;
   std::vector<std::uint64_t> keys;
   float max_point_size = 1;  // GL_POINT_SIZE_RANGE's upper end [pixels]
 };
@@ -328,6 +338,7 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
   g.background_prog = linkProgram("background.vert.glsl", "background.frag.glsl");
   g.glass_prog = linkProgram("glass.vert.glsl", "glass.frag.glsl");
   g.line_prog = linkProgram("line.vert.glsl", "line.frag.glsl");
+  g.arrow_prog = linkProgram("arrow.vert.glsl", "arrow.frag.glsl");
 
   gl::GenVertexArrays(1, &g.empty_vao);
   gl::GenBuffers(1, &g.quad_ibo.ibo);
@@ -359,6 +370,21 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
   gl::EnableVertexAttribArray(3);
   gl::VertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride,
                           reinterpret_cast<const void*>(offsetof(LineVertex, caps)));
+
+  gl::GenVertexArrays(1, &g.arrow_vao);
+  gl::GenBuffers(1, &g.arrow_vbo);
+  gl::BindVertexArray(g.arrow_vao);
+  gl::BindBuffer(GL_ARRAY_BUFFER, g.arrow_vbo);
+  gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.quad_ibo.ibo);
+  const auto arrow_stride = GLsizei(sizeof(ArrowVertex));
+  gl::EnableVertexAttribArray(0);
+  gl::VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, arrow_stride, nullptr);
+  gl::EnableVertexAttribArray(1);
+  gl::VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, arrow_stride,
+                          reinterpret_cast<const void*>(offsetof(ArrowVertex, tip)));
+  gl::EnableVertexAttribArray(2);
+  gl::VertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, arrow_stride,
+                          reinterpret_cast<const void*>(offsetof(ArrowVertex, corner)));
   gl::BindVertexArray(0);
 
   // The background gradient does not change from frame to frame: drawn once
@@ -392,16 +418,16 @@ Renderer::~Renderer() {
     return;
   }
   Gl& g = *gl_;
-  for (GLuint p :
-       {g.sphere_prog, g.glass_prog, g.mesh_prog, g.bottom_prog, g.background_prog, g.line_prog})
+  for (GLuint p : {g.sphere_prog, g.glass_prog, g.mesh_prog, g.bottom_prog, g.background_prog,
+                   g.line_prog, g.arrow_prog})
     if (p) gl::DeleteProgram(p);
   for (Mesh* m : {&g.disk, &g.wall, &g.base, &g.lid}) {
     if (m->vbo) gl::DeleteBuffers(1, &m->vbo);
     if (m->vao) gl::DeleteVertexArrays(1, &m->vao);
   }
-  for (GLuint b : {g.sphere_vbo, g.line_vbo, g.quad_ibo.ibo})
+  for (GLuint b : {g.sphere_vbo, g.line_vbo, g.arrow_vbo, g.quad_ibo.ibo})
     if (b) gl::DeleteBuffers(1, &b);
-  for (GLuint a : {g.empty_vao, g.sphere_vao, g.line_vao})
+  for (GLuint a : {g.empty_vao, g.sphere_vao, g.line_vao, g.arrow_vao})
     if (a) gl::DeleteVertexArrays(1, &a);
   for (GLuint f : {g.fbo, g.resolve_fbo, g.background_fbo})
     if (f) gl::DeleteFramebuffers(1, &f);
@@ -997,23 +1023,51 @@ void Renderer::drawRims(const FrameView& v) {
 
 // The scene arrows (SceneArrow), depth tested against the spheres (which
 // wrote their centres' depth): an arrow passes behind every sphere whose
-// centre is nearer the eye. A dark outline, then the white arrow over it (no
-// depth writes here).
+// centre is nearer the eye. Each arrow is one quad (arrow.*.glsl) holding its
+// dark outline and the white arrow over it, drawn in the arrows' order (no
+// depth writes here). Drawn as two segments of outline and two of core, the
+// arrows took four quads each: llvmpipe's setup of their triangles, not
+// their shading, was most of the pass (docs/benchmarks.md).
 void Renderer::drawSceneArrows(const FrameView& v, const std::vector<SceneArrow>& arrows) {
   if (arrows.empty()) return;
-  LineBatch outline, core;
+  Gl& g = *gl_;
+  g.arrow_vertices.clear();
   for (const SceneArrow& a : arrows) {
     const double len = (project(a.tip, v.time) - project(a.tail, v.time)).norm();
     if (!(len >= 1)) continue;
     const double head = std::min(0.4 * len, 9.0);
-    const Vec3 neck = a.tip + (head / len) * (a.tail - a.tip);
-    outline.segment(a.tail, neck, 1.7, 1.7, kSceneArrowOutline, 0.8, true, false);
-    outline.segment(neck, a.tip, 0.4 * head + 1.0, 0.75, kSceneArrowOutline, 0.8, false, true);
-    core.segment(a.tail, neck, 0.8, 0.8, kSceneArrowColour, 1.0, true, false);
-    core.segment(neck, a.tip, 0.4 * head, 0.0, kSceneArrowColour, 1.0, false, false);
+    ArrowVertex corner{};
+    for (int k = 0; k < 3; ++k) corner.tail[k] = float(a.tail[k]), corner.tip[k] = float(a.tip[k]);
+    corner.tail[3] = float(head / len);
+    corner.tip[3] = float(head);
+    for (int k = 0; k < 4; ++k) {
+      corner.corner = float(k);
+      g.arrow_vertices.push_back(corner);
+    }
   }
-  drawLineBatch(v, outline, false, false, 0.0);
-  drawLineBatch(v, core, false, false, 0.0);
+  if (g.arrow_vertices.empty()) return;
+  useSceneProgram(g.arrow_prog, v);
+  gl::Uniform2f(uniformOf(g.arrow_prog, "u_viewport"), float(config_.width), float(config_.height));
+  // Half widths [pixels]: the outline's shaft, its head beyond the core's
+  // head, its tip; the core's shaft.
+  gl::Uniform4f(uniformOf(g.arrow_prog, "u_widths"), 1.7f, 1.0f, 0.75f, 0.8f);
+  // The colours as bytes, as the line vertices carry them.
+  auto setColour = [&](const char* name, const Vec3& c, double alpha) {
+    gl::Uniform4f(uniformOf(g.arrow_prog, name), toByte(c.x()) / 255.f, toByte(c.y()) / 255.f,
+                  toByte(c.z()) / 255.f, toByte(alpha) / 255.f);
+  };
+  setColour("u_outline", kSceneArrowOutline, 0.8);
+  setColour("u_core", kSceneArrowColour, 1.0);
+  const std::size_t quads = g.arrow_vertices.size() / 4;
+  gl::BindVertexArray(g.arrow_vao);
+  bindQuadIndices(g.quad_ibo, quads);
+  gl::BindBuffer(GL_ARRAY_BUFFER, g.arrow_vbo);
+  gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(g.arrow_vertices.size() * sizeof(ArrowVertex)),
+                 g.arrow_vertices.data(), GL_STREAM_DRAW);
+  // arrow.frag.glsl writes premultiplied colours.
+  gl::BlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+  gl::DrawElements(GL_TRIANGLES, GLsizei(6 * quads), GL_UNSIGNED_INT, nullptr);
+  gl::BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
 }
 
 // The guides (show_guides), on top of everything and not cut away: the orbit

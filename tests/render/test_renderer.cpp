@@ -667,6 +667,92 @@ TEST(Renderer, SceneArrowsPassBehindTheUpperLayer) {
   }
 }
 
+// A scene arrow seen from above over the empty pan: a white shaft with a
+// dark outline on either side, a white head about 2 x 0.4 x 9 px wide at its
+// base, narrowing to the tip; where a later arrow crosses an earlier one its
+// outline is drawn over the earlier one's white shaft. (Diagonal arrows:
+// their pixels' centres sample every distance from the line.)
+TEST(Renderer, SceneArrowShaftHeadAndOutline) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  Renderer r(configFor(CameraPreset::Top), sim, sharedContext());
+  const sim::PanPose pose = r.kinematics().pose(kTime);
+  auto lab = [&](double x, double y) {
+    return r.kinematics().toLab(pose, Vec3(x * sigma, y * sigma, 0.5 * sigma));
+  };
+  sim::Frame f;
+  f.time = kTime;
+  const SceneArrow first{lab(-5, -3), lab(4, 3)}, second{lab(-3, 3), lab(3, -3)};
+  const Image empty = r.render(f, {});
+  const Image one = r.render(f, {}, {first});
+  const Image crossing = r.render(f, {}, {first, second});
+  maybeWrite("arrow_top.png", one);
+  maybeWrite("arrows_crossing_top.png", crossing);
+  // A pixel centre's distance along the arrow from its tail and off its line [px].
+  struct Place {
+    double along, off;
+  };
+  auto place = [&](const SceneArrow& arrow, int x, int y) {
+    const Eigen::Vector2d tail = r.project(arrow.tail, kTime), tip = r.project(arrow.tip, kTime);
+    const Eigen::Vector2d d = (tip - tail).normalized(),
+                          q = Eigen::Vector2d(x + 0.5, y + 0.5) - tail;
+    return Place{q.dot(d), q.dot(Eigen::Vector2d(-d.y(), d.x()))};
+  };
+  auto brightness = [](Rgba c) { return std::min({int(c.r), int(c.g), int(c.b)}); };
+  // Over the pixels where `where(x, y)`: the least and the largest brightness,
+  // the largest darkening and colour distance against the empty pan.
+  struct Extremes {
+    int darkest = 255, brightest = 0, darkened = 0, changed = 0, pixels = 0;
+  };
+  auto extremes = [&](const Image& image, auto where) {
+    Extremes e;
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x) {
+        if (!where(x, y)) continue;
+        const Rgba c = image.at(x, y), e0 = empty.at(x, y);
+        e.darkest = std::min(e.darkest, brightness(c));
+        e.brightest = std::max(e.brightest, brightness(c));
+        e.darkened = std::max(e.darkened, brightness(e0) - brightness(c));
+        e.changed = std::max(e.changed, colourDistance(c, e0));
+        ++e.pixels;
+      }
+    return e;
+  };
+  const double length = (r.project(first.tip, kTime) - r.project(first.tail, kTime)).norm();
+  ASSERT_GT(length, 100);
+  auto on = [&](const SceneArrow& arrow, double along0, double along1, double off0, double off1) {
+    return [&, along0, along1, off0, off1](int x, int y) {
+      const Place p = place(arrow, x, y);
+      const double off = std::abs(p.off);
+      return p.along >= along0 && p.along <= along1 && off >= off0 && off <= off1;
+    };
+  };
+  // The shaft: white on its line, darkened 1.4-1.9 px beside it, the bottom
+  // unchanged 3-5 px away.
+  const double s0 = 0.2 * length, s1 = 0.4 * length;
+  EXPECT_GT(extremes(one, on(first, s0, s1, 0, 0.4)).darkest, 230);
+  const Extremes outline = extremes(one, on(first, s0, s1, 1.4, 1.9));
+  EXPECT_GT(outline.pixels, 10);
+  EXPECT_GT(outline.darkened, 80);
+  EXPECT_EQ(extremes(one, on(first, s0, s1, 3, 5)).changed, 0);
+  // The head: 9 px long; white 1.6-2.6 px off the line just past its base,
+  // where the shaft's outline is; narrowed to under 2 px near the tip.
+  const Extremes head = extremes(one, on(first, length - 8.5, length - 6, 1.6, 2.6));
+  EXPECT_GT(head.pixels, 2);
+  EXPECT_GT(head.brightest, 230);
+  EXPECT_LE(extremes(one, on(first, length - 2, length - 0.5, 2.5, 4.5)).changed, 2);
+  // Crossing: the second arrow's outline, 1.3-2 px off its line, lies over
+  // the first one's white shaft.
+  auto cross = [&](int x, int y) {
+    const double off2 = std::abs(place(second, x, y).off);
+    return std::abs(place(first, x, y).off) <= 0.5 && off2 >= 1.3 && off2 <= 2.0;
+  };
+  const Extremes under = extremes(one, cross), over = extremes(crossing, cross);
+  EXPECT_GT(under.pixels, 1);
+  EXPECT_GT(under.darkest, 230);
+  EXPECT_LT(over.darkest, 190);
+}
+
 // The cut-away camera draws the spheres behind the section through the
 // pan's axis and none in front of it; its cut passes through C, across the
 // line of sight.
