@@ -1,6 +1,7 @@
 // Pan geometry, given in pan coordinates (origin C, z along n) and placed by
-// the pan's pose (model.md M1): u_model = [Q C; 0 1]. Included by mesh.vert
-// and glass.vert (the include is resolved when the shaders are embedded).
+// the pan's pose (model.md M1): u_model = [Q C; 0 1]. Included by mesh.vert,
+// bottom.vert and glass.vert (the include is resolved when the shaders are
+// embedded).
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 

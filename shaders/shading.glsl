@@ -1,5 +1,5 @@
-// Shading shared by the pan's shaders (included by mesh.frag, bottom.frag and
-// glass.vert; the include is resolved when the shaders are embedded).
+// Shading shared by the pan's shaders (included by mesh.frag and glass.vert;
+// the include is resolved when the shaders are embedded).
 
 // Gamma 2 instead of 2.2: pow() costs llvmpipe ~4 ms per megapixel, sqrt
 // is nearly free.

@@ -334,7 +334,7 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
   gl::GetFloatv(GL_POINT_SIZE_RANGE, point_sizes);
   g.max_point_size = point_sizes[1];
   g.mesh_prog = linkProgram("mesh.vert.glsl", "mesh.frag.glsl");
-  g.bottom_prog = linkProgram("mesh.vert.glsl", "bottom.frag.glsl");
+  g.bottom_prog = linkProgram("bottom.vert.glsl", "bottom.frag.glsl");
   g.background_prog = linkProgram("background.vert.glsl", "background.frag.glsl");
   g.glass_prog = linkProgram("glass.vert.glsl", "glass.frag.glsl");
   g.line_prog = linkProgram("line.vert.glsl", "line.frag.glsl");
@@ -701,10 +701,6 @@ GLint uniformOf(GLuint program, const char* name) {
   return gl::GetUniformLocation(program, name);
 }
 
-void setVec3(GLuint program, const char* name, const Vec3& v) {
-  gl::Uniform3f(uniformOf(program, name), float(v.x()), float(v.y()), float(v.z()));
-}
-
 void drawMesh(const Mesh& m) {
   if (!m.count) return;
   gl::BindVertexArray(m.vao);
@@ -836,8 +832,27 @@ void Renderer::beginPicture(const FrameView& v) {
 void Renderer::drawPanBottom(const FrameView& v) {
   Gl& g = *gl_;
   useSceneProgram(g.bottom_prog, v);
-  setVec3(g.bottom_prog, "u_colour", kBottomColour);
-  setVec3(g.bottom_prog, "u_line_colour", kBottomLines);
+  // The flat bottom's lighting (one value for the whole disk, in float as the
+  // shaders compute): a hemisphere ambient and the key light; seen from below,
+  // a plain grey.
+  const Eigen::Vector3f normal =
+      (v.view.block<3, 3>(0, 0) * v.pose.normal).cast<float>().normalized();
+  const bool from_below = v.camera.orthographic
+                              ? normal.z() < 0
+                              : v.pose.normal.dot(v.camera.eye) < kinematics_.bottomOffset();
+  const Eigen::Vector3f n = from_below ? Eigen::Vector3f(-normal) : normal;
+  const float ndl = std::max(n.dot(kLight), 0.f), hemi = 0.5f + 0.5f * n.dot(v.up_view);
+  const Eigen::Vector3f ambient =
+      Eigen::Vector3f(0.35f, 0.34f, 0.33f) +
+      hemi * (Eigen::Vector3f(0.62f, 0.63f, 0.65f) - Eigen::Vector3f(0.35f, 0.34f, 0.33f));
+  const Eigen::Vector3f light = (ambient.array() + 0.45f * ndl).sqrt();
+  auto setLit = [&](const char* name, const Vec3& srgb) {
+    const Eigen::Vector3f c = srgb.cast<float>().cwiseProduct(light);
+    gl::Uniform3f(uniformOf(g.bottom_prog, name), c.x(), c.y(), c.z());
+  };
+  const Vec3 below(0.55, 0.55, 0.56);
+  setLit("u_lit_colour", from_below ? below : kBottomColour);
+  setLit("u_lit_line_colour", from_below ? below : kBottomLines);
   gl::Uniform1f(uniformOf(g.bottom_prog, "u_sigma"), float(sim_.material.sigma));
   drawMesh(g.disk);
   useSceneProgram(g.mesh_prog, v);
