@@ -38,8 +38,7 @@ class CalendarQueue final : public EventQueue {
     const auto n = static_cast<std::uint32_t>(times.size());
     time_ = times;
     slot_.assign(n, kNever);
-    next_.assign(n, kNone);
-    prev_.assign(n, kNone);
+    end_ = n;
     retune();
   }
   // Inlined into the engine's prediction even where that function is large:
@@ -49,11 +48,13 @@ class CalendarQueue final : public EventQueue {
     unlink(i);
     time_[i] = time;
     link(i);
-    if (i == top_) {
-      top_valid_ = false;  // it may no longer be the earliest
-    } else if (top_valid_ && earlier(i, top_)) {
-      top_ = i;
-    }
+    // The old top may no longer be the earliest; another entry that is
+    // earlier than a valid top becomes the top. Selects, not branches: an
+    // update hits the top about half the time, unpredictably.
+    const bool was_top = i == top_;
+    const bool new_top = top_valid_ & !was_top & earlier(i, top_);
+    top_ = new_top ? i : top_;
+    top_valid_ = top_valid_ & !was_top;
   }
   std::uint32_t top() override {
     if (!top_valid_) findTop();
@@ -69,7 +70,7 @@ class CalendarQueue final : public EventQueue {
   static constexpr std::uint32_t kNone = UINT32_MAX;
 
   bool earlier(std::uint32_t a, std::uint32_t b) const {
-    return time_[a] < time_[b] || (time_[a] == time_[b] && a < b);
+    return (time_[a] < time_[b]) | ((time_[a] == time_[b]) & (a < b));
   }
   std::int32_t slotOf(double t) const {
     if (!(t < std::numeric_limits<double>::infinity())) return kNever;
@@ -91,23 +92,19 @@ class CalendarQueue final : public EventQueue {
     const std::int32_t s = slotOf(time_[i]);
     slot_[i] = s;
     if (s == kNever) return;
-    const std::size_t b = bucketOf(s);
-    prev_[i] = kNone;
-    next_[i] = head_[b];
-    if (head_[b] != kNone) prev_[head_[b]] = i;
-    head_[b] = i;
+    const std::uint32_t h = headOf(bucketOf(s));
+    prev_[i] = h;
+    next_[i] = next_[h];
+    prev_[next_[h]] = i;  // the end marker's prev_ takes the write when the bucket was empty
+    next_[h] = i;
     ++finite_;
     if (s < current_) current_ = s;  // an event before the current bucket
   }
   void unlink(std::uint32_t i) {
     const std::int32_t s = slot_[i];
     if (s == kNever) return;
-    const std::size_t b = bucketOf(s);
-    if (prev_[i] != kNone)
-      next_[prev_[i]] = next_[i];
-    else
-      head_[b] = next_[i];
-    if (next_[i] != kNone) prev_[next_[i]] = prev_[i];
+    next_[prev_[i]] = next_[i];  // prev_[i] is a particle or the bucket's head
+    prev_[next_[i]] = prev_[i];  // next_[i] is a particle or the end marker
     slot_[i] = kNever;
     --finite_;
   }
@@ -119,11 +116,11 @@ class CalendarQueue final : public EventQueue {
     if (finite_ == 0) {  // every time infinite: the smallest index
       return;
     }
-    const auto nb = static_cast<std::int64_t>(head_.size());
+    const auto nb = static_cast<std::int64_t>(bucket_mask_ + 1);
     std::uint64_t scanned = 0;
     for (std::int64_t s = current_, end = current_ + nb; s < end; ++s) {
       std::uint32_t best = kNone;
-      for (std::uint32_t j = head_[bucketOf(s)]; j != kNone; j = next_[j]) {
+      for (std::uint32_t j = next_[headOf(bucketOf(s))]; j != end_; j = next_[j]) {
         ++scanned;
         if (slot_[j] == s && (best == kNone || earlier(j, best))) best = j;
       }
@@ -166,7 +163,8 @@ class CalendarQueue final : public EventQueue {
     origin_ = count ? lo : 0.0;
     std::size_t buckets = 16;
     while (buckets < 2 * time_.size()) buckets *= 2;
-    head_.assign(buckets, kNone);
+    next_.assign(end_ + 1 + buckets, end_);
+    prev_.assign(end_ + 1, end_);
     bucket_mask_ = buckets - 1;
     finite_ = 0;
     current_ = kNever;  // link() lowers it to the earliest slot
@@ -180,7 +178,15 @@ class CalendarQueue final : public EventQueue {
 
   std::vector<double> time_;
   std::vector<std::int32_t> slot_;
-  std::vector<std::uint32_t> next_, prev_, head_;
+  // The lists are doubly linked without a branch on their ends: next_ holds
+  // the particles' links, then (from end_ + 1) each bucket's head, so a
+  // particle's prev_ may be a head; end_, the particle count, marks a list's
+  // end, and prev_[end_] is a spare slot that takes the writes at an end.
+  std::uint32_t headOf(std::size_t bucket) const {
+    return end_ + 1 + static_cast<std::uint32_t>(bucket);
+  }
+  std::uint32_t end_ = 0;
+  std::vector<std::uint32_t> next_, prev_;
   double origin_ = 0, width_ = 1, inverse_width_ = 1;
   std::size_t bucket_mask_ = 15;
   std::size_t finite_ = 0;
