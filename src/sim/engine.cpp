@@ -54,16 +54,17 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
     throw Error("engine: initial state arrays differ in length");
   horizon_ = std::isfinite(kin_.period()) ? config.engine.horizon_fraction * kin_.period() : 1.0;
   state_.resize(n);
+  spin_.resize(n);
   // Smooth spheres (MaterialParams::spin false) carry no spin: a snapshot from
   // a rough run must not bring stale spins along.
   const bool spin = config.material.spin;
-  for (std::size_t i = 0; i < n; ++i)
-    state_[i] = {initial.position[i], initial.velocity[i],
-                 spin ? initial.spin[i] : Vec3(Vec3::Zero()), now_};
+  for (std::size_t i = 0; i < n; ++i) {
+    state_[i] = {initial.position[i], now_, initial.velocity[i], -kInf};
+    spin_[i] = spin ? initial.spin[i] : Vec3(Vec3::Zero());
+  }
   events_.assign(n, Event{-1, 0, EventKind::Recheck});
   count_.assign(n, 0);
   storm_.assign(n, StormWindow{});
-  last_collision_.assign(n, -kInf);
   if (config.engine.reference_queue) reference_ = std::make_unique<ReferenceQueue>();
   buildCells();
   drive_on_ = now_ >= config_.pan.drive_start;
@@ -85,7 +86,7 @@ void Engine::buildCells() {
   neighbours32_.assign(wide_ ? n * capacity_ : 0, 0);
   neighbour_count_.assign(n, 0);
   for (std::uint32_t i = 0; i < n; ++i) {
-    if (!finite(state_[i].r) || !finite(state_[i].v) || !finite(state_[i].w))
+    if (!finite(state_[i].r) || !finite(state_[i].v) || !finite(spin_[i]))
       throw PhysicsError(FailureKind::Nan, i, now_,
                          "particle " + std::to_string(i) +
                              " has a non-finite initial position, "
@@ -444,7 +445,7 @@ void Engine::checkParticle(std::uint32_t i, const char* after) const {
   // NaN (the sum only overflows for absurd finite values, which the exact
   // test then clears).
   const Particle& p = state_[i];
-  const double any = (p.r.sum() + p.v.sum() + p.w.sum()) * 0.0;
+  const double any = (p.r.sum() + p.v.sum() + spin_[i].sum()) * 0.0;
   if (any != 0.0 || config_.engine.validate) checkParticleFully(i, after);
 }
 
@@ -454,13 +455,13 @@ void Engine::collidePair(std::uint32_t i, std::uint32_t j) {
   Particle& a = state_[i];
   Particle& b = state_[j];
   const Vec3 n = (a.r - b.r).normalized();
-  PairState s{a.v, a.w, b.v, b.w};
+  PairState s{a.v, spin_[i], b.v, spin_[j]};
   const double tc = config_.material.tc_time;
-  const bool elastic = tc > 0 && (now_ - last_collision_[i] < tc || now_ - last_collision_[j] < tc);
-  last_collision_[i] = last_collision_[j] = now_;
+  const bool elastic = tc > 0 && (now_ - a.last_collision < tc || now_ - b.last_collision < tc);
+  a.last_collision = b.last_collision = now_;
   counts_.tc_elastic += elastic;
   if (elastic ? rules_.elasticPair(n, s) : rules_.pair(n, s)) {
-    a.v = s.v1, a.w = s.w1, b.v = s.v2, b.w = s.w2;
+    a.v = s.v1, spin_[i] = s.w1, b.v = s.v2, spin_[j] = s.w2;
   }
   ++counts_.by_kind[static_cast<int>(EventKind::Pair)];
   ++count_[i];
@@ -482,8 +483,8 @@ void Engine::collideBoundary(std::uint32_t i, Boundary b) {
   const Vec3 wall_velocity = bounds_.surfaceVelocity(b, pose, contact, n);  // M1, or approximated
   EventKind kind;
   const double tc = config_.material.tc_time;
-  const bool elastic = tc > 0 && now_ - last_collision_[i] < tc;
-  last_collision_[i] = now_;
+  const bool elastic = tc > 0 && now_ - p.last_collision < tc;
+  p.last_collision = now_;
   counts_.tc_elastic += elastic;
   const Vec3 before = p.v;
   if (b == Boundary::Bottom)
@@ -491,7 +492,7 @@ void Engine::collideBoundary(std::uint32_t i, Boundary b) {
   else if (elastic)
     rules_.elasticWall(n, wall_velocity, p.v);
   else
-    rules_.wall(n, wall_velocity, p.v, p.w);  // M2.2
+    rules_.wall(n, wall_velocity, p.v, spin_[i]);  // M2.2
   if (elastic) {
     // The TC lift speed: an elastic bounce leaves at least this fast (also
     // when round-off made the rule see no approach where the gap saw one). On
@@ -625,7 +626,7 @@ void Engine::reportStorm(std::uint32_t i) const {
 
 void Engine::checkParticleFully(std::uint32_t i, const char* after) const {
   const Particle& p = state_[i];
-  if (!finite(p.v) || !finite(p.r) || !finite(p.w))
+  if (!finite(p.v) || !finite(p.r) || !finite(spin_[i]))
     throw PhysicsError(FailureKind::Nan, i, now_,
                        "particle " + std::to_string(i) +
                            " has a non-finite position, velocity or "
@@ -656,7 +657,7 @@ void Engine::validateAll() const {
   for (std::size_t i = 0; i < state_.size(); ++i) {
     const Particle& p = state_[i];
     r[i] = Ballistic{p.r, p.v, p.t, g}.position(now_);
-    if (!finite(r[i]) || !finite(p.v) || !finite(p.w))
+    if (!finite(r[i]) || !finite(p.v) || !finite(spin_[i]))
       throw PhysicsError(
           FailureKind::Nan, static_cast<long>(i), now_,
           "particle " + std::to_string(i) + " has a non-finite state at t = " + fmt(now_) + " s");
@@ -725,7 +726,7 @@ Frame Engine::takeFrame() {
     const Ballistic flight{p.r, p.v, p.t, g};
     f.position[i] = flight.position(now_);
     f.velocity[i] = flight.velocity(now_);
-    f.spin[i] = p.w;
+    f.spin[i] = spin_[i];
   }
   f.counts = counts_;
   f.bottom_hits = std::move(hits_);

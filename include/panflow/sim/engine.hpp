@@ -49,9 +49,15 @@ class Engine {
   bool wideNeighbourIndices() const { return wide_; }
 
  private:
-  struct Particle {
-    Vec3 r, v, w;  // state at local time t
+  // What the prediction's pair loop reads of each neighbour (r, v at local
+  // time t) in one 64-byte cache line; the spin, read only at collisions,
+  // is kept apart (spin_), and the TC model's last-collision time fills
+  // the line.
+  struct alignas(64) Particle {
+    Vec3 r;
     double t;
+    Vec3 v;
+    double last_collision;  // TC model
   };
   // A particle's pending event; its time is kept by the queue alone.
   struct Event {
@@ -111,6 +117,7 @@ class Engine {
   std::uint32_t capacity_;      // neighbours stored per particle
 
   std::vector<Particle> state_;
+  std::vector<Vec3> spin_;  // at every time (no flight changes it)
   std::vector<Event> events_;
   std::vector<std::uint32_t> count_;  // collisions of each particle (stale detection)
   // Shells: centre, the boundaries the shell can reach (bit b for Boundary b),
@@ -161,7 +168,6 @@ class Engine {
 
  private:
   std::vector<StormWindow> storm_;
-  std::vector<double> last_collision_;  // TC model
 
   PanPose pose_now_;
   double pose_time_ = -1e300;
