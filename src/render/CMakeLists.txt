@@ -19,4 +19,15 @@ add_library(panflow_render
   colour.cpp
   ${shader_cpp}
 )
-target_link_libraries(panflow_render PUBLIC panflow_sim panflow_analysis PRIVATE PkgConfig::OSMESA)
+# libOSMesa is opened with dlopen by the first GL context (context.cpp), not
+# linked: its headers only, and its soname (libOSMesa.so.N) from the file.
+target_include_directories(panflow_render PRIVATE ${OSMESA_INCLUDE_DIRS})
+find_library(OSMESA_LIBRARY_FILE NAMES OSMesa HINTS ${OSMESA_LIBRARY_DIRS} REQUIRED)
+get_filename_component(osmesa_real ${OSMESA_LIBRARY_FILE} REALPATH)
+get_filename_component(osmesa_file ${osmesa_real} NAME)
+string(REGEX REPLACE "^(lib[^.]+\\.so\\.[0-9]+).*$" "\\1" osmesa_soname ${osmesa_file})
+if(NOT osmesa_soname MATCHES "\\.so\\.[0-9]+$")
+  set(osmesa_soname libOSMesa.so)
+endif()
+target_compile_definitions(panflow_render PRIVATE PANFLOW_OSMESA_SONAME="${osmesa_soname}")
+target_link_libraries(panflow_render PUBLIC panflow_sim panflow_analysis PRIVATE ${CMAKE_DL_LIBS})

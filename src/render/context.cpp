@@ -7,11 +7,14 @@
 #include <GL/osmesa.h>
 // clang-format on
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 #include "panflow/core/error.hpp"
 
@@ -47,6 +50,45 @@ void load(const GlContext& context) {
 }  // namespace gl
 
 namespace {
+
+// libOSMesa is opened on the first context, not linked: it brings libLLVM
+// and about 50 MB of resident pages at load time, which the commands that
+// never render (simulate, sweep workers, chart) need not pay
+// (docs/benchmarks.md, "Memory of the run and of the engine").
+struct OsMesaApi {
+  decltype(&OSMesaCreateContextAttribs) createContextAttribs;
+  decltype(&OSMesaGetCurrentContext) getCurrentContext;
+  decltype(&OSMesaMakeCurrent) makeCurrent;
+  decltype(&OSMesaDestroyContext) destroyContext;
+  decltype(&OSMesaGetProcAddress) getProcAddress;
+};
+
+const OsMesaApi& osMesa() {
+  static const OsMesaApi api = [] {
+    void* library = nullptr;
+    std::string tried;
+    for (const char* name : {PANFLOW_OSMESA_SONAME, "libOSMesa.so"}) {
+      library = dlopen(name, RTLD_NOW | RTLD_LOCAL);
+      if (library) break;
+      tried += std::string(tried.empty() ? "" : "; ") + dlerror();
+    }
+    if (!library)
+      throw Error("cannot load OSMesa (" + tried + "); is libosmesa6 from Mesa >= 20 installed?");
+    auto find = [&](auto& function, const char* symbol) {
+      function =
+          reinterpret_cast<std::remove_reference_t<decltype(function)>>(dlsym(library, symbol));
+      if (!function) throw Error(std::string("OSMesa has no ") + symbol);
+    };
+    OsMesaApi a{};
+    find(a.createContextAttribs, "OSMesaCreateContextAttribs");
+    find(a.getCurrentContext, "OSMesaGetCurrentContext");
+    find(a.makeCurrent, "OSMesaMakeCurrent");
+    find(a.destroyContext, "OSMesaDestroyContext");
+    find(a.getProcAddress, "OSMesaGetProcAddress");
+    return a;  // the library stays open for the life of the process
+  }();
+  return api;
+}
 
 // Process-wide settings that must precede the first llvmpipe screen.
 void prepareProcess() {
@@ -93,7 +135,7 @@ OsMesaContext::OsMesaContext() {
                            OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                            OSMESA_CONTEXT_MAJOR_VERSION, version / 10,
                            OSMESA_CONTEXT_MINOR_VERSION, version % 10, 0};
-    context_ = OSMesaCreateContextAttribs(attribs, nullptr);
+    context_ = osMesa().createContextAttribs(attribs, nullptr);
     if (context_) break;
   }
   if (!context_)
@@ -108,19 +150,21 @@ OsMesaContext::~OsMesaContext() {
   if (!context_) return;
   // Release it first: a context destroyed while current keeps its window
   // framebuffer referenced, which then leaks.
-  if (OSMesaGetCurrentContext() == static_cast<OSMesaContext>(context_))
-    OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
-  OSMesaDestroyContext(static_cast<OSMesaContext>(context_));
+  const OsMesaApi& api = osMesa();
+  if (api.getCurrentContext() == static_cast<OSMesaContext>(context_))
+    api.makeCurrent(nullptr, nullptr, 0, 0, 0);
+  api.destroyContext(static_cast<OSMesaContext>(context_));
 }
 
 void OsMesaContext::makeCurrent() {
-  if (OSMesaGetCurrentContext() == static_cast<OSMesaContext>(context_)) return;
-  if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), buffer_, GL_UNSIGNED_BYTE, 1, 1))
+  const OsMesaApi& api = osMesa();
+  if (api.getCurrentContext() == static_cast<OSMesaContext>(context_)) return;
+  if (!api.makeCurrent(static_cast<OSMesaContext>(context_), buffer_, GL_UNSIGNED_BYTE, 1, 1))
     throw Error("OSMesaMakeCurrent failed");
 }
 
 void* OsMesaContext::procAddress(const char* name) const {
-  return reinterpret_cast<void*>(OSMesaGetProcAddress(name));
+  return reinterpret_cast<void*>(osMesa().getProcAddress(name));
 }
 
 std::unique_ptr<GlContext> createHeadlessContext() { return std::make_unique<OsMesaContext>(); }

@@ -37,6 +37,30 @@ TEST(Cli, HelpListsSubcommandAndOptions) {
     EXPECT_NE(r.output.find(word), std::string::npos) << word;
 }
 
+// libOSMesa (and libLLVM behind it) is opened by the first GL context only:
+// a command that never renders does not load it; a rendering one does. The
+// dynamic loader's own trace (LD_DEBUG=files) tells which libraries a
+// process opened.
+TEST(Cli, OnlyRenderingCommandsLoadTheGlLibrary) {
+  const fs::path out = freshDir("lazy_gl");
+  const Result simulate =
+      cli_test::run("LD_DEBUG=files " + std::string(PANFLOW_BINARY) +
+                    " simulate -q --duration 0.01 --set run.settle_time=0.01 --out " +
+                    (out / "simulate").string());
+  ASSERT_EQ(simulate.status, 0) << simulate.output;
+  EXPECT_NE(simulate.output.find("libstdc++"), std::string::npos) << "no loader trace";
+  EXPECT_EQ(simulate.output.find("libOSMesa"), std::string::npos);
+  EXPECT_EQ(simulate.output.find("libLLVM"), std::string::npos);
+  const Result render =
+      cli_test::run("LD_DEBUG=files " + std::string(PANFLOW_BINARY) +
+                    " run -q --duration 0.01 --set run.settle_time=0.01 --set render.width=64 "
+                    "--set render.height=48 --set render.movie=false --out " +
+                    (out / "run").string());
+  ASSERT_EQ(render.status, 0) << render.output;
+  EXPECT_NE(render.output.find("libOSMesa"), std::string::npos);
+  fs::remove_all(out);
+}
+
 TEST(Cli, ShortValidatedRunWritesCompleteOutputs) {
   const fs::path out = freshDir("ok");
   // 20 ms settle + 60 ms driven at 1 ms snapshots: 81 rows; stride 20 -> frames 0,20,40,60,80.
