@@ -14,6 +14,7 @@
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
 #include "panflow/core/error.hpp"
+#include "panflow/core/library_pages.hpp"
 #include "panflow/core/pipeline.hpp"
 #include "panflow/figures/figure.hpp"
 #include "panflow/figures/movie_layout.hpp"
@@ -437,7 +438,13 @@ class MovieSink final : public FrameSink {
     }
     auto make_render_stage = [this, &scene, config, t0, t_end](Pipeline::WarmUp& warm_up) {
       auto frames = std::make_shared<MovieFrames>(scene, config, t0, t_end);
-      warm_up = [this, frames] { seconds_per_frame_prior_ = frames->warmUp(); };
+      warm_up = [this, frames] {
+        seconds_per_frame_prior_ = frames->warmUp();
+        // The shaders are compiled: most pages of the libraries that loading
+        // and compiling touched are not needed again (about 40 MB of the
+        // run's peak; the movie is the same).
+        pageOutLibraries();
+      };
       return Pipeline::FirstStage([this, frames](sim::Frame& frame) {
         const auto start = Clock::now();
         Image image = frames->draw(frame);
