@@ -250,7 +250,8 @@ struct Renderer::Gl {
   std::vector<SphereVertex> sphere_vertices;
   std::vector<ArrowVertex> arrow_vertices;
   std::vector<std::uint64_t> keys;
-  float max_point_size = 1;  // GL_POINT_SIZE_RANGE's upper end [pixels]
+  std::vector<std::uint8_t> opaque;  // pixels already opaque, nearest spheres first
+  float max_point_size = 1;          // GL_POINT_SIZE_RANGE's upper end [pixels]
 };
 
 Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
@@ -877,6 +878,7 @@ void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
   const CameraState& cam = v.camera;
   const std::size_t n = frame.position.size();
   g.keys.clear();
+  spheres_drawn_ = 0;
   const Vec3 forward = (cam.target - cam.eye).normalized();
   for (std::size_t i = 0; i < n; ++i) {
     if (!particle_colours.empty() && particle_colours[i].a == 0) continue;
@@ -890,7 +892,9 @@ void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
     g.keys.push_back((std::uint64_t(~bits) << 32) | std::uint32_t(i));  // farthest first
   }
   std::sort(g.keys.begin(), g.keys.end());
+  dropHiddenSpheres(v, frame);
   const std::size_t spheres = g.keys.size();
+  spheres_drawn_ = spheres;
   if (spheres == 0) return;
   // Point sprites where they draw every sphere whole, else four corners each.
   const bool quads = !spritesFit(v, frame);
@@ -934,6 +938,103 @@ void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
     gl::DrawArrays(GL_POINTS, 0, GLsizei(spheres));
   if (v.cut) gl::Enable(GL_CLIP_DISTANCE0);
   gl::DepthFunc(GL_LESS);
+}
+
+// Drops from g.keys (farthest first) the spheres that no pixel of the frame
+// shows: every fragment one would draw (where sphere.frag.glsl does not
+// discard it) is drawn over, later in the painter's order, by a fragment of
+// a nearer sphere with coverage 1, which replaces its colour and its depth
+// exactly (alpha 1, depth always written). Nearest first, each sphere's
+// fragments are tested against the pixels the nearer ones made opaque, then
+// its own opaque pixels are added. The silhouette is the ellipse the vertex
+// shader maps to q <= 1 (the same linear map, in double); the tested
+// ellipse is a quarter pixel wider than the fragments drawn and the opaque
+// one a quarter pixel narrower than coverage 1, so a dropped sphere is one
+// that would not have changed a pixel. Pixels outside the picture (scissor)
+// or the viewport take no fragment.
+void Renderer::dropHiddenSpheres(const FrameView& v, const sim::Frame& frame) {
+  Gl& g = *gl_;
+  const int w = config_.width, h = config_.height;
+  const FrameMargins& m = config_.margins;
+  const int x_lo = m.left, x_hi = w - m.right, y_lo = m.bottom, y_hi = h - m.top;  // GL rows
+  g.opaque.assign(std::size_t(w) * std::size_t(h), 0);
+  const double r = particleRadius();
+  const Mat4 to_clip = v.proj;
+  auto toWindow = [&](const Vec3& view_pos) {
+    const Eigen::Vector4d c = to_clip * view_pos.homogeneous();
+    return Eigen::Vector2d((c.x() / c.w() * 0.5 + 0.5) * w, (c.y() / c.w() * 0.5 + 0.5) * h);
+  };
+  std::size_t kept = g.keys.size();
+  for (std::size_t k = g.keys.size(); k-- > 0;) {
+    const Vec3 c =
+        (v.view * frame.position[std::size_t(g.keys[k] & 0xffffffffu)].homogeneous()).head<3>();
+    Vec3 u, vv;
+    double s, px;
+    if (v.camera.orthographic) {
+      u = Vec3::UnitX(), vv = Vec3::UnitY();
+      s = r, px = v.pixel;
+    } else {
+      const double d = c.norm();
+      if (!(c.z() < 0) || d * d - r * r <= 1e-12 * d * d) continue;  // kept, marks nothing
+      const Vec3 wdir = -c / d;
+      u = (std::abs(wdir.y()) < 0.99 ? Vec3::UnitY() : Vec3::UnitX()).cross(wdir).normalized();
+      vv = wdir.cross(u);
+      s = r * d / std::sqrt(d * d - r * r);
+      px = v.pixel * d;
+    }
+    const double extent = 1 + px / s;
+    const Eigen::Vector2d centre = toWindow(c);
+    Eigen::Matrix2d to_window;  // q -> window offset [pixels]
+    to_window.col(0) = (toWindow(c + extent * s * u) - toWindow(c - extent * s * u)) / (2 * extent);
+    to_window.col(1) =
+        (toWindow(c + extent * s * vv) - toWindow(c - extent * s * vv)) / (2 * extent);
+    if (!(std::abs(to_window.determinant()) > 1e-12)) continue;
+    const Eigen::Matrix2d to_q = to_window.inverse();
+    const Eigen::Matrix2d quadric = to_q.transpose() * to_q;  // |q|^2 = o^T quadric o
+    const double edge = s / px;
+    const double drawn = 1 + 0.5 / edge + 0.25 / edge, opaque = 1 - 0.5 / edge - 0.25 / edge;
+    // The pixel centres x + 0.5 of row y inside the ellipse |q| < radius: [x0, x1].
+    const double a = quadric(0, 0), b = quadric(0, 1), cc = quadric(1, 1);
+    auto span = [&](int y, double radius, int& x0, int& x1) {
+      const double dy = y + 0.5 - centre.y();
+      const double disc = b * b * dy * dy - a * (cc * dy * dy - radius * radius);
+      if (disc < 0) return false;
+      const double root = std::sqrt(disc);
+      x0 = int(std::ceil(centre.x() + (-b * dy - root) / a - 0.5));
+      x1 = int(std::floor(centre.x() + (-b * dy + root) / a - 0.5));
+      return x0 <= x1;
+    };
+    // Rows the drawn ellipse reaches: |dy| <= radius / sqrt(the quadric's y-y
+    // entry of its inverse)^-1, i.e. radius * |row 1 of to_window|.
+    const double reach_y = drawn * to_window.row(1).norm() + 1;
+    const int row0 = std::max(y_lo, int(std::floor(centre.y() - reach_y)));
+    const int row1 = std::min(y_hi - 1, int(std::ceil(centre.y() + reach_y)));
+    bool shows = false;
+    for (int y = row0; y <= row1 && !shows; ++y) {
+      int x0, x1;
+      if (!span(y, drawn, x0, x1)) continue;
+      x0 = std::max(x0, x_lo), x1 = std::min(x1, x_hi - 1);
+      if (x0 > x1) continue;
+      const std::uint8_t* row = g.opaque.data() + std::size_t(y) * std::size_t(w);
+      shows = std::memchr(row + x0, 0, std::size_t(x1 - x0 + 1)) != nullptr;
+    }
+    // A sphere wholly outside the picture has no fragment either.
+    if (!shows) {
+      g.keys[k] = ~std::uint64_t(0);  // dropped below
+      --kept;
+      continue;
+    }
+    for (int y = row0; y <= row1; ++y) {
+      int x0, x1;
+      if (!span(y, opaque, x0, x1)) continue;
+      x0 = std::max(x0, x_lo), x1 = std::min(x1, x_hi - 1);
+      if (x0 <= x1)
+        std::memset(g.opaque.data() + std::size_t(y) * std::size_t(w) + x0, 1,
+                    std::size_t(x1 - x0 + 1));
+    }
+  }
+  if (kept == g.keys.size()) return;
+  g.keys.erase(std::remove(g.keys.begin(), g.keys.end(), ~std::uint64_t(0)), g.keys.end());
 }
 
 // Whether the spheres of g.keys can all be drawn as point sprites: GL drops

@@ -667,6 +667,43 @@ TEST(Renderer, SceneArrowsPassBehindTheUpperLayer) {
   }
 }
 
+// Seen from above, a sphere under four nearer ones that cover it whole is
+// left out of the draw and the frame is the same; one that shows by a few
+// pixels beside them is drawn, and the frame shows it.
+TEST(Renderer, SpheresNoPixelShowsAreLeftOut) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  Renderer r(configFor(CameraPreset::Top), sim, sharedContext());
+  const sim::PanPose pose = r.kinematics().pose(kTime);
+  auto lab = [&](double x, double y, double z) {
+    return r.kinematics().toLab(pose, Vec3(x * sigma, y * sigma, z * sigma));
+  };
+  ASSERT_GT(r.projectedRadius(lab(0, 0, 0.5), r.particleRadius(), kTime), 8);
+  sim::Frame upper;
+  upper.time = kTime;
+  for (double x : {-0.3, 0.3})
+    for (double y : {-0.3, 0.3}) upper.position.push_back(lab(x, y, 1.5));
+  const Image only_upper = r.render(upper, {});
+  EXPECT_EQ(r.spheresDrawn(), 4u);
+  for (double x : {0.0, 0.45}) {
+    SCOPED_TRACE(x);
+    sim::Frame f = upper;
+    f.position.insert(f.position.begin(), lab(x, 0, 0.5));  // first: drawn first if drawn
+    const Image image = r.render(f, {});
+    long changed = 0;
+    for (int y = 0; y < image.height; ++y)
+      for (int px = 0; px < image.width; ++px)
+        changed += !(image.at(px, y) == only_upper.at(px, y));
+    if (x == 0.0) {
+      EXPECT_EQ(r.spheresDrawn(), 4u);
+      EXPECT_EQ(changed, 0);
+    } else {
+      EXPECT_EQ(r.spheresDrawn(), 5u);
+      EXPECT_GT(changed, 10);
+    }
+  }
+}
+
 // A scene arrow seen from above over the empty pan: a white shaft with a
 // dark outline on either side, a white head about 2 x 0.4 x 9 px wide at its
 // base, narrowing to the tip; where a later arrow crosses an earlier one its

@@ -148,6 +148,9 @@ class Renderer {
     return samples_;
   }  // MSAA samples in use (config.samples, capped by the driver)
   const GlContext& context() const { return *context_; }
+  // Spheres the last render() drew: those that no pixel of the frame would
+  // show (covered by nearer spheres, or outside the picture) are left out.
+  std::size_t spheresDrawn() const { return spheres_drawn_; }
 
  private:
   struct Gl;         // GL objects (renderer.cpp)
@@ -165,6 +168,7 @@ class Renderer {
   void drawPanBottom(const FrameView& v);
   void drawSpheres(const FrameView& v, const sim::Frame& frame,
                    const std::vector<Rgba>& particle_colours);
+  void dropHiddenSpheres(const FrameView& v, const sim::Frame& frame);
   bool spritesFit(const FrameView& v, const sim::Frame& frame) const;
   void drawGlass(const FrameView& v);
   void drawRims(const FrameView& v);
@@ -183,6 +187,7 @@ class Renderer {
   CameraState base_camera_;  // at rest (before follow_pan's translation)
   double wall_height_ = 0;
   int samples_ = 1;
+  std::size_t spheres_drawn_ = 0;
 };
 
 }  // namespace panflow::render
