@@ -164,8 +164,8 @@ int main(int argc, char** argv) {
   for (int k = 0; k < frames; ++k) image = renderer.render(frame, c, scene_arrows);
   CALLGRIND_STOP_INSTRUMENTATION;
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  std::printf("%ld particles, %dx%d %s: %.2f ms/frame (mean of %d)\n", particles, width, height,
-              camera.c_str(), ms / frames, frames);
+  std::printf("%ld particles (%zu drawn), %dx%d %s: %.2f ms/frame (mean of %d)\n", particles,
+              renderer.spheresDrawn(), width, height, camera.c_str(), ms / frames, frames);
 
   if (!png.empty()) io::writePng(png, image, 1);
   if (!compare.empty()) {
