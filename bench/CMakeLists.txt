@@ -16,3 +16,7 @@ target_link_libraries(panflow_profile_frame PRIVATE panflow_render panflow_io pa
 # Luma PSNR of two videos, for comparing encoder settings
 add_executable(panflow_video_psnr video_psnr.cpp)
 target_link_libraries(panflow_video_psnr PRIVATE panflow_io)
+
+# Encoder settings against CPU time per frame (with panflow_video_psnr for quality)
+add_executable(panflow_video_encode video_encode.cpp)
+target_link_libraries(panflow_video_encode PRIVATE panflow_io)

@@ -131,7 +131,7 @@ struct VideoEncoder::Impl {
 };
 
 VideoEncoder::VideoEncoder(const std::string& path, int width, int height, double fps, int crf,
-                           const std::string& preset) {
+                           const std::string& preset, const std::string& x264_params) {
   quietLibav();
   auto bad = [&](const std::string& why) { return Error("cannot write video " + path + ": " + why); };
   if (path.empty()) throw Error("cannot write video: empty path");
@@ -201,6 +201,9 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
   // 1280x720).
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   c->thread_count = cores > 3 ? int(cores - 2) : 1;
+  if (!x264_params.empty() &&
+      (r = av_opt_set(c->priv_data, "x264-params", x264_params.c_str(), 0)) < 0)
+    m->fail("cannot set the x264 parameters \"" + x264_params + "\"", r);
   if ((r = avcodec_open2(c, codec, nullptr)) < 0) m->fail("cannot open the libx264 encoder", r);
 
   if ((r = avcodec_parameters_from_context(m->stream->codecpar, c)) < 0) m->fail("cannot set stream parameters", r);

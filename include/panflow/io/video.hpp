@@ -52,10 +52,13 @@ class VideoEncoder {
   // Validates everything (size as checkVideoSize, fps as frameRateForFps,
   // crf 0..51, preset one of ultrafast superfast veryfast faster fast medium
   // slow slower veryslow placebo) before creating the temp file, then opens
-  // the encoder and writes the MP4 header. Throws panflow::Error naming the
-  // path (and the libav error text where there is one).
+  // the encoder and writes the MP4 header. `x264_params` ("key=value:..."
+  // in x264's own option names, applied after the preset and crf and after
+  // panflow's settings) is for comparing encoder settings. Throws
+  // panflow::Error naming the path (and the libav error text where there is
+  // one).
   VideoEncoder(const std::string& path, int width, int height, double fps, int crf,
-               const std::string& preset = "veryfast");
+               const std::string& preset = "veryfast", const std::string& x264_params = "");
   ~VideoEncoder();  // without finish(): removes the temp file
   VideoEncoder(const VideoEncoder&) = delete;
   VideoEncoder& operator=(const VideoEncoder&) = delete;
