@@ -30,3 +30,8 @@ foreach(module core sim dem analysis figures render io app)
     panflow_test(test_${module} fast ${fast})
   endif()
 endforeach()
+
+# test_io compares the encoder's colour conversion with libswscale's.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SWSCALE REQUIRED IMPORTED_TARGET libswscale)
+target_link_libraries(test_io PRIVATE PkgConfig::SWSCALE)

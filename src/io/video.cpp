@@ -79,6 +79,58 @@ FrameRate frameRateForFps(double fps) {
   return best;
 }
 
+// ---- RGBA -> YUV 4:2:0 ------------------------------------------------------------
+
+namespace {
+
+// BT.709, limited range, in fixed point with 16 fraction bits (the
+// coefficients' rounding error is below 0.002 levels).
+constexpr int kFractionBits = 16;
+constexpr int fixedPoint(double c) { return int(c * (1 << kFractionBits) + (c < 0 ? -0.5 : 0.5)); }
+constexpr double kKr = 0.2126, kKb = 0.0722, kKg = 1 - kKr - kKb;
+constexpr double kLumaScale = 219.0 / 255.0, kChromaScale = 224.0 / 255.0;
+constexpr int kYr = fixedPoint(kKr * kLumaScale), kYg = fixedPoint(kKg * kLumaScale),
+              kYb = fixedPoint(kKb * kLumaScale);
+constexpr int kUr = fixedPoint(-kKr / (2 * (1 - kKb)) * kChromaScale),
+              kUg = fixedPoint(-kKg / (2 * (1 - kKb)) * kChromaScale),
+              kUb = fixedPoint(0.5 * kChromaScale);
+constexpr int kVr = fixedPoint(0.5 * kChromaScale),
+              kVg = fixedPoint(-kKg / (2 * (1 - kKr)) * kChromaScale),
+              kVb = fixedPoint(-kKb / (2 * (1 - kKr)) * kChromaScale);
+// Offsets with the half for rounding; chroma works on sums of 4 pixels.
+constexpr int kYOffset = (16 << kFractionBits) + (1 << (kFractionBits - 1));
+constexpr int kChromaOffset = (128 << (kFractionBits + 2)) + (1 << (kFractionBits + 1));
+
+void lumaRow(const std::uint8_t* __restrict rgba, int width, std::uint8_t* __restrict y) {
+  for (int x = 0; x < width; ++x) {
+    const std::uint8_t* p = rgba + 4 * x;
+    y[x] = std::uint8_t((kYr * p[0] + kYg * p[1] + kYb * p[2] + kYOffset) >> kFractionBits);
+  }
+}
+
+}  // namespace
+
+void rgbaToYuv420(const std::uint8_t* rgba, int stride, int width, int height,
+                  const Yuv420Planes& out) {
+  for (int row = 0; row < height; row += 2) {
+    const std::uint8_t* top = rgba + std::ptrdiff_t(row) * stride;
+    const std::uint8_t* bottom = top + stride;
+    lumaRow(top, width, out.y + std::ptrdiff_t(row) * out.y_stride);
+    lumaRow(bottom, width, out.y + std::ptrdiff_t(row + 1) * out.y_stride);
+    std::uint8_t* __restrict u = out.u + std::ptrdiff_t(row / 2) * out.u_stride;
+    std::uint8_t* __restrict v = out.v + std::ptrdiff_t(row / 2) * out.v_stride;
+    for (int x = 0; x < width / 2; ++x) {
+      const std::uint8_t* a = top + 8 * x;
+      const std::uint8_t* b = bottom + 8 * x;
+      const int r = a[0] + a[4] + b[0] + b[4];
+      const int g = a[1] + a[5] + b[1] + b[5];
+      const int bl = a[2] + a[6] + b[2] + b[6];
+      u[x] = std::uint8_t((kUr * r + kUg * g + kUb * bl + kChromaOffset) >> (kFractionBits + 2));
+      v[x] = std::uint8_t((kVr * r + kVg * g + kVb * bl + kChromaOffset) >> (kFractionBits + 2));
+    }
+  }
+}
+
 // ---- encoder -------------------------------------------------------------------
 
 struct VideoEncoder::Impl {
@@ -89,7 +141,6 @@ struct VideoEncoder::Impl {
   AVFormatContext* fmt = nullptr;
   AVCodecContext* ctx = nullptr;
   AVStream* stream = nullptr;
-  SwsContext* sws = nullptr;
   AVFrame* frame = nullptr;
   AVPacket* pkt = nullptr;
   long frames = 0;
@@ -99,7 +150,6 @@ struct VideoEncoder::Impl {
   ~Impl() {
     av_packet_free(&pkt);
     av_frame_free(&frame);
-    sws_freeContext(sws);
     avcodec_free_context(&ctx);
     if (fmt) {
       if (fmt->pb) avio_closep(&fmt->pb);  // no trailer: the file is incomplete and will be removed
@@ -231,14 +281,6 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
   f->color_trc = AVCOL_TRC_BT709;
   if ((r = av_frame_get_buffer(f, 0)) < 0) m->fail("cannot allocate a frame", r);
 
-  m->sws = sws_getContext(width, height, AV_PIX_FMT_RGBA, width, height, AV_PIX_FMT_YUV420P,
-                          SWS_BILINEAR | SWS_ACCURATE_RND, nullptr, nullptr, nullptr);
-  if (!m->sws) m->fail("cannot create the RGBA -> YUV420P converter", 0);
-  // RGB is full range; the output is limited-range BT.709 (swscale's default is BT.601).
-  const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
-  if (sws_setColorspaceDetails(m->sws, bt709, 1, bt709, 0, 0, 1 << 16, 1 << 16) < 0)
-    m->fail("cannot set the BT.709 conversion", 0);
-
   impl_ = std::move(m);
 }
 
@@ -255,9 +297,11 @@ void VideoEncoder::add(const Image& image) {
                 std::to_string(m.height));
   int r = av_frame_make_writable(m.frame);
   if (r < 0) m.fail("cannot get a writable frame", r);
-  const std::uint8_t* src[1] = {image.pixels.data()};
-  const int src_stride[1] = {image.width * 4};
-  sws_scale(m.sws, src, src_stride, 0, image.height, m.frame->data, m.frame->linesize);
+  // Our own conversion rather than sws_scale: a third of the instructions of
+  // the encoder's thread went to swscale's general scaler (docs/benchmarks.md).
+  rgbaToYuv420(image.pixels.data(), image.width * 4, image.width, image.height,
+               {m.frame->data[0], m.frame->data[1], m.frame->data[2], m.frame->linesize[0],
+                m.frame->linesize[1], m.frame->linesize[2]});
   m.frame->pts = m.frames;
   r = avcodec_send_frame(m.ctx, m.frame);
   if (r < 0) m.fail("encoding frame " + std::to_string(m.frames) + " failed", r);
