@@ -115,14 +115,14 @@ Throughput throughputCase(long n, double radius_sigma, int w, int h, int frames,
     render::ParticleColours colours(rc, renderer.kinematics());
     figures::Font font;
     drawer(renderer, colours, font, 0);  // shader JIT
-    io::VideoEncoder encoder(dir + "/serial.mp4", w, h, 30, 20);
+    io::VideoEncoder encoder(dir + "/serial.mp4", w, h, 30, 21);
     const auto t0 = Clock::now();
     for (int k = 0; k < frames; ++k) encoder.add(drawer(renderer, colours, font, k));
     encoder.finish();
     serial_fps = frames / (1e-3 * ms(t0, Clock::now()));
   }
   {
-    io::VideoEncoder encoder(dir + "/pipelined.mp4", w, h, 30, 20);
+    io::VideoEncoder encoder(dir + "/pipelined.mp4", w, h, 30, 21);
     using Pipeline = TwoStagePipeline<int, Image>;
     Pipeline pipeline(
         [&](Pipeline::WarmUp&) {
@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
   const std::string dir = std::filesystem::temp_directory_path() / "panflow_bench_render";
   std::filesystem::create_directories(dir);
   {
-    io::VideoEncoder encoder(dir + "/bench.mp4", image.width, image.height, 30, 20);
+    io::VideoEncoder encoder(dir + "/bench.mp4", image.width, image.height, 30, 21);
     std::vector<double> t;
     for (int k = 0; k < 4 * frames; ++k) {
       const auto t0 = Clock::now();
@@ -189,8 +189,8 @@ int main(int argc, char** argv) {
     double sum = flush;
     for (double x : t) sum += x;
     std::printf("\n| output (1280x720) | ms/frame |\n|---|---:|\n");
-    std::printf("| H.264 veryfast crf 20, RGBA->YUV + encode + mux (mean incl. flush) | %.1f |\n",
-                sum / t.size());
+    std::printf("| H.264 %s crf 21, RGBA->YUV + encode + mux (mean incl. flush) | %.1f |\n",
+                io::kDefaultPreset, sum / t.size());
   }
   for (int level : {1, 6}) {
     std::vector<double> t;

@@ -35,9 +35,9 @@ int main(int argc, char** argv) {
         argv[0]);
     return 2;
   }
-  int crf = 20;
+  int crf = 21;
   long max_frames = 0;
-  std::string preset = "veryfast", x264;
+  std::string preset = panflow::io::kDefaultPreset, x264;
   for (int k = 3; k + 1 < argc; k += 2) {
     const std::string key = argv[k];
     if (key == "--crf")

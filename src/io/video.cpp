@@ -233,6 +233,7 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
   c->colorspace = AVCOL_SPC_BT709;
   c->color_primaries = AVCOL_PRI_BT709;
   c->color_trc = AVCOL_TRC_BT709;
+  c->chroma_sample_location = AVCHROMA_LOC_CENTER;  // rgbaToYuv420's 2x2 means
   if (m->fmt->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   if ((r = av_opt_set(c->priv_data, "preset", preset.c_str(), 0)) < 0) m->fail("cannot set preset " + preset, r);
   if ((r = av_opt_set(c->priv_data, "crf", std::to_string(crf).c_str(), 0)) < 0) m->fail("cannot set crf", r);
@@ -279,6 +280,7 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
   f->colorspace = AVCOL_SPC_BT709;
   f->color_primaries = AVCOL_PRI_BT709;
   f->color_trc = AVCOL_TRC_BT709;
+  f->chroma_location = AVCHROMA_LOC_CENTER;
   if ((r = av_frame_get_buffer(f, 0)) < 0) m->fail("cannot allocate a frame", r);
 
   impl_ = std::move(m);

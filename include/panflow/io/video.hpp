@@ -49,7 +49,7 @@ FrameRate frameRateForFps(double fps);
 
 // The encoder's colour conversion: 8-bit RGBA (alpha ignored; rows `stride`
 // bytes apart) to limited-range BT.709 YUV 4:2:0 planes, each chroma sample
-// from the mean of its 2x2 pixels (centred siting). Y = 16 + 219 (0.2126 R +
+// from the mean of its 2x2 pixels (centred siting, tagged so in the stream). Y = 16 + 219 (0.2126 R +
 // 0.7152 G + 0.0722 B) / 255, Cb = 128 + 224 (B - Y') / (1.8556 * 255), Cr =
 // 128 + 224 (R - Y') / (1.5748 * 255) with Y' = 0.2126 R + 0.7152 G +
 // 0.0722 B, rounded to nearest. `width` and `height` must be even.
@@ -59,6 +59,14 @@ struct Yuv420Planes {
 };
 void rgbaToYuv420(const std::uint8_t* rgba, int stride, int width, int height,
                   const Yuv420Planes& out);
+
+// The movie's x264 preset. superfast at crf 21 has the luma PSNR of
+// veryfast at crf 20 (about 42.7-43.0 dB against a lossless encoding of a
+// movie of the default scene) with 37 % fewer of x264's instructions per
+// frame, for a file about 16 % larger at equal PSNR (docs/benchmarks.md,
+// "The encoder's CPU per frame"); ultrafast would save more but has no
+// deblocking and makes files 60 % larger.
+inline constexpr const char* kDefaultPreset = "superfast";
 
 class VideoEncoder {
  public:
@@ -71,7 +79,7 @@ class VideoEncoder {
   // panflow::Error naming the path (and the libav error text where there is
   // one).
   VideoEncoder(const std::string& path, int width, int height, double fps, int crf,
-               const std::string& preset = "veryfast", const std::string& x264_params = "");
+               const std::string& preset = kDefaultPreset, const std::string& x264_params = "");
   ~VideoEncoder();  // without finish(): removes the temp file
   VideoEncoder(const VideoEncoder&) = delete;
   VideoEncoder& operator=(const VideoEncoder&) = delete;

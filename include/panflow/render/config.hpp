@@ -78,7 +78,7 @@ struct RenderConfig {
   std::string title = "";  // "" = the scene name and description
   // Video.
   double fps = 30;
-  int crf = 20;  // H.264 quality, 0 (lossless) to 51
+  int crf = 21;  // H.264 quality, 0 (lossless) to 51
   TimeMapping time_mapping = TimeMapping::SlowMotion;
   double slow_motion = 10;      // simulated time runs this many times slower (SlowMotion)
   double time_lapse = 10;       // simulated time runs this many times faster (TimeLapse)
