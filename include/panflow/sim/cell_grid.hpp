@@ -64,15 +64,22 @@ struct CellGrid {
     const int z0 = std::max(c[2] - 1, 0), z1 = std::min(c[2] + 1, dims[2] - 1);
     const int y0 = std::max(c[1] - 1, 0), y1 = std::min(c[1] + 1, dims[1] - 1);
     const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, dims[0] - 1);
+    // The cells within reach are listed first, without a branch per cell
+    // (which corner and edge cells are in reach depends on where the point
+    // lies in its cell, and a branch on it was mispredicted often).
+    int within[27];
+    int count = 0;
     for (int z = z0; z <= z1; ++z) {
       const double dz = d2[2][z - c[2] + 1];
       for (int y = y0; y <= y1; ++y) {
         const double dyz = dz + d2[1][y - c[1] + 1];
-        if (dyz >= reach2) continue;
-        for (int x = x0; x <= x1; ++x)
-          if (dyz + d2[0][x - c[0] + 1] < reach2) visit(index(x, y, z));
+        for (int x = x0; x <= x1; ++x) {
+          within[count] = index(x, y, z);
+          count += dyz + d2[0][x - c[0] + 1] < reach2;
+        }
       }
     }
+    for (int k = 0; k < count; ++k) visit(within[k]);
   }
 };
 
