@@ -19,6 +19,10 @@ extern "C" {
 #include <string_view>
 #include <thread>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 #include "panflow/io/provenance.hpp"
@@ -83,9 +87,10 @@ FrameRate frameRateForFps(double fps) {
 
 namespace {
 
-// BT.709, limited range, in fixed point with 16 fraction bits (the
-// coefficients' rounding error is below 0.002 levels).
-constexpr int kFractionBits = 16;
+// BT.709, limited range, in fixed point with 15 fraction bits, so that the
+// coefficients fit the 16-bit lanes of SSE2's multiply-add (their rounding
+// error is below 0.02 levels).
+constexpr int kFractionBits = 15;
 constexpr int fixedPoint(double c) { return int(c * (1 << kFractionBits) + (c < 0 ? -0.5 : 0.5)); }
 constexpr double kKr = 0.2126, kKb = 0.0722, kKg = 1 - kKr - kKb;
 constexpr double kLumaScale = 219.0 / 255.0, kChromaScale = 224.0 / 255.0;
@@ -101,10 +106,83 @@ constexpr int kVr = fixedPoint(0.5 * kChromaScale),
 constexpr int kYOffset = (16 << kFractionBits) + (1 << (kFractionBits - 1));
 constexpr int kChromaOffset = (128 << (kFractionBits + 2)) + (1 << (kFractionBits + 1));
 
+#if defined(__SSE2__)
+// The four 32-bit sums of adjacent pairs in (p, q): what _mm_madd_epi16 of
+// [R G B A] lanes leaves as (cR R + cG G, cB B) per pixel.
+__m128i pairSums(__m128i p, __m128i q) {
+  const __m128 fp = _mm_castsi128_ps(p), fq = _mm_castsi128_ps(q);
+  return _mm_add_epi32(_mm_castps_si128(_mm_shuffle_ps(fp, fq, _MM_SHUFFLE(2, 0, 2, 0))),
+                       _mm_castps_si128(_mm_shuffle_ps(fp, fq, _MM_SHUFFLE(3, 1, 3, 1))));
+}
+
+__m128i loadRgba(const std::uint8_t* p) {
+  return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+}
+
+// Four 32-bit values (offset added) shifted and packed into bytes.
+std::uint32_t packBytes(__m128i sums, int shift) {
+  const __m128i v = _mm_sra_epi32(sums, _mm_cvtsi32_si128(shift));
+  const __m128i words = _mm_packs_epi32(v, v);
+  return std::uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(words, words)));
+}
+#endif
+
 void lumaRow(const std::uint8_t* __restrict rgba, int width, std::uint8_t* __restrict y) {
-  for (int x = 0; x < width; ++x) {
+  int x = 0;
+#if defined(__SSE2__)
+  const __m128i coef = _mm_setr_epi16(kYr, kYg, kYb, 0, kYr, kYg, kYb, 0);
+  const __m128i offset = _mm_set1_epi32(kYOffset), zero = _mm_setzero_si128();
+  for (; x + 4 <= width; x += 4) {
+    const __m128i p = loadRgba(rgba + 4 * x);
+    const __m128i sums = pairSums(_mm_madd_epi16(_mm_unpacklo_epi8(p, zero), coef),
+                                  _mm_madd_epi16(_mm_unpackhi_epi8(p, zero), coef));
+    const std::uint32_t bytes = packBytes(_mm_add_epi32(sums, offset), kFractionBits);
+    std::memcpy(y + x, &bytes, 4);
+  }
+#endif
+  for (; x < width; ++x) {
     const std::uint8_t* p = rgba + 4 * x;
     y[x] = std::uint8_t((kYr * p[0] + kYg * p[1] + kYb * p[2] + kYOffset) >> kFractionBits);
+  }
+}
+
+// Chroma of one pair of rows: sample x from the 2x2 pixels at columns 2x, 2x + 1.
+void chromaRow(const std::uint8_t* __restrict top, const std::uint8_t* __restrict bottom,
+               int samples, std::uint8_t* __restrict u, std::uint8_t* __restrict v) {
+  int x = 0;
+#if defined(__SSE2__)
+  const __m128i ucoef = _mm_setr_epi16(kUr, kUg, kUb, 0, kUr, kUg, kUb, 0);
+  const __m128i vcoef = _mm_setr_epi16(kVr, kVg, kVb, 0, kVr, kVg, kVb, 0);
+  const __m128i offset = _mm_set1_epi32(kChromaOffset), zero = _mm_setzero_si128();
+  for (; x + 4 <= samples; x += 4) {  // 8 pixels of each row
+    const __m128i t0 = loadRgba(top + 8 * x), t1 = loadRgba(top + 8 * x + 16);
+    const __m128i b0 = loadRgba(bottom + 8 * x), b1 = loadRgba(bottom + 8 * x + 16);
+    // Columns summed over the two rows, 16-bit [R G B A] per pixel.
+    const __m128i c01 = _mm_add_epi16(_mm_unpacklo_epi8(t0, zero), _mm_unpacklo_epi8(b0, zero));
+    const __m128i c23 = _mm_add_epi16(_mm_unpackhi_epi8(t0, zero), _mm_unpackhi_epi8(b0, zero));
+    const __m128i c45 = _mm_add_epi16(_mm_unpacklo_epi8(t1, zero), _mm_unpacklo_epi8(b1, zero));
+    const __m128i c67 = _mm_add_epi16(_mm_unpackhi_epi8(t1, zero), _mm_unpackhi_epi8(b1, zero));
+    // Block sums (4 pixels each) of samples x, x + 1 and x + 2, x + 3.
+    const __m128i s01 = _mm_add_epi16(_mm_unpacklo_epi64(c01, c23), _mm_unpackhi_epi64(c01, c23));
+    const __m128i s23 = _mm_add_epi16(_mm_unpacklo_epi64(c45, c67), _mm_unpackhi_epi64(c45, c67));
+    const std::uint32_t ub = packBytes(
+        _mm_add_epi32(pairSums(_mm_madd_epi16(s01, ucoef), _mm_madd_epi16(s23, ucoef)), offset),
+        kFractionBits + 2);
+    const std::uint32_t vb = packBytes(
+        _mm_add_epi32(pairSums(_mm_madd_epi16(s01, vcoef), _mm_madd_epi16(s23, vcoef)), offset),
+        kFractionBits + 2);
+    std::memcpy(u + x, &ub, 4);
+    std::memcpy(v + x, &vb, 4);
+  }
+#endif
+  for (; x < samples; ++x) {
+    const std::uint8_t* a = top + 8 * x;
+    const std::uint8_t* b = bottom + 8 * x;
+    const int r = a[0] + a[4] + b[0] + b[4];
+    const int g = a[1] + a[5] + b[1] + b[5];
+    const int bl = a[2] + a[6] + b[2] + b[6];
+    u[x] = std::uint8_t((kUr * r + kUg * g + kUb * bl + kChromaOffset) >> (kFractionBits + 2));
+    v[x] = std::uint8_t((kVr * r + kVg * g + kVb * bl + kChromaOffset) >> (kFractionBits + 2));
   }
 }
 
@@ -117,17 +195,8 @@ void rgbaToYuv420(const std::uint8_t* rgba, int stride, int width, int height,
     const std::uint8_t* bottom = top + stride;
     lumaRow(top, width, out.y + std::ptrdiff_t(row) * out.y_stride);
     lumaRow(bottom, width, out.y + std::ptrdiff_t(row + 1) * out.y_stride);
-    std::uint8_t* __restrict u = out.u + std::ptrdiff_t(row / 2) * out.u_stride;
-    std::uint8_t* __restrict v = out.v + std::ptrdiff_t(row / 2) * out.v_stride;
-    for (int x = 0; x < width / 2; ++x) {
-      const std::uint8_t* a = top + 8 * x;
-      const std::uint8_t* b = bottom + 8 * x;
-      const int r = a[0] + a[4] + b[0] + b[4];
-      const int g = a[1] + a[5] + b[1] + b[5];
-      const int bl = a[2] + a[6] + b[2] + b[6];
-      u[x] = std::uint8_t((kUr * r + kUg * g + kUb * bl + kChromaOffset) >> (kFractionBits + 2));
-      v[x] = std::uint8_t((kVr * r + kVg * g + kVb * bl + kChromaOffset) >> (kFractionBits + 2));
-    }
+    chromaRow(top, bottom, width / 2, out.u + std::ptrdiff_t(row / 2) * out.u_stride,
+              out.v + std::ptrdiff_t(row / 2) * out.v_stride);
   }
 }
 

@@ -76,16 +76,16 @@ TEST(RgbaToYuv420, KnownColours) {
 }
 
 TEST(RgbaToYuv420, EveryPixelAndEveryBlockMeanFollowTheFormulas) {
-  constexpr int W = 64, H = 48;
+  constexpr int W = 70, H = 48;  // vector loops and their scalar tails
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> byte(0, 255);
   Image image(W, H);
   for (auto& b : image.pixels) b = std::uint8_t(byte(rng));
   const Planes p = convert(image);
-  // Exact rounding, except within 0.01 of a half (fixed-point coefficients).
+  // Exact rounding, except within 0.03 of a half (fixed-point coefficients).
   auto check = [](double exact, int got, const char* what, int x, int y) {
     const double frac = exact - std::floor(exact);
-    if (std::abs(frac - 0.5) < 0.01)
+    if (std::abs(frac - 0.5) < 0.03)
       EXPECT_LE(std::abs(got - exact), 0.51) << what << " at " << x << "," << y;
     else
       EXPECT_EQ(got, int(std::lround(exact))) << what << " at " << x << "," << y;
