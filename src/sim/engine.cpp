@@ -27,7 +27,8 @@ bool finite(const Vec3& x) {
 
 // ------------------------------------------------------------------- engine
 
-Engine::Engine(const SimConfig& config, const ParticleState& initial, double start_time)
+Engine::Engine(const SimConfig& config, const ParticleState& initial, double start_time,
+               NeighbourIndices indices)
     : config_(config),
       kin_(config.pan),
       bounds_(kin_, config.material, config.approximations,
@@ -41,7 +42,7 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
       neighbour_distance2_(std::pow(config.engine.neighbour_shell * config.material.sigma, 2)),
       capacity_(static_cast<std::uint32_t>(
           std::clamp<long>(config.engine.neighbour_capacity, 1, kOverflow - 1))),
-      wide_(config.engine.wide_neighbour_indices || needsWideIndices(initial.position.size())) {
+      wide_(indices == NeighbourIndices::Wide || needsWideIndices(initial.position.size())) {
   const std::size_t n = initial.position.size();
   if (n == 0) throw Error("engine: no particles");
   if (!(config.engine.neighbour_shell > 1))
@@ -62,7 +63,7 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
     state_[i] = {initial.position[i], now_, initial.velocity[i], -kInf};
     spin_[i] = spin ? initial.spin[i] : Vec3(Vec3::Zero());
   }
-  events_.assign(n, Event{-1, 0, EventKind::Recheck});
+  events_.assign(n, Event::of(EventKind::Recheck, -1, 0));
   count_.assign(n, 0);
   storm_.assign(n, StormWindow{});
   if (config.engine.reference_queue) reference_ = std::make_unique<ReferenceQueue>();
@@ -78,7 +79,6 @@ void Engine::buildCells() {
   const std::size_t n = state_.size();
   head_.assign(grid_.cellCount(), -1);
   next_.assign(n, -1);
-  prev_.assign(n, -1);
   cell_.assign(n, -1);
   shell_centre_.assign(n, Vec3::Zero());
   near_.assign(n, 0);
@@ -95,7 +95,7 @@ void Engine::buildCells() {
     setShell(i);
   }
   for (std::uint32_t i = 0; i < n; ++i)
-    forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
+    forEachInNeighbourCells(shellCell(i), [&](std::uint32_t j) {
       if (j > i && mayTouch(shell_centre_[i], shell_centre_[j])) {
         addNeighbour(i, j);
         addNeighbour(j, i);
@@ -163,19 +163,16 @@ void Engine::removeNeighbourIn(Index* lists, std::uint32_t i, std::uint32_t j) {
 
 void Engine::cellInsert(std::uint32_t i, int cell) {
   cell_[i] = cell;
-  prev_[i] = -1;
   next_[i] = head_[cell];
-  if (head_[cell] >= 0) prev_[head_[cell]] = static_cast<std::int32_t>(i);
   head_[cell] = static_cast<std::int32_t>(i);
 }
 
-void Engine::cellRemove(std::uint32_t i) {
-  if (prev_[i] >= 0)
-    next_[prev_[i]] = next_[i];
-  else
-    head_[cell_[i]] = next_[i];
-  if (next_[i] >= 0) prev_[next_[i]] = prev_[i];
-  cell_[i] = -1;
+void Engine::cellRemove(std::uint32_t i, int cell) {
+  // The lists hold a particle or two (cells of about 1.5 sigma): a walk
+  // costs less than the 4 bytes a particle of a back link.
+  std::int32_t* link = &head_[cell];
+  while (*link != static_cast<std::int32_t>(i)) link = &next_[*link];
+  *link = next_[i];
 }
 
 const PanPose& Engine::poseNow() {
@@ -313,7 +310,7 @@ void Engine::predict(std::uint32_t i) {
       for (std::uint32_t j = 0; j < state_.size(); ++j)
         if (j != i) consider(j);
     } else if (neighbour_count_[i] == kOverflow) {
-      forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
+      forEachInNeighbourCells(shellCell(i), [&](std::uint32_t j) {
         if (j != i) consider(j);
       });
     } else {
@@ -348,7 +345,7 @@ void Engine::predict(std::uint32_t i) {
     }
   }
 
-  events_[i] = {best.partner, best.partner_count, best.kind};
+  events_[i] = Event::of(best.kind, best.partner, best.partner_count);
   queueUpdate(i, best.time);
 }
 
@@ -381,7 +378,7 @@ void Engine::advanceTo(double t) {
       // in a prediction, not something to paper over.
       if (te < now_ - 1e-12 * std::max(1.0, std::abs(now_)))
         throw PhysicsError(FailureKind::Time, i, now_,
-                           std::string("time went backwards: ") + eventKindName(events_[i].kind) +
+                           std::string("time went backwards: ") + eventKindName(events_[i].kind()) +
                                " event of particle " + std::to_string(i) + " at t = " + fmt(te) +
                                " s, after t = " + fmt(now_) + " s");
     } else {
@@ -394,9 +391,9 @@ void Engine::advanceTo(double t) {
 
 void Engine::processEvent(std::uint32_t i) {
   const Event ev = events_[i];
-  switch (ev.kind) {
+  switch (ev.kind()) {
     case EventKind::Pair: {
-      const auto j = static_cast<std::uint32_t>(ev.partner);
+      const auto j = static_cast<std::uint32_t>(ev.partner_or_kind);
       if (count_[j] != ev.partner_count) {  // partner moved on: stale prediction
         ++counts_.stale;
         predict(i);
@@ -526,10 +523,11 @@ void Engine::rebuildShell(std::uint32_t i) {
 template <class Index>
 void Engine::rebuildShellIn(Index* lists, std::uint32_t i) {
   advanceParticle(i, now_);
+  const int old_cell = shellCell(i);
   // Leave the old neighbours' lists (all of them are within reach of the old
   // cell when this list overflowed).
   if (neighbour_count_[i] == kOverflow) {
-    forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
+    forEachInNeighbourCells(old_cell, [&](std::uint32_t j) {
       if (j != i) removeNeighbourIn(lists, j, i);
     });
   } else {
@@ -539,8 +537,8 @@ void Engine::rebuildShellIn(Index* lists, std::uint32_t i) {
   }
   neighbour_count_[i] = 0;
   const int cell = cellOf(i, state_[i].r);
-  if (cell != cell_[i]) {
-    cellRemove(i);
+  if (cell != old_cell) {
+    cellRemove(i, old_cell);
     cellInsert(i, cell);
   }
   setShell(i);
@@ -680,13 +678,25 @@ void Engine::validateAll() const {
                          "particle " + std::to_string(i) +
                              " is outside its neighbour shell at t = " + fmt(now_) +
                              " s (engine bug: a missed shell exit)");
-    int c[3];
-    if (!grid_.locate(shell_centre_[i], c) || grid_.index(c[0], c[1], c[2]) != cell_[i])
-      throw PhysicsError(FailureKind::Grid, i, now_,
-                         "particle " + std::to_string(i) +
-                             " is filed in the wrong grid cell at t = " + fmt(now_) +
-                             " s (engine bug)");
   }
+  // Each particle is filed once, in the cell of its shell centre.
+  std::size_t filed = 0;
+  for (int cell = 0; cell < static_cast<int>(head_.size()); ++cell)
+    for (std::int32_t j = head_[cell]; j >= 0; j = next_[j], ++filed) {
+      int c[3];
+      const auto uj = static_cast<std::uint32_t>(j);
+      if (filed >= state_.size() || !grid_.locate(shell_centre_[uj], c) ||
+          grid_.index(c[0], c[1], c[2]) != cell || cell_[uj] != cell)
+        throw PhysicsError(FailureKind::Grid, uj, now_,
+                           "particle " + std::to_string(uj) +
+                               " is filed in the wrong grid cell at t = " + fmt(now_) +
+                               " s (engine bug)");
+    }
+  if (filed != state_.size())
+    throw PhysicsError(FailureKind::Grid, -1, now_,
+                       std::to_string(filed) + " of " + std::to_string(state_.size()) +
+                           " particles are filed in the grid at t = " + fmt(now_) +
+                           " s (engine bug)");
   auto listed = [&](std::uint32_t i, std::uint32_t j) {
     if (neighbour_count_[i] == kOverflow) return true;
     return withList(i, [&](const auto* list) {
@@ -694,7 +704,7 @@ void Engine::validateAll() const {
     });
   };
   for (std::uint32_t i = 0; i < state_.size(); ++i) {
-    forEachInNeighbourCells(cell_[i], [&](std::uint32_t j) {
+    forEachInNeighbourCells(shellCell(i), [&](std::uint32_t j) {
       if (j <= i) return;
       const double d = (r[i] - r[j]).norm();
       if (d < sigma - allowed)

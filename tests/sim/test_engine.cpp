@@ -172,8 +172,7 @@ TEST(NeighbourLists, IndexWidthFollowsTheParticleCount) {
   SimConfig c = smallPan(50, 6);
   const ParticleState init = makeRandomBed(c, 0.35, 1);
   EXPECT_FALSE(Engine(c, init).wideNeighbourIndices());
-  c.engine.wide_neighbour_indices = true;
-  EXPECT_TRUE(Engine(c, init).wideNeighbourIndices());
+  EXPECT_TRUE(Engine(c, init, 0, NeighbourIndices::Wide).wideNeighbourIndices());
 }
 
 // The wide lists (as for N > 65535) give the same trajectories to the bit,
@@ -184,9 +183,7 @@ TEST(NeighbourLists, WideIndicesGiveBitIdenticalFrames) {
     c.engine.neighbour_capacity = capacity;
     c.pan.drive_start = 0.01;
     const ParticleState init = makeRandomBed(c, 0.35, 3);
-    SimConfig w = c;
-    w.engine.wide_neighbour_indices = true;
-    Engine a(c, init), b(w, init);
+    Engine a(c, init), b(c, init, 0, NeighbourIndices::Wide);
     ASSERT_FALSE(a.wideNeighbourIndices());
     ASSERT_TRUE(b.wideNeighbourIndices());
     for (double t : {0.01, 0.02, 0.03}) {

@@ -19,10 +19,16 @@
 
 namespace panflow::sim {
 
+// The neighbour lists' index type: chosen from the particle count, or 32-bit
+// whatever the count (for tests of the wide lists on small beds: the
+// trajectories are the same either way).
+enum class NeighbourIndices { Automatic, Wide };
+
 class Engine {
  public:
   // The state is at time `start_time`; the drive starts at config.pan.drive_start.
-  Engine(const SimConfig& config, const ParticleState& initial, double start_time = 0);
+  Engine(const SimConfig& config, const ParticleState& initial, double start_time = 0,
+         NeighbourIndices indices = NeighbourIndices::Automatic);
   ~Engine();
   Engine(const Engine&) = delete;
   Engine& operator=(const Engine&) = delete;
@@ -44,7 +50,7 @@ class Engine {
   // Number of boundary-root iterations so far (cost diagnostics).
   std::uint64_t rootIterations() const { return root_iterations_; }
   // Whether the neighbour lists hold 32-bit indices: for more particles than
-  // 16 bits can name, or when config.engine.wide_neighbour_indices asks.
+  // 16 bits can name, or when built with NeighbourIndices::Wide.
   static bool needsWideIndices(std::size_t particles) { return particles > 65535; }
   bool wideNeighbourIndices() const { return wide_; }
 
@@ -59,11 +65,18 @@ class Engine {
     Vec3 v;
     double last_collision;  // TC model
   };
-  // A particle's pending event; its time is kept by the queue alone.
+  // A particle's pending event; its time is kept by the queue alone. A pair
+  // event holds the other particle (>= 0), any other kind k holds ~k (< 0):
+  // 8 bytes instead of 12 with a kind of its own.
   struct Event {
-    std::int32_t partner;  // pair: the other particle
-    std::uint32_t partner_count;
-    EventKind kind;
+    std::int32_t partner_or_kind;
+    std::uint32_t partner_count;  // pair: the partner's collision count when predicted
+    static Event of(EventKind kind, std::int32_t partner, std::uint32_t partner_count) {
+      return {kind == EventKind::Pair ? partner : ~static_cast<std::int32_t>(kind), partner_count};
+    }
+    EventKind kind() const {
+      return partner_or_kind >= 0 ? EventKind::Pair : static_cast<EventKind>(~partner_or_kind);
+    }
   };
 
   void buildCells();
@@ -93,7 +106,7 @@ class Engine {
   const PanPose& poseNow();
   int cellOf(std::uint32_t i, const Vec3& r) const;
   void cellInsert(std::uint32_t i, int cell);
-  void cellRemove(std::uint32_t i);
+  void cellRemove(std::uint32_t i, int cell);
   template <class Visit>
   void forEachInNeighbourCells(int cell, Visit&& visit) const;
   // Calls use(list) with a pointer to particle i's neighbour slots, of
@@ -132,8 +145,13 @@ class Engine {
   std::vector<std::uint32_t> neighbours32_;
   std::vector<std::uint8_t> neighbour_count_;
   static constexpr std::uint8_t kOverflow = 255;
-  // Grid of shell centres (doubly linked lists per cell), changed only at rebuilds.
-  std::vector<std::int32_t> cell_, next_, prev_, head_;
+  // Grid of shell centres (singly linked lists per cell, newest first),
+  // changed only at rebuilds: leaving a cell walks its short list instead of
+  // keeping a back link (4 bytes a particle). The cell of each particle is
+  // kept: finding it again from the shell centre cost 0.8 % of case (a)'s
+  // instructions (docs/benchmarks.md).
+  std::vector<std::int32_t> cell_, next_, head_;
+  int shellCell(std::uint32_t i) const { return cell_[i]; }
   // The calendar queue, called directly (no virtual call per event); the
   // reference queue replaces it when config.engine.reference_queue is set.
   CalendarQueue calendar_;

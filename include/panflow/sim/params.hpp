@@ -111,9 +111,6 @@ struct EngineOptions {
   // Predict pairs against every particle instead of the cell grid's
   // neighbours; O(N^2), for testing the grid.
   bool all_pairs = false;
-  // Keep 32-bit neighbour indices even when 16 bits name every particle; for
-  // testing the wide lists on small beds (the same trajectories either way).
-  bool wide_neighbour_indices = false;
   // Hand out the bottom collisions with each frame (model.md M5 pressure).
   bool record_bottom_hits = false;
 };
