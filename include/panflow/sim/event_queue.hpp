@@ -161,8 +161,11 @@ class CalendarQueue final : public EventQueue {
     width_ = std::max(width_, 1e-300);  // keeps 1 / w finite
     inverse_width_ = 1 / width_;
     origin_ = count ? lo : 0.0;
+    // Half a bucket per particle or more (a power of two): the ring head is
+    // 2-4 bytes a particle instead of 8-15 with two buckets or more, for
+    // 0.2-0.4 % more instructions in the scans (docs/benchmarks.md).
     std::size_t buckets = 16;
-    while (buckets < 2 * time_.size()) buckets *= 2;
+    while (2 * buckets < time_.size()) buckets *= 2;
     next_.assign(end_ + 1 + buckets, end_);
     prev_.assign(end_ + 1, end_);
     bucket_mask_ = buckets - 1;
