@@ -45,12 +45,17 @@ std::string avErr(int err) {
 
 // libavformat treats "name:" prefixes as protocols; force the file protocol
 // so that any local path (even one with a colon) means that file.
-std::string fileUrl(const std::string& path) { return "file:" + path; }
+std::string fileUrl(const std::string& path) {
+  return "file:" + path;
+}
 
-constexpr std::array<std::string_view, 10> kPresets = {"ultrafast", "superfast", "veryfast", "faster", "fast",
-                                                       "medium",    "slow",      "slower",   "veryslow", "placebo"};
+constexpr std::array<std::string_view, 10> kPresets = {
+    "ultrafast", "superfast", "veryfast", "faster",   "fast",
+    "medium",    "slow",      "slower",   "veryslow", "placebo"};
 
-std::string nameOr(const char* name) { return name ? name : "unknown"; }
+std::string nameOr(const char* name) {
+  return name ? name : "unknown";
+}
 
 }  // namespace
 
@@ -63,12 +68,14 @@ void checkVideoSize(int width, int height) {
   if (width % 2 != 0 || height % 2 != 0)
     throw Error("video size " + got +
                 " is not allowed: H.264 yuv420p needs an even width and height (e.g. " +
-                std::to_string(width + width % 2) + "x" + std::to_string(height + height % 2) + ")");
+                std::to_string(width + width % 2) + "x" + std::to_string(height + height % 2) +
+                ")");
 }
 
 FrameRate frameRateForFps(double fps) {
   if (!std::isfinite(fps) || fps <= 0 || fps > 1000)
-    throw Error("video frame rate " + std::to_string(fps) + " is out of range: it must be in (0, 1000] fps");
+    throw Error("video frame rate " + std::to_string(fps) +
+                " is out of range: it must be in (0, 1000] fps");
   for (int k : {24, 30, 48, 60, 120, 240}) {
     if (std::abs(fps - k * 1000.0 / 1001.0) < 0.005) return {k * 1000, 1001};
   }
@@ -91,7 +98,9 @@ namespace {
 // coefficients fit the 16-bit lanes of SSE2's multiply-add (their rounding
 // error is below 0.02 levels).
 constexpr int kFractionBits = 15;
-constexpr int fixedPoint(double c) { return int(c * (1 << kFractionBits) + (c < 0 ? -0.5 : 0.5)); }
+constexpr int fixedPoint(double c) {
+  return int(c * (1 << kFractionBits) + (c < 0 ? -0.5 : 0.5));
+}
 constexpr double kKr = 0.2126, kKb = 0.0722, kKg = 1 - kKr - kKb;
 constexpr double kLumaScale = 219.0 / 255.0, kChromaScale = 224.0 / 255.0;
 constexpr int kYr = fixedPoint(kKr * kLumaScale), kYg = fixedPoint(kKg * kLumaScale),
@@ -252,7 +261,9 @@ struct VideoEncoder::Impl {
 VideoEncoder::VideoEncoder(const std::string& path, int width, int height, double fps, int crf,
                            const std::string& preset, const std::string& x264_params) {
   quietLibav();
-  auto bad = [&](const std::string& why) { return Error("cannot write video " + path + ": " + why); };
+  auto bad = [&](const std::string& why) {
+    return Error("cannot write video " + path + ": " + why);
+  };
   if (path.empty()) throw Error("cannot write video: empty path");
   try {
     checkVideoSize(width, height);
@@ -265,12 +276,14 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
   } catch (const Error& e) {
     throw bad(e.what());
   }
-  if (crf < 0 || crf > 51) throw bad("crf " + std::to_string(crf) + " is not in 0..51 (lower is better quality)");
+  if (crf < 0 || crf > 51)
+    throw bad("crf " + std::to_string(crf) + " is not in 0..51 (lower is better quality)");
   bool preset_ok = false;
   for (auto p : kPresets) preset_ok = preset_ok || p == preset;
   if (!preset_ok)
-    throw bad("unknown x264 preset \"" + preset +
-              "\" (valid: ultrafast superfast veryfast faster fast medium slow slower veryslow placebo)");
+    throw bad(
+        "unknown x264 preset \"" + preset +
+        "\" (valid: ultrafast superfast veryfast faster fast medium slow slower veryslow placebo)");
 
   const AVCodec* codec = avcodec_find_encoder_by_name("libx264");
   if (!codec) throw bad("this libavcodec has no libx264 encoder");
@@ -304,8 +317,10 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
   c->color_trc = AVCOL_TRC_BT709;
   c->chroma_sample_location = AVCHROMA_LOC_CENTER;  // rgbaToYuv420's 2x2 means
   if (m->fmt->oformat->flags & AVFMT_GLOBALHEADER) c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-  if ((r = av_opt_set(c->priv_data, "preset", preset.c_str(), 0)) < 0) m->fail("cannot set preset " + preset, r);
-  if ((r = av_opt_set(c->priv_data, "crf", std::to_string(crf).c_str(), 0)) < 0) m->fail("cannot set crf", r);
+  if ((r = av_opt_set(c->priv_data, "preset", preset.c_str(), 0)) < 0)
+    m->fail("cannot set preset " + preset, r);
+  if ((r = av_opt_set(c->priv_data, "crf", std::to_string(crf).c_str(), 0)) < 0)
+    m->fail("cannot set crf", r);
   // No lookahead and no B-frames: x264 holds every frame of its lookahead
   // and B-frame window (about 6 MB each at 1280x720, frames and half-pixel
   // planes), which was the largest share of a run's memory. Measured on a
@@ -313,7 +328,8 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
   // 241 -> 186 MB; at the same crf the file is 22 % larger and 0.7 dB better
   // (luma PSNR against a lossless encoding), at equal PSNR about 10 % larger.
   c->max_b_frames = 0;
-  if ((r = av_opt_set_int(c->priv_data, "rc-lookahead", 0, 0)) < 0) m->fail("cannot set rc-lookahead", r);
+  if ((r = av_opt_set_int(c->priv_data, "rc-lookahead", 0, 0)) < 0)
+    m->fail("cannot set rc-lookahead", r);
   // x264's own threads: the cores beyond the two that the engine and the
   // renderer of a run keep busy (the encoder already has a thread of its
   // own). On two cores that is one: extra frame threads would only take
@@ -326,7 +342,8 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, doubl
     m->fail("cannot set the x264 parameters \"" + x264_params + "\"", r);
   if ((r = avcodec_open2(c, codec, nullptr)) < 0) m->fail("cannot open the libx264 encoder", r);
 
-  if ((r = avcodec_parameters_from_context(m->stream->codecpar, c)) < 0) m->fail("cannot set stream parameters", r);
+  if ((r = avcodec_parameters_from_context(m->stream->codecpar, c)) < 0)
+    m->fail("cannot set stream parameters", r);
   m->stream->time_base = c->time_base;  // a hint; the muxer picks its own (read back below)
   m->stream->avg_frame_rate = c->framerate;
   m->stream->r_frame_rate = c->framerate;
@@ -359,13 +376,15 @@ VideoEncoder::~VideoEncoder() = default;
 
 void VideoEncoder::add(const Image& image) {
   Impl& m = *impl_;
-  if (m.finished) throw Error("cannot add a frame to video " + m.path + ": finish() was already called");
-  if (m.failed) throw Error("cannot add a frame to video " + m.path + ": the encoder failed earlier");
+  if (m.finished)
+    throw Error("cannot add a frame to video " + m.path + ": finish() was already called");
+  if (m.failed)
+    throw Error("cannot add a frame to video " + m.path + ": the encoder failed earlier");
   if (image.width != m.width || image.height != m.height ||
       image.pixels.size() != std::size_t(image.width) * image.height * 4)
-    throw Error("cannot add a frame to video " + m.path + ": frame is " + std::to_string(image.width) + "x" +
-                std::to_string(image.height) + ", the video is " + std::to_string(m.width) + "x" +
-                std::to_string(m.height));
+    throw Error("cannot add a frame to video " + m.path + ": frame is " +
+                std::to_string(image.width) + "x" + std::to_string(image.height) +
+                ", the video is " + std::to_string(m.width) + "x" + std::to_string(m.height));
   int r = av_frame_make_writable(m.frame);
   if (r < 0) m.fail("cannot get a writable frame", r);
   // Our own conversion rather than sws_scale: a third of the instructions of
@@ -402,12 +421,24 @@ void VideoEncoder::finish() {
   m.finished = true;
 }
 
-const std::string& VideoEncoder::path() const { return impl_->path; }
-int VideoEncoder::width() const { return impl_->width; }
-int VideoEncoder::height() const { return impl_->height; }
-FrameRate VideoEncoder::frameRate() const { return impl_->rate; }
-long VideoEncoder::frameCount() const { return impl_->frames; }
-bool VideoEncoder::finished() const { return impl_->finished; }
+const std::string& VideoEncoder::path() const {
+  return impl_->path;
+}
+int VideoEncoder::width() const {
+  return impl_->width;
+}
+int VideoEncoder::height() const {
+  return impl_->height;
+}
+FrameRate VideoEncoder::frameRate() const {
+  return impl_->rate;
+}
+long VideoEncoder::frameCount() const {
+  return impl_->frames;
+}
+bool VideoEncoder::finished() const {
+  return impl_->finished;
+}
 
 // ---- decoder -------------------------------------------------------------------
 
@@ -480,18 +511,21 @@ VideoDecoder::VideoDecoder(const std::string& path) {
   const std::string url = fileUrl(path);
   int r = avformat_open_input(&m->fmt, url.c_str(), nullptr, nullptr);
   if (r < 0) m->fail("cannot open", r);
-  if ((r = avformat_find_stream_info(m->fmt, nullptr)) < 0) m->fail("cannot read the stream information", r);
+  if ((r = avformat_find_stream_info(m->fmt, nullptr)) < 0)
+    m->fail("cannot read the stream information", r);
   const AVCodec* codec = nullptr;
   r = av_find_best_stream(m->fmt, AVMEDIA_TYPE_VIDEO, -1, -1, &codec, 0);
   if (r == AVERROR_STREAM_NOT_FOUND) m->fail("the file has no video stream", 0);
-  if (r == AVERROR_DECODER_NOT_FOUND || (r >= 0 && !codec)) m->fail("no decoder for the video stream", 0);
+  if (r == AVERROR_DECODER_NOT_FOUND || (r >= 0 && !codec))
+    m->fail("no decoder for the video stream", 0);
   if (r < 0) m->fail("cannot find the video stream", r);
   m->stream = m->fmt->streams[r];
   m->ctx = avcodec_alloc_context3(codec);
   m->frame = av_frame_alloc();
   m->pkt = av_packet_alloc();
   if (!m->ctx || !m->frame || !m->pkt) m->fail("out of memory", AVERROR(ENOMEM));
-  if ((r = avcodec_parameters_to_context(m->ctx, m->stream->codecpar)) < 0) m->fail("bad stream parameters", r);
+  if ((r = avcodec_parameters_to_context(m->ctx, m->stream->codecpar)) < 0)
+    m->fail("bad stream parameters", r);
   m->ctx->thread_count = 0;  // automatic
   if ((r = avcodec_open2(m->ctx, codec, nullptr)) < 0) m->fail("cannot open the decoder", r);
   impl_ = std::move(m);
@@ -499,8 +533,12 @@ VideoDecoder::VideoDecoder(const std::string& path) {
 
 VideoDecoder::~VideoDecoder() = default;
 
-int VideoDecoder::width() const { return impl_->stream->codecpar->width; }
-int VideoDecoder::height() const { return impl_->stream->codecpar->height; }
+int VideoDecoder::width() const {
+  return impl_->stream->codecpar->width;
+}
+int VideoDecoder::height() const {
+  return impl_->stream->codecpar->height;
+}
 
 double VideoDecoder::fps() const {
   AVRational q = impl_->stream->avg_frame_rate;
@@ -510,13 +548,16 @@ double VideoDecoder::fps() const {
 
 double VideoDecoder::duration() const {
   const AVStream* s = impl_->stream;
-  if (s->duration != AV_NOPTS_VALUE && s->duration > 0) return double(s->duration) * av_q2d(s->time_base);
+  if (s->duration != AV_NOPTS_VALUE && s->duration > 0)
+    return double(s->duration) * av_q2d(s->time_base);
   if (impl_->fmt->duration != AV_NOPTS_VALUE && impl_->fmt->duration > 0)
     return double(impl_->fmt->duration) / AV_TIME_BASE;
   return 0.0;
 }
 
-std::string VideoDecoder::codec() const { return nameOr(avcodec_get_name(impl_->stream->codecpar->codec_id)); }
+std::string VideoDecoder::codec() const {
+  return nameOr(avcodec_get_name(impl_->stream->codecpar->codec_id));
+}
 
 std::string VideoDecoder::pixelFormat() const {
   return nameOr(av_get_pix_fmt_name(static_cast<AVPixelFormat>(impl_->stream->codecpar->format)));
@@ -524,8 +565,10 @@ std::string VideoDecoder::pixelFormat() const {
 
 VideoColour VideoDecoder::colour() const {
   const AVCodecParameters* p = impl_->stream->codecpar;
-  return {nameOr(av_color_space_name(p->color_space)), nameOr(av_color_primaries_name(p->color_primaries)),
-          nameOr(av_color_transfer_name(p->color_trc)), nameOr(av_color_range_name(p->color_range))};
+  return {nameOr(av_color_space_name(p->color_space)),
+          nameOr(av_color_primaries_name(p->color_primaries)),
+          nameOr(av_color_transfer_name(p->color_trc)),
+          nameOr(av_color_range_name(p->color_range))};
 }
 
 bool VideoDecoder::read(Image& out) {
@@ -533,22 +576,35 @@ bool VideoDecoder::read(Image& out) {
   if (!m.next()) return false;
   const AVFrame* f = m.frame;
   const auto src_fmt = static_cast<AVPixelFormat>(f->format);
-  m.sws = sws_getCachedContext(m.sws, f->width, f->height, src_fmt, f->width, f->height, AV_PIX_FMT_RGBA,
-                               SWS_BILINEAR | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, nullptr, nullptr, nullptr);
-  if (!m.sws) m.fail("cannot create a converter from " + nameOr(av_get_pix_fmt_name(src_fmt)) + " to RGBA", 0);
+  m.sws = sws_getCachedContext(
+      m.sws, f->width, f->height, src_fmt, f->width, f->height, AV_PIX_FMT_RGBA,
+      SWS_BILINEAR | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, nullptr, nullptr, nullptr);
+  if (!m.sws)
+    m.fail("cannot create a converter from " + nameOr(av_get_pix_fmt_name(src_fmt)) + " to RGBA",
+           0);
   int space = SWS_CS_DEFAULT;  // BT.601 when untagged
   switch (f->colorspace) {
-    case AVCOL_SPC_BT709: space = SWS_CS_ITU709; break;
-    case AVCOL_SPC_FCC: space = SWS_CS_FCC; break;
-    case AVCOL_SPC_SMPTE240M: space = SWS_CS_SMPTE240M; break;
+    case AVCOL_SPC_BT709:
+      space = SWS_CS_ITU709;
+      break;
+    case AVCOL_SPC_FCC:
+      space = SWS_CS_FCC;
+      break;
+    case AVCOL_SPC_SMPTE240M:
+      space = SWS_CS_SMPTE240M;
+      break;
     case AVCOL_SPC_BT2020_NCL:
-    case AVCOL_SPC_BT2020_CL: space = SWS_CS_BT2020; break;
-    default: break;
+    case AVCOL_SPC_BT2020_CL:
+      space = SWS_CS_BT2020;
+      break;
+    default:
+      break;
   }
   const int* coeffs = sws_getCoefficients(space);
   const int src_range = f->color_range == AVCOL_RANGE_JPEG ? 1 : 0;
   sws_setColorspaceDetails(m.sws, coeffs, src_range, coeffs, 1, 0, 1 << 16, 1 << 16);
-  if (out.width != f->width || out.height != f->height || out.pixels.size() != std::size_t(f->width) * f->height * 4)
+  if (out.width != f->width || out.height != f->height ||
+      out.pixels.size() != std::size_t(f->width) * f->height * 4)
     out = Image(f->width, f->height);
   std::uint8_t* dst[1] = {out.pixels.data()};
   const int dst_stride[1] = {f->width * 4};
@@ -561,12 +617,13 @@ bool VideoDecoder::readLuma(std::vector<std::uint8_t>& y) {
   if (!m.next()) return false;
   const AVFrame* f = m.frame;
   const AVPixFmtDescriptor* d = av_pix_fmt_desc_get(static_cast<AVPixelFormat>(f->format));
-  if (!d || (d->flags & (AV_PIX_FMT_FLAG_RGB | AV_PIX_FMT_FLAG_PAL)) || d->comp[0].depth != 8 || d->comp[0].step != 1)
+  if (!d || (d->flags & (AV_PIX_FMT_FLAG_RGB | AV_PIX_FMT_FLAG_PAL)) || d->comp[0].depth != 8 ||
+      d->comp[0].step != 1)
     m.fail("readLuma needs an 8-bit planar YUV stream, not " + nameOr(d ? d->name : nullptr), 0);
   y.resize(std::size_t(f->width) * f->height);
   for (int row = 0; row < f->height; ++row)
-    std::memcpy(y.data() + std::size_t(row) * f->width, f->data[0] + std::ptrdiff_t(row) * f->linesize[0],
-                std::size_t(f->width));
+    std::memcpy(y.data() + std::size_t(row) * f->width,
+                f->data[0] + std::ptrdiff_t(row) * f->linesize[0], std::size_t(f->width));
   return true;
 }
 
@@ -576,6 +633,8 @@ long VideoDecoder::countFrames() {
   return impl_->frames;
 }
 
-long VideoDecoder::framesRead() const { return impl_->frames; }
+long VideoDecoder::framesRead() const {
+  return impl_->frames;
+}
 
 }  // namespace panflow::io

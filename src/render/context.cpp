@@ -23,7 +23,9 @@
 // objects made by OSMesaMakeCurrent) past OSMesaDestroyContext, even when the
 // context is released first: not ours to free, so LeakSanitizer is told to
 // ignore allocations made inside libOSMesa (in every binary that renders).
-extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libOSMesa.so\n";
+}
 #endif
 
 namespace panflow::render {
@@ -38,9 +40,9 @@ void load(const GlContext& context) {
   static bool loaded = false;
   std::lock_guard<std::mutex> lock(mutex);
   if (loaded) return;
-#define PANFLOW_GL_LOAD(type, fn)                                                           \
-  fn = reinterpret_cast<type>(context.procAddress("gl" #fn));                               \
-  if (!fn)                                                                                  \
+#define PANFLOW_GL_LOAD(type, fn)                                                            \
+  fn = reinterpret_cast<type>(context.procAddress("gl" #fn));                                \
+  if (!fn)                                                                                   \
     throw Error("OpenGL function gl" #fn " is not available from " + context.description() + \
                 " (the renderer needs OpenGL 3.3 core)");
   PANFLOW_GL_FUNCTIONS(PANFLOW_GL_LOAD)
@@ -123,7 +125,9 @@ GLenum stageOf(const std::string& name) {
   if (ends(".vert.glsl") || ends(".vert")) return GL_VERTEX_SHADER;
   if (ends(".frag.glsl") || ends(".frag")) return GL_FRAGMENT_SHADER;
   if (ends(".geom.glsl") || ends(".geom")) return GL_GEOMETRY_SHADER;
-  throw Error("shader " + name + ": cannot tell the stage from the name (expected *.vert.glsl, *.frag.glsl or *.geom.glsl)");
+  throw Error(
+      "shader " + name +
+      ": cannot tell the stage from the name (expected *.vert.glsl, *.frag.glsl or *.geom.glsl)");
 }
 
 }  // namespace
@@ -131,16 +135,26 @@ GLenum stageOf(const std::string& name) {
 OsMesaContext::OsMesaContext() {
   prepareProcess();
   for (int version : {45, 33}) {
-    const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
-                           OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                           OSMESA_CONTEXT_MAJOR_VERSION, version / 10,
-                           OSMESA_CONTEXT_MINOR_VERSION, version % 10, 0};
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           0,
+                           OSMESA_STENCIL_BITS,
+                           0,
+                           OSMESA_PROFILE,
+                           OSMESA_CORE_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           version / 10,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           version % 10,
+                           0};
     context_ = osMesa().createContextAttribs(attribs, nullptr);
     if (context_) break;
   }
   if (!context_)
-    throw Error("OSMesa could not create an OpenGL 4.5 or 3.3 core-profile context "
-                "(is libosmesa6 from Mesa >= 20 installed?)");
+    throw Error(
+        "OSMesa could not create an OpenGL 4.5 or 3.3 core-profile context "
+        "(is libosmesa6 from Mesa >= 20 installed?)");
   makeCurrent();
   gl::load(*this);
   description_ = "OSMesa: " + glString(GL_VERSION) + ", " + glString(GL_RENDERER);
@@ -167,12 +181,15 @@ void* OsMesaContext::procAddress(const char* name) const {
   return reinterpret_cast<void*>(osMesa().getProcAddress(name));
 }
 
-std::unique_ptr<GlContext> createHeadlessContext() { return std::make_unique<OsMesaContext>(); }
+std::unique_ptr<GlContext> createHeadlessContext() {
+  return std::make_unique<OsMesaContext>();
+}
 
 unsigned compileShader(const std::string& file_name, const std::string& source) {
   const GLenum stage = stageOf(file_name);
   const GLuint shader = gl::CreateShader(stage);
-  if (!shader) throw Error("shader " + file_name + ": glCreateShader failed (no current GL context?)");
+  if (!shader)
+    throw Error("shader " + file_name + ": glCreateShader failed (no current GL context?)");
   const char* text = source.c_str();
   gl::ShaderSource(shader, 1, &text, nullptr);
   gl::CompileShader(shader);
@@ -215,7 +232,8 @@ unsigned linkProgram(const std::string& vertex_file, const std::string& vertex_s
     gl::GetProgramInfoLog(program, length, nullptr, log.data());
     gl::DeleteProgram(program);
     while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
-    throw Error("shader program " + vertex_file + " + " + fragment_file + " does not link:\n" + log);
+    throw Error("shader program " + vertex_file + " + " + fragment_file + " does not link:\n" +
+                log);
   }
   return program;
 }
@@ -223,8 +241,10 @@ unsigned linkProgram(const std::string& vertex_file, const std::string& vertex_s
 unsigned linkProgram(const std::string& vertex_file, const std::string& fragment_file) {
   const char* vs = embeddedShader(vertex_file.c_str());
   const char* fs = embeddedShader(fragment_file.c_str());
-  if (!vs) throw Error("shader " + vertex_file + " is not embedded (no shaders/" + vertex_file + ")");
-  if (!fs) throw Error("shader " + fragment_file + " is not embedded (no shaders/" + fragment_file + ")");
+  if (!vs)
+    throw Error("shader " + vertex_file + " is not embedded (no shaders/" + vertex_file + ")");
+  if (!fs)
+    throw Error("shader " + fragment_file + " is not embedded (no shaders/" + fragment_file + ")");
   return linkProgram(vertex_file, vs, fragment_file, fs);
 }
 

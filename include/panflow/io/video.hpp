@@ -49,10 +49,10 @@ FrameRate frameRateForFps(double fps);
 
 // The encoder's colour conversion: 8-bit RGBA (alpha ignored; rows `stride`
 // bytes apart) to limited-range BT.709 YUV 4:2:0 planes, each chroma sample
-// from the mean of its 2x2 pixels (centred siting, tagged so in the stream). Y = 16 + 219 (0.2126 R +
-// 0.7152 G + 0.0722 B) / 255, Cb = 128 + 224 (B - Y') / (1.8556 * 255), Cr =
-// 128 + 224 (R - Y') / (1.5748 * 255) with Y' = 0.2126 R + 0.7152 G +
-// 0.0722 B, rounded to nearest. `width` and `height` must be even.
+// from the mean of its 2x2 pixels (centred siting, tagged so in the stream). Y = 16 + 219 (0.2126 R
+// + 0.7152 G + 0.0722 B) / 255, Cb = 128 + 224 (B - Y') / (1.8556 * 255), Cr = 128 + 224 (R - Y') /
+// (1.5748 * 255) with Y' = 0.2126 R + 0.7152 G + 0.0722 B, rounded to nearest. `width` and `height`
+// must be even.
 struct Yuv420Planes {
   std::uint8_t *y, *u, *v;
   int y_stride, u_stride, v_stride;
