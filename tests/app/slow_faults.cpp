@@ -359,12 +359,13 @@ TEST(Faults, AFullDiskStillLeavesASummary) {
   fs::remove_all(mnt);
 }
 
-// Memory a setting asks for beyond what the process may have (a 600 MB
-// address-space limit; the 1000-sigma pan's cell grid needs more): the error
-// names the keys and values that sized the allocation, not std::bad_alloc.
+// Memory a setting asks for beyond what the process may have (a 400 MB
+// address-space limit: a small run needs about 200 MB of it, the 1000-sigma
+// pan's cell grid more than the rest): the error names the keys and values
+// that sized the allocation, not std::bad_alloc.
 TEST(Faults, OutOfMemoryNamesTheSettingsThatAskedForIt) {
   const fs::path out = freshDir("out_of_memory");
-  const Result r = run(kGuard + "sh -c 'ulimit -v 600000; exec " + kBinary +
+  const Result r = run(kGuard + "sh -c 'ulimit -v 400000; exec " + kBinary +
                        " simulate -q --duration 0.01 --set physics.particles=200 --set "
                        "physics.pan_radius=\\\"1000\\ sigma\\\" --out " +
                        out.string() + "'");
