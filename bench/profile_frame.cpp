@@ -136,17 +136,11 @@ int main(int argc, char** argv) {
     field.add(frame);
     const analysis::VectorField f = field.field();
     const sim::PanPose pose = kin.pose(frame.time);
-    const double sigma = config.material.sigma;
-    const double speed_scale = std::max(config.pan.orbit_radius * kin.omega(), 1e-3);
-    const double lift = kin.bottomOffset() + sigma;
-    for (std::size_t cell = 0; cell < f.grid.size(); ++cell) {
-      if (f.count[cell] == 0) continue;
-      const double x = f.grid.centreX(static_cast<int>(cell % f.grid.nx));
-      const double y = f.grid.centreY(static_cast<int>(cell / f.grid.nx));
-      const Vec3 a(x, y, (lift - pose.normal.x() * x - pose.normal.y() * y) / pose.normal.z());
-      Vec3 v = 0.5 * sim::PanKinematics::velocityAt(pose, a);
+    const double length = analysis::bottomArrowLengthPerSpeed(f, kin, config.pan);
+    for (const auto& anchor : analysis::bottomArrowAnchors(f, kin, pose, config.material.sigma)) {
+      Vec3 v = 0.5 * sim::PanKinematics::velocityAt(pose, anchor.tail);
       v -= v.dot(pose.normal) * pose.normal;
-      scene_arrows.push_back({a, a + v * (2 * f.grid.dx / speed_scale)});
+      scene_arrows.push_back({anchor.tail, anchor.tail + v * length});
     }
   }
   if (!scene_arrows.empty()) {

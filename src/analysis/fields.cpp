@@ -17,7 +17,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void requirePositive(double value, const char* what) {
   if (!(value > 0) || !std::isfinite(value))
-    throw Error(std::string(what) + " must be a positive finite number, got " + std::to_string(value));
+    throw Error(std::string(what) + " must be a positive finite number, got " +
+                std::to_string(value));
 }
 
 // Cells per side for a span of `length` with cells of `cell`: whole cells,
@@ -106,8 +107,8 @@ FieldTable toTable(const VectorField& f) {
   for (int j = 0; j < f.grid.ny; ++j)
     for (int i = 0; i < f.grid.nx; ++i) {
       const std::size_t c = static_cast<std::size_t>(i) + static_cast<std::size_t>(f.grid.nx) * j;
-      t.rows.push_back({f.grid.centreX(i), f.grid.centreY(j), f.u[c], f.v[c],
-                        static_cast<double>(f.count[c])});
+      t.rows.push_back(
+          {f.grid.centreX(i), f.grid.centreY(j), f.u[c], f.v[c], static_cast<double>(f.count[c])});
     }
   return t;
 }
@@ -257,7 +258,8 @@ SlabVelocityField::SlabVelocityField(const sim::PanKinematics& kinematics,
   requirePositive(options.cell, "slab cell size");
   requirePositive(options.thickness, "slab thickness");
   requirePositive(options.half_width, "slab half width");
-  if (!(options.z_max > options.z_min) || !std::isfinite(options.z_min) || !std::isfinite(options.z_max))
+  if (!(options.z_max > options.z_min) || !std::isfinite(options.z_min) ||
+      !std::isfinite(options.z_max))
     throw Error("slab z range must have z_max > z_min, got [" + std::to_string(options.z_min) +
                 ", " + std::to_string(options.z_max) + "]");
   grid_.nx = cellsFor(2 * options.half_width, options.cell);
@@ -318,13 +320,15 @@ PressureAccumulator::PressureAccumulator(const sim::PanKinematics& kinematics,
     : kin_(kinematics), options_(options) {
   period_ = kin_.period();
   if (!(kin_.omega() > 0) || !std::isfinite(period_))
-    throw Error("contact-zone pressure needs a driven pan (frequency > 0): the map turns with omega t");
+    throw Error(
+        "contact-zone pressure needs a driven pan (frequency > 0): the map turns with omega t");
   requirePositive(options.window_fraction, "pressure window fraction");
   if (!(options.revolutions >= 0) || !std::isfinite(options.revolutions))
     throw Error("pressure revolutions must be >= 0 (0: no end), got " +
                 std::to_string(options.revolutions));
   if (options.block_windows < 1)
-    throw Error("pressure block_windows must be >= 1, got " + std::to_string(options.block_windows));
+    throw Error("pressure block_windows must be >= 1, got " +
+                std::to_string(options.block_windows));
   if (!std::isfinite(start_time)) throw Error("pressure start time must be finite");
   grid_ = FieldGrid::centred(options.half_width, options.cell);
   window_ = options.window_fraction * period_;
@@ -419,7 +423,8 @@ void PressureAccumulator::closeBlock() {
   // duration and area does not move its maximum); lowest index wins ties.
   std::uint32_t best = block_touched_.front();
   for (std::uint32_t c : block_touched_)
-    if (block_impulse_[c] > block_impulse_[best] || (block_impulse_[c] == block_impulse_[best] && c < best))
+    if (block_impulse_[c] > block_impulse_[best] ||
+        (block_impulse_[c] == block_impulse_[best] && c < best))
       best = c;
   const int i = static_cast<int>(best % static_cast<std::uint32_t>(grid_.nx));
   const int j = static_cast<int>(best / static_cast<std::uint32_t>(grid_.nx));
@@ -452,7 +457,8 @@ PressurePeak PressureAccumulator::peak() const {
   PressurePeak p;
   std::ptrdiff_t best = -1;
   for (std::size_t c = 0; c < grid_.size(); ++c)
-    if (hits_[c] > 0 && (best < 0 || impulse_[c] > impulse_[best])) best = static_cast<std::ptrdiff_t>(c);
+    if (hits_[c] > 0 && (best < 0 || impulse_[c] > impulse_[best]))
+      best = static_cast<std::ptrdiff_t>(c);
   const double norm = duration() * grid_.dx * grid_.dy;
   if (best < 0 || !(norm > 0)) {
     p.azimuth = p.radius = p.value = kNaN;
@@ -480,6 +486,28 @@ CircularStats circularStats(std::span<const double> angles, std::span<const doub
     w += wk;
   }
   return statsFromSums(c, s, w, static_cast<long>(angles.size()));
+}
+
+std::vector<BottomArrowAnchor> bottomArrowAnchors(const VectorField& field,
+                                                  const sim::PanKinematics& kinematics,
+                                                  const sim::PanPose& pose, double sigma) {
+  std::vector<BottomArrowAnchor> anchors;
+  const double lift = kinematics.bottomOffset() + sigma;
+  for (std::size_t c = 0; c < field.grid.size(); ++c) {
+    if (field.count[c] == 0) continue;
+    const double x = field.grid.centreX(static_cast<int>(c % field.grid.nx));
+    const double y = field.grid.centreY(static_cast<int>(c / field.grid.nx));
+    // Height of the plane n.r = d + sigma under (x, y).
+    const double z = (lift - pose.normal.x() * x - pose.normal.y() * y) / pose.normal.z();
+    anchors.push_back({c, Vec3(x, y, z)});
+  }
+  return anchors;
+}
+
+double bottomArrowLengthPerSpeed(const VectorField& field, const sim::PanKinematics& kinematics,
+                                 const sim::PanParams& pan) {
+  const double speed_scale = std::max(pan.orbit_radius * kinematics.omega(), 1e-3);
+  return 2 * field.grid.dx / speed_scale;
 }
 
 }  // namespace panflow::analysis

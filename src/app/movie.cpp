@@ -252,20 +252,10 @@ class MovieFrames {
     if (!bottom_field_) return arrows;
     bottom_field_->add(frame);
     const analysis::VectorField field = bottom_field_->field();
-    const sim::PanPose pose = kin_.pose(frame.time);
-    const double sigma = config_.material.sigma;
-    const double speed_scale = std::max(config_.pan.orbit_radius * kin_.omega(), 1e-3);
-    const double lift = kin_.bottomOffset() + sigma;
-    for (std::size_t c = 0; c < field.grid.size(); ++c) {
-      if (field.count[c] == 0) continue;
-      const double x = field.grid.centreX(static_cast<int>(c % field.grid.nx));
-      const double y = field.grid.centreY(static_cast<int>(c / field.grid.nx));
-      // Height of the plane n.r = d + sigma under (x, y).
-      const double z = (lift - pose.normal.x() * x - pose.normal.y() * y) / pose.normal.z();
-      const Vec3 a(x, y, z);
-      const Vec3 v(field.u[c], field.v[c], 0);
-      arrows.push_back({a, a + v * (2 * field.grid.dx / speed_scale)});
-    }
+    const double length = analysis::bottomArrowLengthPerSpeed(field, kin_, config_.pan);
+    for (const auto& [c, tail] :
+         analysis::bottomArrowAnchors(field, kin_, kin_.pose(frame.time), config_.material.sigma))
+      arrows.push_back({tail, tail + Vec3(field.u[c], field.v[c], 0) * length});
     return arrows;
   }
 

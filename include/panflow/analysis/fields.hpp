@@ -51,9 +51,9 @@ struct FieldGrid {
 // the cell weighs more. Values are NaN where count == 0.
 struct VectorField {
   FieldGrid grid;
-  std::vector<double> u, v;            // mean components, index i + nx j
-  std::vector<std::int64_t> count;     // samples (particle-frames) per cell
-  long frames = 0;                     // frames in the average
+  std::vector<double> u, v;         // mean components, index i + nx j
+  std::vector<std::int64_t> count;  // samples (particle-frames) per cell
+  long frames = 0;                  // frames in the average
   // Column names for tables: coordinates and components, e.g. x,y,vx,vy.
   std::string x_name = "x", y_name = "y", u_name = "u", v_name = "v";
 };
@@ -124,15 +124,30 @@ enum class PlanCoordinates {
   Pan,
 };
 
+// The bottom-layer arrows of a movie frame (render.overlay = "bottom-arrows"):
+// one per occupied cell of `field`, its tail at the cell centre one sigma
+// above the bottom plane of `pose` (on top of the bottom layer); a velocity
+// v gives the arrow v * length_per_speed, two cells long at the pan's
+// orbital speed A_c omega.
+struct BottomArrowAnchor {
+  std::size_t cell;
+  Vec3 tail;
+};
+std::vector<BottomArrowAnchor> bottomArrowAnchors(const VectorField& field,
+                                                  const sim::PanKinematics& kinematics,
+                                                  const sim::PanPose& pose, double sigma);
+double bottomArrowLengthPerSpeed(const VectorField& field, const sim::PanKinematics& kinematics,
+                                 const sim::PanParams& pan);
+
 struct BottomFieldOptions {
-  double cell = 0.0115;          // column edge [m] (M5: sigma)
-  double half_width = 0.1495;    // grid covers [-half_width, half_width]^2 [m] (R + A_c)
+  double cell = 0.0115;        // column edge [m] (M5: sigma)
+  double half_width = 0.1495;  // grid covers [-half_width, half_width]^2 [m] (R + A_c)
   // A particle is in the layer when its centre height above the bottom plane,
   // n . r - d (d = kinematics.bottomOffset()), is below this [m] (sigma: the
   // layer touching the bottom, whose centres sit at sigma/2).
   double layer_height = 0.0115;
   PlanCoordinates coordinates = PlanCoordinates::Lab;
-  std::size_t window = 0;        // trailing window in frames, 0 = all frames
+  std::size_t window = 0;  // trailing window in frames, 0 = all frames
 
   // cell = layer_height = sigma; half_width = R + A_c (Lab: the pan orbits)
   // or R (Pan).
@@ -178,15 +193,15 @@ enum class SlabOrigin {
 };
 
 struct SlabFieldOptions {
-  double cell = 0.0115;        // cell edge in s and z [m] (sigma)
-  double thickness = 0.0115;   // slab thickness [m] (sigma), centred on the mid-plane
-  double half_width = 0.14375; // s covers [-half_width, half_width] [m] (R)
-  double z_min = -0.0115;      // lab z range of the grid [m]; the bottom at C is z = 0
-  double z_max = 0.138;        // (3 H for the paper's bed)
+  double cell = 0.0115;         // cell edge in s and z [m] (sigma)
+  double thickness = 0.0115;    // slab thickness [m] (sigma), centred on the mid-plane
+  double half_width = 0.14375;  // s covers [-half_width, half_width] [m] (R)
+  double z_min = -0.0115;       // lab z range of the grid [m]; the bottom at C is z = 0
+  double z_max = 0.138;         // (3 H for the paper's bed)
   SlabAzimuth mode = SlabAzimuth::Fixed;
-  double azimuth = 0;          // [rad], see SlabAzimuth
+  double azimuth = 0;  // [rad], see SlabAzimuth
   SlabOrigin origin = SlabOrigin::PanCentre;
-  std::size_t window = 0;      // trailing window in frames, 0 = all frames
+  std::size_t window = 0;  // trailing window in frames, 0 = all frames
 
   // cell = thickness = sigma, half_width = R, z from -sigma to 3 H rounded up
   // to whole cells.
@@ -239,9 +254,9 @@ struct CircularStats {
 };
 
 struct PressureOptions {
-  double cell = 0.0115;          // square edge [m] (sigma)
-  double half_width = 0.14375;   // grid covers [-half_width, half_width]^2 in pan coordinates [m]
-  double window_fraction = 0.05; // window length as a fraction of the pan period
+  double cell = 0.0115;           // square edge [m] (sigma)
+  double half_width = 0.14375;    // grid covers [-half_width, half_width]^2 in pan coordinates [m]
+  double window_fraction = 0.05;  // window length as a fraction of the pan period
   // Averaging length in pan revolutions from the start time: hits in
   // [start, start + revolutions T) are taken, later ones ignored, and
   // complete() turns true once the covered time reaches the end. 0: no end.
@@ -333,8 +348,8 @@ class PressureAccumulator {
   PressureOptions options_;
   FieldGrid grid_;
   double period_, window_, start_, end_, covered_;
-  std::vector<double> impulse_;        // per cell, whole run
-  std::vector<std::int64_t> hits_;     // per cell, whole run
+  std::vector<double> impulse_;     // per cell, whole run
+  std::vector<std::int64_t> hits_;  // per cell, whole run
   double total_impulse_ = 0, grid_impulse_ = 0;
   long accepted_ = 0, ignored_ = 0;
   // Current block.
