@@ -343,49 +343,34 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
 
   gl::GenVertexArrays(1, &g.empty_vao);
   gl::GenBuffers(1, &g.quad_ibo.ibo);
-  gl::GenVertexArrays(1, &g.sphere_vao);
-  gl::GenBuffers(1, &g.sphere_vbo);
-  gl::BindVertexArray(g.sphere_vao);
-  gl::BindBuffer(GL_ARRAY_BUFFER, g.sphere_vbo);
-  gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.quad_ibo.ibo);
-  gl::EnableVertexAttribArray(0);
-  gl::VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(SphereVertex), nullptr);
-  gl::EnableVertexAttribArray(1);
-  gl::VertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(SphereVertex),
-                          reinterpret_cast<const void*>(offsetof(SphereVertex, colour)));
+  // One vertex array per vertex layout, each over its own buffer and the
+  // shared quad indices; attribute k is `size` components at `offset`.
+  auto makeVertexArray = [&g](GLuint& vao, GLuint& vbo) {
+    gl::GenVertexArrays(1, &vao);
+    gl::GenBuffers(1, &vbo);
+    gl::BindVertexArray(vao);
+    gl::BindBuffer(GL_ARRAY_BUFFER, vbo);
+    gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.quad_ibo.ibo);
+  };
+  auto attribute = [](GLuint k, GLint size, GLenum type, std::size_t stride, std::size_t offset) {
+    gl::EnableVertexAttribArray(k);
+    gl::VertexAttribPointer(k, size, type, type == GL_UNSIGNED_BYTE ? GL_TRUE : GL_FALSE,
+                            GLsizei(stride), reinterpret_cast<const void*>(offset));
+  };
+  makeVertexArray(g.sphere_vao, g.sphere_vbo);
+  attribute(0, 4, GL_FLOAT, sizeof(SphereVertex), 0);
+  attribute(1, 4, GL_UNSIGNED_BYTE, sizeof(SphereVertex), offsetof(SphereVertex, colour));
 
-  gl::GenVertexArrays(1, &g.line_vao);
-  gl::GenBuffers(1, &g.line_vbo);
-  gl::BindVertexArray(g.line_vao);
-  gl::BindBuffer(GL_ARRAY_BUFFER, g.line_vbo);
-  gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.quad_ibo.ibo);
-  const auto stride = GLsizei(sizeof(LineVertex));
-  gl::EnableVertexAttribArray(0);
-  gl::VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, stride, nullptr);
-  gl::EnableVertexAttribArray(1);
-  gl::VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, stride,
-                          reinterpret_cast<const void*>(offsetof(LineVertex, p1)));
-  gl::EnableVertexAttribArray(2);
-  gl::VertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride,
-                          reinterpret_cast<const void*>(offsetof(LineVertex, colour)));
-  gl::EnableVertexAttribArray(3);
-  gl::VertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, stride,
-                          reinterpret_cast<const void*>(offsetof(LineVertex, caps)));
+  makeVertexArray(g.line_vao, g.line_vbo);
+  attribute(0, 4, GL_FLOAT, sizeof(LineVertex), 0);
+  attribute(1, 4, GL_FLOAT, sizeof(LineVertex), offsetof(LineVertex, p1));
+  attribute(2, 4, GL_UNSIGNED_BYTE, sizeof(LineVertex), offsetof(LineVertex, colour));
+  attribute(3, 3, GL_FLOAT, sizeof(LineVertex), offsetof(LineVertex, caps));
 
-  gl::GenVertexArrays(1, &g.arrow_vao);
-  gl::GenBuffers(1, &g.arrow_vbo);
-  gl::BindVertexArray(g.arrow_vao);
-  gl::BindBuffer(GL_ARRAY_BUFFER, g.arrow_vbo);
-  gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.quad_ibo.ibo);
-  const auto arrow_stride = GLsizei(sizeof(ArrowVertex));
-  gl::EnableVertexAttribArray(0);
-  gl::VertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, arrow_stride, nullptr);
-  gl::EnableVertexAttribArray(1);
-  gl::VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, arrow_stride,
-                          reinterpret_cast<const void*>(offsetof(ArrowVertex, tip)));
-  gl::EnableVertexAttribArray(2);
-  gl::VertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, arrow_stride,
-                          reinterpret_cast<const void*>(offsetof(ArrowVertex, corner)));
+  makeVertexArray(g.arrow_vao, g.arrow_vbo);
+  attribute(0, 4, GL_FLOAT, sizeof(ArrowVertex), 0);
+  attribute(1, 4, GL_FLOAT, sizeof(ArrowVertex), offsetof(ArrowVertex, tip));
+  attribute(2, 1, GL_FLOAT, sizeof(ArrowVertex), offsetof(ArrowVertex, corner));
   gl::BindVertexArray(0);
 
   // The background gradient does not change from frame to frame: drawn once
