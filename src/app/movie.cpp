@@ -82,23 +82,82 @@ int scaled(double px, double scale, int at_least) {
   return std::max(at_least, static_cast<int>(std::lround(px * scale)));
 }
 
-// Draws the movie's frames in order: the 3D view, overlays, colour bar and
-// text. Lives on one thread (it owns the GL context).
-class MovieFrames {
+// The particle colours of the movie. Without a configured range, colours
+// are scaled by the drive rather than by the first frame (which may be a bed
+// at rest): speeds by the pan's orbital speed A_c omega, heights by the bed
+// depth, spins by A_c omega / (sigma/2).
+render::ParticleColours movieColours(const io::Scene& scene, const sim::SimConfig& config,
+                                     const sim::PanKinematics& kin,
+                                     const analysis::MeasureGeometry& geometry) {
+  render::ParticleColours colours(scene.render, kin);
+  if (scene.render.colour_min < scene.render.colour_max) return colours;
+  const double orbit_speed = config.pan.orbit_radius * kin.omega();
+  if (!(orbit_speed > 0)) return colours;  // static pan: leave it to the first frame
+  using render::ColourMode;
+  switch (scene.render.colour) {
+    case ColourMode::Speed:
+      colours.setRange(0, 1.5 * orbit_speed);
+      break;
+    case ColourMode::Tangential:
+    case ColourMode::Radial:
+      colours.setRange(-orbit_speed, orbit_speed);
+      break;
+    case ColourMode::Height:
+      colours.setRange(0, 2 * geometry.bed_depth);
+      break;
+    case ColourMode::Spin:
+      colours.setRange(0, 2 * orbit_speed / config.material.sigma);
+      break;
+    default:
+      break;
+  }
+  return colours;
+}
+
+// Field overlays average a trailing window of the movie's own frames (about
+// 0.1 s of simulated time, at least 5 frames).
+std::size_t overlayWindow(const render::TimeMap& map, long frame_count) {
+  const double spacing = frame_count > 1 ? map.time(1) - map.time(0) : 1.0;
+  return static_cast<std::size_t>(std::clamp(0.1 / spacing, 5.0, 400.0));
+}
+
+// What drawing one movie frame needs of the simulation, taken from the frame
+// on the engine's thread: the spheres' centres and colours, the overlay's
+// arrows or field, the measures the text shows and the colour key. About 30
+// bytes a particle instead of the frame's 80, so that many frames can wait
+// for the renderer while the engine runs on.
+struct PreparedFrame {
+  sim::Frame spheres;  // time, drive_time and positions only
+  std::vector<Rgba> colours;
+  std::vector<render::SceneArrow> arrows;        // render.overlay = "bottom-arrows"
+  std::optional<analysis::VectorField> section;  // render.overlay = "section"
+  bool has_omega = false;                        // false: the text shows no circulation
+  double omega_t = 0, omega_r = 0;
+  double range_min = 0, range_max = 0;   // the colour bar (fixed on the first frame)
+  std::vector<std::string> band_labels;  // the tracer key (tracer modes)
+};
+
+std::size_t preparedBytes(const PreparedFrame& f) {
+  std::size_t bytes = sizeof(PreparedFrame) + sizeof(Vec3) * f.spheres.position.size() +
+                      sizeof(Rgba) * f.colours.size() +
+                      sizeof(render::SceneArrow) * f.arrows.size();
+  if (f.section) bytes += sizeof(double) * (f.section->u.size() + f.section->v.size());
+  for (const std::string& s : f.band_labels) bytes += sizeof(s) + s.size();
+  return bytes;
+}
+
+// Takes each movie frame from the simulation in order, on the engine's
+// thread (the colours, the overlay's running field averages and the
+// stroboscopic circulation carry state from frame to frame).
+class MovieFramePrep {
  public:
-  MovieFrames(const io::Scene& scene, const sim::SimConfig& config, double t0, double t_end)
+  // `window`: frames averaged by a field overlay (overlayWindow).
+  MovieFramePrep(const io::Scene& scene, const sim::SimConfig& config, std::size_t window)
       : scene_(scene),
         config_(config),
         kin_(config.pan),
         geometry_(analysis::MeasureGeometry::fromConfig(config)),
-        colours_(scene.render, kin_),
-        map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)),
-        frame_count_(movieFrameCount(scene, map_)) {
-    if (!(scene.render.colour_min < scene.render.colour_max)) setPhysicalRange();
-    // Field overlays average a trailing window of the movie's own frames
-    // (about 0.1 s of simulated time, at least 5 frames).
-    const double spacing = frame_count_ > 1 ? map_.time(1) - map_.time(0) : 1.0;
-    const std::size_t window = static_cast<std::size_t>(std::clamp(0.1 / spacing, 5.0, 400.0));
+        colours_(movieColours(scene, config, kin_, geometry_)) {
     if (scene.render.overlay == render::Overlay::BottomArrows) {
       auto o = analysis::BottomFieldOptions::forGeometry(geometry_, config.pan);
       o.window = window;
@@ -108,36 +167,81 @@ class MovieFrames {
       o.window = window;
       section_field_.emplace(kin_, o);
     }
+  }
+
+  PreparedFrame prepare(const sim::Frame& frame) {
+    const render::RenderConfig& rc = scene_.render;
+    PreparedFrame p;
+    p.spheres.time = frame.time;
+    p.spheres.drive_time = frame.drive_time;
+    p.spheres.pan_phase = frame.pan_phase;
+    p.spheres.position = frame.position;
+    p.colours = colours_.colours(frame);
+    p.range_min = colours_.rangeMin();
+    p.range_max = colours_.rangeMax();
+    if (rc.show_colour_bar && render::isTracerMode(colours_.mode()))
+      p.band_labels = colours_.bandLabels(config_.material.sigma);
+    if (bottom_field_) p.arrows = bottomArrows(frame);
+    if (section_field_) {
+      section_field_->add(frame);
+      p.section = section_field_->field();
+    }
+    if (rc.show_text) {
+      // Stroboscopic frames are one period apart: their displacement gives
+      // the period-averaged circulation (M5); otherwise show instantaneous.
+      if (rc.time_mapping == render::TimeMapping::Stroboscopic) {
+        if (auto c = strobe_.add(frame))
+          p.has_omega = true, p.omega_t = c->omega_t, p.omega_r = c->omega_r;
+      } else {
+        const auto m = analysis::measure(frame, geometry_, kin_);
+        p.has_omega = true, p.omega_t = m.omega_t, p.omega_r = m.omega_r;
+      }
+    }
+    return p;
+  }
+
+ private:
+  // Bottom-layer arrows in the 3D view: from each cell centre, one sigma
+  // above the bottom plane (on top of the bottom layer), along the mean
+  // velocity; two cells long at the pan's orbital speed. The renderer hides
+  // them behind the particles above the bottom layer.
+  std::vector<render::SceneArrow> bottomArrows(const sim::Frame& frame) {
+    std::vector<render::SceneArrow> arrows;
+    bottom_field_->add(frame);
+    const analysis::VectorField field = bottom_field_->field();
+    const double length = analysis::bottomArrowLengthPerSpeed(field, kin_, config_.pan);
+    for (const auto& [c, tail] :
+         analysis::bottomArrowAnchors(field, kin_, kin_.pose(frame.time), config_.material.sigma))
+      arrows.push_back({tail, tail + Vec3(field.u[c], field.v[c], 0) * length});
+    return arrows;
+  }
+
+  const io::Scene& scene_;
+  sim::SimConfig config_;
+  sim::PanKinematics kin_;
+  analysis::MeasureGeometry geometry_;
+  render::ParticleColours colours_;
+  analysis::PeriodAverager strobe_{geometry_};
+  std::optional<analysis::BottomVelocityField> bottom_field_;
+  std::optional<analysis::SlabVelocityField> section_field_;
+};
+
+// Draws the movie's prepared frames in order: the 3D view, overlays, colour
+// bar and text. Lives on one thread (it owns the GL context).
+class MovieFrames {
+ public:
+  MovieFrames(const io::Scene& scene, const sim::SimConfig& config, double t0, double t_end)
+      : scene_(scene),
+        config_(config),
+        kin_(config.pan),
+        geometry_(analysis::MeasureGeometry::fromConfig(config)),
+        colours_(movieColours(scene, config, kin_, geometry_)),
+        map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)),
+        frame_count_(movieFrameCount(scene, map_)) {
     layOut(t_end - config.pan.drive_start);
     render::RenderConfig rc = scene.render;
     rc.margins = {layout_.left, layout_.top, layout_.right, layout_.bottom};
     renderer_ = std::make_unique<render::Renderer>(rc, config);
-  }
-
-  // Without a configured range, scale colours by the drive rather than by the
-  // first frame (which may be a bed at rest): speeds by the pan's orbital
-  // speed A_c omega, heights by the bed depth, spins by A_c omega / (sigma/2).
-  void setPhysicalRange() {
-    const double orbit_speed = config_.pan.orbit_radius * kin_.omega();
-    if (!(orbit_speed > 0)) return;  // static pan: leave it to the first frame
-    using render::ColourMode;
-    switch (scene_.render.colour) {
-      case ColourMode::Speed:
-        colours_.setRange(0, 1.5 * orbit_speed);
-        break;
-      case ColourMode::Tangential:
-      case ColourMode::Radial:
-        colours_.setRange(-orbit_speed, orbit_speed);
-        break;
-      case ColourMode::Height:
-        colours_.setRange(0, 2 * geometry_.bed_depth);
-        break;
-      case ColourMode::Spin:
-        colours_.setRange(0, 2 * orbit_speed / config_.material.sigma);
-        break;
-      default:
-        break;
-    }
   }
 
   // Renders a bed of the scene's size twice (the first compiles the
@@ -154,38 +258,30 @@ class MovieFrames {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
-  Image draw(const sim::Frame& frame) {
+  Image draw(const PreparedFrame& frame) {
     const render::RenderConfig& rc = scene_.render;
-    const std::vector<Rgba> colours = colours_.colours(frame);
-    figures::Canvas canvas(renderer_->render(frame, colours, bottomArrows(frame)));
-    if (section_field_) drawSectionInset(canvas, frame);
+    figures::Canvas canvas(renderer_->render(frame.spheres, frame.colours, frame.arrows));
+    if (frame.section) drawSectionInset(canvas, *frame.section, frame);
     if (showsColourBar()) {
-      const figures::Rect foot = figures::colourBarFootprint(font_, bar_size_, colours_.rangeMin(),
-                                                             colours_.rangeMax(), colours_.label());
+      const figures::Rect foot = figures::colourBarFootprint(font_, bar_size_, frame.range_min,
+                                                             frame.range_max, colours_.label());
       const figures::Rect bar{layout_.key.right() - foot.right(),
                               layout_.key.y + (layout_.key.h - foot.h) / 2 - foot.y, bar_size_.w,
                               bar_size_.h};
-      figures::drawColourBar(canvas, font_, bar, colours_.mapName(), colours_.rangeMin(),
-                             colours_.rangeMax(), colours_.label());
+      figures::drawColourBar(canvas, font_, bar, colours_.mapName(), frame.range_min,
+                             frame.range_max, colours_.label());
     } else if (showsTracerKey()) {
-      drawTracerLegend(canvas);
+      drawTracerLegend(canvas, frame.band_labels);
     }
-    if (rc.show_rotation) drawRotationArrow(canvas, frame.time);
+    if (rc.show_rotation) drawRotationArrow(canvas, frame.spheres.time);
     if (rc.show_text) {
       figures::FrameTextInfo info = textInfo();
-      info.time = frame.drive_time;
+      info.time = frame.spheres.drive_time;
       info.frame = k_ + 1;
-      // Stroboscopic frames are one period apart: their displacement gives
-      // the period-averaged circulation (M5); otherwise show instantaneous.
-      if (rc.time_mapping == render::TimeMapping::Stroboscopic) {
-        if (auto c = strobe_.add(frame))
-          info.omega_t = c->omega_t, info.omega_r = c->omega_r;
-        else
-          info.extra.clear();
-      } else {
-        const auto m = analysis::measure(frame, geometry_, kin_);
-        info.omega_t = m.omega_t, info.omega_r = m.omega_r;
-      }
+      if (frame.has_omega)
+        info.omega_t = frame.omega_t, info.omega_r = frame.omega_r;
+      else
+        info.extra.clear();
       figures::drawFrameTextIn(canvas, font_, figures::frameTextLines(info), layout_.panel,
                                text_style_);
     }
@@ -233,8 +329,7 @@ class MovieFrames {
 
   // The tracer bands' key in the key column: one swatch per band, the
   // highest values on top, with each band's initial range in sigma.
-  void drawTracerLegend(figures::Canvas& canvas) {
-    const std::vector<std::string> labels = colours_.bandLabels(config_.material.sigma);
+  void drawTracerLegend(figures::Canvas& canvas, const std::vector<std::string>& labels) {
     const std::vector<figures::SwatchLegendEntry> entries = tracerEntries(labels);
     const std::string heading = colours_.bandHeading();
     const figures::Rect size = figures::swatchLegendFootprint(font_, heading, entries, key_style_);
@@ -243,29 +338,13 @@ class MovieFrames {
                               key_style_);
   }
 
-  // Bottom-layer arrows in the 3D view: from each cell centre, one sigma
-  // above the bottom plane (on top of the bottom layer), along the mean
-  // velocity; two cells long at the pan's orbital speed. The renderer hides
-  // them behind the particles above the bottom layer.
-  std::vector<render::SceneArrow> bottomArrows(const sim::Frame& frame) {
-    std::vector<render::SceneArrow> arrows;
-    if (!bottom_field_) return arrows;
-    bottom_field_->add(frame);
-    const analysis::VectorField field = bottom_field_->field();
-    const double length = analysis::bottomArrowLengthPerSpeed(field, kin_, config_.pan);
-    for (const auto& [c, tail] :
-         analysis::bottomArrowAnchors(field, kin_, kin_.pose(frame.time), config_.material.sigma))
-      arrows.push_back({tail, tail + Vec3(field.u[c], field.v[c], 0) * length});
-    return arrows;
-  }
-
   // The vertical section's velocity field as an inset at the lower left,
   // beside the picture. One colour scale per frame: with the speed colouring
   // its arrows take the frame's colour bar (map and range); otherwise they
   // are drawn in one colour. It has no colour bar of its own.
-  void drawSectionInset(figures::Canvas& canvas, const sim::Frame& frame) {
-    section_field_->add(frame);
-    const figures::Canvas inset = sectionFigure(section_field_->field());
+  void drawSectionInset(figures::Canvas& canvas, const analysis::VectorField& field,
+                        const PreparedFrame& frame) {
+    const figures::Canvas inset = sectionFigure(field, frame.range_min, frame.range_max);
     figures::drawCanvasScaled(canvas, inset, layout_.inset);
   }
 
@@ -300,7 +379,8 @@ class MovieFrames {
     return entries;
   }
 
-  figures::Canvas sectionFigure(const analysis::VectorField& field) const {
+  figures::Canvas sectionFigure(const analysis::VectorField& field, double range_min,
+                                double range_max) const {
     figures::FigureInfo info;
     info.sigma = config_.material.sigma;
     info.pan_radius = config_.pan.radius;
@@ -310,8 +390,8 @@ class MovieFrames {
     info.arrows.colour_bar = false;
     if (colours_.mode() == render::ColourMode::Speed && showsColourBar()) {
       info.arrows.map = colours_.mapName();
-      info.arrows.colour_min = colours_.rangeMin();
-      info.arrows.colour_max = colours_.rangeMax();
+      info.arrows.colour_min = range_min;
+      info.arrows.colour_max = range_max;
       info.subtitle = "colour: mean speed on the frame's colour bar";
     } else {
       info.arrows.by_magnitude = false;
@@ -359,10 +439,14 @@ class MovieFrames {
       q.key = figures::swatchLegendFootprint(font_, colours_.bandHeading(), tracerEntries(labels),
                                              key_style_);
     }
-    if (section_field_) {
-      // Drawn at a width its text suits, scaled into its place.
+    if (rc.overlay == render::Overlay::Section) {
+      // Drawn at a width its text suits, scaled into its place: an empty
+      // field of the overlay's shape.
       inset_design_width_ = std::max(440, w * 3 / 10);
-      const figures::Canvas sample = sectionFigure(section_field_->field());
+      const analysis::SlabVelocityField empty(
+          kin_, analysis::SlabFieldOptions::forGeometry(geometry_, config_.pan));
+      const figures::Canvas sample =
+          sectionFigure(empty.field(), colours_.rangeMin(), colours_.rangeMax());
       const int target = std::max(160, w * 3 / 10);
       q.inset = {0, 0, target, sample.height() * target / sample.width()};
     }
@@ -376,9 +460,6 @@ class MovieFrames {
   render::ParticleColours colours_;
   figures::Font font_;
   render::TimeMap map_;
-  analysis::PeriodAverager strobe_{geometry_};
-  std::optional<analysis::BottomVelocityField> bottom_field_;
-  std::optional<analysis::SlabVelocityField> section_field_;
   long k_ = 0, frame_count_ = 0;
   figures::TextPanelStyle text_style_;
   figures::SwatchLegendStyle key_style_;
@@ -388,21 +469,16 @@ class MovieFrames {
   std::unique_ptr<render::Renderer> renderer_;  // after the layout: it fits the pan beside it
 };
 
-// Bytes of a frame held in the queue to the renderer.
-std::size_t frameBytes(const sim::Frame& f) {
-  return sizeof(sim::Frame) +
-         sizeof(Vec3) * (f.position.size() + f.velocity.size() + f.spin.size()) +
-         sizeof(sim::BottomHit) * f.bottom_hits.size();
-}
-
-// Frames waiting for the renderer: up to 2 MiB (13 frames of the default
-// scene, 1-2 at N = 15000); images waiting for the encoder: 1. The engine
-// runs ahead by that much and then waits. Longer queues would not end the run
-// sooner: the movie's frames come in a burst (the movie window), so the run
-// ends when the renderer has drawn the burst, however far ahead the engine
-// got; they only held more memory (8 MiB and 2 images: about 5 MB more at
-// the peak of the default scene's run, docs/benchmarks.md).
-constexpr std::size_t kFrameQueueBytes = std::size_t(2) << 20;
+// Prepared frames waiting for the renderer: up to 24 MiB (the whole movie
+// window of the default scene, 300 frames of 61 kB; about 57 frames at N =
+// 15000); images waiting for the encoder: 1. The movie's frames come in a
+// burst (the movie window), which the engine simulates several times faster
+// than they are drawn: with room for the burst the engine runs on to the
+// end of the run beside the renderer instead of waiting for it, and the
+// renderer then has both cores (docs/benchmarks.md, "A movie window's
+// frames queued whole"). The queue fills after the shaders are compiled and
+// the libraries paged out, below the run's earlier peak.
+constexpr std::size_t kFrameQueueBytes = std::size_t(24) << 20;
 constexpr std::size_t kImageQueueLength = 1;
 
 // The movie sink of a run. Pipelined: consume() copies the frame into a
@@ -417,7 +493,8 @@ class MovieSink final : public FrameSink {
         map_(makeTimeMap(scene.render, config.pan.drive_start,
                          sim::PanKinematics(config.pan).period(), t0, t_end)),
         frame_count_(movieFrameCount(scene, map_)),
-        out_dir_(out_dir) {
+        out_dir_(out_dir),
+        prep_(scene, config, overlayWindow(map_, frame_count_)) {
     if (scene.render.movie && frame_count_ > 0)
       encoder_ = std::make_unique<io::VideoEncoder>(
           (std::filesystem::path(out_dir) / "movie.mp4").string(), scene.render.width,
@@ -435,7 +512,7 @@ class MovieSink final : public FrameSink {
         // run's peak; the movie is the same).
         pageOutLibraries();
       };
-      return Pipeline::FirstStage([this, frames](sim::Frame& frame) {
+      return Pipeline::FirstStage([this, frames](PreparedFrame& frame) {
         const auto start = Clock::now();
         Image image = frames->draw(frame);
         addBusy(render_busy_ns_, start);
@@ -457,11 +534,13 @@ class MovieSink final : public FrameSink {
   void consume(const sim::Frame& frame) override {
     ++k_;
     if (pipeline_) {
-      pipeline_->push(frame, frameBytes(frame));
+      PreparedFrame prepared = prep_.prepare(frame);
+      const std::size_t bytes = preparedBytes(prepared);
+      pipeline_->push(std::move(prepared), bytes);
       return;
     }
     const auto start = Clock::now();
-    Image image = frames_->draw(frame);
+    Image image = frames_->draw(prep_.prepare(frame));
     addBusy(render_busy_ns_, start);
     encode(image);
   }
@@ -493,7 +572,7 @@ class MovieSink final : public FrameSink {
 
  private:
   using Clock = std::chrono::steady_clock;
-  using Pipeline = TwoStagePipeline<sim::Frame, Image>;
+  using Pipeline = TwoStagePipeline<PreparedFrame, Image>;
 
   static void addBusy(std::atomic<long long>& total, Clock::time_point start) {
     total += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
@@ -511,6 +590,7 @@ class MovieSink final : public FrameSink {
   render::TimeMap map_;
   long frame_count_;
   std::string out_dir_;
+  MovieFramePrep prep_;                        // the engine's thread
   std::unique_ptr<io::VideoEncoder> encoder_;  // used by the encoding stage only
   std::unique_ptr<MovieFrames> frames_;        // serial only
   Image last_;                                 // the poster

@@ -32,13 +32,31 @@ std::vector<panflow::Image> decodeAll(const fs::path& movie) {
   return frames;
 }
 
-TEST(MoviePipeline, SameFramesAndPosterAsTheSerialRun) {
-  const fs::path serial = freshDir("movie_serial"), pipelined = freshDir("movie_pipelined");
-  const Result a = run(std::string(PANFLOW_BINARY) + " run" + kSmallMovie + " --serial --out " +
-                       serial.string());
+// The frames are prepared on the engine's thread (colours, the overlays'
+// running field averages, the measures in the text) and drawn on another:
+// each overlay and a colour mode with state of its own (the tracer bands
+// fixed on the first frame) against the serial run.
+struct MovieCase {
+  const char* name;
+  const char* settings;
+};
+
+void PrintTo(const MovieCase& c, std::ostream* os) {
+  *os << c.name;
+}
+
+class MoviePipeline : public ::testing::TestWithParam<MovieCase> {};
+
+TEST_P(MoviePipeline, SameFramesAndPosterAsTheSerialRun) {
+  const std::string name = GetParam().name;
+  const std::string movie = kSmallMovie + GetParam().settings;
+  const fs::path serial = freshDir("movie_serial_" + name),
+                 pipelined = freshDir("movie_pipelined_" + name);
+  const Result a =
+      run(std::string(PANFLOW_BINARY) + " run" + movie + " --serial --out " + serial.string());
   ASSERT_EQ(a.status, 0) << a.output;
   const Result b =
-      run(std::string(PANFLOW_BINARY) + " run" + kSmallMovie + " --out " + pipelined.string());
+      run(std::string(PANFLOW_BINARY) + " run" + movie + " --out " + pipelined.string());
   ASSERT_EQ(b.status, 0) << b.output;
 
   const std::vector<panflow::Image> fa = decodeAll(serial / "movie.mp4");
@@ -65,7 +83,16 @@ TEST(MoviePipeline, SameFramesAndPosterAsTheSerialRun) {
   fs::remove_all(pipelined);
 }
 
-TEST(MoviePipeline, InterruptedRunLeavesNoMovie) {
+INSTANTIATE_TEST_SUITE_P(
+    Overlays, MoviePipeline,
+    ::testing::Values(MovieCase{"plain", ""},
+                      MovieCase{"bottom_arrows", " --set 'render.overlay=\"bottom-arrows\"'"},
+                      MovieCase{"section_tracers",
+                                " --set 'render.overlay=\"section\"'"
+                                " --set 'render.colour=\"tracer-height\"'"}),
+    [](const ::testing::TestParamInfo<MovieCase>& info) { return std::string(info.param.name); });
+
+TEST(MoviePipelineInterrupt, InterruptedRunLeavesNoMovie) {
   const fs::path out = freshDir("movie_interrupted");
   fs::create_directories(out);
   const pid_t pid = fork();
