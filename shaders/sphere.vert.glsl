@@ -4,7 +4,7 @@
 // square as four vertices carrying the same sphere and a corner number, drawn
 // as two indexed triangles (not instanced: llvmpipe runs an instanced draw as
 // one pipeline pass per instance, ~10 us each). The square holds the
-// sphere's silhouette plus a 1-pixel margin for the analytic edge. A sprite
+// sphere's silhouette plus the half pixel of the analytic edge. A sprite
 // is one primitive: llvmpipe sets it up once and shades the 4x4 blocks along
 // a quad's diagonal once instead of once per triangle.
 //
@@ -32,6 +32,7 @@ uniform int u_ortho;      // 1: orthographic projection
 uniform int u_quads;      // 1: four corners per sphere, 0: a point sprite
 uniform float u_pixel;    // perspective: pixel size per unit distance; ortho: pixel size [m]
 uniform vec2 u_viewport;  // width, height in pixels
+uniform float u_margin;   // pixels around the kept ellipse (see Renderer::drawSpheres)
 uniform vec3 u_light;     // view space, towards the key light
 uniform vec3 u_up_view;   // lab +z in view space (hemisphere ambient)
 
@@ -76,8 +77,13 @@ void main() {
   vec2 px_v = (toWindow(c + ev) - toWindow(c - ev)) / (2.0 * extent);
   v_to_q = inverse(mat2(px_u, px_v));
   v_centre = toWindow(c);
-  float half_side = extent * max(length(vec2(px_u.x, px_v.x)), length(vec2(px_u.y, px_v.y)));
   v_edge = s / px;
+  // The square bounds the ellipse of the pixels sphere.frag.glsl keeps,
+  // |q| < 1 + 0.5 / v_edge (the silhouette and half a pixel): its half
+  // widths are that radius times the rows of (px_u px_v), plus u_margin.
+  float half_side =
+      (1.0 + 0.5 / v_edge) * max(length(vec2(px_u.x, px_v.x)), length(vec2(px_u.y, px_v.y))) +
+      u_margin;
   v_colour = a_colour.rgb * a_colour.rgb;
   mat3 to_local = transpose(mat3(u, v, w));
   v_light = to_local * u_light;

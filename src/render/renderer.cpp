@@ -899,6 +899,13 @@ void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
   gl::Uniform2f(uniformOf(g.sphere_prog, "u_viewport"), float(config_.width),
                 float(config_.height));
   gl::Uniform1i(uniformOf(g.sphere_prog, "u_quads"), quads ? 1 : 0);
+  // The square's margin around the pixels the fragment shader keeps: an
+  // eighth of a pixel for the rounding of q and of the rasterizer's sub-pixel
+  // grid; multisampled, half a pixel more, so that every sample of a kept
+  // pixel is inside the square (a fragment's colour goes to its covered
+  // samples). A whole pixel around the silhouette, as before, cost 2-3 % more
+  // instructions per frame (docs/benchmarks.md).
+  gl::Uniform1f(uniformOf(g.sphere_prog, "u_margin"), samples_ > 1 ? 0.625f : 0.125f);
   gl::Enable(GL_PROGRAM_POINT_SIZE);
   gl::BindVertexArray(g.sphere_vao);
   gl::BindBuffer(GL_ARRAY_BUFFER, g.sphere_vbo);

@@ -146,6 +146,41 @@ TEST(Renderer, SphereAtProjectedCentreWithAnalyticRadius) {
   }
 }
 
+// The square drawn for a sphere holds all of its antialiased edge, wherever
+// the sphere falls within a pixel: seen from above (orthographic, so the
+// silhouette is a circle of the analytic radius R), every pixel whose centre
+// is within R + 0.3 pixels of the sphere's centre (edge coverage 0.2 or more)
+// shows the sphere.
+TEST(Renderer, SphereSquareHoldsTheWholeEdge) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  Renderer r(configFor(CameraPreset::Top), sim, sharedContext());
+  const sim::PanPose pose = r.kinematics().pose(kTime);
+  sim::Frame empty;
+  empty.time = kTime;
+  const Image reference = r.render(empty, {});
+  // 25 positions a little over a tenth of a pixel apart in x and y.
+  for (int k = 0; k < 25; ++k) {
+    sim::Frame f = empty;
+    const Vec3 p = r.kinematics().toLab(
+        pose, Vec3((0.013 * (k % 5)) * sigma, (0.011 * (k / 5)) * sigma, 0.5 * sigma));
+    f.position = {p};
+    const Image image = r.render(f, {Rgba{220, 30, 30, 255}});
+    const Eigen::Vector2d c = r.project(p, kTime);
+    const double radius = r.projectedRadius(p, r.particleRadius(), kTime), reach = radius + 0.3;
+    ASSERT_GT(radius, 4);
+    int inside = 0, missing = 0;
+    for (int y = int(std::floor(c.y() - reach)); y <= int(std::ceil(c.y() + reach)); ++y)
+      for (int x = int(std::floor(c.x() - reach)); x <= int(std::ceil(c.x() + reach)); ++x) {
+        if ((Eigen::Vector2d(x + 0.5, y + 0.5) - c).norm() >= reach) continue;
+        ++inside;
+        if (colourDistance(image.at(x, y), reference.at(x, y)) == 0) ++missing;
+      }
+    EXPECT_GT(inside, 50);
+    EXPECT_EQ(missing, 0) << "at " << c.x() << ", " << c.y() << " radius " << radius;
+  }
+}
+
 // A sphere whose centre is just outside the frame still shows its visible
 // part (GL drops a point sprite whose centre is outside, so such a frame is
 // drawn with four corners per sphere), and the other spheres look the same
