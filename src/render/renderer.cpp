@@ -850,13 +850,16 @@ void Renderer::drawPanBottom(const FrameView& v) {
 
 // Spheres, back to front (painter's order), blended with their analytic edge
 // coverage. Measured on llvmpipe (instructions per frame, callgrind, 720p),
-// this single pass beats drawing front to back with early depth rejection
-// plus a second pass for the blended edges: 443 vs 459 M for 2175 spheres,
-// 893 vs 1014 M for 15000 (with a ray-casting shader; the local-frame shader
-// of sphere.frag.glsl then took 2175 to 342 M): rasterizing every quad twice
-// costs more than shading hidden fragments. Each quad writes its centre's
-// depth (for the glass and the rims drawn after); for the depth test against
-// the pan see below.
+// this single pass beats drawing the interiors front to back with early
+// depth rejection, then the blended edges back to front against them: with
+// the hidden spheres left out and point sprites, 151.5 vs 179.3 M for 2175
+// spheres, 298.8 vs 386.5 M for 15000 (docs/benchmarks.md): llvmpipe's work
+// per 4x4 block (rasterizing, interpolating, blending the whole block) stays
+// when its fragments fail the depth test, so a second rasterization of every
+// square costs more than the shading it saves; the view depth of the test
+// also orders touching neighbours off the view axis unlike the painter's
+// distance. Each square writes its centre's depth (for the glass and the rims
+// drawn after); for the depth test against the pan see below.
 void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
                            const std::vector<Rgba>& particle_colours) {
   Gl& g = *gl_;
