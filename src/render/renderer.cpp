@@ -853,9 +853,9 @@ void Renderer::drawPanBottom(const FrameView& v) {
 // this single pass beats drawing the interiors front to back with early
 // depth rejection, then the blended edges back to front against them: with
 // the hidden spheres left out and point sprites, 151.5 vs 179.3 M for 2175
-// spheres, 298.8 vs 386.5 M for 15000 (docs/benchmarks.md): llvmpipe's work
-// per 4x4 block (rasterizing, interpolating, blending the whole block) stays
-// when its fragments fail the depth test, so a second rasterization of every
+// spheres, 298.8 vs 386.5 M for 15000 (docs/benchmarks.md): llvmpipe still
+// rasterizes every 4x4 block whose fragments fail the depth test, and blends
+// a whole block as soon as one pixel is left, so a second pass over every
 // square costs more than the shading it saves; the view depth of the test
 // also orders touching neighbours off the view axis unlike the painter's
 // distance. Each square writes its centre's depth (for the glass and the rims
