@@ -935,6 +935,54 @@ void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
   gl::DepthFunc(GL_LESS);
 }
 
+namespace {
+
+// The opaque mask of dropHiddenSpheres holds 0 or 1 per pixel; its spans are
+// a few dozen pixels, tested and set eight at a time (the last eight
+// overlapping) instead of by calls to memchr and memset.
+constexpr std::uint64_t kAllOpaque = 0x0101010101010101u;
+
+// Whether any of the n >= 1 bytes from p is 0.
+bool anyClear(const std::uint8_t* p, std::size_t n) {
+  std::uint64_t word;
+  if (n < 8) {
+    std::uint32_t half;
+    if (n < 4) {
+      for (std::size_t i = 0; i < n; ++i)
+        if (p[i] == 0) return true;
+      return false;
+    }
+    std::memcpy(&half, p, 4);
+    const bool first = half != std::uint32_t(kAllOpaque);
+    std::memcpy(&half, p + n - 4, 4);
+    return first || half != std::uint32_t(kAllOpaque);
+  }
+  for (std::size_t i = 0; i + 8 <= n; i += 8) {
+    std::memcpy(&word, p + i, 8);
+    if (word != kAllOpaque) return true;
+  }
+  std::memcpy(&word, p + n - 8, 8);
+  return word != kAllOpaque;
+}
+
+// Sets the n >= 1 bytes from p to 1.
+void setAll(std::uint8_t* p, std::size_t n) {
+  if (n < 8) {
+    if (n < 4) {
+      for (std::size_t i = 0; i < n; ++i) p[i] = 1;
+      return;
+    }
+    const auto half = std::uint32_t(kAllOpaque);
+    std::memcpy(p, &half, 4);
+    std::memcpy(p + n - 4, &half, 4);
+    return;
+  }
+  for (std::size_t i = 0; i + 8 <= n; i += 8) std::memcpy(p + i, &kAllOpaque, 8);
+  std::memcpy(p + n - 8, &kAllOpaque, 8);
+}
+
+}  // namespace
+
 // Drops from g.keys (farthest first) the spheres that no pixel of the frame
 // shows: every fragment one would draw (where sphere.frag.glsl does not
 // discard it) is drawn over, later in the painter's order, by a fragment of
@@ -1011,7 +1059,7 @@ void Renderer::dropHiddenSpheres(const FrameView& v, const sim::Frame& frame) {
       x0 = std::max(x0, x_lo), x1 = std::min(x1, x_hi - 1);
       if (x0 > x1) continue;
       const std::uint8_t* row = g.opaque.data() + std::size_t(y) * std::size_t(w);
-      shows = std::memchr(row + x0, 0, std::size_t(x1 - x0 + 1)) != nullptr;
+      shows = anyClear(row + x0, std::size_t(x1 - x0 + 1));
     }
     // A sphere wholly outside the picture has no fragment either.
     if (!shows) {
@@ -1024,8 +1072,7 @@ void Renderer::dropHiddenSpheres(const FrameView& v, const sim::Frame& frame) {
       if (!span(y, opaque, x0, x1)) continue;
       x0 = std::max(x0, x_lo), x1 = std::min(x1, x_hi - 1);
       if (x0 <= x1)
-        std::memset(g.opaque.data() + std::size_t(y) * std::size_t(w) + x0, 1,
-                    std::size_t(x1 - x0 + 1));
+        setAll(g.opaque.data() + std::size_t(y) * std::size_t(w) + x0, std::size_t(x1 - x0 + 1));
     }
   }
   if (kept == g.keys.size()) return;
