@@ -27,19 +27,25 @@ Circulation circulation(const std::vector<Vec3>& position, const std::vector<Vec
   Circulation c;
   const std::size_t n = position.size();
   if (n == 0) return c;
+  // Per particle, with d its distance from the axis, t = z x r/d its
+  // tangent and a = r - (ring point below it) its offset from the ring:
+  //   omega_t term  v.t / d           = (x v_y - y v_x) / d^2,
+  //   omega_r term  v.(t x a) / |a|^2 = (dz (x v_x + y v_y) / d - (d - r_o) v_z)
+  //                                     / ((d - r_o)^2 + dz^2),   dz = z - h_o:
+  // one square root and two divisions instead of hypot, a norm and five
+  // divisions (docs/benchmarks.md, "The circulation measure").
   double sum_t = 0, sum_r = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& r = position[i];
     const Vec3& v = velocity[i];
-    const double d = std::hypot(r.x(), r.y());
-    if (d < 1e-12) continue;  // on the axis: no direction; contributes nothing
-    const Vec3 radial(r.x() / d, r.y() / d, 0);
-    const Vec3 tangent(-radial.y(), radial.x(), 0);  // z x r_hat
-    sum_t += v.dot(tangent) / d;
-    const Vec3 a = r - (Vec3(0, 0, geo.ring_height) + geo.ring_radius * radial);
-    const double an = a.norm();
-    if (an < 1e-12) continue;
-    sum_r += v.dot(tangent.cross(a / an)) / an;
+    const double d2 = r.x() * r.x() + r.y() * r.y();
+    if (d2 < 1e-24) continue;  // on the axis: no direction; contributes nothing
+    const double d = std::sqrt(d2), inv_d = 1 / d;
+    sum_t += (r.x() * v.y() - r.y() * v.x()) * (inv_d * inv_d);
+    const double out = d - geo.ring_radius, dz = r.z() - geo.ring_height;
+    const double a2 = out * out + dz * dz;
+    if (a2 < 1e-24) continue;
+    sum_r += (dz * (r.x() * v.x() + r.y() * v.y()) * inv_d - out * v.z()) / a2;
   }
   c.omega_t = sum_t / n;
   c.omega_r = sum_r / n;
