@@ -260,7 +260,10 @@ class MovieFrames {
 
   Image draw(const PreparedFrame& frame) {
     const render::RenderConfig& rc = scene_.render;
-    figures::Canvas canvas(renderer_->render(frame.spheres, frame.colours, frame.arrows));
+    // One pixel layout from the read-back through the overlay to the encoder:
+    // Cairo's own (docs/benchmarks.md), so no frame-sized conversion.
+    figures::Canvas canvas(
+        renderer_->render(frame.spheres, frame.colours, frame.arrows, PixelLayout::Bgra));
     if (frame.section) drawSectionInset(canvas, *frame.section, frame);
     if (showsColourBar()) {
       const figures::Rect foot = figures::colourBarFootprint(font_, bar_size_, frame.range_min,
@@ -285,7 +288,7 @@ class MovieFrames {
       figures::drawFrameTextIn(canvas, font_, figures::frameTextLines(info), layout_.panel,
                                text_style_);
     }
-    Image image = canvas.image();
+    Image image = canvas.take();
     ++k_;
     return image;
   }

@@ -64,14 +64,16 @@ void prepare(cairo_t* cr) {
 // A row of opaque pixels (every row of a rendered movie frame) needs no
 // multiply or divide between straight and premultiplied colour
 // ((v * 255 + 127) / 255 == v): such rows take a loop without branches, which
-// the compiler vectorises; the bytes are the same.
-// The word swap below holds on a little-endian machine; elsewhere every row
+// the compiler vectorises, or no loop at all; the bytes are the same.
+// The word order below holds on a little-endian machine; elsewhere every row
 // takes the general per-byte conversion (same bytes, slower).
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-constexpr bool kWordSwapHolds = true;
+constexpr bool kWordsAreBgra = true;
 #else
-constexpr bool kWordSwapHolds = false;
+constexpr bool kWordsAreBgra = false;
 #endif
+// The layout take() hands back: Cairo's own bytes where a layout matches them.
+constexpr PixelLayout kCairoLayout = kWordsAreBgra ? PixelLayout::Bgra : PixelLayout::Rgba;
 
 // On a little-endian machine the bytes R, G, B, A read as one word and Cairo's
 // opaque ARGB32 word differ by the places of red and blue alone.
@@ -85,10 +87,69 @@ bool opaqueWords(const std::uint32_t* row, int n) {
   return (all & 0xff000000u) == 0xff000000u;
 }
 
-bool opaqueBytes(const std::uint8_t* rgba, int n) {
+bool opaqueBytes(const std::uint8_t* pixels, int n) {  // alpha is byte 3 in both layouts
   std::uint8_t all = 255;
-  for (int x = 0; x < n; ++x) all &= rgba[4 * x + 3];
+  for (int x = 0; x < n; ++x) all &= pixels[4 * x + 3];
   return all == 255;
+}
+
+// The byte offsets of red and blue in a layout.
+int redAt(PixelLayout layout) {
+  return layout == PixelLayout::Bgra ? 2 : 0;
+}
+int blueAt(PixelLayout layout) {
+  return 2 - redAt(layout);
+}
+
+// One row of straight colours in `layout` to Cairo's premultiplied words;
+// `out` may be `in` (each pixel is read before it is written).
+void toCairoRow(const std::uint8_t* in, PixelLayout layout, int n, std::uint32_t* out) {
+  if (kWordsAreBgra && opaqueBytes(in, n)) {
+    if (layout == PixelLayout::Bgra) {
+      if (static_cast<const void*>(in) != out) std::memcpy(out, in, std::size_t(n) * 4);
+      return;
+    }
+    for (int x = 0; x < n; ++x) {
+      std::uint32_t rgba;
+      std::memcpy(&rgba, in + 4 * x, 4);
+      out[x] = swapRedBlue(rgba);
+    }
+    return;
+  }
+  const int r = redAt(layout), b = blueAt(layout);
+  for (int x = 0; x < n; ++x) {
+    const std::uint8_t* p = in + 4 * x;
+    const unsigned a = p[3];
+    auto pre = [a](unsigned v) { return (v * a + 127) / 255; };
+    out[x] = (std::uint32_t(a) << 24) | (pre(p[r]) << 16) | (pre(p[1]) << 8) | pre(p[b]);
+  }
+}
+
+// One row of Cairo's premultiplied words to straight colours in `layout`;
+// `out` may be `in`.
+void fromCairoRow(const std::uint32_t* in, int n, PixelLayout layout, std::uint8_t* out) {
+  if (kWordsAreBgra && opaqueWords(in, n)) {
+    if (layout == PixelLayout::Bgra) {
+      if (static_cast<const void*>(in) != out) std::memcpy(out, in, std::size_t(n) * 4);
+      return;
+    }
+    for (int x = 0; x < n; ++x) {
+      const std::uint32_t rgba = swapRedBlue(in[x]);
+      std::memcpy(out + 4 * x, &rgba, 4);
+    }
+    return;
+  }
+  const int r = redAt(layout), b = blueAt(layout);
+  for (int x = 0; x < n; ++x) {
+    const std::uint32_t p = in[x];
+    const unsigned a = p >> 24;
+    auto un = [a](unsigned v) {
+      return static_cast<std::uint8_t>(a == 0 ? 0 : std::min(255u, (v * 255 + a / 2) / a));
+    };
+    std::uint8_t* q = out + 4 * x;
+    q[r] = un((p >> 16) & 255), q[1] = un((p >> 8) & 255), q[b] = un(p & 255),
+    q[3] = std::uint8_t(a);
+  }
 }
 
 // Cairo's ARGB32 (premultiplied, native-endian words) to straight RGBA bytes.
@@ -100,54 +161,29 @@ Image imageOf(cairo_surface_t* surface) {
   Image image;
   image.width = w, image.height = h;
   image.pixels.resize(std::size_t(w) * h * 4);
-  for (int y = 0; y < h; ++y) {
-    const auto* row = reinterpret_cast<const std::uint32_t*>(data + std::size_t(y) * stride);
-    std::uint8_t* out = image.pixels.data() + std::size_t(y) * w * 4;
-    if (kWordSwapHolds && opaqueWords(row, w)) {
-      for (int x = 0; x < w; ++x) {
-        const std::uint32_t rgba = swapRedBlue(row[x]);
-        std::memcpy(out + 4 * x, &rgba, 4);
-      }
-      continue;
-    }
-    for (int x = 0; x < w; ++x) {
-      const std::uint32_t p = row[x];
-      const unsigned a = p >> 24;
-      auto un = [a](unsigned v) {
-        return static_cast<std::uint8_t>(a == 0 ? 0 : std::min(255u, (v * 255 + a / 2) / a));
-      };
-      out[4 * x] = un((p >> 16) & 255), out[4 * x + 1] = un((p >> 8) & 255),
-              out[4 * x + 2] = un(p & 255), out[4 * x + 3] = std::uint8_t(a);
-    }
-  }
+  for (int y = 0; y < h; ++y)
+    fromCairoRow(reinterpret_cast<const std::uint32_t*>(data + std::size_t(y) * stride), w,
+                 PixelLayout::Rgba, image.pixels.data() + std::size_t(y) * w * 4);
   return image;
 }
 
-// Straight RGBA bytes to Cairo's premultiplied words.
+// Straight colours (either layout) to Cairo's premultiplied words.
 void copyInto(cairo_surface_t* surface, const Image& image) {
   cairo_surface_flush(surface);
   const int stride = cairo_image_surface_get_stride(surface);
   unsigned char* data = cairo_image_surface_get_data(surface);
   const int w = image.width;
-  for (int y = 0; y < image.height; ++y) {
-    auto* row = reinterpret_cast<std::uint32_t*>(data + std::size_t(y) * stride);
-    const std::uint8_t* in = image.pixels.data() + std::size_t(y) * w * 4;
-    if (kWordSwapHolds && opaqueBytes(in, w)) {
-      for (int x = 0; x < w; ++x) {
-        std::uint32_t rgba;
-        std::memcpy(&rgba, in + 4 * x, 4);
-        row[x] = swapRedBlue(rgba);
-      }
-      continue;
-    }
-    for (int x = 0; x < w; ++x) {
-      const unsigned a = in[4 * x + 3];
-      auto pre = [a](unsigned v) { return (v * a + 127) / 255; };
-      row[x] = (std::uint32_t(a) << 24) | (pre(in[4 * x]) << 16) | (pre(in[4 * x + 1]) << 8) |
-               pre(in[4 * x + 2]);
-    }
-  }
+  for (int y = 0; y < image.height; ++y)
+    toCairoRow(image.pixels.data() + std::size_t(y) * w * 4, image.layout, w,
+               reinterpret_cast<std::uint32_t*>(data + std::size_t(y) * stride));
   cairo_surface_mark_dirty(surface);
+}
+
+void checkPixelCount(const Image& image) {
+  if (image.pixels.size() != std::size_t(image.width) * image.height * 4)
+    throw Error("raster canvas: the image has " + std::to_string(image.pixels.size()) +
+                " bytes, not width * height * 4 = " +
+                std::to_string(std::size_t(image.width) * image.height * 4));
 }
 
 cairo_status_t appendTo(void* closure, const unsigned char* data, unsigned int length) {
@@ -175,9 +211,30 @@ Canvas::Canvas(int width, int height) : width_(width), height_(height) {
 
 Canvas::Canvas(const Image& image) : width_(image.width), height_(image.height), raster_(true) {
   if (width_ <= 0 || height_ <= 0) throw InputError("cannot draw on an empty image");
+  checkPixelCount(image);
   surface_ = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width_, height_);
   checkStatus(cairo_surface_status(surface_), "raster canvas");
   copyInto(surface_, image);
+  cr_ = cairo_create(surface_);
+  prepare(cr_);
+}
+
+Canvas::Canvas(Image&& image) : width_(image.width), height_(image.height), raster_(true) {
+  if (width_ <= 0 || height_ <= 0) throw InputError("cannot draw on an empty image");
+  checkPixelCount(image);
+  const int stride = width_ * 4;  // Cairo's own stride for ARGB32: rows 4-byte aligned
+  if (cairo_format_stride_for_width(CAIRO_FORMAT_ARGB32, width_) != stride)
+    throw Error("raster canvas: Cairo wants another row stride for " + std::to_string(width_) +
+                " pixels");
+  pixels_ = std::move(image);
+  std::uint8_t* data = pixels_.pixels.data();
+  for (int y = 0; y < height_; ++y) {
+    std::uint8_t* row = data + std::size_t(y) * stride;
+    toCairoRow(row, pixels_.layout, width_, reinterpret_cast<std::uint32_t*>(row));
+  }
+  surface_ =
+      cairo_image_surface_create_for_data(data, CAIRO_FORMAT_ARGB32, width_, height_, stride);
+  checkStatus(cairo_surface_status(surface_), "raster canvas");
   cr_ = cairo_create(surface_);
   prepare(cr_);
 }
@@ -193,7 +250,12 @@ Canvas::~Canvas() {
 }
 
 Canvas::Canvas(Canvas&& o) noexcept
-    : width_(o.width_), height_(o.height_), raster_(o.raster_), surface_(o.surface_), cr_(o.cr_) {
+    : width_(o.width_),
+      height_(o.height_),
+      raster_(o.raster_),
+      pixels_(std::move(o.pixels_)),  // the vector's buffer, and so the surface's memory, stays
+      surface_(o.surface_),
+      cr_(o.cr_) {
   o.surface_ = nullptr, o.cr_ = nullptr;
 }
 
@@ -201,6 +263,7 @@ Canvas& Canvas::operator=(Canvas&& o) noexcept {
   if (this != &o) {
     release();
     width_ = o.width_, height_ = o.height_, raster_ = o.raster_;
+    pixels_ = std::move(o.pixels_);
     surface_ = std::exchange(o.surface_, nullptr);
     cr_ = std::exchange(o.cr_, nullptr);
   }
@@ -208,6 +271,7 @@ Canvas& Canvas::operator=(Canvas&& o) noexcept {
 }
 
 Image Canvas::image() const {
+  if (!surface_) throw Error("Canvas::image: the pixels were taken");
   if (raster_) return imageOf(surface_);
   cairo_surface_t* target = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width_, height_);
   cairo_t* cr = cairo_create(target);
@@ -219,8 +283,32 @@ Image Canvas::image() const {
   return out;
 }
 
+Image Canvas::take() {
+  if (!raster_) throw Error("Canvas::take: a recording has no pixels; use image()");
+  if (!surface_) throw Error("Canvas::take: the pixels were already taken");
+  Image out;
+  if (pixels_.pixels.empty()) {  // a copy of a const Image: Cairo owns the memory
+    out = withLayout(imageOf(surface_), kCairoLayout);
+    release();
+  } else {
+    cairo_surface_flush(surface_);
+    release();  // the surface drew on pixels_, which outlives it
+    out = std::move(pixels_);
+    std::uint8_t* data = out.pixels.data();
+    for (int y = 0; y < height_; ++y) {
+      std::uint8_t* row = data + std::size_t(y) * width_ * 4;
+      fromCairoRow(reinterpret_cast<const std::uint32_t*>(row), width_, kCairoLayout, row);
+    }
+    out.layout = kCairoLayout;
+  }
+  pixels_ = Image();
+  width_ = height_ = 0;
+  return out;
+}
+
 Rgba Canvas::pixel(int x, int y) const {
   if (!raster_) throw Error("Canvas::pixel: a recording has no pixels; use image()");
+  if (!surface_) throw Error("Canvas::pixel: the pixels were taken");
   if (x < 0 || y < 0 || x >= width_ || y >= height_)
     throw Error("Canvas::pixel: (" + std::to_string(x) + ", " + std::to_string(y) +
                 ") is outside the canvas");

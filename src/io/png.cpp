@@ -96,12 +96,17 @@ bool writeBody(WriteCtx& c) {
   text[1].text = const_cast<char*>(c.comment.c_str());
   png_set_text(c.png, c.info, text, 2);
   png_write_info(c.png, c.info);
+  // A Bgra image (a movie's last frame, the poster) is converted here, once.
+  const bool bgra = im.layout == PixelLayout::Bgra;
+  if (bgra && !c.rgb) png_set_bgr(c.png);
+  const int red = bgra ? 2 : 0, blue = 2 - red;
   const std::size_t stride = std::size_t(im.width) * 4;
   for (int y = 0; y < im.height; ++y) {
     const std::uint8_t* src = im.pixels.data() + std::size_t(y) * stride;
     if (c.rgb) {
       std::uint8_t* dst = c.row.data();
-      for (int x = 0; x < im.width; ++x, src += 4, dst += 3) dst[0] = src[0], dst[1] = src[1], dst[2] = src[2];
+      for (int x = 0; x < im.width; ++x, src += 4, dst += 3)
+        dst[0] = src[red], dst[1] = src[1], dst[2] = src[blue];
       png_write_row(c.png, c.row.data());
     } else {
       png_write_row(c.png, src);

@@ -136,13 +136,18 @@ std::uint32_t packBytes(__m128i sums, int shift) {
 }
 #endif
 
-void lumaRow(const std::uint8_t* __restrict rgba, int width, std::uint8_t* __restrict y) {
+// The rows' byte order: R, G, B, A (kBgra false) or B, G, R, A (true). The
+// coefficients swap places with the channels, so both give the same values.
+template <bool kBgra>
+void lumaRow(const std::uint8_t* __restrict pixels, int width, std::uint8_t* __restrict y) {
+  constexpr int r = kBgra ? 2 : 0, b = 2 - r;
+  constexpr int c0 = kBgra ? kYb : kYr, c2 = kBgra ? kYr : kYb;
   int x = 0;
 #if defined(__SSE2__)
-  const __m128i coef = _mm_setr_epi16(kYr, kYg, kYb, 0, kYr, kYg, kYb, 0);
+  const __m128i coef = _mm_setr_epi16(c0, kYg, c2, 0, c0, kYg, c2, 0);
   const __m128i offset = _mm_set1_epi32(kYOffset), zero = _mm_setzero_si128();
   for (; x + 4 <= width; x += 4) {
-    const __m128i p = loadRgba(rgba + 4 * x);
+    const __m128i p = loadRgba(pixels + 4 * x);
     const __m128i sums = pairSums(_mm_madd_epi16(_mm_unpacklo_epi8(p, zero), coef),
                                   _mm_madd_epi16(_mm_unpackhi_epi8(p, zero), coef));
     const std::uint32_t bytes = packBytes(_mm_add_epi32(sums, offset), kFractionBits);
@@ -150,18 +155,22 @@ void lumaRow(const std::uint8_t* __restrict rgba, int width, std::uint8_t* __res
   }
 #endif
   for (; x < width; ++x) {
-    const std::uint8_t* p = rgba + 4 * x;
-    y[x] = std::uint8_t((kYr * p[0] + kYg * p[1] + kYb * p[2] + kYOffset) >> kFractionBits);
+    const std::uint8_t* p = pixels + 4 * x;
+    y[x] = std::uint8_t((kYr * p[r] + kYg * p[1] + kYb * p[b] + kYOffset) >> kFractionBits);
   }
 }
 
 // Chroma of one pair of rows: sample x from the 2x2 pixels at columns 2x, 2x + 1.
+template <bool kBgra>
 void chromaRow(const std::uint8_t* __restrict top, const std::uint8_t* __restrict bottom,
                int samples, std::uint8_t* __restrict u, std::uint8_t* __restrict v) {
+  constexpr int r = kBgra ? 2 : 0, b = 2 - r;
+  constexpr int u0 = kBgra ? kUb : kUr, u2 = kBgra ? kUr : kUb;
+  constexpr int v0 = kBgra ? kVb : kVr, v2 = kBgra ? kVr : kVb;
   int x = 0;
 #if defined(__SSE2__)
-  const __m128i ucoef = _mm_setr_epi16(kUr, kUg, kUb, 0, kUr, kUg, kUb, 0);
-  const __m128i vcoef = _mm_setr_epi16(kVr, kVg, kVb, 0, kVr, kVg, kVb, 0);
+  const __m128i ucoef = _mm_setr_epi16(u0, kUg, u2, 0, u0, kUg, u2, 0);
+  const __m128i vcoef = _mm_setr_epi16(v0, kVg, v2, 0, v0, kVg, v2, 0);
   const __m128i offset = _mm_set1_epi32(kChromaOffset), zero = _mm_setzero_si128();
   for (; x + 4 <= samples; x += 4) {  // 8 pixels of each row
     const __m128i t0 = loadRgba(top + 8 * x), t1 = loadRgba(top + 8 * x + 16);
@@ -186,12 +195,27 @@ void chromaRow(const std::uint8_t* __restrict top, const std::uint8_t* __restric
 #endif
   for (; x < samples; ++x) {
     const std::uint8_t* a = top + 8 * x;
-    const std::uint8_t* b = bottom + 8 * x;
-    const int r = a[0] + a[4] + b[0] + b[4];
-    const int g = a[1] + a[5] + b[1] + b[5];
-    const int bl = a[2] + a[6] + b[2] + b[6];
-    u[x] = std::uint8_t((kUr * r + kUg * g + kUb * bl + kChromaOffset) >> (kFractionBits + 2));
-    v[x] = std::uint8_t((kVr * r + kVg * g + kVb * bl + kChromaOffset) >> (kFractionBits + 2));
+    const std::uint8_t* c = bottom + 8 * x;
+    const int red = a[r] + a[4 + r] + c[r] + c[4 + r];
+    const int green = a[1] + a[5] + c[1] + c[5];
+    const int blue = a[b] + a[4 + b] + c[b] + c[4 + b];
+    u[x] =
+        std::uint8_t((kUr * red + kUg * green + kUb * blue + kChromaOffset) >> (kFractionBits + 2));
+    v[x] =
+        std::uint8_t((kVr * red + kVg * green + kVb * blue + kChromaOffset) >> (kFractionBits + 2));
+  }
+}
+
+template <bool kBgra>
+void toYuv420(const std::uint8_t* pixels, int stride, int width, int height,
+              const Yuv420Planes& out) {
+  for (int row = 0; row < height; row += 2) {
+    const std::uint8_t* top = pixels + std::ptrdiff_t(row) * stride;
+    const std::uint8_t* bottom = top + stride;
+    lumaRow<kBgra>(top, width, out.y + std::ptrdiff_t(row) * out.y_stride);
+    lumaRow<kBgra>(bottom, width, out.y + std::ptrdiff_t(row + 1) * out.y_stride);
+    chromaRow<kBgra>(top, bottom, width / 2, out.u + std::ptrdiff_t(row / 2) * out.u_stride,
+                     out.v + std::ptrdiff_t(row / 2) * out.v_stride);
   }
 }
 
@@ -199,14 +223,12 @@ void chromaRow(const std::uint8_t* __restrict top, const std::uint8_t* __restric
 
 void rgbaToYuv420(const std::uint8_t* rgba, int stride, int width, int height,
                   const Yuv420Planes& out) {
-  for (int row = 0; row < height; row += 2) {
-    const std::uint8_t* top = rgba + std::ptrdiff_t(row) * stride;
-    const std::uint8_t* bottom = top + stride;
-    lumaRow(top, width, out.y + std::ptrdiff_t(row) * out.y_stride);
-    lumaRow(bottom, width, out.y + std::ptrdiff_t(row + 1) * out.y_stride);
-    chromaRow(top, bottom, width / 2, out.u + std::ptrdiff_t(row / 2) * out.u_stride,
-              out.v + std::ptrdiff_t(row / 2) * out.v_stride);
-  }
+  toYuv420<false>(rgba, stride, width, height, out);
+}
+
+void bgraToYuv420(const std::uint8_t* bgra, int stride, int width, int height,
+                  const Yuv420Planes& out) {
+  toYuv420<true>(bgra, stride, width, height, out);
 }
 
 // ---- encoder -------------------------------------------------------------------
@@ -389,9 +411,12 @@ void VideoEncoder::add(const Image& image) {
   if (r < 0) m.fail("cannot get a writable frame", r);
   // Our own conversion rather than sws_scale: a third of the instructions of
   // the encoder's thread went to swscale's general scaler (docs/benchmarks.md).
-  rgbaToYuv420(image.pixels.data(), image.width * 4, image.width, image.height,
-               {m.frame->data[0], m.frame->data[1], m.frame->data[2], m.frame->linesize[0],
-                m.frame->linesize[1], m.frame->linesize[2]});
+  const Yuv420Planes planes{m.frame->data[0],     m.frame->data[1],     m.frame->data[2],
+                            m.frame->linesize[0], m.frame->linesize[1], m.frame->linesize[2]};
+  if (image.layout == PixelLayout::Bgra)
+    bgraToYuv420(image.pixels.data(), image.width * 4, image.width, image.height, planes);
+  else
+    rgbaToYuv420(image.pixels.data(), image.width * 4, image.width, image.height, planes);
   m.frame->pts = m.frames;
   r = avcodec_send_frame(m.ctx, m.frame);
   if (r < 0) m.fail("encoding frame " + std::to_string(m.frames) + " failed", r);

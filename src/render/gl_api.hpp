@@ -12,6 +12,7 @@ class GlContext;
 
 #define PANFLOW_GL_FUNCTIONS(X)                                  \
   X(PFNGLGETSTRINGPROC, GetString)                               \
+  X(PFNGLGETSTRINGIPROC, GetStringi)                             \
   X(PFNGLGETINTEGERVPROC, GetIntegerv)                           \
   X(PFNGLGETFLOATVPROC, GetFloatv)                               \
   X(PFNGLGETERRORPROC, GetError)                                 \

@@ -95,6 +95,21 @@ std::string hex(unsigned v) {
   return b;
 }
 
+// GL_MESA_pack_invert's pixel-store switch (not in glcorearb.h): glReadPixels
+// writes the rows top-down.
+constexpr GLenum kPackInvertMesa = 0x8758;
+
+// Whether the current context lists `name` among its extensions.
+bool hasExtension(const char* name) {
+  GLint count = 0;
+  gl::GetIntegerv(GL_NUM_EXTENSIONS, &count);
+  for (GLint i = 0; i < count; ++i) {
+    const GLubyte* s = gl::GetStringi(GL_EXTENSIONS, GLuint(i));
+    if (s && std::strcmp(reinterpret_cast<const char*>(s), name) == 0) return true;
+  }
+  return false;
+}
+
 // Interleaved position + normal triangles, in pan coordinates.
 struct MeshData {
   std::vector<float> v;
@@ -252,6 +267,7 @@ struct Renderer::Gl {
   std::vector<std::uint64_t> keys;
   std::vector<std::uint8_t> opaque;  // pixels already opaque, nearest spheres first
   float max_point_size = 1;          // GL_POINT_SIZE_RANGE's upper end [pixels]
+  std::optional<bool> pack_invert;   // GL_MESA_pack_invert, asked on the first read-back
 };
 
 Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
@@ -754,7 +770,7 @@ void Renderer::useSceneProgram(unsigned program, const FrameView& v) const {
 }
 
 Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
-                       const std::vector<SceneArrow>& arrows) {
+                       const std::vector<SceneArrow>& arrows, PixelLayout layout) {
   const std::size_t n = frame.position.size();
   if (!particle_colours.empty() && particle_colours.size() != n)
     throw Error("render: " + std::to_string(particle_colours.size()) + " particle colours for " +
@@ -772,7 +788,7 @@ Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particl
   drawSceneArrows(v, arrows);
   drawGuides(v);
   endPicture();
-  return readBack(frame.time);
+  return readBack(frame.time, layout);
 }
 
 // The vertical gradient over the whole frame (alpha 1 everywhere; the passes
@@ -1272,8 +1288,9 @@ void Renderer::endPicture() {
 }
 
 // Resolves the frame (if multisampled) and reads it back as a top-down image
-// (GL rows are bottom-up).
-Image Renderer::readBack(double time) {
+// in `layout` (GL rows are bottom-up: GL_MESA_pack_invert reads them top-down
+// where the driver has it, else the rows are swapped after reading).
+Image Renderer::readBack(double time, PixelLayout layout) {
   Gl& g = *gl_;
   const int w = config_.width, h = config_.height;
   if (samples_ > 1) {
@@ -1282,17 +1299,25 @@ Image Renderer::readBack(double time) {
     gl::BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
     gl::BindFramebuffer(GL_FRAMEBUFFER, g.resolve_fbo);
   }
+  if (!g.pack_invert) g.pack_invert = hasExtension("GL_MESA_pack_invert");
   gl::ReadBuffer(GL_COLOR_ATTACHMENT0);
   gl::PixelStorei(GL_PACK_ALIGNMENT, 1);
+  if (*g.pack_invert) gl::PixelStorei(kPackInvertMesa, GL_TRUE);
   Image image;
   image.width = w;
   image.height = h;
+  image.layout = layout;
   image.pixels.resize(std::size_t(w) * h * 4);
-  gl::ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, image.pixels.data());
-  const auto row = std::ptrdiff_t(w) * 4;
-  for (int y = 0; y < h / 2; ++y)
-    std::swap_ranges(image.pixels.begin() + y * row, image.pixels.begin() + (y + 1) * row,
-                     image.pixels.begin() + (h - 1 - y) * row);
+  gl::ReadPixels(0, 0, w, h, layout == PixelLayout::Bgra ? GL_BGRA : GL_RGBA, GL_UNSIGNED_BYTE,
+                 image.pixels.data());
+  if (*g.pack_invert) {
+    gl::PixelStorei(kPackInvertMesa, GL_FALSE);
+  } else {
+    const auto row = std::ptrdiff_t(w) * 4;
+    for (int y = 0; y < h / 2; ++y)
+      std::swap_ranges(image.pixels.begin() + y * row, image.pixels.begin() + (y + 1) * row,
+                       image.pixels.begin() + (h - 1 - y) * row);
+  }
   const GLenum err = gl::GetError();
   if (err != GL_NO_ERROR)
     throw Error("OpenGL error " + hex(err) +

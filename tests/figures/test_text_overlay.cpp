@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <climits>
 #include <cmath>
 #include <cstdlib>
@@ -373,6 +374,59 @@ TEST(Canvas, ImageRoundTripKeepsOpaquePixelsExactly) {
   EXPECT_NEAR(translucent.r, 200, 1);
   EXPECT_NEAR(translucent.g, 100, 1);
   EXPECT_NEAR(translucent.b, 50, 1);
+}
+
+// A movie frame in Cairo's own layout is drawn on in place: take() hands
+// back the very buffer, in Bgra (on a little-endian machine), and what is
+// drawn on it is what a canvas copying the same frame draws, pixel for pixel,
+// whichever layout the frame came in.
+TEST(Canvas, AdoptedImageIsDrawnOnInPlaceLikeACopy) {
+  Image rgba(300, 4);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 300; ++x)
+      rgba.set(x, y,
+               {std::uint8_t(x % 256), std::uint8_t((7 * x + y) % 256), std::uint8_t(255 - x % 256),
+                255});
+  rgba.set(17, 1, {200, 100, 50, 128});  // row 1: one translucent pixel among opaque ones
+  for (int x = 0; x < 300; x += 2)
+    rgba.set(x, 2, {0, 0, 0, 0});  // row 2: every other one transparent
+  auto draw = [](Canvas& c) {
+    fillRect(c, {10, 0, 40, 4}, {255, 255, 255, 100});         // translucent over opaque and not
+    drawLine(c, 100, 0.3, 220, 3.6, 1.5, {20, 40, 250, 255});  // antialiased edges
+  };
+  Canvas copied(rgba);
+  draw(copied);
+  const Image expected = copied.image();
+  ASSERT_EQ(expected.layout, PixelLayout::Rgba);
+
+  for (PixelLayout layout : {PixelLayout::Rgba, PixelLayout::Bgra}) {
+    SCOPED_TRACE(layout == PixelLayout::Bgra ? "from Bgra" : "from Rgba");
+    Image frame = withLayout(rgba, layout);
+    const std::uint8_t* buffer = frame.pixels.data();
+    Canvas adopted(std::move(frame));
+    draw(adopted);
+    const Rgba seen = adopted.pixel(120, 1);
+    Image out = adopted.take();
+    EXPECT_EQ(out.pixels.data(), buffer);  // drawn in place, handed back without a copy
+    if (std::endian::native == std::endian::little) {
+      EXPECT_EQ(out.layout, PixelLayout::Bgra);
+    }
+    ASSERT_EQ(out.width, 300);
+    ASSERT_EQ(out.height, 4);
+    EXPECT_EQ(seen, expected.at(120, 1));
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 300; ++x) ASSERT_EQ(out.at(x, y), expected.at(x, y)) << x << ", " << y;
+    EXPECT_EQ(adopted.width(), 0);
+    EXPECT_THROW(adopted.take(), Error);
+    EXPECT_THROW(adopted.image(), Error);
+  }
+  // A canvas that copied its image hands back a copy in the same layout.
+  Image taken = copied.take();
+  if (std::endian::native == std::endian::little) {
+    EXPECT_EQ(taken.layout, PixelLayout::Bgra);
+  }
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 300; ++x) ASSERT_EQ(taken.at(x, y), expected.at(x, y)) << x << ", " << y;
 }
 
 TEST(Overlay, SwatchLegendShowsEveryEntry) {

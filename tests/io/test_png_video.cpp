@@ -196,6 +196,22 @@ TEST_F(PngVideoTest, PngRoundTripRgbaExactWithTranslucentAlpha) {
   EXPECT_EQ(back.at(0, 0), im.at(0, 0));
 }
 
+// A movie's poster is its last frame in the Bgra layout: the PNG holds the
+// same colours as the frame in RGBA would give, opaque (RGB) or not (RGBA).
+TEST_F(PngVideoTest, PngOfABgraImageHoldsItsColours) {
+  for (bool translucent : {false, true}) {
+    const Image rgba = randomImage(61, 23, translucent, 3);
+    const Image bgra = withLayout(rgba, PixelLayout::Bgra);
+    ASSERT_NE(bgra.pixels, rgba.pixels);
+    const std::string path = file(translucent ? "bgra_alpha.png" : "bgra.png");
+    writePng(path, bgra);
+    EXPECT_EQ(pngColourType(slurp(path)), translucent ? 6 : 2);
+    const Image back = readPng(path);
+    EXPECT_EQ(back.layout, PixelLayout::Rgba);
+    EXPECT_TRUE(back.pixels == rgba.pixels) << (translucent ? "RGBA" : "RGB");
+  }
+}
+
 TEST_F(PngVideoTest, PngRowZeroIsTheTopRow) {
   Image im(4, 3, {0, 0, 0, 255});
   im.set(1, 0, {255, 0, 0, 255});  // top row
@@ -392,6 +408,33 @@ TEST_F(PngVideoTest, VideoRoundTrip) {
   EXPECT_LT(worst, 4.0);
   std::printf("[ info ] video round trip: worst per-channel mean abs error %.2f, file %zu bytes\n",
               worst, bytes.size());
+}
+
+// The movie hands the encoder Bgra frames: the stream decodes to exactly the
+// frames that the same pictures in RGBA give.
+TEST_F(PngVideoTest, VideoOfBgraFramesDecodesToTheFramesOfRgba) {
+  constexpr int W = 160, H = 96, N = 6;
+  const std::string from_rgba = file("rgba.mp4"), from_bgra = file("bgra.mp4");
+  {
+    VideoEncoder a(from_rgba, W, H, 30.0, 18), b(from_bgra, W, H, 30.0, 18);
+    for (int i = 0; i < N; ++i) {
+      const Image frame = patternFrame(W, H, i);
+      a.add(frame);
+      b.add(withLayout(frame, PixelLayout::Bgra));
+    }
+    a.finish();
+    b.finish();
+  }
+  VideoDecoder da(from_rgba), db(from_bgra);
+  Image fa, fb;
+  int frames = 0;
+  while (da.read(fa)) {
+    ASSERT_TRUE(db.read(fb));
+    ASSERT_TRUE(fa.pixels == fb.pixels) << "frame " << frames;
+    ++frames;
+  }
+  EXPECT_FALSE(db.read(fb));
+  EXPECT_EQ(frames, N);
 }
 
 TEST_F(PngVideoTest, VideoUsesTheBt709Matrix) {

@@ -1,5 +1,6 @@
-// The encoder's RGBA -> YUV 4:2:0 conversion (io::rgbaToYuv420): against
-// the BT.709 limited-range formulas in closed form, and against libswscale.
+// The encoder's RGBA and BGRA -> YUV 4:2:0 conversions (io::rgbaToYuv420,
+// io::bgraToYuv420): against the BT.709 limited-range formulas in closed
+// form, against libswscale, and against each other.
 #include <gtest/gtest.h>
 
 extern "C" {
@@ -32,11 +33,26 @@ struct Planes {
   io::Yuv420Planes view() { return {y.data(), u.data(), v.data(), width, width / 2, width / 2}; }
 };
 
+// The conversion of an image's own layout.
+void toYuv420(const Image& image, const std::uint8_t* pixels, int stride,
+              const io::Yuv420Planes& out) {
+  if (image.layout == PixelLayout::Bgra)
+    io::bgraToYuv420(pixels, stride, image.width, image.height, out);
+  else
+    io::rgbaToYuv420(pixels, stride, image.width, image.height, out);
+}
+
 Planes convert(const Image& image) {
   Planes out(image.width, image.height);
-  io::rgbaToYuv420(image.pixels.data(), image.width * 4, image.width, image.height, out.view());
+  toYuv420(image, image.pixels.data(), image.width * 4, out.view());
   return out;
 }
+
+// Every test runs on both layouts.
+class ToYuv420 : public ::testing::TestWithParam<PixelLayout> {
+ protected:
+  PixelLayout layout() const { return GetParam(); }
+};
 
 // The BT.709 limited-range formulas in floating point, unrounded.
 struct Yuv {
@@ -50,7 +66,7 @@ Yuv bt709(double r, double g, double b) {
 
 }  // namespace
 
-TEST(RgbaToYuv420, KnownColours) {
+TEST_P(ToYuv420, KnownColours) {
   struct Case {
     Rgba rgb;
     int y, u, v;
@@ -64,7 +80,7 @@ TEST(RgbaToYuv420, KnownColours) {
     Rgba transparent = c.rgb;
     transparent.a = 0;  // alpha is ignored
     for (Rgba colour : {c.rgb, transparent}) {
-      const Planes p = convert(Image(6, 4, colour));
+      const Planes p = convert(Image(6, 4, colour, layout()));
       for (auto y : p.y)
         ASSERT_EQ(y, c.y) << int(c.rgb.r) << " " << int(c.rgb.g) << " " << int(c.rgb.b);
       for (auto u : p.u)
@@ -75,11 +91,11 @@ TEST(RgbaToYuv420, KnownColours) {
   }
 }
 
-TEST(RgbaToYuv420, EveryPixelAndEveryBlockMeanFollowTheFormulas) {
+TEST_P(ToYuv420, EveryPixelAndEveryBlockMeanFollowTheFormulas) {
   constexpr int W = 70, H = 48;  // vector loops and their scalar tails
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> byte(0, 255);
-  Image image(W, H);
+  Image image(W, H, {}, layout());  // at() reads the colours in either layout
   for (auto& b : image.pixels) b = std::uint8_t(byte(rng));
   const Planes p = convert(image);
   // Exact rounding, except within 0.03 of a half (fixed-point coefficients).
@@ -108,9 +124,9 @@ TEST(RgbaToYuv420, EveryPixelAndEveryBlockMeanFollowTheFormulas) {
     }
 }
 
-TEST(RgbaToYuv420, HonoursStrides) {
+TEST_P(ToYuv420, HonoursStrides) {
   constexpr int W = 8, H = 4, kPad = 12;
-  Image image(W, H, Rgba{255, 0, 0, 255});
+  Image image(W, H, Rgba{255, 0, 0, 255}, layout());
   // The same red frame with padding after each row, written into padded planes.
   std::vector<std::uint8_t> padded(std::size_t(W * 4 + kPad) * H, 0);
   for (int y = 0; y < H; ++y)
@@ -118,8 +134,8 @@ TEST(RgbaToYuv420, HonoursStrides) {
                 &padded[std::size_t(y) * (W * 4 + kPad)]);
   std::vector<std::uint8_t> y(std::size_t(W + 3) * H, 0), u(std::size_t(W / 2 + 5) * H / 2, 0),
       v(std::size_t(W / 2 + 5) * H / 2, 0);
-  io::rgbaToYuv420(padded.data(), W * 4 + kPad, W, H,
-                   {y.data(), u.data(), v.data(), W + 3, W / 2 + 5, W / 2 + 5});
+  toYuv420(image, padded.data(), W * 4 + kPad,
+           {y.data(), u.data(), v.data(), W + 3, W / 2 + 5, W / 2 + 5});
   for (int row = 0; row < H; ++row)
     for (int x = 0; x < W + 3; ++x) EXPECT_EQ(y[std::size_t(row) * (W + 3) + x], x < W ? 63 : 0);
   for (int row = 0; row < H / 2; ++row)
@@ -133,10 +149,10 @@ TEST(RgbaToYuv420, HonoursStrides) {
 // rounding, BT.709 limited range): luma within one level everywhere; chroma,
 // where swscale filters over neighbouring blocks, within one level where the
 // colour is constant around a block (away from edges).
-TEST(RgbaToYuv420, AgreesWithSwscale) {
+TEST_P(ToYuv420, AgreesWithSwscale) {
   constexpr int W = 96, H = 64;
   // Smooth gradients, with squares of flat colour (edges) in them.
-  Image image(W, H);
+  Image image(W, H, {}, layout());
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       Rgba c{std::uint8_t(x * 255 / (W - 1)), std::uint8_t(y * 255 / (H - 1)),
@@ -148,7 +164,8 @@ TEST(RgbaToYuv420, AgreesWithSwscale) {
   const Planes ours = convert(image);
 
   Planes theirs(W, H);
-  SwsContext* sws = sws_getContext(W, H, AV_PIX_FMT_RGBA, W, H, AV_PIX_FMT_YUV420P,
+  const AVPixelFormat source = layout() == PixelLayout::Bgra ? AV_PIX_FMT_BGRA : AV_PIX_FMT_RGBA;
+  SwsContext* sws = sws_getContext(W, H, source, W, H, AV_PIX_FMT_YUV420P,
                                    SWS_BILINEAR | SWS_ACCURATE_RND, nullptr, nullptr, nullptr);
   ASSERT_NE(sws, nullptr);
   const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
@@ -187,4 +204,28 @@ TEST(RgbaToYuv420, AgreesWithSwscale) {
   std::printf(
       "[ info ] chroma against swscale elsewhere (gradients, edges): largest difference %d\n",
       gradient_worst);
+}
+
+INSTANTIATE_TEST_SUITE_P(Layouts, ToYuv420, ::testing::Values(PixelLayout::Rgba, PixelLayout::Bgra),
+                         [](const ::testing::TestParamInfo<PixelLayout>& info) {
+                           return info.param == PixelLayout::Bgra ? "Bgra" : "Rgba";
+                         });
+
+// The movie hands the encoder BGRA frames where it handed it RGBA ones: the
+// same colours give the same planes, bit for bit (odd sizes of the vector
+// loops' tails included).
+TEST(ToYuv420Layouts, BgraGivesThePlanesOfRgba) {
+  for (int w : {2, 6, 16, 70}) {
+    constexpr int H = 6;
+    std::mt19937 rng(11 + w);
+    std::uniform_int_distribution<int> byte(0, 255);
+    Image rgba(w, H);
+    for (auto& b : rgba.pixels) b = std::uint8_t(byte(rng));
+    const Image bgra = withLayout(rgba, PixelLayout::Bgra);
+    ASSERT_NE(bgra.pixels, rgba.pixels);
+    const Planes a = convert(rgba), b = convert(bgra);
+    EXPECT_EQ(a.y, b.y) << w;
+    EXPECT_EQ(a.u, b.u) << w;
+    EXPECT_EQ(a.v, b.v) << w;
+  }
 }

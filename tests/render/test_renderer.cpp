@@ -350,6 +350,37 @@ TEST(Renderer, EmptyPanShowsBottomAndBackgroundCorners) {
   }
 }
 
+// The movie reads frames back as B, G, R, A (the layout its overlay and
+// encoder take): the same pixels as the RGBA read-back, with and without
+// multisampling, rows top-down in both.
+TEST(Renderer, BgraReadBackHoldsTheSamePixels) {
+  sim::SimConfig sim;
+  for (int samples : {1, 4}) {
+    SCOPED_TRACE("samples " + std::to_string(samples));
+    RenderConfig rc = configFor(CameraPreset::Oblique);
+    rc.samples = samples;
+    Renderer r(rc, sim, sharedContext());
+    const sim::PanPose pose = r.kinematics().pose(kTime);
+    sim::Frame f;
+    f.time = kTime;
+    f.position = {
+        r.kinematics().toLab(pose, Vec3(2 * sim.material.sigma, 0, 0.5 * sim.material.sigma))};
+    const std::vector<Rgba> colours = {Rgba{220, 30, 30, 255}};
+    const Image rgba = r.render(f, colours);
+    const Image bgra = r.render(f, colours, {}, PixelLayout::Bgra);
+    EXPECT_EQ(rgba.layout, PixelLayout::Rgba);
+    ASSERT_EQ(bgra.layout, PixelLayout::Bgra);
+    ASSERT_EQ(bgra.width, rgba.width);
+    ASSERT_EQ(bgra.height, rgba.height);
+    EXPECT_NE(bgra.pixels, rgba.pixels);  // red and blue differ in this frame
+    EXPECT_TRUE(withLayout(bgra, PixelLayout::Rgba).pixels == rgba.pixels);
+    // The sphere, where project() puts it: red in either layout.
+    const Eigen::Vector2d c = r.project(f.position[0], kTime);
+    const Rgba centre = bgra.at(int(c.x()), int(c.y()));
+    EXPECT_GT(int(centre.r), int(centre.b) + 60);
+  }
+}
+
 TEST(Renderer, ProjectMatchesTheMatrices) {
   sim::SimConfig sim;
   for (CameraPreset preset : kPresets) {

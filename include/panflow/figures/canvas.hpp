@@ -43,6 +43,11 @@ class Canvas {
   // A raster canvas holding a copy of `image` to draw over; image() returns
   // the result.
   explicit Canvas(const Image& image);
+  // A raster canvas drawing on `image`'s own pixels: they are converted in
+  // place to Cairo's premultiplied words, which for opaque rows in the Bgra
+  // layout on a little-endian machine (a movie frame) is no work at all.
+  // take() hands them back.
+  explicit Canvas(Image&& image);
   ~Canvas();
   Canvas(Canvas&& other) noexcept;
   Canvas& operator=(Canvas&& other) noexcept;
@@ -57,6 +62,11 @@ class Canvas {
   // The pixels: a raster canvas's image, or the recording rasterised
   // (transparent where nothing was drawn).
   Image image() const;
+  // A raster canvas's pixels without a copy, converted in place to straight
+  // alpha in Cairo's byte order (Bgra on a little-endian machine, else Rgba;
+  // nothing to do for opaque rows); the canvas is empty afterwards. Error
+  // for a recording (use image()).
+  Image take();
   // One pixel of a raster canvas (straight alpha); Error for a recording
   // (use image()) or outside the canvas.
   Rgba pixel(int x, int y) const;
@@ -68,6 +78,7 @@ class Canvas {
   void release();
   int width_ = 0, height_ = 0;
   bool raster_ = false;
+  Image pixels_;  // the surface's memory when made from Image&&
   cairo_surface_t* surface_ = nullptr;
   cairo_t* cr_ = nullptr;
 };

@@ -59,6 +59,10 @@ struct Yuv420Planes {
 };
 void rgbaToYuv420(const std::uint8_t* rgba, int stride, int width, int height,
                   const Yuv420Planes& out);
+// The same from B, G, R, A bytes (a Cairo canvas's pixels on a little-endian
+// machine): the same values for the same colours.
+void bgraToYuv420(const std::uint8_t* bgra, int stride, int width, int height,
+                  const Yuv420Planes& out);
 
 // The movie's x264 preset. superfast at crf 21 has the luma PSNR of
 // veryfast at crf 20 (about 42.7-43.0 dB against a lossless encoding of a
@@ -84,10 +88,11 @@ class VideoEncoder {
   VideoEncoder(const VideoEncoder&) = delete;
   VideoEncoder& operator=(const VideoEncoder&) = delete;
 
-  // Converts (RGBA -> YUV 4:2:0, BT.709) and encodes one frame, shown for
-  // 1/fps s. The frame must have the encoder's width and height. Throws
-  // panflow::Error on a wrong size, after finish(), or on an encoding or
-  // write error (the encoder is then failed: only destruction is left).
+  // Converts (RGBA or BGRA, as frame.layout says, to YUV 4:2:0, BT.709) and
+  // encodes one frame, shown for 1/fps s. The frame must have the encoder's
+  // width and height. Throws panflow::Error on a wrong size, after finish(),
+  // or on an encoding or write error (the encoder is then failed: only
+  // destruction is left).
   void add(const Image& frame);
 
   // Flushes the encoder, writes the index (moved to the front), syncs and

@@ -96,8 +96,10 @@ class Renderer {
   // Renders the frame at frame.time. particle_colours: one per particle (the
   // alpha is ignored except that alpha 0 hides the particle), or empty for a
   // uniform grey-blue. Throws Error if the sizes differ. `arrows`: see SceneArrow.
+  // `layout`: the image's byte order (Bgra: read back in the order a Cairo
+  // canvas and the encoder take without a copy).
   Image render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
-               const std::vector<SceneArrow>& arrows = {});
+               const std::vector<SceneArrow>& arrows = {}, PixelLayout layout = PixelLayout::Rgba);
 
   // Pixel coordinates (x right, y down, pixel centres at +0.5) of a lab point
   // at a frame time, as the renderer draws it.
@@ -177,7 +179,7 @@ class Renderer {
   void drawLineBatch(const FrameView& v, const LineBatch& batch, bool world_width,
                      bool tube_shading, double depth_offset);
   void endPicture();
-  Image readBack(double time);
+  Image readBack(double time, PixelLayout layout);
 
   RenderConfig config_;
   sim::SimConfig sim_;
