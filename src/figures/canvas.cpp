@@ -8,6 +8,10 @@
 #include <cstring>
 #include <utility>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "panflow/core/error.hpp"
 
 namespace panflow::figures {
@@ -81,16 +85,27 @@ std::uint32_t swapRedBlue(std::uint32_t p) {
   return (p & 0xff00ff00u) | ((p >> 16) & 0xffu) | ((p & 0xffu) << 16);
 }
 
-bool opaqueWords(const std::uint32_t* row, int n) {
-  std::uint32_t all = 0xff000000u;
-  for (int x = 0; x < n; ++x) all &= row[x];
-  return (all & 0xff000000u) == 0xff000000u;
-}
-
-bool opaqueBytes(const std::uint8_t* pixels, int n) {  // alpha is byte 3 in both layouts
-  std::uint8_t all = 255;
-  for (int x = 0; x < n; ++x) all &= pixels[4 * x + 3];
-  return all == 255;
+// Whether every pixel of a row is opaque: its alpha is byte 3 in both
+// layouts and the top byte of a Cairo word on a little-endian machine. Four
+// 16-byte ANDs at a time (about 0.3 instructions a pixel: the movie checks
+// every row twice a frame).
+bool opaqueRow(const void* row, int n) {
+  const auto* bytes = static_cast<const std::uint8_t*>(row);
+  int x = 0;
+#if defined(__SSE2__)
+  __m128i all = _mm_set1_epi32(-1);
+  for (; x + 16 <= n; x += 16) {
+    const auto* p = reinterpret_cast<const __m128i*>(bytes + 4 * x);
+    all = _mm_and_si128(
+        all, _mm_and_si128(_mm_and_si128(_mm_loadu_si128(p), _mm_loadu_si128(p + 1)),
+                           _mm_and_si128(_mm_loadu_si128(p + 2), _mm_loadu_si128(p + 3))));
+  }
+  const __m128i alpha = _mm_set1_epi32(int(0xff000000u));
+  if (_mm_movemask_epi8(_mm_cmpeq_epi32(_mm_and_si128(all, alpha), alpha)) != 0xffff) return false;
+#endif
+  std::uint8_t tail = 255;
+  for (; x < n; ++x) tail &= bytes[4 * x + 3];
+  return tail == 255;
 }
 
 // The byte offsets of red and blue in a layout.
@@ -104,7 +119,7 @@ int blueAt(PixelLayout layout) {
 // One row of straight colours in `layout` to Cairo's premultiplied words;
 // `out` may be `in` (each pixel is read before it is written).
 void toCairoRow(const std::uint8_t* in, PixelLayout layout, int n, std::uint32_t* out) {
-  if (kWordsAreBgra && opaqueBytes(in, n)) {
+  if (kWordsAreBgra && opaqueRow(in, n)) {
     if (layout == PixelLayout::Bgra) {
       if (static_cast<const void*>(in) != out) std::memcpy(out, in, std::size_t(n) * 4);
       return;
@@ -128,7 +143,7 @@ void toCairoRow(const std::uint8_t* in, PixelLayout layout, int n, std::uint32_t
 // One row of Cairo's premultiplied words to straight colours in `layout`;
 // `out` may be `in`.
 void fromCairoRow(const std::uint32_t* in, int n, PixelLayout layout, std::uint8_t* out) {
-  if (kWordsAreBgra && opaqueWords(in, n)) {
+  if (kWordsAreBgra && opaqueRow(in, n)) {
     if (layout == PixelLayout::Bgra) {
       if (static_cast<const void*>(in) != out) std::memcpy(out, in, std::size_t(n) * 4);
       return;

@@ -389,15 +389,26 @@ TEST(Canvas, AdoptedImageIsDrawnOnInPlaceLikeACopy) {
                 255});
   rgba.set(17, 1, {200, 100, 50, 128});  // row 1: one translucent pixel among opaque ones
   for (int x = 0; x < 300; x += 2)
-    rgba.set(x, 2, {0, 0, 0, 0});  // row 2: every other one transparent
+    rgba.set(x, 2, {0, 0, 0, 0});       // row 2: every other one transparent
+  rgba.set(299, 3, {90, 60, 30, 200});  // row 3: one translucent pixel in the last columns
   auto draw = [](Canvas& c) {
-    fillRect(c, {10, 0, 40, 4}, {255, 255, 255, 100});         // translucent over opaque and not
+    fillRect(c, {10, 0, 40, 4}, {255, 255, 255, 100});  // translucent over opaque and not
+    fillRect(c, {290, 3, 10, 1}, {255, 255, 255, 100});
     drawLine(c, 100, 0.3, 220, 3.6, 1.5, {20, 40, 250, 255});  // antialiased edges
   };
   Canvas copied(rgba);
   draw(copied);
   const Image expected = copied.image();
   ASSERT_EQ(expected.layout, PixelLayout::Rgba);
+  // White at alpha 100 over (90, 60, 30) at alpha 200, by hand: alpha 100 + 200 * 155 / 255,
+  // colour (255 * 100 + c * 200 * 155 / 255) / 255 / alpha * 255.
+  const double over_alpha = 100 + 200 * 155 / 255.0;
+  auto over = [&](double c) { return (100 + c * 200 / 255.0 * 155 / 255.0) / over_alpha * 255; };
+  const Rgba blended = expected.at(299, 3);
+  EXPECT_NEAR(blended.a, over_alpha, 1);
+  EXPECT_NEAR(blended.r, over(90), 2);
+  EXPECT_NEAR(blended.g, over(60), 2);
+  EXPECT_NEAR(blended.b, over(30), 2);
 
   for (PixelLayout layout : {PixelLayout::Rgba, PixelLayout::Bgra}) {
     SCOPED_TRACE(layout == PixelLayout::Bgra ? "from Bgra" : "from Rgba");
