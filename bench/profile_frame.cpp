@@ -11,7 +11,8 @@
 //   16th particle) --arrow-stride K (on every K-th instead) --bottom-arrows (the
 //   bottom-arrows overlay's arrows, as the movie draws them: one per occupied cell
 //   of the bottom layer) --margins L,T,R,B (pixels kept for the movie's text and
-//   colour bar) --png OUT.png --compare REF.png --diff OUT.png
+//   colour bar) --bgra (read back in the movie's layout) --png OUT.png --compare REF.png
+//   --diff OUT.png
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   bool wall = true, guides = false, lid = false, arrows = false, bottom_arrows = false;
   render::FrameMargins margins;
   int samples = 1;
+  PixelLayout layout = PixelLayout::Rgba;
   std::size_t arrow_stride = 16;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
@@ -82,7 +84,9 @@ int main(int argc, char** argv) {
       if (std::sscanf(next().c_str(), "%d,%d,%d,%d", &margins.left, &margins.top, &margins.right,
                       &margins.bottom) != 4)
         return 2;
-    } else if (a == "--samples")
+    } else if (a == "--bgra")
+      layout = PixelLayout::Bgra;
+    else if (a == "--samples")
       samples = std::max(1, std::atoi(next().c_str()));
     else if (a == "--png")
       png = next();
@@ -150,17 +154,19 @@ int main(int argc, char** argv) {
     std::printf("%zu scene arrows, %.1f px long on average\n", scene_arrows.size(),
                 pixels / double(scene_arrows.size()));
   }
-  Image image = renderer.render(frame, c, scene_arrows);  // shader compilation, not measured
+  // The first frame compiles the shaders: not measured.
+  Image image = renderer.render(frame, c, scene_arrows, layout);
 
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   CALLGRIND_START_INSTRUMENTATION;
-  for (int k = 0; k < frames; ++k) image = renderer.render(frame, c, scene_arrows);
+  for (int k = 0; k < frames; ++k) image = renderer.render(frame, c, scene_arrows, layout);
   CALLGRIND_STOP_INSTRUMENTATION;
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   std::printf("%ld particles (%zu drawn), %dx%d %s: %.2f ms/frame (mean of %d)\n", particles,
               renderer.spheresDrawn(), width, height, camera.c_str(), ms / frames, frames);
 
+  image = withLayout(std::move(image), PixelLayout::Rgba);  // compared byte by byte below
   if (!png.empty()) io::writePng(png, image, 1);
   if (!compare.empty()) {
     const Image ref = io::readPng(compare);
