@@ -40,6 +40,7 @@ class Progress {
     if (!enabled_) return;
     const auto now = Clock::now();
     const double wall = std::chrono::duration<double>(now - start_).count();
+    if (!method_done_) method_wall_ = wall;
     const double engine_fraction = total_ > 0 ? std::min(1.0, done / total_) : 1;
     const double engine_eta =
         engine_fraction > 0 ? wall * (1 - engine_fraction) / engine_fraction : 0;
@@ -62,7 +63,7 @@ class Progress {
       reported_end_ = finished;
     }
     last_draw_ = now;
-    const double rate = wall > 0 ? events / wall : 0;
+    const double rate = method_wall_ > 0 ? events / method_wall_ : 0;
     const int width = 24;
     const int filled = static_cast<int>(fraction * width + 0.5);
     std::string bar(filled, '#');
@@ -88,6 +89,9 @@ class Progress {
                  tty_ ? "  " : "\n");
     std::fflush(stderr);
   }
+  // The engine (or DEM) has stopped; the movie may go on drawing. Its events
+  // per second stay those of its own running time.
+  void methodDone() { method_done_ = true; }
   void finish() {
     if (enabled_ && tty_) std::fputc('\n', stderr);
   }
@@ -108,6 +112,8 @@ class Progress {
   Clock::time_point start_, last_draw_;
   double next_report_ = 0.1;
   bool reported_end_ = false;
+  bool method_done_ = false;
+  double method_wall_ = 0;  // wall time of the method's last update
 };
 
 }  // namespace panflow::app

@@ -396,6 +396,9 @@ struct FramesRun {
   std::optional<FailureKind> failure_kind;  // set when failed
   bool output_failed = false;
   double t_reached = 0, wall_seconds = 0;
+  // Until the method stopped: the movie may draw its queued frames for a
+  // while after it (the events per second are the method's).
+  double method_seconds = 0;
   sim::EventCounts counts;
   std::unique_ptr<SimulationMethod> method;  // null if it could not be made
 };
@@ -495,6 +498,8 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
       }
     }
     // The movie may still be drawing and encoding its queued frames.
+    run.method_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    progress.methodDone();
     for (FrameSink* sink : sinks)
       while (status == RunStatus::Completed && !sink->waitDone(0.2)) {
         if (stopRequested()) status = RunStatus::Interrupted;
@@ -522,6 +527,7 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
   }
   progress.finish();
   run.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  if (!(run.method_seconds > 0)) run.method_seconds = run.wall_seconds;  // stopped early
   return run;
 }
 
@@ -682,7 +688,7 @@ RunOutcome runPlanned(RunPlan& plan, FrameSinks own_sinks, const RunOptions& opt
         stderr, "%s: %s after %.4g s simulated, %.4g s wall (%.3g M %s/s); outputs in %s\n",
         scene.name.c_str(), std::string(analysis::nameOf(run.status)).c_str(),
         outcome.point.simulated_time, run.wall_seconds,
-        run.wall_seconds > 0 ? outcome.point.events / run.wall_seconds / 1e6 : 0.0,
+        run.method_seconds > 0 ? outcome.point.events / run.method_seconds / 1e6 : 0.0,
         scene.method == io::Method::Dem ? "time steps" : "events", plan.out_dir.string().c_str());
   if (!run.failure.empty()) std::fprintf(stderr, "%s\n", run.failure.c_str());
   if (run.output_failed || !summary_written)
