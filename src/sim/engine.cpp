@@ -48,6 +48,9 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
   if (!(config.engine.neighbour_shell > 1))
     throw Error("engine: neighbour_shell = " + fmt(config.engine.neighbour_shell) +
                 " must be greater than 1 (neighbour distance / sigma)");
+  if (!(config.engine.storm_window > 0))
+    throw Error("engine: storm_window = " + fmt(config.engine.storm_window) +
+                " s must be greater than 0");
   if (config.engine.storm_events > kMaxStormEvents)
     throw Error("engine: storm_events = " + std::to_string(config.engine.storm_events) +
                 " must be at most " + std::to_string(kMaxStormEvents));
@@ -66,6 +69,11 @@ Engine::Engine(const SimConfig& config, const ParticleState& initial, double sta
   events_.assign(n, Event::of(EventKind::Recheck, -1, 0));
   count_.assign(n, 0);
   storm_.assign(n, StormWindow{});
+  storm_origin_ = now_;
+  // (finite for any window: ticks of a window too short for double times
+  // saturate, leaving the test on the previous collision)
+  storm_ticks_per_second_ =
+      std::min(StormWindow::kTicksPerWindow / config.engine.storm_window, 1e300);
   if (config.engine.reference_queue) reference_ = std::make_unique<ReferenceQueue>();
   buildCells();
   drive_on_ = now_ >= config_.pan.drive_start;
@@ -423,16 +431,21 @@ void Engine::processEvent(std::uint32_t i) {
 }
 
 // The per-collision checks, inline; what they find is reported out of line.
-void Engine::noteCollision(std::uint32_t i, EventKind kind) {
+void Engine::noteCollision(std::uint32_t i, EventKind kind, double previous_collision) {
   StormWindow& w = storm_[i];
-  if (now_ - w.start > config_.engine.storm_window) {
-    w = StormWindow{};
-    w.start = now_;
-  }
-  constexpr std::uint64_t kOne = std::uint64_t(1) << 42;  // one more in the total
-  w.counts += kind == EventKind::Pair     ? kOne + 1
-              : kind == EventKind::Bottom ? kOne + (std::uint64_t(1) << 21)
-                                          : kOne;
+  const double window = config_.engine.storm_window;
+  const std::uint64_t tick = stormTick();
+  // The window has ended if the previous collision is more than a window ago
+  // (then the start is too), or else if the start is more than a window of
+  // ticks ago (the difference modulo 2^13 is exact then: StormWindow).
+  const bool ended = (now_ - previous_collision > window) |
+                     (((tick - w.startTick()) & StormWindow::kStartMask) >
+                      static_cast<std::uint64_t>(StormWindow::kTicksPerWindow));
+  if (ended) w.word = (tick & StormWindow::kStartMask) << StormWindow::kStartShift;
+  constexpr std::uint64_t kOne = std::uint64_t(1) << StormWindow::kTotalShift;
+  w.word += kind == EventKind::Pair     ? kOne + 1
+            : kind == EventKind::Bottom ? kOne + (std::uint64_t(1) << StormWindow::kFieldBits)
+                                        : kOne;
   if (w.events() > static_cast<std::uint32_t>(config_.engine.storm_events)) reportStorm(i);
 }
 
@@ -454,7 +467,8 @@ void Engine::collidePair(std::uint32_t i, std::uint32_t j) {
   const Vec3 n = (a.r - b.r).normalized();
   PairState s{a.v, spin_[i], b.v, spin_[j]};
   const double tc = config_.material.tc_time;
-  const bool elastic = tc > 0 && (now_ - a.last_collision < tc || now_ - b.last_collision < tc);
+  const double previous_i = a.last_collision, previous_j = b.last_collision;
+  const bool elastic = tc > 0 && (now_ - previous_i < tc || now_ - previous_j < tc);
   a.last_collision = b.last_collision = now_;
   counts_.tc_elastic += elastic;
   if (elastic ? rules_.elasticPair(n, s) : rules_.pair(n, s)) {
@@ -463,8 +477,8 @@ void Engine::collidePair(std::uint32_t i, std::uint32_t j) {
   ++counts_.by_kind[static_cast<int>(EventKind::Pair)];
   ++count_[i];
   ++count_[j];
-  noteCollision(i, EventKind::Pair);
-  noteCollision(j, EventKind::Pair);
+  noteCollision(i, EventKind::Pair, previous_i);
+  noteCollision(j, EventKind::Pair, previous_j);
   checkParticle(i, "pair collision");
   checkParticle(j, "pair collision");
   predict(i);
@@ -480,7 +494,8 @@ void Engine::collideBoundary(std::uint32_t i, Boundary b) {
   const Vec3 wall_velocity = bounds_.surfaceVelocity(b, pose, contact, n);  // M1, or approximated
   EventKind kind;
   const double tc = config_.material.tc_time;
-  const bool elastic = tc > 0 && now_ - p.last_collision < tc;
+  const double previous = p.last_collision;
+  const bool elastic = tc > 0 && now_ - previous < tc;
   p.last_collision = now_;
   counts_.tc_elastic += elastic;
   const Vec3 before = p.v;
@@ -511,7 +526,7 @@ void Engine::collideBoundary(std::uint32_t i, Boundary b) {
   }
   ++counts_.by_kind[static_cast<int>(kind)];
   ++count_[i];
-  noteCollision(i, kind);
+  noteCollision(i, kind, previous);
   checkParticle(i, eventKindName(kind));
   predict(i);
 }
@@ -583,8 +598,15 @@ void Engine::reportStorm(std::uint32_t i) const {
   const auto& m = config_.material;
   std::ostringstream d;
   const std::uint32_t by_kind[3] = {w.pair(), w.bottom(), w.wallOrLid()};
+  // The window's span to a tick (storm_window / 2048); an endless window
+  // has no ticks and began with the run.
+  const double window_span =
+      storm_ticks_per_second_ > 0
+          ? static_cast<double>((stormTick() - w.startTick()) & StormWindow::kStartMask) /
+                storm_ticks_per_second_
+          : now_ - storm_origin_;
   d << "event storm: particle " << i << " took part in " << w.events() << " collisions within "
-    << fmt(now_ - w.start) << " s up to t = " << fmt(now_) << " s (" << by_kind[0] << " pair, "
+    << fmt(window_span) << " s up to t = " << fmt(now_) << " s (" << by_kind[0] << " pair, "
     << by_kind[1] << " bottom, " << by_kind[2] << " wall/lid). ";
   if (by_kind[1] >= by_kind[0] && by_kind[1] >= by_kind[2]) {
     d << "Mostly bottom collisions: round-off at the bottom (model.md M2.3), bottom restitution "

@@ -592,7 +592,7 @@ TEST(FailureDetection, InelasticCollapseStorm) {
   EXPECT_LT(e.time(), 0.15);
 }
 
-// The storm window's counts hold 21 bits each: a larger limit is refused.
+// The storm window's counts hold 17 bits each: a larger limit is refused.
 TEST(FailureDetection, StormLimitBeyondTheCountsIsRefused) {
   SimConfig c = smallPan(50, 6);
   const ParticleState st = makeRandomBed(c, 0.35, 1);
@@ -600,6 +600,60 @@ TEST(FailureDetection, StormLimitBeyondTheCountsIsRefused) {
   EXPECT_NO_THROW(Engine(c, st));
   c.engine.storm_events = Engine::kMaxStormEvents + 1;
   EXPECT_THROW(Engine(c, st), Error);
+}
+
+// The storm window keeps every collision within storm_window of its first
+// and none later than storm_window * (1 + 1 / 2048) (its start is kept in
+// ticks of a 2048th of the window, modulo four windows). An elastic ball
+// bouncing on the static bottom every T: a window of 3.01 T holds four
+// bounces, one of 2.99 T three, over 40 bounces (the ticks wrap ten times);
+// one of 0.9 T holds one bounce each.
+TEST(FailureDetection, StormWindowHoldsTheCollisionsWithinIt) {
+  SimConfig c;
+  c.particles = 1;
+  c.pan.tilt = 0;
+  c.pan.orbit_radius = 0;
+  c.pan.frequency = 0;
+  c.material.tc_time = 0;
+  c.material.friction = 0;
+  c.material.bottom_restitution = 1;
+  c.material.velocity_dependent_restitution = false;
+  const double sigma = c.material.sigma, g = c.material.gravity;
+  const double h0 = 5 * sigma;
+  const double period = 2 * std::sqrt(2 * h0 / g);
+  ParticleState st;
+  st.position = {Vec3(0, 0, 0.5 * sigma + h0)};
+  st.velocity = {Vec3::Zero()};
+  st.spin = {Vec3::Zero()};
+  const double end = 40.75 * period;  // 41 bounces, the last at 40.5 T
+  auto bounces = [&](double window, long limit) {
+    c.engine.storm_window = window * period;
+    c.engine.storm_events = limit;
+    Engine e(c, st);
+    e.advanceTo(end);
+    return e.counts().by_kind[static_cast<int>(EventKind::Bottom)];
+  };
+  EXPECT_EQ(bounces(3.01, 4), 41u);
+  EXPECT_EQ(bounces(2.99, 3), 41u);
+  EXPECT_EQ(bounces(0.9, 1), 41u);
+  c.engine.storm_window = 3.01 * period;
+  c.engine.storm_events = 3;
+  Engine e(c, st);
+  try {
+    e.advanceTo(end);
+    ADD_FAILURE() << "no storm with four bounces in a window and a limit of three";
+  } catch (const PhysicsError& err) {
+    EXPECT_EQ(err.kind(), FailureKind::Storm);
+    const std::string what = err.what();
+    EXPECT_NE(what.find("took part in 4 collisions"), std::string::npos) << what;
+    EXPECT_NE(what.find("(0 pair, 4 bottom, 0 wall/lid)"), std::string::npos) << what;
+    // Stopped at the fourth bounce, t = T / 2 + 3 T.
+    EXPECT_NEAR(err.time(), 3.5 * period, 1e-9 * period);
+  }
+  c.engine.storm_window = 2.99 * period;
+  c.engine.storm_events = 2;
+  Engine e2(c, st);
+  EXPECT_THROW(e2.advanceTo(end), PhysicsError);
 }
 
 TEST(FailureDetection, NoStormWithTheModelsSafetyNets) {

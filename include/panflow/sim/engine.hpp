@@ -5,6 +5,7 @@
 // It hands out frames (plain arrays) and knows nothing of files or pictures.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -98,7 +99,10 @@ class Engine {
   void removeNeighbourIn(Index* lists, std::uint32_t i, std::uint32_t j);
   void setShell(std::uint32_t i);
   bool mayTouch(const Vec3& centre_a, const Vec3& centre_b) const;
-  void noteCollision(std::uint32_t i, EventKind kind);
+  // previous_collision: particle i's collision before this one (-inf if none).
+  // Inlined: a call costs (b) about 1 % in instructions.
+  [[gnu::always_inline]] inline void noteCollision(std::uint32_t i, EventKind kind,
+                                                   double previous_collision);
   [[noreturn, gnu::noinline]] void reportStorm(std::uint32_t i) const;
   void checkParticle(std::uint32_t i, const char* after) const;
   [[gnu::noinline]] void checkParticleFully(std::uint32_t i, const char* after) const;
@@ -165,24 +169,45 @@ class Engine {
   std::uint32_t queueTop() { return reference_ ? reference_->top() : calendar_.top(); }
   double queueTopTime() { return reference_ ? reference_->topTime() : calendar_.topTime(); }
 
-  // Event-storm detection (always on).
-  // The window's counts share one word (16 bytes a window instead of 24):
-  // the total in bits 42-63, pair collisions in bits 0-20, bottom ones in
-  // 21-41, the wall and lid ones the rest. A run stops once the total
-  // exceeds storm_events, so no count passes storm_events + 1, which
-  // kMaxStormEvents keeps within 21 bits.
+  // Event-storm detection (always on), 8 bytes a particle in one word: the
+  // window's start in bits 34-46, the total in bits 47-63, pair collisions in
+  // bits 0-16, bottom ones in 17-33, the wall and lid ones the rest.
+  // The start is kept in ticks of storm_window / 2048 since the engine's
+  // start, modulo 2^13: the particle's previous collision (the TC model's
+  // last-collision time) is at most one window after the window's start, so
+  // when the previous collision lies within a window of now the true
+  // distance in ticks is under 4097 and the modulus is exact; when it lies
+  // further back the window has ended anyway. A window thus keeps every
+  // collision within storm_window of its first, and none later than
+  // storm_window * (1 + 1 / 2048). A run stops once the total exceeds
+  // storm_events, so no count passes storm_events + 1, which kMaxStormEvents
+  // keeps within 17 bits.
   struct StormWindow {
-    double start = -1e300;
-    std::uint64_t counts = 0;
-    std::uint32_t events() const { return static_cast<std::uint32_t>(counts >> 42); }
-    std::uint32_t pair() const { return static_cast<std::uint32_t>(counts & kField); }
-    std::uint32_t bottom() const { return static_cast<std::uint32_t>((counts >> 21) & kField); }
+    std::uint64_t word = 0;
+    static constexpr int kStartShift = 34, kTotalShift = 47, kFieldBits = 17;
+    static constexpr std::uint64_t kField = (std::uint64_t(1) << kFieldBits) - 1;
+    static constexpr std::uint64_t kStartMask = (std::uint64_t(1) << 13) - 1;
+    static constexpr double kTicksPerWindow = 2048;
+    std::uint32_t events() const { return static_cast<std::uint32_t>(word >> kTotalShift); }
+    std::uint32_t pair() const { return static_cast<std::uint32_t>(word & kField); }
+    std::uint32_t bottom() const {
+      return static_cast<std::uint32_t>((word >> kFieldBits) & kField);
+    }
     std::uint32_t wallOrLid() const { return events() - pair() - bottom(); }
-    static constexpr std::uint64_t kField = (std::uint64_t(1) << 21) - 1;
+    std::uint64_t startTick() const { return (word >> kStartShift) & kStartMask; }
   };
+  // Ticks of the storm window since the engine's start (not below 0: time
+  // never goes back), saturated far beyond any run's length.
+  std::uint64_t stormTick() const {
+    const double ticks = (now_ - storm_origin_) * storm_ticks_per_second_;
+    // (through int64: x86-64 has no direct conversion to unsigned)
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::min(ticks, 0x1p62)));
+  }
+  double storm_origin_ = 0;
+  double storm_ticks_per_second_ = 0;
 
  public:
-  static constexpr long kMaxStormEvents = (long(1) << 21) - 2;
+  static constexpr long kMaxStormEvents = (long(1) << 17) - 2;
 
  private:
   std::vector<StormWindow> storm_;
