@@ -37,7 +37,6 @@ class CalendarQueue final : public EventQueue {
   void reset(const std::vector<double>& times) override {
     const auto n = static_cast<std::uint32_t>(times.size());
     time_ = times;
-    slot_.assign(n, kNever);
     end_ = n;
     retune();
   }
@@ -63,8 +62,10 @@ class CalendarQueue final : public EventQueue {
   double topTime() override { return time_[top()]; }
 
  private:
-  // Slots are 32-bit (4 bytes per entry): kNever for an infinite time,
-  // finite times clamped below it.
+  // Slots are 32-bit: kNever for an infinite time, finite times clamped
+  // below it. An entry's slot is not stored: it is slotOf(its time), the
+  // same between two re-tunings (the origin and width change only there),
+  // and only link() and the end of a bucket's scan need it.
   static constexpr std::int32_t kNever = INT32_MAX;  // infinite time: in no bucket
   static constexpr double kLastSlot = INT32_MAX - 1;
   static constexpr std::uint32_t kNone = UINT32_MAX;
@@ -88,9 +89,9 @@ class CalendarQueue final : public EventQueue {
   std::size_t bucketOf(std::int64_t slot) const {
     return static_cast<std::size_t>(slot) & bucket_mask_;
   }
+  static bool isFinite(double t) { return t < std::numeric_limits<double>::infinity(); }
   void link(std::uint32_t i) {
     const std::int32_t s = slotOf(time_[i]);
-    slot_[i] = s;
     if (s == kNever) return;
     const std::uint32_t h = headOf(bucketOf(s));
     prev_[i] = h;
@@ -101,15 +102,15 @@ class CalendarQueue final : public EventQueue {
     if (s < current_) current_ = s;  // an event before the current bucket
   }
   void unlink(std::uint32_t i) {
-    const std::int32_t s = slot_[i];
-    if (s == kNever) return;
-    next_[prev_[i]] = next_[i];  // prev_[i] is a particle or the bucket's head
-    prev_[next_[i]] = prev_[i];  // next_[i] is a particle or the end marker
-    slot_[i] = kNever;
+    if (!isFinite(time_[i])) return;  // an infinite time is in no bucket
+    next_[prev_[i]] = next_[i];       // prev_[i] is a particle or the bucket's head
+    prev_[next_[i]] = prev_[i];       // next_[i] is a particle or the end marker
     --finite_;
   }
-  // The earliest entry: scan buckets from the current one, taking in each
-  // only the entries of that slot (the ring holds later years too).
+  // The earliest entry: scan buckets from the current one. A bucket holds
+  // later years too, but no entry of an earlier slot than the one scanned
+  // (current_ is at or before every entry's slot), and slots grow with
+  // time: if any entry of the bucket is in this slot, its earliest entry is.
   void findTop() {
     top_valid_ = true;
     top_ = 0;
@@ -122,9 +123,9 @@ class CalendarQueue final : public EventQueue {
       std::uint32_t best = kNone;
       for (std::uint32_t j = next_[headOf(bucketOf(s))]; j != end_; j = next_[j]) {
         ++scanned;
-        if (slot_[j] == s && (best == kNone || earlier(j, best))) best = j;
+        if (best == kNone || earlier(j, best)) best = j;
       }
-      if (best != kNone) {
+      if (best != kNone && slotOf(time_[best]) == s) {
         noteScan(scanned + static_cast<std::uint64_t>(s - current_));
         current_ = s;
         top_ = best;
@@ -132,16 +133,16 @@ class CalendarQueue final : public EventQueue {
       }
     }
     // A whole year without an entry: jump to the earliest slot held.
-    std::int32_t first = kNever;
-    for (std::size_t j = 0; j < slot_.size(); ++j) first = std::min(first, slot_[j]);
-    current_ = first;
+    double earliest = std::numeric_limits<double>::infinity();
+    for (double t : time_) earliest = std::min(earliest, t);
+    current_ = slotOf(earliest);
     bad_ += 64;  // a sign that the width is far too small
     findTop();
   }
   void noteScan(std::uint64_t scanned) {
     // Re-tune when scans average more than ~16 entries or empty buckets.
     work_ += scanned;
-    if (++pops_ < 4 * slot_.size() + 64) return;
+    if (++pops_ < 4 * time_.size() + 64) return;
     if (work_ > 16 * pops_ || bad_ > 0) retune_due_ = true;
     work_ = pops_ = 0;
     bad_ = 0;
@@ -171,16 +172,12 @@ class CalendarQueue final : public EventQueue {
     bucket_mask_ = buckets - 1;
     finite_ = 0;
     current_ = kNever;  // link() lowers it to the earliest slot
-    for (std::uint32_t i = 0; i < time_.size(); ++i) {
-      slot_[i] = kNever;
-      link(i);
-    }
+    for (std::uint32_t i = 0; i < time_.size(); ++i) link(i);
     if (current_ == kNever) current_ = 0;
     top_valid_ = false;
   }
 
   std::vector<double> time_;
-  std::vector<std::int32_t> slot_;
   // The lists are doubly linked without a branch on their ends: next_ holds
   // the particles' links, then (from end_ + 1) each bucket's head, so a
   // particle's prev_ may be a head; end_, the particle count, marks a list's
