@@ -156,7 +156,7 @@ void expectListsMatchAllPairs(long capacity, bool validate) {
 }
 
 TEST(NeighbourLists, MatchAllPairs) {
-  expectListsMatchAllPairs(24, false);
+  expectListsMatchAllPairs(SimConfig{}.engine.neighbour_capacity, false);
 }
 
 TEST(NeighbourLists, OverflowingListsMatchAllPairs) {
@@ -178,7 +178,7 @@ TEST(NeighbourLists, IndexWidthFollowsTheParticleCount) {
 // The wide lists (as for N > 65535) give the same trajectories to the bit,
 // driven and with lists that overflow to the cell search.
 TEST(NeighbourLists, WideIndicesGiveBitIdenticalFrames) {
-  for (long capacity : {24L, 3L}) {
+  for (long capacity : {SimConfig{}.engine.neighbour_capacity, 3L}) {
     SimConfig c = smallPan(400, 8);
     c.engine.neighbour_capacity = capacity;
     c.pan.drive_start = 0.01;

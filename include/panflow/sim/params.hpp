@@ -101,8 +101,10 @@ struct EngineOptions {
   // (neighbour_shell - 1) sigma / 2 from its centre before its list is rebuilt.
   double neighbour_shell = 1.5;
   // Neighbours stored per particle; a particle with more searches the grid
-  // cells around it instead (slower, same result).
-  long neighbour_capacity = 24;
+  // cells around it instead (slower, same result). 18 slots give the same
+  // trajectories and costs as 24 in the benchmarks and the state points
+  // (docs/benchmarks.md) in 12 bytes a particle less.
+  long neighbour_capacity = 18;
   // Grid cell edge as a multiple of sigma (at least neighbour_shell).
   double cell_factor = 1.0;
   // Use the slow reference event queue (std::set) instead of the heap; for
