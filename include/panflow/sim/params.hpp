@@ -88,7 +88,9 @@ struct EngineOptions {
   bool validate = false;            // full invariant checks after every event
   double overlap_tolerance = 1e-6;  // allowed overlap, fraction of sigma
   // Event-storm detection (cheap, always on): a particle taking part in more
-  // than storm_events events within storm_window seconds stops the run.
+  // than storm_events collisions within storm_window seconds of the window's
+  // first stops the run (the window's length is kept to 1/2048 of it;
+  // storm_events at most Engine::kMaxStormEvents, 131070).
   double storm_window = 1e-3;
   long storm_events = 20000;
   // Root search horizon for moving boundaries, fraction of the pan period; a
