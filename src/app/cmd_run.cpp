@@ -50,8 +50,8 @@ int run() {
 
 const CommandRegistration registration{Command{
     "run",
-    "Simulate a scene and render it in one pass (frames go from the engine to a render thread "
-    "and on to an encoder thread, which keep pace with it): writes under output/<scene>/ (or "
+    "Simulate a scene and render it in one pass (the engine queues the movie's frames for a "
+    "render thread, which hands the images to an encoder thread): writes under output/<scene>/ (or "
     "--out) movie.mp4 (H.264, settings in [render]), poster.png (the last movie frame), "
     "measures.csv, period_measures.csv, summary.toml and scene.resolved.toml (and index.html, the "
     "report page, with --report). Without SCENE: the built-in default scene.",

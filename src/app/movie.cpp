@@ -484,10 +484,11 @@ class MovieFrames {
 constexpr std::size_t kFrameQueueBytes = std::size_t(24) << 20;
 constexpr std::size_t kImageQueueLength = 1;
 
-// The movie sink of a run. Pipelined: consume() copies the frame into a
-// bounded queue and returns; a render thread draws the frames in order and
-// hands the images to an encoder thread. Serial: consume() draws and
-// encodes the frame before it returns (the engine waits meanwhile).
+// The movie sink of a run. Pipelined: consume() prepares the frame
+// (MovieFramePrep, on the engine's thread), queues it (kFrameQueueBytes) and
+// returns; a render thread draws the frames in order and hands the images to
+// an encoder thread. Serial: consume() prepares, draws and encodes the frame
+// before it returns (the engine waits meanwhile).
 class MovieSink final : public FrameSink {
  public:
   MovieSink(const io::Scene& scene, const sim::SimConfig& config, const std::string& out_dir,
