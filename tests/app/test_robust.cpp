@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <thread>
@@ -156,6 +157,28 @@ TEST(Robust, ScaleBreakingValuesAreRefusedWithTheRangeThisSceneAllows) {
         std::string(set) + " --out " + out.string());
     EXPECT_EQ(r.status, 0) << set << ": " << r.output;
   }
+  fs::remove_all(out);
+}
+
+// engine.storm_events beyond what the engine's counts hold is a scene
+// error (exit 1, the valid range named, nothing written), not a failed run
+// blamed on the output; the largest value it names runs.
+TEST(Robust, StormEventsBeyondTheEngineCountsAreRefusedUpFront) {
+  const fs::path out = freshDir("storm_events");
+  const Result r = simulateSetting("engine.storm_events=1000000000", out);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.output.find("[output]"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "summary.toml"));
+  const std::string valid = "engine.storm_events <= ";
+  const std::size_t at = r.output.find(valid);
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const long largest = std::atol(r.output.c_str() + at + valid.size());
+  ASSERT_GT(largest, 20000) << r.output;  // the default is allowed
+  const Result inside = panflow(
+      "simulate -q --duration 0.02 --set run.settle_time=0.01 --set physics.particles=50 "
+      "--set output.snapshots=false --set engine.storm_events=" +
+      std::to_string(largest) + " --out " + out.string());
+  EXPECT_EQ(inside.status, 0) << inside.output;
   fs::remove_all(out);
 }
 
