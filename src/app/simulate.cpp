@@ -500,9 +500,18 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
     // The movie may still be drawing and encoding its queued frames.
     run.method_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
     progress.methodDone();
+    // The wall-time limit holds meanwhile too: the movie's queue can hold a
+    // whole movie window, drawn long after the engine stopped.
     for (FrameSink* sink : sinks)
       while (status == RunStatus::Completed && !sink->waitDone(0.2)) {
         if (stopRequested()) status = RunStatus::Interrupted;
+        const double wall = std::chrono::duration<double>(Clock::now() - wall_start).count();
+        if (status == RunStatus::Completed && wall > wall_limit) {
+          status = RunStatus::Failed;
+          run.failure_kind = FailureKind::Budget;
+          failure = wallTimeExceeded(wall, wall_limit, 1, t_reached, t_end) +
+                    ", the movie still drawing its queued frames (" + limit_text;
+        }
         progress.update(t_reached - t0, counts.total(), backlog(sinks));
       }
     if (status == RunStatus::Completed)

@@ -267,6 +267,30 @@ TEST(Robust, ARunPastItsWallLimitStopsWithTheEstimate) {
   fs::remove_all(out);
 }
 
+// The limit holds while the movie draws the frames it queued after the
+// engine stopped: a diagnosis of the loop (exit 2), not the watchdog's. The
+// engine's part takes well under the 2 s limit (50 particles for 0.12 s);
+// the movie's 900 multisampled 720p frames take many times the limit.
+TEST(Robust, AMovieDrawnPastTheWallLimitStopsWithADiagnosis) {
+  const fs::path out = freshDir("wall_limit_movie");
+  const Result r = panflow(
+      "run -q --wall-limit 2 --duration 0.1 --set run.settle_time=0.02 "
+      "--set physics.particles=50 --set 'physics.pan_radius=\"5 sigma\"' --set render.start=0 "
+      "--set render.length=0.1 --set render.slow_motion=300 --set render.samples=4 "
+      "--set output.measures=false --out " +
+      out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("the movie still drawing its queued frames"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("--wall-limit 2 s"), std::string::npos) << r.output;
+  const std::string summary = slurp(out / "summary.toml");
+  EXPECT_NE(summary.find("status = \"failed\""), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("between two frames"), std::string::npos) << summary;
+  EXPECT_FALSE(fs::exists(out / "movie.mp4"));
+  EXPECT_FALSE(fs::exists(out / "poster.png"));
+  fs::remove_all(out);
+}
+
 // A saved state with a particle far outside the pan, or a speed beyond what
 // double precision holds (checksums valid: an edited, not a damaged file), is
 // bad input naming the file, frame and particle (exit 1), not an escape; and
