@@ -12,8 +12,8 @@
 namespace panflow::io {
 
 // Writes `image` as an 8-bit PNG: RGB (colour type 2) when every alpha value
-// is 255, else RGBA (colour type 6). Rows are stored top to bottom, as in
-// Image. compression_level is zlib's 0..9: levels 1 and 2 use the SUB filter
+// is 255, else RGBA (colour type 6), the same file from either pixel layout
+// (Image::layout). Rows are stored top to bottom, as in Image. compression_level is zlib's 0..9: levels 1 and 2 use the SUB filter
 // only (about 3x faster than libpng's default for ≤ 10% larger files, which
 // is what a frame sequence wants), level 0 stores without filtering, 3..9 use
 // libpng's adaptive filter choice. Throws panflow::Error naming the path if
