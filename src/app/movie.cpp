@@ -230,14 +230,15 @@ class MovieFramePrep {
 // bar and text. Lives on one thread (it owns the GL context).
 class MovieFrames {
  public:
-  MovieFrames(const io::Scene& scene, const sim::SimConfig& config, double t0, double t_end)
+  // `frame_count`: the movie's frames (the text counts them); `t_end`: the
+  // run's end, which bounds the time the text shows.
+  MovieFrames(const io::Scene& scene, const sim::SimConfig& config, long frame_count, double t_end)
       : scene_(scene),
         config_(config),
         kin_(config.pan),
         geometry_(analysis::MeasureGeometry::fromConfig(config)),
         colours_(movieColours(scene, config, kin_, geometry_)),
-        map_(makeTimeMap(scene.render, config.pan.drive_start, kin_.period(), t0, t_end)),
-        frame_count_(movieFrameCount(scene, map_)) {
+        frame_count_(frame_count) {
     layOut(t_end - config.pan.drive_start);
     render::RenderConfig rc = scene.render;
     rc.margins = {layout_.left, layout_.top, layout_.right, layout_.bottom};
@@ -462,8 +463,7 @@ class MovieFrames {
   analysis::MeasureGeometry geometry_;
   render::ParticleColours colours_;
   figures::Font font_;
-  render::TimeMap map_;
-  long k_ = 0, frame_count_ = 0;
+  long frame_count_ = 0, k_ = 0;
   figures::TextPanelStyle text_style_;
   figures::SwatchLegendStyle key_style_;
   figures::Rect bar_size_;  // the colour bar's gradient (size only)
@@ -504,11 +504,12 @@ class MovieSink final : public FrameSink {
           (std::filesystem::path(out_dir) / "movie.mp4").string(), scene.render.width,
           scene.render.height, scene.render.fps, scene.render.crf);
     if (threading == MovieThreading::Serial || frame_count_ == 0) {
-      frames_ = std::make_unique<MovieFrames>(scene, config, t0, t_end);
+      frames_ = std::make_unique<MovieFrames>(scene, config, frame_count_, t_end);
       return;
     }
-    auto make_render_stage = [this, &scene, config, t0, t_end](Pipeline::WarmUp& warm_up) {
-      auto frames = std::make_shared<MovieFrames>(scene, config, t0, t_end);
+    auto make_render_stage = [this, &scene, config, frame_count = frame_count_,
+                              t_end](Pipeline::WarmUp& warm_up) {
+      auto frames = std::make_shared<MovieFrames>(scene, config, frame_count, t_end);
       warm_up = [this, frames] {
         seconds_per_frame_prior_ = frames->warmUp();
         // The shaders are compiled: most pages of the libraries that loading
