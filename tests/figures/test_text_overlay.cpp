@@ -340,21 +340,24 @@ TEST(Overlay, FrameTextPanel) {
 namespace panflow::figures {
 namespace {
 
-// The swatch legend: each entry's colour fills its swatch exactly, the
-// entries read top to bottom, nothing is drawn outside the panel, and a
-// heading wider than max_width wraps rather than running out.
+// 300 pixels a row in many colours, opaque but for row 1's one translucent
+// pixel and every other pixel of row 2, transparent.
+Image mixedRows(int rows) {
+  Image image(300, rows);
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < 300; ++x)
+      image.set(x, y,
+                {std::uint8_t(x % 256), std::uint8_t((7 * x + y) % 256),
+                 std::uint8_t(255 - x % 256), 255});
+  image.set(17, 1, {200, 100, 50, 128});
+  for (int x = 0; x < 300; x += 2) image.set(x, 2, {0, 0, 0, 0});
+  return image;
+}
+
 // A movie frame goes through Cairo's premultiplied words and back: opaque
 // pixels must come back exactly, in rows with and without translucent ones.
 TEST(Canvas, ImageRoundTripKeepsOpaquePixelsExactly) {
-  Image in(300, 3);
-  for (int y = 0; y < 3; ++y)
-    for (int x = 0; x < 300; ++x)
-      in.set(x, y,
-             {std::uint8_t(x % 256), std::uint8_t((7 * x + y) % 256), std::uint8_t(255 - x % 256),
-              255});
-  in.set(17, 1, {200, 100, 50, 128});  // row 1: one translucent pixel among opaque ones
-  for (int x = 0; x < 300; x += 2)
-    in.set(x, 2, {0, 0, 0, 0});  // row 2: every other one transparent
+  const Image in = mixedRows(3);
   const Image out = Canvas(in).image();
   ASSERT_EQ(out.width, 300);
   ASSERT_EQ(out.height, 3);
@@ -381,15 +384,7 @@ TEST(Canvas, ImageRoundTripKeepsOpaquePixelsExactly) {
 // drawn on it is what a canvas copying the same frame draws, pixel for pixel,
 // whichever layout the frame came in.
 TEST(Canvas, AdoptedImageIsDrawnOnInPlaceLikeACopy) {
-  Image rgba(300, 4);
-  for (int y = 0; y < 4; ++y)
-    for (int x = 0; x < 300; ++x)
-      rgba.set(x, y,
-               {std::uint8_t(x % 256), std::uint8_t((7 * x + y) % 256), std::uint8_t(255 - x % 256),
-                255});
-  rgba.set(17, 1, {200, 100, 50, 128});  // row 1: one translucent pixel among opaque ones
-  for (int x = 0; x < 300; x += 2)
-    rgba.set(x, 2, {0, 0, 0, 0});       // row 2: every other one transparent
+  Image rgba = mixedRows(4);
   rgba.set(299, 3, {90, 60, 30, 200});  // row 3: one translucent pixel in the last columns
   auto draw = [](Canvas& c) {
     fillRect(c, {10, 0, 40, 4}, {255, 255, 255, 100});  // translucent over opaque and not
@@ -440,6 +435,9 @@ TEST(Canvas, AdoptedImageIsDrawnOnInPlaceLikeACopy) {
     for (int x = 0; x < 300; ++x) ASSERT_EQ(taken.at(x, y), expected.at(x, y)) << x << ", " << y;
 }
 
+// The swatch legend: each entry's colour fills its swatch exactly, the
+// entries read top to bottom, nothing is drawn outside the panel, and a
+// heading wider than max_width wraps rather than running out.
 TEST(Overlay, SwatchLegendShowsEveryEntry) {
   const Font f;
   std::vector<SwatchLegendEntry> entries;
