@@ -62,10 +62,11 @@ class Canvas {
   // The pixels: a raster canvas's image, or the recording rasterised
   // (transparent where nothing was drawn).
   Image image() const;
-  // A raster canvas's pixels without a copy, converted in place to straight
-  // alpha in Cairo's byte order (Bgra on a little-endian machine, else Rgba;
-  // nothing to do for opaque rows); the canvas is empty afterwards. Error
-  // for a recording (use image()).
+  // A raster canvas's pixels with straight alpha in Cairo's byte order (Bgra
+  // on a little-endian machine, else Rgba): for a canvas made from Image&&
+  // its own buffer, converted in place (nothing to do for opaque rows), else
+  // a copy. The canvas is empty afterwards (image(), pixel() and take() then
+  // throw Error). Error for a recording (use image()).
   Image take();
   // One pixel of a raster canvas (straight alpha); Error for a recording
   // (use image()) or outside the canvas.
