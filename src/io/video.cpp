@@ -631,6 +631,7 @@ bool VideoDecoder::read(Image& out) {
   if (out.width != f->width || out.height != f->height ||
       out.pixels.size() != std::size_t(f->width) * f->height * 4)
     out = Image(f->width, f->height);
+  out.layout = PixelLayout::Rgba;  // a reused image may have held Bgra bytes
   std::uint8_t* dst[1] = {out.pixels.data()};
   const int dst_stride[1] = {f->width * 4};
   sws_scale(m.sws, f->data, f->linesize, 0, f->height, dst, dst_stride);

@@ -426,10 +426,13 @@ TEST_F(PngVideoTest, VideoOfBgraFramesDecodesToTheFramesOfRgba) {
     b.finish();
   }
   VideoDecoder da(from_rgba), db(from_bgra);
-  Image fa, fb;
+  // fb starts as a Bgra image of the frames' size: read() reuses its
+  // buffer, and the decoded bytes are RGBA.
+  Image fa, fb(W, H, {}, PixelLayout::Bgra);
   int frames = 0;
   while (da.read(fa)) {
     ASSERT_TRUE(db.read(fb));
+    ASSERT_EQ(fb.layout, PixelLayout::Rgba) << "frame " << frames;
     ASSERT_TRUE(fa.pixels == fb.pixels) << "frame " << frames;
     ++frames;
   }
