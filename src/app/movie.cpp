@@ -127,7 +127,7 @@ std::size_t overlayWindow(const render::TimeMap& map, long frame_count) {
 // bytes a particle instead of the frame's 80, so that many frames can wait
 // for the renderer while the engine runs on.
 struct PreparedFrame {
-  sim::Frame spheres;  // time, drive_time and positions only
+  sim::Frame spheres;  // times, pan phase and positions only
   std::vector<Rgba> colours;
   std::vector<render::SceneArrow> arrows;        // render.overlay = "bottom-arrows"
   std::optional<analysis::VectorField> section;  // render.overlay = "section"
