@@ -85,13 +85,6 @@ void checkRunBudget(const io::Scene& scene) {
                        "neighbour lists; valid here: 0 < engine.root_tolerance < " +
                        g(shell_half_width) + " (default 1e-12; 0.05 is already loose, see " +
                        "docs/stability.md)");
-    // The engine counts a particle's collisions in a window in a fixed
-    // number of bits: refused here rather than when the engine is made,
-    // where it would fail the run after its outputs were begun.
-    if (c.engine.storm_events > sim::Engine::kMaxStormEvents)
-      throw InputError(where + "engine.storm_events = " + std::to_string(c.engine.storm_events) +
-                       " is more than the engine counts; valid: 1 <= engine.storm_events <= " +
-                       std::to_string(sim::Engine::kMaxStormEvents));
   }
 
   const double frames = simulated / scene.run.snapshot_interval;

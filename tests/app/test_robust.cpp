@@ -169,7 +169,10 @@ TEST(Robust, StormEventsBeyondTheEngineCountsAreRefusedUpFront) {
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_EQ(r.output.find("[output]"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out / "summary.toml"));
-  const std::string valid = "engine.storm_events <= ";
+  // The scene's key table holds the engine's limit: the key, the value and
+  // the valid range are named before anything runs.
+  EXPECT_NE(r.output.find("engine.storm_events = 1000000000"), std::string::npos) << r.output;
+  const std::string valid = "must be in [1, ";
   const std::size_t at = r.output.find(valid);
   ASSERT_NE(at, std::string::npos) << r.output;
   const long largest = std::atol(r.output.c_str() + at + valid.size());
@@ -179,6 +182,8 @@ TEST(Robust, StormEventsBeyondTheEngineCountsAreRefusedUpFront) {
       "--set output.snapshots=false --set engine.storm_events=" +
       std::to_string(largest) + " --out " + out.string());
   EXPECT_EQ(inside.status, 0) << inside.output;
+  const Result beyond = simulateSetting("engine.storm_events=" + std::to_string(largest + 1), out);
+  EXPECT_EQ(beyond.status, 1) << beyond.output;
   fs::remove_all(out);
 }
 

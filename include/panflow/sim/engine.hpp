@@ -207,7 +207,7 @@ class Engine {
   double storm_ticks_per_second_ = 0;
 
  public:
-  static constexpr long kMaxStormEvents = (long(1) << 17) - 2;
+  static constexpr long kMaxStormEvents = EngineOptions::kMaxStormEvents;
 
  private:
   std::vector<StormWindow> storm_;

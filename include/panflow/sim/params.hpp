@@ -89,10 +89,12 @@ struct EngineOptions {
   double overlap_tolerance = 1e-6;  // allowed overlap, fraction of sigma
   // Event-storm detection (cheap, always on): a particle taking part in more
   // than storm_events collisions within storm_window seconds of the window's
-  // first stops the run (the window's length is kept to 1/2048 of it;
-  // storm_events at most Engine::kMaxStormEvents, 131070).
+  // first stops the run (the window's length is kept to 1/2048 of it).
   double storm_window = 1e-3;
-  long storm_events = 20000;
+  long storm_events = 20000;  // 1 to kMaxStormEvents
+  // The engine counts a particle's collisions in a window in 17 bits (and
+  // stops the run at storm_events + 1), so larger values cannot be kept.
+  static constexpr long kMaxStormEvents = (long(1) << 17) - 2;
   // Root search horizon for moving boundaries, fraction of the pan period; a
   // "recheck" event is scheduled at the horizon when no contact is found.
   double horizon_fraction = 0.125;
