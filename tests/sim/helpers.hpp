@@ -29,7 +29,6 @@
 
 namespace panflow::sim::testing {
 
-
 inline Vec3 randomUnit(Rng& rng) {
   for (;;) {
     const Vec3 v(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
@@ -55,7 +54,8 @@ inline double modelRestitution(double eps, double g, double sigma, double v) {
 }
 
 // FNV-1a over raw bytes.
-inline std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
+inline std::uint64_t fnv1a(const void* data, std::size_t n,
+                           std::uint64_t h = 1469598103934665603ull) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < n; ++i) {
     h ^= p[i];
@@ -75,6 +75,26 @@ inline bool bitIdentical(const std::vector<Vec3>& a, const std::vector<Vec3>& b)
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
 }
 
+// One ball over the bottom of a pan at rest, flat (no tilt) and centred (no
+// orbit): flights are parabolas and bounces analytic.
+inline SimConfig oneBallOverStaticBottom() {
+  SimConfig c;
+  c.particles = 1;
+  c.pan.frequency = 0;
+  c.pan.tilt = 0;
+  c.pan.orbit_radius = 0;
+  return c;
+}
+
+// That ball at rest with its centre at `centre`, spinning at `spin`.
+inline ParticleState ballAtRest(const Vec3& centre, const Vec3& spin = Vec3::Zero()) {
+  ParticleState st;
+  st.position = {centre};
+  st.velocity = {Vec3::Zero()};
+  st.spin = {spin};
+  return st;
+}
+
 // A small pan for quick engine runs: radius `radius_sigma` sigma, lid at 12 sigma.
 inline SimConfig smallPan(long n, double radius_sigma) {
   SimConfig c;
@@ -84,11 +104,9 @@ inline SimConfig smallPan(long n, double radius_sigma) {
   return c;
 }
 
-
 // ===================================================================
 // Brute-force reference for the boundary root finder (model.md M3).
 // ===================================================================
-
 
 inline const char* boundaryName(Boundary b) {
   return b == Boundary::Bottom ? "bottom" : b == Boundary::Wall ? "wall" : "lid";
@@ -158,9 +176,9 @@ struct CheckStats {
     std::ostringstream o;
     o << cases << " cases, " << contacts << " contacts (" << confirmed
       << " confirmed by a sign change within one sample), " << bf_roots
-      << " brute-force roots before a contact, "
-      << giveups << " give-ups, " << shallow_accepted << " shallow grazes skipped, max late "
-      << max_late << " s, max early " << max_early << " s, max iterations " << max_iterations;
+      << " brute-force roots before a contact, " << giveups << " give-ups, " << shallow_accepted
+      << " shallow grazes skipped, max late " << max_late << " s, max early " << max_early
+      << " s, max iterations " << max_iterations;
     return o.str();
   }
 };
@@ -187,8 +205,8 @@ inline std::string checkSearch(const PanSetup& s, Boundary b, const Ballistic& f
   why.precision(17);
   auto describe = [&]() {
     why << " [" << boundaryName(b) << ", t0 = " << t0 << ", t1 = " << t1 << ", r0 = ("
-        << flight.r0.transpose() << "), v0 = (" << flight.v0.transpose() << "), flight t0 = "
-        << flight.t0 << "]";
+        << flight.r0.transpose() << "), v0 = (" << flight.v0.transpose()
+        << "), flight t0 = " << flight.t0 << "]";
     return why.str();
   };
   if (r.iterations < 0) {
@@ -247,9 +265,8 @@ inline std::string checkSearch(const PanSetup& s, Boundary b, const Ballistic& f
       why << "contact reported late at " << r.time;
     else
       why << "contact missed: no contact reported";
-    why << " but the gap is " << deepest
-        << " m (" << deepest / s.sigma() << " sigma) at t = " << t_deepest
-        << "; brute-force first root " << bf_root;
+    why << " but the gap is " << deepest << " m (" << deepest / s.sigma()
+        << " sigma) at t = " << t_deepest << "; brute-force first root " << bf_root;
     return describe();
   }
   if (!std::isnan(bf_root)) {
@@ -424,7 +441,6 @@ inline Ballistic resolveContact(const PanSetup& s, Boundary b, const Ballistic& 
   return Ballistic{r, v, t, s.g()};
 }
 
-
 inline PanParams drivenPan(double f, double tilt_deg, double orbit_sigma, double alpha_deg) {
   PanParams p;
   p.frequency = f;
@@ -517,12 +533,13 @@ inline void stressRoots(const Scenario& sc, Boundary b, int random_cases, int gr
         EXPECT_LT(found.time, t_star);
       }
     } else {
-      EXPECT_FALSE(found.contact) << sc.name << " " << boundaryName(b)
-                                  << ": contact at " << found.time << " for a gap minimum of "
-                                  << fmin << " m at t* = " << t_star;
+      EXPECT_FALSE(found.contact) << sc.name << " " << boundaryName(b) << ": contact at "
+                                  << found.time << " for a gap minimum of " << fmin
+                                  << " m at t* = " << t_star;
     }
   }
-  EXPECT_EQ(made, grazing_cases) << "could not construct the grazing flights (" << tries << " tries)";
+  EXPECT_EQ(made, grazing_cases) << "could not construct the grazing flights (" << tries
+                                 << " tries)";
   std::cout << "[roots] " << sc.name << " " << boundaryName(b)
             << " grazing: " << graze_stats.summary() << "\n";
 }
@@ -531,9 +548,9 @@ inline void stressRoots(const Scenario& sc, Boundary b, int random_cases, int gr
 // Engine runs shared by test_engine.cpp and slow_engine.cpp.
 // ===================================================================
 
-
 inline std::uint64_t collisions(const EventCounts& c) {
-  return c.by_kind[static_cast<int>(EventKind::Pair)] + c.by_kind[static_cast<int>(EventKind::Bottom)] +
+  return c.by_kind[static_cast<int>(EventKind::Pair)] +
+         c.by_kind[static_cast<int>(EventKind::Bottom)] +
          c.by_kind[static_cast<int>(EventKind::Wall)] + c.by_kind[static_cast<int>(EventKind::Lid)];
 }
 
@@ -566,7 +583,8 @@ inline ElasticRun runElasticGas(long n, double radius_sigma, std::uint64_t min_c
   }
   const double m = c.material.mass, g = c.material.gravity;
   const double inertia = m * c.material.sigma * c.material.sigma / 10;
-  auto energy = [&](const std::vector<Vec3>& r, const std::vector<Vec3>& v, const std::vector<Vec3>& w) {
+  auto energy = [&](const std::vector<Vec3>& r, const std::vector<Vec3>& v,
+                    const std::vector<Vec3>& w) {
     double e = 0;
     for (std::size_t i = 0; i < r.size(); ++i)
       e += 0.5 * m * v[i].squaredNorm() + 0.5 * inertia * w[i].squaredNorm() + m * g * r[i].z();
@@ -581,9 +599,11 @@ inline ElasticRun runElasticGas(long n, double radius_sigma, std::uint64_t min_c
     engine.advanceTo(t);
     const Frame f = engine.takeFrame();
     out.worst_energy_error =
-        std::max(out.worst_energy_error, std::abs(energy(f.position, f.velocity, f.spin) - e0) / std::abs(e0));
+        std::max(out.worst_energy_error,
+                 std::abs(energy(f.position, f.velocity, f.spin) - e0) / std::abs(e0));
     for (std::size_t i = 0; i < f.spin.size(); ++i)
-      out.worst_spin_change = std::max(out.worst_spin_change, (f.spin[i] - st.spin[i]).norm() / spin_scale);
+      out.worst_spin_change =
+          std::max(out.worst_spin_change, (f.spin[i] - st.spin[i]).norm() / spin_scale);
     out.collisions = collisions(f.counts);
     for (int k = 0; k < 4; ++k) out.collisions_by_kind[k] = f.counts.by_kind[k];
   }
@@ -630,8 +650,8 @@ inline ValidRun runValidated(const SimConfig& c, double fill, std::uint64_t seed
           if (gap < -allowed) {
             out.ok = false;
             out.error = "particle " + std::to_string(i) + " outside the pan (boundary " +
-                        std::to_string(b) + ", gap " + std::to_string(gap / sigma) + " sigma) at t = " +
-                        std::to_string(t);
+                        std::to_string(b) + ", gap " + std::to_string(gap / sigma) +
+                        " sigma) at t = " + std::to_string(t);
             return out;
           }
         }
@@ -639,8 +659,9 @@ inline ValidRun runValidated(const SimConfig& c, double fill, std::uint64_t seed
       // Pair overlaps by sorting along x (independent of the engine's grid).
       std::vector<std::size_t> order(f.position.size());
       for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-      std::sort(order.begin(), order.end(),
-                [&](std::size_t a, std::size_t b) { return f.position[a].x() < f.position[b].x(); });
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return f.position[a].x() < f.position[b].x();
+      });
       for (std::size_t a = 0; a < order.size(); ++a)
         for (std::size_t b = a + 1; b < order.size(); ++b) {
           const Vec3& ra = f.position[order[a]];
@@ -648,8 +669,8 @@ inline ValidRun runValidated(const SimConfig& c, double fill, std::uint64_t seed
           if (rb.x() - ra.x() >= sigma) break;
           if ((ra - rb).norm() < sigma - allowed) {
             out.ok = false;
-            out.error = "particles " + std::to_string(order[a]) + " and " + std::to_string(order[b]) +
-                        " overlap at t = " + std::to_string(t);
+            out.error = "particles " + std::to_string(order[a]) + " and " +
+                        std::to_string(order[b]) + " overlap at t = " + std::to_string(t);
             return out;
           }
         }

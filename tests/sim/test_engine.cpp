@@ -263,21 +263,13 @@ TEST(ExactLimits, ElasticSmoothSpheresConserveEnergyInAStaticPan) {
 // A single ball dropped from h0 on a static flat bottom (M2.3 with e(v) of M2):
 // apex heights h_{k+1} = e(v_k)^2 h_k, v_k = sqrt(2 g h_k).
 TEST(ExactLimits, DroppedBallApexHeights) {
-  SimConfig c;
-  c.particles = 1;
-  c.pan.tilt = 0;
-  c.pan.orbit_radius = 0;
-  c.pan.frequency = 0;
+  SimConfig c = oneBallOverStaticBottom();
   c.material.tc_time = 0;
   c.material.friction = 0;
   c.engine.record_bottom_hits = true;
   const double sigma = c.material.sigma, g = c.material.gravity, m = c.material.mass;
   const double h0 = 5 * sigma;
-  ParticleState st;
-  st.position = {Vec3(0.001, -0.002, 0.5 * sigma + h0)};
-  st.velocity = {Vec3::Zero()};
-  st.spin = {Vec3(3, -2, 1)};
-  Engine e(c, st);
+  Engine e(c, ballAtRest(Vec3(0.001, -0.002, 0.5 * sigma + h0), Vec3(3, -2, 1)));
   double h = h0, t_impact = std::sqrt(2 * h0 / g);
   int fast_bounces = 0, slow_bounces = 0;
   for (int k = 1; k <= 12; ++k) {
@@ -310,17 +302,10 @@ TEST(ExactLimits, DroppedBallApexHeights) {
 // from a Zeno cascade: with e(v) = 1 - B v^(3/4) alone, v_{k+1} = e(v_k) v_k
 // gives v_k ~ k^(-4/3), whose bounce times 2 v_k / g have a finite sum.
 TEST(ExactLimits, DroppedBallSettlesWithTheTcModel) {
-  SimConfig c;
-  c.particles = 1;
-  c.pan.frequency = 0;
-  c.pan.tilt = 0;
-  c.pan.orbit_radius = 0;
+  SimConfig c = oneBallOverStaticBottom();
   c.engine.storm_events = 2000;
   const double sigma = c.material.sigma;
-  ParticleState st;
-  st.position = {Vec3(0, 0, 0.5 * sigma + 2 * sigma)};
-  st.velocity = {Vec3::Zero()};
-  st.spin = {Vec3::Zero()};
+  const ParticleState st = ballAtRest(Vec3(0, 0, 0.5 * sigma + 2 * sigma));
   {
     Engine e(c, st);
     EXPECT_NO_THROW(e.advanceTo(1.5));
@@ -609,11 +594,7 @@ TEST(FailureDetection, StormLimitBeyondTheCountsIsRefused) {
 // bounces, one of 2.99 T three, over 40 bounces (the ticks wrap ten times);
 // one of 0.9 T holds one bounce each.
 TEST(FailureDetection, StormWindowHoldsTheCollisionsWithinIt) {
-  SimConfig c;
-  c.particles = 1;
-  c.pan.tilt = 0;
-  c.pan.orbit_radius = 0;
-  c.pan.frequency = 0;
+  SimConfig c = oneBallOverStaticBottom();
   c.material.tc_time = 0;
   c.material.friction = 0;
   c.material.bottom_restitution = 1;
@@ -621,10 +602,7 @@ TEST(FailureDetection, StormWindowHoldsTheCollisionsWithinIt) {
   const double sigma = c.material.sigma, g = c.material.gravity;
   const double h0 = 5 * sigma;
   const double period = 2 * std::sqrt(2 * h0 / g);
-  ParticleState st;
-  st.position = {Vec3(0, 0, 0.5 * sigma + h0)};
-  st.velocity = {Vec3::Zero()};
-  st.spin = {Vec3::Zero()};
+  const ParticleState st = ballAtRest(Vec3(0, 0, 0.5 * sigma + h0));
   const double end = 40.75 * period;  // 41 bounces, the last at 40.5 T
   auto bounces = [&](double window, long limit) {
     c.engine.storm_window = window * period;
