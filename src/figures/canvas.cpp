@@ -116,21 +116,28 @@ int blueAt(PixelLayout layout) {
   return 2 - redAt(layout);
 }
 
+// An opaque row between Cairo's words and `layout` (either way: where alpha is
+// 255, premultiplied and straight colours are the same bytes, and with
+// little-endian words Bgra is Cairo's order); `out` may be `in`.
+void convertOpaqueRow(const void* in, int n, PixelLayout layout, void* out) {
+  if (layout == PixelLayout::Bgra) {
+    if (in != out) std::memcpy(out, in, std::size_t(n) * 4);
+    return;
+  }
+  const auto* from = static_cast<const std::uint8_t*>(in);
+  auto* to = static_cast<std::uint8_t*>(out);
+  for (int x = 0; x < n; ++x) {
+    std::uint32_t word;
+    std::memcpy(&word, from + 4 * x, 4);
+    word = swapRedBlue(word);
+    std::memcpy(to + 4 * x, &word, 4);
+  }
+}
+
 // One row of straight colours in `layout` to Cairo's premultiplied words;
 // `out` may be `in` (each pixel is read before it is written).
 void toCairoRow(const std::uint8_t* in, PixelLayout layout, int n, std::uint32_t* out) {
-  if (kWordsAreBgra && opaqueRow(in, n)) {
-    if (layout == PixelLayout::Bgra) {
-      if (static_cast<const void*>(in) != out) std::memcpy(out, in, std::size_t(n) * 4);
-      return;
-    }
-    for (int x = 0; x < n; ++x) {
-      std::uint32_t rgba;
-      std::memcpy(&rgba, in + 4 * x, 4);
-      out[x] = swapRedBlue(rgba);
-    }
-    return;
-  }
+  if (kWordsAreBgra && opaqueRow(in, n)) return convertOpaqueRow(in, n, layout, out);
   const int r = redAt(layout), b = blueAt(layout);
   for (int x = 0; x < n; ++x) {
     const std::uint8_t* p = in + 4 * x;
@@ -143,17 +150,7 @@ void toCairoRow(const std::uint8_t* in, PixelLayout layout, int n, std::uint32_t
 // One row of Cairo's premultiplied words to straight colours in `layout`;
 // `out` may be `in`.
 void fromCairoRow(const std::uint32_t* in, int n, PixelLayout layout, std::uint8_t* out) {
-  if (kWordsAreBgra && opaqueRow(in, n)) {
-    if (layout == PixelLayout::Bgra) {
-      if (static_cast<const void*>(in) != out) std::memcpy(out, in, std::size_t(n) * 4);
-      return;
-    }
-    for (int x = 0; x < n; ++x) {
-      const std::uint32_t rgba = swapRedBlue(in[x]);
-      std::memcpy(out + 4 * x, &rgba, 4);
-    }
-    return;
-  }
+  if (kWordsAreBgra && opaqueRow(in, n)) return convertOpaqueRow(in, n, layout, out);
   const int r = redAt(layout), b = blueAt(layout);
   for (int x = 0; x < n; ++x) {
     const std::uint32_t p = in[x];
