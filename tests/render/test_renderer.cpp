@@ -181,6 +181,42 @@ TEST(Renderer, SphereSquareHoldsTheWholeEdge) {
   }
 }
 
+// Multisampled, a fragment's colour goes only to the samples its primitive
+// covers: the sphere's square must hold every sample of each pixel the
+// fragment shader keeps, else the resolved edge mixes in the background where
+// the single-sampled frame has the sphere's coverage. The shading is per
+// pixel either way, so both frames agree to the resolve's rounding.
+TEST(Renderer, MultisampledSphereEdgeMatchesTheSingleSampledOne) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  RenderConfig single = configFor(CameraPreset::Top), multi = single;
+  multi.samples = 4;
+  Renderer r1(single, sim, sharedContext()), r4(multi, sim, sharedContext());
+  if (r4.samples() < 2) GTEST_SKIP() << "no multisampling in this driver";
+  const sim::PanPose pose = r1.kinematics().pose(kTime);
+  sim::Frame f;
+  f.time = kTime;
+  const Image empty = r1.render(f, {});
+  // 25 positions a little over a tenth of a pixel apart in x and y.
+  for (int k = 0; k < 25; ++k) {
+    const Vec3 p = r1.kinematics().toLab(
+        pose, Vec3((0.013 * (k % 5)) * sigma, (0.011 * (k / 5)) * sigma, 0.5 * sigma));
+    f.position = {p};
+    const Image a = r1.render(f, {Rgba{220, 30, 30, 255}});
+    const Image b = r4.render(f, {Rgba{220, 30, 30, 255}});
+    const Eigen::Vector2d c = r1.project(p, kTime);
+    const double reach = r1.projectedRadius(p, r1.particleRadius(), kTime) + 2.0;
+    int shown = 0, worst = 0;
+    for (int y = int(std::floor(c.y() - reach)); y <= int(std::ceil(c.y() + reach)); ++y)
+      for (int x = int(std::floor(c.x() - reach)); x <= int(std::ceil(c.x() + reach)); ++x) {
+        worst = std::max(worst, colourDistance(a.at(x, y), b.at(x, y)));
+        if (colourDistance(a.at(x, y), empty.at(x, y)) > 0) ++shown;
+      }
+    EXPECT_GT(shown, 50);
+    EXPECT_LE(worst, 1) << "at " << c.x() << ", " << c.y();
+  }
+}
+
 // A sphere whose centre is just outside the frame still shows its visible
 // part (GL drops a point sprite whose centre is outside, so such a frame is
 // drawn with four corners per sphere), and the other spheres look the same
