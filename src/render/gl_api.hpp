@@ -32,6 +32,7 @@ class GlContext;
   X(PFNGLREADBUFFERPROC, ReadBuffer)                             \
   X(PFNGLREADPIXELSPROC, ReadPixels)                             \
   X(PFNGLFINISHPROC, Finish)                                     \
+  X(PFNGLFLUSHPROC, Flush)                                       \
   X(PFNGLDRAWARRAYSPROC, DrawArrays)                             \
   X(PFNGLDRAWELEMENTSPROC, DrawElements)                         \
   X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers)                   \

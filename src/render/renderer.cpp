@@ -263,6 +263,7 @@ struct Renderer::Gl {
   QuadIndices quad_ibo;  // shared by the sphere, line and arrow vertex arrays
   Mesh disk, wall, base, lid;
   std::vector<SphereVertex> sphere_vertices;
+  bool sphere_quads = false;  // sphere_vertices holds four corners per sphere
   std::vector<ArrowVertex> arrow_vertices;
   std::vector<std::uint64_t> keys;
   std::vector<std::uint8_t> opaque;  // pixels already opaque, nearest spheres first
@@ -769,26 +770,55 @@ void Renderer::useSceneProgram(unsigned program, const FrameView& v) const {
   }
 }
 
-Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
-                       const std::vector<SceneArrow>& arrows, PixelLayout layout) {
+void Renderer::prepare(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
+                       const std::vector<SceneArrow>& arrows) {
   const std::size_t n = frame.position.size();
   if (!particle_colours.empty() && particle_colours.size() != n)
     throw Error("render: " + std::to_string(particle_colours.size()) + " particle colours for " +
                 std::to_string(n) + " particles");
   if (n >= (std::size_t(1) << 30)) throw Error("render: too many particles");
-  context_->makeCurrent();
-  const FrameView v = frameView(frame.time);
+  if (!prepared_) prepared_ = std::make_unique<FrameView>();
+  *prepared_ = frameView(frame.time);
+  prepareSpheres(*prepared_, frame, particle_colours);
+  prepareSceneArrows(*prepared_, arrows);
+  has_prepared_ = true;
+}
 
+void Renderer::submit() {
+  if (!has_prepared_) throw Error("render: no prepared frame to submit");
+  if (submitted_time_) throw Error("render: the frame submitted before is not read back");
+  has_prepared_ = false;
+  context_->makeCurrent();
+  const FrameView& v = *prepared_;
   drawBackground();
   beginPicture(v);
   drawPanBottom(v);
-  drawSpheres(v, frame, particle_colours);
+  drawSpheres(v);
   drawGlass(v);
   drawRims(v);
-  drawSceneArrows(v, arrows);
+  drawSceneArrows(v);
   drawGuides(v);
   endPicture();
-  return readBack(frame.time, layout);
+  // llvmpipe rasterizes the frame from here on its own threads, while this
+  // thread goes on (the read-back waits for it).
+  gl::Flush();
+  submitted_time_ = v.time;
+}
+
+Image Renderer::readBackSubmitted(PixelLayout layout) {
+  if (!submitted_time_) throw Error("render: no submitted frame to read back");
+  const double time = *submitted_time_;
+  submitted_time_.reset();
+  context_->makeCurrent();
+  gl::BindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);  // another renderer may share the context
+  return readBack(time, layout);
+}
+
+Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
+                       const std::vector<SceneArrow>& arrows, PixelLayout layout) {
+  prepare(frame, particle_colours, arrows);
+  submit();
+  return readBackSubmitted(layout);
 }
 
 // The vertical gradient over the whole frame (alpha 1 everywhere; the passes
@@ -875,9 +905,10 @@ void Renderer::drawPanBottom(const FrameView& v) {
 // square costs more than the shading it saves; the view depth of the test
 // also orders touching neighbours off the view axis unlike the painter's
 // distance. Each square writes its centre's depth (for the glass and the rims
-// drawn after); for the depth test against the pan see below.
-void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
-                           const std::vector<Rgba>& particle_colours) {
+// drawn after); for the depth test against the pan see drawSpheres().
+// Here the CPU side: the order, the hidden spheres left out, the vertices.
+void Renderer::prepareSpheres(const FrameView& v, const sim::Frame& frame,
+                              const std::vector<Rgba>& particle_colours) {
   Gl& g = *gl_;
   const CameraState& cam = v.camera;
   const std::size_t n = frame.position.size();
@@ -902,6 +933,7 @@ void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
   if (spheres == 0) return;
   // Point sprites where they draw every sphere whole, else four corners each.
   const bool quads = !spritesFit(v, frame);
+  g.sphere_quads = quads;
   const std::size_t per_sphere = quads ? 4 : 1;
   g.sphere_vertices.resize(per_sphere * spheres);
   const float radius = float(particleRadius());
@@ -913,6 +945,15 @@ void Renderer::drawSpheres(const FrameView& v, const sim::Frame& frame,
       g.sphere_vertices[per_sphere * k + corner] =
           SphereVertex{float(p.x()), float(p.y()), float(p.z()), radius, {c.r, c.g, c.b, corner}};
   }
+}
+
+// The prepared spheres (prepareSpheres), drawn.
+void Renderer::drawSpheres(const FrameView& v) {
+  Gl& g = *gl_;
+  const std::size_t spheres = g.keys.size();
+  if (spheres == 0) return;
+  const bool quads = g.sphere_quads;
+  const CameraState& cam = v.camera;
   useSceneProgram(g.sphere_prog, v);
   gl::Uniform1f(uniformOf(g.sphere_prog, "u_pixel"), float(v.pixel));
   gl::Uniform2f(uniformOf(g.sphere_prog, "u_viewport"), float(config_.width),
@@ -1202,8 +1243,7 @@ void Renderer::drawRims(const FrameView& v) {
 // depth writes here). Drawn as two segments of outline and two of core, the
 // arrows took four quads each: llvmpipe's setup of their triangles, not
 // their shading, was most of the pass (docs/benchmarks.md).
-void Renderer::drawSceneArrows(const FrameView& v, const std::vector<SceneArrow>& arrows) {
-  if (arrows.empty()) return;
+void Renderer::prepareSceneArrows(const FrameView& v, const std::vector<SceneArrow>& arrows) {
   Gl& g = *gl_;
   g.arrow_vertices.clear();
   for (const SceneArrow& a : arrows) {
@@ -1219,6 +1259,11 @@ void Renderer::drawSceneArrows(const FrameView& v, const std::vector<SceneArrow>
       g.arrow_vertices.push_back(corner);
     }
   }
+}
+
+// The prepared arrows (prepareSceneArrows), drawn.
+void Renderer::drawSceneArrows(const FrameView& v) {
+  Gl& g = *gl_;
   if (g.arrow_vertices.empty()) return;
   useSceneProgram(g.arrow_prog, v);
   gl::Uniform2f(uniformOf(g.arrow_prog, "u_viewport"), float(config_.width), float(config_.height));

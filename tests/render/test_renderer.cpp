@@ -417,6 +417,46 @@ TEST(Renderer, BgraReadBackHoldsTheSamePixels) {
   }
 }
 
+// render() in its three steps, the next frame prepared while the one before
+// is still drawn (as the movie does): the same pixels as render() for each
+// frame. Two different frames (times, beds, colours, scene arrows), so that
+// a step that took the wrong frame's data would show; steps out of order
+// are refused.
+TEST(Renderer, NextFramePreparedBeforeTheReadBackKeepsThePixels) {
+  sim::SimConfig sim;
+  for (int samples : {1, 4}) {
+    SCOPED_TRACE("samples " + std::to_string(samples));
+    RenderConfig rc = configFor(CameraPreset::Oblique);
+    rc.samples = samples;
+    Renderer r(rc, sim, sharedContext());
+    sim::Frame a, b;
+    a.time = kTime, b.time = kTime + 0.01;
+    a.position = sim::makeRandomBed(sim, 0.4, 1).position;
+    b.position = sim::makeRandomBed(sim, 0.4, 2).position;
+    b.position.resize(b.position.size() / 2);
+    const std::vector<Rgba> colours_a(a.position.size(), Rgba{200, 60, 40, 255});
+    const std::vector<Rgba> colours_b(b.position.size(), Rgba{40, 90, 210, 255});
+    const double sigma = sim.material.sigma;
+    const std::vector<SceneArrow> arrows_a = {
+        {Vec3(-3 * sigma, 0, 2 * sigma), Vec3(3 * sigma, 0, 2 * sigma)}};
+    const Image want_a = r.render(a, colours_a, arrows_a);
+    const std::size_t drawn_a = r.spheresDrawn();
+    const Image want_b = r.render(b, colours_b);
+    ASSERT_NE(want_a.pixels, want_b.pixels);
+
+    EXPECT_THROW(r.submit(), Error) << "nothing prepared";
+    EXPECT_THROW(r.readBackSubmitted(), Error) << "nothing submitted";
+    r.prepare(a, colours_a, arrows_a);
+    EXPECT_EQ(r.spheresDrawn(), drawn_a);
+    r.submit();
+    r.prepare(b, colours_b);
+    EXPECT_THROW(r.submit(), Error) << "the frame before is not read back";
+    EXPECT_TRUE(r.readBackSubmitted().pixels == want_a.pixels);
+    r.submit();
+    EXPECT_TRUE(r.readBackSubmitted().pixels == want_b.pixels);
+  }
+}
+
 TEST(Renderer, ProjectMatchesTheMatrices) {
   sim::SimConfig sim;
   for (CameraPreset preset : kPresets) {

@@ -101,6 +101,21 @@ class Renderer {
   Image render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
                const std::vector<SceneArrow>& arrows = {}, PixelLayout layout = PixelLayout::Rgba);
 
+  // render() in three steps, so that a caller's work overlaps llvmpipe's
+  // rasterization, which starts at submit() and runs on llvmpipe's threads
+  // until readBackSubmitted() waits for it. prepare() is the frame's CPU side
+  // (the hidden-sphere test, the depth sort, the vertex data; no GL) and may
+  // run while the frame submitted before it is rasterized; it keeps no
+  // reference to its arguments. submit() hands the prepared frame to GL;
+  // readBackSubmitted() reads the frame submitted last. Called in the order
+  // prepare, submit, read back (a prepare may come before the read-back of
+  // the frame before); the same pixels as render(). Throws Error out of
+  // order.
+  void prepare(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
+               const std::vector<SceneArrow>& arrows = {});
+  void submit();
+  Image readBackSubmitted(PixelLayout layout = PixelLayout::Rgba);
+
   // Pixel coordinates (x right, y down, pixel centres at +0.5) of a lab point
   // at a frame time, as the renderer draws it.
   Eigen::Vector2d project(const Vec3& lab_point, double time) const;
@@ -150,7 +165,7 @@ class Renderer {
     return samples_;
   }  // MSAA samples in use (config.samples, capped by the driver)
   const GlContext& context() const { return *context_; }
-  // Spheres the last render() drew: those that no pixel of the frame would
+  // Spheres the frame prepared last draws: those that no pixel of the frame would
   // show (covered by nearer spheres, or outside the picture) are left out.
   std::size_t spheresDrawn() const { return spheres_drawn_; }
 
@@ -168,13 +183,15 @@ class Renderer {
   void drawBackground();
   void beginPicture(const FrameView& v);
   void drawPanBottom(const FrameView& v);
-  void drawSpheres(const FrameView& v, const sim::Frame& frame,
-                   const std::vector<Rgba>& particle_colours);
+  void prepareSpheres(const FrameView& v, const sim::Frame& frame,
+                      const std::vector<Rgba>& particle_colours);
+  void drawSpheres(const FrameView& v);
   void dropHiddenSpheres(const FrameView& v, const sim::Frame& frame);
   bool spritesFit(const FrameView& v, const sim::Frame& frame) const;
   void drawGlass(const FrameView& v);
   void drawRims(const FrameView& v);
-  void drawSceneArrows(const FrameView& v, const std::vector<SceneArrow>& arrows);
+  void prepareSceneArrows(const FrameView& v, const std::vector<SceneArrow>& arrows);
+  void drawSceneArrows(const FrameView& v);
   void drawGuides(const FrameView& v);
   void drawLineBatch(const FrameView& v, const LineBatch& batch, bool world_width,
                      bool tube_shading, double depth_offset);
@@ -190,6 +207,9 @@ class Renderer {
   double wall_height_ = 0;
   int samples_ = 1;
   std::size_t spheres_drawn_ = 0;
+  std::unique_ptr<FrameView> prepared_;   // the view of the frame prepare() made ready
+  bool has_prepared_ = false;             // a frame is prepared and not submitted yet
+  std::optional<double> submitted_time_;  // the frame submitted and not read back yet
 };
 
 }  // namespace panflow::render
