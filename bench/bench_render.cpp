@@ -131,7 +131,7 @@ Throughput throughputCase(long n, double radius_sigma, int w, int h, int frames,
           auto font = std::make_shared<figures::Font>();
           drawer(*renderer, *colours, *font, 0);  // shader JIT
           return Pipeline::FirstStage(
-              [=](int& k) { return drawer(*renderer, *colours, *font, k); });
+              [=](int& k, auto&) { return drawer(*renderer, *colours, *font, k); });
         },
         [&](Image& image) { encoder.add(image); }, std::size_t(frames), 3);
     const auto t0 = Clock::now();

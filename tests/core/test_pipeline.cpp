@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <future>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -54,7 +55,7 @@ TEST(TwoStagePipeline, KeepsTheOrderThroughBothStages) {
       [&](IntPipeline::WarmUp& warm_up) {
         warm_up = [&] { warmed_up_on = std::this_thread::get_id(); };
         stage_made_on = std::this_thread::get_id();
-        return IntPipeline::FirstStage([&](int& k) {
+        return IntPipeline::FirstStage([&](int& k, auto&) {
           first_id = std::this_thread::get_id();
           return std::to_string(k * k);
         });
@@ -75,6 +76,38 @@ TEST(TwoStagePipeline, KeepsTheOrderThroughBothStages) {
   EXPECT_NE(first_id, second_id);
 }
 
+// A stage that looks ahead sees the item that follows, when it is queued,
+// and its next call receives that very item: the order of the products is
+// unchanged. The producer fills the queue before the stage may start, so
+// the look-ahead must find the next item every time but at the end.
+TEST(TwoStagePipeline, ALookAheadSeesTheNextItemAndTheNextCallGetsIt) {
+  std::vector<std::string> out;
+  std::vector<int> seen_next;
+  std::promise<void> queued;
+  std::shared_future<void> all_queued = queued.get_future().share();
+  IntPipeline p(
+      [&](IntPipeline::WarmUp& warm_up) {
+        warm_up = [all_queued] { all_queued.wait(); };
+        return IntPipeline::FirstStage([&](int& k, const IntPipeline::Lookahead& next) {
+          const int* n = next();
+          seen_next.push_back(n ? *n : -1);
+          if (n) {
+            EXPECT_EQ(next(), n) << "asked twice, the same item";
+          }
+          return std::to_string(k * k);
+        });
+      },
+      [&](std::string& s) { out.push_back(s); }, 100, 2);
+  for (int k = 0; k < 50; ++k) p.push(k, 1);
+  queued.set_value();
+  p.finish();
+  ASSERT_EQ(out.size(), 50u);
+  for (int k = 0; k < 50; ++k) {
+    ASSERT_EQ(out[k], std::to_string(k * k)) << "item " << k;
+    ASSERT_EQ(seen_next[k], k + 1 < 50 ? k + 1 : -1) << "item " << k;
+  }
+}
+
 TEST(TwoStagePipeline, AFailureWhileMakingTheFirstStageReachesTheConstructor) {
   EXPECT_THROW(
       IntPipeline([](auto&) -> IntPipeline::FirstStage { throw std::runtime_error("no GL"); },
@@ -86,7 +119,7 @@ TEST(TwoStagePipeline, AFailureInTheFirstStageStopsTheProducerAndTheSecondStage)
   std::atomic<int> second_seen{0};
   IntPipeline p(
       [](auto&) {
-        return IntPipeline::FirstStage([](int& k) -> std::string {
+        return IntPipeline::FirstStage([](int& k, auto&) -> std::string {
           if (k == 7) throw std::runtime_error("render failed at 7");
           return std::to_string(k);
         });
@@ -109,7 +142,9 @@ TEST(TwoStagePipeline, AFailureInTheFirstStageStopsTheProducerAndTheSecondStage)
 
 TEST(TwoStagePipeline, AFailureInTheSecondStageReachesFinish) {
   IntPipeline p(
-      [](auto&) { return IntPipeline::FirstStage([](int& k) { return std::to_string(k); }); },
+      [](auto&) {
+        return IntPipeline::FirstStage([](int& k, auto&) { return std::to_string(k); });
+      },
       [](std::string& s) {
         if (s == "3") throw std::runtime_error("encoder failed");
       },
@@ -131,7 +166,7 @@ TEST(TwoStagePipeline, DestroyedWithoutFinishDropsTheQueueAndReturns) {
   {
     IntPipeline p(
         [&](auto&) {
-          return IntPipeline::FirstStage([&](int& k) {
+          return IntPipeline::FirstStage([&](int& k, auto&) {
             ++first_seen;
             std::this_thread::sleep_for(5ms);
             return std::to_string(k);

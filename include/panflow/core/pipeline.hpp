@@ -4,6 +4,10 @@
 // (engine -> frames -> renderer -> images -> encoder) so that the three
 // overlap instead of taking turns.
 //
+// Look-ahead: the first stage may take the next item from the queue while it
+// works on one, if it is already there (a renderer starts its next frame
+// while it finishes this one); the next call receives that item.
+//
 // Bounded: the queue of items holds at most `item_budget` units of cost (the
 // caller's measure, e.g. bytes; one item is always accepted), the queue of
 // products at most `product_budget` products; push() blocks while full.
@@ -45,17 +49,20 @@ class BoundedQueue {
     not_empty_.notify_one();
     return true;
   }
+  // The first item if one is queued, without waiting; nothing if the queue
+  // is empty or cancelled.
+  std::optional<T> tryPop() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (cancelled_ || items_.empty()) return std::nullopt;
+    return takeFront();
+  }
   // Blocks while the queue is empty and open. Nothing once it is closed and
   // drained, or cancelled.
   std::optional<T> pop() {
     std::unique_lock<std::mutex> lock(mutex_);
     not_empty_.wait(lock, [&] { return cancelled_ || closed_ || !items_.empty(); });
     if (cancelled_ || items_.empty()) return std::nullopt;
-    std::pair<T, std::size_t> front = std::move(items_.front());
-    items_.pop_front();
-    used_ -= front.second;
-    not_full_.notify_all();
-    return std::move(front.first);
+    return takeFront();
   }
   // No more items: pop() returns what is left, then nothing.
   void close() {
@@ -79,6 +86,14 @@ class BoundedQueue {
   }
 
  private:
+  T takeFront() {  // with the lock held, the queue not empty
+    std::pair<T, std::size_t> front = std::move(items_.front());
+    items_.pop_front();
+    used_ -= front.second;
+    not_full_.notify_all();
+    return std::move(front.first);
+  }
+
   mutable std::mutex mutex_;
   std::condition_variable not_empty_, not_full_;
   std::deque<std::pair<T, std::size_t>> items_;
@@ -89,7 +104,11 @@ class BoundedQueue {
 template <class Item, class Product>
 class TwoStagePipeline {
  public:
-  using FirstStage = std::function<Product(Item&)>;
+  // The item after the one the first stage works on, if it is queued already
+  // (taken from the queue: the stage's next call receives it), else nullptr.
+  // Valid until the stage returns.
+  using Lookahead = std::function<Item*()>;
+  using FirstStage = std::function<Product(Item&, const Lookahead&)>;
   using SecondStage = std::function<void(Product&)>;
 
   // Work the first stage's thread does before its first item, once the
@@ -196,8 +215,15 @@ class TwoStagePipeline {
     try {
       if (warm_up) warm_up();
       warm_up = nullptr;
-      while (std::optional<Item> item = items_.pop()) {
-        if (!products_.push(stage(*item), 1)) break;
+      std::optional<Item> item = items_.pop();
+      while (item) {
+        std::optional<Item> next;
+        const Lookahead lookahead = [&]() -> Item* {
+          if (!next) next = items_.tryPop();
+          return next ? &*next : nullptr;
+        };
+        if (!products_.push(stage(*item, lookahead), 1)) break;
+        item = next ? std::move(next) : items_.pop();
       }
     } catch (...) {
       fail(std::current_exception());
