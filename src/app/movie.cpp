@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <optional>
 
 #include "interrupt.hpp"
@@ -259,12 +260,29 @@ class MovieFrames {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
-  Image draw(const PreparedFrame& frame) {
+  // Draws `frame`. `next`, if given, returns the frame after it when that
+  // one is already queued: then the two are pipelined. The renderer's CPU
+  // side of the next frame runs while llvmpipe rasterizes this one, and the
+  // next frame goes to GL as soon as this one is read back, so that llvmpipe
+  // rasterizes it while this thread draws this frame's overlays; the next
+  // call finds it submitted (docs/benchmarks.md, "The render thread beside
+  // llvmpipe"). Same frames, same pixels, in the same order.
+  Image draw(const PreparedFrame& frame, const std::function<PreparedFrame*()>& next = {}) {
     const render::RenderConfig& rc = scene_.render;
+    if (!next_submitted_) {
+      renderer_->prepare(frame.spheres, frame.colours, frame.arrows);
+      renderer_->submit();
+    }
+    next_submitted_ = false;
+    const PreparedFrame* following = next ? next() : nullptr;
+    if (following) renderer_->prepare(following->spheres, following->colours, following->arrows);
     // One pixel layout from the read-back through the overlay to the encoder:
     // Cairo's own (docs/benchmarks.md), so no frame-sized conversion.
-    figures::Canvas canvas(
-        renderer_->render(frame.spheres, frame.colours, frame.arrows, PixelLayout::Bgra));
+    figures::Canvas canvas(renderer_->readBackSubmitted(PixelLayout::Bgra));
+    if (following) {
+      renderer_->submit();
+      next_submitted_ = true;
+    }
     if (frame.section) drawSectionInset(canvas, *frame.section, frame);
     if (showsColourBar()) {
       const figures::Rect foot = figures::colourBarFootprint(font_, bar_size_, frame.range_min,
@@ -464,6 +482,7 @@ class MovieFrames {
   render::ParticleColours colours_;
   figures::Font font_;
   long frame_count_ = 0, k_ = 0;
+  bool next_submitted_ = false;  // draw() submitted the frame its next call draws
   figures::TextPanelStyle text_style_;
   figures::SwatchLegendStyle key_style_;
   figures::Rect bar_size_;  // the colour bar's gradient (size only)
@@ -517,12 +536,13 @@ class MovieSink final : public FrameSink {
         // run's peak; the movie is the same).
         pageOutLibraries();
       };
-      return Pipeline::FirstStage([this, frames](PreparedFrame& frame) {
-        const auto start = Clock::now();
-        Image image = frames->draw(frame);
-        addBusy(render_busy_ns_, start);
-        return image;
-      });
+      return Pipeline::FirstStage(
+          [this, frames](PreparedFrame& frame, const Pipeline::Lookahead& next) {
+            const auto start = Clock::now();
+            Image image = frames->draw(frame, next);
+            addBusy(render_busy_ns_, start);
+            return image;
+          });
     };
     pipeline_ = std::make_unique<Pipeline>(
         make_render_stage, [this](Image& image) { encode(image); }, kFrameQueueBytes,
