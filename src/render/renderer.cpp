@@ -1,6 +1,7 @@
 #include "panflow/render/renderer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -267,8 +268,11 @@ struct Renderer::Gl {
   std::vector<ArrowVertex> arrow_vertices;
   std::vector<std::uint64_t> keys;
   std::vector<std::uint8_t> opaque;  // pixels already opaque, nearest spheres first
-  float max_point_size = 1;          // GL_POINT_SIZE_RANGE's upper end [pixels]
-  std::optional<bool> pack_invert;   // GL_MESA_pack_invert, asked on the first read-back
+  int opaque_x0 = 0, opaque_x1 = 0, opaque_y0 = 0, opaque_y1 = 0;  // the marked box, [x0, x1)
+  std::vector<std::uint64_t> band_opaque;  // a band's rows of `opaque` ANDed, 8 pixels a word
+  std::vector<std::array<int, 4>> bottom_scissors;  // x, y, width, height (GL rows); empty: all
+  float max_point_size = 1;                         // GL_POINT_SIZE_RANGE's upper end [pixels]
+  std::optional<bool> pack_invert;  // GL_MESA_pack_invert, asked on the first read-back
 };
 
 Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
@@ -780,6 +784,7 @@ void Renderer::prepare(const sim::Frame& frame, const std::vector<Rgba>& particl
   if (!prepared_) prepared_ = std::make_unique<FrameView>();
   *prepared_ = frameView(frame.time);
   prepareSpheres(*prepared_, frame, particle_colours);
+  scissorBottomOutsideSpheres(*prepared_);
   prepareSceneArrows(*prepared_, arrows);
   has_prepared_ = true;
 }
@@ -854,8 +859,12 @@ void Renderer::beginPicture(const FrameView& v) {
   gl::Enable(GL_DEPTH_TEST);
   gl::DepthFunc(GL_LESS);
   if (v.cut) gl::Enable(GL_CLIP_DISTANCE0);
-  const FrameMargins& margins = config_.margins;
   gl::Enable(GL_SCISSOR_TEST);
+  scissorPicture();
+}
+
+void Renderer::scissorPicture() {
+  const FrameMargins& margins = config_.margins;
   gl::Scissor(margins.left, margins.bottom, config_.width - margins.left - margins.right,
               config_.height - margins.top - margins.bottom);
 }
@@ -886,7 +895,15 @@ void Renderer::drawPanBottom(const FrameView& v) {
   setLit("u_lit_colour", from_below ? below : kBottomColour);
   setLit("u_lit_line_colour", from_below ? below : kBottomLines);
   gl::Uniform1f(uniformOf(g.bottom_prog, "u_sigma"), float(sim_.material.sigma));
-  drawMesh(g.disk);
+  if (g.bottom_scissors.empty()) {
+    drawMesh(g.disk);
+  } else {
+    for (const std::array<int, 4>& r : g.bottom_scissors) {
+      gl::Scissor(r[0], r[1], r[2], r[3]);
+      drawMesh(g.disk);
+    }
+    scissorPicture();
+  }
   useSceneProgram(g.mesh_prog, v);
   gl::Uniform1i(uniformOf(g.mesh_prog, "u_glass"), 0);
   gl::Uniform4f(uniformOf(g.mesh_prog, "u_colour"), float(kBaseColour.x()), float(kBaseColour.y()),
@@ -1058,6 +1075,7 @@ void Renderer::dropHiddenSpheres(const FrameView& v, const sim::Frame& frame) {
   const FrameMargins& m = config_.margins;
   const int x_lo = m.left, x_hi = w - m.right, y_lo = m.bottom, y_hi = h - m.top;  // GL rows
   g.opaque.assign(std::size_t(w) * std::size_t(h), 0);
+  g.opaque_x0 = x_hi, g.opaque_x1 = x_lo, g.opaque_y0 = y_hi, g.opaque_y1 = y_lo;
   const double r = particleRadius();
   const Mat4 to_clip = v.proj;
   auto toWindow = [&](const Vec3& view_pos) {
@@ -1131,9 +1149,70 @@ void Renderer::dropHiddenSpheres(const FrameView& v, const sim::Frame& frame) {
       if (x0 <= x1)
         setAll(g.opaque.data() + std::size_t(y) * std::size_t(w) + x0, std::size_t(x1 - x0 + 1));
     }
+    // The box of the marked pixels, widened to the drawn ellipse's rows and
+    // columns (per sphere: cheaper than per span).
+    const double reach_x = drawn * to_window.row(0).norm() + 1;
+    g.opaque_x0 = std::min(g.opaque_x0, std::max(x_lo, int(std::floor(centre.x() - reach_x))));
+    g.opaque_x1 = std::max(g.opaque_x1, std::min(x_hi, int(std::ceil(centre.x() + reach_x)) + 1));
+    g.opaque_y0 = std::min(g.opaque_y0, row0), g.opaque_y1 = std::max(g.opaque_y1, row1 + 1);
   }
   if (kept == g.keys.size()) return;
   g.keys.erase(std::remove(g.keys.begin(), g.keys.end(), ~std::uint64_t(0)), g.keys.end());
+}
+
+// With the eye above the bottom, the spheres are drawn over the pan without a
+// depth test (drawSpheres): a pixel inside an opaque sphere interior
+// (dropHiddenSpheres' mask) ends with that sphere's colour and depth whatever
+// the bottom drew there. In each band of 64 rows (llvmpipe's tile rows), the
+// widest run of columns that the mask covers in every row of the band is
+// left out of the disk's scissor: drawPanBottom draws the disk once per
+// rectangle of the rest (left and right of each run; the rows between bands
+// with a run whole), the same triangles each time, so each pixel it writes
+// is shaded as before (llvmpipe shades whole 4x4 blocks, derivatives
+// included; the scissor masks writes only). Writing the mask's 4x4 blocks
+// into the depth buffer before the bottom instead cost more than the
+// shading it saved (docs/benchmarks.md).
+void Renderer::scissorBottomOutsideSpheres(const FrameView& v) {
+  Gl& g = *gl_;
+  g.bottom_scissors.clear();
+  if (!(v.pose.normal.dot(v.camera.eye) > kinematics_.bottomOffset())) return;
+  constexpr int kBand = 64, kWord = 8;
+  constexpr int kMinRun = 32;  // narrower runs save less than two more draws cost
+  const int w = config_.width;
+  const FrameMargins& m = config_.margins;
+  const int x_lo = m.left, x_hi = w - m.right, y_lo = m.bottom, y_hi = config_.height - m.top;
+  const int word0 = g.opaque_x0 / kWord, word1 = std::min(g.opaque_x1, w) / kWord;
+  if (word0 >= word1) return;
+  int rest_y0 = y_lo;  // rows [rest_y0, band) drawn whole
+  for (int band = (y_lo / kBand) * kBand; band < y_hi; band += kBand) {
+    const int y0 = std::max(band, y_lo), y1 = std::min(band + kBand, y_hi);
+    if (y0 < g.opaque_y0 || y1 > g.opaque_y1) continue;
+    g.band_opaque.assign(std::size_t(word1 - word0), ~std::uint64_t(0));
+    for (int y = y0; y < y1; ++y) {
+      const std::uint8_t* row = g.opaque.data() + std::size_t(y) * std::size_t(w);
+      for (int k = word0; k < word1; ++k) {
+        std::uint64_t word;
+        std::memcpy(&word, row + std::size_t(kWord * k), kWord);
+        g.band_opaque[std::size_t(k - word0)] &= word;
+      }
+    }
+    int run_x0 = 0, run_x1 = 0;  // the widest run of whole words, [x0, x1)
+    for (int k = word0, start = -1; k <= word1; ++k) {
+      const bool whole = k < word1 && g.band_opaque[std::size_t(k - word0)] == kAllOpaque;
+      if (whole && start < 0) start = k;
+      if (!whole && start >= 0) {
+        if (kWord * (k - start) > run_x1 - run_x0) run_x0 = kWord * start, run_x1 = kWord * k;
+        start = -1;
+      }
+    }
+    if (run_x1 - run_x0 < kMinRun) continue;
+    if (rest_y0 < y0) g.bottom_scissors.push_back({x_lo, rest_y0, x_hi - x_lo, y0 - rest_y0});
+    if (run_x0 > x_lo) g.bottom_scissors.push_back({x_lo, y0, run_x0 - x_lo, y1 - y0});
+    if (run_x1 < x_hi) g.bottom_scissors.push_back({run_x1, y0, x_hi - run_x1, y1 - y0});
+    rest_y0 = y1;
+  }
+  if (!g.bottom_scissors.empty() && rest_y0 < y_hi)
+    g.bottom_scissors.push_back({x_lo, rest_y0, x_hi - x_lo, y_hi - rest_y0});
 }
 
 // Whether the spheres of g.keys can all be drawn as point sprites: GL drops

@@ -182,11 +182,13 @@ class Renderer {
   void useSceneProgram(unsigned program, const FrameView& v) const;
   void drawBackground();
   void beginPicture(const FrameView& v);
+  void scissorPicture();  // the scissor to the picture (inside the margins)
   void drawPanBottom(const FrameView& v);
   void prepareSpheres(const FrameView& v, const sim::Frame& frame,
                       const std::vector<Rgba>& particle_colours);
   void drawSpheres(const FrameView& v);
   void dropHiddenSpheres(const FrameView& v, const sim::Frame& frame);
+  void scissorBottomOutsideSpheres(const FrameView& v);
   bool spritesFit(const FrameView& v, const sim::Frame& frame) const;
   void drawGlass(const FrameView& v);
   void drawRims(const FrameView& v);
