@@ -156,7 +156,7 @@ int chart(const ChartOptions& o) {
       sets.insert(sets.end(), s.sets.begin(), s.sets.end());
       jobs.push_back(makePointJob(p.scene, sets, out / "runs" / (p.slug + "__" + s.slug)));
     }
-  const MpiSession mpi;
+  MpiSession mpi;
   if (o.progress && mpi.rank() == 0)
     std::fprintf(stderr, "chart: %zu state points x %zu settings in %s\n", points.size(),
                  settings.size(), out.string().c_str());
@@ -166,7 +166,7 @@ int chart(const ChartOptions& o) {
                                             .progress = o.progress,
                                             .what = "chart"},
                                            jobs, mpi);
-  if (mpi.rank() != 0) return mpi.broadcast(0);
+  if (mpi.rank() != 0) return mpi.broadcast(outcome.completed ? 0 : 130);
 
   const auto results = jobResults(jobs);
   int code = 0;

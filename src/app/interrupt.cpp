@@ -7,8 +7,11 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <mutex>
 #include <thread>
 
@@ -21,6 +24,13 @@ namespace {
 std::atomic<bool> g_stop{false};
 std::atomic<bool> g_seen{false};  // a loop saw the request
 sem_t g_wake;
+bool g_launcher = false;  // under an MPI launcher (set once, before any signal)
+// CLOCK_MONOTONIC nanoseconds of the first stop request (0: none yet).
+std::atomic<std::int64_t> g_stop_ns{0};
+// Who ends the process after a stop: 0 not decided, 1 the program (its
+// clean-up is done), 2 a forced exit (watchdog or second signal).
+std::atomic<int> g_exit_owner{0};
+constexpr int kExitByProgram = 1, kExitForced = 2;
 
 // The forced-stop summary lives in fixed buffers so that the signal handler
 // can write it with async-signal-safe calls only. 1: being changed, 2: set.
@@ -48,16 +58,46 @@ void say(const char* text) {
   writeAllFd(2, text, std::strlen(text));
 }
 
-std::atomic<double> g_unseen_seconds{kStopUnseenSeconds};
+// Async-signal-safe (clock_gettime, nanosleep).
+std::int64_t monotonicNs() {
+  timespec t{};
+  ::clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<std::int64_t>(t.tv_sec) * 1000000000 + t.tv_nsec;
+}
+
+void noteStopTime() {
+  std::int64_t none = 0;
+  g_stop_ns.compare_exchange_strong(none, monotonicNs());
+}
+
+double secondsSinceStop() {
+  return static_cast<double>(monotonicNs() - g_stop_ns.load()) * 1e-9;
+}
+
+// Under an MPI launcher, after a stop: sleeps until the moment every rank
+// exits (kMpiStopExitSeconds after the signal).
+void sleepUntilExitTime() {
+  if (!g_launcher || !g_stop.load()) return;
+  const std::int64_t exit_ns =
+      g_stop_ns.load() + static_cast<std::int64_t>(kMpiStopExitSeconds * 1e9);
+  for (;;) {
+    const std::int64_t left = exit_ns - monotonicNs();
+    if (left <= 0) return;
+    const timespec pause{static_cast<time_t>(left / 1000000000),
+                         static_cast<long>(left % 1000000000)};
+    ::nanosleep(&pause, nullptr);
+  }
+}
+
 // A line said after a forced stop (a sweep under MPI: the sweep's own
 // "interrupted" line, which its loop no longer gets to print).
 constexpr std::size_t kNoteBytes = 1024;
 char g_note[kNoteBytes];
 std::atomic<bool> g_note_set{false};
 
-// Async-signal-safe: unlink, open, write, fsync, rename, _exit.
-[[noreturn]] void forcedExit(const char* why, const char* prefix = "panflow: interrupted (",
-                             int code = 130) {
+// Async-signal-safe: unlink, open, write, fsync, rename, nanosleep, _exit.
+// The caller owns the exit (claimForcedExit).
+[[noreturn]] void exitForced(const char* why, const char* prefix, int code) {
   io::removeAllTempFiles();
   if (g_summary_state.load(std::memory_order_acquire) == 2) {
     ::unlink(g_summary_temp);
@@ -77,10 +117,29 @@ std::atomic<bool> g_note_set{false};
     say(g_note);
     say("\n");
   }
+  // Under MPI the other ranks may still be writing: leave with them. Files
+  // the program made meanwhile (it keeps running) are removed too.
+  sleepUntilExitTime();
+  io::removeAllTempFiles();
   ::_exit(code);
 }
 
+bool claimForcedExit() {
+  int undecided = 0;
+  return g_exit_owner.compare_exchange_strong(undecided, kExitForced);
+}
+
+// Forced exit, unless another one is under way (then waits for it to end the
+// process) or the program finished its clean-up (then exits at once).
+[[noreturn]] void forcedExit(const char* why, const char* prefix = "panflow: interrupted (",
+                             int code = 130) {
+  if (claimForcedExit()) exitForced(why, prefix, code);
+  if (g_exit_owner.load() == kExitByProgram) ::_exit(code);
+  for (;;) ::pause();
+}
+
 void onSignal(int) {
+  noteStopTime();
   if (g_stop.exchange(true)) forcedExit("second signal");
   ::sem_post(&g_wake);
 }
@@ -88,18 +147,25 @@ void onSignal(int) {
 void watchdog() {
   while (::sem_wait(&g_wake) != 0) {
   }
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
-  auto waited = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  const double unseen = g_unseen_seconds.load();
-  while (waited() < unseen) {
+  const double unseen = g_launcher ? kMpiStopUnseenSeconds : kStopUnseenSeconds;
+  const double cleanup = g_launcher ? kMpiStopCleanupSeconds : kStopCleanupSeconds;
+  while (secondsSinceStop() < unseen) {
     if (g_seen.load()) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  if (!g_seen.load()) forcedExit("no loop saw the request in time; forced");
-  while (waited() < unseen + kStopCleanupSeconds)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  forcedExit("clean-up took longer than 10 s; forced");
+  if (!g_seen.load()) {
+    if (claimForcedExit())
+      exitForced("no loop saw the request in time; forced", "panflow: interrupted (", 130);
+    return;  // the program or a second signal ends the process
+  }
+  while (secondsSinceStop() < unseen + cleanup) {
+    if (g_exit_owner.load() != 0) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  static char why[96];
+  std::snprintf(why, sizeof why, "clean-up not done %g s after the signal; forced",
+                unseen + cleanup);
+  if (claimForcedExit()) exitForced(why, "panflow: interrupted (", 130);
 }
 
 }  // namespace
@@ -107,6 +173,7 @@ void watchdog() {
 void installStopHandlers() {
   static std::once_flag once;
   std::call_once(once, [] {
+    g_launcher = underMpiLauncher();
     ::sem_init(&g_wake, 0, 0);
     std::thread(watchdog).detach();
     struct sigaction sa {};
@@ -119,6 +186,7 @@ void installStopHandlers() {
 }
 
 void requestStop() {
+  noteStopTime();
   if (!g_stop.exchange(true)) ::sem_post(&g_wake);
 }
 
@@ -143,8 +211,27 @@ void setForcedStopSummary(const std::string& path, const std::string& text) {
   }
 }
 
-void setStopUnseenSeconds(double seconds) {
-  g_unseen_seconds.store(seconds);
+void updateForcedStopSummary(const std::string& text) {
+  std::lock_guard lock(g_summary_mutex);
+  if (g_summary_state.load(std::memory_order_acquire) != 2 || text.size() > kTextBytes) return;
+  g_summary_state.store(1, std::memory_order_release);
+  std::memcpy(g_summary_text, text.data(), text.size());
+  g_summary_length = text.size();
+  g_summary_state.store(2, std::memory_order_release);
+}
+
+bool underMpiLauncher() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+void holdUntilStopExitTime() {
+  if (!g_launcher || !g_stop.load()) return;
+  int undecided = 0;
+  if (!g_exit_owner.compare_exchange_strong(undecided, kExitByProgram) && undecided == kExitForced)
+    for (;;) ::pause();  // a forced exit is under way and ends the process
+  sleepUntilExitTime();
 }
 
 void setForcedStopNote(const std::string& line) {
@@ -154,15 +241,7 @@ void setForcedStopNote(const std::string& line) {
 }
 
 void forceFailure(const std::string& summary_text, const std::string& message) {
-  {
-    std::lock_guard lock(g_summary_mutex);
-    if (g_summary_state.load(std::memory_order_acquire) == 2 && summary_text.size() <= kTextBytes) {
-      g_summary_state.store(1, std::memory_order_release);
-      std::memcpy(g_summary_text, summary_text.data(), summary_text.size());
-      g_summary_length = summary_text.size();
-      g_summary_state.store(2, std::memory_order_release);
-    }
-  }
+  updateForcedStopSummary(summary_text);
   static char why[1024];
   std::snprintf(why, sizeof why, "%s", message.c_str());
   forcedExit(why, "panflow: failed (", 2);

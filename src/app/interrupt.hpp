@@ -5,6 +5,12 @@
 // outside: one second after the signal, if nothing has seen it, a watchdog
 // removes the temp files, writes the interrupt summary registered for the
 // current run, and exits 130. A second signal does the same at once.
+//
+// Under an MPI launcher (mpirun) the deadlines are shorter, and every rank
+// leaves at the same moment after the signal: OpenMPI sends SIGTERM, then
+// SIGKILL one second later, and while it stops the job it kills the
+// remaining ranks the moment one of them exits, so a rank that exits early
+// would cut short the clean-up of the others (holdUntilStopExitTime).
 #pragma once
 
 #include <string>
@@ -19,15 +25,25 @@ void requestStop();
 bool stopRequested();
 
 // The summary file written if the run has to be stopped from outside (the
-// text must be complete TOML); cleared once the run writes its own summary.
+// text must be complete TOML); cleared once the run has written its own.
 void setForcedStopSummary(const std::string& path, const std::string& text);
+// Replaces the text of the registered summary (kept as it was if the new
+// text does not fit), so that a forced stop during the run's own write of
+// its summary leaves the same file.
+void updateForcedStopSummary(const std::string& text);
 void clearForcedStopSummary();
 
-// Under MPI, mpirun follows its SIGTERM with SIGKILL after one second, so a
-// rank's watchdog must act sooner to leave its summary.
-void setStopUnseenSeconds(double seconds);
 // A line printed after "panflow: interrupted (...)" when a stop is forced.
 void setForcedStopNote(const std::string& line);
+
+// True when the process was started by an MPI launcher (mpirun, srun with
+// PMI): then the MPI deadlines below apply.
+bool underMpiLauncher();
+
+// After a stop under an MPI launcher: the clean-up is done (the watchdog no
+// longer forces it); sleeps until kMpiStopExitSeconds after the signal, the
+// moment at which every rank exits. No-op without a stop or outside MPI.
+void holdUntilStopExitTime();
 
 // Ends the process from a normal thread when the run cannot be stopped at a
 // frame (the wall-time watchdog): removes the temp files, writes
@@ -35,10 +51,15 @@ void setForcedStopNote(const std::string& line);
 // prints "panflow: failed (<message>)" and exits with 2.
 [[noreturn]] void forceFailure(const std::string& summary_text, const std::string& message);
 
-// Seconds the watchdog waits for a loop to see the request (1 by default;
-// setStopUnseenSeconds), and for the clean-up after it did (10).
+// Seconds the watchdog waits for a loop to see the request, and for the
+// clean-up after it did (counted from the signal, after the first wait).
 inline constexpr double kStopUnseenSeconds = 1.0;
 inline constexpr double kStopCleanupSeconds = 10.0;
-inline constexpr double kMpiStopUnseenSeconds = 0.3;  // mpirun's SIGKILL follows after 1 s
+// Under an MPI launcher, whose SIGKILL follows 1 s after its SIGTERM: a rank
+// deep in the engine is stopped after 0.3 s, a clean-up still running at
+// 0.6 s is forced, and every rank exits at 0.7 s.
+inline constexpr double kMpiStopUnseenSeconds = 0.3;
+inline constexpr double kMpiStopCleanupSeconds = 0.3;
+inline constexpr double kMpiStopExitSeconds = 0.7;
 
 }  // namespace panflow::app

@@ -20,6 +20,7 @@
 #include <mpi.h>
 #endif
 
+#include "interrupt.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/scene.hpp"
@@ -195,11 +196,19 @@ bool runLocal(const PoolOptions& o, const std::vector<const PointJob*>& pending,
   return !stopping;
 }
 
-bool underMpi() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
-    if (std::getenv(v)) return true;
-  return false;
+#ifdef PANFLOW_MPI
+// Waits for a non-blocking collective, looking at the stop flag meanwhile;
+// false (the request left pending) if a stop came first.
+bool waitUnlessStopped(MPI_Request& request) {
+  for (;;) {
+    int done = 0;
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done) return true;
+    if (stopRequested()) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
 }
+#endif
 
 }  // namespace
 
@@ -264,15 +273,13 @@ PointJob makePointJob(const std::string& scene, std::vector<std::string> sets, c
 }
 
 MpiSession::MpiSession() {
-  if (!underMpi()) return;
+  // (The stop deadlines under mpirun are set from the start, interrupt.hpp.)
+  if (!underMpiLauncher()) return;
 #ifdef PANFLOW_MPI
   MPI_Init(nullptr, nullptr);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks_);
   active_ = true;
-  // mpirun sends SIGTERM and, one second later, SIGKILL: a rank deep in the
-  // engine must leave its summary before that.
-  setStopUnseenSeconds(kMpiStopUnseenSeconds);
 #else
   throw InputError(
       "started under MPI (mpirun) but this panflow was built without MPI; install "
@@ -282,19 +289,40 @@ MpiSession::MpiSession() {
 
 MpiSession::~MpiSession() {
 #ifdef PANFLOW_MPI
-  if (active_) MPI_Finalize();
+  if (!active_) return;
+  if (stopped_)
+    holdUntilStopExitTime();
+  else
+    MPI_Finalize();
 #endif
 }
 
-int MpiSession::broadcast(int value) const {
+bool MpiSession::barrier() {
 #ifdef PANFLOW_MPI
-  if (active_) MPI_Bcast(&value, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (!active_) return true;
+  if (stopped_) return false;
+  MPI_Request request;
+  MPI_Ibarrier(MPI_COMM_WORLD, &request);
+  if (!waitUnlessStopped(request)) stopped_ = true;
 #endif
-  return value;
+  return !stopped_;
 }
 
-PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs,
-                         const MpiSession& mpi) {
+int MpiSession::broadcast(int value) {
+#ifdef PANFLOW_MPI
+  if (!active_ || stopped_) return value;
+  buffer_ = value;
+  MPI_Request request;
+  MPI_Ibcast(&buffer_, 1, MPI_INT, 0, MPI_COMM_WORLD, &request);
+  if (waitUnlessStopped(request)) return buffer_;
+  stopped_ = true;
+  return rank_ == 0 ? value : 130;
+#else
+  return value;
+#endif
+}
+
+PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs, MpiSession& mpi) {
   Tally tally;
   tally.total = jobs.size();
   std::vector<const PointJob*> pending;
@@ -326,16 +354,22 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
     return outcome;
   }
 #ifdef PANFLOW_MPI
+  // Every rank says that it stopped, also when its watchdog stops it.
+  const std::string rank_text =
+      " [rank " + std::to_string(mpi.rank()) + "/" + std::to_string(mpi.ranks()) + "]";
+  setForcedStopNote(mpi.rank() == 0 ? o.what +
+                                          ": interrupted; run the same command again to "
+                                          "continue (done points are kept)"
+                                    : o.what + rank_text + ": interrupted");
   // Every rank has read the same files before any rank writes one.
-  MPI_Barrier(MPI_COMM_WORLD);
-  bool completed = true;
-  if (mpi.rank() == 0)
-    setForcedStopNote(o.what +
-                      ": interrupted; run the same command again to continue (done points are "
-                      "kept)");
+  bool completed = mpi.barrier();
   // Round-robin over the pending jobs; each rank runs its own in-process.
-  for (std::size_t i = static_cast<std::size_t>(mpi.rank()); i < pending.size();
+  for (std::size_t i = static_cast<std::size_t>(mpi.rank()); completed && i < pending.size();
        i += static_cast<std::size_t>(mpi.ranks())) {
+    if (stopRequested()) {
+      completed = false;
+      break;
+    }
     SweepPointOptions po{
         pending[i]->scene, pending[i]->sets,    pending[i]->dir.string(), o.thumbnails, true,
         o.movies,          pending[i]->replicas};
@@ -346,12 +380,18 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
     }
     const auto stored = io::readStatePointResult(pending[i]->result_path.string());
     if (o.progress && stored)
-      std::fprintf(stderr, "%s [rank %d/%d]: %s\n", o.what.c_str(), mpi.rank(), mpi.ranks(),
+      std::fprintf(stderr, "%s%s: %s\n", o.what.c_str(), rank_text.c_str(),
                    pointText(stored->result).c_str());
   }
-  int mine = completed ? 1 : 0, all = 0;
-  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-  outcome.completed = all == 1;
+  // Only a rank that finished its points waits for the others (rank 0 then
+  // reads their results); an interrupted one does not join.
+  if (completed) completed = mpi.barrier();
+  if (!completed) {
+    mpi.stop();
+    if (mpi.rank() != 0)
+      std::fprintf(stderr, "%s%s: interrupted\n", o.what.c_str(), rank_text.c_str());
+  }
+  outcome.completed = completed;
 #endif
   return outcome;
 }

@@ -43,6 +43,11 @@ struct PoolOptions {
 
 // MPI for the lifetime of the object when the process runs under mpirun
 // (and panflow was built with MPI; InputError otherwise).
+// A rank that stopped (SIGINT/SIGTERM, interrupt.hpp) waits for no other
+// rank: some are deep in the engine or already gone, and mpirun ends the job.
+// Its collectives return at once, it skips MPI_Finalize (which waits for
+// every rank) and, at the end of the session, leaves at the moment all
+// ranks leave (holdUntilStopExitTime).
 class MpiSession {
  public:
   MpiSession();
@@ -52,12 +57,22 @@ class MpiSession {
   bool active() const { return active_; }
   int rank() const { return rank_; }
   int ranks() const { return ranks_; }
-  // Rank 0's value on every rank (identity without MPI).
-  int broadcast(int value) const;
+  // Waits until every rank is here, looking at the stop flag meanwhile:
+  // false (and stopped()) if a stop came first. True without MPI.
+  bool barrier();
+  // Rank 0's value on every rank (identity without MPI). After a stop, or if
+  // one comes while waiting, each rank keeps its own value (130 for a rank
+  // other than 0 whose wait was cut short).
+  int broadcast(int value);
+  // This rank stopped: no collective from now on.
+  void stop() { stopped_ = true; }
+  bool stopped() const { return stopped_; }
 
  private:
   bool active_ = false;
+  bool stopped_ = false;
   int rank_ = 0, ranks_ = 1;
+  int buffer_ = 0;  // an abandoned broadcast's buffer outlives the call
 };
 
 struct PoolOutcome {
@@ -66,9 +81,11 @@ struct PoolOutcome {
 };
 
 // Runs every job that has no reusable result; with an active MpiSession the
-// ranks share them round-robin, otherwise local workers do.
+// ranks share them round-robin, otherwise local workers do. An interrupted
+// rank returns at once (completed false, mpi.stopped()), without waiting for
+// the others.
 PoolOutcome runPointJobs(const PoolOptions& options, const std::vector<PointJob>& jobs,
-                         const MpiSession& mpi);
+                         MpiSession& mpi);
 
 // The stored result of each job (nullopt: none, or made from another scene).
 std::vector<std::optional<analysis::StatePointResult>> jobResults(

@@ -656,12 +656,15 @@ std::string runSummaryText(const RunPlan& plan, const FramesRun& run,
 }
 
 // Writes summary.toml into the room planRun reserved; false (and the summary
-// on stderr) if it cannot be written.
+// on stderr) if it cannot be written. Until it is written a forced stop
+// (interrupt.hpp) leaves the same text: the commit's fsync can take long
+// on a busy disk, and the forced stop removes the temp file.
 bool writeRunSummary(RunPlan& plan, const std::string& text) {
-  clearForcedStopSummary();
+  updateForcedStopSummary(text);
   try {
     plan.summary_file->write(text);
     plan.summary_file->commit();
+    clearForcedStopSummary();
     return true;
   } catch (const Error& e) {
     std::fprintf(stderr, "panflow: cannot write %s (%s); the summary follows:\n%s",

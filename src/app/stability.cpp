@@ -76,7 +76,7 @@ int stability(const StabilityOptions& o) {
       jobs.push_back(
           makePointJob(o.scene, sets, out / "runs" / (row.slug + "_f" + io::formatCsvNumber(f))));
     }
-  const MpiSession mpi;
+  MpiSession mpi;
   if (o.progress && mpi.rank() == 0)
     std::fprintf(stderr, "stability: %zu settings x %zu frequencies in %s\n", rows.size(),
                  frequencies.size(), out.string().c_str());
@@ -86,7 +86,7 @@ int stability(const StabilityOptions& o) {
                                             .progress = o.progress,
                                             .what = "stability"},
                                            jobs, mpi);
-  if (mpi.rank() != 0) return mpi.broadcast(0);
+  if (mpi.rank() != 0) return mpi.broadcast(outcome.completed ? 0 : 130);
   if (!outcome.completed) {
     std::fprintf(stderr, "stability: interrupted; run the same command again to continue\n");
     return mpi.broadcast(130);

@@ -49,7 +49,7 @@ int sweep(const SweepOptions& o) {
       jobs.push_back(makePointJob(o.scene, pointSets(o.sets, f, a),
                                   out / "points" / io::statePointStem(f, a), o.replicas));
 
-  const MpiSession mpi;
+  MpiSession mpi;
   if (o.progress && mpi.rank() == 0)
     std::fprintf(stderr, "sweep: %zu points (%zu f x %zu alpha) in %s\n", jobs.size(),
                  fs_values.size(), alphas.size(), out.string().c_str());
@@ -61,7 +61,7 @@ int sweep(const SweepOptions& o) {
                                             .progress = o.progress},
                                            jobs, mpi);
 
-  int code = 0;
+  int code = outcome.completed ? 0 : 130;  // rank 0's own below
   if (mpi.rank() == 0) {
     std::vector<StatePointResult> results;
     for (const auto& r : jobResults(jobs))

@@ -1,9 +1,53 @@
-// A sweep under MPI with 2 ranks gives the same CSV as the local run.
+// A sweep under MPI with 2 ranks gives the same CSV as the local run, and an
+// interrupted one stops every rank cleanly.
 #include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
 
 #include "cli_helpers.hpp"
 
 using namespace cli_test;
+
+namespace {
+
+// Processes whose command line names the sweep folder `out` (mpirun's ranks).
+int processesNaming(const fs::path& out) {
+  int count = 0;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    std::string cmd = slurp(e.path() / "cmdline");
+    for (char& c : cmd)
+      if (c == '\0') c = ' ';
+    if (cmd.find("sweep") != std::string::npos && cmd.find(out.string()) != std::string::npos)
+      ++count;
+  }
+  return count;
+}
+
+// What every interrupted MPI sweep must leave: each point's summary says
+// "interrupted", no point has a result file, no temp file stays, no rank
+// outlives mpirun.
+void expectCleanlyInterrupted(const fs::path& out, const std::vector<std::string>& points) {
+  for (const std::string& point : points) {
+    const std::string summary = slurp(out / "points" / point / "summary.toml");
+    EXPECT_NE(summary.find("status = \"interrupted\""), std::string::npos) << point << summary;
+    EXPECT_FALSE(fs::exists(out / "points" / (point + ".toml")));
+  }
+  EXPECT_FALSE(fs::exists(out / "sweep.csv"));
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  EXPECT_EQ(processesNaming(out), 0);
+}
+
+const std::string kMpirun = "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " +
+#ifdef PANFLOW_MPIEXEC
+                            std::string(PANFLOW_MPIEXEC) +
+#else
+                            std::string("mpirun") +
+#endif
+                            " -n 2 --oversubscribe ";
+
+}  // namespace
 
 TEST(SweepMpi, TwoRanksGiveTheSameCsvAsWorkerProcesses) {
 #ifndef PANFLOW_MPIEXEC
@@ -28,9 +72,12 @@ TEST(SweepMpi, TwoRanksGiveTheSameCsvAsWorkerProcesses) {
 }
 
 // Ctrl-C to mpirun while every rank is deep in the engine (one frame takes
-// longer than mpirun's one second from SIGTERM to SIGKILL): the ranks leave
-// their point summaries saying "interrupted", the sweep says so, no rank
-// outlives mpirun and nothing looks complete.
+// longer than mpirun's one second from SIGTERM to SIGKILL): both ranks are
+// stopped by their watchdogs at about the same moment, and mpirun kills the
+// other ranks as soon as one exits, so each must wait for the others' clean-up
+// before it exits. The ranks leave their point summaries saying
+// "interrupted", each says it stopped, no rank outlives mpirun and nothing
+// looks complete.
 TEST(SweepMpi, InterruptStopsEveryRankAndSaysSo) {
 #ifndef PANFLOW_MPIEXEC
   GTEST_SKIP() << "panflow was built without MPI (install libopenmpi-dev and reconfigure)";
@@ -43,32 +90,53 @@ TEST(SweepMpi, InterruptStopsEveryRankAndSaysSo) {
       "--set run.snapshot_interval=2 --duration 4";
   // mpirun in the background, interrupted after 3 s; the hang guard
   // (timeout) would show up as status 124.
-  const std::string mpirun = "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " +
-                             std::string(PANFLOW_MPIEXEC) + " -n 2 --oversubscribe " +
-                             std::string(PANFLOW_BINARY) + " sweep --f 0.5,0.6 --alpha 0 " + deaf +
-                             " --no-thumbnails --out " + out.string();
+  const std::string mpirun = kMpirun + std::string(PANFLOW_BINARY) +
+                             " sweep --f 0.5,0.6 --alpha 0 " + deaf + " --no-thumbnails --out " +
+                             out.string();
   const Result r = run("timeout -k 5 60 sh -c '(exec " + mpirun +
                        ") & pid=$!; sleep 3; kill -INT $pid; wait $pid'");
   EXPECT_NE(r.status, 124) << r.output;
   EXPECT_NE(r.output.find("sweep: interrupted"), std::string::npos) << r.output;
-  EXPECT_FALSE(fs::exists(out / "sweep.csv"));
-  for (const char* point : {"f0.5_a0", "f0.6_a0"}) {
-    const std::string summary = slurp(out / "points" / point / "summary.toml");
-    EXPECT_NE(summary.find("status = \"interrupted\""), std::string::npos) << point << summary;
-    EXPECT_FALSE(fs::exists(out / "points" / (std::string(point) + ".toml")));
-  }
-  for (const auto& e : fs::recursive_directory_iterator(out))
-    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
-  // No rank outlives mpirun.
-  int ranks_left = 0;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    std::string cmd = slurp(e.path() / "cmdline");
-    for (char& c : cmd)
-      if (c == '\0') c = ' ';
-    if (cmd.find("sweep") != std::string::npos && cmd.find(out.string()) != std::string::npos)
-      ++ranks_left;
-  }
-  EXPECT_EQ(ranks_left, 0);
+  EXPECT_NE(r.output.find("sweep [rank 1/2]: interrupted"), std::string::npos) << r.output;
+  expectCleanlyInterrupted(out, {"f0.5_a0", "f0.6_a0"});
+  fs::remove_all(out);
+#endif
+}
+
+// SIGTERM to rank 0 alone while both ranks run points that stop at their next
+// frame: rank 0 stops and must not wait in a collective for rank 1, which has
+// seen no signal and runs a point of minutes. Once rank 0 has left, mpirun
+// stops rank 1 too.
+TEST(SweepMpi, RankStoppedAloneDoesNotWaitForTheOthers) {
+#ifndef PANFLOW_MPIEXEC
+  GTEST_SKIP() << "panflow was built without MPI (install libopenmpi-dev and reconfigure)";
+#else
+  const fs::path out = freshDir("mpi_rank_stop");
+  // 300 particles in a pan of 6 sigma: a frame every few milliseconds of
+  // wall time, and minutes per point.
+  const std::string mpirun = kMpirun + std::string(PANFLOW_BINARY) +
+                             " sweep --f 10,25 --alpha 0 --set physics.particles=300 --set "
+                             "physics.pan_radius=0.069 --duration 1000 --no-thumbnails --out " +
+                             out.string();
+  // Rank 0 (the process with OMPI_COMM_WORLD_RANK=0 naming the folder) is
+  // signalled once its point (f10_a0, the first) has started.
+  const std::string signal_rank_0 =
+      "while [ ! -e " + (out / "points" / "f10_a0" / "scene.resolved.toml").string() +
+      " ]; do sleep 0.1; done; sleep 0.5; "
+      "for d in /proc/[0-9]*; do "
+      "if tr \"\\0\" \" \" 2>/dev/null < $d/cmdline | grep -q -- \"--out " +
+      out.string() +
+      "\" && tr \"\\0\" \"\\n\" 2>/dev/null < $d/environ | grep -qx OMPI_COMM_WORLD_RANK=0; "
+      "then kill -TERM ${d#/proc/}; fi; done; ";
+  const Result r =
+      run("timeout -k 5 30 sh -c '(exec " + mpirun + ") & pid=$!; " + signal_rank_0 + "wait $pid'");
+  EXPECT_NE(r.status, 124) << r.output;
+  EXPECT_NE(r.output.find("sweep: interrupted"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sweep [rank 1/2]: interrupted"), std::string::npos) << r.output;
+  // Both stopped at a frame and cleaned up in time: no watchdog forced the
+  // stop (rank 0 waiting in a collective would be forced, ten seconds on).
+  EXPECT_EQ(r.output.find("; forced)"), std::string::npos) << r.output;
+  expectCleanlyInterrupted(out, {"f10_a0", "f25_a0"});
   fs::remove_all(out);
 #endif
 }
