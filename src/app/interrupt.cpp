@@ -99,23 +99,26 @@ std::atomic<bool> g_note_set{false};
 // The caller owns the exit (claimForcedExit).
 [[noreturn]] void exitForced(const char* why, const char* prefix, int code) {
   io::removeAllTempFiles();
-  if (g_summary_state.load(std::memory_order_acquire) == 2) {
-    ::unlink(g_summary_temp);
-    const int fd =
-        ::open(g_summary_temp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
-    if (fd >= 0) {
-      writeAllFd(fd, g_summary_text, g_summary_length);
-      ::fsync(fd);
-      ::close(fd);
-      if (::rename(g_summary_temp, g_summary_path) != 0) ::unlink(g_summary_temp);
-    }
-  }
+  // Said first: it is true whatever happens to the summary's write.
   say(prefix);
   say(why);
   say(")\n");
   if (g_note_set.load()) {
     say(g_note);
     say("\n");
+  }
+  if (g_summary_state.load(std::memory_order_acquire) == 2) {
+    ::unlink(g_summary_temp);
+    const int fd =
+        ::open(g_summary_temp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd >= 0) {
+      writeAllFd(fd, g_summary_text, g_summary_length);
+      // Under MPI a rank killed in an fsync slowed by a busy disk would leave
+      // the temp file and no summary; the rename is atomic without it.
+      if (!g_launcher) ::fsync(fd);
+      ::close(fd);
+      if (::rename(g_summary_temp, g_summary_path) != 0) ::unlink(g_summary_temp);
+    }
   }
   // Under MPI the other ranks may still be writing: leave with them. Files
   // the program made meanwhile (it keeps running) are removed too.

@@ -88,13 +88,17 @@ TEST(SweepMpi, InterruptStopsEveryRankAndSaysSo) {
   const std::string deaf =
       "--set physics.particles=200 --set physics.pan_radius=0.069 --set physics.gravity=9.81e5 "
       "--set run.snapshot_interval=2 --duration 4";
-  // mpirun in the background, interrupted after 3 s; the hang guard
-  // (timeout) would show up as status 124.
+  // mpirun in the background, interrupted 1 s after both points have started
+  // (their summaries' temp files exist: a busy machine can take seconds to
+  // start the ranks); the hang guard (timeout) would show up as status 124.
   const std::string mpirun = kMpirun + std::string(PANFLOW_BINARY) +
                              " sweep --f 0.5,0.6 --alpha 0 " + deaf + " --no-thumbnails --out " +
                              out.string();
-  const Result r = run("timeout -k 5 60 sh -c '(exec " + mpirun +
-                       ") & pid=$!; sleep 3; kill -INT $pid; wait $pid'");
+  const std::string points = (out / "points").string();
+  const std::string both_started = "ls " + points + "/f0.5_a0/summary.toml.tmp.* " + points +
+                                   "/f0.6_a0/summary.toml.tmp.* >/dev/null 2>&1";
+  const Result r = run("timeout -k 5 60 sh -c '(exec " + mpirun + ") & pid=$!; until " +
+                       both_started + "; do sleep 0.1; done; sleep 1; kill -INT $pid; wait $pid'");
   EXPECT_NE(r.status, 124) << r.output;
   EXPECT_NE(r.output.find("sweep: interrupted"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("sweep [rank 1/2]: interrupted"), std::string::npos) << r.output;
