@@ -11,8 +11,9 @@
 //   16th particle) --arrow-stride K (on every K-th instead) --bottom-arrows (the
 //   bottom-arrows overlay's arrows, as the movie draws them: one per occupied cell
 //   of the bottom layer) --margins L,T,R,B (pixels kept for the movie's text and
-//   colour bar) --bgra (read back in the movie's layout) --png OUT.png --compare REF.png
-//   --diff OUT.png
+//   colour bar) --bgra (read back in the movie's layout) --new-images (each frame read
+//   into a new image instead of the last one's buffer, as before the movie reused
+//   them) --png OUT.png --compare REF.png --diff OUT.png
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -44,7 +45,8 @@ int main(int argc, char** argv) {
   double radius_sigma = 12.5;
   int width = 1280, height = 720, frames = 3;
   std::string camera = "oblique", png, compare, diff;
-  bool wall = true, guides = false, lid = false, arrows = false, bottom_arrows = false;
+  bool wall = true, guides = false, lid = false, arrows = false, bottom_arrows = false,
+       new_images = false;
   render::FrameMargins margins;
   int samples = 1;
   PixelLayout layout = PixelLayout::Rgba;
@@ -86,6 +88,8 @@ int main(int argc, char** argv) {
         return 2;
     } else if (a == "--bgra")
       layout = PixelLayout::Bgra;
+    else if (a == "--new-images")
+      new_images = true;
     else if (a == "--samples")
       samples = std::max(1, std::atoi(next().c_str()));
     else if (a == "--png")
@@ -114,6 +118,7 @@ int main(int argc, char** argv) {
   rc.show_lid = lid;
   rc.samples = samples;
   rc.margins = margins;
+  rc.read_back = layout;
   rc.camera.preset = camera == "top"       ? render::CameraPreset::Top
                      : camera == "side"    ? render::CameraPreset::Side
                      : camera == "cutaway" ? render::CameraPreset::CutAway
@@ -160,7 +165,9 @@ int main(int argc, char** argv) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   CALLGRIND_START_INSTRUMENTATION;
-  for (int k = 0; k < frames; ++k) image = renderer.render(frame, c, scene_arrows, layout);
+  for (int k = 0; k < frames; ++k)
+    image =
+        renderer.render(frame, c, scene_arrows, layout, new_images ? Image() : std::move(image));
   CALLGRIND_STOP_INSTRUMENTATION;
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   std::printf("%ld particles (%zu drawn), %dx%d %s: %.2f ms/frame (mean of %d)\n", particles,

@@ -252,9 +252,16 @@ struct Renderer::LineBatch {
 };
 
 struct Renderer::Gl {
-  GLuint fbo = 0, colour_rb = 0, depth_rb = 0;
-  GLuint resolve_fbo = 0, resolve_rb = 0;        // samples > 1 only
-  GLuint background_fbo = 0, background_rb = 0;  // the gradient, drawn once; samples == 1 only
+  // A colour buffer: a renderbuffer or, for Bgra read-backs, a texture.
+  struct Colour {
+    GLuint renderbuffer = 0, texture = 0;
+  };
+  GLuint fbo = 0, depth_rb = 0;
+  Colour colour;
+  GLuint resolve_fbo = 0;  // samples > 1 only
+  Colour resolve;
+  GLuint background_fbo = 0;  // the gradient, drawn once; samples == 1 only
+  Colour background;
   GLuint sphere_prog = 0, glass_prog = 0, mesh_prog = 0, bottom_prog = 0, background_prog = 0,
          line_prog = 0, arrow_prog = 0;
   GLuint empty_vao = 0;
@@ -329,12 +336,39 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
     gl::RenderbufferStorageMultisample(GL_RENDERBUFFER, samples > 1 ? samples : 0, format, w, h);
     return rb;
   };
+  // A colour buffer of 8 bits a channel. Read back as Bgra, a single-sampled
+  // one is a texture of the unsized GL_RGBA given GL_BGRA bytes: Mesa then
+  // stores it as B8G8R8A8 (the format those bytes copy into; GL_RGBA8, as a
+  // renderbuffer or a texture, is R8G8B8A8 whatever the bytes), so that
+  // glReadPixels(GL_BGRA) copies rows instead of swapping red and blue in
+  // every pixel, and a blit from another such buffer is a copy too. The
+  // fragments are the same: blending and the conversion to bytes work on
+  // the channels, whatever their order in memory (docs/benchmarks.md).
+  auto makeColour = [&](int samples) {
+    Gl::Colour c;
+    if (samples > 1 || config_.read_back != PixelLayout::Bgra) {
+      c.renderbuffer = makeRb(GL_RGBA8, samples);
+      return c;
+    }
+    gl::GenTextures(1, &c.texture);
+    gl::BindTexture(GL_TEXTURE_2D, c.texture);
+    gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl::TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl::TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, w, h, 0, GL_BGRA, GL_UNSIGNED_BYTE, nullptr);
+    gl::BindTexture(GL_TEXTURE_2D, 0);
+    return c;
+  };
   // A framebuffer (left bound) with `colour` and, if nonzero, `depth` attached.
-  auto makeFbo = [&](GLuint colour, GLuint depth, const char* what) {
+  auto makeFbo = [&](const Gl::Colour& colour, GLuint depth, const char* what) {
     GLuint fbo = 0;
     gl::GenFramebuffers(1, &fbo);
     gl::BindFramebuffer(GL_FRAMEBUFFER, fbo);
-    gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour);
+    if (colour.texture != 0)
+      gl::FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colour.texture,
+                               0);
+    else
+      gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                  colour.renderbuffer);
     if (depth != 0)
       gl::FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
     const GLenum status = gl::CheckFramebufferStatus(GL_FRAMEBUFFER);
@@ -343,12 +377,12 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
                   std::to_string(h) + " is incomplete (status " + hex(status) + ")");
     return fbo;
   };
-  g.colour_rb = makeRb(GL_RGBA8, samples_);
+  g.colour = makeColour(samples_);
   g.depth_rb = makeRb(GL_DEPTH_COMPONENT24, samples_);
-  g.fbo = makeFbo(g.colour_rb, g.depth_rb, "draw");
+  g.fbo = makeFbo(g.colour, g.depth_rb, "draw");
   if (samples_ > 1) {
-    g.resolve_rb = makeRb(GL_RGBA8, 1);
-    g.resolve_fbo = makeFbo(g.resolve_rb, 0, "resolve");
+    g.resolve = makeColour(1);
+    g.resolve_fbo = makeFbo(g.resolve, 0, "resolve");
   }
 
   g.sphere_prog = linkProgram("sphere.vert.glsl", "sphere.frag.glsl");
@@ -400,8 +434,8 @@ Renderer::Renderer(const RenderConfig& config, const sim::SimConfig& sim,
   // 1280x720); a blit between framebuffers of the same size and format is a
   // memory copy there (about 1 M). Same pixels: the same shader drew them.
   if (samples_ == 1) {
-    g.background_rb = makeRb(GL_RGBA8, 1);
-    g.background_fbo = makeFbo(g.background_rb, 0, "background");
+    g.background = makeColour(1);
+    g.background_fbo = makeFbo(g.background, 0, "background");
     gl::Viewport(0, 0, w, h);
     gl::Disable(GL_DEPTH_TEST);
     gl::Disable(GL_BLEND);
@@ -438,8 +472,11 @@ Renderer::~Renderer() {
     if (a) gl::DeleteVertexArrays(1, &a);
   for (GLuint f : {g.fbo, g.resolve_fbo, g.background_fbo})
     if (f) gl::DeleteFramebuffers(1, &f);
-  for (GLuint r : {g.colour_rb, g.depth_rb, g.resolve_rb, g.background_rb})
-    if (r) gl::DeleteRenderbuffers(1, &r);
+  for (const Gl::Colour* c : {&g.colour, &g.resolve, &g.background}) {
+    if (c->renderbuffer) gl::DeleteRenderbuffers(1, &c->renderbuffer);
+    if (c->texture) gl::DeleteTextures(1, &c->texture);
+  }
+  if (g.depth_rb) gl::DeleteRenderbuffers(1, &g.depth_rb);
 }
 
 void Renderer::buildPanMeshes() {
@@ -810,20 +847,20 @@ void Renderer::submit() {
   submitted_time_ = v.time;
 }
 
-Image Renderer::readBackSubmitted(PixelLayout layout) {
+Image Renderer::readBackSubmitted(PixelLayout layout, Image reuse) {
   if (!submitted_time_) throw Error("render: no submitted frame to read back");
   const double time = *submitted_time_;
   submitted_time_.reset();
   context_->makeCurrent();
   gl::BindFramebuffer(GL_FRAMEBUFFER, gl_->fbo);  // another renderer may share the context
-  return readBack(time, layout);
+  return readBack(time, layout, std::move(reuse));
 }
 
 Image Renderer::render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
-                       const std::vector<SceneArrow>& arrows, PixelLayout layout) {
+                       const std::vector<SceneArrow>& arrows, PixelLayout layout, Image reuse) {
   prepare(frame, particle_colours, arrows);
   submit();
-  return readBackSubmitted(layout);
+  return readBackSubmitted(layout, std::move(reuse));
 }
 
 // The vertical gradient over the whole frame (alpha 1 everywhere; the passes
@@ -1411,10 +1448,11 @@ void Renderer::endPicture() {
   gl::ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
 }
 
-// Resolves the frame (if multisampled) and reads it back as a top-down image
-// in `layout` (GL rows are bottom-up: GL_MESA_pack_invert reads them top-down
-// where the driver has it, else the rows are swapped after reading).
-Image Renderer::readBack(double time, PixelLayout layout) {
+// Resolves the frame (if multisampled) and reads it back into `image`'s
+// buffer as a top-down image in `layout` (GL rows are bottom-up:
+// GL_MESA_pack_invert reads them top-down where the driver has it, else the
+// rows are swapped after reading).
+Image Renderer::readBack(double time, PixelLayout layout, Image image) {
   Gl& g = *gl_;
   const int w = config_.width, h = config_.height;
   if (samples_ > 1) {
@@ -1423,15 +1461,15 @@ Image Renderer::readBack(double time, PixelLayout layout) {
     gl::BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
     gl::BindFramebuffer(GL_FRAMEBUFFER, g.resolve_fbo);
   }
-  if (!g.pack_invert) g.pack_invert = hasExtension("GL_MESA_pack_invert");
+  if (!g.pack_invert)
+    g.pack_invert = !config_.without_pack_invert && hasExtension("GL_MESA_pack_invert");
   gl::ReadBuffer(GL_COLOR_ATTACHMENT0);
   gl::PixelStorei(GL_PACK_ALIGNMENT, 1);
   if (*g.pack_invert) gl::PixelStorei(kPackInvertMesa, GL_TRUE);
-  Image image;
   image.width = w;
   image.height = h;
   image.layout = layout;
-  image.pixels.resize(std::size_t(w) * h * 4);
+  image.pixels.resize(std::size_t(w) * h * 4);  // a reused buffer of this size stays untouched
   gl::ReadPixels(0, 0, w, h, layout == PixelLayout::Bgra ? GL_BGRA : GL_RGBA, GL_UNSIGNED_BYTE,
                  image.pixels.data());
   if (*g.pack_invert) {

@@ -457,6 +457,62 @@ TEST(Renderer, NextFramePreparedBeforeTheReadBackKeepsThePixels) {
   }
 }
 
+// Every way of reading a frame back gives the same top-down image: the
+// colour buffer kept in either byte order (config.read_back), read in either
+// layout, its rows put top-down by GL_MESA_pack_invert or swapped after
+// reading (config.without_pack_invert: as on drivers without that
+// extension), into a new image or into a reused buffer of any size, with and
+// without multisampling.
+TEST(Renderer, EveryReadBackGivesTheSameImage) {
+  sim::SimConfig sim;
+  for (int samples : {1, 4}) {
+    SCOPED_TRACE("samples " + std::to_string(samples));
+    RenderConfig rc = configFor(CameraPreset::Oblique, 480, 270);
+    rc.samples = samples;
+    Renderer reference(rc, sim, sharedContext());
+    const sim::PanPose pose = reference.kinematics().pose(kTime);
+    sim::Frame f;
+    f.time = kTime;
+    f.position = {reference.kinematics().toLab(
+        pose, Vec3(2 * sim.material.sigma, 0, 0.5 * sim.material.sigma))};
+    const std::vector<Rgba> colours = {Rgba{220, 30, 30, 255}};
+    const Image expected = reference.render(f, colours);
+    ASSERT_EQ(expected.layout, PixelLayout::Rgba);
+    // Top-down: the red sphere where project() puts it, the background's
+    // lighter end in the top row.
+    const Eigen::Vector2d c = reference.project(f.position[0], kTime);
+    const Rgba centre = expected.at(int(c.x()), int(c.y()));
+    EXPECT_GT(int(centre.r), int(centre.b) + 60);
+    EXPECT_LE(colourDistance(expected.at(1, 1), reference.backgroundAt(1)), 2);
+    EXPECT_GT(int(expected.at(1, 1).g), int(expected.at(1, rc.height - 2).g) + 10);
+
+    for (PixelLayout stored : {PixelLayout::Rgba, PixelLayout::Bgra})
+      for (bool swap_rows : {false, true}) {
+        SCOPED_TRACE(std::string(stored == PixelLayout::Bgra ? "kept as BGRA" : "kept as RGBA") +
+                     (swap_rows ? ", rows swapped" : ", pack invert"));
+        RenderConfig config = rc;
+        config.read_back = stored;
+        config.without_pack_invert = swap_rows;
+        Renderer r(config, sim, sharedContext());
+        for (PixelLayout layout : {PixelLayout::Rgba, PixelLayout::Bgra}) {
+          // Reused buffers: the frame's size filled with other bytes, a
+          // larger one and a smaller one.
+          std::vector<Image> reused;
+          reused.push_back(r.render(f, colours, {}, layout));
+          for (auto [w, h] : {std::pair{rc.width, rc.height}, {rc.width + 7, rc.height}, {9, 4}})
+            reused.push_back(
+                r.render(f, colours, {}, layout, Image(w, h, Rgba{1, 2, 3, 4}, layout)));
+          for (const Image& image : reused) {
+            EXPECT_EQ(image.layout, layout);
+            ASSERT_EQ(image.width, rc.width);
+            ASSERT_EQ(image.height, rc.height);
+            EXPECT_TRUE(withLayout(image, PixelLayout::Rgba).pixels == expected.pixels);
+          }
+        }
+      }
+  }
+}
+
 TEST(Renderer, ProjectMatchesTheMatrices) {
   sim::SimConfig sim;
   for (CameraPreset preset : kPresets) {

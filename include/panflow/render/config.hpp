@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "panflow/core/image.hpp"
 #include "panflow/core/types.hpp"
 
 namespace panflow::render {
@@ -75,6 +76,14 @@ struct RenderConfig {
   bool show_colour_bar = true;
   // Not a scene key: set by the movie from its frame layout.
   FrameMargins margins;
+  // Not scene keys either. `read_back`: the pixel layout the frames will be
+  // read back in (render()'s `layout`); the renderer keeps its colour buffer
+  // in that byte order, so that reading a frame is a copy of its rows (the
+  // other layout reads the same pixels, swapping red and blue on the way).
+  PixelLayout read_back = PixelLayout::Rgba;
+  // Read the rows back as on a driver without GL_MESA_pack_invert (bottom-up,
+  // swapped afterwards), for the tests of that path.
+  bool without_pack_invert = false;
   std::string title = "";  // "" = the scene name and description
   // Video.
   double fps = 30;

@@ -97,9 +97,13 @@ class Renderer {
   // alpha is ignored except that alpha 0 hides the particle), or empty for a
   // uniform grey-blue. Throws Error if the sizes differ. `arrows`: see SceneArrow.
   // `layout`: the image's byte order (Bgra: read back in the order a Cairo
-  // canvas and the encoder take without a copy).
+  // canvas and the encoder take without a copy; cheapest in the layout of
+  // config.read_back). `reuse`: an image whose pixel buffer the frame is read
+  // into (all of it overwritten), e.g. one its consumer is done with: a
+  // buffer of the frame's size saves allocating and zeroing one per frame.
   Image render(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
-               const std::vector<SceneArrow>& arrows = {}, PixelLayout layout = PixelLayout::Rgba);
+               const std::vector<SceneArrow>& arrows = {}, PixelLayout layout = PixelLayout::Rgba,
+               Image reuse = {});
 
   // render() in three steps, so that a caller's work overlaps llvmpipe's
   // rasterization, which starts at submit() and runs on llvmpipe's threads
@@ -107,14 +111,15 @@ class Renderer {
   // (the hidden-sphere test, the depth sort, the vertex data; no GL) and may
   // run while the frame submitted before it is rasterized; it keeps no
   // reference to its arguments. submit() hands the prepared frame to GL;
-  // readBackSubmitted() reads the frame submitted last. Called in the order
+  // readBackSubmitted() reads the frame submitted last (`layout`, `reuse`:
+  // as render()'s). Called in the order
   // prepare, submit, read back (a prepare may come before the read-back of
   // the frame before); the same pixels as render(). Throws Error out of
   // order.
   void prepare(const sim::Frame& frame, const std::vector<Rgba>& particle_colours,
                const std::vector<SceneArrow>& arrows = {});
   void submit();
-  Image readBackSubmitted(PixelLayout layout = PixelLayout::Rgba);
+  Image readBackSubmitted(PixelLayout layout = PixelLayout::Rgba, Image reuse = {});
 
   // Pixel coordinates (x right, y down, pixel centres at +0.5) of a lab point
   // at a frame time, as the renderer draws it.
@@ -198,7 +203,7 @@ class Renderer {
   void drawLineBatch(const FrameView& v, const LineBatch& batch, bool world_width,
                      bool tube_shading, double depth_offset);
   void endPicture();
-  Image readBack(double time, PixelLayout layout);
+  Image readBack(double time, PixelLayout layout, Image image);
 
   RenderConfig config_;
   sim::SimConfig sim_;
