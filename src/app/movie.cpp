@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <optional>
 
 #include "interrupt.hpp"
@@ -243,6 +244,7 @@ class MovieFrames {
     layOut(t_end - config.pan.drive_start);
     render::RenderConfig rc = scene.render;
     rc.margins = {layout_.left, layout_.top, layout_.right, layout_.bottom};
+    rc.read_back = PixelLayout::Bgra;  // see draw()
     renderer_ = std::make_unique<render::Renderer>(rc, config);
   }
 
@@ -254,9 +256,9 @@ class MovieFrames {
     sim::Frame bed;
     bed.position = sim::makeRandomBed(config_, 0.35, 1).position;
     bed.time = config_.pan.drive_start;
-    renderer_->render(bed, {});
+    renderer_->render(bed, {}, {}, PixelLayout::Bgra);
     const auto start = std::chrono::steady_clock::now();
-    renderer_->render(bed, {});
+    renderer_->render(bed, {}, {}, PixelLayout::Bgra);
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
@@ -266,8 +268,10 @@ class MovieFrames {
   // next frame goes to GL as soon as this one is read back, so that llvmpipe
   // rasterizes it while this thread draws this frame's overlays; the next
   // call finds it submitted (docs/benchmarks.md, "The render thread beside
-  // llvmpipe"). Same frames, same pixels, in the same order.
-  Image draw(const PreparedFrame& frame, const std::function<PreparedFrame*()>& next = {}) {
+  // llvmpipe"). Same frames, same pixels, in the same order. `reuse`: an
+  // encoded frame's image, whose buffer this frame is read back into.
+  Image draw(const PreparedFrame& frame, Image reuse,
+             const std::function<PreparedFrame*()>& next = {}) {
     const render::RenderConfig& rc = scene_.render;
     if (!next_submitted_) {
       renderer_->prepare(frame.spheres, frame.colours, frame.arrows);
@@ -278,7 +282,7 @@ class MovieFrames {
     if (following) renderer_->prepare(following->spheres, following->colours, following->arrows);
     // One pixel layout from the read-back through the overlay to the encoder:
     // Cairo's own (docs/benchmarks.md), so no frame-sized conversion.
-    figures::Canvas canvas(renderer_->readBackSubmitted(PixelLayout::Bgra));
+    figures::Canvas canvas(renderer_->readBackSubmitted(PixelLayout::Bgra, std::move(reuse)));
     if (following) {
       renderer_->submit();
       next_submitted_ = true;
@@ -503,6 +507,32 @@ class MovieFrames {
 constexpr std::size_t kFrameQueueBytes = std::size_t(24) << 20;
 constexpr std::size_t kImageQueueLength = 1;
 
+// Images the encoder is done with, handed back to be drawn in again: a frame
+// then needs no new buffer (3.7 MB at 1280x720, zeroed when allocated, and
+// page faults if the allocator returned the last one to the system). At most
+// kSpareImages wait here; the others are freed as before, so the frames in
+// flight stay bounded by the queues.
+class ImagePool {
+ public:
+  static constexpr std::size_t kSpareImages = 2;
+
+  Image take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (spare_.empty()) return Image();
+    Image image = std::move(spare_.back());
+    spare_.pop_back();
+    return image;
+  }
+  void give(Image image) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (spare_.size() < kSpareImages && !image.pixels.empty()) spare_.push_back(std::move(image));
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<Image> spare_;
+};
+
 // The movie sink of a run. Pipelined: consume() prepares the frame
 // (MovieFramePrep, on the engine's thread), queues it (kFrameQueueBytes) and
 // returns; a render thread draws the frames in order and hands the images to
@@ -539,7 +569,7 @@ class MovieSink final : public FrameSink {
       return Pipeline::FirstStage(
           [this, frames](PreparedFrame& frame, const Pipeline::Lookahead& next) {
             const auto start = Clock::now();
-            Image image = frames->draw(frame, next);
+            Image image = frames->draw(frame, images_.take(), next);
             addBusy(render_busy_ns_, start);
             return image;
           });
@@ -565,7 +595,7 @@ class MovieSink final : public FrameSink {
       return;
     }
     const auto start = Clock::now();
-    Image image = frames_->draw(prep_.prepare(frame));
+    Image image = frames_->draw(prep_.prepare(frame), images_.take());
     addBusy(render_busy_ns_, start);
     encode(image);
   }
@@ -606,7 +636,8 @@ class MovieSink final : public FrameSink {
   void encode(Image& image) {
     const auto start = Clock::now();
     if (encoder_) encoder_->add(image);
-    last_ = std::move(image);
+    std::swap(last_, image);  // the poster: the last frame
+    images_.give(std::move(image));
     addBusy(encode_busy_ns_, start);
     ++encoded_;
   }
@@ -619,6 +650,7 @@ class MovieSink final : public FrameSink {
   std::unique_ptr<io::VideoEncoder> encoder_;  // used by the encoding stage only
   std::unique_ptr<MovieFrames> frames_;        // serial only
   Image last_;                                 // the poster
+  ImagePool images_;                           // from the encoding stage to the drawing one
   long k_ = 0;                                 // frames handed over
   std::atomic<long> encoded_{0};
   std::atomic<long long> render_busy_ns_{0}, encode_busy_ns_{0};
