@@ -1076,6 +1076,19 @@ bool anyClear(const std::uint8_t* p, std::size_t n) {
   return word != kAllOpaque;
 }
 
+// int(std::floor(x)) and int(std::ceil(x)) for |x| < 2^31, the same values
+// in a conversion and a compare: without SSE4.1's roundsd (not in a portable
+// build) std::floor and std::ceil are longer sequences, which were 30 % of
+// dropHiddenSpheres' instructions.
+int floorToInt(double x) {
+  const int i = int(x);  // towards zero
+  return i - (double(i) > x);
+}
+int ceilToInt(double x) {
+  const int i = int(x);
+  return i + (double(i) < x);
+}
+
 // Sets the n >= 1 bytes from p to 1.
 void setAll(std::uint8_t* p, std::size_t n) {
   if (n < 8) {
@@ -1148,26 +1161,33 @@ void Renderer::dropHiddenSpheres(const FrameView& v, const sim::Frame& frame) {
     const Eigen::Matrix2d quadric = to_q.transpose() * to_q;  // |q|^2 = o^T quadric o
     const double edge = s / px;
     const double drawn = 1 + 0.5 / edge + 0.25 / edge, opaque = 1 - 0.5 / edge - 0.25 / edge;
-    // The pixel centres x + 0.5 of row y inside the ellipse |q| < radius: [x0, x1].
+    // The pixel centres x + 0.5 of row y inside the ellipse |q| < radius,
+    // a x'^2 + 2 b x' y' + c y'^2 < radius^2 about the centre: [x0, x1], the
+    // roots x' = -b/a y' +- sqrt((b^2 - a c) / a^2 y'^2 + radius^2 / a) per
+    // row from coefficients taken once per sphere. (Rounded otherwise than
+    // the roots' textbook form, by units in the last place: the quarter pixel
+    // of either ellipse's margin is what keeps the pixels drawn unchanged.)
     const double a = quadric(0, 0), b = quadric(0, 1), cc = quadric(1, 1);
-    auto span = [&](int y, double radius, int& x0, int& x1) {
+    const double slope = -b / a, curvature = (b * b - a * cc) / (a * a);
+    const double drawn_sq = drawn * drawn / a, opaque_sq = opaque * opaque / a;
+    auto span = [&](int y, double radius_sq, int& x0, int& x1) {
       const double dy = y + 0.5 - centre.y();
-      const double disc = b * b * dy * dy - a * (cc * dy * dy - radius * radius);
-      if (disc < 0) return false;
-      const double root = std::sqrt(disc);
-      x0 = int(std::ceil(centre.x() + (-b * dy - root) / a - 0.5));
-      x1 = int(std::floor(centre.x() + (-b * dy + root) / a - 0.5));
+      const double t = curvature * dy * dy + radius_sq;
+      if (!(t >= 0)) return false;
+      const double half = std::sqrt(t), mid = centre.x() - 0.5 + slope * dy;
+      x0 = ceilToInt(mid - half);
+      x1 = floorToInt(mid + half);
       return x0 <= x1;
     };
     // Rows the drawn ellipse reaches: |dy| <= radius / sqrt(the quadric's y-y
     // entry of its inverse)^-1, i.e. radius * |row 1 of to_window|.
     const double reach_y = drawn * to_window.row(1).norm() + 1;
-    const int row0 = std::max(y_lo, int(std::floor(centre.y() - reach_y)));
-    const int row1 = std::min(y_hi - 1, int(std::ceil(centre.y() + reach_y)));
+    const int row0 = std::max(y_lo, floorToInt(centre.y() - reach_y));
+    const int row1 = std::min(y_hi - 1, ceilToInt(centre.y() + reach_y));
     bool shows = false;
     for (int y = row0; y <= row1 && !shows; ++y) {
       int x0, x1;
-      if (!span(y, drawn, x0, x1)) continue;
+      if (!span(y, drawn_sq, x0, x1)) continue;
       x0 = std::max(x0, x_lo), x1 = std::min(x1, x_hi - 1);
       if (x0 > x1) continue;
       const std::uint8_t* row = g.opaque.data() + std::size_t(y) * std::size_t(w);
@@ -1179,9 +1199,11 @@ void Renderer::dropHiddenSpheres(const FrameView& v, const sim::Frame& frame) {
       --kept;
       continue;
     }
+    // A sphere under a pixel and a half across has no pixel of coverage 1.
+    if (!(opaque > 0)) continue;
     for (int y = row0; y <= row1; ++y) {
       int x0, x1;
-      if (!span(y, opaque, x0, x1)) continue;
+      if (!span(y, opaque_sq, x0, x1)) continue;
       x0 = std::max(x0, x_lo), x1 = std::min(x1, x_hi - 1);
       if (x0 <= x1)
         setAll(g.opaque.data() + std::size_t(y) * std::size_t(w) + x0, std::size_t(x1 - x0 + 1));

@@ -902,6 +902,48 @@ TEST(Renderer, SpheresNoPixelShowsAreLeftOut) {
   }
 }
 
+// Spheres under a pixel and a half across have no pixel of coverage 1, so
+// however many of them lie in front, a sphere behind them shows through and
+// is drawn: nine tiny spheres centred on a 3x3 block of pixel centres, a
+// tenth behind the middle one.
+TEST(Renderer, TinySpheresInFrontHideNothing) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  const double r_px_540 = [&] {
+    Renderer probe(configFor(CameraPreset::Top), sim, sharedContext());
+    return probe.projectedRadius(probe.kinematics().pose(kTime).centre, probe.particleRadius(),
+                                 kTime);
+  }();
+  const int h = std::max(16, int(std::lround(540 * 0.4 / r_px_540)));
+  Renderer r(configFor(CameraPreset::Top, std::max(16, h * 16 / 9), h), sim, sharedContext());
+  const Vec3 C = r.kinematics().pose(kTime).centre;
+  const double r_px = r.projectedRadius(C, r.particleRadius(), kTime);
+  ASSERT_GT(r_px, 0.2);
+  ASSERT_LT(r_px, 0.6);
+  // The top camera: image x along lab x, image y down along lab -y.
+  const double metres_per_px = r.particleRadius() / r_px;
+  const Eigen::Vector2d p = r.project(C, kTime);
+  auto lab = [&](int dx, int dy, double z) {
+    const double x = std::floor(p.x()) + 0.5 + dx, y = std::floor(p.y()) + 0.5 + dy;
+    return Vec3(C.x() + (x - p.x()) * metres_per_px, C.y() - (y - p.y()) * metres_per_px,
+                C.z() + z * sigma);
+  };
+  sim::Frame front;
+  front.time = kTime;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) front.position.push_back(lab(dx, dy, 3));
+  std::vector<Rgba> colours(front.position.size(), Rgba{40, 40, 40, 255});
+  const Image only_front = r.render(front, colours);
+  EXPECT_EQ(r.spheresDrawn(), 9u);
+  sim::Frame both = front;
+  both.position.push_back(lab(0, 0, 1));
+  colours.push_back(Rgba{250, 250, 40, 255});
+  const Image image = r.render(both, colours);
+  EXPECT_EQ(r.spheresDrawn(), 10u);
+  const Eigen::Vector2d mid = r.project(both.position.back(), kTime);
+  EXPECT_FALSE(image.at(int(mid.x()), int(mid.y())) == only_front.at(int(mid.x()), int(mid.y())));
+}
+
 // A scene arrow seen from above over the empty pan: a white shaft with a
 // dark outline on either side, a white head about 2 x 0.4 x 9 px wide at its
 // base, narrowing to the tip; where a later arrow crosses an earlier one its
