@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "panflow/core/error.hpp"
 #include "panflow/io/png.hpp"
@@ -942,6 +943,63 @@ TEST(Renderer, TinySpheresInFrontHideNothing) {
   EXPECT_EQ(r.spheresDrawn(), 10u);
   const Eigen::Vector2d mid = r.project(both.position.back(), kTime);
   EXPECT_FALSE(image.at(int(mid.x()), int(mid.y())) == only_front.at(int(mid.x()), int(mid.y())));
+}
+
+// Under whole bands of opaque sphere interiors the pan bottom is left out of
+// the draw (its scissor): everywhere else it must still be drawn. Were it
+// missing, the background would show through: no patch of 3 x 3 pixels
+// that shows the bottom in the empty pan may show the background's colour
+// (that of its row at the frame's left edge) with the spheres, whatever
+// their colour (a highlight on a sphere, near-white like the top of the
+// background, is a pixel or two). The spheres: a block of overlapping ones
+// that covers whole bands, in the bare pan.
+TEST(Renderer, PanBottomLeftOutOnlyWhereSpheresCoverIt) {
+  sim::SimConfig sim;
+  const double sigma = sim.material.sigma;
+  for (CameraPreset preset : {CameraPreset::Top, CameraPreset::Oblique})
+    for (int samples : {1, 4}) {
+      SCOPED_TRACE(std::string(presetName(preset)) + ", samples " + std::to_string(samples));
+      RenderConfig rc = configFor(preset);
+      rc.samples = samples;
+      Renderer r(rc, sim, sharedContext());
+      sim::Frame f;
+      f.time = kTime;
+      const Image empty = r.render(f, {});
+      const sim::PanPose pose = r.kinematics().pose(kTime);
+      for (int i = -10; i <= 10; ++i)
+        for (int j = -10; j <= 10; ++j)
+          f.position.push_back(
+              r.kinematics().toLab(pose, Vec3(0.5 * i * sigma, 0.5 * j * sigma, 0.5 * sigma)));
+      const Image red = r.render(f, std::vector<Rgba>(f.position.size(), Rgba{220, 30, 30, 255}));
+      const Image blue = r.render(f, std::vector<Rgba>(f.position.size(), Rgba{30, 60, 220, 255}));
+      const int w = red.width, h = red.height;
+      std::vector<char> shows_background(std::size_t(w) * h, 0);
+      int rows_covered = 0;  // rows with 128 pixels in a row that the spheres change
+      for (int y = 0; y < h; ++y) {
+        const Rgba background = empty.at(0, y);
+        int covered_run = 0, widest = 0;
+        for (int x = 0; x < w; ++x) {
+          const bool changed = !(red.at(x, y) == blue.at(x, y));
+          covered_run = changed ? covered_run + 1 : 0;
+          widest = std::max(widest, covered_run);
+          shows_background[std::size_t(y) * w + x] =
+              colourDistance(empty.at(x, y), background) > 2 && !changed &&
+              colourDistance(red.at(x, y), background) <= 2;
+        }
+        rows_covered += widest >= 128;
+      }
+      int patches = 0;
+      for (int y = 1; y + 1 < h; ++y)
+        for (int x = 1; x + 1 < w; ++x) {
+          bool all = true;
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx)
+              all = all && shows_background[std::size_t(y + dy) * w + (x + dx)];
+          patches += all;
+        }
+      EXPECT_EQ(patches, 0);
+      EXPECT_GT(rows_covered, 64);  // more than a band
+    }
 }
 
 // A scene arrow seen from above over the empty pan: a white shaft with a
