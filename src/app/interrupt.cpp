@@ -33,14 +33,20 @@ std::atomic<int> g_exit_owner{0};
 constexpr int kExitByProgram = 1, kExitForced = 2;
 
 // The forced-stop summary lives in fixed buffers so that the signal handler
-// can write it with async-signal-safe calls only. 1: being changed, 2: set.
+// can write it with async-signal-safe calls only. Two of them: a setter
+// fills the one not registered, then registers it, and changes none once a
+// forced exit has claimed the process (it reads the registered one after its
+// claim), so the text a forced exit writes is never changed under it.
 constexpr std::size_t kPathBytes = 4096, kTextBytes = 8192;
-std::atomic<int> g_summary_state{0};
-char g_summary_path[kPathBytes];
-char g_summary_temp[kPathBytes + 32];
-char g_summary_text[kTextBytes];
-std::size_t g_summary_length = 0;
-std::mutex g_summary_mutex;  // between normal-code setters only
+struct ForcedSummary {
+  char path[kPathBytes];
+  char temp[kPathBytes + 32];
+  char text[kTextBytes];
+  std::size_t length = 0;
+};
+ForcedSummary g_summaries[2];
+std::atomic<int> g_summary_slot{-1};  // the registered one of g_summaries; -1: none
+std::mutex g_summary_mutex;           // between normal-code setters only
 
 void writeAllFd(int fd, const char* p, std::size_t n) {
   while (n > 0) {
@@ -107,17 +113,17 @@ std::atomic<bool> g_note_set{false};
     say(g_note);
     say("\n");
   }
-  if (g_summary_state.load(std::memory_order_acquire) == 2) {
-    ::unlink(g_summary_temp);
-    const int fd =
-        ::open(g_summary_temp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+  if (const int slot = g_summary_slot.load(); slot >= 0) {
+    const ForcedSummary& summary = g_summaries[slot];
+    ::unlink(summary.temp);
+    const int fd = ::open(summary.temp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
     if (fd >= 0) {
-      writeAllFd(fd, g_summary_text, g_summary_length);
+      writeAllFd(fd, summary.text, summary.length);
       // Under MPI a rank killed in an fsync slowed by a busy disk would leave
       // the temp file and no summary; the rename is atomic without it.
       if (!g_launcher) ::fsync(fd);
       ::close(fd);
-      if (::rename(g_summary_temp, g_summary_path) != 0) ::unlink(g_summary_temp);
+      if (::rename(summary.temp, summary.path) != 0) ::unlink(summary.temp);
     }
   }
   // Under MPI the other ranks may still be writing: leave with them. Files
@@ -201,26 +207,32 @@ bool stopRequested() {
 
 void setForcedStopSummary(const std::string& path, const std::string& text) {
   std::lock_guard lock(g_summary_mutex);
-  g_summary_state.store(1, std::memory_order_release);
-  if (path.size() + 1 <= kPathBytes && text.size() <= kTextBytes) {
-    std::memcpy(g_summary_path, path.c_str(), path.size() + 1);
-    std::memcpy(g_summary_temp, path.c_str(), path.size());
-    std::memcpy(g_summary_temp + path.size(), ".tmp.forced", 12);
-    std::memcpy(g_summary_text, text.data(), text.size());
-    g_summary_length = text.size();
-    g_summary_state.store(2, std::memory_order_release);
-  } else {
-    g_summary_state.store(0, std::memory_order_release);
+  if (g_exit_owner.load() != 0) return;  // the process is ending
+  if (path.size() + 1 > kPathBytes || text.size() > kTextBytes) {
+    g_summary_slot.store(-1);
+    return;
   }
+  const int slot = g_summary_slot.load() == 0 ? 1 : 0;
+  ForcedSummary& summary = g_summaries[slot];
+  std::memcpy(summary.path, path.c_str(), path.size() + 1);
+  std::memcpy(summary.temp, path.c_str(), path.size());
+  std::memcpy(summary.temp + path.size(), ".tmp.forced", 12);
+  std::memcpy(summary.text, text.data(), text.size());
+  summary.length = text.size();
+  g_summary_slot.store(slot);
 }
 
 void updateForcedStopSummary(const std::string& text) {
   std::lock_guard lock(g_summary_mutex);
-  if (g_summary_state.load(std::memory_order_acquire) != 2 || text.size() > kTextBytes) return;
-  g_summary_state.store(1, std::memory_order_release);
-  std::memcpy(g_summary_text, text.data(), text.size());
-  g_summary_length = text.size();
-  g_summary_state.store(2, std::memory_order_release);
+  const int registered = g_summary_slot.load();
+  if (registered < 0 || text.size() > kTextBytes || g_exit_owner.load() != 0) return;
+  const int slot = 1 - registered;
+  ForcedSummary& summary = g_summaries[slot];
+  std::memcpy(summary.path, g_summaries[registered].path, kPathBytes);
+  std::memcpy(summary.temp, g_summaries[registered].temp, sizeof summary.temp);
+  std::memcpy(summary.text, text.data(), text.size());
+  summary.length = text.size();
+  g_summary_slot.store(slot);
 }
 
 bool underMpiLauncher() {
@@ -252,7 +264,7 @@ void forceFailure(const std::string& summary_text, const std::string& message) {
 
 void clearForcedStopSummary() {
   std::lock_guard lock(g_summary_mutex);
-  g_summary_state.store(0, std::memory_order_release);
+  g_summary_slot.store(-1);
 }
 
 }  // namespace panflow::app

@@ -28,8 +28,8 @@ bool stopRequested();
 // text must be complete TOML); cleared once the run has written its own.
 void setForcedStopSummary(const std::string& path, const std::string& text);
 // Replaces the text of the registered summary (kept as it was if the new
-// text does not fit), so that a forced stop during the run's own write of
-// its summary leaves the same file.
+// text does not fit, or once a forced stop is under way), so that a forced
+// stop during the run's own write of its summary leaves the same file.
 void updateForcedStopSummary(const std::string& text);
 void clearForcedStopSummary();
 
