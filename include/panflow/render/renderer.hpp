@@ -86,7 +86,7 @@ struct SceneArrow {
 class Renderer {
  public:
   // Creates its own headless context unless one is given (a context may be
-  // shared by several renderers; each render() makes it current).
+  // shared by several renderers; submit() and the read-back make it current).
   Renderer(const RenderConfig& config, const sim::SimConfig& sim,
            std::shared_ptr<GlContext> context = nullptr);
   ~Renderer();
