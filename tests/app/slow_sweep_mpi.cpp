@@ -138,7 +138,7 @@ TEST(SweepMpi, RankStoppedAloneDoesNotWaitForTheOthers) {
   EXPECT_NE(r.output.find("sweep: interrupted"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("sweep [rank 1/2]: interrupted"), std::string::npos) << r.output;
   // Both stopped at a frame and cleaned up in time: no watchdog forced the
-  // stop (rank 0 waiting in a collective would be forced, ten seconds on).
+  // stop (rank 0 waiting in a collective would be forced 0.6 s after the signal).
   EXPECT_EQ(r.output.find("; forced)"), std::string::npos) << r.output;
   expectCleanlyInterrupted(out, {"f10_a0", "f25_a0"});
   fs::remove_all(out);
