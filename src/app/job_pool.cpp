@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <map>
 #include <thread>
@@ -290,10 +291,15 @@ MpiSession::MpiSession() {
 MpiSession::~MpiSession() {
 #ifdef PANFLOW_MPI
   if (!active_) return;
-  if (stopped_)
+  if (stopped_) {
     holdUntilStopExitTime();
-  else
-    MPI_Finalize();
+    return;
+  }
+  // Unwinding, this rank failed (rank 0 writing the outputs, say) while the
+  // others may wait for it in a collective that never comes, and
+  // MPI_Finalize would wait for them: it leaves without (its error is
+  // printed), and mpirun then ends the job.
+  if (std::uncaught_exceptions() == 0) MPI_Finalize();
 #endif
 }
 

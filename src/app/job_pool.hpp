@@ -47,7 +47,9 @@ struct PoolOptions {
 // rank: some are deep in the engine or already gone, and mpirun ends the job.
 // Its collectives return at once, it skips MPI_Finalize (which waits for
 // every rank) and, at the end of the session, leaves at the moment all
-// ranks leave (holdUntilStopExitTime).
+// ranks leave (holdUntilStopExitTime). A rank that leaves by an exception
+// skips MPI_Finalize too (the others may wait for it in a collective), and
+// mpirun ends the job.
 class MpiSession {
  public:
   MpiSession();

@@ -71,6 +71,29 @@ TEST(SweepMpi, TwoRanksGiveTheSameCsvAsWorkerProcesses) {
 #endif
 }
 
+// Rank 0 fails writing the combined outputs (sweep.csv is a folder in the
+// way) while rank 1 waits for its exit code: rank 0 says why and leaves, and
+// mpirun ends the job (rank 0 waiting in MPI_Finalize for rank 1, which
+// waited for it, hung until the hang guard).
+TEST(SweepMpi, RankZeroFailingAfterThePointsEndsTheJob) {
+#ifndef PANFLOW_MPIEXEC
+  GTEST_SKIP() << "panflow was built without MPI (install libopenmpi-dev and reconfigure)";
+#else
+  const fs::path out = freshDir("mpi_root_fails");
+  const std::string mpirun = kMpirun + std::string(PANFLOW_BINARY) + " sweep " + tinySweepArgs() +
+                             " --no-thumbnails --out " + out.string();
+  ASSERT_EQ(run(mpirun).status, 0);
+  fs::remove(out / "sweep.csv");
+  fs::create_directories(out / "sweep.csv" / "in_the_way");
+  const Result r = run("timeout -k 5 60 " + mpirun);
+  EXPECT_NE(r.status, 124) << r.output;
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("sweep.csv"), std::string::npos) << r.output;
+  EXPECT_EQ(processesNaming(out), 0);
+  fs::remove_all(out);
+#endif
+}
+
 // Ctrl-C to mpirun while every rank is deep in the engine (one frame takes
 // longer than mpirun's one second from SIGTERM to SIGKILL): both ranks are
 // stopped by their watchdogs at about the same moment, and mpirun kills the
