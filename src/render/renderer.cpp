@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <string>
 
 #include "gl_api.hpp"
@@ -161,25 +162,44 @@ void drawBackgroundGradient(GLuint program, GLuint empty_vao, int height) {
 }
 
 struct Mesh {
-  GLuint vao = 0, vbo = 0;
-  GLsizei count = 0;
+  GLuint vao = 0, vbo = 0, ibo = 0;
+  GLsizei count = 0;  // indices
 };
 
+// The triangles as indices into their distinct vertices (bit for bit equal
+// position and normal): llvmpipe then runs the vertex shader once per shared
+// vertex instead of once per corner, for the same vertex values.
 Mesh uploadMesh(const MeshData& data) {
   Mesh m;
+  std::vector<float> vertices;
+  std::vector<std::uint32_t> indices;
+  std::map<std::array<std::uint32_t, 6>, std::uint32_t> index_of;
+  for (std::size_t k = 0; k + 6 <= data.v.size(); k += 6) {
+    std::array<std::uint32_t, 6> bits;
+    std::memcpy(bits.data(), &data.v[k], sizeof bits);
+    const auto [it, added] = index_of.emplace(bits, std::uint32_t(vertices.size() / 6));
+    if (added)
+      vertices.insert(vertices.end(), data.v.begin() + std::ptrdiff_t(k),
+                      data.v.begin() + std::ptrdiff_t(k + 6));
+    indices.push_back(it->second);
+  }
   gl::GenVertexArrays(1, &m.vao);
   gl::GenBuffers(1, &m.vbo);
+  gl::GenBuffers(1, &m.ibo);
   gl::BindVertexArray(m.vao);
   gl::BindBuffer(GL_ARRAY_BUFFER, m.vbo);
-  gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.v.size() * sizeof(float)), data.v.data(),
+  gl::BufferData(GL_ARRAY_BUFFER, GLsizeiptr(vertices.size() * sizeof(float)), vertices.data(),
                  GL_STATIC_DRAW);
+  gl::BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo);
+  gl::BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(std::uint32_t)),
+                 indices.data(), GL_STATIC_DRAW);
   gl::EnableVertexAttribArray(0);
   gl::VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
   gl::EnableVertexAttribArray(1);
   gl::VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
                           reinterpret_cast<const void*>(3 * sizeof(float)));
   gl::BindVertexArray(0);
-  m.count = GLsizei(data.v.size() / 6);
+  m.count = GLsizei(indices.size());
   return m;
 }
 
@@ -464,6 +484,7 @@ Renderer::~Renderer() {
     if (p) gl::DeleteProgram(p);
   for (Mesh* m : {&g.disk, &g.wall, &g.base, &g.lid}) {
     if (m->vbo) gl::DeleteBuffers(1, &m->vbo);
+    if (m->ibo) gl::DeleteBuffers(1, &m->ibo);
     if (m->vao) gl::DeleteVertexArrays(1, &m->vao);
   }
   for (GLuint b : {g.sphere_vbo, g.line_vbo, g.arrow_vbo, g.quad_ibo.ibo})
@@ -748,7 +769,7 @@ GLint uniformOf(GLuint program, const char* name) {
 void drawMesh(const Mesh& m) {
   if (!m.count) return;
   gl::BindVertexArray(m.vao);
-  gl::DrawArrays(GL_TRIANGLES, 0, m.count);
+  gl::DrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);
 }
 
 // Binds the quad index buffer to the current vertex array, grown to at least
