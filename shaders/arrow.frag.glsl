@@ -44,6 +44,7 @@ void main() {
     colour = c * layers[k] + (1.0 - layers[k]) * colour;
     alpha = layers[k] + (1.0 - layers[k]) * alpha;
   }
-  if (alpha <= 0.0) discard;
+  // Alpha 0 (colour 0) leaves the pixel as it was: no discard, so that
+  // llvmpipe may test depth before shading (the arrows write no depth).
   o_colour = vec4(colour, alpha);
 }

@@ -31,7 +31,9 @@ void main() {
   } else {
     coverage = clamp(hw - dist + 0.5, 0.0, 1.0);
   }
-  if (coverage <= 0.0) discard;
+  // No discard where the coverage is 0: alpha 0 blends to the pixel as it
+  // was, and the lines write no depth, so llvmpipe may test depth before
+  // shading (a discard makes it shade first).
   vec3 c = v_colour.rgb;
   if (u_tube != 0) {
     // Tube normal: across the line in the screen plane, bulging to the eye;
