@@ -205,6 +205,23 @@ bool stopRequested() {
   return true;
 }
 
+namespace {
+// With g_summary_mutex held, no forced exit under way and the sizes checked:
+// fills the slot not registered with the path, its temp name and the text,
+// then registers it (a forced exit reads only the registered one).
+void registerSummary(const char* path, std::size_t path_size, const std::string& text) {
+  const int slot = g_summary_slot.load() == 0 ? 1 : 0;
+  ForcedSummary& summary = g_summaries[slot];
+  std::memcpy(summary.path, path, path_size);
+  summary.path[path_size] = '\0';
+  std::memcpy(summary.temp, path, path_size);
+  std::memcpy(summary.temp + path_size, ".tmp.forced", 12);
+  std::memcpy(summary.text, text.data(), text.size());
+  summary.length = text.size();
+  g_summary_slot.store(slot);
+}
+}  // namespace
+
 void setForcedStopSummary(const std::string& path, const std::string& text) {
   std::lock_guard lock(g_summary_mutex);
   if (g_exit_owner.load() != 0) return;  // the process is ending
@@ -212,27 +229,15 @@ void setForcedStopSummary(const std::string& path, const std::string& text) {
     g_summary_slot.store(-1);
     return;
   }
-  const int slot = g_summary_slot.load() == 0 ? 1 : 0;
-  ForcedSummary& summary = g_summaries[slot];
-  std::memcpy(summary.path, path.c_str(), path.size() + 1);
-  std::memcpy(summary.temp, path.c_str(), path.size());
-  std::memcpy(summary.temp + path.size(), ".tmp.forced", 12);
-  std::memcpy(summary.text, text.data(), text.size());
-  summary.length = text.size();
-  g_summary_slot.store(slot);
+  registerSummary(path.c_str(), path.size(), text);
 }
 
 void updateForcedStopSummary(const std::string& text) {
   std::lock_guard lock(g_summary_mutex);
   const int registered = g_summary_slot.load();
   if (registered < 0 || text.size() > kTextBytes || g_exit_owner.load() != 0) return;
-  const int slot = 1 - registered;
-  ForcedSummary& summary = g_summaries[slot];
-  std::memcpy(summary.path, g_summaries[registered].path, kPathBytes);
-  std::memcpy(summary.temp, g_summaries[registered].temp, sizeof summary.temp);
-  std::memcpy(summary.text, text.data(), text.size());
-  summary.length = text.size();
-  g_summary_slot.store(slot);
+  const char* path = g_summaries[registered].path;
+  registerSummary(path, std::strlen(path), text);
 }
 
 bool underMpiLauncher() {
