@@ -273,20 +273,16 @@ class MovieFrames {
   Image draw(const PreparedFrame& frame, Image reuse,
              const std::function<PreparedFrame*()>& next = {}) {
     const render::RenderConfig& rc = scene_.render;
-    if (!next_submitted_) {
+    if (!renderer_->hasSubmitted()) {  // else the call before submitted this frame
       renderer_->prepare(frame.spheres, frame.colours, frame.arrows);
       renderer_->submit();
     }
-    next_submitted_ = false;
     const PreparedFrame* following = next ? next() : nullptr;
     if (following) renderer_->prepare(following->spheres, following->colours, following->arrows);
     // One pixel layout from the read-back through the overlay to the encoder:
     // Cairo's own (docs/benchmarks.md), so no frame-sized conversion.
     figures::Canvas canvas(renderer_->readBackSubmitted(PixelLayout::Bgra, std::move(reuse)));
-    if (following) {
-      renderer_->submit();
-      next_submitted_ = true;
-    }
+    if (following) renderer_->submit();
     if (frame.section) drawSectionInset(canvas, *frame.section, frame);
     if (showsColourBar()) {
       const figures::Rect foot = figures::colourBarFootprint(font_, bar_size_, frame.range_min,
@@ -486,7 +482,6 @@ class MovieFrames {
   render::ParticleColours colours_;
   figures::Font font_;
   long frame_count_ = 0, k_ = 0;
-  bool next_submitted_ = false;  // draw() submitted the frame its next call draws
   figures::TextPanelStyle text_style_;
   figures::SwatchLegendStyle key_style_;
   figures::Rect bar_size_;  // the colour bar's gradient (size only)

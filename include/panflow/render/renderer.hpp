@@ -120,6 +120,8 @@ class Renderer {
                const std::vector<SceneArrow>& arrows = {});
   void submit();
   Image readBackSubmitted(PixelLayout layout = PixelLayout::Rgba, Image reuse = {});
+  // A frame is submitted and not read back yet.
+  bool hasSubmitted() const { return submitted_time_.has_value(); }
 
   // Pixel coordinates (x right, y down, pixel centres at +0.5) of a lab point
   // at a frame time, as the renderer draws it.
