@@ -1232,8 +1232,8 @@ void Renderer::dropHiddenSpheres(const FrameView& v, const sim::Frame& frame) {
     // The box of the marked pixels, widened to the drawn ellipse's rows and
     // columns (per sphere: cheaper than per span).
     const double reach_x = drawn * to_window.row(0).norm() + 1;
-    g.opaque_x0 = std::min(g.opaque_x0, std::max(x_lo, int(std::floor(centre.x() - reach_x))));
-    g.opaque_x1 = std::max(g.opaque_x1, std::min(x_hi, int(std::ceil(centre.x() + reach_x)) + 1));
+    g.opaque_x0 = std::min(g.opaque_x0, std::max(x_lo, floorToInt(centre.x() - reach_x)));
+    g.opaque_x1 = std::max(g.opaque_x1, std::min(x_hi, ceilToInt(centre.x() + reach_x) + 1));
     g.opaque_y0 = std::min(g.opaque_y0, row0), g.opaque_y1 = std::max(g.opaque_y1, row1 + 1);
   }
   if (kept == g.keys.size()) return;
