@@ -59,6 +59,13 @@ RenderConfig configFor(CameraPreset preset, int w = 960, int h = 540) {
   return rc;
 }
 
+// configFor() with `samples` per pixel (multisampled when more than one).
+RenderConfig sampledConfigFor(CameraPreset preset, int samples, int w = 960, int h = 540) {
+  RenderConfig rc = configFor(preset, w, h);
+  rc.samples = samples;
+  return rc;
+}
+
 void maybeWrite(const std::string& name, const Image& image) {
   if (const char* dir = std::getenv("PANFLOW_RENDER_SAMPLES"))
     io::writePng(std::string(dir) + "/" + name, image);
@@ -394,8 +401,7 @@ TEST(Renderer, BgraReadBackHoldsTheSamePixels) {
   sim::SimConfig sim;
   for (int samples : {1, 4}) {
     SCOPED_TRACE("samples " + std::to_string(samples));
-    RenderConfig rc = configFor(CameraPreset::Oblique);
-    rc.samples = samples;
+    RenderConfig rc = sampledConfigFor(CameraPreset::Oblique, samples);
     Renderer r(rc, sim, sharedContext());
     const sim::PanPose pose = r.kinematics().pose(kTime);
     sim::Frame f;
@@ -427,8 +433,7 @@ TEST(Renderer, NextFramePreparedBeforeTheReadBackKeepsThePixels) {
   sim::SimConfig sim;
   for (int samples : {1, 4}) {
     SCOPED_TRACE("samples " + std::to_string(samples));
-    RenderConfig rc = configFor(CameraPreset::Oblique);
-    rc.samples = samples;
+    RenderConfig rc = sampledConfigFor(CameraPreset::Oblique, samples);
     Renderer r(rc, sim, sharedContext());
     sim::Frame a, b;
     a.time = kTime, b.time = kTime + 0.01;
@@ -468,8 +473,7 @@ TEST(Renderer, EveryReadBackGivesTheSameImage) {
   sim::SimConfig sim;
   for (int samples : {1, 4}) {
     SCOPED_TRACE("samples " + std::to_string(samples));
-    RenderConfig rc = configFor(CameraPreset::Oblique, 480, 270);
-    rc.samples = samples;
+    RenderConfig rc = sampledConfigFor(CameraPreset::Oblique, samples, 480, 270);
     Renderer reference(rc, sim, sharedContext());
     const sim::PanPose pose = reference.kinematics().pose(kTime);
     sim::Frame f;
@@ -959,8 +963,7 @@ TEST(Renderer, PanBottomLeftOutOnlyWhereSpheresCoverIt) {
   for (CameraPreset preset : {CameraPreset::Top, CameraPreset::Oblique})
     for (int samples : {1, 4}) {
       SCOPED_TRACE(std::string(presetName(preset)) + ", samples " + std::to_string(samples));
-      RenderConfig rc = configFor(preset);
-      rc.samples = samples;
+      RenderConfig rc = sampledConfigFor(preset, samples);
       Renderer r(rc, sim, sharedContext());
       sim::Frame f;
       f.time = kTime;
