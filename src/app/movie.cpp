@@ -490,7 +490,8 @@ class MovieFrames {
   std::unique_ptr<render::Renderer> renderer_;  // after the layout: it fits the pan beside it
 };
 
-// Prepared frames waiting for the renderer: up to 24 MiB (the whole movie
+// Prepared frames waiting for the renderer or being drawn (the look-ahead
+// frame too): up to 24 MiB (the whole movie
 // window of the default scene, 300 frames of 61 kB; about 57 frames at N =
 // 15000); images waiting for the encoder: 1. The movie's frames come in a
 // burst (the movie window), which the engine simulates several times faster

@@ -108,6 +108,66 @@ TEST(TwoStagePipeline, ALookAheadSeesTheNextItemAndTheNextCallGetsIt) {
   }
 }
 
+TEST(BoundedQueue, AHeldItemCountsUntilReleased) {
+  BoundedQueue<int> q(2);
+  ASSERT_TRUE(q.push(1, 1));
+  ASSERT_TRUE(q.push(2, 1));
+  auto first = q.hold();
+  auto second = q.tryHold();
+  ASSERT_TRUE(first && second);
+  EXPECT_EQ(first->item, 1);
+  EXPECT_EQ(second->item, 2);
+  std::atomic<bool> third_in{false};
+  std::thread producer([&] {
+    q.push(3, 1);
+    third_in = true;
+  });
+  std::this_thread::sleep_for(50ms);
+  EXPECT_FALSE(third_in) << "the queue is empty, but the two held items fill its budget";
+  q.release(first->cost);
+  producer.join();
+  EXPECT_TRUE(third_in);
+  q.release(second->cost);
+  EXPECT_EQ(q.tryPop().value(), 3);
+}
+
+// The item the stage works on and the one it looked ahead at count against
+// the items' budget: with a budget of two items, a third waits until the
+// stage is done with the first, although the queue itself is empty.
+TEST(TwoStagePipeline, TheLookAheadItemCountsAgainstTheBudget) {
+  std::promise<void> looked_ahead, go_on;
+  std::shared_future<void> may_go_on = go_on.get_future().share();
+  std::vector<std::string> out;
+  IntPipeline p(
+      [&](auto&) {
+        return IntPipeline::FirstStage([&, may_go_on](int& k, const IntPipeline::Lookahead& next) {
+          if (k == 0) {
+            while (!next()) std::this_thread::sleep_for(1ms);
+            looked_ahead.set_value();
+            may_go_on.wait();
+          }
+          return std::to_string(k);
+        });
+      },
+      [&](std::string& s) { out.push_back(s); }, 2, 10);
+  p.push(0, 1);
+  p.push(1, 1);
+  looked_ahead.get_future().wait();  // items 0 and 1 are both taken from the queue
+  EXPECT_EQ(p.queuedItems(), 0u);
+  std::atomic<bool> third_in{false};
+  std::thread producer([&] {
+    p.push(2, 1);
+    third_in = true;
+  });
+  std::this_thread::sleep_for(100ms);
+  EXPECT_FALSE(third_in) << "two items taken but not yet done fill a budget of two";
+  go_on.set_value();
+  producer.join();
+  EXPECT_TRUE(third_in);
+  p.finish();
+  EXPECT_EQ(out, (std::vector<std::string>{"0", "1", "2"}));
+}
+
 TEST(TwoStagePipeline, AFailureWhileMakingTheFirstStageReachesTheConstructor) {
   EXPECT_THROW(
       IntPipeline([](auto&) -> IntPipeline::FirstStage { throw std::runtime_error("no GL"); },

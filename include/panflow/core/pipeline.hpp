@@ -8,9 +8,11 @@
 // works on one, if it is already there (a renderer starts its next frame
 // while it finishes this one); the next call receives that item.
 //
-// Bounded: the queue of items holds at most `item_budget` units of cost (the
-// caller's measure, e.g. bytes; one item is always accepted), the queue of
-// products at most `product_budget` products; push() blocks while full.
+// Bounded: the items queued and the items the first stage has taken but not
+// yet finished (the one it works on and the look-ahead one) hold at most
+// `item_budget` units of cost together (the caller's measure, e.g. bytes; one
+// item is always accepted when none is held), the queue of products at most
+// `product_budget` products; push() blocks while full.
 //
 // Failure: the first exception of either stage is kept, both stages stop and
 // drop what is queued, and push(), waitDone() and finish() rethrow it. The
@@ -33,16 +35,24 @@
 namespace panflow {
 
 // A FIFO queue bounded by the summed cost of its items, shared by threads.
+// An item taken with hold() or tryHold() keeps its cost in the bound until
+// release(): the bound then covers the items still being worked on too.
 template <class T>
 class BoundedQueue {
  public:
   explicit BoundedQueue(std::size_t capacity) : capacity_(capacity) {}
 
-  // Blocks while the queue is full (an empty queue takes any item). False if
-  // the queue was cancelled (the item is dropped).
+  // An item taken with its cost still counted (hold, tryHold).
+  struct Held {
+    T item;
+    std::size_t cost;
+  };
+
+  // Blocks while the queue is full (an empty queue with nothing held takes
+  // any item). False if the queue was cancelled (the item is dropped).
   bool push(T item, std::size_t cost) {
     std::unique_lock<std::mutex> lock(mutex_);
-    not_full_.wait(lock, [&] { return cancelled_ || items_.empty() || used_ + cost <= capacity_; });
+    not_full_.wait(lock, [&] { return cancelled_ || used_ == 0 || used_ + cost <= capacity_; });
     if (cancelled_) return false;
     items_.emplace_back(std::move(item), cost);
     used_ += cost;
@@ -52,17 +62,37 @@ class BoundedQueue {
   // The first item if one is queued, without waiting; nothing if the queue
   // is empty or cancelled.
   std::optional<T> tryPop() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (cancelled_ || items_.empty()) return std::nullopt;
-    return takeFront();
+    std::optional<Held> held = tryHold();
+    if (!held) return std::nullopt;
+    release(held->cost);
+    return std::move(held->item);
   }
   // Blocks while the queue is empty and open. Nothing once it is closed and
   // drained, or cancelled.
   std::optional<T> pop() {
+    std::optional<Held> held = hold();
+    if (!held) return std::nullopt;
+    release(held->cost);
+    return std::move(held->item);
+  }
+  // As tryPop() and pop(), but the item's cost stays counted until release().
+  std::optional<Held> tryHold() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (cancelled_ || items_.empty()) return std::nullopt;
+    return takeFront();
+  }
+  std::optional<Held> hold() {
     std::unique_lock<std::mutex> lock(mutex_);
     not_empty_.wait(lock, [&] { return cancelled_ || closed_ || !items_.empty(); });
     if (cancelled_ || items_.empty()) return std::nullopt;
     return takeFront();
+  }
+  // A held item is done with: its cost leaves the bound.
+  void release(std::size_t cost) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (cancelled_) return;  // cancel() forgot every cost already
+    used_ -= cost;
+    not_full_.notify_all();
   }
   // No more items: pop() returns what is left, then nothing.
   void close() {
@@ -86,12 +116,10 @@ class BoundedQueue {
   }
 
  private:
-  T takeFront() {  // with the lock held, the queue not empty
+  Held takeFront() {  // with the lock held, the queue not empty; the cost stays counted
     std::pair<T, std::size_t> front = std::move(items_.front());
     items_.pop_front();
-    used_ -= front.second;
-    not_full_.notify_all();
-    return std::move(front.first);
+    return Held{std::move(front.first), front.second};
   }
 
   mutable std::mutex mutex_;
@@ -215,15 +243,20 @@ class TwoStagePipeline {
     try {
       if (warm_up) warm_up();
       warm_up = nullptr;
-      std::optional<Item> item = items_.pop();
+      // Both the item drawn and the look-ahead one count against the items'
+      // budget until the stage is done with them.
+      using Held = typename BoundedQueue<Item>::Held;
+      std::optional<Held> item = items_.hold();
       while (item) {
-        std::optional<Item> next;
+        std::optional<Held> next;
         const Lookahead lookahead = [&]() -> Item* {
-          if (!next) next = items_.tryPop();
-          return next ? &*next : nullptr;
+          if (!next) next = items_.tryHold();
+          return next ? &next->item : nullptr;
         };
-        if (!products_.push(stage(*item, lookahead), 1)) break;
-        item = next ? std::move(next) : items_.pop();
+        Product product = stage(item->item, lookahead);
+        items_.release(item->cost);
+        if (!products_.push(std::move(product), 1)) break;
+        item = next ? std::move(next) : items_.hold();
       }
     } catch (...) {
       fail(std::current_exception());
