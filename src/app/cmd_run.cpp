@@ -35,8 +35,10 @@ int run() {
   options.wall_limit = scene_args.wall_limit;
   RunPlan plan = planRun(scene, out_dir);
   FrameSinks movie;
-  movie.push_back(makeMovieSink(scene, plan.config, plan.out_dir.string(), plan.t0, plan.t_end,
-                                serial ? MovieThreading::Serial : MovieThreading::Pipelined));
+  // No image wanted: no movie sink, so no GL context and no frame drawn.
+  if (scene.render.movie || scene.render.poster)
+    movie.push_back(makeMovieSink(scene, plan.config, plan.out_dir.string(), plan.t0, plan.t_end,
+                                  serial ? MovieThreading::Serial : MovieThreading::Pipelined));
   const int code = runPlanned(plan, std::move(movie), options).exit_code;
   // A failed run's page shows its diagnosis; an interrupted run gets none.
   if (report && (code == 0 || code == 2)) {

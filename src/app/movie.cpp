@@ -129,6 +129,7 @@ std::size_t overlayWindow(const render::TimeMap& map, long frame_count) {
 // bytes a particle instead of the frame's 80, so that many frames can wait
 // for the renderer while the engine runs on.
 struct PreparedFrame {
+  long index = 0;      // of the movie's frames, from 0 (the text counts from 1)
   sim::Frame spheres;  // times, pan phase and positions only
   std::vector<Rgba> colours;
   std::vector<render::SceneArrow> arrows;        // render.overlay = "bottom-arrows"
@@ -150,7 +151,9 @@ std::size_t preparedBytes(const PreparedFrame& f) {
 
 // Takes each movie frame from the simulation in order, on the engine's
 // thread (the colours, the overlay's running field averages and the
-// stroboscopic circulation carry state from frame to frame).
+// stroboscopic circulation carry state from frame to frame). Every movie
+// frame passes here, drawn or not, so that a frame drawn alone (the poster of
+// a run without movie) shows what it shows in the movie.
 class MovieFramePrep {
  public:
   // `window`: frames averaged by a field overlay (overlayWindow).
@@ -171,29 +174,37 @@ class MovieFramePrep {
     }
   }
 
-  PreparedFrame prepare(const sim::Frame& frame) {
+  // Movie frame `index`. Not `drawn`: only the state carried to later
+  // frames is updated, and the result is empty.
+  PreparedFrame prepare(const sim::Frame& frame, long index, bool drawn) {
     const render::RenderConfig& rc = scene_.render;
     PreparedFrame p;
+    p.index = index;
+    colours_.colours(frame, p.colours);  // fixes the range or the bands on the first frame
+    std::optional<analysis::Circulation> strobe;
+    if (rc.show_text && rc.time_mapping == render::TimeMapping::Stroboscopic)
+      strobe = strobe_.add(frame);
+    if (bottom_field_) bottom_field_->add(frame);
+    if (section_field_) section_field_->add(frame);
+    if (!drawn) {
+      p.colours.clear();
+      return p;
+    }
     p.spheres.time = frame.time;
     p.spheres.drive_time = frame.drive_time;
     p.spheres.pan_phase = frame.pan_phase;
     p.spheres.position = frame.position;
-    p.colours = colours_.colours(frame);
     p.range_min = colours_.rangeMin();
     p.range_max = colours_.rangeMax();
     if (rc.show_colour_bar && render::isTracerMode(colours_.mode()))
       p.band_labels = colours_.bandLabels(config_.material.sigma);
     if (bottom_field_) p.arrows = bottomArrows(frame);
-    if (section_field_) {
-      section_field_->add(frame);
-      p.section = section_field_->field();
-    }
+    if (section_field_) p.section = section_field_->field();
     if (rc.show_text) {
       // Stroboscopic frames are one period apart: their displacement gives
       // the period-averaged circulation (M5); otherwise show instantaneous.
       if (rc.time_mapping == render::TimeMapping::Stroboscopic) {
-        if (auto c = strobe_.add(frame))
-          p.has_omega = true, p.omega_t = c->omega_t, p.omega_r = c->omega_r;
+        if (strobe) p.has_omega = true, p.omega_t = strobe->omega_t, p.omega_r = strobe->omega_r;
       } else {
         const auto m = analysis::measure(frame, geometry_, kin_);
         p.has_omega = true, p.omega_t = m.omega_t, p.omega_r = m.omega_r;
@@ -205,11 +216,11 @@ class MovieFramePrep {
  private:
   // Bottom-layer arrows in the 3D view: from each cell centre, one sigma
   // above the bottom plane (on top of the bottom layer), along the mean
-  // velocity; two cells long at the pan's orbital speed. The renderer hides
-  // them behind the particles above the bottom layer.
-  std::vector<render::SceneArrow> bottomArrows(const sim::Frame& frame) {
+  // velocity of the field's window up to `frame`; two cells long at the
+  // pan's orbital speed. The renderer hides them behind the particles above
+  // the bottom layer.
+  std::vector<render::SceneArrow> bottomArrows(const sim::Frame& frame) const {
     std::vector<render::SceneArrow> arrows;
-    bottom_field_->add(frame);
     const analysis::VectorField field = bottom_field_->field();
     const double length = analysis::bottomArrowLengthPerSpeed(field, kin_, config_.pan);
     for (const auto& [c, tail] :
@@ -299,7 +310,7 @@ class MovieFrames {
     if (rc.show_text) {
       figures::FrameTextInfo info = textInfo();
       info.time = frame.spheres.drive_time;
-      info.frame = k_ + 1;
+      info.frame = frame.index + 1;
       if (frame.has_omega)
         info.omega_t = frame.omega_t, info.omega_r = frame.omega_r;
       else
@@ -307,9 +318,7 @@ class MovieFrames {
       figures::drawFrameTextIn(canvas, font_, figures::frameTextLines(info), layout_.panel,
                                text_style_);
     }
-    Image image = canvas.take();
-    ++k_;
-    return image;
+    return canvas.take();
   }
 
   // The pan's sense of rotation: the renderer's arc under the pan's foot,
@@ -481,7 +490,7 @@ class MovieFrames {
   analysis::MeasureGeometry geometry_;
   render::ParticleColours colours_;
   figures::Font font_;
-  long frame_count_ = 0, k_ = 0;
+  long frame_count_ = 0;
   figures::TextPanelStyle text_style_;
   figures::SwatchLegendStyle key_style_;
   figures::Rect bar_size_;  // the colour bar's gradient (size only)
@@ -533,8 +542,9 @@ class ImagePool {
 // (MovieFramePrep, on the engine's thread), queues it (kFrameQueueBytes) and
 // returns; a render thread draws the frames in order and hands the images to
 // an encoder thread. Serial: consume() prepares, draws and encodes the frame
-// before it returns (the engine waits meanwhile).
-class MovieSink final : public FrameSink {
+// before it returns (the engine waits meanwhile). Without movie
+// (render.movie = false) only the last frame is drawn, for the poster.
+class MovieSink final : public MovieOutput {
  public:
   MovieSink(const io::Scene& scene, const sim::SimConfig& config, const std::string& out_dir,
             double t0, double t_end, MovieThreading threading)
@@ -542,6 +552,9 @@ class MovieSink final : public FrameSink {
         map_(makeTimeMap(scene.render, config.pan.drive_start,
                          sim::PanKinematics(config.pan).period(), t0, t_end)),
         frame_count_(movieFrameCount(scene, map_)),
+        drawn_count_(scene.render.movie    ? frame_count_
+                     : scene.render.poster ? std::min(frame_count_, 1L)
+                                           : 0),
         out_dir_(out_dir),
         prep_(scene, config, overlayWindow(map_, frame_count_)) {
     if (scene.render.movie && frame_count_ > 0)
@@ -582,23 +595,29 @@ class MovieSink final : public FrameSink {
 
   double nextTime() const override { return map_.time(k_); }
 
+  long frameCount() const override { return frame_count_; }
+
   void consume(const sim::Frame& frame) override {
-    ++k_;
+    const long index = k_++;
+    // Without movie, the poster's frame only (the last).
+    const bool drawn = scene_.render.movie || (scene_.render.poster && index == frame_count_ - 1);
+    PreparedFrame prepared = prep_.prepare(frame, index, drawn);
+    if (!drawn) return;
     if (pipeline_) {
-      PreparedFrame prepared = prep_.prepare(frame);
       const std::size_t bytes = preparedBytes(prepared);
       pipeline_->push(std::move(prepared), bytes);
       return;
     }
     const auto start = Clock::now();
-    Image image = frames_->draw(prep_.prepare(frame), images_.take());
+    Image image = frames_->draw(prepared, images_.take());
     addBusy(render_busy_ns_, start);
     encode(image);
   }
 
   Backlog backlog() const override {
     Backlog b;
-    b.total = frame_count_;
+    b.name = scene_.render.movie ? "movie" : "poster";
+    b.total = drawn_count_;
     b.done = encoded_;
     // The slower of the two stages sets the pace of the movie.
     const double per_frame =
@@ -641,6 +660,7 @@ class MovieSink final : public FrameSink {
   const io::Scene& scene_;
   render::TimeMap map_;
   long frame_count_;
+  long drawn_count_;  // of the frame_count_ frames: all, or the poster's only
   std::string out_dir_;
   MovieFramePrep prep_;                        // the engine's thread
   std::unique_ptr<io::VideoEncoder> encoder_;  // used by the encoding stage only
@@ -656,14 +676,14 @@ class MovieSink final : public FrameSink {
 
 }  // namespace
 
-std::unique_ptr<FrameSink> makeMovieSink(const io::Scene& scene, const sim::SimConfig& config,
-                                         const std::string& out_dir, double t0, double t_end,
-                                         MovieThreading threading) {
+std::unique_ptr<MovieOutput> makeMovieSink(const io::Scene& scene, const sim::SimConfig& config,
+                                           const std::string& out_dir, double t0, double t_end,
+                                           MovieThreading threading) {
   const std::string what = scene.source + ": the movie's frame buffers (render.width = " +
                            std::to_string(scene.render.width) +
                            ", render.height = " + std::to_string(scene.render.height) +
                            ", render.samples = " + std::to_string(scene.render.samples) + ")";
-  return allocatingFor(what, [&]() -> std::unique_ptr<FrameSink> {
+  return allocatingFor(what, [&]() -> std::unique_ptr<MovieOutput> {
     return std::make_unique<MovieSink>(scene, config, out_dir, t0, t_end, threading);
   });
 }

@@ -19,10 +19,19 @@ namespace panflow::app {
 
 enum class MovieThreading { Pipelined, Serial };
 
+// The movie's sink. It takes every frame of the movie window (the overlays
+// and colours carry state from frame to frame) but draws only what the
+// outputs need: every frame with render.movie, else the poster's (the last).
+class MovieOutput : public FrameSink {
+ public:
+  // The frames of the movie window, drawn or not.
+  virtual long frameCount() const = 0;
+};
+
 // Frames span lab times [t0, t_end]; the movie window is render.start /
 // render.length in drive time, clipped to it. `scene` must outlive the sink.
-std::unique_ptr<FrameSink> makeMovieSink(const io::Scene& scene, const sim::SimConfig& config,
-                                         const std::string& out_dir, double t0, double t_end,
-                                         MovieThreading threading = MovieThreading::Pipelined);
+std::unique_ptr<MovieOutput> makeMovieSink(const io::Scene& scene, const sim::SimConfig& config,
+                                           const std::string& out_dir, double t0, double t_end,
+                                           MovieThreading threading = MovieThreading::Pipelined);
 
 }  // namespace panflow::app

@@ -72,10 +72,10 @@ class Progress {
     if (movie.total > 0) {
       char buf[96];
       if (movie.done > 0 && movie.seconds_per_item > 0)
-        std::snprintf(buf, sizeof buf, "  movie %ld/%ld frames %.1f frames/s", movie.done,
+        std::snprintf(buf, sizeof buf, "  %s %ld/%ld frames %.1f frames/s", movie.name, movie.done,
                       movie.total, 1 / movie.seconds_per_item);
       else
-        std::snprintf(buf, sizeof buf, "  movie %ld/%ld frames", movie.done, movie.total);
+        std::snprintf(buf, sizeof buf, "  %s %ld/%ld frames", movie.name, movie.done, movie.total);
       frames = buf;
     }
     char work[96];

@@ -41,8 +41,8 @@ int renderSnapshots(const RenderOptions& options) {
   const fs::path out = options.out_dir.empty() ? fs::path(options.snapshots).parent_path()
                                                : fs::path(options.out_dir);
   io::claimOutputFolder(out.empty() ? "." : out.string(), {"movie.mp4", "poster.png"});
-  std::unique_ptr<FrameSink> movie = makeMovieSink(scene, config, out.string(), t0, t_end);
-  const long frames = movie->backlog().total;
+  std::unique_ptr<MovieOutput> movie = makeMovieSink(scene, config, out.string(), t0, t_end);
+  const long frames = movie->frameCount();
   Progress progress(scene.name + " render", double(frames), options.progress,
                     Progress::Unit::FramesRead);
   long read = 0;
@@ -66,9 +66,9 @@ int renderSnapshots(const RenderOptions& options) {
     previous = clamped;
     const sim::Frame frame = reader.read(static_cast<std::size_t>(clamped));
     if (!again)
-      checkFrameFitsScene(frame, scene,
-                          "snapshot file " + options.snapshots + ", frame " +
-                              std::to_string(clamped));
+      checkFrameFitsScene(
+          frame, scene,
+          "snapshot file " + options.snapshots + ", frame " + std::to_string(clamped));
     worst_offset = std::max(worst_offset, std::abs(frame.time - t));
     movie->consume(frame);
     progress.update(double(++read), 0, movie->backlog());

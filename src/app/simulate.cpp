@@ -514,8 +514,10 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
         }
         progress.update(t_reached - t0, counts.total(), backlog(sinks));
       }
-    if (status == RunStatus::Completed)
+    if (status == RunStatus::Completed) {
+      progress.update(t_reached - t0, counts.total(), backlog(sinks));  // the finished state
       for (FrameSink* sink : sinks) sink->commit();
+    }
   } catch (const PhysicsError& e) {
     status = RunStatus::Failed;
     run.failure_kind = e.kind();

@@ -35,6 +35,7 @@ class FrameSink {
   // the total, and the seconds one item takes (measured, or estimated
   // before the first).
   struct Backlog {
+    const char* name = "";  // what the items make ("movie", "poster")
     long done = 0, total = 0;
     double seconds_per_item = 0;
   };

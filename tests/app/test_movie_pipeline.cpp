@@ -1,6 +1,7 @@
 // The movie of `panflow run` drawn and encoded on threads of their own gives
-// the same files as drawing and encoding each frame in turn (--serial), and
-// an interrupted run leaves no movie behind.
+// the same files as drawing and encoding each frame in turn (--serial), the
+// poster of a run without movie is the movie's last frame, and an
+// interrupted run leaves no movie behind.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -83,6 +84,49 @@ TEST_P(MoviePipeline, SameFramesAndPosterAsTheSerialRun) {
   fs::remove_all(pipelined);
 }
 
+// Without the movie (render.movie = false) only the poster's frame is drawn,
+// but every movie frame still passes through the state the overlays and
+// colours carry from frame to frame: the poster is the movie's last frame,
+// pixel for pixel, pipelined and serial. The progress line counts the one
+// frame drawn, and ends at 100%.
+TEST_P(MoviePipeline, PosterWithoutTheMovieIsTheMoviesLastFrame) {
+  const std::string name = GetParam().name;
+  const std::string movie = kSmallMovie + GetParam().settings;
+  const fs::path with_movie = freshDir("poster_with_movie_" + name),
+                 pipelined = freshDir("poster_only_" + name),
+                 serial = freshDir("poster_only_serial_" + name);
+  const Result a =
+      run(std::string(PANFLOW_BINARY) + " run" + movie + " --out " + with_movie.string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  // Not quiet: the progress line is wanted (it goes to stderr, a plain line
+  // when not on a terminal).
+  ASSERT_EQ(movie.rfind(" -q ", 0), 0u);
+  const std::string loud = movie.substr(3) + " --set render.movie=false";
+  const Result b =
+      run(std::string(PANFLOW_BINARY) + " run" + loud + " --out " + pipelined.string() + " 2>&1");
+  ASSERT_EQ(b.status, 0) << b.output;
+  const Result c =
+      run(std::string(PANFLOW_BINARY) + " run -q" + loud + " --serial --out " + serial.string());
+  ASSERT_EQ(c.status, 0) << c.output;
+
+  EXPECT_FALSE(fs::exists(pipelined / "movie.mp4"));
+  EXPECT_FALSE(fs::exists(serial / "movie.mp4"));
+  const panflow::Image last = panflow::io::readPng((with_movie / "poster.png").string());
+  ASSERT_EQ(last.width, 320);
+  for (const fs::path& dir : {pipelined, serial}) {
+    const panflow::Image poster = panflow::io::readPng((dir / "poster.png").string());
+    ASSERT_EQ(poster.width, last.width) << dir;
+    ASSERT_EQ(poster.height, last.height) << dir;
+    EXPECT_TRUE(poster.pixels == last.pixels) << dir << ": the poster differs from the movie's";
+  }
+  EXPECT_NE(b.output.find("100.0%"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("poster 1/1 frames"), std::string::npos) << b.output;
+  EXPECT_EQ(b.output.find("movie "), std::string::npos) << b.output;
+  fs::remove_all(with_movie);
+  fs::remove_all(pipelined);
+  fs::remove_all(serial);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Overlays, MoviePipeline,
     ::testing::Values(MovieCase{"plain", ""},
@@ -91,6 +135,28 @@ INSTANTIATE_TEST_SUITE_P(
                                 " --set 'render.overlay=\"section\"'"
                                 " --set 'render.colour=\"tracer-height\"'"}),
     [](const ::testing::TestParamInfo<MovieCase>& info) { return std::string(info.param.name); });
+
+// Neither movie nor poster: nothing is drawn, so no GL context is made. With
+// an OpenGL that cannot give panflow a context (Mesa told to offer 2.0 only)
+// the run still completes; the same run with a poster fails, so the setting
+// does break the renderer.
+TEST(MovieOff, NoImageWantedNeedsNoRenderer) {
+  const std::string no_gl = "MESA_GL_VERSION_OVERRIDE=2.0 ";
+  const fs::path none = freshDir("no_image"), poster = freshDir("no_gl_poster");
+  const Result a =
+      run(no_gl + PANFLOW_BINARY + " run" + kSmallMovie +
+          " --set render.movie=false --set render.poster=false --out " + none.string() + " 2>&1");
+  EXPECT_EQ(a.status, 0) << a.output;
+  EXPECT_TRUE(fs::exists(none / "summary.toml"));
+  EXPECT_FALSE(fs::exists(none / "movie.mp4"));
+  EXPECT_FALSE(fs::exists(none / "poster.png"));
+  const Result b = run(no_gl + PANFLOW_BINARY + " run" + kSmallMovie +
+                       " --set render.movie=false --out " + poster.string() + " 2>&1");
+  EXPECT_NE(b.status, 0) << b.output;
+  EXPECT_NE(b.output.find("OpenGL"), std::string::npos) << b.output;
+  fs::remove_all(none);
+  fs::remove_all(poster);
+}
 
 TEST(MoviePipelineInterrupt, InterruptedRunLeavesNoMovie) {
   const fs::path out = freshDir("movie_interrupted");
