@@ -28,7 +28,7 @@ struct StabilityRowSetting {
   std::vector<std::string> sets;
 };
 
-// The settings where each method is known to break (issue: stability), next
+// The settings where each method is known to break (docs/stability.md), next
 // to the one that works.
 std::vector<StabilityRowSetting> rowSettings() {
   const std::string dem = "engine.method=\"dem\"";

@@ -1,4 +1,4 @@
-// The stroboscopic thumbnail of a state point (issue: regimes): the bed at
+// The stroboscopic thumbnail of a state point (docs/sweep.md, regimes): the bed at
 // pan phase 0 at the end of the averaging, seen from above, beside a
 // vertical cross-section; particles coloured by their radial band at the
 // start of the averaging, so circulation shows as mixed bands.

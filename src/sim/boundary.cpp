@@ -98,7 +98,7 @@ double Boundaries::curvatureBound(Boundary b, const Ballistic& flight, bool movi
   const Vec3& v = flight.v0;
   const double vh = start.vh;
   if (b != Boundary::Wall) {
-    // |f''| <= g cos(gamma) + sin(gamma) (2 w |v_h| + w^2 max|r_h|) (engine notes).
+    // |f''| <= g cos(gamma) + sin(gamma) (2 w |v_h| + w^2 max|r_h|) (docs/model-choices.md, Numerics).
     // While the pan rests (w = 0) the r_h term is +0 whatever r_h: no hypot.
     const double rh = w != 0 ? std::hypot(flight.r0.x(), flight.r0.y()) + vh * span : 0.0;
     if (small_angle_)  // n_a: z-component 1, |n_a'| = gamma w, |n_a''| = gamma w^2

@@ -39,7 +39,7 @@ Circulation circulation(const std::vector<Vec3>& position, const std::vector<Vec
 InstantMeasures measure(const sim::Frame& frame, const MeasureGeometry& geometry,
                         const sim::PanKinematics& kinematics);
 
-// Bed statistics of one frame (issue: regimes over (f, alpha)); heights are
+// Bed statistics of one frame (regimes over (f, alpha), docs/model.md M5); heights are
 // centre heights above the bottom plane n(t).x = d.
 struct BedStatistics {
   double com_height = 0;     // mean height [m]

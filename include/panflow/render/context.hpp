@@ -27,7 +27,7 @@ class GlContext {
 // OSMesa core-profile context (4.5, else 3.3) with a 1x1 default buffer that
 // is never drawn to. The first one in the process sets LP_NUM_THREADS to the
 // core count if unset and raises glibc's mmap/trim thresholds (llvmpipe's
-// per-frame buffers otherwise page-fault back every frame; notes/rendering.md).
+// per-frame buffers otherwise page-fault back every frame; docs/benchmarks.md).
 class OsMesaContext final : public GlContext {
  public:
   OsMesaContext();

@@ -46,7 +46,7 @@ struct RootResult {
   int iterations;
 };
 
-// Conservative advancement (engine notes): from f(t) > 0 and |f''| <= M no
+// Conservative advancement (docs/model-choices.md, Numerics): from f(t) > 0 and |f''| <= M no
 // root comes before the positive root of f + f' s - M s^2 / 2 = 0. A gap
 // within `tol` that is approaching is a contact once it would close within
 // one minimum step at its present rate (f <= -f' sqrt(2 tol / M)); a slower
