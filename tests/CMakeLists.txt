@@ -31,6 +31,10 @@ foreach(module core sim dem analysis figures render io app)
   endif()
 endforeach()
 
+# test_app drives runs in-process too (the run loop and the movie, with its
+# stage hooks), beside running the panflow binary.
+target_link_libraries(test_app PRIVATE panflow_app)
+
 # test_io compares the encoder's colour conversion with libswscale's.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SWSCALE REQUIRED IMPORTED_TARGET libswscale)

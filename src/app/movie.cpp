@@ -9,6 +9,7 @@
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <type_traits>
 
 #include "interrupt.hpp"
 #include "memory_owner.hpp"
@@ -547,7 +548,7 @@ class ImagePool {
 class MovieSink final : public MovieOutput {
  public:
   MovieSink(const io::Scene& scene, const sim::SimConfig& config, const std::string& out_dir,
-            double t0, double t_end, MovieThreading threading)
+            double t0, double t_end, MovieThreading threading, const MovieStageHooks& hooks)
       : scene_(scene),
         map_(makeTimeMap(scene.render, config.pan.drive_start,
                          sim::PanKinematics(config.pan).period(), t0, t_end)),
@@ -565,8 +566,8 @@ class MovieSink final : public MovieOutput {
       frames_ = std::make_unique<MovieFrames>(scene, config, frame_count_, t_end);
       return;
     }
-    auto make_render_stage = [this, &scene, config, frame_count = frame_count_,
-                              t_end](Pipeline::WarmUp& warm_up) {
+    auto make_render_stage = [this, &scene, config, frame_count = frame_count_, t_end,
+                              hook = hooks.before_draw](Pipeline::WarmUp& warm_up) {
       auto frames = std::make_shared<MovieFrames>(scene, config, frame_count, t_end);
       warm_up = [this, frames] {
         seconds_per_frame_prior_ = frames->warmUp();
@@ -575,17 +576,35 @@ class MovieSink final : public MovieOutput {
         // run's peak; the movie is the same).
         pageOutLibraries();
       };
+      Pipeline::FirstStage draw = [this, frames](PreparedFrame& frame,
+                                                 const Pipeline::Lookahead& next) {
+        const auto start = Clock::now();
+        Image image = frames->draw(frame, images_.take(), next);
+        addBusy(render_busy_ns_, start);
+        return image;
+      };
+      if (hook)
+        draw = [draw, hook](PreparedFrame& frame, const Pipeline::Lookahead& next) {
+          hook(frame.index);
+          return draw(frame, next);
+        };
       return Pipeline::FirstStage(
-          [this, frames](PreparedFrame& frame, const Pipeline::Lookahead& next) {
-            const auto start = Clock::now();
-            Image image = frames->draw(frame, images_.take(), next);
-            addBusy(render_busy_ns_, start);
-            return image;
+          [this, draw](PreparedFrame& frame, const Pipeline::Lookahead& next) {
+            return forFrame("drawn", frame.index, [&] { return draw(frame, next); });
           });
     };
+    Pipeline::SecondStage encode_stage = [this](Image& image) { encode(image); };
+    if (hooks.before_encode)
+      encode_stage = [this, hook = hooks.before_encode](Image& image) {
+        hook(encodedIndex());
+        encode(image);
+      };
     pipeline_ = std::make_unique<Pipeline>(
-        make_render_stage, [this](Image& image) { encode(image); }, kFrameQueueBytes,
-        kImageQueueLength);
+        make_render_stage,
+        [this, encode_stage](Image& image) {
+          forFrame("encoded", encodedIndex(), [&] { encode_stage(image); });
+        },
+        kFrameQueueBytes, kImageQueueLength);
   }
 
   ~MovieSink() override {
@@ -609,9 +628,13 @@ class MovieSink final : public MovieOutput {
       return;
     }
     const auto start = Clock::now();
-    Image image = frames_->draw(prepared, images_.take());
+    Image image = forFrame("drawn", index, [&] { return frames_->draw(prepared, images_.take()); });
     addBusy(render_busy_ns_, start);
-    encode(image);
+    forFrame("encoded", index, [&] { encode(image); });
+  }
+
+  void rethrowFailure() override {
+    if (pipeline_) pipeline_->rethrowFailure();
   }
 
   Backlog backlog() const override {
@@ -643,6 +666,24 @@ class MovieSink final : public MovieOutput {
  private:
   using Clock = std::chrono::steady_clock;
   using Pipeline = TwoStagePipeline<PreparedFrame, Image>;
+
+  // Does `work` for movie frame `index` (`done`: "drawn", "encoded"); its
+  // failure becomes an output error that names the frame.
+  template <class Work>
+  std::invoke_result_t<Work&> forFrame(const char* done, long index, Work&& work) const {
+    try {
+      return work();
+    } catch (const std::exception& e) {
+      throw Error("movie frame " + std::to_string(index + 1) + " of " +
+                  std::to_string(frame_count_) + " (" +
+                  (scene_.render.movie ? "movie.mp4" : "poster.png") + " in " + out_dir_ +
+                  ") could not be " + done + ": " + e.what());
+    }
+  }
+
+  // The frame the encoding stage takes next: the frames are drawn in order,
+  // all of them with the movie, else the last only.
+  long encodedIndex() const { return scene_.render.movie ? encoded_.load() : frame_count_ - 1; }
 
   static void addBusy(std::atomic<long long>& total, Clock::time_point start) {
     total += std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
@@ -678,13 +719,13 @@ class MovieSink final : public MovieOutput {
 
 std::unique_ptr<MovieOutput> makeMovieSink(const io::Scene& scene, const sim::SimConfig& config,
                                            const std::string& out_dir, double t0, double t_end,
-                                           MovieThreading threading) {
+                                           MovieThreading threading, MovieStageHooks hooks) {
   const std::string what = scene.source + ": the movie's frame buffers (render.width = " +
                            std::to_string(scene.render.width) +
                            ", render.height = " + std::to_string(scene.render.height) +
                            ", render.samples = " + std::to_string(scene.render.samples) + ")";
   return allocatingFor(what, [&]() -> std::unique_ptr<MovieOutput> {
-    return std::make_unique<MovieSink>(scene, config, out_dir, t0, t_end, threading);
+    return std::make_unique<MovieSink>(scene, config, out_dir, t0, t_end, threading, hooks);
   });
 }
 

@@ -469,6 +469,7 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
       const sim::Frame frame = engine.takeFrame();
       for (FrameSink* sink : sinks)
         if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
+      for (FrameSink* sink : sinks) sink->rethrowFailure();
       t_reached = frame.time;
       reached_atomic.store(t_reached);
       counts = frame.counts;

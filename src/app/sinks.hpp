@@ -43,6 +43,10 @@ class FrameSink {
   // After the last consume(): waits up to `seconds` for that work to finish;
   // true once it has. Rethrows its failure.
   virtual bool waitDone(double /*seconds*/) { return true; }
+  // Rethrows the failure of that work, if it failed: asked after every frame,
+  // so that the run stops at once rather than at the next frame the sink
+  // takes (which may be long after, or never).
+  virtual void rethrowFailure() {}
 };
 
 // Running mean (NaN without samples).

@@ -15,11 +15,13 @@
 // `product_budget` products; push() blocks while full.
 //
 // Failure: the first exception of either stage is kept, both stages stop and
-// drop what is queued, and push(), waitDone() and finish() rethrow it. The
+// drop what is queued, and push(), waitDone(), finish() and rethrowFailure()
+// rethrow it. The
 // destructor without finish() cancels both stages (nothing queued is
 // processed any more) and joins the threads; it never throws.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
@@ -205,6 +207,18 @@ class TwoStagePipeline {
 
   std::size_t queuedItems() const { return items_.size(); }
 
+  // Rethrows a stage's failure, if there was one. Cheap enough to ask after
+  // every item (one atomic load while there is none).
+  void rethrowFailure() {
+    if (!failed_.load(std::memory_order_acquire)) return;
+    std::exception_ptr e;
+    {
+      std::lock_guard<std::mutex> lock(state_mutex_);
+      e = failure_;
+    }
+    std::rethrow_exception(e);
+  }
+
  private:
   void join() noexcept {
     if (first_thread_.joinable()) first_thread_.join();
@@ -215,19 +229,11 @@ class TwoStagePipeline {
     {
       std::lock_guard<std::mutex> lock(state_mutex_);
       if (!failure_) failure_ = e;
+      failed_.store(true, std::memory_order_release);
       state_changed_.notify_all();
     }
     items_.cancel();
     products_.cancel();
-  }
-
-  void rethrowFailure() {
-    std::exception_ptr e;
-    {
-      std::lock_guard<std::mutex> lock(state_mutex_);
-      e = failure_;
-    }
-    if (e) std::rethrow_exception(e);
   }
 
   void runFirst(std::function<FirstStage(WarmUp&)> make, std::promise<void>& ready) {
@@ -282,6 +288,7 @@ class TwoStagePipeline {
   std::mutex state_mutex_;
   std::condition_variable state_changed_;
   std::exception_ptr failure_;
+  std::atomic<bool> failed_{false};  // failure_ is set
   bool second_done_ = false;
   std::thread first_thread_, second_thread_;
 };
