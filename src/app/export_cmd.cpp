@@ -74,7 +74,8 @@ int exportSnapshots(const ExportOptions& options) {
   const io::SnapshotHeader& h = reader.header();
   // The pan comes from the header (what the frames were simulated with); the
   // lid, which the header does not hold, from the embedded scene.
-  const io::Scene scene = io::parseScene(h.scene_text, options.snapshots + " (embedded scene)");
+  const io::Scene scene =
+      io::parseEmbeddedScene(h.scene_text, options.snapshots + " (embedded scene)");
   io::TrajectoryInfo info = trajectoryInfo(scene, options.command_line);
   info.particles = static_cast<std::size_t>(h.particle_count);
   info.sigma = h.sigma;

@@ -261,9 +261,10 @@ int makeFigure(const FigureOptions& o) {
                        ": snapshot files do not store bottom collisions; run the figure from the "
                        "scene (without --from)");
     io::SnapshotReader reader(o.from);
-    const io::Scene scene = o.scene.empty() ? io::parseScene(reader.header().scene_text,
-                                                             o.from + " (embedded scene)", sets)
-                                            : io::loadScene(o.scene, sets);
+    const io::Scene scene =
+        o.scene.empty()
+            ? io::parseEmbeddedScene(reader.header().scene_text, o.from + " (embedded scene)", sets)
+            : io::loadScene(o.scene, sets);
     if (reader.frameCount() == 0) throw InputError("snapshot file " + o.from + ": no frames");
     io::checkSnapshotMatchesScene(reader.header(), o.from, scene.sim, scene.source);
     io::setSceneHash(

@@ -24,10 +24,11 @@ int renderSnapshots(const RenderOptions& options) {
     throw InputError("snapshot file " + options.snapshots + ": no frames to render");
   // The resolved scene travels inside the snapshot file, so re-rendering
   // needs nothing else; --scene replaces it (its physics must match).
-  io::Scene scene = options.scene.empty()
-                        ? io::parseScene(reader.header().scene_text,
-                                         options.snapshots + " (embedded scene)", options.sets)
-                        : io::loadScene(options.scene, options.sets);
+  io::Scene scene =
+      options.scene.empty()
+          ? io::parseEmbeddedScene(reader.header().scene_text,
+                                   options.snapshots + " (embedded scene)", options.sets)
+          : io::loadScene(options.scene, options.sets);
   io::checkSnapshotMatchesScene(reader.header(), options.snapshots, scene.sim, scene.source);
   io::setSceneHash(io::sceneHash(io::resolvedSceneToml(scene)));  // the movie and poster carry it
   const sim::Frame first = reader.read(0);

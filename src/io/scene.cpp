@@ -736,7 +736,10 @@ fs::path canonicalOf(const fs::path& p) {
   return ec ? p.lexically_normal() : c;
 }
 
-Layer loadLayer(const std::string& text, const std::string& file, std::vector<ChainEntry>& chain);
+// `base_allowed` false: the text must stand alone (a scene embedded in a
+// snapshot file), so no file named in it is read.
+Layer loadLayer(const std::string& text, const std::string& file, std::vector<ChainEntry>& chain,
+                bool base_allowed = true);
 
 // `base = "..."`: the base file's layer, loaded first (relative to `file`).
 Layer loadBase(const toml::node& node, const std::string& file, std::vector<ChainEntry>& chain) {
@@ -763,7 +766,8 @@ Layer loadBase(const toml::node& node, const std::string& file, std::vector<Chai
   return layer;
 }
 
-Layer loadLayer(const std::string& text, const std::string& file, std::vector<ChainEntry>& chain) {
+Layer loadLayer(const std::string& text, const std::string& file, std::vector<ChainEntry>& chain,
+                bool base_allowed) {
   toml::table root;
   try {
     root = toml::parse(text, std::string_view(file));
@@ -772,6 +776,11 @@ Layer loadLayer(const std::string& text, const std::string& file, std::vector<Ch
     fail(file + ":" + std::to_string(b.line) + ":" + std::to_string(b.column),
          "TOML syntax error: " + std::string(e.description()));
   }
+  if (!base_allowed && root.contains("base"))
+    fail(at(file, *root.get("base")),
+         "base = " + show(*root.get("base")) +
+             ": an embedded scene must stand alone (panflow embeds the resolved scene, which has "
+             "no base); base is not read here");
   Layer layer = root.contains("base") ? loadBase(*root.get("base"), file, chain) : Layer(kKeyCount);
   const fs::path dir = fs::path(file).parent_path();
   // toml++ iterates a table in key order; the values are decoded in file order
@@ -943,9 +952,9 @@ std::string folderSafeName(const std::string& stem) {
 }
 
 Scene parseTop(const std::string& text, const std::string& source,
-               const std::vector<std::string>& overrides) {
+               const std::vector<std::string>& overrides, bool base_allowed = true) {
   std::vector<ChainEntry> chain{{canonicalOf(source), source}};
-  Layer layer = loadLayer(text, source, chain);
+  Layer layer = loadLayer(text, source, chain, base_allowed);
   for (const std::string& o : overrides) applyOverride(layer, o);
   return resolve(layer, folderSafeName(fs::path(source).stem().string()), source);
 }
@@ -1001,6 +1010,11 @@ std::string setting(std::string_view key, std::string_view text) {
 Scene parseScene(const std::string& text, const std::string& source,
                  const std::vector<std::string>& overrides) {
   return parseTop(text, source, overrides);
+}
+
+Scene parseEmbeddedScene(const std::string& text, const std::string& source,
+                         const std::vector<std::string>& overrides) {
+  return parseTop(text, source, overrides, false);
 }
 
 std::string resolvedSceneToml(const Scene& scene) {

@@ -710,6 +710,21 @@ TEST_F(SceneFiles, MissingBase) {
                  {"cannot open scene file", "absent.toml"});
 }
 
+TEST_F(SceneFiles, AnEmbeddedSceneReadsNoBase) {
+  // A snapshot file's scene text names a file that exists and is a valid
+  // scene: parseScene would read it, the embedded-scene parser must not.
+  const std::string base = write("base.toml", "[drive]\nfrequency = 40\n");
+  const std::string text = "# embedded\nbase = " + tomlQuote(base) + "\n[run]\nseed = 3\n";
+  const std::string source = (dir_ / "run.pfs (embedded scene)").string();
+  EXPECT_EQ(parseScene(text, source).sim.pan.frequency, 40.0);
+  expectContains(errorOf([&] { parseEmbeddedScene(text, source); }),
+                 {source + ":2:", "base = ", "base.toml", "must stand alone", "base is not read"});
+  // The rest parses as parseScene does.
+  EXPECT_EQ(
+      parseEmbeddedScene("[run]\nseed = 3\n", source, {"drive.frequency=30"}).sim.pan.frequency,
+      30.0);
+}
+
 TEST_F(SceneFiles, BaseCycle) {
   write("a.toml", "base = \"b.toml\"\n");
   write("b.toml", "base = \"a.toml\"\n");

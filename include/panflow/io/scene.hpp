@@ -109,6 +109,12 @@ inline std::string setting(std::string_view key, const std::string& text) {
 Scene parseScene(const std::string& text, const std::string& source,
                  const std::vector<std::string>& overrides = {});
 
+// Parses the scene text a snapshot file carries: as parseScene, but the text
+// must stand alone (a `base` key is an error), so a damaged or hostile file
+// cannot make panflow read another file.
+Scene parseEmbeddedScene(const std::string& text, const std::string& source,
+                         const std::vector<std::string>& overrides = {});
+
 // A TOML basic string of s (quotes, escapes), as the resolved scene writes them.
 std::string tomlQuote(std::string_view s);
 
