@@ -7,6 +7,7 @@
 
 #include "chart_settings.hpp"
 #include "figure_files.hpp"
+#include "interrupt.hpp"
 #include "job_pool.hpp"
 #include "panflow/analysis/method_comparison.hpp"
 #include "panflow/core/error.hpp"
@@ -185,6 +186,7 @@ int chart(const ChartOptions& o) {
         entries.push_back(compare(points[pi], settings[si], *r, *reference));
   }
   if (!outcome.completed) {
+    finishStopCleanup();  // said once: by a forced exit instead, if one got here first
     std::fprintf(
         stderr,
         "chart: interrupted; run the same command again to continue (done runs are kept)\n");

@@ -101,10 +101,19 @@ constexpr std::size_t kNoteBytes = 1024;
 char g_note[kNoteBytes];
 std::atomic<bool> g_note_set{false};
 
+// The file a forced exit removes (setForcedStopRemoval).
+char g_removal[kPathBytes];
+std::atomic<bool> g_removal_set{false};
+
+void removeRegisteredFile() {
+  if (g_removal_set.load()) ::unlink(g_removal);
+}
+
 // Async-signal-safe: unlink, open, write, fsync, rename, nanosleep, _exit.
 // The caller owns the exit (claimForcedExit).
 [[noreturn]] void exitForced(const char* why, const char* prefix, int code) {
   io::removeAllTempFiles();
+  removeRegisteredFile();
   // Said first: it is true whatever happens to the summary's write.
   say(prefix);
   say(why);
@@ -130,6 +139,7 @@ std::atomic<bool> g_note_set{false};
   // the program made meanwhile (it keeps running) are removed too.
   sleepUntilExitTime();
   io::removeAllTempFiles();
+  removeRegisteredFile();
   ::_exit(code);
 }
 
@@ -246,12 +256,41 @@ bool underMpiLauncher() {
   return false;
 }
 
-void holdUntilStopExitTime() {
-  if (!g_launcher || !g_stop.load()) return;
+namespace {
+// The program ends the process from here; if a forced exit got there first,
+// waits for it to end the process.
+void claimExitForProgram() {
   int undecided = 0;
   if (!g_exit_owner.compare_exchange_strong(undecided, kExitByProgram) && undecided == kExitForced)
-    for (;;) ::pause();  // a forced exit is under way and ends the process
+    for (;;) ::pause();
+}
+}  // namespace
+
+void finishStopCleanup() {
+  if (g_stop.load()) claimExitForProgram();
+}
+
+void holdUntilStopExitTime() {
+  if (!g_launcher || !g_stop.load()) return;
+  claimExitForProgram();
   sleepUntilExitTime();
+}
+
+int endOfMain(int exit_status) {
+  claimExitForProgram();
+  sleepUntilExitTime();
+  return exit_status;
+}
+
+void setForcedStopRemoval(const std::string& path) {
+  g_removal_set.store(false);
+  if (path.size() + 1 > kPathBytes) return;
+  std::memcpy(g_removal, path.c_str(), path.size() + 1);
+  g_removal_set.store(true);
+}
+
+void clearForcedStopRemoval() {
+  g_removal_set.store(false);
 }
 
 void setForcedStopNote(const std::string& line) {

@@ -40,10 +40,32 @@ void setForcedStopNote(const std::string& line);
 // PMI): then the MPI deadlines below apply.
 bool underMpiLauncher();
 
-// After a stop under an MPI launcher: the clean-up is done (the watchdog no
-// longer forces it); sleeps until kMpiStopExitSeconds after the signal, the
-// moment at which every rank exits. No-op without a stop or outside MPI.
+// After a stop: the program's clean-up is done and it ends the process
+// itself; no forced exit starts from here (a second signal still exits at
+// once). If a forced exit owns the process already, never returns: that exit
+// says the process was interrupted and ends it, so a caller about to say so
+// too calls this first and says it once. No-op without a stop.
+void finishStopCleanup();
+
+// After a stop under an MPI launcher: finishStopCleanup(), then sleeps until
+// kMpiStopExitSeconds after the signal, the moment at which every rank exits.
+// No-op without a stop or outside MPI.
 void holdUntilStopExitTime();
+
+// The last call of main, whose return value it returns: from here the end of
+// the process is the program's, stop or not, so no forced exit runs during
+// the static destructors or cuts them short with another exit status. If a
+// forced exit owns the process already, never returns (that exit ends the
+// process after its clean-up: under MPI at the common exit moment). After a
+// stop under an MPI launcher it holds until that moment.
+int endOfMain(int exit_status);
+
+// A file a forced exit removes (after a stop or a forced failure): an output
+// that marks a folder as complete while the outputs that go with it are
+// still being written. Removed only by the forced exit; cleared by the
+// program once the outputs are done.
+void setForcedStopRemoval(const std::string& path);
+void clearForcedStopRemoval();
 
 // Ends the process from a normal thread when the run cannot be stopped at a
 // frame (the wall-time watchdog): removes the temp files, writes

@@ -291,7 +291,10 @@ MpiSession::MpiSession() {
 MpiSession::~MpiSession() {
 #ifdef PANFLOW_MPI
   if (!active_) return;
-  if (stopped_) {
+  // Also after a stop that came once this rank was past its last collective
+  // (rank 0 writing the outputs): the other ranks stopped, and leave without
+  // MPI_Finalize at the common moment.
+  if (stopped_ || stopRequested()) {
     holdUntilStopExitTime();
     return;
   }
@@ -394,8 +397,11 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
   if (completed) completed = mpi.barrier();
   if (!completed) {
     mpi.stop();
-    if (mpi.rank() != 0)
+    if (mpi.rank() != 0) {
+      // Said once: by the forced exit (with its reason) if one got here first.
+      finishStopCleanup();
       std::fprintf(stderr, "%s%s: interrupted\n", o.what.c_str(), rank_text.c_str());
+    }
   }
   outcome.completed = completed;
 #endif

@@ -10,9 +10,9 @@
 #include "panflow/core/version.hpp"
 #include "panflow/io/provenance.hpp"
 
-int main(int argc, char** argv) {
-  // First of all, so that a signal during start-up is already handled.
-  panflow::app::installStopHandlers();
+namespace {
+
+int runCommandLine(int argc, char** argv) {
   CLI::App app{
       "panflow: event-driven hard-sphere simulation of a granular bed in a vibrating, tilted "
       "cylindrical pan (Baran et al., PRE 2006), with measures of the tangential and radial "
@@ -41,4 +41,14 @@ int main(int argc, char** argv) {
   for (const auto& [sub, command] : subcommands)
     if (*sub) return panflow::app::runWithExitStatus(command);
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // First of all, so that a signal during start-up is already handled.
+  panflow::app::installStopHandlers();
+  // A forced exit under way (interrupt.hpp) ends the process, not main's
+  // return: endOfMain waits for it instead of running the static destructors.
+  return panflow::app::endOfMain(runCommandLine(argc, argv));
 }

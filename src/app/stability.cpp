@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "figure_files.hpp"
+#include "interrupt.hpp"
 #include "job_pool.hpp"
 #include "panflow/analysis/method_comparison.hpp"
 #include "panflow/figures/chart_figures.hpp"
@@ -88,6 +89,7 @@ int stability(const StabilityOptions& o) {
                                            jobs, mpi);
   if (mpi.rank() != 0) return mpi.broadcast(outcome.completed ? 0 : 130);
   if (!outcome.completed) {
+    finishStopCleanup();  // said once: by a forced exit instead, if one got here first
     std::fprintf(stderr, "stability: interrupted; run the same command again to continue\n");
     return mpi.broadcast(130);
   }

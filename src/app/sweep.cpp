@@ -5,12 +5,12 @@
 #include <filesystem>
 
 #include "figure_files.hpp"
+#include "interrupt.hpp"
 #include "job_pool.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/scene.hpp"
 #include "panflow/io/sweep_io.hpp"
-#include "report.hpp"
 #include "sweep_outputs.hpp"
 
 namespace panflow::app {
@@ -72,14 +72,22 @@ int sweep(const SweepOptions& o) {
     if (!outcome.completed || results.size() != jobs.size()) {
       // Combined outputs only for a whole grid: a partial CSV would look complete.
       removeSweepOutputs(out);
+      // Said once: by a forced exit instead, if one got here first.
+      if (!outcome.completed) finishStopCleanup();
       std::fprintf(stderr,
                    "sweep: %s with %zu of %zu points done; run the same command again to "
                    "continue (done points are kept)\n",
                    outcome.completed ? "stopped" : "interrupted", results.size(), jobs.size());
       code = outcome.completed ? 2 : 130;
+    } else if (!writeSweepOutputs(out, base, results, formats, o.report)) {
+      mpi.stop();  // the other ranks stopped too: no broadcast
+      finishStopCleanup();
+      std::fprintf(stderr,
+                   "sweep: interrupted while writing the combined outputs (none kept); run the "
+                   "same command again to write them (the %zu points are kept)\n",
+                   results.size());
+      code = 130;
     } else {
-      writeSweepOutputs(out, base, results, formats);
-      if (o.report) writeReport(out);
       std::fprintf(stderr, "sweep: %zu points (%zu failed); outputs in %s\n", results.size(),
                    failed, out.string().c_str());
       code = failed ? 2 : 0;

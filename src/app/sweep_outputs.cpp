@@ -1,11 +1,14 @@
 #include "sweep_outputs.hpp"
 
 #include <cstdio>
+#include <functional>
 
 #include "figure_files.hpp"
+#include "interrupt.hpp"
 #include "panflow/figures/sweep_figures.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/sweep_io.hpp"
+#include "report.hpp"
 #include "thumbnail.hpp"
 
 namespace panflow::app {
@@ -30,36 +33,60 @@ std::string sharedParameters(const io::Scene& s) {
 }
 }  // namespace
 
-void writeSweepOutputs(const fs::path& dir, const io::Scene& base,
+bool writeSweepOutputs(const fs::path& dir, const io::Scene& base,
                        const std::vector<analysis::StatePointResult>& points,
-                       const std::vector<figures::FigureFormat>& formats) {
-  io::writeSweepCsv((dir / "sweep.csv").string(), points);
-  io::writeSweepTimingsCsv((dir / "timings.csv").string(), points);
+                       const std::vector<figures::FigureFormat>& formats, bool with_report) {
+  const fs::path csv = dir / "sweep.csv";
+  // sweep.csv says that the sweep is finished: the earlier one goes first,
+  // the new one is written after the rest, and a forced exit (interrupt.hpp)
+  // removes it while the page is made from it.
+  fs::remove(csv);
+  setForcedStopRemoval(csv.string());
+  struct ClearRemoval {
+    ~ClearRemoval() { clearForcedStopRemoval(); }
+  } clear_removal;
 
   figures::SweepFigureInfo info;
   info.subtitle = sharedParameters(base);
-  info.title = "Circulation against the phase shift (period-averaged, \u00b1 1 SE)";
-  writeFigure(figures::circulationFigure(points, info), dir / "circulation", formats);
-  info.title = "Regimes over the forcing plane";
-  writeFigure(figures::phaseDiagram(points, info), dir / "phase_diagram", formats);
-
-  std::vector<Image> thumbnails;
-  bool any = false;
-  for (const analysis::StatePointResult& p : points) {
-    thumbnails.emplace_back();
-    if (p.thumbnail.empty() || !fs::exists(dir / "points" / p.thumbnail)) continue;
-    thumbnails.back() = io::readPng((dir / "points" / p.thumbnail).string());
-    any = true;
+  const std::function<void()> steps[] = {
+      [&] { io::writeSweepTimingsCsv((dir / "timings.csv").string(), points); },
+      [&] {
+        info.title = "Circulation against the phase shift (period-averaged, \u00b1 1 SE)";
+        writeFigure(figures::circulationFigure(points, info), dir / "circulation", formats);
+      },
+      [&] {
+        info.title = "Regimes over the forcing plane";
+        writeFigure(figures::phaseDiagram(points, info), dir / "phase_diagram", formats);
+      },
+      [&] {
+        std::vector<Image> thumbnails;
+        bool any = false;
+        for (const analysis::StatePointResult& p : points) {
+          thumbnails.emplace_back();
+          if (p.thumbnail.empty() || !fs::exists(dir / "points" / p.thumbnail)) continue;
+          thumbnails.back() = io::readPng((dir / "points" / p.thumbnail).string());
+          any = true;
+        }
+        if (!any) return removeFigure(dir / "atlas");
+        info.title =
+            "Stroboscopic thumbnails (top view | section), tracer bands of equal counts by "
+            "initial radius";
+        info.atlas_tracer_bands = kThumbnailTracerBands;
+        writeFigure(figures::thumbnailAtlas(points, thumbnails, info), dir / "atlas", formats);
+      },
+      [&] { io::writeSweepCsv(csv.string(), points); },
+      [&] {
+        if (with_report) writeReport(dir);  // reads sweep.csv
+      }};
+  // A stop seen before an output, or once they are all written (a forced
+  // exit may have removed sweep.csv meanwhile), removes them all.
+  for (const std::function<void()>& step : steps) {
+    if (stopRequested()) break;
+    step();
   }
-  if (any) {
-    info.title =
-        "Stroboscopic thumbnails (top view | section), tracer bands of equal counts by initial "
-        "radius";
-    info.atlas_tracer_bands = kThumbnailTracerBands;
-    writeFigure(figures::thumbnailAtlas(points, thumbnails, info), dir / "atlas", formats);
-  } else {
-    removeFigure(dir / "atlas");
-  }
+  if (!stopRequested()) return true;
+  removeSweepOutputs(dir);
+  return false;
 }
 
 void removeSweepOutputs(const fs::path& dir) {

@@ -1,15 +1,34 @@
 // A sweep under MPI with 2 ranks gives the same CSV as the local run, and an
 // interrupted one stops every rank cleanly.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <csignal>
+#include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli_helpers.hpp"
 
 using namespace cli_test;
+extern char** environ;
 
 namespace {
+
+// How many times `text` says `what`.
+int occurrences(const std::string& text, const std::string& what) {
+  int count = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+    ++count;
+  return count;
+}
 
 // Processes whose command line names the sweep folder `out` (mpirun's ranks).
 int processesNaming(const fs::path& out) {
@@ -125,6 +144,9 @@ TEST(SweepMpi, InterruptStopsEveryRankAndSaysSo) {
   EXPECT_NE(r.status, 124) << r.output;
   EXPECT_NE(r.output.find("sweep: interrupted"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("sweep [rank 1/2]: interrupted"), std::string::npos) << r.output;
+  // Once each: the rank's own line, or its forced exit's.
+  EXPECT_EQ(occurrences(r.output, "sweep: interrupted"), 1) << r.output;
+  EXPECT_EQ(occurrences(r.output, "sweep [rank 1/2]: interrupted"), 1) << r.output;
   expectCleanlyInterrupted(out, {"f0.5_a0", "f0.6_a0"});
   fs::remove_all(out);
 #endif
@@ -160,10 +182,90 @@ TEST(SweepMpi, RankStoppedAloneDoesNotWaitForTheOthers) {
   EXPECT_NE(r.status, 124) << r.output;
   EXPECT_NE(r.output.find("sweep: interrupted"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("sweep [rank 1/2]: interrupted"), std::string::npos) << r.output;
+  // Once each: the rank's own line, or its forced exit's.
+  EXPECT_EQ(occurrences(r.output, "sweep: interrupted"), 1) << r.output;
+  EXPECT_EQ(occurrences(r.output, "sweep [rank 1/2]: interrupted"), 1) << r.output;
   // Both stopped at a frame and cleaned up in time: no watchdog forced the
   // stop (rank 0 waiting in a collective would be forced 0.6 s after the signal).
   EXPECT_EQ(r.output.find("; forced)"), std::string::npos) << r.output;
   expectCleanlyInterrupted(out, {"f10_a0", "f25_a0"});
   fs::remove_all(out);
+#endif
+}
+
+// mpirun interrupted while rank 0 writes the combined outputs of a finished
+// grid (rank 1 waits for its exit code), held at the atlas by a thumbnail
+// that is a named pipe: rank 0 cannot see the stop, and its watchdog forces
+// it (0.3 s after the signal). The thumbnail then goes through the pipe, and
+// rank 0's main thread gets to the end of the outputs before the common exit
+// moment: it must neither say "interrupted" a second time nor write
+// sweep.csv, and no rank outlives mpirun. A rerun writes the outputs.
+TEST(SweepMpi, InterruptWhileRankZeroWritesTheOutputsLeavesNoSweepCsv) {
+#ifndef PANFLOW_MPIEXEC
+  GTEST_SKIP() << "panflow was built without MPI (install libopenmpi-dev and reconfigure)";
+#else
+  std::signal(SIGPIPE, SIG_IGN);  // a write to the pipe after rank 0 left fails instead
+  const fs::path out = freshDir("mpi_outputs_stop");
+  const std::string mpirun = kMpirun + std::string(PANFLOW_BINARY) + " sweep " +
+                             tinySweepArgs(false) + " --out " + out.string();
+  ASSERT_EQ(run(mpirun).status, 0);
+  ASSERT_TRUE(fs::exists(out / "sweep.csv"));
+  const fs::path thumbnail = out / "points" / "f10_a0" / "thumbnail.png";
+  const std::string png = slurp(thumbnail);
+  ASSERT_FALSE(png.empty());
+  fs::remove(thumbnail);
+  ASSERT_EQ(mkfifo(thumbnail.c_str(), 0600), 0);
+
+  const fs::path log = out.string() + ".log";
+  const std::string command = "exec " + mpirun + " >" + log.string() + " 2>&1";
+  pid_t pid = -1;
+  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  // The write end opens once rank 0 waits to read the thumbnail.
+  int pipe_end = -1;
+  for (int i = 0; i < 6000 && pipe_end < 0; ++i) {
+    pipe_end = open(thumbnail.c_str(), O_WRONLY | O_NONBLOCK);
+    if (pipe_end < 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GE(pipe_end, 0) << slurp(log);
+  // A sweep.csv put there now is removed by rank 0's forced exit (its lines
+  // reach the log through mpirun too late to tell when it came).
+  { std::ofstream(out / "sweep.csv") << "not finished\n"; }
+  kill(pid, SIGINT);
+  for (int i = 0; i < 6000 && fs::exists(out / "sweep.csv"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_FALSE(fs::exists(out / "sweep.csv"));
+  // (The write fails if rank 0 has left already: a slow machine.)
+  (void)!write(pipe_end, png.data(), png.size());
+  close(pipe_end);
+  int status = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (waitpid(pid, &status, WNOHANG) != pid) {
+    if (std::chrono::steady_clock::now() > until) {  // the hang guard
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      FAIL() << "mpirun hung\n" << slurp(log);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const std::string said = slurp(log);
+  EXPECT_EQ(occurrences(said, "sweep: interrupted"), 1) << said;
+  EXPECT_LE(occurrences(said, "sweep [rank 1/2]: interrupted"), 1) << said;
+  EXPECT_EQ(said.find("outputs in"), std::string::npos) << said;
+  EXPECT_FALSE(fs::exists(out / "sweep.csv"));
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  EXPECT_EQ(processesNaming(out), 0);
+
+  fs::remove(thumbnail);
+  { std::ofstream(thumbnail, std::ios::binary) << png; }
+  const Result again = run(mpirun);
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find("4 already done, 0 to run"), std::string::npos) << again.output;
+  for (const char* name :
+       {"sweep.csv", "timings.csv", "circulation.png", "phase_diagram.png", "atlas.png"})
+    EXPECT_TRUE(fs::exists(out / name)) << name;
+  fs::remove_all(out);
+  fs::remove(log);
 #endif
 }

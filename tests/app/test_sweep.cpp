@@ -1,12 +1,19 @@
 // panflow sweep end to end: files, CSV, figures, resume after a kill.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "cli_helpers.hpp"
+#include "panflow/io/atomic_file.hpp"
 #include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/sweep_io.hpp"
@@ -147,4 +154,162 @@ TEST(Sweep, BadAxisNamesTheOptionAndExits1) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("--f 5:55"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("start:stop:count"), std::string::npos) << r.output;
+}
+
+namespace {
+
+// panflow in the background (with the variables `env`, "NAME=value ..."),
+// its output in `log`; its process id (the shell execs env, which execs
+// panflow, so it is panflow's).
+pid_t spawnPanflow(const std::string& args, const fs::path& log, const std::string& env = "") {
+  const std::string command = "exec env " + env + " " + std::string(PANFLOW_BINARY) + " " + args +
+                              " >" + log.string() + " 2>&1";
+  pid_t pid = -1;
+  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+  posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ);
+  return pid;
+}
+
+// The exit status of `pid`, or -1 (after killing it) if it outlives `limit`,
+// a guard against a hang, not a speed requirement.
+int exitStatusWithin(pid_t pid, std::chrono::seconds limit) {
+  const auto until = std::chrono::steady_clock::now() + limit;
+  int status = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+// The write end of the named pipe `fifo`, opened once a reader waits on it
+// (-1 if none does within a minute).
+int openPipeOnceRead(const fs::path& fifo) {
+  for (int i = 0; i < 6000; ++i) {
+    const int fd = open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) return fd;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return -1;
+}
+
+// True once no SIGINT waits for `pid` (its handler has taken it).
+bool interruptTaken(pid_t pid) {
+  for (int i = 0; i < 1000; ++i) {
+    std::istringstream status(slurp("/proc/" + std::to_string(pid) + "/status"));
+    bool pending = false;
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("ShdPnd:", 0) == 0 || line.rfind("SigPnd:", 0) == 0)
+        pending = pending || (std::stoull(line.substr(7), nullptr, 16) & (1ull << (SIGINT - 1)));
+    if (!pending) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return false;
+}
+
+const char* const kCombinedOutputs[] = {"sweep.csv",         "timings.csv", "circulation.png",
+                                        "phase_diagram.png", "atlas.png",   "index.html"};
+
+}  // namespace
+
+// A stop while a finished grid's combined outputs are written. The writing is
+// held at the atlas by a thumbnail that is a named pipe (reading it waits for
+// a writer): the earlier sweep.csv is gone by then (it marks a finished sweep
+// and is written after the figures); a stop seen between two outputs removes
+// them all, says so and exits 130; one that cannot be seen (the read waits)
+// ends in the forced exit, without sweep.csv. A rerun writes them all.
+TEST(Sweep, StopWhileWritingTheOutputsLeavesNoneAndARerunWritesThem) {
+  const fs::path out = freshDir("stop_outputs");
+  const std::string args = tinySweepArgs(false) + " -j 2 --report --out " + out.string();
+  ASSERT_EQ(run(std::string(PANFLOW_BINARY) + " sweep " + args).status, 0);
+  for (const char* name : kCombinedOutputs) ASSERT_TRUE(fs::exists(out / name)) << name;
+  const fs::path thumbnail = out / "points" / "f10_a0" / "thumbnail.png";
+  const std::string png = slurp(thumbnail);
+  ASSERT_FALSE(png.empty());
+  fs::remove(thumbnail);
+  ASSERT_EQ(mkfifo(thumbnail.c_str(), 0600), 0);
+  const fs::path log = out.string() + ".log";
+
+  // Seen: the thumbnail goes through the pipe once the signal is taken.
+  pid_t pid = spawnPanflow("sweep " + args, log);
+  int pipe_end = openPipeOnceRead(thumbnail);
+  ASSERT_GE(pipe_end, 0) << slurp(log);
+  EXPECT_FALSE(fs::exists(out / "sweep.csv"));
+  EXPECT_TRUE(fs::exists(out / "timings.csv"));
+  kill(pid, SIGINT);
+  EXPECT_TRUE(interruptTaken(pid));
+  EXPECT_EQ(write(pipe_end, png.data(), png.size()), static_cast<ssize_t>(png.size()));
+  close(pipe_end);
+  EXPECT_EQ(exitStatusWithin(pid, std::chrono::seconds(60)), 130);
+  std::string said = slurp(log);
+  EXPECT_NE(said.find("sweep: interrupted while writing the combined outputs"), std::string::npos)
+      << said;
+  EXPECT_EQ(said.find("forced"), std::string::npos) << said;
+  for (const char* name : kCombinedOutputs) EXPECT_FALSE(fs::exists(out / name)) << name;
+
+  // Not seen: the sweep waits on the pipe until its watchdog ends it.
+  pid = spawnPanflow("sweep " + args, log);
+  pipe_end = openPipeOnceRead(thumbnail);
+  ASSERT_GE(pipe_end, 0) << slurp(log);
+  kill(pid, SIGINT);
+  EXPECT_EQ(exitStatusWithin(pid, std::chrono::seconds(60)), 130);
+  close(pipe_end);
+  said = slurp(log);
+  EXPECT_NE(said.find("panflow: interrupted (no loop saw the request in time; forced)"),
+            std::string::npos)
+      << said;
+  EXPECT_FALSE(fs::exists(out / "sweep.csv"));
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+
+  fs::remove(thumbnail);
+  { std::ofstream(thumbnail, std::ios::binary) << png; }
+  const Result again = run(std::string(PANFLOW_BINARY) + " sweep " + args);
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_NE(again.output.find("4 already done, 0 to run"), std::string::npos) << again.output;
+  for (const char* name : kCombinedOutputs) EXPECT_TRUE(fs::exists(out / name)) << name;
+  fs::remove_all(out);
+  fs::remove(log);
+}
+
+// Under an MPI launcher a forced exit ends the process at the moment every
+// rank leaves, 0.7 s after the signal, with status 130, even if the main
+// thread gets to the end of main first. `report` is held in the check of a
+// folder without panflow's marker that holds an index.html: it reads the
+// first line of summary.toml, here a named pipe. Its watchdog forces the stop
+// (at 0.3 s); the line then goes through the pipe, and the main thread writes
+// the page and returns from main before that moment: it must wait for the
+// forced exit instead of ending the process with its own status, 0.
+TEST(Sweep, AForcedExitUnderMpiEndsTheProcessEvenIfMainReturnsFirst) {
+  const fs::path out = freshDir("forced_report");
+  ASSERT_EQ(run(std::string(PANFLOW_BINARY) + " sweep " + tinySweepArgs() +
+                " -j 2 --no-thumbnails --report --out " + out.string())
+                .status,
+            0);
+  ASSERT_TRUE(fs::exists(out / "index.html"));
+  fs::remove(out / panflow::io::kOutputMarker);
+  const fs::path summary = out / "summary.toml";
+  ASSERT_EQ(mkfifo(summary.c_str(), 0600), 0);
+  const fs::path log = out.string() + ".log";
+  // OpenMPI's variable is what makes panflow take the MPI deadlines.
+  const pid_t pid = spawnPanflow("report " + out.string(), log, "OMPI_COMM_WORLD_SIZE=1");
+  const int pipe_end = openPipeOnceRead(summary);
+  ASSERT_GE(pipe_end, 0) << slurp(log);
+  kill(pid, SIGINT);
+  for (int i = 0; i < 6000 && slurp(log).find("; forced)") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  const std::string line = "# panflow run summary (an earlier version's)\n";
+  EXPECT_EQ(write(pipe_end, line.data(), line.size()), static_cast<ssize_t>(line.size()));
+  close(pipe_end);
+  EXPECT_EQ(exitStatusWithin(pid, std::chrono::seconds(60)), 130) << slurp(log);
+  const std::string said = slurp(log);
+  EXPECT_NE(said.find("panflow: interrupted (no loop saw the request in time; forced)"),
+            std::string::npos)
+      << said;
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  fs::remove_all(out);
+  fs::remove(log);
 }
