@@ -11,6 +11,9 @@
 // SIGKILL one second later, and while it stops the job it kills the
 // remaining ranks the moment one of them exits, so a rank that exits early
 // would cut short the clean-up of the others (holdUntilStopExitTime).
+//
+// Exactly one party ends the process: the program (finishStopCleanup,
+// endOfMain) or a forced exit, whichever claims it first; the other waits.
 #pragma once
 
 #include <string>
@@ -53,11 +56,12 @@ void finishStopCleanup();
 void holdUntilStopExitTime();
 
 // The last call of main, whose return value it returns: from here the end of
-// the process is the program's, stop or not, so no forced exit runs during
-// the static destructors or cuts them short with another exit status. If a
-// forced exit owns the process already, never returns (that exit ends the
-// process after its clean-up: under MPI at the common exit moment). After a
-// stop under an MPI launcher it holds until that moment.
+// the process is the program's, stop or not, and no forced exit starts during
+// the static destructors. If a forced exit owns the process already, never
+// returns: main's return (the static destructors, main's status) would cut
+// that exit short (its clean-up, its status, under MPI its moment), and that
+// exit ends the process. After a stop under an MPI launcher it holds until
+// the common exit moment.
 int endOfMain(int exit_status);
 
 // A file a forced exit removes (after a stop or a forced failure): an output

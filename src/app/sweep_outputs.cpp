@@ -62,6 +62,7 @@ bool writeSweepOutputs(const fs::path& dir, const io::Scene& base,
         std::vector<Image> thumbnails;
         bool any = false;
         for (const analysis::StatePointResult& p : points) {
+          if (stopRequested()) return;  // reading them all takes long on a large grid
           thumbnails.emplace_back();
           if (p.thumbnail.empty() || !fs::exists(dir / "points" / p.thumbnail)) continue;
           thumbnails.back() = io::readPng((dir / "points" / p.thumbnail).string());
