@@ -829,6 +829,11 @@ TEST(Scene, AllSceneFilesLoad) {
     EXPECT_NO_THROW(s = loadScene(entry.path().string()));
     EXPECT_EQ(s.name, entry.path().stem().string());
     EXPECT_FALSE(s.description.empty());
+    // The description titles the movie, above the line of the f and alpha
+    // used: a value stated in it would be wrong after a --set.
+    EXPECT_EQ(s.description.find('='), std::string::npos) << s.description;
+    for (const char* unit : {"Hz", "deg", "sigma"})
+      EXPECT_EQ(s.description.find(unit), std::string::npos) << s.description;
   }
   EXPECT_GE(count, 6);
 }

@@ -84,7 +84,7 @@ struct RenderConfig {
   // Read the rows back as on a driver without GL_MESA_pack_invert (bottom-up,
   // swapped afterwards), for the tests of that path.
   bool without_pack_invert = false;
-  std::string title = "";  // "" = the scene name and description
+  std::string title = "";  // "" = the scene's description (its name if it has none)
   // Video.
   double fps = 30;
   int crf = 21;  // H.264 quality, 0 (lossless) to 51
