@@ -1,5 +1,6 @@
-// A progress line on stderr: simulated time, events/s, the movie's frames
-// and the ETA. Redrawn in place on a terminal, a plain line every 10%
+// A progress line on stderr: the lab time simulated in this run ("t_lab",
+// the settle included; the movie's text shows drive time), events/s, the
+// movie's frames and the ETA. Redrawn in place on a terminal, a plain line every 10%
 // otherwise (CI logs).
 //
 // The movie is drawn and encoded behind the engine (movie.hpp), so the run
@@ -80,7 +81,7 @@ class Progress {
     }
     char work[96];
     if (unit_ == Unit::Seconds)
-      std::snprintf(work, sizeof work, "t = %.3f / %.3f s  %.2f M events/s", done, total_,
+      std::snprintf(work, sizeof work, "t_lab = %.3f / %.3f s  %.2f M events/s", done, total_,
                     rate / 1e6);
     else
       std::snprintf(work, sizeof work, "read %.0f / %.0f frames", done, total_);

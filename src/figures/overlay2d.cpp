@@ -490,7 +490,7 @@ std::vector<std::string> frameTextLines(const FrameTextInfo& info) {
   };
   std::string numbers, measures;
   if (!info.title.empty()) lines.push_back(info.title);
-  if (info.time) add(numbers, trueMinus(format("t = %.4f s", *info.time)));
+  if (info.time) add(numbers, trueMinus(format("t_drive = %.4f s", *info.time)));
   std::string drive;
   if (info.frequency) drive = format("f = %g Hz", *info.frequency);
   if (info.alpha_deg)

@@ -37,6 +37,20 @@ TEST(Cli, HelpListsSubcommandAndOptions) {
     EXPECT_NE(r.output.find(word), std::string::npos) << word;
 }
 
+// The progress line counts lab time, the settle included (docs/model.md M1),
+// and says so: 0.01 s of settle and 0.02 s of drive make 0.03 s of t_lab.
+TEST(Cli, ProgressLineNamesItsTimeLabTime) {
+  const fs::path out = freshDir("progress_clock");
+  const Result r =
+      run("simulate --duration 0.02 --set run.settle_time=0.01 --set physics.particles=300 "
+          "--set 'physics.pan_radius=\"6 sigma\"' --out " +
+          out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("t_lab = 0.030 / 0.030 s"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find(" t = "), std::string::npos) << r.output;
+  fs::remove_all(out);
+}
+
 // libOSMesa (and libLLVM behind it) is opened by the first GL context only:
 // a command that never renders does not load it; a rendering one does. The
 // dynamic loader's own trace (LD_DEBUG=files) tells which libraries a

@@ -293,7 +293,7 @@ TEST(Overlay, FrameTextPanel) {
   const auto lines = frameTextLines(info);
   ASSERT_EQ(lines.size(), 5u);
   EXPECT_EQ(lines[0], info.title);
-  EXPECT_EQ(lines[1], "t = 1.2500 s");
+  EXPECT_EQ(lines[1], "t_drive = 1.2500 s");
   EXPECT_EQ(lines[2], "f = 25.5 Hz   \u03b1 = 144\u00b0");
   EXPECT_EQ(lines[3], "frame 37 / 300");
   EXPECT_EQ(lines[4], "\u03c9\u209c = 0.123 rad/s   \u03c9\u1d63 = \u22120.045 rad/s");
@@ -489,7 +489,7 @@ TEST(Overlay, CompactFrameTextHasThreeLines) {
   info.compact = true;
   const auto lines = frameTextLines(info);
   ASSERT_EQ(lines.size(), 3u);
-  EXPECT_EQ(lines[1], "t = 1.2500 s   f = 25.5 Hz   \u03b1 = 144\u00b0   frame 37 / 300");
+  EXPECT_EQ(lines[1], "t_drive = 1.2500 s   f = 25.5 Hz   \u03b1 = 144\u00b0   frame 37 / 300");
   EXPECT_EQ(lines[2],
             "\u03c9\u209c = 0.123 rad/s   \u03c9\u1d63 = \u22120.045 rad/s   ω instantaneous (lab "
             "frame)");
@@ -499,7 +499,7 @@ TEST(Overlay, CompactFrameTextHasThreeLines) {
 // line (nothing drawn outside it), and a narrower limit wraps to more height.
 TEST(Overlay, FrameTextInAGivenPanel) {
   const std::vector<std::string> lines = {"Paper parameters, N = 2175, R = 12.5 sigma",
-                                          "t = 1.2500 s   f = 25.5 Hz", "frame 37 / 300"};
+                                          "t_drive = 1.2500 s   f = 25.5 Hz", "frame 37 / 300"};
   const Rect wide = frameTextSize(font(), lines, 600);
   const Rect narrow = frameTextSize(font(), lines, 200);
   EXPECT_LE(wide.w, 600);

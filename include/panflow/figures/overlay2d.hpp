@@ -135,7 +135,7 @@ void drawFrameTextIn(Canvas& canvas, const Font& font, const std::vector<std::st
 // What the title block says for one frame; missing values are left out.
 struct FrameTextInfo {
   std::string title;
-  std::optional<double> time;       // [s]
+  std::optional<double> time;       // drive time (docs/model.md M1) [s]
   std::optional<double> frequency;  // f [Hz]
   std::optional<double> alpha_deg;  // phase shift alpha [deg]
   std::optional<long> frame;        // frame number
@@ -147,7 +147,7 @@ struct FrameTextInfo {
   // then the circulation and the extra lines on one.
   bool compact = false;
 };
-// The lines for drawFrameText: title, "t = 1.2345 s", "f = 25.5 Hz   α = 144°",
+// The lines for drawFrameText: title, "t_drive = 1.2345 s", "f = 25.5 Hz   α = 144°",
 // "frame 12 / 300", "ωₜ = 0.123 rad/s   ωᵣ = −0.045 rad/s" (U+209C, U+1D63:
 // DejaVu Sans has these subscripts), extra...
 std::vector<std::string> frameTextLines(const FrameTextInfo& info);
