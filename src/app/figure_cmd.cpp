@@ -108,8 +108,9 @@ class FieldCollector {
       info.title = state + " \u2014 contact-zone pressure (co-rotating with \u03c9t)";
       std::ostringstream sub;
       sub.precision(3);
+      // pressureFigure appends the maximum's text (FigureInfo::peak_marker).
       sub << pressure_->revolutions() << " revolutions, " << pressure_->acceptedHits()
-          << " bottom hits; " << figures::pressurePeakText(peak, config_.material.sigma);
+          << " bottom hits";
       info.subtitle = sub.str();
       info.normal_azimuth = angles.normal_azimuth;
       info.rising_from = angles.rising_from;

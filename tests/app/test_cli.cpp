@@ -235,6 +235,26 @@ TEST(Cli, RenderSnapshotsStroboscopicWithoutSimulating) {
   fs::remove_all(out);
 }
 
+// The pressure figure's subtitle gives the maximum's azimuth once (the
+// figure adds it to the command's subtitle); its PDF keeps the text.
+TEST(Cli, PressureFigureStatesItsMaximumOnce) {
+  const fs::path out = freshDir("pressure_subtitle");
+  const Result r =
+      run("figure -q --kind pressure --revolutions 3 --format pdf --set physics.particles=300 "
+          "--set 'physics.pan_radius=\"6 sigma\"' --out " +
+          out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Result text = cli_test::run("pdftotext " + (out / "pressure.pdf").string() + " -");
+  ASSERT_EQ(text.status, 0) << text.output;
+  std::size_t count = 0;
+  for (std::size_t at = text.output.find("maximum at"); at != std::string::npos;
+       at = text.output.find("maximum at", at + 1))
+    ++count;
+  EXPECT_EQ(count, 1u) << text.output;
+  EXPECT_NE(text.output.find("3 revolutions"), std::string::npos) << text.output;
+  fs::remove_all(out);
+}
+
 TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
   const fs::path out = freshDir("figure");
   ASSERT_EQ(

@@ -735,7 +735,7 @@ TEST(FigureLayout, LongestRealLabelsFitWithoutCutting) {
   peak.azimuth = degToRad(-172.5), peak.radius = 11.25 * kSigma, peak.value = 12345;
   peak.block_maxima.mean = degToRad(-172.5), peak.block_maxima.spread = degToRad(103);
   peak.block_maxima.resultant = 0.95, peak.block_maxima.samples = 29999;
-  info.subtitle = "1234.5 revolutions, 123456789 bottom hits; " + pressurePeakText(peak, kSigma);
+  info.subtitle = "1234.5 revolutions, 123456789 bottom hits";  // the figure adds the peak
   info.pressure_fill = true;
   Canvas pressure = pressureFigure(pressureField(degToRad(40)), peak, info);
   EXPECT_EQ(textOverflows(), before) << "a text reached outside its figure";
