@@ -156,6 +156,7 @@ int chart(const ChartOptions& o) {
                                io::setting("run.duration", duration * s.duration_factor)});
       sets.insert(sets.end(), s.sets.begin(), s.sets.end());
       jobs.push_back(makePointJob(p.scene, sets, out / "runs" / (p.slug + "__" + s.slug)));
+      jobs.back().label = s.name;
     }
   MpiSession mpi;
   if (o.progress && mpi.rank() == 0)

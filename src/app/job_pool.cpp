@@ -53,10 +53,12 @@ std::string clockText(double seconds) {
   return buf;
 }
 
-std::string pointText(const StatePointResult& r) {
+// "DEM (defaults) at f = 10 Hz, alpha = 144 deg: heap (...)": a chart runs
+// each point in several settings, whose lines would read alike without it.
+std::string pointText(const PointJob& job, const StatePointResult& r) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "f = %g Hz, alpha = %g deg", r.frequency, r.alpha_deg);
-  std::string s = buf;
+  std::string s = (job.label.empty() ? "" : job.label + " at ") + buf;
   if (r.status != RunStatus::Completed) return s + ": FAILED " + r.failure;
   if (!r.regime) return s + ": not classified";
   return s + ": " + std::string(nameOf(r.regime)) + " (tangential " +
@@ -176,7 +178,7 @@ bool runLocal(const PoolOptions& o, const std::vector<const PointJob*>& pending,
       if (stored) {
         ++tally.done;
         if (stored->result.status != RunStatus::Completed) ++tally.failed;
-        line = pointText(stored->result);
+        line = pointText(*p, stored->result);
       } else {
         line = "worker finished without a result file: " + p->result_path.string();
       }
@@ -390,7 +392,7 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
     const auto stored = io::readStatePointResult(pending[i]->result_path.string());
     if (o.progress && stored)
       std::fprintf(stderr, "%s%s: %s\n", o.what.c_str(), rank_text.c_str(),
-                   pointText(stored->result).c_str());
+                   pointText(*pending[i], stored->result).c_str());
   }
   // Only a rank that finished its points waits for the others (rank 0 then
   // reads their results); an interrupted one does not join.

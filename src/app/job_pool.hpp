@@ -21,6 +21,7 @@ struct PointJob {
   std::filesystem::path result_path;  // <dir>.toml, written last
   std::uint64_t scene_hash = 0;       // of the resolved scene of this job (and the replicas)
   int replicas = 1;                   // seeds run.seed, run.seed + 1, ... combined
+  std::string label;  // what sets the job apart besides f and alpha ("DEM (defaults)"), or ""
 };
 
 // A job for `scene` (empty: the built-in default) with these overrides in

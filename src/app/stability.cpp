@@ -76,6 +76,7 @@ int stability(const StabilityOptions& o) {
       sets.insert(sets.end(), row.sets.begin(), row.sets.end());
       jobs.push_back(
           makePointJob(o.scene, sets, out / "runs" / (row.slug + "_f" + io::formatCsvNumber(f))));
+      jobs.back().label = row.name;
     }
   MpiSession mpi;
   if (o.progress && mpi.rank() == 0)

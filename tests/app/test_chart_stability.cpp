@@ -3,11 +3,12 @@
 // producing its diagnosis.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
-#include "panflow/io/png.hpp"
 #include "cli_helpers.hpp"
+#include "panflow/io/png.hpp"
 
 using namespace cli_test;
 
@@ -42,8 +43,7 @@ std::vector<std::map<std::string, std::string>> table(const fs::path& path) {
 
 TEST(Chart, QuickChartComparesEverySettingWithTheReference) {
   const fs::path out = freshDir("chart");
-  const Result r =
-      run(std::string(PANFLOW_BINARY) + " chart --quick -j 2 -q --out " + out.string());
+  const Result r = run(std::string(PANFLOW_BINARY) + " chart --quick -j 2 --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto rows = table(out / "chart.csv");
   ASSERT_EQ(rows.size(), 2u * 6u);  // 2 state points x 6 settings
@@ -63,6 +63,15 @@ TEST(Chart, QuickChartComparesEverySettingWithTheReference) {
       EXPECT_TRUE(std::isfinite(std::stod(row.at("error_azimuth_deg")))) << row.at("setting");
     }
     if (row.at("method") == "dem") ++dem;
+    // Its progress line names the setting: the point's lines differ only there.
+    // (chart.csv writes the commas of a label as ';'.)
+    std::string setting = row.at("setting");
+    std::replace(setting.begin(), setting.end(), ';', ',');
+    EXPECT_NE(r.output.find(setting + " at f = " + row.at("frequency") +
+                            " Hz, alpha = " + row.at("alpha_deg") + " deg: "),
+              std::string::npos)
+        << row.at("setting") << "\n"
+        << r.output;
   }
   EXPECT_EQ(references, 2);
   EXPECT_EQ(dem, 4);
