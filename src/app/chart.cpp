@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "chart_settings.hpp"
+#include "counted.hpp"
 #include "figure_files.hpp"
 #include "interrupt.hpp"
 #include "job_pool.hpp"
@@ -160,8 +161,8 @@ int chart(const ChartOptions& o) {
     }
   MpiSession mpi;
   if (o.progress && mpi.rank() == 0)
-    std::fprintf(stderr, "chart: %zu state points x %zu settings in %s\n", points.size(),
-                 settings.size(), out.string().c_str());
+    std::fprintf(stderr, "chart: %s x %s in %s\n", counted(points.size(), "state point").c_str(),
+                 counted(settings.size(), "setting").c_str(), out.string().c_str());
   const PoolOutcome outcome = runPointJobs({.self = o.self,
                                             .jobs = o.jobs,
                                             .thumbnails = false,
@@ -207,8 +208,8 @@ int chart(const ChartOptions& o) {
                   " s of drive per run; band: the reference's own ±2 SE";
   info.sigma = base.sim.material.sigma;
   writeFigure(figures::chartFigure(entries, info), out / "chart", formats);
-  std::fprintf(stderr, "chart: %zu runs compared; the chart figure, chart.csv and chart.md in %s\n",
-               entries.size(), out.string().c_str());
+  std::fprintf(stderr, "chart: %s compared; the chart figure, chart.csv and chart.md in %s\n",
+               counted(entries.size(), "run").c_str(), out.string().c_str());
   return mpi.broadcast(code);
 }
 

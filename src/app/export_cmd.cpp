@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "counted.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/atomic_file.hpp"
 
@@ -104,8 +105,8 @@ int exportSnapshots(const ExportOptions& options) {
     progress.update(++done);
   }
   writer->commit();
-  std::fprintf(stderr, "panflow export: %zu frames of %s to %s\n", done, options.snapshots.c_str(),
-               writer->path().string().c_str());
+  std::fprintf(stderr, "panflow export: %s of %s to %s\n", counted(done, "frame").c_str(),
+               options.snapshots.c_str(), writer->path().string().c_str());
   return 0;
 }
 

@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "counted.hpp"
 #include "figure_files.hpp"
 #include "panflow/analysis/fields.hpp"
 #include "panflow/analysis/measures.hpp"
@@ -288,9 +289,9 @@ int makeFigure(const FigureOptions& o) {
       outputs.push_back(kind_name + "." + figures::formatExtension(f));
     io::claimOutputFolder(out.empty() ? "." : out.string(), outputs);
     collector.write(out.string(), " (from " + fs::path(o.from).filename().string() + ")");
-    std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s (%ld frames)\n",
-                 kind_name.c_str(), formatList(formats).c_str(), kind_name.c_str(),
-                 out.string().c_str(), collector.frames());
+    std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s (%s)\n", kind_name.c_str(),
+                 formatList(formats).c_str(), kind_name.c_str(), out.string().c_str(),
+                 counted(static_cast<std::size_t>(collector.frames()), "frame").c_str());
     return 0;
   }
 

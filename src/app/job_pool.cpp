@@ -21,6 +21,7 @@
 #include <mpi.h>
 #endif
 
+#include "counted.hpp"
 #include "interrupt.hpp"
 #include "panflow/core/error.hpp"
 #include "panflow/io/png.hpp"
@@ -355,9 +356,12 @@ PoolOutcome runPointJobs(const PoolOptions& o, const std::vector<PointJob>& jobs
   }
   const int workers = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
   if (o.progress && mpi.rank() == 0)
-    std::fprintf(stderr, "%s: %zu already done, %zu to run on %d %s\n", o.what.c_str(),
-                 tally.done_before, pending.size(), mpi.active() ? mpi.ranks() : workers,
-                 mpi.active() ? "MPI ranks" : "worker processes");
+    std::fprintf(stderr, "%s: %zu already done, %zu to run on %s\n", o.what.c_str(),
+                 tally.done_before, pending.size(),
+                 (mpi.active() ? counted(static_cast<std::size_t>(mpi.ranks()), "MPI rank")
+                               : counted(static_cast<std::size_t>(workers), "worker process",
+                                         "worker processes"))
+                     .c_str());
   PoolOutcome outcome;
   outcome.done_before = tally.done_before;
   if (!mpi.active()) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "counted.hpp"
 #include "interrupt.hpp"
 #include "movie.hpp"
 #include "panflow/core/error.hpp"
@@ -91,10 +92,13 @@ int renderSnapshots(const RenderOptions& options) {
   progress.finish();
   if (repeated > 0)
     std::fprintf(stderr,
-                 "panflow render: %ld movie frames repeat a stored frame: the snapshots are %.4g s "
+                 "panflow render: %s a stored frame: the snapshots are %.4g s "
                  "apart, farther apart than the movie's frame spacing (write snapshots more often, "
                  "or use render.time_mapping = \"time-lapse\" or \"stroboscopic\")\n",
-                 repeated, spacing);
+                 (counted(static_cast<std::size_t>(repeated), "movie frame") +
+                  (repeated == 1 ? " repeats" : " repeat"))
+                     .c_str(),
+                 spacing);
   if (worst_offset > 1e-9)
     std::fprintf(stderr,
                  "panflow render: movie frames use the nearest stored frame, up to %.3g s from the "

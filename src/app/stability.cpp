@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "counted.hpp"
 #include "figure_files.hpp"
 #include "interrupt.hpp"
 #include "job_pool.hpp"
@@ -80,8 +81,9 @@ int stability(const StabilityOptions& o) {
     }
   MpiSession mpi;
   if (o.progress && mpi.rank() == 0)
-    std::fprintf(stderr, "stability: %zu settings x %zu frequencies in %s\n", rows.size(),
-                 frequencies.size(), out.string().c_str());
+    std::fprintf(stderr, "stability: %s x %s in %s\n", counted(rows.size(), "setting").c_str(),
+                 counted(frequencies.size(), "frequency", "frequencies").c_str(),
+                 out.string().c_str());
   const PoolOutcome outcome = runPointJobs({.self = o.self,
                                             .jobs = o.jobs,
                                             .thumbnails = false,
@@ -149,8 +151,8 @@ int stability(const StabilityOptions& o) {
                   io::formatCsvNumber(o.duration) + " s of drive per run; slow: more than " +
                   io::formatCsvNumber(o.slow_events) + " events per particle per simulated second";
   writeFigure(figures::stabilityMap(cells, info), out / "stability", formats);
-  std::fprintf(stderr, "stability: %zu cells; the stability map and stability.csv in %s\n",
-               cells.size(), out.string().c_str());
+  std::fprintf(stderr, "stability: %s; the stability map and stability.csv in %s\n",
+               counted(cells.size(), "cell").c_str(), out.string().c_str());
   return mpi.broadcast(0);
 }
 

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "counted.hpp"
 #include "figure_files.hpp"
 #include "interrupt.hpp"
 #include "job_pool.hpp"
@@ -51,8 +52,9 @@ int sweep(const SweepOptions& o) {
 
   MpiSession mpi;
   if (o.progress && mpi.rank() == 0)
-    std::fprintf(stderr, "sweep: %zu points (%zu f x %zu alpha) in %s\n", jobs.size(),
-                 fs_values.size(), alphas.size(), out.string().c_str());
+    std::fprintf(stderr, "sweep: %s (%zu f x %zu alpha) in %s\n",
+                 counted(jobs.size(), "point").c_str(), fs_values.size(), alphas.size(),
+                 out.string().c_str());
   const PoolOutcome outcome = runPointJobs({.self = o.self,
                                             .jobs = o.jobs,
                                             .thumbnails = o.thumbnails,
@@ -75,21 +77,22 @@ int sweep(const SweepOptions& o) {
       // Said once: by a forced exit instead, if one got here first.
       if (!outcome.completed) finishStopCleanup();
       std::fprintf(stderr,
-                   "sweep: %s with %zu of %zu points done; run the same command again to "
+                   "sweep: %s with %zu of %s done; run the same command again to "
                    "continue (done points are kept)\n",
-                   outcome.completed ? "stopped" : "interrupted", results.size(), jobs.size());
+                   outcome.completed ? "stopped" : "interrupted", results.size(),
+                   counted(jobs.size(), "point").c_str());
       code = outcome.completed ? 2 : 130;
     } else if (!writeSweepOutputs(out, base, results, formats, o.report)) {
       mpi.stop();  // the other ranks stopped too: no broadcast
       finishStopCleanup();
       std::fprintf(stderr,
                    "sweep: interrupted while writing the combined outputs (none kept); run the "
-                   "same command again to write them (the %zu points are kept)\n",
-                   results.size());
+                   "same command again to write them (%s kept)\n",
+                   counted(results.size(), "point").c_str());
       code = 130;
     } else {
-      std::fprintf(stderr, "sweep: %zu points (%zu failed); outputs in %s\n", results.size(),
-                   failed, out.string().c_str());
+      std::fprintf(stderr, "sweep: %s (%zu failed); outputs in %s\n",
+                   counted(results.size(), "point").c_str(), failed, out.string().c_str());
       code = failed ? 2 : 0;
     }
   }

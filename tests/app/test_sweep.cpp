@@ -81,6 +81,21 @@ TEST(Sweep, TinyGridWritesEveryPointCsvAndFigures) {
   fs::remove_all(out);
 }
 
+// A one-point sweep on one worker: every count in its messages is singular.
+TEST(Sweep, MessagesCountOnePointInTheSingular) {
+  const fs::path out = freshDir("one_point");
+  const Result r = run(std::string(PANFLOW_BINARY) +
+                       " sweep --set physics.particles=300 --set 'physics.pan_radius=\"6 sigma\"' "
+                       "--duration 0.3 --f 25 --alpha 144 --no-thumbnails -j 1 --out " +
+                       out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("sweep: 1 point (1 f x 1 alpha) in "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("to run on 1 worker process\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sweep: 1 point (0 failed"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("1 points"), std::string::npos) << r.output;
+  fs::remove_all(out);
+}
+
 // alpha = 15 deg is 0.2617993877991494 rad in the scene, which converts back
 // to 14.999999999999998 deg: the table must say 15, as the point's name does,
 // or the report page does not find the point.
