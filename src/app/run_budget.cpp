@@ -21,6 +21,40 @@ std::string g(double x) {
 
 }  // namespace
 
+RestEstimate estimateRest(const io::Scene& scene) {
+  const sim::SimConfig& c = scene.sim;
+  RestEstimate rest;
+  const double settle = scene.run.randomInitial() ? scene.run.settle_time : 0;
+  // A pan with no frequency, or with neither orbit nor tilt, never moves (M1).
+  const bool static_pan = c.pan.frequency == 0 || (c.pan.orbit_radius == 0 && c.pan.tilt == 0);
+  rest.seconds = settle + (static_pan ? scene.run.duration : 0);
+  if (static_pan)
+    rest.what = (c.pan.frequency == 0 ? std::string("drive.frequency = 0")
+                                      : std::string("physics.orbit_radius = 0 and tilt 0")) +
+                ": the pan never moves";
+  else
+    rest.what = "run.settle_time = " + g(settle) + " s";
+  // Without the TC model the collapse is not held off: the event-storm
+  // detector stops such a run instead (docs/stability.md).
+  const double tc = c.material.tc_time;
+  if (scene.method != io::Method::Dem && tc > 0)
+    rest.events = static_cast<double>(c.particles) *
+                  std::max(0.0, rest.seconds - kRestOnsetSeconds) * kRestCollisionsPerTcTime / tc;
+  return rest;
+}
+
+std::string restWarning(const io::Scene& scene) {
+  const RestEstimate rest = estimateRest(scene);
+  if (!(rest.events > kRestWarningEvents)) return {};
+  return scene.source + ": warning: the pan rests for " + g(rest.seconds) + " s (" + rest.what +
+         "), and a bed at rest costs far more than a driven one: once settled its packing "
+         "collapses and the TC model (physics.tc_time) keeps it colliding, about 7e4 collisions "
+         "per particle per simulated second; this rest alone needs at least " +
+         g(rest.events) + " events (about " + g(rest.events / 1e6) +
+         " s of wall time at 1 M events/s). Settle a bed once and start other runs from its "
+         "snapshot (run.initial), or shorten the rest; see docs/scenes.md (run.settle_time)";
+}
+
 void checkRunBudget(const io::Scene& scene) {
   const sim::SimConfig& c = scene.sim;
   const double sigma = c.material.sigma;
@@ -115,14 +149,22 @@ void checkRunBudget(const io::Scene& scene) {
   // extra collisions of dense beds come on top.
   const double fall_rate = std::sqrt(c.material.gravity / sigma);
   const double rate = std::max(c.pan.frequency, fall_rate);
-  const double events = static_cast<double>(c.particles) * simulated * rate;
-  if (events > kMaxEvents) {
+  const double driven_events = static_cast<double>(c.particles) * simulated * rate;
+  const RestEstimate rest = estimateRest(scene);
+  if (driven_events + rest.events > kMaxEvents && rest.events > driven_events)
+    throw InputError(where + "the pan rests for " + g(rest.seconds) + " s (" + rest.what +
+                     ") and a bed at rest collides about 7e4 times per particle per second: at "
+                     "least ~" +
+                     g(rest.events) + " events; the run budget is " + g(kMaxEvents) +
+                     " events (about a day); shorten the rest or start from a settled snapshot "
+                     "(run.initial)");
+  if (driven_events + rest.events > kMaxEvents) {
     const std::string cause = c.pan.frequency >= fall_rate
                                   ? "drive.frequency = " + g(c.pan.frequency) + " Hz"
                                   : "physics.gravity = " + g(c.material.gravity) +
                                         " m/s^2 with physics.sigma = " + g(sigma) +
                                         " m (sqrt(g/sigma) = " + g(fall_rate) + " landings/s)";
-    throw InputError(where + cause + " needs at least ~" + g(events) + " events (" +
+    throw InputError(where + cause + " needs at least ~" + g(driven_events) + " events (" +
                      std::to_string(c.particles) + " particles x " + g(simulated) + " s x " +
                      g(rate) + " events/s each); the run budget is " + g(kMaxEvents) +
                      " events (about a day); lower that value, physics.particles or run.duration");
@@ -134,6 +176,7 @@ RunEstimate estimateRun(const io::Scene& scene) {
   const double simulated =
       (scene.run.randomInitial() ? scene.run.settle_time : 0) + scene.run.duration;
   RunEstimate e;
+  const RestEstimate rest = estimateRest(scene);
   double seconds_allowed = 0;
   if (scene.method == io::Method::Dem) {
     double dt = scene.dem.time_step;
@@ -149,14 +192,15 @@ RunEstimate estimateRun(const io::Scene& scene) {
     seconds_allowed = e.work * kWallSecondsPerParticleStep;
   } else {
     const double rate = std::max(c.pan.frequency, std::sqrt(c.material.gravity / c.material.sigma));
-    e.work = static_cast<double>(c.particles) * simulated * rate;
+    e.work = static_cast<double>(c.particles) * simulated * rate + rest.events;
     e.unit = "events";
     seconds_allowed = e.work * kWallSecondsPerEstimatedEvent;
   }
   e.wall_limit = std::clamp(seconds_allowed, kMinWallLimit, kMaxWallLimit);
   e.text = "the scene's estimate is at least " + g(e.work) + " " + e.unit + " (" +
-           std::to_string(c.particles) + " particles, " + g(simulated) +
-           " s simulated), which allows " + g(e.wall_limit) + " s of wall time";
+           std::to_string(c.particles) + " particles, " + g(simulated) + " s simulated" +
+           (rest.events > 0 ? ", " + g(rest.seconds) + " s of it with the pan at rest" : "") +
+           "), which allows " + g(e.wall_limit) + " s of wall time";
   return e;
 }
 

@@ -36,6 +36,32 @@ inline constexpr double kWallSecondsPerParticleStep = 1e-5;  // DEM: a step is n
 inline constexpr double kMinWallLimit = 600;
 inline constexpr double kMaxWallLimit = 86400;
 
+// A bed at rest (the settle before the drive, or a pan that never moves)
+// costs far more than the estimate above: once it has settled its packing
+// collapses inelastically and the TC model (physics.tc_time) keeps the
+// collapsed clusters colliding every few tc_time. Measured on the default
+// scene (docs/model-choices.md, "A resting bed"): about 7e4 collisions per
+// particle per second of rest from 0.3 s on, 2 500 times the free-fall rate.
+// The estimate counts a lower bound of it: kRestCollisionsPerTcTime per
+// particle per tc_time of rest after the first kRestOnsetSeconds (while the
+// bed still falls; the default 0.1 s settle adds nothing).
+inline constexpr double kRestOnsetSeconds = 0.15;
+inline constexpr double kRestCollisionsPerTcTime = 0.05;  // 2.5e4 per second at tc_time = 2e-6 s
+// A run whose rest alone is estimated above this many events is warned about
+// before it starts (a minute or more at 0.2-1 M events/s).
+inline constexpr double kRestWarningEvents = 1e7;
+
+struct RestEstimate {
+  double seconds = 0;  // simulated time with the pan at rest [s]
+  double events = 0;   // a lower bound on their events (0 with the TC model off)
+  std::string what;    // "run.settle_time = 1 s", "drive.frequency = 0 (...)": why it rests
+};
+RestEstimate estimateRest(const io::Scene& scene);
+
+// A warning for stderr before the run when the rest alone needs more than
+// kRestWarningEvents; empty otherwise.
+std::string restWarning(const io::Scene& scene);
+
 struct RunEstimate {
   double work = 0;        // events (event-driven) or particle steps (DEM), a lower bound
   const char* unit = "";  // "events" or "particle steps"

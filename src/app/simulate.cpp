@@ -687,6 +687,10 @@ RunOutcome runPlanned(RunPlan& plan, FrameSinks own_sinks, const RunOptions& opt
   for (const std::unique_ptr<FrameSink>& sink : own_sinks)
     if (sink) sinks.push_back(sink.get());
 
+  // Told before the run, not only by its wall time (run_budget.hpp).
+  if (options.summary_line)
+    if (const std::string warning = restWarning(scene); !warning.empty())
+      std::fprintf(stderr, "%s\n", warning.c_str());
   FramesRun run = runFrames(plan, sinks, options);
 
   RunOutcome outcome;
