@@ -37,10 +37,12 @@ bool writeSweepOutputs(const fs::path& dir, const io::Scene& base,
                        const std::vector<analysis::StatePointResult>& points,
                        const std::vector<figures::FigureFormat>& formats, bool with_report) {
   const fs::path csv = dir / "sweep.csv";
-  // sweep.csv says that the sweep is finished: the earlier one goes first,
-  // the new one is written after the rest, and a forced exit (interrupt.hpp)
-  // removes it while the page is made from it.
-  fs::remove(csv);
+  // sweep.csv says that the sweep is finished: the earlier outputs go first
+  // (else the earlier page and atlas would stay beside the new files after a
+  // forced exit or a failed write), the new sweep.csv is written after the
+  // rest, and a forced exit (interrupt.hpp) removes it while the page is made
+  // from it.
+  removeSweepOutputs(dir);
   setForcedStopRemoval(csv.string());
   struct ClearRemoval {
     ~ClearRemoval() { clearForcedStopRemoval(); }

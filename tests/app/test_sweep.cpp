@@ -264,7 +264,15 @@ TEST(Sweep, StopWhileWritingTheOutputsLeavesNoneAndARerunWritesThem) {
   EXPECT_EQ(said.find("forced"), std::string::npos) << said;
   for (const char* name : kCombinedOutputs) EXPECT_FALSE(fs::exists(out / name)) << name;
 
-  // Not seen: the sweep waits on the pipe until its watchdog ends it.
+  // Not seen: the sweep waits on the pipe until its watchdog ends it. The
+  // outputs of a finished sweep are there before it starts: the earlier page
+  // and atlas must not stay beside the new figures.
+  fs::remove(thumbnail);
+  { std::ofstream(thumbnail, std::ios::binary) << png; }
+  ASSERT_EQ(run(std::string(PANFLOW_BINARY) + " sweep " + args).status, 0);
+  for (const char* name : kCombinedOutputs) ASSERT_TRUE(fs::exists(out / name)) << name;
+  fs::remove(thumbnail);
+  ASSERT_EQ(mkfifo(thumbnail.c_str(), 0600), 0);
   pid = spawnPanflow("sweep " + args, log);
   pipe_end = openPipeOnceRead(thumbnail);
   ASSERT_GE(pipe_end, 0) << slurp(log);
@@ -275,7 +283,8 @@ TEST(Sweep, StopWhileWritingTheOutputsLeavesNoneAndARerunWritesThem) {
   EXPECT_NE(said.find("panflow: interrupted (no loop saw the request in time; forced)"),
             std::string::npos)
       << said;
-  EXPECT_FALSE(fs::exists(out / "sweep.csv"));
+  for (const char* name : {"sweep.csv", "atlas.png", "index.html"})
+    EXPECT_FALSE(fs::exists(out / name)) << name << " of the earlier sweep is left";
   for (const auto& e : fs::recursive_directory_iterator(out))
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
 
