@@ -21,6 +21,20 @@ const CLI::Validator& positiveNumber() {
   return validator;
 }
 
+const CLI::Validator& finiteNumber() {
+  static const CLI::Validator validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == text.c_str() || *end != '\0')
+          return "'" + text + "' is not a number";
+        if (!std::isfinite(x)) return "'" + text + "' must be a finite number";
+        return "";
+      },
+      "NUMBER", "finite number");
+  return validator;
+}
+
 void addSceneArgs(CLI::App& command, SceneArgs& args) {
   command.add_option("SCENE", args.scene,
                      "scene file (TOML, see docs/scenes.md); omitted: the built-in default scene "

@@ -13,6 +13,8 @@ namespace panflow::app {
 // Durations, counts and other positive values: finite, > 0 and not subnormal
 // (CLI11's PositiveNumber lets NaN through, and a subnormal time is a typo).
 const CLI::Validator& positiveNumber();
+// Times and angles of any sign: finite (not NaN or inf).
+const CLI::Validator& finiteNumber();
 
 // SCENE, --set, --duration, --validate and --wall-limit of simulate and run.
 struct SceneArgs {

@@ -2,12 +2,14 @@
 #include "cli_options.hpp"
 #include "command.hpp"
 #include "figure_cmd.hpp"
+#include "panflow/core/error.hpp"
 
 namespace panflow::app {
 namespace {
 
 FigureOptions options;
 std::string kind;
+std::string old_snapshots;
 
 void addOptions(CLI::App& command) {
   command.add_option("SCENE", options.scene, "scene file (default: the built-in default scene)");
@@ -17,9 +19,21 @@ void addOptions(CLI::App& command) {
   command.add_option("--from", options.from,
                      "average saved snapshots (.pfs) instead of simulating");
   command
-      .add_option("--snapshots", options.snapshots,
-                  "frames averaged for velocity fields (default 400 = the paper's 0.4 s at 1 ms)")
+      .add_option("--window", options.window,
+                  "velocity kinds: drive time averaged [s], the frames in (end - SECONDS, end] "
+                  "(default 0.4: the paper's 400 snapshots 1 ms apart, docs/model.md M5); a "
+                  "warning if it reaches into the 2 s transient (M4) or the settle")
+      ->type_name("SECONDS")
       ->check(positiveNumber());
+  command
+      .add_option("--window-end", options.window_end,
+                  "velocity kinds: drive time [s] where the window ends (default: the last "
+                  "frame, of the run or of --from)")
+      ->type_name("DRIVE_TIME")
+      ->check(finiteNumber());
+  // Once a frame count; refused with what to use instead (it also read as
+  // run's --snapshots flag, which means something else).
+  command.add_option("--snapshots", old_snapshots)->group("");
   command.add_option("--azimuth", options.azimuth_deg,
                      "section azimuth in degrees (lab frame; default 0: the x-z plane)");
   command.add_flag("--follow-normal", options.follow_normal,
@@ -41,6 +55,11 @@ void addOptions(CLI::App& command) {
 }
 
 int run() {
+  if (!old_snapshots.empty())
+    throw InputError("--snapshots " + old_snapshots +
+                     ": figure no longer counts frames; give the drive time to average instead, "
+                     "--window SECONDS (the frames in the last SECONDS of drive; 400 snapshots 1 "
+                     "ms apart are --window 0.4) and optionally --window-end DRIVE_TIME");
   options.kind = parseFigureKind(kind);
   return makeFigure(options);
 }

@@ -28,6 +28,80 @@ namespace panflow::app {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// docs/model.md M4: nothing is averaged over the first 2 s of drive.
+constexpr double kTransientDriveTime = 2.0;
+// Frame times are sums of intervals: times this close [s] are the same.
+constexpr double kTimeTolerance = 1e-9;
+
+std::string timeText(double seconds) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", seconds);
+  return buf;
+}
+
+// The drive times a velocity figure averages: the frames in (start, end].
+struct WindowRequest {
+  double start, end;
+};
+
+std::string windowOptionsText(const FigureOptions& o) {
+  std::ostringstream s;
+  s << "--window " << (o.window > 0 ? o.window : kDefaultFigureWindow) << " s";
+  if (std::isfinite(o.window_end)) s << ", --window-end " << o.window_end << " s";
+  return s.str();
+}
+
+// last_drive_time: of the last frame there is (of the file or the run).
+WindowRequest windowRequest(const FigureOptions& o, double last_drive_time) {
+  const double length = o.window > 0 ? o.window : kDefaultFigureWindow;
+  double end = last_drive_time;
+  if (std::isfinite(o.window_end)) {
+    if (o.window_end > last_drive_time + kTimeTolerance)
+      throw InputError("--window-end " + timeText(o.window_end) +
+                       ": after the last frame (drive time " + timeText(last_drive_time) +
+                       " s); leave --window-end out to end the window there" +
+                       (o.from.empty() ? ", or simulate longer (--duration)" : ""));
+    end = o.window_end;
+  }
+  return {end - length, end};
+}
+
+InputError emptyWindow(const FigureOptions& o, const WindowRequest& w, double first_drive_time,
+                       double last_drive_time, double spacing) {
+  return InputError(windowOptionsText(o) + ": no frame has a drive time in (" + timeText(w.start) +
+                    ", " + timeText(w.end) + "] s (the frames are " + timeText(spacing) +
+                    " s apart, from drive time " + timeText(first_drive_time) + " to " +
+                    timeText(last_drive_time) +
+                    " s); give a longer --window or another "
+                    "--window-end");
+}
+
+// On stderr: the window averages the pan at rest or the flow before it is
+// steady, or asks for more frames than there are.
+void warnAboutWindow(const FigureOptions& o, const WindowRequest& w, double first_drive_time,
+                     double spacing, double from, double to, long frames) {
+  std::vector<std::string> reasons;
+  if (w.start < first_drive_time - spacing + kTimeTolerance)
+    reasons.push_back("starts before the first frame (drive time " + timeText(first_drive_time) +
+                      " s)");
+  if (from < -kTimeTolerance)
+    reasons.push_back("reaches into the settle (drive time < 0: the pan at rest)");
+  else if (from < kTransientDriveTime - kTimeTolerance)
+    reasons.push_back(
+        "reaches into the first 2 s of drive, the transient that docs/model.md M4 "
+        "leaves out of every average");
+  if (reasons.empty()) return;
+  std::string text;
+  for (std::size_t i = 0; i < reasons.size(); ++i)
+    text += (i == 0 ? "" : i + 1 == reasons.size() ? " and " : ", ") + reasons[i];
+  std::fprintf(stderr,
+               "panflow figure: warning: the window (drive time %s to %s s, %s; %s) %s; "
+               "a run of at least 2 s plus the window (--duration) averages the steady flow "
+               "only\n",
+               timeText(from).c_str(), timeText(to).c_str(),
+               counted(static_cast<std::size_t>(frames), "frame").c_str(),
+               windowOptionsText(o).c_str(), text.c_str());
+}
 
 std::string stateText(const sim::SimConfig& c) {
   std::ostringstream s;
@@ -36,7 +110,7 @@ std::string stateText(const sim::SimConfig& c) {
   return s.str();
 }
 
-// What a figure averages: velocity fields of the last frames, or the
+// What a figure averages: velocity fields of the window's frames, or the
 // contact-zone pressure of every bottom hit after the transient.
 class FieldCollector {
  public:
@@ -56,6 +130,8 @@ class FieldCollector {
     }
   }
   void add(const sim::Frame& f) {
+    if (added_ == 0) first_drive_time_ = f.drive_time;
+    ++added_;
     if (bottom_) bottom_->add(f);
     if (slab_) slab_->add(f);
     if (pressure_) pressure_->add(f);
@@ -65,6 +141,11 @@ class FieldCollector {
     auto opts = analysis::PressureOptions::forGeometry(geometry_, config_.pan);
     opts.revolutions = options_.revolutions;  // 0: as many as the run gives
     pressure_.emplace(kin_, opts, start_time);
+  }
+  // The frames averaged, as the subtitles and the CSV say it.
+  std::string windowText() const {
+    return "drive time " + timeText(first_drive_time_) + "\u2013" + timeText(last_.drive_time) +
+           " s (" + counted(static_cast<std::size_t>(frames()), "snapshot") + ")";
   }
   long frames() const {
     return bottom_     ? bottom_->frames()
@@ -85,8 +166,7 @@ class FieldCollector {
     if (bottom_) {
       const auto field = bottom_->field();
       info.title = state + " \u2014 velocity of the bottom layer";
-      info.subtitle = "mean lab velocity over " + std::to_string(bottom_->frames()) +
-                      " snapshots, seen from above" + source_note;
+      info.subtitle = "mean lab velocity over " + windowText() + ", seen from above" + source_note;
       // model.md M1: the pan orbits counter-clockwise seen from above (f > 0).
       info.rotation_sense = config_.pan.frequency > 0 ? 1 : 0;
       canvas = figures::velocityFigure(field, info);
@@ -94,8 +174,8 @@ class FieldCollector {
     } else if (slab_ && options_.kind == FigureKind::VelocitySection) {
       const auto field = slab_->field();
       info.title = state + " \u2014 velocity in the vertical section";
-      info.subtitle = sectionText() + ", " + std::to_string(slab_->frames()) +
-                      " snapshots; arrows show direction only" + source_note;
+      info.subtitle =
+          sectionText() + ", " + windowText() + "; arrows show direction only" + source_note;
       info.arrows.length = figures::ArrowLength::Fixed;
       canvas = figures::velocityFigure(field, info);
       table = analysis::toTable(field);
@@ -123,7 +203,12 @@ class FieldCollector {
     const fs::path dir(out);
     const std::string& name = figureKindName(options_.kind);
     writeFigure(*canvas, dir / name, figureFormats(options_.formats));
-    io::CsvWriter csv((dir / (name + ".csv")).string(), table.columns);
+    std::vector<std::string> notes;
+    if (!pressure_)
+      notes.push_back("window: drive_time_start=" + io::formatCsvNumber(first_drive_time_) +
+                      " s, drive_time_end=" + io::formatCsvNumber(last_.drive_time) +
+                      " s, frames=" + std::to_string(frames()));
+    io::CsvWriter csv((dir / (name + ".csv")).string(), table.columns, "", notes);
     for (const auto& row : table.rows) csv.row(row);
     csv.commit();
   }
@@ -148,8 +233,8 @@ class FieldCollector {
     const double sigma = config_.material.sigma;
     figures::AxesLayoutOptions lo;
     lo.title = state + " \u2014 cross-section slice";
-    lo.subtitle = sectionText() + "; particles of the last snapshot, mean velocity of " +
-                  std::to_string(slab_->frames()) + source_note;
+    lo.subtitle = sectionText() + "; particles of the last snapshot, mean velocity over " +
+                  windowText() + source_note;
     lo.x_label = "s / \u03c3";
     lo.y_label = "z / \u03c3";
     const auto& g = field.grid;
@@ -199,16 +284,26 @@ class FieldCollector {
   std::optional<analysis::SlabVelocityField> slab_;
   std::optional<analysis::PressureAccumulator> pressure_;
   sim::Frame last_;
+  long added_ = 0;
+  double first_drive_time_ = 0;
 };
 
-// Frames of a run for the figure: velocity kinds take the last N snapshot
-// times; pressure sees every frame after the transient (bottom hits come with
-// whichever frame is next).
+// Frames of a run for the figure: velocity kinds take `count` snapshot times
+// from `first`; pressure sees every frame after the transient (bottom hits
+// come with whichever frame is next).
 class FigureSink final : public FrameSink {
  public:
-  FigureSink(FieldCollector& c, bool pressure, double first, double dt, double pressure_start)
-      : c_(c), pressure_(pressure), first_(first), dt_(dt), pressure_start_(pressure_start) {}
-  double nextTime() const override { return pressure_ ? kInf : first_ + k_ * dt_; }
+  FigureSink(FieldCollector& c, bool pressure, double first, double dt, long count,
+             double pressure_start)
+      : c_(c),
+        pressure_(pressure),
+        first_(first),
+        dt_(dt),
+        count_(count),
+        pressure_start_(pressure_start) {}
+  double nextTime() const override {
+    return pressure_ || k_ >= count_ ? kInf : first_ + double(k_) * dt_;
+  }
   bool everyFrame() const override { return pressure_; }
   void consume(const sim::Frame& f) override {
     if (pressure_) {
@@ -223,7 +318,9 @@ class FigureSink final : public FrameSink {
  private:
   FieldCollector& c_;
   bool pressure_;
-  double first_, dt_, pressure_start_;
+  double first_, dt_;
+  long count_;
+  double pressure_start_;
   long k_ = 0;
   bool started_ = false;
 };
@@ -256,6 +353,10 @@ int makeFigure(const FigureOptions& o) {
   const std::vector<figures::FigureFormat> formats = figureFormats(o.formats);
   std::vector<std::string> sets = o.sets;
   if (o.duration > 0) sets.push_back(io::setting("run.duration", o.duration));
+  if (o.kind == FigureKind::Pressure && (o.window > 0 || std::isfinite(o.window_end)))
+    throw InputError(
+        "--window and --window-end are for the velocity figures: pressure averages every bottom "
+        "hit after the 2 s transient (docs/model.md M4), over --revolutions R if given");
 
   if (!o.from.empty()) {
     if (o.kind == FigureKind::Pressure)
@@ -275,11 +376,20 @@ int makeFigure(const FigureOptions& o) {
     const sim::Frame first = reader.read(0);
     config.pan.drive_start = first.time - first.drive_time;
     FieldCollector collector(o, config);
-    const long n = static_cast<long>(reader.frameCount());
-    const long from = std::max(0L, n - o.snapshots);
-    for (long i = from; i < n; ++i) {
+    const std::size_t n = reader.frameCount();
+    const double first_drive_time = reader.driveTime(0), last_drive_time = reader.driveTime(n - 1);
+    const double spacing = n > 1 ? (last_drive_time - first_drive_time) / double(n - 1) : 0;
+    const WindowRequest window = windowRequest(o, last_drive_time);
+    std::size_t past = n;  // the window's frames: [begin, past)
+    while (past > 0 && reader.driveTime(past - 1) > window.end + kTimeTolerance) --past;
+    std::size_t begin = past;
+    while (begin > 0 && reader.driveTime(begin - 1) > window.start + kTimeTolerance) --begin;
+    if (begin == past) throw emptyWindow(o, window, first_drive_time, last_drive_time, spacing);
+    warnAboutWindow(o, window, first_drive_time, spacing, reader.driveTime(begin),
+                    reader.driveTime(past - 1), long(past - begin));
+    for (std::size_t i = begin; i < past; ++i) {
       if (stopRequested()) return 130;
-      const sim::Frame frame = reader.read(static_cast<std::size_t>(i));
+      const sim::Frame frame = reader.read(i);
       checkFrameFitsScene(frame, scene, "snapshot file " + o.from + ", frame " + std::to_string(i));
       collector.add(frame);
     }
@@ -289,20 +399,22 @@ int makeFigure(const FigureOptions& o) {
       outputs.push_back(kind_name + "." + figures::formatExtension(f));
     io::claimOutputFolder(out.empty() ? "." : out.string(), outputs);
     collector.write(out.string(), " (from " + fs::path(o.from).filename().string() + ")");
-    std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s (%s)\n", kind_name.c_str(),
-                 formatList(formats).c_str(), kind_name.c_str(), out.string().c_str(),
-                 counted(static_cast<std::size_t>(collector.frames()), "frame").c_str());
+    std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s, averaged over %s\n",
+                 kind_name.c_str(), formatList(formats).c_str(), kind_name.c_str(),
+                 out.string().c_str(), collector.windowText().c_str());
     return 0;
   }
 
   if (o.kind == FigureKind::Pressure)
     sets.push_back(io::setting("engine.record_bottom_hits", true));
+
   if (o.kind == FigureKind::Pressure && o.revolutions > 0) {
     // The 2 s transient (M4), then the requested whole revolutions.
     const io::Scene probe = io::loadSceneOrDefault(o.scene, sets);
     if (!(probe.sim.pan.frequency > 0))
       throw InputError("--revolutions needs a moving pan (drive.frequency > 0)");
-    sets.push_back(io::setting("run.duration", 2.0 + o.revolutions / probe.sim.pan.frequency));
+    sets.push_back(
+        io::setting("run.duration", kTransientDriveTime + o.revolutions / probe.sim.pan.frequency));
   }
   sets.push_back(io::setting("output.snapshots", false));
   const io::Scene scene = io::loadSceneOrDefault(o.scene, sets);
@@ -311,21 +423,38 @@ int makeFigure(const FigureOptions& o) {
   RunPlan plan = planRun(scene, o.out_dir);
   const sim::SimConfig& config = plan.config;
   FieldCollector collector(o, config);
+  // The window's frames on the snapshot grid t0 + k dt (the run's frames).
   const double dt = scene.run.snapshot_interval;
-  const double first = std::max(plan.t0, plan.t_end - (o.snapshots - 1) * dt);
+  const double drive_start = config.pan.drive_start;
+  const long k_end = static_cast<long>(std::floor((plan.t_end - plan.t0 + kTimeTolerance) / dt));
+  const WindowRequest window = windowRequest(o, plan.t0 + double(k_end) * dt - drive_start);
+  const auto driveTimeOf = [&](long k) { return plan.t0 + double(k) * dt - drive_start; };
+  const long k_last = std::min(
+      k_end, static_cast<long>(std::floor((window.end - driveTimeOf(0) + kTimeTolerance) / dt)));
+  const long k_first = std::max(
+      0L, static_cast<long>(std::floor((window.start - driveTimeOf(0) + kTimeTolerance) / dt)) + 1);
+  if (o.kind != FigureKind::Pressure) {
+    if (k_last < k_first) throw emptyWindow(o, window, driveTimeOf(0), driveTimeOf(k_end), dt);
+    warnAboutWindow(o, window, driveTimeOf(0), dt, driveTimeOf(k_first), driveTimeOf(k_last),
+                    k_last - k_first + 1);
+  }
   // M4 protocol: pressure after the 2 s transient (half a shorter run).
   const double pressure_start =
       config.pan.drive_start +
-      (o.revolutions > 0 ? 2.0 : std::min(2.0, 0.5 * (plan.t_end - config.pan.drive_start)));
+      (o.revolutions > 0 ? kTransientDriveTime
+                         : std::min(kTransientDriveTime, 0.5 * (plan.t_end - drive_start)));
   FrameSinks figure_sink;
   figure_sink.push_back(std::make_unique<FigureSink>(collector, o.kind == FigureKind::Pressure,
-                                                     first, dt, pressure_start));
+                                                     plan.t0 + double(k_first) * dt, dt,
+                                                     k_last - k_first + 1, pressure_start));
   const int status = runPlanned(plan, std::move(figure_sink), options).exit_code;
   if (status != 0) return status;
   const std::string out_dir = plan.out_dir.string();
   collector.write(out_dir, "");
-  std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s\n", kind_name.c_str(),
-               formatList(formats).c_str(), kind_name.c_str(), out_dir.c_str());
+  const std::string averaged =
+      o.kind == FigureKind::Pressure ? "" : ", averaged over " + collector.windowText();
+  std::fprintf(stderr, "panflow figure: %s (%s) and %s.csv in %s%s\n", kind_name.c_str(),
+               formatList(formats).c_str(), kind_name.c_str(), out_dir.c_str(), averaged.c_str());
   return 0;
 }
 

@@ -127,9 +127,11 @@ std::string columnUnit(const std::string& column) {
   return "?";  // not a column of panflow's own files
 }
 
-std::string csvPreamble(const std::vector<std::string>& columns, const std::string& provenance) {
+std::string csvPreamble(const std::vector<std::string>& columns, const std::string& provenance,
+                        const std::vector<std::string>& notes) {
   std::string s;
   if (!provenance.empty()) s += "# " + provenance + "\n";
+  for (const std::string& note : notes) s += "# " + note + "\n";
   s += "# units:";
   for (std::size_t i = 0; i < columns.size(); ++i) {
     s += i > 0 ? ", " : " ";
@@ -147,10 +149,11 @@ std::string formatCsvNumber(double v) {
 }
 
 CsvWriter::CsvWriter(const std::string& path, std::vector<std::string> columns,
-                     const std::string& provenance)
+                     const std::string& provenance, const std::vector<std::string>& notes)
     : file_(path), columns_(std::move(columns)) {
   if (columns_.empty()) throw Error("CSV " + path + ": no columns");
-  std::string head = csvPreamble(columns_, provenance.empty() ? provenanceLine() : provenance);
+  std::string head =
+      csvPreamble(columns_, provenance.empty() ? provenanceLine() : provenance, notes);
   for (std::size_t i = 0; i < columns_.size(); ++i) {
     const std::string& c = columns_[i];
     if (c.empty() || c.find_first_of(",\"\r\n") != std::string::npos)

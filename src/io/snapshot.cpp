@@ -363,6 +363,7 @@ std::uint64_t SnapshotReader::checkEndRecord(std::uint64_t size) {
 
 void SnapshotReader::scanFrameTimes() {
   double previous = 0;
+  drive_times_.reserve(frames_);
   for (std::size_t i = 0; i < frames_; ++i) {
     seekFrame(i);
     unsigned char b[24];
@@ -378,6 +379,7 @@ void SnapshotReader::scanFrameTimes() {
       bad(path_, at + "time " + num(time) + " s is not after frame " + std::to_string(i - 1) +
                      " (" + num(previous) + " s): frames out of order or damaged");
     previous = time;
+    drive_times_.push_back(drive_time);
   }
 }
 

@@ -255,6 +255,46 @@ TEST(Cli, PressureFigureStatesItsMaximumOnce) {
   fs::remove_all(out);
 }
 
+// The "# window:" line of a figure's CSV: the drive times of the first and
+// last frame averaged and their count.
+struct FigureWindow {
+  double start = NAN, end = NAN;
+  long frames = -1;
+};
+FigureWindow figureWindow(const fs::path& csv) {
+  const std::string text = slurp(csv);
+  const std::size_t at = text.find("\n# window: ");
+  FigureWindow w;
+  if (at == std::string::npos) return w;
+  std::sscanf(text.c_str() + at,
+              "\n# window: drive_time_start=%lf s, drive_time_end=%lf s, frames=%ld", &w.start,
+              &w.end, &w.frames);
+  return w;
+}
+
+TEST(Cli, FigureAveragesTheLastWindowOfItsOwnRun) {
+  const fs::path out = freshDir("figure_run");
+  // Frames 1 ms apart up to drive time 0.02 s: the last 0.01 s are 10, from 0.011 s.
+  const Result r =
+      run("figure -q --kind velocity-section --set physics.particles=300 --set "
+          "'physics.pan_radius=\"6 sigma\"' --set run.settle_time=0.01 --duration 0.02 --window "
+          "0.01 --out " +
+          out.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const FigureWindow window = figureWindow(out / "velocity-section.csv");
+  EXPECT_NEAR(window.start, 0.011, 1e-12);
+  EXPECT_NEAR(window.end, 0.02, 1e-12);
+  EXPECT_EQ(window.frames, 10);
+  EXPECT_NE(r.output.find("transient"), std::string::npos) << r.output;
+  // Pressure averages bottom hits after the transient, not a window: refused.
+  const Result pressure = run("figure -q --kind pressure --window 1 --out " + out.string());
+  EXPECT_EQ(pressure.status, 1);
+  EXPECT_NE(pressure.output.find("--window and --window-end are for the velocity figures"),
+            std::string::npos)
+      << pressure.output;
+  fs::remove_all(out);
+}
+
 TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
   const fs::path out = freshDir("figure");
   ASSERT_EQ(
@@ -264,10 +304,24 @@ TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
           .status,
       0);
   const std::string snaps = (out / "snapshots.pfs").string();
-  const Result r = run("figure --kind velocity-bottom --from " + snaps + " --snapshots 30");
+  // Frames 1 ms apart from drive time -0.01 to 0.05 s: the last 0.03 s are 30.
+  const Result r = run("figure --kind velocity-bottom --from " + snaps + " --window 0.03");
   ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("averaged over drive time 0.021\u20130.05 s (30 snapshots)"),
+            std::string::npos)
+      << r.output;
+  // All of it is in the M4 transient: a warning says so.
+  EXPECT_NE(r.output.find("warning: the window (drive time 0.021 to 0.05 s, 30 frames"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("transient"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("settle"), std::string::npos) << r.output;
   const panflow::Image png = panflow::io::readPng((out / "velocity-bottom.png").string());
   EXPECT_GT(png.width, 400);
+  const FigureWindow window = figureWindow(out / "velocity-bottom.csv");
+  EXPECT_NEAR(window.start, 0.021, 1e-12);
+  EXPECT_NEAR(window.end, 0.05, 1e-12);
+  EXPECT_EQ(window.frames, 30);
   const auto csv = panflow::io::readCsv((out / "velocity-bottom.csv").string());
   ASSERT_EQ(csv.columns.size(), 5u);
   EXPECT_EQ(csv.columns[4], "count");
@@ -282,7 +336,7 @@ TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
   EXPECT_EQ(p.status, 1);
   EXPECT_NE(p.output.find("bottom collisions"), std::string::npos) << p.output;
   // Vector formats beside the PNG from the same drawing.
-  const Result v = run("figure --kind slice --from " + snaps + " --snapshots 30 --format svg,pdf");
+  const Result v = run("figure --kind slice --from " + snaps + " --window 0.03 --format svg,pdf");
   ASSERT_EQ(v.status, 0) << v.output;
   EXPECT_FALSE(fs::exists(out / "slice.png"));
   EXPECT_EQ(slurp(out / "slice.svg").rfind("<?xml", 0), 0u);
@@ -290,7 +344,7 @@ TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
   EXPECT_TRUE(fs::exists(out / "slice.csv"));
   // The slice's arrows are coloured by speed: its colour bar (viridis from
   // end to end) sits right of the plot.
-  ASSERT_EQ(run("figure --kind slice --from " + snaps + " --snapshots 30").status, 0);
+  ASSERT_EQ(run("figure --kind slice --from " + snaps + " --window 0.03").status, 0);
   const panflow::Image slice = panflow::io::readPng((out / "slice.png").string());
   bool low = false, high = false;
   for (int y = 0; y < slice.height; ++y)
@@ -300,6 +354,29 @@ TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
       high = high || (std::abs(c.r - 253) < 8 && std::abs(c.g - 231) < 8 && std::abs(c.b - 37) < 8);
     }
   EXPECT_TRUE(low && high) << "no colour bar right of the slice";
+  // The default window (0.4 s) is longer than the file: it starts at its
+  // first frame, in the settle, and says so.
+  const Result whole = run("figure --kind velocity-bottom --from " + snaps);
+  ASSERT_EQ(whole.status, 0) << whole.output;
+  EXPECT_NE(whole.output.find("drive time -0.01 to 0.05 s, 61 frames; --window 0.4 s) starts "
+                              "before the first frame"),
+            std::string::npos)
+      << whole.output;
+  EXPECT_NE(whole.output.find("reaches into the settle"), std::string::npos) << whole.output;
+  // A window between two frames, or ending after the last: exit 1 saying why.
+  const Result empty =
+      run("figure --kind velocity-bottom --from " + snaps + " --window 0.0004 --window-end 0.0305");
+  EXPECT_EQ(empty.status, 1);
+  EXPECT_NE(empty.output.find("no frame has a drive time in (0.0301, 0.0305] s"), std::string::npos)
+      << empty.output;
+  const Result late = run("figure --kind velocity-bottom --from " + snaps + " --window-end 0.06");
+  EXPECT_EQ(late.status, 1);
+  EXPECT_NE(late.output.find("after the last frame (drive time 0.05 s)"), std::string::npos)
+      << late.output;
+  // The old frame count: exit 1 naming what to give instead.
+  const Result count = run("figure --kind velocity-bottom --from " + snaps + " --snapshots 30");
+  EXPECT_EQ(count.status, 1);
+  EXPECT_NE(count.output.find("--window SECONDS"), std::string::npos) << count.output;
   // An unknown format: exit 1 naming the option and the valid ones, before any work.
   const Result bad = run("figure --kind slice --from " + snaps + " --format eps");
   EXPECT_EQ(bad.status, 1);

@@ -17,7 +17,7 @@ from panflow import replot  # noqa: E402
 def figures(pfs, tmp_path_factory):
     out = tmp_path_factory.mktemp("figures")
     for kind in ("velocity-bottom", "velocity-section"):
-        panflow("figure", "--kind", kind, "--from", pfs, "--snapshots", "40", "--out", out, "-q")
+        panflow("figure", "--kind", kind, "--from", pfs, "--window", "0.04", "--out", out, "-q")
     return out
 
 

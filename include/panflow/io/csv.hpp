@@ -23,17 +23,20 @@ std::string columnUnit(const std::string& column);
 // The comment lines every CSV panflow writes starts with (pandas skips them
 // with comment="#"; readCsv and the Python reader skip them too):
 //   # <provenance>                          (io/provenance.hpp, if not empty)
+//   # <note>                                (each of `notes`: what the table covers)
 //   # units: time=s, omega_t=rad/s, events_pair=, ...
-std::string csvPreamble(const std::vector<std::string>& columns, const std::string& provenance);
+std::string csvPreamble(const std::vector<std::string>& columns, const std::string& provenance,
+                        const std::vector<std::string>& notes = {});
 
 class CsvWriter {
  public:
   // Throws panflow::Error if there are no columns or a name is empty or
   // contains a comma, quote or line break (names are written unquoted).
   // `provenance` "" = provenanceLine()
-  // (version and command line, no scene hash).
+  // (version and command line, no scene hash); `notes`: comment lines
+  // between it and the units (csvPreamble).
   CsvWriter(const std::string& path, std::vector<std::string> columns,
-            const std::string& provenance = "");
+            const std::string& provenance = "", const std::vector<std::string>& notes = {});
 
   // One row; throws panflow::Error if the value count differs from the
   // column count.

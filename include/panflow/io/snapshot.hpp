@@ -105,6 +105,8 @@ class SnapshotReader {
   // (versions 2 and 3) and that every value is finite.
   sim::Frame read(std::size_t index);
   std::uint64_t totalEvents(std::size_t index);
+  // Frame `index`'s drive time, known from opening the file (no read).
+  double driveTime(std::size_t index) const { return drive_times_.at(index); }
 
   const std::string& path() const { return path_; }
 
@@ -123,6 +125,7 @@ class SnapshotReader {
   std::size_t frames_ = 0;
   std::uint64_t end_record_frames_ = 0;
   std::vector<unsigned char> buf_;
+  std::vector<double> drive_times_;  // of every frame, from scanFrameTimes
 };
 
 }  // namespace panflow::io
