@@ -61,7 +61,7 @@ std::string pointText(const PointJob& job, const StatePointResult& r) {
   std::snprintf(buf, sizeof buf, "f = %g Hz, alpha = %g deg", r.frequency, r.alpha_deg);
   std::string s = (job.label.empty() ? "" : job.label + " at ") + buf;
   if (r.status != RunStatus::Completed) return s + ": FAILED " + r.failure;
-  if (!r.regime) return s + ": not classified";
+  if (!r.regime) return s + ": " + (r.reason.empty() ? "not classified" : r.reason);
   return s + ": " + std::string(nameOf(r.regime)) + " (tangential " +
          std::string(nameOf(r.tangential)) + ", radial " + std::string(nameOf(r.radial)) + ")";
 }

@@ -71,6 +71,11 @@ int sweep(const SweepOptions& o) {
     const auto failed = static_cast<std::size_t>(std::count_if(
         results.begin(), results.end(),
         [](const StatePointResult& r) { return r.status != analysis::RunStatus::Completed; }));
+    // Completed but too short to classify: neither failed nor a regime.
+    const auto not_classified = static_cast<std::size_t>(
+        std::count_if(results.begin(), results.end(), [](const StatePointResult& r) {
+          return r.status == analysis::RunStatus::Completed && !r.regime;
+        }));
     if (!outcome.completed || results.size() != jobs.size()) {
       // Combined outputs only for a whole grid: a partial CSV would look complete.
       removeSweepOutputs(out);
@@ -91,8 +96,13 @@ int sweep(const SweepOptions& o) {
                    counted(results.size(), "point").c_str());
       code = 130;
     } else {
-      std::fprintf(stderr, "sweep: %s (%zu failed); outputs in %s\n",
-                   counted(results.size(), "point").c_str(), failed, out.string().c_str());
+      const std::string short_runs =
+          not_classified ? ", " + std::to_string(not_classified) +
+                               " not classified: too short after the transient (run longer)"
+                         : "";
+      std::fprintf(stderr, "sweep: %s (%zu failed%s); outputs in %s\n",
+                   counted(results.size(), "point").c_str(), failed, short_runs.c_str(),
+                   out.string().c_str());
       code = failed ? 2 : 0;
     }
   }

@@ -21,7 +21,8 @@ using analysis::StatePointResult;
 
 RegimeClass regimeClass(const StatePointResult& p) {
   using analysis::Regime;
-  if (p.status != analysis::RunStatus::Completed || !p.regime) return RegimeClass::Failed;
+  if (p.status != analysis::RunStatus::Completed) return RegimeClass::Failed;
+  if (!p.regime) return RegimeClass::NotClassified;
   switch (*p.regime) {
     case Regime::Heap:
       return RegimeClass::Heap;
@@ -56,6 +57,7 @@ constexpr RegimeLook kRegimeLooks[] = {
     {{200, 232, 196, 255}, {46, 132, 62, 255}, "G", "gas"},
     {{184, 230, 228, 255}, {16, 120, 128, 255}, "2R", "two counter-rotating rolls"},
     {{246, 238, 160, 255}, {150, 128, 20, 255}, "?", "borderline (tests undecided)"},
+    {{246, 246, 246, 255}, {92, 112, 140, 255}, "n/c", "not classified (run too short)"},
     {{222, 222, 222, 255}, {110, 110, 110, 255}, "fail", "failed"},
 };
 
@@ -91,10 +93,16 @@ constexpr RegimeClass kAllClasses[] = {RegimeClass::Heap,
                                        RegimeClass::Gas,
                                        RegimeClass::TwoRoll,
                                        RegimeClass::Borderline,
+                                       RegimeClass::NotClassified,
                                        RegimeClass::Failed};
 
 bool completed(const StatePointResult& p) {
   return p.status == analysis::RunStatus::Completed;
+}
+
+// Completed and classified: its tangential direction is known.
+bool classified(const StatePointResult& p) {
+  return completed(p) && p.regime.has_value();
 }
 
 // The classes of the points, in enum order.
@@ -158,7 +166,7 @@ std::vector<double> gridEdges(const std::vector<double>& v, double single_half_w
 }
 
 bool isBorderline(const StatePointResult& p) {
-  return p.status == analysis::RunStatus::Completed && std::abs(p.confidence) < 2;
+  return p.status == analysis::RunStatus::Completed && p.regime && std::abs(p.confidence) < 2;
 }
 
 // ---------------------------------------------------------------- shared pieces
@@ -405,6 +413,16 @@ constexpr double kZeroLinePx = 3.6;
 const char* const kBorderlineLegend = "borderline call (|confidence| < 2)";
 const Rgba kHatch{40, 40, 40, 110};
 
+// A grid of dots over r in the not-classified ink: no call was made (told
+// apart from a failure's X and from an empty node's white).
+void drawNotClassifiedDots(Canvas& canvas, const Rect& r) {
+  ClipTo clip(canvas, r);
+  const Rgba ink = regimeInk(RegimeClass::NotClassified);
+  for (int y = r.y + 4; y < r.bottom(); y += 8)
+    for (int x = r.x + 4 + (((y - r.y) / 8) % 2) * 4; x < r.right(); x += 8)
+      fillDisc(canvas, x, y, 1.3, ink);
+}
+
 // Diagonal hatching over r: the cell's class is a borderline call.
 void drawHatch(Canvas& canvas, const Rect& r) {
   ClipTo clip(canvas, r);
@@ -503,7 +521,7 @@ PhaseLegend phaseLegend(const std::vector<StatePointResult>& points,
   l.classes = classesPresent(points);
   std::set<Tangential> markers;
   for (const StatePointResult& p : points)
-    if (completed(p)) markers.insert(tangentialOf(p));
+    if (classified(p)) markers.insert(tangentialOf(p));
   for (Tangential t : {Tangential::With, Tangential::Against, Tangential::None})
     if (markers.count(t)) l.markers.push_back(t);
   l.zero_line = !zero_line.empty();
@@ -591,6 +609,8 @@ Canvas phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigu
           const double cx = r.x + 0.5 * (r.w - 1), cy = r.y + 0.5 * (r.h - 1);
           const double hx = 0.3 * r.w, hy = 0.3 * r.h;
           drawX(canvas, cx - hx, cy - hy, cx + hx, cy + hy, kFailedX, 1.6);
+        } else if (c == RegimeClass::NotClassified) {
+          drawNotClassifiedDots(canvas, r);
         } else if (isBorderline(points[k])) {
           drawHatch(canvas, r);
         }
@@ -600,9 +620,10 @@ Canvas phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigu
                kZeroLinePx, kZeroLine);
   }
   drawPlotAxes(canvas, ax);
-  // Markers whole, also on the grid's edge (the axes end at the outer points).
+  // Markers whole, also on the grid's edge (the axes end at the outer
+  // points); none where no direction was called.
   for (const StatePointResult& p : points)
-    if (completed(p))
+    if (classified(p))
       drawTangentialMarker(canvas, ax.pixelX(p.alpha_deg), ax.pixelY(p.frequency), tangentialOf(p),
                            st.background);
 
@@ -614,6 +635,7 @@ Canvas phaseDiagram(const std::vector<StatePointResult>& points, const SweepFigu
     strokeRect(canvas, sw, 1, regimeInk(c));
     if (c == RegimeClass::Failed)
       drawX(canvas, sw.x + 5, sw.y + 3, sw.right() - 6, sw.bottom() - 4, kFailedX, 1.4);
+    if (c == RegimeClass::NotClassified) drawNotClassifiedDots(canvas, sw);
     lc.text(canvas, regimeLegendName(c));
   }
   if (legend.borderline) {

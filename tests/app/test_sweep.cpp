@@ -92,6 +92,9 @@ TEST(Sweep, MessagesCountOnePointInTheSingular) {
   EXPECT_NE(r.output.find("sweep: 1 point (1 f x 1 alpha) in "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("to run on 1 worker process\n"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("sweep: 1 point (0 failed"), std::string::npos) << r.output;
+  // 0.3 s of drive: too short to classify, which the lines say (not "failed").
+  EXPECT_NE(r.output.find("alpha = 144 deg: not classified: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("(0 failed, 1 not classified: too short"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("1 points"), std::string::npos) << r.output;
   fs::remove_all(out);
 }

@@ -219,6 +219,69 @@ TEST(PhaseDiagram, AxesEndAtTheGridAndBorderlineCallsAreHatched) {
   EXPECT_FALSE(isBorderline(failed(10, 0)));
 }
 
+// A completed point too short to classify is not a failure: its own class,
+// fill, dots instead of the failure's X, no direction marker, and a legend
+// entry of its own.
+TEST(PhaseDiagram, NotClassifiedPointsLookUnlikeFailedOnes) {
+  StatePointResult too_short = point(40, 0);
+  too_short.regime.reset(), too_short.tangential.reset(), too_short.radial.reset();
+  too_short.confidence = 0, too_short.omega_t = 0.4;
+  EXPECT_EQ(regimeClass(too_short), RegimeClass::NotClassified);
+  EXPECT_EQ(regimeClass(failed(40, 0)), RegimeClass::Failed);
+  EXPECT_FALSE(isBorderline(too_short));
+  EXPECT_NE(regimeFill(RegimeClass::NotClassified), regimeFill(RegimeClass::Failed));
+  EXPECT_NE(regimeInk(RegimeClass::NotClassified), regimeInk(RegimeClass::Failed));
+  EXPECT_STRNE(regimeShortLabel(RegimeClass::NotClassified), regimeShortLabel(RegimeClass::Failed));
+  EXPECT_STRNE(regimeLegendName(RegimeClass::NotClassified), regimeLegendName(RegimeClass::Failed));
+
+  // Every omega_t positive: no omega_t = 0 line crosses the cells.
+  const std::vector<StatePointResult> pts = {point(10, 0, "heap", "none", 0.5, "with"),
+                                             failed(10, 144), too_short,
+                                             point(40, 144, "heap", "none", 0.5, "with")};
+  SweepFigureInfo info;
+  info.width = 900;
+  const SweepFigureLayout l = phaseDiagramLayout(pts, info);
+  const Image image = phaseDiagram(pts, info).image();
+  maybeWrite("sweep_phase_not_classified.png", image);
+  const PlotAxes& a = l.panels[0];
+  // Dark neutral pixels (the failure's X, a marker) and slate ones (the dots).
+  auto neutralDark = [](Rgba c) { return c.r < 200 && std::abs(c.b - c.r) < 6; };
+  auto slate = [](Rgba c) { return c.b - c.r > 14; };
+  auto count = [&](const Rect& r, auto&& pred) {
+    int n = 0;
+    for (int y = r.y + 3; y < r.bottom() - 3; ++y)
+      for (int x = r.x + 3; x < r.right() - 3; ++x) n += pred(image.at(x, y)) ? 1 : 0;
+    return n;
+  };
+  auto cell = [&](int point) {
+    for (const PhaseCell& c : phaseDiagramCells(pts, info))
+      if (c.point == point) return c.pixels;
+    return Rect{};
+  };
+  const Rect failed_cell = cell(1), short_cell = cell(2);
+  ASSERT_GT(short_cell.w, 20);
+  EXPECT_GT(count(failed_cell, neutralDark), 50);  // the X
+  EXPECT_EQ(count(failed_cell, slate), 0);
+  EXPECT_EQ(count(short_cell, neutralDark), 0);  // no X, no marker
+  EXPECT_GT(count(short_cell, slate), 50);       // the dots
+  int fill = 0;
+  for (int y = short_cell.y + 3; y < short_cell.bottom() - 3; ++y)
+    for (int x = short_cell.x + 3; x < short_cell.right() - 3; ++x)
+      fill += image.at(x, y) == regimeFill(RegimeClass::NotClassified) ? 1 : 0;
+  EXPECT_GT(fill, short_cell.w * short_cell.h / 2);
+
+  // The legend right of the plot has the dotted swatch only when such a point is there.
+  const Rect legend{a.plot.right() + 1, 0, image.width - a.plot.right() - 1, image.height};
+  EXPECT_GT(count(legend, slate), 5);
+  std::vector<StatePointResult> classified = pts;
+  classified[2] = point(40, 0, "heap", "none", 0.5, "with");
+  const Image plain = phaseDiagram(classified, info).image();
+  int plain_slate = 0;
+  for (int y = 0; y < plain.height; ++y)
+    for (int x = a.plot.right() + 1; x < plain.width; ++x) plain_slate += slate(plain.at(x, y));
+  EXPECT_EQ(plain_slate, 0);
+}
+
 TEST(SweepGrid, CellEdgesHalfWayWithNonUniformSpacing) {
   EXPECT_EQ(cellEdges({0, 10, 40}, 0, 360), (std::vector<double>{-5, 5, 25, 55}));
   EXPECT_EQ(cellEdges({144}, 0, 360), (std::vector<double>{0, 360}));

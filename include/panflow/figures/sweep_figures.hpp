@@ -27,7 +27,9 @@
 //   Gas              gas                                   (200,232,196)  (46,132,62) green
 //   TwoRoll          two-roll                              (184,230,228)  (16,120,128) teal
 //   Borderline       borderline                            (246,238,160)  (150,128,20) yellow
-//   Failed           not completed, or not classified      (222,222,222)  (110,110,110) grey,
+//   NotClassified    completed, too short to classify      (246,246,246)  (92,112,140) slate,
+//                                                                         dotted
+//   Failed           not completed                         (222,222,222)  (110,110,110) grey,
 //                                                                         with an X
 // Grid nodes without a point stay white.
 #pragma once
@@ -51,13 +53,14 @@ enum class RegimeClass {
   Gas,
   TwoRoll,
   Borderline,
+  NotClassified,  // completed, but too few periods after the transient to classify
   Failed
 };
 
 RegimeClass regimeClass(const analysis::StatePointResult& point);
 Rgba regimeFill(RegimeClass regime_class);
 Rgba regimeInk(RegimeClass regime_class);
-// The atlas label: "H", "T-in", "T-out", "T", "G", "2R", "?", "fail".
+// The atlas label: "H", "T-in", "T-out", "T", "G", "2R", "?", "n/c", "fail".
 const char* regimeShortLabel(RegimeClass regime_class);
 // The legend text: "heap", "toroidal, radial inward", ...
 const char* regimeLegendName(RegimeClass regime_class);
@@ -87,8 +90,8 @@ std::vector<double> cellEdges(const std::vector<double>& values, double full_min
 // values (no region past a point that ran); a single value: value +-
 // single_half_width. Empty for no values.
 std::vector<double> gridEdges(const std::vector<double>& values, double single_half_width);
-// A completed point whose classification is borderline (|confidence| < 2,
-// see analysis/regime.hpp).
+// A classified point whose classification is borderline (|confidence| < 2,
+// see analysis/regime.hpp); a point not classified made no call at all.
 bool isBorderline(const analysis::StatePointResult& point);
 
 struct SweepFigureInfo {
