@@ -1,25 +1,79 @@
 // A progress line on stderr: the lab time simulated in this run ("t_lab",
 // the settle included; the movie's text shows drive time), events/s, the
-// movie's frames and the ETA. Redrawn in place on a terminal, a plain line every 10%
-// otherwise (CI logs).
+// movie's frames and the ETA. Redrawn in place on a terminal; otherwise (batch
+// and CI logs) a plain line every 10% or every minute, whichever comes first,
+// and one at the end.
 //
 // The movie is drawn and encoded behind the engine (movie.hpp), so the run
 // ends when the later of the two does: the ETA is the larger of the engine's
 // (its elapsed time scaled by the simulated time still to go) and the
 // movie's (frames still to draw times the seconds per frame of the slower
-// stage), and the bar shows elapsed / (elapsed + ETA).
+// stage), and the bar shows elapsed / (elapsed + ETA). Until the engine has
+// done any work there is no rate: the bar shows the engine's share and the
+// ETA is unknown.
 #pragma once
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "sinks.hpp"
 
 namespace panflow::app {
+
+struct ProgressEstimate {
+  double fraction;  // of the whole run, [0, 1]
+  double eta;       // wall seconds still to go; NaN while unknown
+};
+
+// wall: seconds so far; engine_fraction: the engine's share of its work done.
+inline ProgressEstimate estimateProgress(double wall, double engine_fraction,
+                                         const FrameSink::Backlog& movie) {
+  if (engine_fraction >= 1 && movie.done >= movie.total) return {1, 0};
+  if (!(engine_fraction > 0) || !(wall > 0))
+    return {std::clamp(engine_fraction, 0.0, 1.0), std::numeric_limits<double>::quiet_NaN()};
+  const double engine_eta = wall * (1 - engine_fraction) / engine_fraction;
+  // Before the movie's cost is known, the share of its frames done.
+  const bool movie_unknown = movie.total > 0 && !(movie.seconds_per_item > 0);
+  const double movie_eta = movie.total > 0 && !movie_unknown
+                               ? double(movie.total - movie.done) * movie.seconds_per_item
+                               : 0;
+  const double eta = std::max(engine_eta, movie_eta);
+  if (movie_unknown)
+    return {std::min(engine_fraction, double(movie.done) / double(movie.total)), eta};
+  return {wall / (wall + eta), eta};
+}
+
+// When a log (stderr not a terminal) gets a progress line: each time the
+// share done passes another tenth, after a minute without one, and once at
+// the end.
+class ProgressLogSchedule {
+ public:
+  static constexpr double kStep = 0.1;
+  static constexpr double kMaxSilence = 60;  // [s]
+
+  bool due(double fraction, double wall, bool finished) {
+    if (finished) {
+      if (ended_) return false;
+      ended_ = true;
+    } else if (fraction < next_fraction_ && wall - last_wall_ < kMaxSilence) {
+      return false;
+    }
+    while (next_fraction_ <= fraction) next_fraction_ += kStep;
+    last_wall_ = wall;
+    return true;
+  }
+
+ private:
+  double next_fraction_ = kStep;
+  double last_wall_ = 0;
+  bool ended_ = false;
+};
 
 class Progress {
  public:
@@ -43,25 +97,12 @@ class Progress {
     const double wall = std::chrono::duration<double>(now - start_).count();
     if (!method_done_) method_wall_ = wall;
     const double engine_fraction = total_ > 0 ? std::min(1.0, done / total_) : 1;
-    const double engine_eta =
-        engine_fraction > 0 ? wall * (1 - engine_fraction) / engine_fraction : 0;
-    const double movie_eta =
-        movie.total > 0 ? double(movie.total - movie.done) * movie.seconds_per_item : 0;
-    const double eta = std::max(engine_eta, movie_eta);
     const bool finished = engine_fraction >= 1 && movie.done >= movie.total;
-    // Before the movie's cost is known, the share of its frames done.
-    const bool movie_unknown = movie.total > 0 && !(movie.seconds_per_item > 0);
-    const double fraction =
-        finished         ? 1
-        : movie_unknown  ? std::min(engine_fraction, double(movie.done) / double(movie.total))
-        : wall + eta > 0 ? wall / (wall + eta)
-                         : engine_fraction;
+    const auto [fraction, eta] = estimateProgress(wall, engine_fraction, movie);
     if (tty_) {
       if (now - last_draw_ < std::chrono::milliseconds(200) && !finished) return;
-    } else {
-      if (fraction < next_report_ && !(finished && !reported_end_)) return;
-      while (next_report_ <= fraction) next_report_ += 0.1;
-      reported_end_ = finished;
+    } else if (!log_schedule_.due(fraction, wall, finished)) {
+      return;
     }
     last_draw_ = now;
     const double rate = method_wall_ > 0 ? events / method_wall_ : 0;
@@ -100,6 +141,7 @@ class Progress {
  private:
   using Clock = std::chrono::steady_clock;
   static std::string clock(double seconds) {
+    if (!std::isfinite(seconds)) return "--:--:--";
     const long s = static_cast<long>(seconds + 0.5);
     char buf[32];
     std::snprintf(buf, sizeof buf, "%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
@@ -111,8 +153,7 @@ class Progress {
   Unit unit_;
   bool tty_;
   Clock::time_point start_, last_draw_;
-  double next_report_ = 0.1;
-  bool reported_end_ = false;
+  ProgressLogSchedule log_schedule_;
   bool method_done_ = false;
   double method_wall_ = 0;  // wall time of the method's last update
 };
