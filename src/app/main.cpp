@@ -1,6 +1,7 @@
 // panflow command line: the commands of the table (command.hpp), each defined
 // in src/app/cmd_<name>.cpp.
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,6 +28,25 @@ int runCommandLine(int argc, char** argv) {
     if (!command.listed) sub->group("");
     command.add_options(*sub);
     subcommands.emplace_back(sub, command);
+  }
+
+  // No command, or a word that is none (CLI11 would say only "A subcommand
+  // is required"): name it and the commands there are.
+  const bool option_first = argc > 1 && argv[1][0] == '-';
+  if (!option_first) {
+    std::string names;
+    bool known = false;
+    for (const auto& [sub, command] : subcommands) {
+      known = known || (argc > 1 && command.name == std::string(argv[1]));
+      if (command.listed) names += std::string(names.empty() ? "" : ", ") + command.name;
+    }
+    if (!known) {
+      const std::string what =
+          argc > 1 ? "unknown command '" + std::string(argv[1]) + "'" : "no command given";
+      std::fprintf(stderr, "panflow: error: %s; the commands are %s (panflow --help)\n",
+                   what.c_str(), names.c_str());
+      return 1;
+    }
   }
 
   // Command-line errors are bad input: exit 1 as documented (CLI11 would

@@ -37,6 +37,20 @@ TEST(Cli, HelpListsSubcommandAndOptions) {
     EXPECT_NE(r.output.find(word), std::string::npos) << word;
 }
 
+TEST(Cli, UnknownCommandIsNamedWithTheValidOnes) {
+  const Result r = run("bogus");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("unknown command 'bogus'"), std::string::npos) << r.output;
+  for (const char* name :
+       {"run", "simulate", "render", "export", "figure", "sweep", "chart", "stability", "report"})
+    EXPECT_NE(r.output.find(std::string(" ") + name), std::string::npos) << name;
+  EXPECT_EQ(r.output.find("sweep-point"), std::string::npos) << "an internal command listed";
+  const Result none = run("");
+  EXPECT_EQ(none.status, 1);
+  EXPECT_NE(none.output.find("no command given; the commands are simulate, "), std::string::npos)
+      << none.output;
+}
+
 // The progress line counts lab time, the settle included (docs/model.md M1),
 // and says so: 0.01 s of settle and 0.02 s of drive make 0.03 s of t_lab.
 TEST(Cli, ProgressLineNamesItsTimeLabTime) {
