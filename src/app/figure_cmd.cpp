@@ -177,6 +177,13 @@ class FieldCollector {
       info.subtitle =
           sectionText() + ", " + windowText() + "; arrows show direction only" + source_note;
       info.arrows.length = figures::ArrowLength::Fixed;
+      // model.md M1: the bottom through C(t) tilts by gamma towards phi; a
+      // fixed section sees it rock about z = 0, one following the normal
+      // sees it lowest towards +s.
+      if (options_.follow_normal)
+        info.section_bottom_slope =
+            -std::tan(config_.pan.tilt) * std::cos(degToRad(options_.azimuth_deg));
+      if (config_.pan.has_lid) info.lid_height = config_.pan.lid_height;
       canvas = figures::velocityFigure(field, info);
       table = analysis::toTable(field);
     } else if (slab_) {

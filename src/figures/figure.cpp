@@ -1033,16 +1033,64 @@ analysis::ScalarField smoothed(const analysis::ScalarField& f, int passes) {
   return out;
 }
 
+// The top [axis units] of the highest row of cells that get an arrow; NaN if
+// no cell does.
+double highestArrowRowTop(const analysis::VectorField& field, std::int64_t min_count, double unit) {
+  const analysis::FieldGrid& g = field.grid;
+  double top = std::nan("");
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      const std::size_t k = static_cast<std::size_t>(i) + static_cast<std::size_t>(g.nx) * j;
+      if (k >= field.count.size() || k >= field.u.size() || k >= field.v.size()) continue;
+      if (field.count[k] < min_count || !std::isfinite(field.u[k]) || !std::isfinite(field.v[k]))
+        continue;
+      const double row_top = std::max(g.y0 + j * g.dy, g.y0 + (j + 1) * g.dy) / unit;
+      if (!(row_top <= top)) top = row_top;
+    }
+  return top;
+}
+
+// The pan in a vertical section (axis units): bottom, side wall lines up to
+// the lid (or the top of the plot) and the lid.
+void drawSectionOutline(Canvas& canvas, const Axes& axes, double radius, double slope, double lid) {
+  const Rgba colour{110, 110, 110, 255};
+  const double width = 2.0;
+  ClipTo clip(canvas, axes.plot);
+  auto line = [&](double s0, double z0, double s1, double z1) {
+    drawLine(canvas, axes.pixelX(s0), axes.pixelY(z0), axes.pixelX(s1), axes.pixelY(z1), width,
+             colour);
+  };
+  line(-radius, -slope * radius, radius, slope * radius);
+  for (double side : {-1.0, 1.0}) {
+    const double s = side * radius;
+    line(s, slope * s, s, lid > 0 ? lid + slope * s : axes.y_max);
+  }
+  if (lid > 0) line(-radius, lid - slope * radius, radius, lid + slope * radius);
+}
+
 }  // namespace
 
-Canvas velocityFigure(const analysis::VectorField& field, const FigureInfo& info) {
+namespace {
+
+// What velocityFigure draws where: the data range, the layout options and
+// the decorations.
+struct VelocityLayout {
+  Range r;
+  AxesLayoutOptions o;
+  bool plan = false, rotation = false, outline = false;
+  double rotation_radius = 0, lid = 0;  // [axis units]
+};
+
+VelocityLayout velocityLayout(const analysis::VectorField& field, const FigureInfo& info) {
   checkSigma(info);
   if (field.grid.nx <= 0 || field.grid.ny <= 0)
     throw Error("velocity figure: the field has no cells");
-  Range r = gridRange(field.grid, info.sigma);
-  const bool plan = field.x_name == "x" && field.y_name == "y";
+  VelocityLayout l;
+  Range& r = l.r;
+  AxesLayoutOptions& o = l.o;
+  r = gridRange(field.grid, info.sigma);
+  l.plan = field.x_name == "x" && field.y_name == "y";
 
-  AxesLayoutOptions o;
   o.title = info.title, o.subtitle = info.subtitle, o.style = info.style;
   o.x_label = axisLabel(field.x_name, info.unit_name);
   o.y_label = axisLabel(field.y_name, info.unit_name);
@@ -1050,25 +1098,56 @@ Canvas velocityFigure(const analysis::VectorField& field, const FigureInfo& info
   o.legend = as.length == ArrowLength::Magnitude && as.legend;
   o.colour_bar = as.by_magnitude && as.colour_bar;
   o.colour_label = as.colour_label;
-  // The colour range does not depend on the layout (only on the field).
-  {
-    Axes probe;
-    probe.unit = info.sigma;
-    const ArrowFieldResult s = arrowFieldScale(probe, field, as);
-    o.colour_min = s.colour_min, o.colour_max = s.colour_max;
-  }
-  Axes axes;
-  const bool rotation = plan && info.rotation_sense != 0 && info.pan_radius > 0;
-  const double rotation_radius = info.pan_radius / info.sigma + 1.2;
-  if (rotation) {
+  // The colour range and sample threshold do not depend on the layout (only
+  // on the field).
+  Axes probe;
+  probe.unit = info.sigma;
+  const ArrowFieldResult scale = arrowFieldScale(probe, field, as);
+  o.colour_min = scale.colour_min, o.colour_max = scale.colour_max;
+  l.rotation = l.plan && info.rotation_sense != 0 && info.pan_radius > 0;
+  l.rotation_radius = info.pan_radius / info.sigma + 1.2;
+  if (l.rotation) {
     // Room for the arc outside the rim.
-    const double reach = rotation_radius + 1.0;
+    const double reach = l.rotation_radius + 1.0;
     r.x0 = std::min(r.x0, -reach), r.x1 = std::max(r.x1, reach);
     r.y0 = std::min(r.y0, -reach), r.y1 = std::max(r.y1, reach);
   }
-  Canvas canvas = makeCanvas(info, r, o, axes);
+  l.outline = field.x_name == "s" && field.y_name == "z" && info.draw_rim && info.pan_radius > 0;
+  l.lid = info.lid_height > 0 ? info.lid_height / info.sigma : 0;
+  if (l.outline) {
+    const double radius = info.pan_radius / info.sigma;
+    // Room for the wall lines inside the frame.
+    r.x0 = std::min(r.x0, -radius - 0.5), r.x1 = std::max(r.x1, radius + 0.5);
+    // The z axis ends a little above the bed (the grid reaches far above it),
+    // or just above the lid.
+    double top = highestArrowRowTop(field, scale.min_count, info.sigma) + 1.0;
+    if (l.lid > 0) top = std::min(top, l.lid + std::abs(info.section_bottom_slope) * radius + 0.3);
+    if (std::isfinite(top) && top > r.y0 + 1) r.y1 = std::min(r.y1, top);
+  }
+  return l;
+}
+
+}  // namespace
+
+Axes velocityFigureAxes(const analysis::VectorField& field, const FigureInfo& info) {
+  const VelocityLayout l = velocityLayout(field, info);
+  const int height = info.height > 0
+                         ? info.height
+                         : Axes::fittedHeight(info.width, l.r.x0, l.r.x1, l.r.y0, l.r.y1, l.o);
+  return Axes::layout({0, 0, info.width, height}, l.r.x0, l.r.x1, l.r.y0, l.r.y1, info.sigma, l.o);
+}
+
+Canvas velocityFigure(const analysis::VectorField& field, const FigureInfo& info) {
+  const VelocityLayout l = velocityLayout(field, info);
+  const ArrowStyle& as = info.arrows;
+  const bool plan = l.plan, rotation = l.rotation, outline = l.outline;
+  const double rotation_radius = l.rotation_radius, lid = l.lid;
+  Axes axes;
+  Canvas canvas = makeCanvas(info, l.r, l.o, axes);
   if (plan && info.draw_rim && info.pan_radius > 0)
     strokeCircle(canvas, axes, 0, 0, info.pan_radius / info.sigma, 1.6, Rgba{150, 150, 150, 255});
+  if (outline)
+    drawSectionOutline(canvas, axes, info.pan_radius / info.sigma, info.section_bottom_slope, lid);
   drawArrowField(canvas, axes, field, as);
   if (rotation) {
     const double a0 = degToRad(25), a1 = degToRad(65);

@@ -616,6 +616,52 @@ TEST(FigureWhole, VelocityFigures) {
   EXPECT_THROW(velocityFigure(bottom, bad), Error);
 }
 
+// The vertical section: the pan's bottom and side wall lines where M1 puts
+// them, and a z axis ending one sigma above the highest row of arrows
+// (slabField's bed reaches the row 3 to 4 sigma; its grid runs to 9 sigma),
+// or just above a lower lid, with the lid line drawn there.
+TEST(FigureWhole, VelocitySectionShowsThePanAndEndsAboveTheBed) {
+  const analysis::VectorField slab = slabField();
+  FigureInfo info;
+  info.arrows.length = ArrowLength::Fixed;
+  const Rgba outline{110, 110, 110, 255};
+  auto at = [](const Image& image, const Axes& a, double s, double z) {
+    return image.at(static_cast<int>(std::lround(a.pixelX(s))),
+                    static_cast<int>(std::lround(a.pixelY(z))));
+  };
+
+  const Axes open = velocityFigureAxes(slab, info);
+  const Image image = velocityFigure(slab, info).image();
+  maybeWrite("figure_velocity_section_outline.png", image);
+  EXPECT_DOUBLE_EQ(open.y_max, 5.0);
+  EXPECT_LE(open.x_min, -13.0);  // the wall lines inside the frame
+  EXPECT_GE(open.x_max, 13.0);
+  // Between the arrows: the bottom at z = 0, the walls at s = -R and +R up
+  // to the top of the plot.
+  EXPECT_LT(colourDistance(at(image, open, -6.5, 0), outline), 40);
+  EXPECT_LT(colourDistance(at(image, open, 6.5, 0), outline), 40);
+  for (double z : {1.0, 4.75})
+    for (double s : {-12.5, 12.5})
+      EXPECT_LT(colourDistance(at(image, open, s, z), outline), 40) << s << ", " << z;
+  EXPECT_EQ(at(image, open, -6.5, 4.75), kWhite);
+
+  FigureInfo lidded = info;
+  lidded.lid_height = 3 * kSigma;
+  const Axes low = velocityFigureAxes(slab, lidded);
+  const Image under_lid = velocityFigure(slab, lidded).image();
+  EXPECT_NEAR(low.y_max, 3.3, 1e-9);
+  EXPECT_LT(colourDistance(at(under_lid, low, -6.5, 3), outline), 40);
+  EXPECT_LT(colourDistance(at(under_lid, low, 12.5, 2), outline), 40);
+  EXPECT_EQ(at(under_lid, low, 12.5, 3.15), kWhite);  // the wall ends at the lid
+
+  FigureInfo bare = info;
+  bare.draw_rim = false;
+  const Image no_outline = velocityFigure(slab, bare).image();
+  const Axes bare_axes = velocityFigureAxes(slab, bare);
+  EXPECT_DOUBLE_EQ(bare_axes.y_max, 9.0);
+  EXPECT_EQ(at(no_outline, bare_axes, -6.5, 0), kWhite);
+}
+
 TEST(FigureWhole, PressureFigure) {
   const double peak_az = degToRad(40);
   const analysis::ScalarField f = pressureField(peak_az);

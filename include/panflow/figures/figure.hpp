@@ -327,6 +327,14 @@ struct FigureInfo {
   // Velocity figures.
   ArrowStyle arrows;
   bool draw_rim = true;  // the rim circle on plan views (fields named x, y)
+  // Vertical sections (fields named s, z; with draw_rim): the pan's outline
+  // under the arrows, the bottom z = section_bottom_slope * s between the
+  // side wall lines s = -pan_radius and s = +pan_radius, and the lid,
+  // parallel to the bottom at lid_height [m] above it (0: no lid). The z axis
+  // ends one sigma above the highest cell with an arrow, or at the lid if
+  // that is lower.
+  double section_bottom_slope = 0;
+  double lid_height = 0;
   // Plan views: a curved arrow just outside the rim for the pan's sense of
   // rotation, +1 counter-clockwise (model.md M1, f > 0), -1 clockwise, 0
   // none; from 25 to 65 degrees, labelled rotation_label.
@@ -358,8 +366,11 @@ struct FigureInfo {
 
 // The velocity field (bottom layer: x, y; slab: s, z — axis labels from the
 // field's x_name / y_name) as arrows with colour bar and (magnitude mode)
-// scale arrow; the pan rim on plan views.
+// scale arrow; the pan rim on plan views, the bottom, side wall and lid on
+// sections.
 Canvas velocityFigure(const analysis::VectorField& field, const FigureInfo& info);
+// The axes velocityFigure draws into.
+Axes velocityFigureAxes(const analysis::VectorField& field, const FigureInfo& info);
 
 // The contact-zone pressure: labelled contours, optionally over a filled map
 // (pressure_fill; squares without hits are measured zeros and drawn), colour
