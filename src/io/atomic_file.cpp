@@ -1,11 +1,13 @@
 #include "panflow/io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/random.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstdint>
@@ -16,6 +18,7 @@
 #include <mutex>
 #include <random>
 #include <set>
+#include <sstream>
 #include <streambuf>
 #include <system_error>
 #include <vector>
@@ -88,6 +91,70 @@ bool writeAll(int fd, const char* p, std::size_t n, int& err) {
     n -= static_cast<std::size_t>(w);
   }
   return true;
+}
+
+// The pid of a temp name "<name>.tmp.<pid>.<8 hex digits>" (AtomicFile), or 0
+// for any other name.
+pid_t tempFileOwner(const std::string& name) {
+  constexpr std::size_t kRandomDigits = 8;
+  if (name.size() < kRandomDigits + 1) return 0;
+  const std::size_t dot = name.size() - kRandomDigits - 1;
+  if (name[dot] != '.') return 0;
+  for (std::size_t i = dot + 1; i < name.size(); ++i)
+    if (!std::isxdigit(static_cast<unsigned char>(name[i])) ||
+        std::isupper(static_cast<unsigned char>(name[i])))
+      return 0;
+  const std::size_t tmp = name.rfind(".tmp.", dot);
+  if (tmp == std::string::npos || tmp == 0) return 0;
+  const std::string digits = name.substr(tmp + 5, dot - tmp - 5);
+  if (digits.empty() || digits.size() > 9 || digits[0] == '0') return 0;
+  long pid = 0;
+  for (char c : digits) {
+    if (c < '0' || c > '9') return 0;
+    pid = pid * 10 + (c - '0');
+  }
+  return static_cast<pid_t>(pid);
+}
+
+// When process `pid` started, in seconds since the epoch (from /proc), or a
+// negative number if unknown.
+double processStartTime(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  std::getline(stat, text);
+  // Field 2 (the command) is in parentheses and may hold spaces: count from
+  // the last ')'. starttime is field 22, in clock ticks after boot.
+  const std::size_t paren = text.rfind(')');
+  if (paren == std::string::npos) return -1;
+  std::istringstream rest(text.substr(paren + 1));
+  std::string field;
+  for (int i = 3; i <= 22 && rest >> field; ++i)
+    if (i == 22) {
+      std::ifstream sys("/proc/stat");
+      for (std::string key; sys >> key;)
+        if (key == "btime") {
+          double boot = 0;
+          sys >> boot;
+          const long ticks = ::sysconf(_SC_CLK_TCK);
+          return ticks > 0 ? boot + std::stod(field) / static_cast<double>(ticks) : -1;
+        }
+    }
+  return -1;
+}
+
+// Whether the temp file `path`, named with `pid`, may still be written by a
+// live run: the process exists and started before the file was last written
+// (a process that started later only reuses the number of a dead one).
+bool mayBeLiveTemp(const std::string& path, pid_t pid) {
+  if (pid == ::getpid()) return true;
+  if (::kill(pid, 0) != 0 && errno == ESRCH) return false;
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0) return true;
+  const double start = processStartTime(pid);
+  if (start < 0) return true;  // cannot tell: keep it
+  const double written = static_cast<double>(st.st_mtim.tv_sec) + st.st_mtim.tv_nsec * 1e-9;
+  // btime is whole seconds: allow for its rounding.
+  return written + 1.0 >= start;
 }
 
 }  // namespace
@@ -262,7 +329,10 @@ void claimOutputFolder(const std::string& dir, const std::vector<std::string>& o
   if (!fs::is_directory(folder))
     throw InputError("output folder " + folder.string() + " is not a folder");
   const fs::path marker = folder / kOutputMarker;
-  if (fs::is_regular_file(fs::symlink_status(marker))) return;
+  if (fs::is_regular_file(fs::symlink_status(marker))) {
+    removeStaleTempFiles(folder.string());
+    return;
+  }
   std::string taken;
   for (const std::string& name : outputs)
     if (fs::exists(fs::symlink_status(folder / name))) taken += (taken.empty() ? "" : ", ") + name;
@@ -280,6 +350,25 @@ void claimOutputFolder(const std::string& dir, const std::vector<std::string>& o
   writeFileAtomic(marker.string(),
                   "This folder holds panflow outputs; a new run replaces them one by one as each "
                   "new file is complete.\n");
+  removeStaleTempFiles(folder.string());
+}
+
+std::vector<std::string> removeStaleTempFiles(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> removed;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir.empty() ? "." : dir, ec), end; !ec && it != end;
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const pid_t pid = tempFileOwner(name);
+    if (pid <= 0) continue;
+    std::error_code status_ec;
+    if (!fs::is_regular_file(it->symlink_status(status_ec)) || status_ec) continue;
+    const std::string path = it->path().string();
+    if (mayBeLiveTemp(path, pid)) continue;
+    if (::unlink(path.c_str()) == 0) removed.push_back(name);
+  }
+  return removed;
 }
 
 void removeAllTempFiles() noexcept {

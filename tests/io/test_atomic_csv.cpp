@@ -1,5 +1,8 @@
 // AtomicFile (all-or-nothing output, Ctrl-C cleanup) and CSV round trips.
 #include <gtest/gtest.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <bit>
@@ -8,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "panflow/core/error.hpp"
@@ -288,4 +292,71 @@ TEST_F(AtomicCsvTest, TempNamesAreFreshEachTime) {
   }
   EXPECT_EQ(first.rfind(path + ".tmp." + std::to_string(::getpid()) + ".", 0), 0u) << first;
   EXPECT_NE(first, second);
+}
+
+namespace {
+
+// A pid that no process has: a child that has exited and been reaped.
+pid_t deadPid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  return child;
+}
+
+std::set<std::string> namesIn(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+}  // namespace
+
+TEST_F(AtomicCsvTest, ClaimingAnOwnedFolderRemovesOnlyTempFilesOfDeadRuns) {
+  const fs::path dir = file("out");
+  io::claimOutputFolder(dir.string(), {"measures.csv"});
+  const std::string dead = std::to_string(deadPid());
+  const std::string self = std::to_string(::getpid());
+  const std::string stale = "trajectory.bin.tmp." + dead + ".0123abcd";
+  const std::string live = "measures.csv.tmp." + self + ".89abcdef";
+  // pid 1 is alive, but started long after this file was last written: its
+  // number was reused, so the run that wrote the file is gone.
+  const std::string reused = "poster.png.tmp.1.feedbeef";
+  const std::vector<std::string> foreign = {
+      "notes.txt",                           // another name entirely
+      "data.tmp." + dead + ".keep",          // not 8 hex digits
+      "data.tmp." + dead + ".0123ABCD",      // AtomicFile writes lowercase only
+      "data.tmp.x" + dead + ".0123abcd",     // not a pid
+      "data.tmp." + dead + ".0123abcd.bak",  // something after the random part
+  };
+  for (const std::string& name : foreign) io::writeFileAtomic((dir / name).string(), "x");
+  for (const std::string& name : {stale, live, reused}) std::ofstream(dir / name) << "partial";
+  const timespec long_ago[2] = {{1000000000, 0}, {1000000000, 0}};  // 2001
+  ASSERT_EQ(::utimensat(AT_FDCWD, (dir / reused).c_str(), long_ago, 0), 0);
+
+  io::claimOutputFolder(dir.string(), {"measures.csv"});
+
+  std::set<std::string> expected(foreign.begin(), foreign.end());
+  expected.insert({io::kOutputMarker, live});
+  EXPECT_EQ(namesIn(dir), expected);
+}
+
+TEST_F(AtomicCsvTest, ClaimingAForeignFolderRemovesNothing) {
+  const fs::path dir = file("theirs");
+  fs::create_directories(dir);
+  const std::string stale = "measures.csv.tmp." + std::to_string(deadPid()) + ".0123abcd";
+  std::ofstream(dir / stale) << "not ours";
+  // The folder holds none of the outputs, so panflow marks it and takes it;
+  // a folder it refuses keeps everything.
+  EXPECT_THROW(io::claimOutputFolder(dir.string(), {stale}), InputError);
+  EXPECT_TRUE(fs::exists(dir / stale));
+}
+
+TEST_F(AtomicCsvTest, RemoveStaleTempFilesKeepsALiveAtomicFile) {
+  AtomicFile f(file("movie.mp4"));
+  f.write("frame");
+  EXPECT_TRUE(io::removeStaleTempFiles(file("")).empty());
+  EXPECT_TRUE(fs::exists(f.tempPath()));
+  f.commit();
 }

@@ -76,8 +76,18 @@ void writeFileAtomic(const std::string& path, const std::string& contents);
 // and the files; a folder of an earlier panflow version (a summary.toml
 // written by panflow) counts as marked. Earlier outputs are never removed up
 // front: each is replaced when the new one is complete (rename).
+// Once the folder is panflow's, the temp files an earlier run left behind when
+// it was killed (SIGKILL, power loss) are removed: removeStaleTempFiles().
 inline constexpr const char* kOutputMarker = ".panflow-output";
 void claimOutputFolder(const std::string& dir, const std::vector<std::string>& outputs);
+
+// Removes from `dir` the regular files named like AtomicFile's temp files,
+// "<name>.tmp.<pid>.<8 lowercase hex digits>", whose process is gone: no
+// process has that pid, or the one that has it started after the file was
+// last written (the pid was reused). This process's own temp files and those
+// of any live writer are kept, and so is every file of another name. Returns
+// the names removed. Call it only on a folder panflow owns (kOutputMarker).
+std::vector<std::string> removeStaleTempFiles(const std::string& dir);
 
 // Temp-file registry for Ctrl-C cleanup. Every live AtomicFile registers its
 // (absolute) temp path in a fixed table of kMaxTempFiles slots of
