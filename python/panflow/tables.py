@@ -50,8 +50,9 @@ def read_table(path: str | os.PathLike):
     path = os.fspath(path)
     comments = _comments(path)
     # round_trip: the shortest decimals panflow prints read back to the same doubles.
-    frame = pd.read_csv(path, skiprows=len(comments), na_values=["nan", "-"], float_precision="round_trip",
-                        keep_default_na=False)
+    # An empty cell is a missing label; "-" is one in files of earlier panflow versions.
+    frame = pd.read_csv(path, skiprows=len(comments), na_values=["nan", "", "-"],
+                        float_precision="round_trip", keep_default_na=False)
     units = {}
     for c in comments:
         if c.startswith(UNITS_PREFIX):

@@ -32,11 +32,7 @@ std::vector<ChartRow> readChart(const std::string& text, const std::string& sour
   int line_number = 1;
   // Leading comment lines (provenance, units) come before the header.
   while (std::getline(in, line) && line.starts_with('#')) ++line_number;
-  std::vector<std::string> header;
-  {
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) header.push_back(c);
-  }
+  const std::vector<std::string> header = io::splitCsvLine(line);
   std::map<std::string, std::size_t> col;
   for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
   for (const char* need :
@@ -46,12 +42,9 @@ std::vector<ChartRow> readChart(const std::string& text, const std::string& sour
     if (!col.count(need))
       throw InputError(source + ": not a chart.csv of panflow chart (no column '" + need + "')");
   std::vector<ChartRow> rows;
-  while (std::getline(in, line)) {
+  for (std::vector<std::string> c; io::readCsvRecord(in, c);) {
     ++line_number;
-    if (line.empty()) continue;
-    std::vector<std::string> c;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
+    if (c.size() == 1 && c[0].empty()) continue;
     if (c.size() != header.size())
       throw InputError(source + ":" + std::to_string(line_number) + ": " +
                        std::to_string(c.size()) + " cells, the header has " +
@@ -73,6 +66,16 @@ std::vector<ChartRow> readChart(const std::string& text, const std::string& sour
                     num("reference_se_omega_r"), num("reference_se_com_height")});
   }
   return rows;
+}
+
+// Whether the chart row is of setting `s`. Charts of earlier panflow versions
+// wrote a comma in a setting's name as ';' (the built-in one is rewritten).
+bool isChartSetting(const ChartRow& r, const ChartSetting& s) {
+  if (r.setting == s.name) return true;
+  std::string legacy = s.name;
+  for (char& c : legacy)
+    if (c == ',' || c == '"' || c == '\n') c = ';';
+  return r.setting == legacy;
 }
 
 // Whether a chart run met the purpose; `why` says how.
@@ -153,7 +156,7 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
     std::string why;
     if (!meets(r, scene.run.fidelity, scene.run.error_target, why)) continue;
     bool known = false;
-    for (const ChartSetting& s : settings) known = known || io::csvLabel(s.name) == r.setting;
+    for (const ChartSetting& s : settings) known = known || isChartSetting(r, s);
     if (!known) continue;
     if (!pick || r.cost < pick->cost) pick = &r, pick_why = why;
   }
@@ -180,7 +183,7 @@ io::Scene applyFidelity(const io::Scene& scene, FidelityChoice& choice) {
                   where + " (" + pick_why + "; cost " + cost + " wall s per simulated s in " +
                   source + ")";
   for (const ChartSetting& s : settings) {
-    if (io::csvLabel(s.name) != pick->setting) continue;
+    if (!isChartSetting(*pick, s)) continue;
     std::vector<std::string> sets = s.sets;
     if (s.duration_factor != 1)
       sets.push_back(io::setting("run.duration", scene.run.duration * s.duration_factor));

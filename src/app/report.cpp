@@ -93,14 +93,6 @@ struct SweepData {
   std::string provenance;  // sweep.csv's first comment line, without "# "
 };
 
-std::vector<std::string> splitCsvLine(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) cells.push_back(cell);
-  return cells;
-}
-
 // The grid from sweep.csv (f, alpha of each row), each point's full result
 // (reason, thumbnail) from its result file.
 SweepData readSweep(const fs::path& dir) {
@@ -120,13 +112,13 @@ SweepData readSweep(const fs::path& dir) {
     }
     if (header) {
       header = false;
-      const auto cols = splitCsvLine(line);
+      const auto cols = io::splitCsvLine(line);
       if (cols.size() < 2 || cols[0] != "frequency" || cols[1] != "alpha_deg")
         throw InputError(csv.string() + ": the header does not start with frequency,alpha_deg " +
                          "(is it a sweep.csv panflow wrote?)");
       continue;
     }
-    const auto cells = splitCsvLine(line);
+    const auto cells = io::splitCsvLine(line);
     char* end_f = nullptr;
     char* end_a = nullptr;
     const double f = cells.size() >= 2 ? std::strtod(cells[0].c_str(), &end_f) : NAN;

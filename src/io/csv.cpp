@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "panflow/core/error.hpp"
 #include "panflow/io/provenance.hpp"
@@ -236,9 +237,58 @@ CsvTable readCsv(const std::string& path) {
 }
 
 std::string csvLabel(std::string_view text) {
-  std::string out;
-  for (char c : text) out += (c == ',' || c == '\n' || c == '"') ? ';' : c;
-  return out.empty() ? "-" : out;
+  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + '"';
+}
+
+bool readCsvRecord(std::istream& in, std::vector<std::string>& cells) {
+  cells.clear();
+  std::string line;
+  if (!std::getline(in, line)) return false;
+  std::string cell;
+  bool quoted = false;
+  for (std::size_t i = 0;; ++i) {
+    if (i == line.size()) {
+      if (!quoted) break;
+      // A line break inside quotes belongs to the field.
+      if (!std::getline(in, line)) throw InputError("CSV: a quoted field is not closed");
+      cell += '\n';
+      i = static_cast<std::size_t>(-1);
+      continue;
+    }
+    const char c = line[i];
+    if (quoted) {
+      if (c != '"') {
+        cell += c;
+      } else if (i + 1 < line.size() && line[i + 1] == '"') {
+        cell += '"';
+        ++i;
+      } else {
+        quoted = false;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      cells.push_back(std::move(cell));
+      cell.clear();
+    } else if (!(c == '\r' && i + 1 == line.size())) {
+      cell += c;
+    }
+  }
+  cells.push_back(std::move(cell));
+  return true;
+}
+
+std::vector<std::string> splitCsvLine(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> cells;
+  readCsvRecord(in, cells);
+  return cells;
 }
 
 }  // namespace panflow::io

@@ -20,6 +20,7 @@
 #include "cli_helpers.hpp"
 #include "panflow/analysis/state_point.hpp"
 #include "panflow/figures/sweep_figures.hpp"
+#include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
 #include "panflow/io/sweep_io.hpp"
 #include "panflow/io/video.hpp"
@@ -131,9 +132,7 @@ std::vector<std::map<std::string, std::string>> readSweepCsv(const fs::path& pat
   std::vector<std::map<std::string, std::string>> rows;
   for (std::string line; std::getline(in, line);) {
     if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::istringstream cs(line);
-    for (std::string c; std::getline(cs, c, ',');) cells.push_back(c);
+    const std::vector<std::string> cells = panflow::io::splitCsvLine(line);
     if (header.empty()) {
       header = cells;
       continue;

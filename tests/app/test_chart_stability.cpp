@@ -8,29 +8,21 @@
 #include <map>
 
 #include "cli_helpers.hpp"
+#include "panflow/io/csv.hpp"
 #include "panflow/io/png.hpp"
 
 using namespace cli_test;
 
 namespace {
 
-// Rows of a CSV without quoting, as maps from column name to cell.
+// Rows of a CSV, as maps from column name to cell.
 std::vector<std::map<std::string, std::string>> table(const fs::path& path) {
   std::istringstream in(csvTable(path));
-  std::vector<std::string> header;
+  std::vector<std::string> header, cells;
   std::vector<std::map<std::string, std::string>> rows;
-  auto split = [](const std::string& line) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    return cells;
-  };
-  std::string line;
-  std::getline(in, line);
-  header = split(line);
-  while (std::getline(in, line)) {
-    const auto cells = split(line);
-    EXPECT_EQ(cells.size(), header.size()) << line;
+  panflow::io::readCsvRecord(in, header);
+  while (panflow::io::readCsvRecord(in, cells)) {
+    EXPECT_EQ(cells.size(), header.size());
     std::map<std::string, std::string> row;
     for (std::size_t i = 0; i < std::min(cells.size(), header.size()); ++i)
       row[header[i]] = cells[i];

@@ -71,6 +71,23 @@ TEST(Fidelity, MeasurementNeedsTheTwoSeBandAndFallsBackToExact) {
   fs::remove_all(dir);
 }
 
+// A setting whose name holds a comma, as chart.csv quotes it (RFC 4180) and as
+// charts of earlier versions spelled it (';' for the comma).
+TEST(Fidelity, ASettingNamedWithACommaIsFoundInTheChart) {
+  const fs::path dir = freshDir("fidelity_comma");
+  for (const std::string setting : {"\"DEM, dt = t_c/10\"", "DEM; dt = t_c/10"}) {
+    const fs::path chart = writeChart(dir);
+    std::ofstream(chart, std::ios::app)
+        << "p,25,144," << setting << ",dem,0,completed,,1,0.2,1e5,0.1,0.1,1e-4,1,0.1,0.1,1e-4,1\n";
+    const toml::table t = simulate(chart, "--set run.fidelity=preview", dir / "run");
+    EXPECT_EQ(t["fidelity_choice"].value_or(std::string()),
+              setting == "DEM; dt = t_c/10" ? setting : "DEM, dt = t_c/10");
+    EXPECT_EQ(t["method"].value_or(std::string()), "dem");
+    fs::remove_all(dir / "run");
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Fidelity, UnreadableChartNamesTheKey) {
   const Result r = run(std::string(PANFLOW_BINARY) +
                        " simulate -q --duration 0.1 --set run.fidelity=figure --set "

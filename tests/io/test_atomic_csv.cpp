@@ -360,3 +360,63 @@ TEST_F(AtomicCsvTest, RemoveStaleTempFilesKeepsALiveAtomicFile) {
   EXPECT_TRUE(fs::exists(f.tempPath()));
   f.commit();
 }
+
+TEST(CsvLabel, QuotesOnlyWhatRfc4180Needs) {
+  EXPECT_EQ(io::csvLabel("heap"), "heap");
+  EXPECT_EQ(io::csvLabel(""), "");
+  EXPECT_EQ(io::csvLabel("DEM, dt"), "\"DEM, dt\"");
+  EXPECT_EQ(io::csvLabel("say \"hi\""), "\"say \"\"hi\"\"\"");
+  EXPECT_EQ(io::csvLabel("two\nlines"), "\"two\nlines\"");
+}
+
+TEST(CsvLabel, ReadsBackThroughReadCsvRecord) {
+  const std::vector<std::string> labels = {"a, \"quoted\" b", "", "plain", "x\ny", ",", "\"\""};
+  std::string text;
+  for (const std::string& label : labels) {
+    if (!text.empty() || &label != &labels.front()) text += ',';
+    text += io::csvLabel(label);
+  }
+  text += "\r\nnext,\n";
+  std::istringstream in(text);
+  std::vector<std::string> cells;
+  ASSERT_TRUE(io::readCsvRecord(in, cells));
+  EXPECT_EQ(cells, labels);
+  ASSERT_TRUE(io::readCsvRecord(in, cells));
+  EXPECT_EQ(cells, (std::vector<std::string>{"next", ""}));  // a trailing empty cell counts
+  EXPECT_FALSE(io::readCsvRecord(in, cells));
+  std::istringstream open_quote("\"never closed,1\n");
+  EXPECT_THROW(io::readCsvRecord(open_quote, cells), InputError);
+}
+
+// Python's csv module (what pandas and scripts use) reads the labels back.
+TEST_F(AtomicCsvTest, LabelsReadBackByPythonsCsvModule) {
+  const char* python = "/usr/bin/python3";
+  if (::access(python, X_OK) != 0) GTEST_SKIP() << "no " << python;
+  const std::vector<std::string> labels = {"DEM, dt = t_c/10", "say \"hi\", twice", "", "plain"};
+  std::string csv = "setting,value\n";
+  for (const std::string& label : labels) csv += io::csvLabel(label) + ",1\n";
+  io::writeFileAtomic(file("labels.csv"), csv);
+  // One line per record: the label's bytes as hex (no quoting questions on the way back).
+  const std::string command = std::string(python) +
+                              " -c 'import csv, sys\n"
+                              "for row in list(csv.reader(open(sys.argv[1], newline=\"\")))[1:]:\n"
+                              "    print(len(row), row[0].encode().hex())' " +
+                              file("labels.csv");
+  FILE* pipe = ::popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, pipe)) out += buf;
+  ASSERT_EQ(::pclose(pipe), 0) << out;
+  std::string expected;
+  for (const std::string& label : labels) {
+    expected += "2 ";
+    for (unsigned char c : label) {
+      char hex[3];
+      std::snprintf(hex, sizeof hex, "%02x", c);
+      expected += hex;
+    }
+    expected += "\n";
+  }
+  EXPECT_EQ(out, expected);
+}

@@ -202,7 +202,7 @@ TEST(SweepCsv, HasNoWallTimeAndOneRowPerPoint) {
   std::getline(lines, header), std::getline(lines, row1), std::getline(lines, row2);
   EXPECT_FALSE(std::getline(lines, extra));
   EXPECT_EQ(row1.rfind("8,0,completed,heap,", 0), 0u) << row1;
-  EXPECT_EQ(row2.rfind("50,0,failed,-,", 0), 0u) << row2;
+  EXPECT_EQ(row2.rfind("50,0,failed,,", 0), 0u) << row2;  // no regime: an empty cell
   // Same number of cells in every line.
   auto cells = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
   EXPECT_EQ(cells(header), cells(row1));

@@ -139,3 +139,21 @@ def test_summary_and_tables(run_dir):
     assert list(periods.columns[:3]) == ["period", "time", "drive_time"]
     # One row per whole pan period of the 0.06 s drive at 25.5 Hz.
     assert len(periods) == int(0.06 * 25.5)
+
+
+def test_read_table_reads_quoted_and_missing_labels(tmp_path):
+    # RFC 4180 as docs/outputs.md gives it: a label with a comma or a quote is
+    # quoted (quotes doubled), a missing label is an empty cell; files of
+    # earlier versions wrote "-" for a missing one.
+    path = tmp_path / "chart.csv"
+    path.write_text("# panflow test\n# units: point=, setting=, cost=s/s\n"
+                    "point,setting,cost\n"
+                    'heap,"DEM, dt = t_c/10",1.5\n'
+                    'heap,"say ""hi""",nan\n'
+                    "heap,,2\n"
+                    "heap,-,3\n")
+    table = panflow.read_table(path)
+    assert list(table["setting"][:2]) == ["DEM, dt = t_c/10", 'say "hi"']
+    assert table["setting"][2:].isna().all()
+    assert np.isnan(table["cost"][1]) and table["cost"][3] == 3
+    assert table.attrs["units"]["cost"] == "s/s"

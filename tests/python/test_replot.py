@@ -60,11 +60,11 @@ def test_sweep_and_chart_figures(tmp_path):
         for a in (0, 144, 288):
             rows.append(f"{f},{a},completed,{'heap' if f == 15 else 'toroidal'},with,"
                         f"{'none' if f == 15 else 'inward'},10,{0.01 * a},0.1,{-0.02 * f},0.05")
-    rows.append("30,72,failed,-,-,-,0,nan,nan,nan,nan")
+    rows.append("30,72,failed,,,,0,nan,nan,nan,nan")
     sweep = tmp_path / "sweep.csv"
     sweep.write_text("\n".join(rows) + "\n")
     table = pf.read_sweep(sweep)
-    assert table["regime"].isna().sum() == 1  # "-" is an empty label
+    assert table["regime"].isna().sum() == 1  # an empty cell is a missing label
     fig = replot.circulation(table)
     curves = fig.axes[0].containers  # one errorbar curve per f, failures left out
     assert [len(c.lines[0].get_xdata()) for c in curves] == [3, 3]

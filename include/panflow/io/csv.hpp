@@ -5,6 +5,7 @@
 #pragma once
 
 #include <initializer_list>
+#include <istream>
 #include <span>
 #include <string>
 #include <string_view>
@@ -59,9 +60,18 @@ class CsvWriter {
   std::string line_;  // reused formatting buffer
 };
 
-// A text cell for the CSV files panflow writes without quoting: commas,
-// quotes and line breaks become ';', an empty text becomes '-'.
+// A text cell of a CSV file as RFC 4180 writes it: a text holding a comma,
+// quote or line break in double quotes, each quote doubled; any other text
+// as it is (an empty text is an empty cell, which readers take as missing).
 std::string csvLabel(std::string_view text);
+
+// Reads one record (RFC 4180: a quoted cell may hold commas, doubled quotes
+// and line breaks; a trailing '\r' is dropped) into `cells`. False at the end
+// of the input; throws InputError if a quoted cell is not closed.
+bool readCsvRecord(std::istream& in, std::vector<std::string>& cells);
+
+// The cells of one record given as one line.
+std::vector<std::string> splitCsvLine(const std::string& line);
 
 // Shortest round-trip text of a double as CsvWriter writes it.
 std::string formatCsvNumber(double v);
