@@ -23,8 +23,9 @@ int run() {
 const CommandRegistration registration{Command{
     "render",
     "Re-render saved snapshots (a .pfs file written by simulate) with other camera, colour or "
-    "time settings, without simulating: movie.mp4 and poster.png. The scene stored in the "
-    "snapshot file is used unless --scene is given; --set changes it (e.g. --set "
+    "time settings, without simulating: movie.mp4 and poster.png (render.movie and "
+    "render.poster; with both false there is nothing to render and it is refused). The scene "
+    "stored in the snapshot file is used unless --scene is given; --set changes it (e.g. --set "
     "render.camera.preset=top --set render.colour=height; presets oblique, top, side, cut-away, "
     "free).",
     30, true, addOptions, run}};

@@ -30,6 +30,12 @@ int renderSnapshots(const RenderOptions& options) {
           ? io::parseEmbeddedScene(reader.header().scene_text,
                                    options.snapshots + " (embedded scene)", options.sets)
           : io::loadScene(options.scene, options.sets);
+  // render has nothing else to make: refuse before the GL context and the output folder.
+  if (!scene.render.movie && !scene.render.poster)
+    throw InputError(
+        "panflow render makes movie.mp4 and poster.png, and the scene turns both off "
+        "(render.movie = false, render.poster = false): set render.movie = true or "
+        "render.poster = true (e.g. --set render.movie=true)");
   io::checkSnapshotMatchesScene(reader.header(), options.snapshots, scene.sim, scene.source);
   io::setSceneHash(io::sceneHash(io::resolvedSceneToml(scene)));  // the movie and poster carry it
   const sim::Frame first = reader.read(0);

@@ -309,6 +309,26 @@ TEST(Cli, FigureAveragesTheLastWindowOfItsOwnRun) {
   fs::remove_all(out);
 }
 
+// Neither a movie nor a poster: nothing to render, refused before any GL
+// context (the loader's trace shows no libOSMesa) and any file is written.
+TEST(Cli, RenderWithMovieAndPosterOffIsRefused) {
+  const fs::path out = freshDir("render_nothing");
+  ASSERT_EQ(
+      run("simulate -q --duration 0.01 --set run.settle_time=0.01 --out " + out.string()).status,
+      0);
+  const Result r =
+      cli_test::run("LD_DEBUG=files " + std::string(PANFLOW_BINARY) + " render -q " +
+                    (out / "snapshots.pfs").string() + " --out " + (out / "render").string() +
+                    " --set render.movie=false --set render.poster=false");
+  EXPECT_EQ(r.status, 1) << r.output;
+  for (const char* word : {"render.movie", "render.poster", "= true"})
+    EXPECT_NE(r.output.find(word), std::string::npos) << word << " in " << r.output;
+  EXPECT_EQ(r.output.find("outputs in"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("libOSMesa"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out / "render"));
+  fs::remove_all(out);
+}
+
 TEST(Cli, FigureFromSnapshotsWritesImageAndFieldCsv) {
   const fs::path out = freshDir("figure");
   ASSERT_EQ(
