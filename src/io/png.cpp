@@ -95,6 +95,9 @@ bool writeBody(WriteCtx& c) {
   text[1].key = const_cast<char*>("Comment");
   text[1].text = const_cast<char*>(c.comment.c_str());
   png_set_text(c.png, c.info, text, 2);
+  // pHYs, so figure tools and word processors size the image as drawn: one
+  // pixel is one point of the SVG/PDF figures, i.e. 72 dpi.
+  png_set_pHYs(c.png, c.info, kPngPixelsPerMetre, kPngPixelsPerMetre, PNG_RESOLUTION_METER);
   png_write_info(c.png, c.info);
   // A Bgra image (a movie's last frame, the poster) is converted here, once.
   const bool bgra = im.layout == PixelLayout::Bgra;

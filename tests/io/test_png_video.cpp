@@ -182,6 +182,42 @@ TEST_F(PngVideoTest, PngRoundTripRgbExactAndStoredAsRgb) {
   EXPECT_FALSE(fs::exists(tempOf(file("rgb1.png"))));
 }
 
+// The chunks of a PNG file, type -> data, in file order (the CRC checked).
+static std::vector<std::pair<std::string, std::string>> pngChunks(const std::string& bytes) {
+  std::vector<std::pair<std::string, std::string>> chunks;
+  auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v = v << 8 | static_cast<unsigned char>(bytes[at + i]);
+    return v;
+  };
+  for (std::size_t at = 8; at + 12 <= bytes.size();) {
+    const std::uint32_t length = u32(at);
+    if (at + 12 + length > bytes.size()) break;
+    const std::string type = bytes.substr(at + 4, 4), data = bytes.substr(at + 8, length);
+    EXPECT_EQ(crc32(type + data), u32(at + 8 + length)) << type;
+    chunks.emplace_back(type, data);
+    at += 12 + length;
+  }
+  return chunks;
+}
+
+TEST_F(PngVideoTest, PngCarriesPhysAt72DpiBeforeTheImageData) {
+  for (bool alpha : {false, true}) {
+    const std::string path = file(alpha ? "rgba.png" : "rgb.png");
+    writePng(path, randomImage(9, 4, alpha, 3));
+    const auto chunks = pngChunks(slurp(path));
+    std::string phys;
+    bool before_idat = false;
+    for (const auto& [type, data] : chunks) {
+      if (type == "IDAT") break;
+      if (type == "pHYs") phys = data, before_idat = true;
+    }
+    ASSERT_TRUE(before_idat) << "no pHYs chunk before IDAT";
+    // 2835 px/m in x and y (0x00000b13), unit 1 = metre.
+    EXPECT_EQ(phys, std::string("\0\0\x0b\x13\0\0\x0b\x13\x01", 9));
+  }
+}
+
 TEST_F(PngVideoTest, PngRoundTripRgbaExactWithTranslucentAlpha) {
   Image im = randomImage(64, 50, true, 2);
   im.pixels[3] = 0;    // fully transparent pixel

@@ -13,9 +13,10 @@ namespace panflow::io {
 
 // Writes `image` as an 8-bit PNG: RGB (colour type 2) when every alpha value
 // is 255, else RGBA (colour type 6), the same file from either pixel layout
-// (Image::layout). Rows are stored top to bottom, as in Image. compression_level is zlib's 0..9: levels 1 and 2 use the SUB filter
-// only (about 3x faster than libpng's default for ≤ 10% larger files, which
-// is what a frame sequence wants), level 0 stores without filtering, 3..9 use
+// (Image::layout). Rows are stored top to bottom, as in Image.
+// compression_level is zlib's 0..9: levels 1 and 2 use the SUB filter only
+// (about 3x faster than libpng's default for ≤ 10% larger files, which is
+// what a frame sequence wants), level 0 stores without filtering, 3..9 use
 // libpng's adaptive filter choice. Throws panflow::Error naming the path if
 // the image is empty or inconsistent (pixels.size() != width * height * 4),
 // the level is out of range, or the file cannot be created, written or
@@ -23,6 +24,10 @@ namespace panflow::io {
 // The file carries its provenance in two tEXt chunks: "Software" (panflow and
 // its version) and "Comment" (`provenance`, or io::provenanceLine() if empty:
 // version, command line and, where the caller gives it, the scene hash).
+// A pHYs chunk gives the pixel density, kPngPixelsPerMetre in x and y: 72 dpi,
+// the figures' own (one pixel is one point of their SVG and PDF), for every
+// PNG panflow writes.
+inline constexpr unsigned kPngPixelsPerMetre = 2835;  // 72 / 0.0254, rounded
 void writePng(const std::string& path, const Image& image, int compression_level = 1,
               const std::string& provenance = "");
 
