@@ -166,7 +166,13 @@ class FieldCollector {
     if (bottom_) {
       const auto field = bottom_->field();
       info.title = state + " \u2014 velocity of the bottom layer";
-      info.subtitle = "mean lab velocity over " + windowText() + ", seen from above" + source_note;
+      figures::Axes probe;
+      probe.unit = info.sigma;
+      const std::int64_t min_samples =
+          figures::arrowFieldScale(probe, field, info.arrows).min_count;
+      info.subtitle = "mean lab velocity over " + windowText() + ", seen from above; arrows on " +
+                      "columns with at least " + std::to_string(min_samples) + " particle samples" +
+                      source_note;
       // model.md M1: the pan orbits counter-clockwise seen from above (f > 0).
       info.rotation_sense = config_.pan.frequency > 0 ? 1 : 0;
       canvas = figures::velocityFigure(field, info);

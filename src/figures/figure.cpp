@@ -463,6 +463,26 @@ double cellPixels(const Axes& axes, const analysis::FieldGrid& g) {
   return std::min(std::abs(g.dx), std::abs(g.dy)) / axes.unit * axes.scale;
 }
 
+// Moves the arrow of length len [px] centred at (cx, cy) along its direction
+// (ux, uy) into the disc of style.clip_radius about the origin, less its
+// shaft's and head's half widths, shortening it to the chord only if it is
+// longer. False if its line misses the disc.
+bool fitInDisc(const Axes& axes, const ArrowStyle& style, double shaft, double max_head, double ux,
+               double uy, double& cx, double& cy, double& len) {
+  const double head_half = 0.5 * std::min(style.head_length * len, max_head) * style.head_width;
+  const double rd = style.clip_radius * axes.scale - 1 - 0.5 * std::max(shaft, 2 * head_half);
+  if (!(rd > 0)) return false;
+  const double px = cx - axes.pixelX(0), py = cy - axes.pixelY(0);
+  // |p + t u| = rd for t in {t_lo, t_hi}.
+  const double b = px * ux + py * uy, d = b * b - (px * px + py * py - rd * rd);
+  if (!(d > 0)) return false;
+  const double t_lo = -b - std::sqrt(d), t_hi = -b + std::sqrt(d);
+  len = std::min(len, t_hi - t_lo);
+  const double t = std::clamp(0.0, t_lo + 0.5 * len, t_hi - 0.5 * len);
+  cx += t * ux, cy += t * uy;
+  return true;
+}
+
 }  // namespace
 
 ArrowFieldResult arrowFieldScale(const Axes& axes, const analysis::VectorField& field,
@@ -518,9 +538,12 @@ ArrowFieldResult drawArrowField(Canvas& canvas, const Axes& axes,
       if (!std::isfinite(len)) continue;
       // Pixel direction (y down).
       const double ux = c.mag > 0 ? c.u / c.mag : 0, uy = c.mag > 0 ? -c.v / c.mag : 0;
+      double cx = c.cx, cy = c.cy;
+      if (style.clip_radius > 0 && !fitInDisc(axes, style, shaft, max_head, ux, uy, cx, cy, len))
+        continue;
       const double hl = std::min(style.head_length * len, max_head);
-      drawArrow(canvas, c.cx - 0.5 * len * ux, c.cy - 0.5 * len * uy, c.cx + 0.5 * len * ux,
-                c.cy + 0.5 * len * uy, shaft, hl, hl * style.head_width, colourOf(c.mag));
+      drawArrow(canvas, cx - 0.5 * len * ux, cy - 0.5 * len * uy, cx + 0.5 * len * ux,
+                cy + 0.5 * len * uy, shaft, hl, hl * style.head_width, colourOf(c.mag));
       ++r.arrows;
     }
   }
@@ -1139,7 +1162,11 @@ Axes velocityFigureAxes(const analysis::VectorField& field, const FigureInfo& in
 
 Canvas velocityFigure(const analysis::VectorField& field, const FigureInfo& info) {
   const VelocityLayout l = velocityLayout(field, info);
-  const ArrowStyle& as = info.arrows;
+  ArrowStyle as = info.arrows;
+  // Arrows of rim cells would cross the rim (a lab-frame grid reaches past
+  // it: the pan orbits).
+  if (l.plan && info.draw_rim && info.pan_radius > 0 && !(as.clip_radius > 0))
+    as.clip_radius = info.pan_radius / info.sigma;
   const bool plan = l.plan, rotation = l.rotation, outline = l.outline;
   const double rotation_radius = l.rotation_radius, lid = l.lid;
   Axes axes;

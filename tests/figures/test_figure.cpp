@@ -394,6 +394,46 @@ TEST(FigureArrows, MagnitudeScaleLegendAndClipping) {
       ASSERT_EQ(img.pixel(x, y), kWhite) << x << "," << y;
 }
 
+// clip_radius: arrows of cells at and beyond the rim stay inside it, slid
+// back along their line (the long outward ones, one whose cell centre lies
+// outside), and one whose line misses the disc is left out.
+TEST(FigureArrows, ArrowsStayInsideTheClipDisc) {
+  analysis::VectorField f = vectorField(27, 27, -13.5 * kSigma, -13.5 * kSigma);
+  auto set = [&](int x, int y, double u, double v) {
+    const std::size_t k = static_cast<std::size_t>(x + 13) + 27 * static_cast<std::size_t>(y + 13);
+    f.u[k] = u, f.v[k] = v, f.count[k] = 100;
+  };
+  int interior = 0;
+  for (int y = -5; y <= 5; ++y)
+    for (int x = -5; x <= 5; ++x) set(x, y, 0.1, 0), ++interior;  // the scale: 0.1 gets 0.9 cells
+  set(12, 0, 0.3, 0);                                             // outward, 2.7 cells long
+  set(0, -12, 0, -0.3);                                           // outward, 2.7 cells long
+  set(-13, 0, 0.1, 0);  // centre outside the rim, pointing in
+  set(0, 13, 0.1, 0);   // its line y = 13 misses the disc
+  const Axes a = plainAxes(900, 900, -14, 14, -14, 14);
+  Canvas img(Image(900, 900));
+  clearFigure(img);
+  ArrowStyle st;
+  st.clip_radius = 12.5;
+  const ArrowFieldResult res = drawArrowField(img, a, f, st);
+  maybeWrite("figure_arrows_clip_disc.png", img);
+  EXPECT_EQ(res.arrows, interior + 3);
+  const double rim_px = 12.5 * a.scale;
+  for (int y = a.plot.y; y < a.plot.bottom(); ++y)
+    for (int x = a.plot.x; x < a.plot.right(); ++x) {
+      if (std::hypot(x - a.pixelX(0), y - a.pixelY(0)) > rim_px) {
+        ASSERT_EQ(img.pixel(x, y), kWhite) << x << "," << y;
+      }
+    }
+  auto inkAt = [&](double x, double y) {
+    return isInk(img.pixel(static_cast<int>(std::lround(a.pixelX(x))),
+                           static_cast<int>(std::lround(a.pixelY(y)))));
+  };
+  EXPECT_TRUE(inkAt(11.5, 0));
+  EXPECT_TRUE(inkAt(0, -11.5));
+  EXPECT_TRUE(inkAt(-11.9, 0));
+}
+
 // ---------------------------------------------------------------- scalars
 
 TEST(FigureScalar, CellColourIsTheColourMapOfItsValue) {

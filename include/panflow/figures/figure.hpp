@@ -160,6 +160,11 @@ struct ArrowStyle {
   double head_length = 0.38;  // fraction of the arrow length, capped by max_head_cells
   double max_head_cells = 0.32;
   double head_width = 0.8;  // head base width / head length
+  // > 0: every arrow stays inside the disc of this radius [axis units] about
+  // (0, 0) (the pan): one reaching out of it slides back along its own line,
+  // and is shortened to the chord only if longer; one whose line misses the
+  // disc is left out.
+  double clip_radius = 0;
   // Colour bar in the reserved place (if any) with this label.
   bool colour_bar = true;
   std::string colour_label = "speed |v| [m/s]";
@@ -366,8 +371,8 @@ struct FigureInfo {
 
 // The velocity field (bottom layer: x, y; slab: s, z — axis labels from the
 // field's x_name / y_name) as arrows with colour bar and (magnitude mode)
-// scale arrow; the pan rim on plan views, the bottom, side wall and lid on
-// sections.
+// scale arrow; the pan rim on plan views (the arrows kept inside it), the
+// bottom, side wall and lid on sections.
 Canvas velocityFigure(const analysis::VectorField& field, const FigureInfo& info);
 // The axes velocityFigure draws into.
 Axes velocityFigureAxes(const analysis::VectorField& field, const FigureInfo& info);
