@@ -236,6 +236,19 @@ bool circulationColourBar(const SweepGrid& g, const SweepFigureInfo& info) {
 
 const char* kColourBarLabel = "frequency f [Hz]";
 
+// The grid's alpha step: the smallest difference of neighbouring alphas
+// (NaN for fewer than two).
+double alphaStep(const std::vector<double>& alphas) {
+  double step = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 1; i < alphas.size(); ++i)
+    if (!(alphas[i] - alphas[i - 1] >= step)) step = alphas[i] - alphas[i - 1];
+  return step;
+}
+
+bool sameStep(double difference, double step) {
+  return std::abs(difference - step) <= 1e-6 * std::max(step, 1.0);
+}
+
 }  // namespace
 
 Rgba seriesColour(double frequency, int fi, int n, double f_min, double f_max,
@@ -347,17 +360,36 @@ Canvas circulationFigure(const std::vector<StatePointResult>& points, const Swee
     for (double x = ax.plot.x; x < ax.plot.right(); x += 14)
       drawLine(canvas, x, y0, std::min<double>(x + 7, ax.plot.right()), y0, 1.2,
                Rgba{150, 150, 150, 255});
+    // A line joins neighbours one grid step apart only: a missing, failed or
+    // non-finite point leaves a gap. Where the grid closes the circle (its
+    // last alpha one step short of the first plus 360 degrees) the line runs
+    // on from the last point to the first, across the edges of the plot.
+    const std::vector<double>& alphas = layout.grid.alphas;
+    const double step = alphaStep(alphas);
+    const bool closes = alphas.size() > 2 && alphas.back() - alphas.front() < 360 &&
+                        sameStep(alphas.front() + 360 - alphas.back(), step);
+    auto join = [&](const Series& s, const StatePointResult* a, double a_alpha,
+                    const StatePointResult* b, double b_alpha) {
+      drawLine(canvas, ax.pixelX(a_alpha), ax.pixelY(mean(a)), ax.pixelX(b_alpha),
+               ax.pixelY(mean(b)), line_px, s.colour);
+    };
     for (const Series& s : series) {
       const StatePointResult* prev = nullptr;
       for (const StatePointResult* p : s.points) {
         if (!std::isfinite(mean(p))) {
-          prev = nullptr;  // a gap in the line
+          prev = nullptr;
           continue;
         }
-        if (prev)
-          drawLine(canvas, ax.pixelX(prev->alpha_deg), ax.pixelY(mean(prev)),
-                   ax.pixelX(p->alpha_deg), ax.pixelY(mean(p)), line_px, s.colour);
+        if (prev && sameStep(p->alpha_deg - prev->alpha_deg, step))
+          join(s, prev, prev->alpha_deg, p, p->alpha_deg);
         prev = p;
+      }
+      const StatePointResult* first = s.points.front();
+      const StatePointResult* last = s.points.back();
+      if (closes && first != last && std::isfinite(mean(first)) && std::isfinite(mean(last)) &&
+          sameStep(first->alpha_deg + 360 - last->alpha_deg, step)) {
+        join(s, last, last->alpha_deg, first, first->alpha_deg + 360);
+        join(s, last, last->alpha_deg - 360, first, first->alpha_deg);
       }
     }
     for (const Series& s : series)

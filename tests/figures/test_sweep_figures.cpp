@@ -518,6 +518,61 @@ TEST(CirculationFigure, MarkersErrorBarsAndSkippedFailures) {
     }
 }
 
+// Lines join neighbours one grid step (36 degrees) apart only: f = 10 Hz
+// misses 72 to 144, so nothing joins 36 and 180 (a failed point at 252 leaves
+// a gap too); the grid 0..324 closes the circle, so the line runs from 324 on
+// to 360 (the point at 0 again). A grid ending at 288 does not close: no line
+// past its last point.
+TEST(CirculationFigure, LinesBreakAtMissingPointsAndWrapOnlyAClosedGrid) {
+  auto curve = [](double a) { return 0.6 * std::cos(degToRad(a)); };
+  auto sweepPoints = [&](double last_alpha) {
+    std::vector<StatePointResult> pts;
+    for (double a = 0; a <= last_alpha + 1e-9; a += 36) {
+      pts.push_back(point(20, a, "heap", "none", -0.9));  // far below, in another colour
+      if (a >= 72 && a <= 144) continue;
+      if (a == 252) {
+        pts.push_back(failed(10, a));
+        continue;
+      }
+      pts.push_back(point(10, a, "toroidal", "outward", curve(a)));
+    }
+    return pts;
+  };
+  SweepFigureInfo info;
+  info.width = 1200;
+  const Rgba c10 = seriesColour(10, 0, 2, 10, 20, info);
+  auto lineAt = [&](const Image& image, const PlotAxes& t, double a0, double a1) {
+    // The middle of the straight line from (a0, curve(a0)) to (a1, curve(a1)).
+    const double x = 0.5 * (t.pixelX(a0) + t.pixelX(a1));
+    const double y = 0.5 * (t.pixelY(curve(a0)) + t.pixelY(curve(a1)));
+    return colourDistance(image.at(px(x), px(y)), c10) < 60;
+  };
+
+  const std::vector<StatePointResult> closed = sweepPoints(324);
+  const SweepFigureLayout l = circulationLayout(closed, info);
+  const Image image = circulationFigure(closed, info).image();
+  maybeWrite("sweep_circulation_gaps.png", image);
+  const PlotAxes& t = l.panels[0];
+  EXPECT_TRUE(lineAt(image, t, 0, 36));
+  EXPECT_TRUE(lineAt(image, t, 180, 216));
+  EXPECT_FALSE(lineAt(image, t, 36, 180));   // across the missing points
+  EXPECT_FALSE(lineAt(image, t, 216, 288));  // across the failed one
+  EXPECT_TRUE(lineAt(image, t, 288, 324));
+  // The wrap: from 324 to 360, where the point at 0 repeats.
+  const double x = 0.5 * (t.pixelX(324) + t.pixelX(360));
+  const double y = 0.5 * (t.pixelY(curve(324)) + t.pixelY(curve(0)));
+  EXPECT_LT(colourDistance(image.at(px(x), px(y)), c10), 60);
+
+  const std::vector<StatePointResult> open = sweepPoints(288);
+  const SweepFigureLayout lo = circulationLayout(open, info);
+  const Image open_image = circulationFigure(open, info).image();
+  const PlotAxes& to = lo.panels[0];
+  EXPECT_TRUE(lineAt(open_image, to, 180, 216));
+  const double xo = 0.5 * (to.pixelX(288) + to.pixelX(360));
+  const double yo = 0.5 * (to.pixelY(curve(288)) + to.pixelY(curve(0)));
+  EXPECT_GT(colourDistance(open_image.at(px(xo), px(yo)), c10), 60);
+}
+
 TEST(CirculationFigure, ManyFrequenciesGetAColourBarAndNoCompletedPointThrows) {
   std::vector<StatePointResult> pts;
   for (int k = 0; k < 14; ++k)

@@ -144,8 +144,11 @@ Rgba seriesColour(double frequency, int fi, int n, double f_min, double f_max,
 
 // The paper's circulation plot: omega_t (top) and omega_r (below),
 // period-averaged [rad/s], against alpha [deg] (ticks every 45 or 90), one
-// series per frequency sorted by alpha: lines joining the points, a disc per
-// point, vertical bars of +-1 standard error (omega_t_se, omega_r_se) with
+// series per frequency sorted by alpha: lines joining neighbours one grid
+// step apart (the smallest alpha difference of the grid; a missing or failed
+// point leaves a gap), continued across the plot's edges from the last point
+// to the first where the grid closes the circle (last + step = first + 360
+// degrees), a disc per point, vertical bars of +-1 standard error (omega_t_se, omega_r_se) with
 // caps; a dashed zero line; legend "f = 25.5 Hz" (or a colour bar) right of
 // the plots. Failed points and non-finite values are left out. The y range
 // of each panel: a nice range covering every mean +- se and 0.
