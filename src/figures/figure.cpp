@@ -1255,8 +1255,9 @@ Canvas pressureFigure(const analysis::ScalarField& field, const analysis::Pressu
   o.subtitle = info.subtitle;
   if (info.peak_marker)
     o.subtitle += (o.subtitle.empty() ? "" : "; ") + pressurePeakText(peak, unit, info.unit_name);
-  o.x_label = axisLabel(field.x_name, info.unit_name);
-  o.y_label = axisLabel(field.y_name, info.unit_name);
+  // The map's frame turns with the pan's orbit (theta = omega t along +x).
+  o.x_label = axisLabel(field.x_name + "\u2032", info.unit_name) + " (turning with \u03c9t)";
+  o.y_label = axisLabel(field.y_name + "\u2032", info.unit_name) + " (turning with \u03c9t)";
   o.colour_bar = true;
   o.colour_min = pmin, o.colour_max = pmax, o.colour_label = info.colour_label;
   Axes axes;

@@ -731,6 +731,8 @@ TEST(FigureWhole, PressureFigure) {
   maybeWrite("figure_pressure_filled.png", filled);
   EXPECT_EQ(filled.width, 1200);
   EXPECT_EQ(lines.height, filled.height);
+  // The axes name the frame turning with the pan (x', y'): glyphs the font has.
+  for (char32_t c : {U'\u2032', U'\u03c9'}) EXPECT_TRUE(figureFont().hasGlyph(c));
 }
 
 // The longest titles and subtitles panflow figure writes (figure_cmd.cpp),
