@@ -1,15 +1,23 @@
-// Shared by the command-line tests: run panflow, read files, a tiny sweep's arguments.
+// Shared by the command-line tests: run panflow (in the foreground or the
+// background), read files, a tiny sweep's arguments.
 #pragma once
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
+
+extern char** environ;
 
 namespace cli_test {
 
@@ -29,6 +37,41 @@ inline Result run(const std::string& command) {
   const int st = pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+// `command` run by /bin/sh in the background; its process id (with "exec
+// ..." the shell becomes the command), or -1 if it could not start.
+inline pid_t spawnShell(const std::string& command) {
+  pid_t pid = -1;
+  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
+  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0)
+    return -1;
+  return pid;
+}
+
+// Waits for `pid`, at most `limit` (a guard against a hang, not a speed
+// requirement); returns the exit status, or -1 after killing it.
+inline int waitBounded(pid_t pid, std::chrono::seconds limit) {
+  const auto until = std::chrono::steady_clock::now() + limit;
+  int status = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+// The write end of the named pipe `fifo`, opened once a reader waits on it
+// (-1 if none does within a minute).
+inline int openPipeOnceRead(const fs::path& fifo) {
+  for (int i = 0; i < 6000; ++i) {
+    const int fd = open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) return fd;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return -1;
 }
 
 inline std::string slurp(const fs::path& p) {

@@ -5,7 +5,6 @@
 // file that looks complete and no temp file. Tallies in docs/stability.md.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/mount.h>
 #include <sys/wait.h>
 
@@ -20,7 +19,6 @@
 #include "panflow/io/snapshot.hpp"
 
 using namespace cli_test;
-extern char** environ;
 
 namespace {
 
@@ -110,13 +108,6 @@ std::string mutateScene(const std::vector<std::string>& lines, std::mt19937_64& 
   std::string text;
   for (const std::string& l : ls) text += l + "\n";
   return text;
-}
-
-pid_t spawnShell(const std::string& command) {
-  pid_t pid = -1;
-  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
-  posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ);
-  return pid;
 }
 
 // The exit code; a death by the signal itself (it came before panflow's

@@ -1,9 +1,7 @@
 // A sweep under MPI with 2 ranks gives the same CSV as the local run, and an
 // interrupted one stops every rank cleanly.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -18,7 +16,6 @@
 #include "cli_helpers.hpp"
 
 using namespace cli_test;
-extern char** environ;
 
 namespace {
 
@@ -218,15 +215,10 @@ TEST(SweepMpi, InterruptWhileRankZeroWritesTheOutputsLeavesNoSweepCsv) {
 
   const fs::path log = out.string() + ".log";
   const std::string command = "exec " + mpirun + " >" + log.string() + " 2>&1";
-  pid_t pid = -1;
-  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
-  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  const pid_t pid = spawnShell(command);
+  ASSERT_GT(pid, 0);
   // The write end opens once rank 0 waits to read the thumbnail.
-  int pipe_end = -1;
-  for (int i = 0; i < 6000 && pipe_end < 0; ++i) {
-    pipe_end = open(thumbnail.c_str(), O_WRONLY | O_NONBLOCK);
-    if (pipe_end < 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  const int pipe_end = openPipeOnceRead(thumbnail);
   ASSERT_GE(pipe_end, 0) << slurp(log);
   // A sweep.csv put there now is removed by rank 0's forced exit (its lines
   // reach the log through mpirun too late to tell when it came).

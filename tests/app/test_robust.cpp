@@ -3,7 +3,6 @@
 // shared folders, foreign files in --out, scene names that are paths.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -17,7 +16,6 @@
 #include "cli_helpers.hpp"
 
 using namespace cli_test;
-extern char** environ;
 
 namespace {
 
@@ -30,27 +28,6 @@ Result panflow(const std::string& args) {
 const std::string kDeafRun =
     "--set physics.particles=200 --set 'physics.pan_radius=\"6 sigma\"' --set drive.frequency=0.5 "
     "--set physics.gravity=9.81e5 --set run.snapshot_interval=2 --duration 4";
-
-pid_t spawnShell(const std::string& command) {
-  pid_t pid = -1;
-  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
-  posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ);
-  return pid;
-}
-
-// Waits for `pid`, at most `limit` (a guard against a hang, not a speed
-// requirement); returns the exit status, or -1 after killing it.
-int waitBounded(pid_t pid, std::chrono::seconds limit) {
-  const auto until = std::chrono::steady_clock::now() + limit;
-  int status = 0;
-  while (std::chrono::steady_clock::now() < until) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
-}
 
 bool anyTempFile(const fs::path& dir) {
   for (const auto& e : fs::recursive_directory_iterator(dir))

@@ -1,8 +1,6 @@
 // panflow sweep end to end: files, CSV, figures, resume after a kill.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,7 +17,6 @@
 #include "panflow/io/sweep_io.hpp"
 
 using namespace cli_test;
-extern char** environ;
 
 namespace {
 
@@ -127,9 +124,8 @@ TEST(Sweep, KilledAndRestartedGivesTheSameCsv) {
   const fs::path cut = freshDir("cut");
   const std::string command = "exec " + std::string(PANFLOW_BINARY) + " sweep " + args + " --out " +
                               cut.string() + " >/dev/null 2>&1";
-  pid_t pid = 0;
-  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
-  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  const pid_t pid = spawnShell(command);
+  ASSERT_GT(pid, 0);
   // Kill it (no chance to clean up) once the first point is done.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   while (resultFiles(cut / "points") < 1 && std::chrono::steady_clock::now() < deadline)
@@ -182,35 +178,7 @@ namespace {
 pid_t spawnPanflow(const std::string& args, const fs::path& log, const std::string& env = "") {
   const std::string command = "exec env " + env + " " + std::string(PANFLOW_BINARY) + " " + args +
                               " >" + log.string() + " 2>&1";
-  pid_t pid = -1;
-  const char* argv[] = {"/bin/sh", "-c", command.c_str(), nullptr};
-  posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ);
-  return pid;
-}
-
-// The exit status of `pid`, or -1 (after killing it) if it outlives `limit`,
-// a guard against a hang, not a speed requirement.
-int exitStatusWithin(pid_t pid, std::chrono::seconds limit) {
-  const auto until = std::chrono::steady_clock::now() + limit;
-  int status = 0;
-  while (std::chrono::steady_clock::now() < until) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
-}
-
-// The write end of the named pipe `fifo`, opened once a reader waits on it
-// (-1 if none does within a minute).
-int openPipeOnceRead(const fs::path& fifo) {
-  for (int i = 0; i < 6000; ++i) {
-    const int fd = open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
-    if (fd >= 0) return fd;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return -1;
+  return spawnShell(command);
 }
 
 // True once no SIGINT waits for `pid` (its handler has taken it).
@@ -260,7 +228,7 @@ TEST(Sweep, StopWhileWritingTheOutputsLeavesNoneAndARerunWritesThem) {
   EXPECT_TRUE(interruptTaken(pid));
   EXPECT_EQ(write(pipe_end, png.data(), png.size()), static_cast<ssize_t>(png.size()));
   close(pipe_end);
-  EXPECT_EQ(exitStatusWithin(pid, std::chrono::seconds(60)), 130);
+  EXPECT_EQ(waitBounded(pid, std::chrono::seconds(60)), 130);
   std::string said = slurp(log);
   EXPECT_NE(said.find("sweep: interrupted while writing the combined outputs"), std::string::npos)
       << said;
@@ -280,7 +248,7 @@ TEST(Sweep, StopWhileWritingTheOutputsLeavesNoneAndARerunWritesThem) {
   pipe_end = openPipeOnceRead(thumbnail);
   ASSERT_GE(pipe_end, 0) << slurp(log);
   kill(pid, SIGINT);
-  EXPECT_EQ(exitStatusWithin(pid, std::chrono::seconds(60)), 130);
+  EXPECT_EQ(waitBounded(pid, std::chrono::seconds(60)), 130);
   close(pipe_end);
   said = slurp(log);
   EXPECT_NE(said.find("panflow: interrupted (no loop saw the request in time; forced)"),
@@ -330,7 +298,7 @@ TEST(Sweep, AForcedExitUnderMpiEndsTheProcessEvenIfMainReturnsFirst) {
   const std::string line = "# panflow run summary (an earlier version's)\n";
   EXPECT_EQ(write(pipe_end, line.data(), line.size()), static_cast<ssize_t>(line.size()));
   close(pipe_end);
-  EXPECT_EQ(exitStatusWithin(pid, std::chrono::seconds(60)), 130) << slurp(log);
+  EXPECT_EQ(waitBounded(pid, std::chrono::seconds(60)), 130) << slurp(log);
   const std::string said = slurp(log);
   EXPECT_NE(said.find("panflow: interrupted (no loop saw the request in time; forced)"),
             std::string::npos)
