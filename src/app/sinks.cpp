@@ -104,26 +104,33 @@ void ContactZoneSink::consume(const sim::Frame& frame) {
   }
 }
 
+void ContactZoneSink::blockDirections(std::vector<double>& angles,
+                                      std::vector<double>& impulses) const {
+  angles.clear();
+  impulses.clear();
+  for (const auto& [bc, bs] : blocks_) {
+    const double impulse = std::hypot(bc, bs);
+    if (impulse == 0) continue;
+    angles.push_back(std::atan2(bs, bc));
+    impulses.push_back(impulse);
+  }
+}
+
 double ContactZoneSink::azimuthDeg() const {
-  double c = 0, s = 0;
-  for (const auto& [bc, bs] : blocks_) c += bc, s += bs;
-  if (c == 0 && s == 0) return std::nan("");
-  return std::atan2(s, c) * 180 / kPi;
+  // The mean of the periods' directions weighted by their resultant impulse
+  // is the direction of all hits' impulse-weighted sum.
+  std::vector<double> angles, impulses;
+  blockDirections(angles, impulses);
+  return analysis::circularStats(angles, impulses).mean * 180 / kPi;
 }
 
 double ContactZoneSink::azimuthSeDeg() const {
-  // Unit vectors of the period directions: circular spread sqrt(-2 ln Rbar).
-  double c = 0, s = 0;
-  long n = 0;
-  for (const auto& [bc, bs] : blocks_) {
-    const double norm = std::hypot(bc, bs);
-    if (norm == 0) continue;
-    c += bc / norm, s += bs / norm, ++n;
-  }
-  if (n < 2) return std::nan("");
-  const double resultant = std::min(1.0, std::hypot(c, s) / n);
-  const double spread = std::sqrt(-2 * std::log(std::max(resultant, 1e-300)));
-  return spread / std::sqrt(static_cast<double>(n)) * 180 / kPi;
+  // Each period one unit direction: circular spread / sqrt(periods).
+  std::vector<double> angles, impulses;
+  blockDirections(angles, impulses);
+  if (angles.size() < 2) return std::nan("");
+  const analysis::CircularStats stats = analysis::circularStats(angles);
+  return stats.spread / std::sqrt(static_cast<double>(stats.samples)) * 180 / kPi;
 }
 
 }  // namespace panflow::app

@@ -155,6 +155,10 @@ class ContactZoneSink final : public FrameSink {
   long periods() const { return static_cast<long>(blocks_.size()); }
 
  private:
+  // Each period with hits: the direction of its impulse-weighted sum and
+  // that sum's length.
+  void blockDirections(std::vector<double>& angles, std::vector<double>& impulses) const;
+
   double drive_start_, omega_, start_;
   std::vector<std::pair<double, double>> blocks_;  // impulse-weighted (cos, sin) sums per period
 };
