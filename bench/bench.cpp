@@ -103,7 +103,8 @@ std::string gitCommit() {
     std::ifstream packed(git + "/packed-refs");
     std::string line;
     while (std::getline(packed, line))
-      if (line.size() > 41 && line.compare(41, std::string::npos, ref) == 0) id = line.substr(0, 40);
+      if (line.size() > 41 && line.compare(41, std::string::npos, ref) == 0)
+        id = line.substr(0, 40);
   }
   return id.empty() ? "unknown" : id.substr(0, 12) + " (" + ref.substr(ref.rfind('/') + 1) + ")";
 }
@@ -153,9 +154,9 @@ std::uint64_t hashFrame(const Frame& f) {
 struct Window {
   std::string name;
   long n = 0;
-  double sim = 0;   // simulated seconds
-  double wall = 0;  // wall-clock seconds
-  double cpu = 0;   // process CPU seconds
+  double sim = 0;      // simulated seconds
+  double wall = 0;     // wall-clock seconds
+  double cpu = 0;      // process CPU seconds
   EventCounts counts;  // difference over the window
   std::uint64_t root_iterations = 0;
   std::uint64_t hash = 0;
@@ -269,8 +270,8 @@ ParticleState jitteredFcc(const SimConfig& c, std::uint64_t seed, double v_std) 
   sites.resize(n);
   ParticleState st;
   for (const Vec3& x : sites) {
-    st.position.push_back(
-        x + Vec3(rng.uniform(-jitter, jitter), rng.uniform(-jitter, jitter), rng.uniform(-jitter, jitter)));
+    st.position.push_back(x + Vec3(rng.uniform(-jitter, jitter), rng.uniform(-jitter, jitter),
+                                   rng.uniform(-jitter, jitter)));
     st.velocity.emplace_back(v_std * rng.normal(), v_std * rng.normal(), v_std * rng.normal());
     st.spin.emplace_back(Vec3::Zero());
   }
@@ -280,8 +281,8 @@ ParticleState jitteredFcc(const SimConfig& c, std::uint64_t seed, double v_std) 
 Window caseA(bool quick) {
   const long n = 2000;
   const SimConfig cfg = withOptions(elasticConfig(n, 0.5));
-  const double v_std = 1.0;            // m/s per component
-  const double tau = kSigma / v_std;   // time unit
+  const double v_std = 1.0;           // m/s per component
+  const double tau = kSigma / v_std;  // time unit
   Engine e(cfg, jitteredFcc(cfg, 7, v_std), 0.0);
   e.advanceTo(10 * tau);  // equilibrate: about 240 collisions per particle
   return measure("(a) elastic, static, N=2000, phi=0.5", e, 10 * tau + (quick ? 20 : 100) * tau);
@@ -338,7 +339,9 @@ std::string num(double x, int prec = 3) {
     std::snprintf(buf, sizeof buf, "%.*g", prec, x);
   return buf;
 }
-std::string mega(double x) { return num(x / 1e6, 3) + " M"; }
+std::string mega(double x) {
+  return num(x / 1e6, 3) + " M";
+}
 std::string hex(std::uint64_t h) {
   char buf[20];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
@@ -379,15 +382,18 @@ void printTables(const std::vector<Window>& ws) {
   std::cout << '\n';
   for (const Window& w : ws) {
     std::cout << "| " << w.name << " |";
-    for (int k = 0; k < kEventKinds; ++k) std::cout << ' ' << num(w.counts.by_kind[k] / w.sim) << " |";
+    for (int k = 0; k < kEventKinds; ++k)
+      std::cout << ' ' << num(w.counts.by_kind[k] / w.sim) << " |";
     std::cout << ' ' << num(w.counts.stale / w.sim) << " | " << num(w.events() / w.sim) << " | "
               << num(w.collisions() / w.sim) << " |\n";
   }
   for (const Window& w : ws)
     if (w.peak_kb >= 0) {
-      std::cout << "\n### Memory\n\n| case | peak resident (VmHWM) | RSS before the case |\n|---|---:|---:|\n"
+      std::cout << "\n### Memory\n\n| case | peak resident (VmHWM) | RSS before the case "
+                   "|\n|---|---:|---:|\n"
                 << "| " << w.name << " | " << num(w.peak_kb / 1024.0) << " MB | "
-                << (w.rss_before_kb >= 0 ? num(w.rss_before_kb / 1024.0) + " MB" : "(peak not reset)")
+                << (w.rss_before_kb >= 0 ? num(w.rss_before_kb / 1024.0) + " MB"
+                                         : "(peak not reset)")
                 << " |\n";
     }
 }
@@ -479,8 +485,8 @@ int main(int argc, char** argv) {
   std::cout << "## panflow_bench" << (quick ? " --quick" : "") << "\n\n"
             << "- date: " << date << "\n"
             << "- machine: " << sysconf(_SC_NPROCESSORS_ONLN) << " CPUs online, " << cpuModel()
-            << "\n- commit: " << gitCommit() << "\n- load average at start: "
-            << loadAverage() << " (shared machine: compare within one run)\n"
+            << "\n- commit: " << gitCommit() << "\n- load average at start: " << loadAverage()
+            << " (shared machine: compare within one run)\n"
             << "- single thread; wall and process-CPU time; events exclude stale pops (counted "
                "apart)\n"
             << std::flush;
@@ -497,9 +503,10 @@ int main(int argc, char** argv) {
   try {
     if (!compare.empty()) {
       // Alternate old and new, case by case, and pair the runs.
-      std::cout << "- compared with: " << compare << ", " << repeat << " alternating pairs per case\n\n"
-                << "| case | pair | old CPU s / M collisions | new CPU s / M collisions | old / new |\n"
-                << "|---|---:|---:|---:|---:|\n";
+      std::cout
+          << "- compared with: " << compare << ", " << repeat << " alternating pairs per case\n\n"
+          << "| case | pair | old CPU s / M collisions | new CPU s / M collisions | old / new |\n"
+          << "|---|---:|---:|---:|---:|\n";
       for (char c : cases) {
         std::vector<double> ratios;
         for (int r = 0; r < repeat; ++r) {

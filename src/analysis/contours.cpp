@@ -15,7 +15,9 @@ struct Nodes {
   int nx;
   double x0, y0, dx, dy, level;
 
-  double at(int i, int j) const { return v[static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j]; }
+  double at(int i, int j) const {
+    return v[static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j];
+  }
   // Crossing on the edge from node (i, j) to (i + 1, j) (horizontal) or to
   // (i, j + 1) (vertical); always computed from the lower-index node so the
   // squares on both sides of the edge get the same bits.
@@ -32,7 +34,8 @@ struct Nodes {
 
 std::vector<Segment> contourSegments(const std::vector<double>& grid, int nx, int ny, double x0,
                                      double y0, double dx, double dy, double level) {
-  if (nx < 0 || ny < 0 || grid.size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny))
+  if (nx < 0 || ny < 0 ||
+      grid.size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny))
     throw Error("contourSegments: grid of " + std::to_string(grid.size()) + " values for " +
                 std::to_string(nx) + " x " + std::to_string(ny) + " nodes");
   std::vector<Segment> out;
@@ -43,7 +46,8 @@ std::vector<Segment> contourSegments(const std::vector<double>& grid, int nx, in
       // Corners counter-clockwise: 0 = (i, j), 1 = (i+1, j), 2 = (i+1, j+1), 3 = (i, j+1).
       const std::array<double, 4> c = {nodes.at(i, j), nodes.at(i + 1, j), nodes.at(i + 1, j + 1),
                                        nodes.at(i, j + 1)};
-      if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]) || !std::isfinite(c[3]))
+      if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]) ||
+          !std::isfinite(c[3]))
         continue;
       int mask = 0;
       for (int k = 0; k < 4; ++k) mask |= (c[k] >= level ? 1 : 0) << k;
@@ -51,10 +55,14 @@ std::vector<Segment> contourSegments(const std::vector<double>& grid, int nx, in
       // Edge e between corners e and e+1: 0 bottom, 1 right, 2 top, 3 left.
       auto edge = [&](int e) {
         switch (e) {
-          case 0: return nodes.crossing(i, j, true);
-          case 1: return nodes.crossing(i + 1, j, false);
-          case 2: return nodes.crossing(i, j + 1, true);
-          default: return nodes.crossing(i, j, false);
+          case 0:
+            return nodes.crossing(i, j, true);
+          case 1:
+            return nodes.crossing(i + 1, j, false);
+          case 2:
+            return nodes.crossing(i, j + 1, true);
+          default:
+            return nodes.crossing(i, j, false);
         }
       };
       auto emit = [&](int ea, int eb) {

@@ -66,7 +66,8 @@ std::unique_ptr<SimulationMethod> SimulationMethod::make(const io::Scene& scene,
                                                          const sim::SimConfig& config,
                                                          const sim::ParticleState& state,
                                                          double t0) {
-  if (scene.method == io::Method::Dem) return std::make_unique<SoftSphere>(config, state, t0, scene.dem);
+  if (scene.method == io::Method::Dem)
+    return std::make_unique<SoftSphere>(config, state, t0, scene.dem);
   return std::make_unique<EventDriven>(config, state, t0);
 }
 

@@ -79,7 +79,8 @@ bool writeBody(WriteCtx& c) {
   if (setjmp(png_jmpbuf(c.png))) return false;
   png_set_write_fn(c.png, &c, pngWriteFn, pngFlushFn);
   const Image& im = *c.image;
-  png_set_IHDR(c.png, c.info, static_cast<png_uint_32>(im.width), static_cast<png_uint_32>(im.height), 8,
+  png_set_IHDR(c.png, c.info, static_cast<png_uint_32>(im.width),
+               static_cast<png_uint_32>(im.height), 8,
                c.rgb ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(c.png, c.level);
@@ -144,11 +145,13 @@ bool readBody(ReadCtx& c) {
   if (colour == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(c.png);
   if (png_get_valid(c.png, c.info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(c.png);
   if (depth == 16) png_set_scale_16(c.png);
-  if (colour == PNG_COLOR_TYPE_GRAY || colour == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(c.png);
+  if (colour == PNG_COLOR_TYPE_GRAY || colour == PNG_COLOR_TYPE_GRAY_ALPHA)
+    png_set_gray_to_rgb(c.png);
   png_set_filler(c.png, 0xFF, PNG_FILLER_AFTER);  // only acts when there is no alpha
   png_set_interlace_handling(c.png);
   png_read_update_info(c.png, c.info);
-  if (png_get_rowbytes(c.png, c.info) != std::size_t(w) * 4 || png_get_bit_depth(c.png, c.info) != 8) {
+  if (png_get_rowbytes(c.png, c.info) != std::size_t(w) * 4 ||
+      png_get_bit_depth(c.png, c.info) != 8) {
     c.bad_layout = true;
     return false;
   }
@@ -171,10 +174,11 @@ void writePng(const std::string& path, const Image& image, int compression_level
                 std::to_string(image.height) + ")");
   if (image.pixels.size() != std::size_t(image.width) * image.height * 4)
     throw Error("cannot write PNG " + path + ": image has " + std::to_string(image.pixels.size()) +
-                " bytes, expected width*height*4 = " + std::to_string(std::size_t(image.width) * image.height * 4));
+                " bytes, expected width*height*4 = " +
+                std::to_string(std::size_t(image.width) * image.height * 4));
   if (compression_level < 0 || compression_level > 9)
-    throw Error("cannot write PNG " + path + ": compression level " + std::to_string(compression_level) +
-                " is not in 0..9");
+    throw Error("cannot write PNG " + path + ": compression level " +
+                std::to_string(compression_level) + " is not in 0..9");
 
   bool opaque = true;
   for (std::size_t i = 3; i < image.pixels.size(); i += 4) {
@@ -210,7 +214,8 @@ Image readPng(const std::string& path) {
   c.file = std::fopen(path.c_str(), "rb");
   if (!c.file) {
     const int e = errno;
-    throw InputError("cannot open PNG " + path + ": " + std::error_code(e, std::system_category()).message());
+    throw InputError("cannot open PNG " + path + ": " +
+                     std::error_code(e, std::system_category()).message());
   }
   struct Closer {
     std::FILE* f;
@@ -231,7 +236,8 @@ Image readPng(const std::string& path) {
   const bool ok = readBody(c);
   png_destroy_read_struct(&c.png, &c.info, nullptr);
   if (!ok) {
-    if (c.bad_layout) throw InputError("cannot read PNG " + path + ": unsupported pixel layout after conversion");
+    if (c.bad_layout)
+      throw InputError("cannot read PNG " + path + ": unsupported pixel layout after conversion");
     throw InputError("cannot read PNG " + path + ": " + (c.err.set ? c.err.text : "read failed"));
   }
   return std::move(c.image);

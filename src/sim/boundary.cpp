@@ -1,6 +1,6 @@
-#include <cmath>
-
 #include "panflow/sim/boundary.hpp"
+
+#include <cmath>
 
 namespace panflow::sim {
 
@@ -98,8 +98,8 @@ double Boundaries::curvatureBound(Boundary b, const Ballistic& flight, bool movi
   const Vec3& v = flight.v0;
   const double vh = start.vh;
   if (b != Boundary::Wall) {
-    // |f''| <= g cos(gamma) + sin(gamma) (2 w |v_h| + w^2 max|r_h|) (docs/model-choices.md, Numerics).
-    // While the pan rests (w = 0) the r_h term is +0 whatever r_h: no hypot.
+    // |f''| <= g cos(gamma) + sin(gamma) (2 w |v_h| + w^2 max|r_h|) (docs/model-choices.md,
+    // Numerics). While the pan rests (w = 0) the r_h term is +0 whatever r_h: no hypot.
     const double rh = w != 0 ? std::hypot(flight.r0.x(), flight.r0.y()) + vh * span : 0.0;
     if (small_angle_)  // n_a: z-component 1, |n_a'| = gamma w, |n_a''| = gamma w^2
       return g_ + small_angle_tilt_ * (2 * w * vh + w * w * rh);
@@ -130,8 +130,8 @@ double Boundaries::curvatureBound(Boundary b, const Ballistic& flight, bool movi
   const double pn0 = p0.dot(start.pose.normal);
   const double rho0 = std::sqrt(std::max(p0.squaredNorm() - pn0 * pn0, 0.0));
   const double rho_max = rho0 + q_rate * span;
-  const double q_acc = g_ * sin_tilt_ + orbit_ * w * w + 2 * ws * p_rate +
-                       (2 * w * ws + 2 * ws * ws) * p_max;
+  const double q_acc =
+      g_ * sin_tilt_ + orbit_ * w * w + 2 * ws * p_rate + (2 * w * ws + 2 * ws * ws) * p_max;
   return (2 * q_rate * q_rate + 2 * rho_max * q_acc) / (2 * wall_radius_);
 }
 

@@ -13,7 +13,8 @@ CellGrid CellGrid::forPan(const PanParams& pan, const MaterialParams& m, double 
   // Horizontal reach: the orbit, the radius, and the tilted axis's lean at the top.
   const double half = pan.radius + pan.orbit_radius + (height + s) * std::sin(pan.tilt) + s;
   const double z_lo = -(pan.radius + 2 * pan.orbit_radius + s) * tilt - s;
-  const double z_hi = height / std::cos(pan.tilt) + (pan.radius + 2 * pan.orbit_radius + s) * tilt + s;
+  const double z_hi =
+      height / std::cos(pan.tilt) + (pan.radius + 2 * pan.orbit_radius + s) * tilt + s;
   const double edge = s * std::max(cell_factor, 1.0);
   g.origin = Vec3(-half, -half, z_lo);
   const double extent[3] = {2 * half, 2 * half, z_hi - z_lo};

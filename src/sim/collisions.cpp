@@ -41,8 +41,7 @@ bool CollisionRules::pair(const Vec3& n, PairState& s) const {
   return true;
 }
 
-bool CollisionRules::wall(const Vec3& n_wall, const Vec3& wall_velocity, Vec3& v,
-                          Vec3& w) const {
+bool CollisionRules::wall(const Vec3& n_wall, const Vec3& wall_velocity, Vec3& v, Vec3& w) const {
   // M2.2: the wall has infinite mass; e is the constant wall restitution.
   if (!spin) return smoothWall(n_wall, wall_velocity, v, wall_restitution);
   const Vec3 u = v - 0.5 * sigma * w.cross(n_wall) - wall_velocity;

@@ -95,8 +95,8 @@ TEST(BottomField, RigidRotationGivesTangentialCounterClockwiseArrows) {
   std::mt19937 rng(1);
   const double omega = 3.0;
   const int frames = 400;
-  const BottomVelocityField bf =
-      bottomFieldOf([&](double x, double y) { return Vec3(-omega * y, omega * x, 0); }, frames, rng);
+  const BottomVelocityField bf = bottomFieldOf(
+      [&](double x, double y) { return Vec3(-omega * y, omega * x, 0); }, frames, rng);
   const VectorField f = bf.field();
   const FieldGrid& g = f.grid;
   const double sigma = config().material.sigma, radius = config().pan.radius;
@@ -264,7 +264,8 @@ void fillSlab(Frame& f, const PanKinematics& kin, double psi, std::mt19937& rng,
     const double sign = s > 0 ? 1 : -1;
     push(f, o + s * sh + uq(rng) * ph + Vec3(0, 0, z), a * sh + 5.0 * ph + Vec3(0, 0, sign * c));
     const double side = k % 2 ? 1 : -1;
-    push(f, o + s * sh + side * uo(rng) * ph + Vec3(0, 0, z), -10 * sign * c * Vec3::UnitZ() - 3 * a * sh);
+    push(f, o + s * sh + side * uo(rng) * ph + Vec3(0, 0, z),
+         -10 * sign * c * Vec3::UnitZ() - 3 * a * sh);
   }
 }
 
@@ -312,7 +313,8 @@ TEST(SlabField, TurningSlabFollowsTheNormalAzimuth) {
   const PanKinematics kin(cfg.pan);
   const MeasureGeometry geo = MeasureGeometry::fromConfig(cfg);
   const double sigma = cfg.material.sigma, offset = degToRad(-20);
-  SlabVelocityField turning(kin, SlabFieldOptions::forGeometry(geo, cfg.pan, SlabAzimuth::FollowNormal, offset));
+  SlabVelocityField turning(
+      kin, SlabFieldOptions::forGeometry(geo, cfg.pan, SlabAzimuth::FollowNormal, offset));
   SlabVelocityField fixed(kin, SlabFieldOptions::forGeometry(geo, cfg.pan, SlabAzimuth::Fixed,
                                                              kin.pose(2.0).phi + offset));
   std::mt19937 rng(5);
@@ -604,12 +606,14 @@ TEST(Contours, SaddlesAreResolvedByTheCentreValue) {
   EXPECT_EQ(got, (std::vector<std::pair<double, double>>{{0, 0}, {1, 1}}));
   // The other diagonal, and NaN corners skip the square.
   EXPECT_EQ(contourSegments(std::vector<double>{0, 1, 1, 0}, 2, 2, 0, 0, 1, 1, 0.4).size(), 2u);
-  EXPECT_TRUE(contourSegments(std::vector<double>{1, 0, std::nan(""), 1}, 2, 2, 0, 0, 1, 1, 0.4).empty());
+  EXPECT_TRUE(
+      contourSegments(std::vector<double>{1, 0, std::nan(""), 1}, 2, 2, 0, 0, 1, 1, 0.4).empty());
 }
 
 TEST(Contours, NiceLevels) {
   EXPECT_EQ(contourLevels(0, 1, 5), (std::vector<double>{0.2, 0.4, 0.6, 0.8}));
-  EXPECT_EQ(contourLevels(0, 1, 9), (std::vector<double>{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9}));
+  EXPECT_EQ(contourLevels(0, 1, 9),
+            (std::vector<double>{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9}));
   EXPECT_EQ(contourLevels(-3.7, 12.2, 6), (std::vector<double>{-2.5, 0, 2.5, 5, 7.5, 10}));
   EXPECT_EQ(contourLevels(120, 980, 4), (std::vector<double>{200, 400, 600, 800}));
   const auto tiny = contourLevels(1.5e-7, 9.5e-7, 8);

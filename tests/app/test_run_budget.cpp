@@ -41,8 +41,7 @@ TEST(RunBudget, ALongSettleIsCountedAsAtLeastTheMeasuredRestingCost) {
   const io::Scene scene = io::defaultScene({"run.settle_time=1.0"});
   const app::RunEstimate estimate = app::estimateRun(scene);
   EXPECT_GE(estimate.work, settle_10);
-  EXPECT_NE(estimate.text.find("5 s simulated, 1 s of it with the pan at rest"),
-            std::string::npos)
+  EXPECT_NE(estimate.text.find("5 s simulated, 1 s of it with the pan at rest"), std::string::npos)
       << estimate.text;
   const std::string warning = app::restWarning(scene);
   EXPECT_NE(warning.find("the pan rests for 1 s (run.settle_time = 1 s)"), std::string::npos)

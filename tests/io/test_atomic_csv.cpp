@@ -1,6 +1,6 @@
 // AtomicFile (all-or-nothing output, Ctrl-C cleanup) and CSV round trips.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>

@@ -88,6 +88,12 @@ void checkGolden(render::CameraPreset preset, const std::string& name) {
 
 }  // namespace
 
-TEST(Golden, Oblique) { checkGolden(render::CameraPreset::Oblique, "oblique"); }
-TEST(Golden, Top) { checkGolden(render::CameraPreset::Top, "top"); }
-TEST(Golden, Side) { checkGolden(render::CameraPreset::Side, "side"); }
+TEST(Golden, Oblique) {
+  checkGolden(render::CameraPreset::Oblique, "oblique");
+}
+TEST(Golden, Top) {
+  checkGolden(render::CameraPreset::Top, "top");
+}
+TEST(Golden, Side) {
+  checkGolden(render::CameraPreset::Side, "side");
+}

@@ -27,7 +27,8 @@ TEST_P(SlowRoots, DefaultDrive) {
 TEST_P(SlowRoots, StressedDrives) {
   const Boundary b = static_cast<Boundary>(GetParam());
   const auto all = scenarios();
-  for (std::size_t k = 1; k < all.size(); ++k) stressRoots(all[k], b, 3000, 200, 900 + 10 * k + GetParam());
+  for (std::size_t k = 1; k < all.size(); ++k)
+    stressRoots(all[k], b, 3000, 200, 900 + 10 * k + GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(Boundaries, SlowRoots, ::testing::Values(0, 1, 2),

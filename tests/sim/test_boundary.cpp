@@ -17,13 +17,13 @@ namespace {
 
 using testing::checkSearch;
 using testing::CheckStats;
-using testing::PanSetup;
-using testing::randomUnit;
 using testing::drivenPan;
 using testing::makeSetup;
+using testing::PanSetup;
+using testing::randomUnit;
+using testing::Scenario;
 using testing::scenarios;
 using testing::stressRoots;
-using testing::Scenario;
 
 const std::vector<PanParams>& kinematicCases() {
   static const std::vector<PanParams> cases = {
@@ -76,7 +76,8 @@ TEST(Kinematics, OrientationIsARotationTakingZToN) {
       // toPan and toLab are inverse; the bottom plane is z_pan = 0.
       const Vec3 x = testing::randomInBall(rng, 0.3);
       EXPECT_LE((kin.toLab(pose, kin.toPan(pose, x)) - x).norm(), 1e-15);
-      const Vec3 on_bottom = kin.toLab(pose, Vec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0));
+      const Vec3 on_bottom =
+          kin.toLab(pose, Vec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0));
       EXPECT_NEAR(pose.normal.dot(on_bottom), kin.bottomOffset(), 1e-15);
     }
   }
@@ -106,13 +107,15 @@ TEST(Kinematics, MaterialVelocityIsTheDerivativeOfPanFixedPoints) {
       const Vec3 x = kin.toLab(pose, xp);
       const Vec3 numeric = derivative([&](const PanPose& q) { return kin.toLab(q, xp); });
       const Vec3 v = PanKinematics::velocityAt(pose, x);
-      EXPECT_LE((v - numeric).norm(), 1e-9 + phase_noise * v.norm()) << "f = " << p.frequency << " t = " << t;
+      EXPECT_LE((v - numeric).norm(), 1e-9 + phase_noise * v.norm())
+          << "f = " << p.frequency << " t = " << t;
       const Vec3 dn = derivative([](const PanPose& q) { return q.normal; });
       EXPECT_LE((pose.normal_rate - dn).norm(), 1e-9 + phase_noise * pose.normal_rate.norm())
           << "f = " << p.frequency << " t = " << t;
       EXPECT_LE((pose.normal_rate - kin.omega() * Vec3::UnitZ().cross(pose.normal)).norm(), 1e-12);
       const Vec3 dc = derivative([](const PanPose& q) { return q.centre; });
-      EXPECT_LE((pose.centre_velocity - dc).norm(), 1e-9 + phase_noise * pose.centre_velocity.norm());
+      EXPECT_LE((pose.centre_velocity - dc).norm(),
+                1e-9 + phase_noise * pose.centre_velocity.norm());
       // The pan does not spin about its own normal: Omega . n = omega (cos gamma - 1).
       EXPECT_NEAR(pose.angular_velocity.dot(pose.normal), kin.omega() * (std::cos(p.tilt) - 1),
                   1e-12 * kin.omega());
@@ -170,8 +173,8 @@ TEST(Kinematics, SmallAngleBottomHeightFormula) {
       const Vec3 d = x - pose.centre;
       const double th_lab = std::atan2(d.y(), d.x());
       const double r_lab = std::hypot(d.x(), d.y());
-      worst_lab = std::max(worst_lab, std::abs(z + r_lab * std::tan(g) * std::cos(arg - th_lab)) /
-                                          (p.radius * g));
+      worst_lab = std::max(
+          worst_lab, std::abs(z + r_lab * std::tan(g) * std::cos(arg - th_lab)) / (p.radius * g));
     }
     // Relative to the amplitude R gamma, the error is at most ~gamma^2.
     EXPECT_LE(worst_pan, g * g) << tilt_deg << " deg";
@@ -196,7 +199,9 @@ TEST(RootFinder, TemplateOnAParabolaAndSinusoids) {
   EXPECT_EQ(r.time, 1.0);
   // f = 1.02 + cos(5 t) - t/20 (|f''| <= 25): the first root is in the first
   // dip, just before t = pi/5.
-  auto wave = [](double t) { return GapSample{1.02 + std::cos(5 * t) - t / 20, -5 * std::sin(5 * t) - 1.0 / 20}; };
+  auto wave = [](double t) {
+    return GapSample{1.02 + std::cos(5 * t) - t / 20, -5 * std::sin(5 * t) - 1.0 / 20};
+  };
   r = firstContact(wave, 0, 10, 25.0, 1e-14, 100000);
   ASSERT_TRUE(r.contact);
   // Brute force.
@@ -219,11 +224,17 @@ TEST(RootFinder, TemplateOnAParabolaAndSinusoids) {
   EXPECT_NEAR(r.time, root, 1e-9);
   EXPECT_LE(r.time, root + 1e-15);
   // A graze within tolerance and receding is stepped over; below, it is a contact.
-  auto graze = [](double t) { double s = t - 1; return GapSample{5e-15 + s * s, 2 * s}; };
+  auto graze = [](double t) {
+    double s = t - 1;
+    return GapSample{5e-15 + s * s, 2 * s};
+  };
   r = firstContact(graze, 0, 3, 2.0, 1e-14);
   EXPECT_TRUE(r.contact);  // approaching and within tol before t = 1
   EXPECT_LE(r.time, 1.0);
-  auto graze2 = [](double t) { double s = t - 1; return GapSample{2e-14 + s * s, 2 * s}; };
+  auto graze2 = [](double t) {
+    double s = t - 1;
+    return GapSample{2e-14 + s * s, 2 * s};
+  };
   r = firstContact(graze2, 0, 3, 2.0, 1e-14, 100000);
   EXPECT_FALSE(r.contact);
   // Starting inside the tolerance and receding (a contact just resolved).
@@ -339,9 +350,9 @@ TEST(MayReach, FalseOnlyWhenNoPointOfTheBallCanTouch) {
             const PanPose pose = s->kin.pose(rng.uniform(-0.1, 1.0));
             closest = std::min(closest, s->bounds.gap(b, pose, x, Vec3::Zero()).f);
           }
-          ASSERT_GT(closest, s->tol) << sc.name << " variant " << variant << " boundary "
-                                     << testing::boundaryName(b) << " centre "
-                                     << c.transpose() << " delta " << delta;
+          ASSERT_GT(closest, s->tol)
+              << sc.name << " variant " << variant << " boundary " << testing::boundaryName(b)
+              << " centre " << c.transpose() << " delta " << delta;
           near_misses += closest < 0.05 * sigma;
         }
       }
@@ -372,7 +383,8 @@ TEST_P(RootsVsBruteForce, StressedDrives) {
 
 INSTANTIATE_TEST_SUITE_P(Boundaries, RootsVsBruteForce, ::testing::Values(0, 1, 2),
                          [](const ::testing::TestParamInfo<int>& i) {
-                           return std::string(testing::boundaryName(static_cast<Boundary>(i.param)));
+                           return std::string(
+                               testing::boundaryName(static_cast<Boundary>(i.param)));
                          });
 
 }  // namespace

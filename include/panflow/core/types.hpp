@@ -11,7 +11,11 @@ using Vec3 = Eigen::Vector3d;
 
 inline constexpr double kPi = 3.14159265358979323846;
 
-inline double degToRad(double deg) { return deg * kPi / 180.0; }
-inline double radToDeg(double rad) { return rad * 180.0 / kPi; }
+inline double degToRad(double deg) {
+  return deg * kPi / 180.0;
+}
+inline double radToDeg(double rad) {
+  return rad * 180.0 / kPi;
+}
 
 }  // namespace panflow

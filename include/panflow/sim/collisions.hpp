@@ -14,7 +14,9 @@ namespace panflow::sim {
 class Restitution {
  public:
   Restitution(double epsilon, double v0, bool velocity_dependent)
-      : epsilon_(epsilon), v0_(v0), b_((1 - epsilon) * std::pow(v0, -0.75)),
+      : epsilon_(epsilon),
+        v0_(v0),
+        b_((1 - epsilon) * std::pow(v0, -0.75)),
         velocity_dependent_(velocity_dependent) {}
   double operator()(double speed) const {
     if (!velocity_dependent_ || speed >= v0_) return epsilon_;

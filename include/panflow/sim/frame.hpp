@@ -22,7 +22,7 @@ inline const char* eventKindName(EventKind k) {
 // Cumulative counts of processed events since the engine was built.
 struct EventCounts {
   std::array<std::uint64_t, kEventKinds> by_kind{};
-  std::uint64_t stale = 0;  // invalidated predictions popped and redone
+  std::uint64_t stale = 0;       // invalidated predictions popped and redone
   std::uint64_t tc_elastic = 0;  // collisions made elastic by the TC model
   std::uint64_t total() const {
     std::uint64_t s = 0;

@@ -11,13 +11,13 @@ namespace panflow::sim {
 // The pan's pose and velocities at one instant.
 struct PanPose {
   double time = 0;
-  Vec3 centre = Vec3::Zero();        // C, centre of the bottom
-  Vec3 centre_velocity = Vec3::Zero();  // dC/dt
-  Vec3 normal = Vec3::UnitZ();       // n, bottom normal (points into the pan)
-  Vec3 normal_rate = Vec3::Zero();   // dn/dt = omega z x n
+  Vec3 centre = Vec3::Zero();            // C, centre of the bottom
+  Vec3 centre_velocity = Vec3::Zero();   // dC/dt
+  Vec3 normal = Vec3::UnitZ();           // n, bottom normal (points into the pan)
+  Vec3 normal_rate = Vec3::Zero();       // dn/dt = omega z x n
   Vec3 angular_velocity = Vec3::Zero();  // Omega = omega (z - n)
-  double phi = 0;                    // precession angle, omega t - alpha
-  bool moving = false;               // false while the pan rests (before drive start)
+  double phi = 0;                        // precession angle, omega t - alpha
+  bool moving = false;                   // false while the pan rests (before drive start)
 };
 
 class PanKinematics {
