@@ -283,6 +283,8 @@ int endOfMain(int exit_status) {
 }
 
 void setForcedStopRemoval(const std::string& path) {
+  // Once a forced exit owns the process it may be reading g_removal: leave it.
+  if (g_exit_owner.load() != 0) return;
   g_removal_set.store(false);
   if (path.size() + 1 > kPathBytes) return;
   std::memcpy(g_removal, path.c_str(), path.size() + 1);

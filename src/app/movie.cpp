@@ -500,16 +500,15 @@ class MovieFrames {
   std::unique_ptr<render::Renderer> renderer_;  // after the layout: it fits the pan beside it
 };
 
-// Prepared frames waiting for the renderer or being drawn (the look-ahead
-// frame too): up to 24 MiB (the whole movie
-// window of the default scene, 300 frames of 61 kB; about 57 frames at N =
-// 15000); images waiting for the encoder: 1. The movie's frames come in a
-// burst (the movie window), which the engine simulates several times faster
-// than they are drawn: with room for the burst the engine runs on to the
-// end of the run beside the renderer instead of waiting for it, and the
-// renderer then has both cores (docs/benchmarks.md, "A movie window's
-// frames queued whole"). The queue fills after the shaders are compiled and
-// the libraries paged out, below the run's earlier peak.
+// Prepared frames waiting for the renderer or being drawn (the look-ahead frame
+// too): up to 24 MiB (the whole movie window of the default scene, 300 frames
+// of 61 kB; about 57 frames at N = 15000); images waiting for the encoder: 1.
+// The movie's frames come in a burst (the movie window), which the engine
+// simulates several times faster than they are drawn: with room for the burst
+// the engine runs on to the end of the run beside the renderer instead of
+// waiting for it, and the renderer then has both cores (docs/benchmarks.md, "A
+// movie window's frames queued whole"). The queue fills after the shaders are
+// compiled and the libraries paged out, below the run's earlier peak.
 constexpr std::size_t kFrameQueueBytes = std::size_t(24) << 20;
 constexpr std::size_t kImageQueueLength = 1;
 

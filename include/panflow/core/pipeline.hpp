@@ -16,9 +16,8 @@
 //
 // Failure: the first exception of either stage is kept, both stages stop and
 // drop what is queued, and push(), waitDone(), finish() and rethrowFailure()
-// rethrow it. The
-// destructor without finish() cancels both stages (nothing queued is
-// processed any more) and joins the threads; it never throws.
+// rethrow it. The destructor without finish() cancels both stages (nothing
+// queued is processed any more) and joins the threads; it never throws.
 #pragma once
 
 #include <atomic>
