@@ -6,13 +6,21 @@
 
 namespace panflow::app {
 
+namespace {
+// The whole text as a number, or the message saying it is not one.
+std::string parseNumber(const std::string& text, double& x) {
+  char* end = nullptr;
+  x = std::strtod(text.c_str(), &end);
+  if (text.empty() || end == text.c_str() || *end != '\0') return "'" + text + "' is not a number";
+  return "";
+}
+}  // namespace
+
 const CLI::Validator& positiveNumber() {
   static const CLI::Validator validator(
       [](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double x = std::strtod(text.c_str(), &end);
-        if (text.empty() || end == text.c_str() || *end != '\0')
-          return "'" + text + "' is not a number";
+        double x;
+        if (std::string error = parseNumber(text, x); !error.empty()) return error;
         if (!std::isfinite(x) || !(x > 0) || !std::isnormal(x))
           return "'" + text + "' must be a finite number > 0 (and not below 2.2e-308)";
         return "";
@@ -24,10 +32,8 @@ const CLI::Validator& positiveNumber() {
 const CLI::Validator& finiteNumber() {
   static const CLI::Validator validator(
       [](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double x = std::strtod(text.c_str(), &end);
-        if (text.empty() || end == text.c_str() || *end != '\0')
-          return "'" + text + "' is not a number";
+        double x;
+        if (std::string error = parseNumber(text, x); !error.empty()) return error;
         if (!std::isfinite(x)) return "'" + text + "' must be a finite number";
         return "";
       },

@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -79,6 +80,16 @@ inline std::string slurp(const fs::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// Replaces `file` by a named pipe of the same name, so that a run reading it
+// waits until the test writes to the pipe; returns the file's bytes (empty
+// if it could not be read or the pipe not made).
+inline std::string replaceByPipe(const fs::path& file) {
+  std::string bytes = slurp(file);
+  fs::remove(file);
+  if (mkfifo(file.c_str(), 0600) != 0) return "";
+  return bytes;
 }
 
 // A CSV panflow wrote without its leading comment lines (provenance, units):

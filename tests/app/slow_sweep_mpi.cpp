@@ -208,10 +208,9 @@ TEST(SweepMpi, InterruptWhileRankZeroWritesTheOutputsLeavesNoSweepCsv) {
   ASSERT_EQ(run(mpirun).status, 0);
   ASSERT_TRUE(fs::exists(out / "sweep.csv"));
   const fs::path thumbnail = out / "points" / "f10_a0" / "thumbnail.png";
-  const std::string png = slurp(thumbnail);
+  const std::string png = replaceByPipe(thumbnail);
   ASSERT_FALSE(png.empty());
-  fs::remove(thumbnail);
-  ASSERT_EQ(mkfifo(thumbnail.c_str(), 0600), 0);
+  ASSERT_TRUE(fs::is_fifo(thumbnail));
 
   const fs::path log = out.string() + ".log";
   const std::string command = "exec " + mpirun + " >" + log.string() + " 2>&1";

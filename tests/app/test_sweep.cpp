@@ -212,10 +212,9 @@ TEST(Sweep, StopWhileWritingTheOutputsLeavesNoneAndARerunWritesThem) {
   ASSERT_EQ(run(std::string(PANFLOW_BINARY) + " sweep " + args).status, 0);
   for (const char* name : kCombinedOutputs) ASSERT_TRUE(fs::exists(out / name)) << name;
   const fs::path thumbnail = out / "points" / "f10_a0" / "thumbnail.png";
-  const std::string png = slurp(thumbnail);
+  const std::string png = replaceByPipe(thumbnail);
   ASSERT_FALSE(png.empty());
-  fs::remove(thumbnail);
-  ASSERT_EQ(mkfifo(thumbnail.c_str(), 0600), 0);
+  ASSERT_TRUE(fs::is_fifo(thumbnail));
   const fs::path log = out.string() + ".log";
 
   // Seen: the thumbnail goes through the pipe once the signal is taken.
