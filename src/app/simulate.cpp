@@ -467,9 +467,12 @@ FramesRun runFrames(const RunPlan& plan, const std::vector<FrameSink*>& sinks,
       if (t > t_end + eps) break;
       engine.advanceTo(std::max(t, engine.time()));
       const sim::Frame frame = engine.takeFrame();
-      for (FrameSink* sink : sinks)
+      // A sink working behind the engine (the movie) reports its failure at
+      // the next frame, whether or not that frame is its own.
+      for (FrameSink* sink : sinks) {
         if (sink->nextTime() <= t || sink->everyFrame()) sink->consume(frame);
-      for (FrameSink* sink : sinks) sink->rethrowFailure();
+        sink->rethrowFailure();
+      }
       t_reached = frame.time;
       reached_atomic.store(t_reached);
       counts = frame.counts;
